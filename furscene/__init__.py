@@ -1,0 +1,39 @@
+"""furscene: real-time procedural shell fur for any mesh, on pyrender and pyglet 2.
+
+Headless use::
+
+    import furscene
+    mesh = furscene.load_mesh("teapot")            # or "sphere", a file, a trimesh.Trimesh
+    scene, fur = furscene.default_scene(mesh, furscene.FurParams(layers=30))
+    with furscene.OffscreenRenderer(640, 480) as r:
+        image = r.render(scene, time=0.0)          # (480, 640, 4) float32
+    furscene.write_image("teapot.png", image)
+
+Importing furscene does not import OpenGL: the GL platform is chosen (EGL
+for headless rendering, see :mod:`furscene._gl_platform`) when the first
+GL-using name below is touched.
+"""
+from ._version import __version__
+from .params import FurParams, ParameterError
+
+__all__ = ["__version__", "FurParams", "ParameterError", "load_mesh", "MeshData", "MeshLoadError",
+           "FurNode", "add_fur", "default_scene", "FurRenderer", "OffscreenRenderer",
+           "write_image", "read_image"]
+
+_LAZY = {
+    "load_mesh": "loading", "MeshLoadError": "loading", "MeshData": "meshdata",
+    "FurNode": "scene", "add_fur": "scene", "default_scene": "scene",
+    "FurRenderer": "renderer", "OffscreenRenderer": "renderer",
+    "write_image": "imageio", "read_image": "imageio",
+}
+
+
+def __getattr__(name):
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module 'furscene' has no attribute {name!r}")
+    import importlib
+
+    value = getattr(importlib.import_module(f".{module}", __name__), name)
+    globals()[name] = value
+    return value

@@ -1,0 +1,351 @@
+"""Every touch of pyrender's private parts, in one module.
+
+pyrender 0.1.45 (its last release) has no public hook for custom shaders.
+The known way in (pyrender issues #39, #181) is its program cache; this
+module holds that and every other reach into pyrender's internals:
+
+* :func:`install_numpy2_fixes`: ``pyrender.Mesh.bounds`` uses ``np.infty``,
+  removed in NumPy 2; we replace that one property (pyrender, not NumPy, is
+  patched);
+* :class:`FurProgramCache`: a :class:`pyrender.shader_program.ShaderProgramCache`
+  that serves pyrender's own programs unchanged and the fur programs from
+  furscene's shader folder, keyed by (GL context, files, sorted defines);
+* :class:`FurProgram`: a :class:`pyrender.shader_program.ShaderProgram` whose
+  compile errors raise with the numbered source and the driver log, and
+  whose ``set_uniform`` never swallows errors;
+* :class:`SceneRenderer`: a :class:`pyrender.Renderer` whose forward pass
+  draws plain nodes with pyrender's own code, and hands the fur's layer
+  nodes, in an order it controls, to a callback.
+
+tests/test_pyrender_seam.py tests each of these directly.
+"""
+from __future__ import annotations
+
+import warnings
+from typing import Callable, Dict, List, Sequence, Tuple
+
+import numpy as np
+import pyrender
+from OpenGL import GL
+from OpenGL.GL import shaders as gl_shaders
+import OpenGL.contextdata
+from pyrender.constants import ProgramFlags, RenderFlags
+from pyrender.shader_program import ShaderProgram, ShaderProgramCache
+
+from .glsl import ShaderSource, assemble
+
+__all__ = [
+    "PYRENDER_VERSION", "ShaderCompileError", "FurProgram", "FurProgramCache",
+    "SceneRenderer", "install_numpy2_fixes", "mesh_bounds", "egl_context", "set_points",
+]
+
+PYRENDER_VERSION = "0.1.45"
+if getattr(pyrender, "__version__", PYRENDER_VERSION) != PYRENDER_VERSION:  # pragma: no cover
+    warnings.warn(
+        f"furscene is tested with pyrender {PYRENDER_VERSION}, found {pyrender.__version__}; "
+        "its private renderer API may differ", RuntimeWarning, stacklevel=2)
+
+
+# ---------------------------------------------------------------- NumPy 2
+def mesh_bounds(mesh: "pyrender.Mesh") -> np.ndarray:
+    """(2, 3) float axis-aligned bounds of a pyrender mesh, NumPy-2 safe."""
+    lo = np.full(3, np.inf)
+    hi = np.full(3, -np.inf)
+    for p in mesh.primitives:
+        b = p.bounds
+        lo = np.minimum(lo, b[0])
+        hi = np.maximum(hi, b[1])
+    return np.array([lo, hi])
+
+
+def install_numpy2_fixes() -> bool:
+    """Make ``pyrender.Mesh.bounds`` work on NumPy 2; returns True if patched.
+
+    The original property builds its start value from ``np.infty``; ours is
+    the same computation with ``np.inf``. Idempotent.
+    """
+    cls = pyrender.mesh.Mesh
+    if isinstance(cls.__dict__.get("bounds"), _FixedBounds):
+        return False
+    if hasattr(np, "infty"):  # NumPy 1: nothing to fix
+        return False
+
+    def bounds(self):
+        if getattr(self, "_bounds", None) is None:
+            self._bounds = mesh_bounds(self)
+        return self._bounds
+
+    cls.bounds = _FixedBounds(bounds, doc="(2, 3) float : The axis-aligned bounds of the mesh.")
+    return True
+
+
+def set_points(mesh: "pyrender.Mesh", positions: np.ndarray) -> None:
+    """Replace the positions of a one-primitive mesh and drop its cached bounds."""
+    mesh.primitives[0].positions = positions
+    mesh._bounds = None
+
+
+class _FixedBounds(property):
+    """Marks furscene's replacement of ``pyrender.Mesh.bounds``."""
+
+
+# ---------------------------------------------------------------- programs
+class ShaderCompileError(RuntimeError):
+    """A fur shader failed to compile or link: message holds source and log."""
+
+
+_UNIFORM_SETTERS = {
+    GL.GL_FLOAT: lambda loc, v: GL.glUniform1f(loc, float(v)),
+    GL.GL_FLOAT_VEC2: lambda loc, v: GL.glUniform2fv(loc, 1, np.asarray(v, np.float32)),
+    GL.GL_FLOAT_VEC3: lambda loc, v: GL.glUniform3fv(loc, 1, np.asarray(v, np.float32)),
+    GL.GL_FLOAT_VEC4: lambda loc, v: GL.glUniform4fv(loc, 1, np.asarray(v, np.float32)),
+    GL.GL_INT: lambda loc, v: GL.glUniform1i(loc, int(v)),
+    GL.GL_BOOL: lambda loc, v: GL.glUniform1i(loc, int(v)),
+    GL.GL_SAMPLER_2D: lambda loc, v: GL.glUniform1i(loc, int(v)),
+    GL.GL_FLOAT_MAT3: lambda loc, v: GL.glUniformMatrix3fv(loc, 1, GL.GL_TRUE, np.asarray(v, np.float32)),
+    GL.GL_FLOAT_MAT4: lambda loc, v: GL.glUniformMatrix4fv(loc, 1, GL.GL_TRUE, np.asarray(v, np.float32)),
+}
+
+
+class FurProgram(ShaderProgram):
+    """A fur shader program from assembled sources.
+
+    Unlike pyrender's programs, errors are never swallowed: a compile or
+    link failure raises :class:`ShaderCompileError`, and setting a uniform
+    with a value of the wrong size raises. Setting a uniform the program
+    does not use (compiled out by a define, or optimised away) is a no-op,
+    and the names it does use are listed by :attr:`uniform_names`.
+    """
+
+    def __init__(self, vertex: ShaderSource, fragment: ShaderSource, defines: Dict[str, object]):
+        super().__init__(vertex_shader=None, fragment_shader=None, defines=dict(defines))
+        self.vertex_source = vertex
+        self.fragment_source = fragment
+        self._uniforms: Dict[str, Tuple[int, int, int]] = {}
+        self.transform_feedback: Sequence[str] = ()
+
+    def _add_to_context(self) -> None:
+        if self._program_id is not None:
+            raise ValueError("Shader program already in context")
+        ids = [self._compile(self.vertex_source, GL.GL_VERTEX_SHADER),
+               self._compile(self.fragment_source, GL.GL_FRAGMENT_SHADER)]
+        if self._vao_id is None:
+            self._vao_id = GL.glGenVertexArrays(1)
+        GL.glBindVertexArray(self._vao_id)
+        prog = GL.glCreateProgram()
+        for sid in ids:
+            GL.glAttachShader(prog, sid)
+        if self.transform_feedback:
+            import ctypes
+
+            names = [ctypes.create_string_buffer(n.encode()) for n in self.transform_feedback]
+            arr = (ctypes.POINTER(ctypes.c_char) * len(names))(
+                *[ctypes.cast(b, ctypes.POINTER(ctypes.c_char)) for b in names])
+            GL.glTransformFeedbackVaryings(prog, len(names), arr, GL.GL_INTERLEAVED_ATTRIBS)
+        GL.glLinkProgram(prog)
+        for sid in ids:
+            GL.glDeleteShader(sid)
+        if GL.glGetProgramiv(prog, GL.GL_LINK_STATUS) != GL.GL_TRUE:
+            log = GL.glGetProgramInfoLog(prog)
+            GL.glDeleteProgram(prog)
+            GL.glBindVertexArray(0)
+            raise ShaderCompileError("fur program failed to link:\n" + _text(log))
+        GL.glBindVertexArray(0)
+        self._program_id = prog
+        self._uniforms = {}
+        count = GL.glGetProgramiv(prog, GL.GL_ACTIVE_UNIFORMS)
+        for i in range(count):
+            name, size, kind = GL.glGetActiveUniform(prog, i)
+            name = _text(name)
+            loc = GL.glGetUniformLocation(prog, name)
+            self._uniforms[name] = (loc, int(kind), int(size))
+            if name.endswith("[0]"):
+                base = name[:-3]
+                for k in range(int(size)):
+                    key = f"{base}[{k}]"
+                    self._uniforms[key] = (GL.glGetUniformLocation(prog, key), int(kind), 1)
+
+    @staticmethod
+    def _compile(source: ShaderSource, stage: int) -> int:
+        sid = GL.glCreateShader(stage)
+        GL.glShaderSource(sid, source.text)
+        GL.glCompileShader(sid)
+        if GL.glGetShaderiv(sid, GL.GL_COMPILE_STATUS) != GL.GL_TRUE:
+            log = _text(GL.glGetShaderInfoLog(sid))
+            GL.glDeleteShader(sid)
+            files = ", ".join(f"{i}: {f}" for i, f in enumerate(source.files))
+            raise ShaderCompileError(
+                f"fur shader '{source.files[0]}' failed to compile (source strings {files}):\n"
+                f"{log}\n{source.numbered()}")
+        return sid
+
+    @property
+    def uniform_names(self) -> List[str]:
+        """Names of the active uniforms (after linking)."""
+        return sorted(n for n in self._uniforms if not n.endswith("]") or n.endswith("[0]"))
+
+    def has_uniform(self, name: str) -> bool:
+        return name in self._uniforms
+
+    def set_uniform(self, name, value, unsigned=False):
+        """Set an active uniform; a no-op for one the program does not use."""
+        entry = self._uniforms.get(name)
+        if entry is None:
+            return
+        loc, kind, _ = entry
+        setter = _UNIFORM_SETTERS.get(kind)
+        if setter is None:
+            raise TypeError(f"uniform '{name}' has a GL type furscene does not set ({kind})")
+        setter(loc, value)
+
+
+def _text(value) -> str:
+    return value.decode(errors="replace") if isinstance(value, bytes) else str(value)
+
+
+class FurProgramCache(ShaderProgramCache):
+    """pyrender's program cache, extended with the fur programs.
+
+    pyrender asks for its own programs by file name ('mesh.vert', ...) and
+    gets exactly what pyrender would build. A request for a furscene stage
+    (a name starting with ``fur_``) is assembled from furscene's shader
+    folder with real defines. Programs are keyed by (GL context, shader
+    files, sorted defines), as pyrender keys its own.
+    """
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.compiles = 0
+        """Number of fur programs built (tests use it to prove reuse)."""
+
+    @staticmethod
+    def is_fur_stage(name: str | None) -> bool:
+        return bool(name) and name.startswith("fur_")
+
+    def get_program(self, vertex_shader, fragment_shader, geometry_shader=None, defines=None):
+        if not self.is_fur_stage(vertex_shader):
+            return super().get_program(vertex_shader, fragment_shader, geometry_shader, defines)
+        return self.get_fur_program(vertex_shader, fragment_shader, defines or {})
+
+    def get_fur_program(self, vertex_shader: str, fragment_shader: str,
+                        defines: Dict[str, object], transform_feedback: Sequence[str] = ()) -> FurProgram:
+        cid = OpenGL.contextdata.getContext()
+        key = (cid, "furscene", vertex_shader, fragment_shader, tuple(transform_feedback),
+               tuple(sorted(defines.items())))
+        program = self._program_cache.get(key)
+        if program is None:
+            program = FurProgram(assemble(vertex_shader, defines), assemble(fragment_shader, defines),
+                                 defines)
+            program.transform_feedback = tuple(transform_feedback)
+            program._add_to_context()
+            self.compiles += 1
+            self._program_cache[key] = program
+        return program
+
+
+# ---------------------------------------------------------------- contexts
+def egl_context(width: int, height: int):
+    """A current headless EGL context from pyrender's EGL platform."""
+    from pyrender.platforms.egl import EGLPlatform
+
+    platform = EGLPlatform(width, height)
+    platform.init_context()
+    platform.make_current()
+    return platform
+
+
+# ---------------------------------------------------------------- renderer
+#: draw_fur(scene, fur_node, V, P, opaque) draws one furry object; the
+#: renderer calls it once with opaque=True (skins) then once with
+#: opaque=False (shells) for every furry object, in its own order.
+FurCallback = Callable[["pyrender.Scene", "pyrender.Node", np.ndarray, np.ndarray, bool], None]
+
+
+class SceneRenderer(pyrender.Renderer):
+    """pyrender's renderer with a forward pass whose order we control.
+
+    Plain mesh nodes are drawn by pyrender's own code (program, lighting,
+    material and state), so they render exactly as pyrender renders them.
+    Nodes for which ``is_fur(node)`` is true are not drawn by pyrender:
+    each furry object is handed to ``draw_fur`` once for its opaque skin
+    (after the opaque plain meshes) and once for its shells, which are
+    interleaved with pyrender's transparent nodes from far to near.
+    """
+
+    def __init__(self, width: int, height: int) -> None:
+        super().__init__(width, height)
+        self._program_cache = FurProgramCache()
+
+    @property
+    def program_cache(self) -> FurProgramCache:
+        return self._program_cache
+
+    def resize(self, width: int, height: int) -> None:
+        self.viewport_width = width
+        self.viewport_height = height
+
+    def camera_matrices(self, scene) -> Tuple[np.ndarray, np.ndarray]:
+        """(V, P): world-to-camera and projection of the scene's main camera."""
+        return self._get_camera_matrices(scene)
+
+    def upload(self, scene, flags=RenderFlags.NONE) -> None:
+        """Bring the scene's pyrender meshes and textures into the context."""
+        self._update_context(scene, flags)
+
+    def forward(self, scene, fur_roots: Sequence["pyrender.Node"], draw_fur: FurCallback,
+                flags=RenderFlags.NONE) -> None:
+        """Draw the scene into the bound framebuffer (already cleared)."""
+        if flags & (RenderFlags.SHADOWS_ALL | RenderFlags.DEPTH_ONLY | RenderFlags.SEG):
+            raise ValueError("furscene renders colour only; pyrender's shadow, depth-only and "
+                             "segmentation flags are not supported")
+        self._update_context(scene, flags)
+        V, P = self._get_camera_matrices(scene)
+        cam_pos = scene.get_pose(scene.main_camera_node)[:3, 3]
+        fur_meshes = {id(n.mesh) for root in fur_roots for n in root.children if n.mesh is not None}
+
+        solid, trans = [], []
+        for node in scene.mesh_nodes:
+            if id(node.mesh) in fur_meshes or not node.mesh.is_visible:
+                continue
+            (trans if node.mesh.is_transparent else solid).append(node)
+
+        def distance(node):
+            return float(np.linalg.norm(scene.get_pose(node)[:3, 3] - cam_pos))
+
+        # far to near, ties broken by name and id so the order never depends
+        # on set iteration
+        def order(node):
+            return (-distance(node), node.name or "", id(node))
+
+        for node in sorted(solid, key=order):
+            self._draw_plain(scene, node, V, P, cam_pos, flags)
+        for root in sorted(fur_roots, key=order):
+            draw_fur(scene, root, V, P, True)
+        items = [(order(n), 0, n) for n in trans] + [(order(r), 1, r) for r in fur_roots]
+        for _, is_fur, node in sorted(items, key=lambda it: it[0]):
+            if is_fur:
+                draw_fur(scene, node, V, P, False)
+            else:
+                self._draw_plain(scene, node, V, P, cam_pos, flags)
+        GL.glUseProgram(0)
+
+    def _draw_plain(self, scene, node, V, P, cam_pos, flags) -> None:
+        # the body of pyrender's Renderer._forward_pass for one node
+        for primitive in node.mesh.primitives:
+            program = self._get_primitive_program(primitive, flags, ProgramFlags.USE_MATERIAL)
+            program._bind()
+            program.set_uniform("V", V)
+            program.set_uniform("P", P)
+            program.set_uniform("cam_pos", cam_pos)
+            if not (flags & RenderFlags.FLAT):
+                self._bind_lighting(scene, program, node, flags)
+            self._bind_and_draw_primitive(primitive=primitive, pose=scene.get_pose(node),
+                                          program=program, flags=flags)
+            self._reset_active_textures()
+
+    def delete(self) -> None:
+        self._program_cache.clear()
+        super().delete()
+
+
+install_numpy2_fixes()

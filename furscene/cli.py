@@ -1,0 +1,189 @@
+"""The ``furscene`` command: ``furscene render MESH -o OUT ...``.
+
+Every user error (bad argument, unreadable mesh, unwritable output) prints
+one line ``furscene: error: ...`` on stderr and exits 2, with no traceback
+and no output file left behind.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from typing import List, Optional, Sequence
+
+from ._version import __version__
+from .params import FurParams, ParameterError
+
+__all__ = ["main", "build_parser"]
+
+
+class CliError(Exception):
+    """A user error: printed as one line, exit code 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, no usage dump
+        raise CliError(message)
+
+
+def _size(text: str):
+    try:
+        w, h = text.lower().split("x")
+        w, h = int(w), int(h)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"size must look like 640x480, got {text!r}") from None
+    if w < 1 or h < 1:
+        raise argparse.ArgumentTypeError(f"size must be positive, got {text!r}")
+    return w, h
+
+
+def _color(text: str):
+    try:
+        vals = [float(v) for v in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"colour must be R,G,B in [0, 1], got {text!r}") from None
+    if len(vals) != 3:
+        raise argparse.ArgumentTypeError(f"colour must be R,G,B in [0, 1], got {text!r}")
+    return tuple(vals)
+
+
+def _finite(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not math.isfinite(v):
+        raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
+    return v
+
+
+def add_fur_options(p: argparse.ArgumentParser) -> None:
+    """The fur options shared by ``render`` and ``view``."""
+    d = FurParams()
+    g = p.add_argument_group("fur")
+    g.add_argument("--layers", type=int, default=d.layers, help=f"number of shells N (default {d.layers})")
+    g.add_argument("--frequency", type=_finite, default=d.frequency, help=f"strand density f (default {d.frequency:g})")
+    g.add_argument("--length", type=_finite, default=d.length,
+                   help=f"fur length as a fraction of the mesh's bounding radius (default {d.length:g})")
+    g.add_argument("--softness", type=_finite, default=d.softness, help=f"hair edge softness (default {d.softness:g})")
+    g.add_argument("--seed", type=int, default=d.seed, help="noise seed (default 0)")
+    g.add_argument("--no-wind", dest="wind", action="store_false", help="no wind animation")
+    g.add_argument("--wind-strength", type=_finite, default=d.wind_strength,
+                   help=f"tip bend in radians at full gust (default {d.wind_strength:g})")
+    g.add_argument("--no-noise", dest="noise", action="store_false", help="no Perlin noise")
+    g.add_argument("--tilt", type=_finite, default=d.tilt, help=f"normal tilt amount (default {d.tilt:g})")
+    g.add_argument("--tilt-mode", choices=("analytic", "derivatives"), default=d.tilt_mode,
+                   help="normal tilt from the analytic gradient (default) or the report's dFdx/dFdy")
+    g.add_argument("--fur-space", choices=("auto", "uv", "solid"), default=d.fur_space,
+                   help="fur over texture coordinates, 3-D (solid) or auto (default)")
+    g.add_argument("--base-color", type=_color, default=d.base_color, metavar="R,G,B",
+                   help="albedo at the skin, linear, in [0, 1]")
+    g.add_argument("--tip-color", type=_color, default=d.tip_color, metavar="R,G,B",
+                   help="albedo at the tips, linear, in [0, 1]")
+    g.add_argument("--draw", choices=("instanced", "layers"), default=d.draw,
+                   help="one instanced call for all shells (default) or one call per layer node")
+    g.add_argument("--double-sided", action="store_true", help="draw back faces too (open meshes)")
+
+
+def params_from_args(args) -> FurParams:
+    return FurParams(layers=args.layers, frequency=args.frequency, length=args.length,
+                     softness=args.softness, seed=args.seed, wind=args.wind,
+                     wind_strength=args.wind_strength, noise=args.noise, tilt=args.tilt,
+                     tilt_mode=args.tilt_mode, fur_space=args.fur_space, base_color=args.base_color,
+                     tip_color=args.tip_color, draw=args.draw, double_sided=args.double_sided)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="furscene", description="Real-time procedural shell fur for any mesh.")
+    p.add_argument("--version", action="version", version=f"furscene {__version__}")
+    sub = p.add_subparsers(dest="command", parser_class=_Parser)
+    r = sub.add_parser("render", help="render a furry mesh headless to an image")
+    r.add_argument("mesh", help="'sphere', 'teapot', or a mesh file (OBJ, PLY, STL, OFF, GLB/glTF)")
+    r.add_argument("-o", "--output", required=True,
+                   help="output .png (8-bit) or .npy (float32 linear RGBA); with --frames, a %%d pattern")
+    r.add_argument("--size", type=_size, default=(640, 480), metavar="WxH", help="image size (default 640x480)")
+    r.add_argument("--time", type=_finite, default=0.0, help="scene time in seconds (default 0)")
+    r.add_argument("--supersample", type=int, default=1, metavar="K", help="render KxK larger and filter down")
+    r.add_argument("--frames", type=int, default=1, metavar="K",
+                   help="render K frames of the wind at 30 frames per second of scene time")
+    r.add_argument("--stats", action="store_true",
+                   help="print one JSON line: median and minimum ms per frame, GL renderer")
+    r.add_argument("--msaa", type=int, default=0, help="multisample count (default 0: off)")
+    r.add_argument("--background", type=_color, default=None, metavar="R,G,B",
+                   help="opaque background colour (default: transparent)")
+    add_fur_options(r)
+    return p
+
+
+def _render(args) -> int:
+    from .imageio import check_output_path, frame_paths, write_image
+
+    if args.frames < 1:
+        raise ParameterError(f"frames must be >= 1, got {args.frames}")
+    if args.supersample < 1:
+        raise ParameterError(f"supersample must be >= 1, got {args.supersample}")
+    params = params_from_args(args)
+    paths = frame_paths(args.output, args.frames)
+    for path in paths:
+        check_output_path(path)
+    width, height = args.size
+    from .renderer import check_size
+
+    check_size(width * args.supersample, height * args.supersample)
+
+    from .loading import load_mesh
+    mesh = load_mesh(args.mesh)
+
+    from .renderer import OffscreenRenderer
+    from .scene import default_scene
+    bg = (0.0, 0.0, 0.0, 0.0) if args.background is None else (*args.background, 1.0)
+    scene, fur = default_scene(mesh, params, width, height, bg_color=bg)
+    times_ms: List[float] = []
+    with OffscreenRenderer(width, height, msaa=args.msaa) as renderer:
+        for k, path in enumerate(paths):
+            t0 = time.perf_counter()
+            img = renderer.render(scene, time=args.time + k / 30.0, supersample=args.supersample)
+            times_ms.append((time.perf_counter() - t0) * 1e3)
+            write_image(path, img, alpha=args.background is None)
+        name = renderer.renderer_name
+    if args.stats:
+        warm = times_ms[1:] if len(times_ms) > 1 else times_ms
+        warm_sorted = sorted(warm)
+        mid = len(warm_sorted) // 2
+        median = (warm_sorted[mid] if len(warm_sorted) % 2 else
+                  0.5 * (warm_sorted[mid - 1] + warm_sorted[mid]))
+        print(json.dumps({
+            "ms_median": round(median, 3), "ms_min": round(warm_sorted[0], 3),
+            "frames": len(times_ms), "first_frame_excluded": len(times_ms) > 1,
+            "renderer": name, "width": width, "height": height, "supersample": args.supersample,
+            "layers": params.layers, "mesh": mesh.name, "faces": mesh.n_faces,
+        }))
+    return 0
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    """Entry point of the ``furscene`` console command; returns the exit code."""
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+        if args.command is None:
+            raise CliError("missing command (try 'furscene render sphere -o fur.png')")
+        if args.command == "render":
+            return _render(args)
+        raise CliError(f"unknown command {args.command!r}")
+    except (CliError, ValueError) as exc:
+        msg = " ".join(str(exc).split()) or type(exc).__name__
+        print(f"furscene: error: {msg}", file=sys.stderr)
+        return 2
+    except OSError as exc:
+        print(f"furscene: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("furscene: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

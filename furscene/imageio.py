@@ -1,0 +1,432 @@
+"""Writing and reading render output files (.png and .npy).
+
+Output paths are validated before any rendering starts
+(:func:`check_output_path`, :func:`frame_paths`), and files are written
+atomically (:func:`write_image`): a temporary file in the target directory
+is written, flushed and fsynced, then renamed onto the target, so a target
+is never half-written and an existing one survives a failed write.
+
+The renderer's framebuffer holds display-encoded colour (pyrender's shaders
+write ``pow(c, 1/2.2)``).  PNG files store it as 8-bit display values;
+``.npy`` files store float32 *linear* RGBA (``rgb ** 2.2``, alpha as is).
+"""
+import math
+import numbers
+import os
+import re
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+__all__ = [
+    "check_output_path",
+    "frame_paths",
+    "to_uint8",
+    "linear_from_display",
+    "display_from_linear",
+    "write_image",
+    "read_image",
+]
+
+DEFAULT_GAMMA = 2.2
+
+# "%%" (a literal percent) or a printf-style integer field: %d, %4d, %04d.
+_FIELD_RE = re.compile(r"%%|%(0?\d*)d")
+
+# Keep temporary names well under NAME_MAX (255) for long target names.
+_MAX_TEMP_STEM = 128
+
+
+def _fspath(path, what="path"):
+    """``os.fspath(path)`` as ``str``, with a ValueError for non-paths."""
+    try:
+        path = os.fspath(path)
+    except TypeError:
+        raise ValueError(f"{what} must be a str or os.PathLike, got {path!r}") from None
+    if isinstance(path, bytes):
+        path = os.fsdecode(path)
+    return path
+
+
+def _format_ext_list(allowed):
+    """``('.png', '.npy')`` -> ``'.png or .npy'``."""
+    allowed = list(allowed)
+    if len(allowed) <= 1:
+        return "".join(allowed)
+    return ", ".join(allowed[:-1]) + " or " + allowed[-1]
+
+
+def check_output_path(path, allowed=(".png", ".npy")):
+    """Validate an output file path before rendering.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file to be written.
+    allowed : sequence of str, optional
+        Accepted extensions, with the dot; compared case-insensitively.
+        Default ``(".png", ".npy")``.
+
+    Returns
+    -------
+    pathlib.Path
+        ``Path(path)``.
+
+    Raises
+    ------
+    ValueError
+        If the extension is not in ``allowed``, the parent directory does
+        not exist or is not writable, or ``path`` is an existing directory.
+    """
+    text = _fspath(path)
+    if isinstance(allowed, str):
+        allowed = (allowed,)
+    allowed = tuple(str(ext).lower() for ext in allowed)
+    p = Path(text)
+    ext = p.suffix.lower()
+    if ext not in allowed:
+        what = f"unsupported extension '{p.suffix}'" if p.suffix else "missing extension"
+        raise ValueError(f"cannot write '{text}': {what} (use {_format_ext_list(allowed)})")
+    if p.is_dir():
+        raise ValueError(f"cannot write '{text}': it is a directory")
+    parent = p.parent
+    if not parent.exists():
+        raise ValueError(f"cannot write '{text}': directory '{parent}' does not exist")
+    if not parent.is_dir():
+        raise ValueError(f"cannot write '{text}': '{parent}' is not a directory")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise ValueError(f"cannot write '{text}': directory '{parent}' is not writable")
+    return p
+
+
+def frame_paths(pattern, n, start=0):
+    """Output paths for ``n`` frames from a printf-style pattern.
+
+    The pattern holds one integer field -- ``%d``, ``%4d`` or ``%04d``
+    (``%0?\\d*d``) -- that is replaced by the frame number, formatted as
+    printf would.  ``%%`` is a literal percent; any other ``%`` is kept
+    as is.  With ``n == 1`` the field may be omitted.
+
+    Parameters
+    ----------
+    pattern : str or os.PathLike
+        E.g. ``"out/frame_%04d.png"``.
+    n : int
+        Number of frames, >= 1.
+    start : int, optional
+        Number of the first frame, >= 0.  Default 0.
+
+    Returns
+    -------
+    list of pathlib.Path, length n
+        Paths for frames ``start, start + 1, ..., start + n - 1``.
+
+    Raises
+    ------
+    ValueError
+        If ``n`` or ``start`` is invalid, the pattern has more than one
+        field, or it has none and ``n > 1``.
+    """
+    text = _fspath(pattern, "output pattern")
+    for name, value, minimum in (("frame count n", n, 1), ("first frame start", start, 0)):
+        if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral):
+            raise ValueError(f"{name} must be an integer, got {value!r}")
+        if value < minimum:
+            raise ValueError(f"{name} must be >= {minimum}, got {value}")
+    n, start = int(n), int(start)
+
+    pieces = []   # literal str pieces, and None where the field goes
+    field = None
+    n_fields = 0
+    pos = 0
+    for m in _FIELD_RE.finditer(text):
+        pieces.append(text[pos:m.start()])
+        if m.group(0) == "%%":
+            pieces.append("%")
+        else:
+            pieces.append(None)
+            field = "%" + m.group(1) + "d"
+            n_fields += 1
+        pos = m.end()
+    pieces.append(text[pos:])
+
+    if n_fields > 1:
+        raise ValueError(
+            f"output '{text}' has {n_fields} %d-style frame-number fields; use exactly one")
+    if n_fields == 0:
+        if n > 1:
+            raise ValueError(f"output '{text}' needs a %d-style frame number for {n} frames")
+        return [Path("".join(pieces))]
+    return [Path("".join(field % i if piece is None else piece for piece in pieces))
+            for i in range(start, start + n)]
+
+
+def to_uint8(rgba_float):
+    """Quantise display-encoded floats to 8 bits.
+
+    ``clip(rint(x * 255), 0, 255)``; NaN becomes 0, +inf 255, -inf 0.
+
+    Parameters
+    ----------
+    rgba_float : array_like of float, shape (H, W, C)
+        Display-encoded values, nominally in [0, 1].  Any shape is
+        accepted and kept.
+
+    Returns
+    -------
+    ndarray of uint8, same shape
+        Quantised values.
+
+    Raises
+    ------
+    ValueError
+        If the input is not a floating-point array.
+    """
+    x = np.asarray(rgba_float)
+    if not np.issubdtype(x.dtype, np.floating):
+        raise ValueError(f"to_uint8 needs a floating-point array, got dtype {x.dtype}")
+    scaled = np.rint(np.where(np.isnan(x), 0.0, x) * 255.0)
+    return np.clip(scaled, 0.0, 255.0).astype(np.uint8)
+
+
+def _gamma_map(rgb, exponent, name):
+    """``max(rgb, 0) ** exponent`` on the first 3 channels, others kept."""
+    x = np.asarray(rgb)
+    if x.ndim < 1 or x.shape[-1] not in (3, 4):
+        raise ValueError(f"{name} needs (..., 3) or (..., 4) colour, got shape {x.shape}")
+    if not np.issubdtype(x.dtype, np.floating):
+        x = x.astype(np.float64)
+    out = x.copy()
+    out[..., :3] = np.maximum(x[..., :3], 0) ** exponent
+    return out
+
+
+def _check_gamma(gamma):
+    if isinstance(gamma, (bool, np.bool_)) or not isinstance(gamma, numbers.Real) \
+            or not math.isfinite(gamma) or gamma <= 0:
+        raise ValueError(f"gamma must be a finite number > 0, got {gamma!r}")
+    return float(gamma)
+
+
+def linear_from_display(rgb, gamma=DEFAULT_GAMMA):
+    """Decode display-encoded colour to linear: ``max(rgb, 0) ** gamma``.
+
+    Parameters
+    ----------
+    rgb : array_like, shape (..., 3) or (..., 4)
+        Display-encoded colour; a 4th (alpha) channel is passed through.
+        Negative colour values are clipped to 0 first, so no NaN appears.
+    gamma : float, optional
+        Decoding exponent, finite and > 0.  Default 2.2.
+
+    Returns
+    -------
+    ndarray, same shape
+        Linear colour; floating dtype of the input (float64 for integer
+        input).
+
+    Raises
+    ------
+    ValueError
+        If the last axis is not 3 or 4 long, or ``gamma`` is invalid.
+    """
+    return _gamma_map(rgb, _check_gamma(gamma), "linear_from_display")
+
+
+def display_from_linear(rgb, gamma=DEFAULT_GAMMA):
+    """Encode linear colour for display: ``max(rgb, 0) ** (1 / gamma)``.
+
+    Parameters
+    ----------
+    rgb : array_like, shape (..., 3) or (..., 4)
+        Linear colour; a 4th (alpha) channel is passed through.  Negative
+        colour values are clipped to 0 first, so no NaN appears.
+    gamma : float, optional
+        Encoding gamma, finite and > 0.  Default 2.2.
+
+    Returns
+    -------
+    ndarray, same shape
+        Display-encoded colour; floating dtype of the input (float64 for
+        integer input).
+
+    Raises
+    ------
+    ValueError
+        If the last axis is not 3 or 4 long, or ``gamma`` is invalid.
+    """
+    return _gamma_map(rgb, 1.0 / _check_gamma(gamma), "display_from_linear")
+
+
+def _new_file_mode():
+    """Permission bits a plain ``open(path, 'w')`` would give a new file."""
+    try:
+        with open("/proc/self/status", encoding="ascii") as f:
+            for line in f:
+                if line.startswith("Umask:"):
+                    return 0o666 & ~int(line.split()[1], 8)
+    except (OSError, ValueError):
+        pass
+    mask = os.umask(0o022)   # no race-free way to read it elsewhere
+    os.umask(mask)
+    return 0o666 & ~mask
+
+
+def _fsync_dir(directory):
+    """Best-effort fsync of a directory so a rename is durable."""
+    try:
+        fd = os.open(directory, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
+
+
+def _atomic_write(target, write):
+    """Call ``write(fileobj)`` on a temp file, then rename it onto ``target``.
+
+    On any exception (including KeyboardInterrupt) the temp file is removed
+    and ``target`` is left untouched.
+    """
+    directory = target.parent
+    tmp = tempfile.NamedTemporaryFile(
+        dir=directory, delete=False,
+        prefix="." + target.name[:_MAX_TEMP_STEM] + ".", suffix=".tmp")
+    try:
+        with tmp:
+            write(tmp)
+            tmp.flush()
+            os.fsync(tmp.fileno())
+            try:   # NamedTemporaryFile creates 0600; give the usual mode
+                os.chmod(tmp.name, _new_file_mode())
+            except OSError:
+                pass
+        os.replace(tmp.name, target)
+    except BaseException:
+        try:
+            os.unlink(tmp.name)
+        except OSError:
+            pass
+        raise
+    _fsync_dir(directory)
+
+
+def write_image(path, rgba_float, alpha=True):
+    """Write a render to ``.png`` or ``.npy``, atomically.
+
+    Non-finite input values are replaced (NaN -> 0, +inf -> 1, -inf -> 0)
+    and counted, so the caller can warn; nothing is logged here.
+
+    * ``.png``: 8-bit RGBA, or RGB (alpha dropped, not composited) when
+      ``alpha`` is false, via Pillow (:func:`to_uint8`).
+    * ``.npy``: float32 (H, W, 4) *linear* RGBA
+      (:func:`linear_from_display` on RGB, alpha as given, finite values
+      not clipped to [0, 1]); ``alpha`` is ignored.
+
+    The data goes to a temporary file in the target's directory, is
+    flushed and fsynced, and is renamed onto the target with
+    :func:`os.replace`; on failure the temporary file is removed and an
+    existing target keeps its old contents.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        Output file; extension ``.png`` or ``.npy`` (any case).
+    rgba_float : array_like of float, shape (H, W, 4)
+        Display-encoded RGBA, top row first.
+    alpha : bool, optional
+        Keep the alpha channel in PNG output.  Default True.
+
+    Returns
+    -------
+    int
+        Number of non-finite input values that were replaced.
+
+    Raises
+    ------
+    ValueError
+        If the path is invalid (see :func:`check_output_path`) or the
+        array is not floating-point of shape (H, W, 4) with H, W >= 1.
+    OSError
+        If writing fails; the target is then unchanged.
+    """
+    target = check_output_path(path)
+    x = np.asarray(rgba_float)
+    if x.ndim != 3 or x.shape[2] != 4 or x.shape[0] < 1 or x.shape[1] < 1:
+        raise ValueError(f"write_image needs an (H, W, 4) RGBA array, got shape {x.shape}")
+    if not np.issubdtype(x.dtype, np.floating):
+        raise ValueError(f"write_image needs a floating-point array, got dtype {x.dtype}")
+    n_bad = int(x.size - np.count_nonzero(np.isfinite(x)))
+    if n_bad:
+        x = np.nan_to_num(x, nan=0.0, posinf=1.0, neginf=0.0)
+
+    if target.suffix.lower() == ".png":
+        from PIL import Image
+
+        pixels = to_uint8(x if alpha else x[..., :3])
+        image = Image.fromarray(np.ascontiguousarray(pixels))
+
+        def write(f):
+            image.save(f, format="PNG")
+    else:
+        linear = linear_from_display(x.astype(np.float64)).astype(np.float32)
+
+        def write(f):
+            np.save(f, linear, allow_pickle=False)
+
+    _atomic_write(target, write)
+    return n_bad
+
+
+def read_image(path):
+    """Read a file written by :func:`write_image`.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A ``.png`` (any mode Pillow can convert to RGBA; missing alpha
+        reads as 1) or a ``.npy`` holding linear (H, W, 3) or (H, W, 4)
+        colour.
+
+    Returns
+    -------
+    ndarray of float32, shape (H, W, 4)
+        Display-encoded RGBA, top row first; in [0, 1] for files written by
+        :func:`write_image` from [0, 1] input.
+
+    Raises
+    ------
+    ValueError
+        If the extension is not ``.png``/``.npy`` or a ``.npy`` file does
+        not hold a real (H, W, 3|4) array.
+    OSError
+        If the file cannot be read.
+    """
+    text = _fspath(path)
+    p = Path(text)
+    ext = p.suffix.lower()
+    if ext == ".png":
+        from PIL import Image
+
+        with Image.open(p) as image:
+            pixels = np.asarray(image.convert("RGBA"))
+        return pixels.astype(np.float32) / np.float32(255.0)
+    if ext == ".npy":
+        data = np.load(p, allow_pickle=False)
+        if data.ndim != 3 or data.shape[2] not in (3, 4) \
+                or not (np.issubdtype(data.dtype, np.floating)
+                        or np.issubdtype(data.dtype, np.integer)):
+            raise ValueError(
+                f"cannot read '{text}': expected a real (H, W, 3|4) array, "
+                f"got {data.dtype} {data.shape}")
+        data = data.astype(np.float64)
+        if data.shape[2] == 3:
+            data = np.concatenate([data, np.ones(data.shape[:2] + (1,))], axis=2)
+        return display_from_linear(data).astype(np.float32)
+    what = f"unsupported extension '{p.suffix}'" if p.suffix else "missing extension"
+    raise ValueError(f"cannot read '{text}': {what} (use .png or .npy)")

@@ -1,0 +1,214 @@
+"""Fur parameters: one validated, immutable object.
+
+Every field is checked when the object is made, so a bad value fails at the
+call that introduced it, with a message naming the field and the value
+(``layers must be >= 1, got 0``). Fields split in two kinds:
+
+* continuous values (frequency, length, colours, wind strength, ...) reach
+  the shaders as uniforms: changing them never recompiles anything;
+* switches (noise, wind, tilt mode, fur space, ...) change the shader code
+  and are emitted as defines by :func:`furscene.variant.shader_defines`.
+"""
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import math
+from dataclasses import dataclass
+from typing import Any, Tuple
+
+__all__ = ["FurParams", "ParameterError"]
+
+
+class ParameterError(ValueError):
+    """A fur parameter has a bad name, type or value."""
+
+
+Color = Tuple[float, float, float]
+
+
+@dataclass(frozen=True, init=False)
+class FurParams:
+    """Parameters of one furry object.
+
+    Build with keywords, ``FurParams(layers=30, frequency=250.0)``; derive a
+    changed copy with :meth:`replace`. Unknown names raise
+    :class:`ParameterError`.
+    """
+
+    layers: int = 30
+    """N, number of shells including the opaque skin (the report used 30)."""
+    frequency: float = 300.0
+    """f, strand density of ``|sin(2 f s) + sin(f t)|``: about f / pi hairs around the sphere."""
+    length: float = 0.08
+    """Fur length as a fraction of the mesh's bounding radius."""
+    softness: float = 1.4
+    """Hair edge softness: alpha = smoothstep(h, softness * h, x); 1 is a hard edge."""
+    seed: int = 0
+    """Seed of the Perlin noise texture."""
+    noise: bool = True
+    """Jitter the fur coordinates and vary the frequency with Perlin noise."""
+    noise_jitter: float = 2.5
+    """Noise jitter amplitude, in hair periods per unit of noise (the noise deviates about +-0.15)."""
+    noise_frequency_variation: float = 0.03
+    """Relative frequency variation from the noise; it shifts the phase f*s by up to
+    f * variation / 2, so large values warp the pattern (0.03 = +-1.5 %)."""
+    wind: bool = True
+    """Animate the strands with wind (compiled out when False)."""
+    wind_direction: Color = (1.0, 0.0, 0.35)
+    """World direction the wind blows towards (normalised; zero means no wind)."""
+    wind_strength: float = 0.8
+    """Tip bend angle in radians at full gust, saturating smoothly below 1.4 rad."""
+    wind_speed: float = 0.5
+    """Gusts per second."""
+    wind_wavenumber: float = 3.0
+    """Gust waves across one bounding radius along the wind direction."""
+    base_color: Color = (0.32, 0.32, 0.32)
+    """Albedo at the skin (linear RGB in [0, 1]); the report's grey by default."""
+    tip_color: Color = (0.78, 0.78, 0.78)
+    """Albedo at the hair tips (linear RGB in [0, 1])."""
+    ambient: float = 0.25
+    """Ambient factor."""
+    diffuse: float = 1.0
+    """Diffuse (Lambert) factor."""
+    specular: float = 0.25
+    """Blinn-Phong specular factor."""
+    shininess: float = 24.0
+    """Blinn-Phong exponent, >= 1."""
+    shadow: float = 0.6
+    """Attenuation of all light at the skin (1 - shadow), fading to none at the tips."""
+    tilt: float = 0.3
+    """How far the shading normal leans along the hair's gradient."""
+    tilt_mode: str = "analytic"
+    """'analytic' (gradient of the fur function in (s, t)) or 'derivatives' (the report's dFdx/dFdy)."""
+    fur_space: str = "auto"
+    """'uv' (the report's function over texture coordinates), 'solid' (3-D, no UVs needed) or 'auto'
+    ('uv' where the mesh has its own texture coordinates, else 'solid')."""
+    draw: str = "instanced"
+    """'instanced' (all shells of an object in one draw call) or 'layers' (one call per layer node)."""
+    double_sided: bool = False
+    """Draw back faces of skin and shells too (for open meshes seen from inside)."""
+
+    _CHOICES = {
+        "tilt_mode": ("analytic", "derivatives"),
+        "fur_space": ("auto", "uv", "solid"),
+        "draw": ("instanced", "layers"),
+    }
+    _LIMITS = {
+        # name: (low, high, low_inclusive); high is inclusive
+        "layers": (1, 1024, True),
+        "frequency": (0.0, 1e6, False),
+        "length": (0.0, 100.0, True),
+        "softness": (1.0, 100.0, True),
+        "seed": (0, 2**32 - 1, True),
+        "noise_jitter": (0.0, 100.0, True),
+        "noise_frequency_variation": (0.0, 1.0, True),
+        "wind_strength": (0.0, 1e4, True),
+        "wind_speed": (0.0, 1e4, True),
+        "wind_wavenumber": (0.0, 1e4, True),
+        "ambient": (0.0, 100.0, True),
+        "diffuse": (0.0, 100.0, True),
+        "specular": (0.0, 100.0, True),
+        "shininess": (1.0, 1e4, True),
+        "shadow": (0.0, 1.0, True),
+        "tilt": (0.0, 100.0, True),
+    }
+
+    def __init__(self, **kwargs: Any) -> None:
+        names = [f.name for f in dataclasses.fields(self)]
+        for key in kwargs:
+            if key not in names:
+                near = difflib.get_close_matches(key, names, n=1)
+                hint = f" (did you mean '{near[0]}'?)" if near else ""
+                raise ParameterError(f"unknown fur parameter '{key}'{hint}")
+        for f in dataclasses.fields(self):
+            value = kwargs.get(f.name, f.default)
+            object.__setattr__(self, f.name, self._check(f.name, f.type, value))
+
+    # -- validation -----------------------------------------------------
+    @classmethod
+    def _check(cls, name: str, kind: str, value: Any) -> Any:
+        if kind == "bool":
+            if not isinstance(value, bool):
+                raise ParameterError(f"{name} must be true or false, got {value!r}")
+            return value
+        if kind == "str":
+            if not isinstance(value, str) or value not in cls._CHOICES[name]:
+                choices = ", ".join(cls._CHOICES[name])
+                raise ParameterError(f"{name} must be one of {choices}, got {value!r}")
+            return value
+        if kind == "Color":
+            return cls._check_color(name, value)
+        if kind == "int":
+            if isinstance(value, bool) or not _is_integral(value):
+                raise ParameterError(f"{name} must be an integer, got {value!r}")
+            value = int(value)
+        else:
+            if isinstance(value, bool) or not _is_real(value):
+                raise ParameterError(f"{name} must be a number, got {value!r}")
+            value = float(value)
+            if not math.isfinite(value):
+                raise ParameterError(f"{name} must be finite, got {value!r}")
+        lo, hi, lo_incl = cls._LIMITS[name]
+        if value < lo or (value == lo and not lo_incl):
+            op = ">=" if lo_incl else ">"
+            raise ParameterError(f"{name} must be {op} {lo:g}, got {value!r}")
+        if value > hi:
+            raise ParameterError(f"{name} must be <= {hi:g}, got {value!r}")
+        return value
+
+    @staticmethod
+    def _check_color(name: str, value: Any) -> Color:
+        try:
+            items = tuple(value)
+        except TypeError:
+            raise ParameterError(f"{name} must be 3 numbers, got {value!r}") from None
+        if len(items) != 3 or not all(_is_real(v) and not isinstance(v, bool) for v in items):
+            raise ParameterError(f"{name} must be 3 numbers, got {value!r}")
+        items = tuple(float(v) for v in items)
+        if not all(math.isfinite(v) for v in items):
+            raise ParameterError(f"{name} must be finite, got {value!r}")
+        if name.endswith("_color") and not all(0.0 <= v <= 1.0 for v in items):
+            raise ParameterError(f"{name} must lie in [0, 1], got {value!r}")
+        return items
+
+    # -- derived --------------------------------------------------------
+    def replace(self, **changes: Any) -> "FurParams":
+        """A copy with some fields changed (validated like the constructor)."""
+        values = self.as_dict()
+        values.update(changes)
+        return FurParams(**values)
+
+    def as_dict(self) -> dict:
+        """All fields as a plain dict (colours as tuples)."""
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+
+    def __repr__(self) -> str:
+        changed = [
+            f"{f.name}={getattr(self, f.name)!r}"
+            for f in dataclasses.fields(self)
+            if getattr(self, f.name) != f.default
+        ]
+        return "FurParams(" + ", ".join(changed) + ")"
+
+
+def _is_integral(value: Any) -> bool:
+    try:
+        import numpy as np
+
+        if isinstance(value, np.integer):
+            return True
+    except ImportError:  # pragma: no cover
+        pass
+    return isinstance(value, int)
+
+
+def _is_real(value: Any) -> bool:
+    try:
+        import numpy as np
+
+        if isinstance(value, (np.integer, np.floating)):
+            return True
+    except ImportError:  # pragma: no cover
+        pass
+    return isinstance(value, (int, float))

@@ -1,0 +1,594 @@
+"""The fur renderer: framebuffers, GL state and the fur's draw calls.
+
+:class:`FurRenderer` draws a pyrender scene with furry objects into its own
+framebuffer in whatever GL context is current (the viewer's window or an
+offscreen EGL context); :class:`OffscreenRenderer` brings its own headless
+EGL context and returns images as arrays.
+
+Per furry object and frame the work is fixed: one program bind, about thirty
+uniforms, one draw call for the skin and one instanced call for all shells
+(or one per layer node with ``draw='layers'``, kept to measure the
+difference). Geometry and noise are uploaded once per mesh and per
+(noise layout, seed), never per frame.
+"""
+from __future__ import annotations
+
+import math
+import time as _time
+from dataclasses import dataclass, field
+from typing import Dict, List, Optional, Tuple
+
+import numpy as np
+
+from . import _gl_platform
+from OpenGL import GL
+
+from . import _pyrender
+from .imageio import display_from_linear, linear_from_display
+from .meshdata import MeshData
+from .noise import noise_layout, noise_texture
+from .params import ParameterError
+from .scene import FurNode
+from .variant import FRAGMENT_SHADER, VERTEX_SHADER, shader_defines
+
+__all__ = ["FurRenderer", "OffscreenRenderer", "RenderStats", "MAX_PIXELS"]
+
+MAX_PIXELS = 64 * 1024 * 1024
+"""Largest framebuffer (width x height, supersampling included) we allocate."""
+MAX_SIDE = 16384
+"""Largest framebuffer side (llvmpipe's limit)."""
+
+_FORMATS = {
+    "rgba8": (GL.GL_RGBA8, GL.GL_UNSIGNED_BYTE),
+    "rgba16f": (GL.GL_RGBA16F, GL.GL_HALF_FLOAT),
+    "rgba32f": (GL.GL_RGBA32F, GL.GL_FLOAT),
+}
+
+
+@dataclass
+class RenderStats:
+    """Counters of the GL work done, for tests and benchmarks."""
+
+    frames: int = 0
+    draw_calls: int = 0
+    mesh_uploads: int = 0
+    noise_uploads: int = 0
+    last_frame_draw_calls: int = 0
+
+    def as_dict(self) -> dict:
+        return dict(self.__dict__)
+
+
+# ---------------------------------------------------------------- GPU data
+class _GpuMesh:
+    """VAO with interleaved position, normal, tangent (xyzw), uv; uint32 indices."""
+
+    STRIDE = 12  # floats per vertex
+
+    def __init__(self, mesh: MeshData):
+        data = np.hstack([mesh.positions, mesh.normals, mesh.tangents, mesh.uvs]).astype(np.float32)
+        # texture coordinates far from the origin lose float32 precision in
+        # sin(f s); the fur function is periodic in whole tiles, so shift
+        # each coordinate by a whole number (the same for every vertex)
+        data[:, 10:12] -= np.floor(np.nanmin(mesh.uvs, axis=0)).astype(np.float32)
+        data = np.ascontiguousarray(data)
+        idx = np.ascontiguousarray(mesh.faces.astype(np.uint32).ravel())
+        self.count = int(idx.size)
+        self.n_vertices = int(mesh.n_vertices)
+        self.vao = GL.glGenVertexArrays(1)
+        GL.glBindVertexArray(self.vao)
+        self.vbo, self.ibo = GL.glGenBuffers(2)
+        GL.glBindBuffer(GL.GL_ARRAY_BUFFER, self.vbo)
+        GL.glBufferData(GL.GL_ARRAY_BUFFER, data.nbytes, data, GL.GL_STATIC_DRAW)
+        offset = 0
+        for loc, size in enumerate((3, 3, 4, 2)):
+            GL.glEnableVertexAttribArray(loc)
+            GL.glVertexAttribPointer(loc, size, GL.GL_FLOAT, GL.GL_FALSE, 4 * self.STRIDE,
+                                     GL.ctypes.c_void_p(4 * offset))
+            offset += size
+        GL.glBindBuffer(GL.GL_ELEMENT_ARRAY_BUFFER, self.ibo)
+        GL.glBufferData(GL.GL_ELEMENT_ARRAY_BUFFER, idx.nbytes, idx, GL.GL_STATIC_DRAW)
+        GL.glBindVertexArray(0)
+
+    def delete(self) -> None:
+        GL.glDeleteVertexArrays(1, [self.vao])
+        GL.glDeleteBuffers(2, [self.vbo, self.ibo])
+
+
+def _upload_noise(tex: np.ndarray) -> int:
+    tid = GL.glGenTextures(1)
+    GL.glBindTexture(GL.GL_TEXTURE_2D, tid)
+    size = tex.shape[0]
+    GL.glTexImage2D(GL.GL_TEXTURE_2D, 0, GL.GL_RGBA16F, size, size, 0, GL.GL_RGBA, GL.GL_FLOAT,
+                    np.ascontiguousarray(tex, np.float32))
+    GL.glTexParameteri(GL.GL_TEXTURE_2D, GL.GL_TEXTURE_WRAP_S, GL.GL_REPEAT)
+    GL.glTexParameteri(GL.GL_TEXTURE_2D, GL.GL_TEXTURE_WRAP_T, GL.GL_REPEAT)
+    GL.glTexParameteri(GL.GL_TEXTURE_2D, GL.GL_TEXTURE_MIN_FILTER, GL.GL_LINEAR)
+    GL.glTexParameteri(GL.GL_TEXTURE_2D, GL.GL_TEXTURE_MAG_FILTER, GL.GL_LINEAR)
+    GL.glBindTexture(GL.GL_TEXTURE_2D, 0)
+    return tid
+
+
+class _Framebuffer:
+    """Colour + depth target, optionally multisampled, resolved to a texture."""
+
+    def __init__(self, width: int, height: int, samples: int, color_format: str):
+        self.width, self.height, self.samples = width, height, samples
+        internal, _ = _FORMATS[color_format]
+        self.color_format = color_format
+        # resolve target: what is read back and what post passes sample
+        self.fbo = GL.glGenFramebuffers(1)
+        self.color_tex = GL.glGenTextures(1)
+        GL.glBindTexture(GL.GL_TEXTURE_2D, self.color_tex)
+        GL.glTexImage2D(GL.GL_TEXTURE_2D, 0, internal, width, height, 0, GL.GL_RGBA, GL.GL_FLOAT, None)
+        for p in (GL.GL_TEXTURE_MIN_FILTER, GL.GL_TEXTURE_MAG_FILTER):
+            GL.glTexParameteri(GL.GL_TEXTURE_2D, p, GL.GL_NEAREST)
+        for p in (GL.GL_TEXTURE_WRAP_S, GL.GL_TEXTURE_WRAP_T):
+            GL.glTexParameteri(GL.GL_TEXTURE_2D, p, GL.GL_CLAMP_TO_EDGE)
+        GL.glBindTexture(GL.GL_TEXTURE_2D, 0)
+        self.depth_rb = GL.glGenRenderbuffers(1)
+        GL.glBindRenderbuffer(GL.GL_RENDERBUFFER, self.depth_rb)
+        GL.glRenderbufferStorage(GL.GL_RENDERBUFFER, GL.GL_DEPTH_COMPONENT24, width, height)
+        GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, self.fbo)
+        GL.glFramebufferTexture2D(GL.GL_FRAMEBUFFER, GL.GL_COLOR_ATTACHMENT0, GL.GL_TEXTURE_2D,
+                                  self.color_tex, 0)
+        GL.glFramebufferRenderbuffer(GL.GL_FRAMEBUFFER, GL.GL_DEPTH_ATTACHMENT, GL.GL_RENDERBUFFER,
+                                     self.depth_rb)
+        self._check("resolve")
+        self.fbo_ms = None
+        self.rb_ms: Tuple[int, ...] = ()
+        if samples > 1:
+            color_rb, depth_rb = GL.glGenRenderbuffers(2)
+            GL.glBindRenderbuffer(GL.GL_RENDERBUFFER, color_rb)
+            GL.glRenderbufferStorageMultisample(GL.GL_RENDERBUFFER, samples, internal, width, height)
+            GL.glBindRenderbuffer(GL.GL_RENDERBUFFER, depth_rb)
+            GL.glRenderbufferStorageMultisample(GL.GL_RENDERBUFFER, samples, GL.GL_DEPTH_COMPONENT24,
+                                                width, height)
+            self.fbo_ms = GL.glGenFramebuffers(1)
+            GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, self.fbo_ms)
+            GL.glFramebufferRenderbuffer(GL.GL_FRAMEBUFFER, GL.GL_COLOR_ATTACHMENT0, GL.GL_RENDERBUFFER,
+                                         color_rb)
+            GL.glFramebufferRenderbuffer(GL.GL_FRAMEBUFFER, GL.GL_DEPTH_ATTACHMENT, GL.GL_RENDERBUFFER,
+                                         depth_rb)
+            self._check("multisample")
+            self.rb_ms = (color_rb, depth_rb)
+        GL.glBindRenderbuffer(GL.GL_RENDERBUFFER, 0)
+        GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, 0)
+
+    def _check(self, what: str) -> None:
+        status = GL.glCheckFramebufferStatus(GL.GL_FRAMEBUFFER)
+        if status != GL.GL_FRAMEBUFFER_COMPLETE:
+            raise RuntimeError(f"{what} framebuffer {self.width}x{self.height} "
+                               f"({self.color_format}, {self.samples} samples) incomplete: {status}")
+
+    @property
+    def draw_fbo(self) -> int:
+        return self.fbo_ms if self.fbo_ms is not None else self.fbo
+
+    def resolve(self) -> None:
+        if self.fbo_ms is None:
+            return
+        GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, self.fbo_ms)
+        GL.glBindFramebuffer(GL.GL_DRAW_FRAMEBUFFER, self.fbo)
+        w, h = self.width, self.height
+        GL.glBlitFramebuffer(0, 0, w, h, 0, 0, w, h, GL.GL_COLOR_BUFFER_BIT, GL.GL_LINEAR)
+        GL.glBlitFramebuffer(0, 0, w, h, 0, 0, w, h, GL.GL_DEPTH_BUFFER_BIT, GL.GL_NEAREST)
+
+    def read(self) -> np.ndarray:
+        """(H, W, 4) float32, top row first."""
+        GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, self.fbo)
+        GL.glPixelStorei(GL.GL_PACK_ALIGNMENT, 1)
+        buf = GL.glReadPixels(0, 0, self.width, self.height, GL.GL_RGBA, GL.GL_FLOAT)
+        img = np.frombuffer(buf, dtype=np.float32).reshape(self.height, self.width, 4)
+        return np.ascontiguousarray(img[::-1])
+
+    def delete(self) -> None:
+        GL.glDeleteFramebuffers(1, [self.fbo])
+        GL.glDeleteTextures([self.color_tex])
+        GL.glDeleteRenderbuffers(1, [self.depth_rb])
+        if self.fbo_ms is not None:
+            GL.glDeleteFramebuffers(1, [self.fbo_ms])
+            GL.glDeleteRenderbuffers(2, list(self.rb_ms))
+
+
+# ---------------------------------------------------------------- renderer
+def check_size(width: int, height: int) -> Tuple[int, int]:
+    """Validate a framebuffer size; raises ParameterError naming the limit."""
+    for name, v in (("width", width), ("height", height)):
+        if isinstance(v, bool) or not isinstance(v, (int, np.integer)):
+            raise ParameterError(f"{name} must be an integer, got {v!r}")
+        if v < 1:
+            raise ParameterError(f"{name} must be >= 1, got {v}")
+        if v > MAX_SIDE:
+            raise ParameterError(f"{name} must be <= {MAX_SIDE} (the GL limit), got {v}")
+    if width * height > MAX_PIXELS:
+        raise ParameterError(f"image of {width}x{height} pixels is over the limit of {MAX_PIXELS} pixels "
+                             "(furscene.renderer.MAX_PIXELS); render smaller or with less supersampling")
+    return int(width), int(height)
+
+
+class FurRenderer:
+    """Draws pyrender scenes with furry objects in the current GL context.
+
+    Parameters
+    ----------
+    width, height : int
+        Framebuffer size in pixels.
+    msaa : int
+        Multisample count for geometry edges (0 or 1 = off). pyrender's own
+        offscreen renderer uses 4; the fur's hairs are shaded once per pixel
+        either way.
+    color_format : {'rgba16f', 'rgba32f', 'rgba8'}
+        Colour target. Floating point keeps 30+ blended layers from
+        banding; 'rgba8' is exactly pyrender's target.
+    """
+
+    def __init__(self, width: int = 640, height: int = 480, msaa: int = 4,
+                 color_format: str = "rgba16f"):
+        if color_format not in _FORMATS:
+            raise ParameterError(f"color_format must be one of {', '.join(_FORMATS)}, got {color_format!r}")
+        if isinstance(msaa, bool) or not isinstance(msaa, int) or msaa < 0 or msaa > 16:
+            raise ParameterError(f"msaa must be an integer in [0, 16], got {msaa!r}")
+        self.width, self.height = check_size(width, height)
+        self.msaa = msaa
+        self.color_format = color_format
+        self.stats = RenderStats()
+        self._renderer = _pyrender.SceneRenderer(self.width, self.height)
+        self._fb: Optional[_Framebuffer] = None
+        self._meshes: Dict[str, _GpuMesh] = {}
+        self._noise: Dict[Tuple[int, int, int], int] = {}
+        self._frame: dict = {}
+        self.only_layer: Optional[int] = None
+        """Diagnostic: draw just this one shell layer of every furry object, no skin."""
+        self.renderer_name = GL.glGetString(GL.GL_RENDERER).decode(errors="replace")
+
+    # -- public ---------------------------------------------------------
+    @property
+    def program_cache(self) -> _pyrender.FurProgramCache:
+        return self._renderer.program_cache
+
+    def resize(self, width: int, height: int) -> None:
+        """Change the framebuffer size (reallocated on the next render)."""
+        width, height = check_size(width, height)
+        if (width, height) != (self.width, self.height):
+            self.width, self.height = width, height
+            self._renderer.resize(width, height)
+            if self._fb is not None:
+                self._fb.delete()
+                self._fb = None
+
+    def render(self, scene, time: float = 0.0) -> None:
+        """Draw ``scene`` at scene time ``time`` (seconds) into the framebuffer."""
+        if not isinstance(time, (int, float, np.floating, np.integer)) or not math.isfinite(time):
+            raise ParameterError(f"time must be a finite number of seconds, got {time!r}")
+        if scene.main_camera_node is None:
+            raise ParameterError("scene has no camera to render from")
+        fb = self._framebuffer()
+        GL.glBindFramebuffer(GL.GL_DRAW_FRAMEBUFFER, fb.draw_fbo)
+        GL.glViewport(0, 0, self.width, self.height)
+        GL.glEnable(GL.GL_DEPTH_TEST)
+        GL.glDepthMask(GL.GL_TRUE)
+        GL.glDepthFunc(GL.GL_LESS)
+        GL.glDepthRange(0.0, 1.0)
+        GL.glClearColor(*[float(c) for c in scene.bg_color])
+        GL.glClear(GL.GL_COLOR_BUFFER_BIT | GL.GL_DEPTH_BUFFER_BIT)
+        if self.msaa > 1:
+            GL.glEnable(GL.GL_MULTISAMPLE)
+        else:
+            GL.glDisable(GL.GL_MULTISAMPLE)
+        fur_roots = [n for n in scene.mesh_nodes if isinstance(n, FurNode)]
+        calls_before = self.stats.draw_calls
+        self._begin_frame(scene, time)
+        self._renderer.forward(scene, fur_roots, self._draw_fur)
+        fb.resolve()
+        GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, 0)
+        self.stats.frames += 1
+        self.stats.last_frame_draw_calls = self.stats.draw_calls - calls_before
+
+    def shell_positions(self, scene, node: FurNode, time: float = 0.0) -> np.ndarray:
+        """World positions of every shell vertex as the vertex shader computes them.
+
+        Captured with transform feedback (nothing is drawn), for testing the
+        strand geometry against :func:`furscene.furmath.strand_offset`.
+
+        Returns
+        -------
+        (N, n_vertices, 3) float32, layer 0 (the skin) first.
+        """
+        self._begin_frame(scene, time)
+        gm = self._gpu_mesh(node.mesh_data)
+        n_layers = len(node.layer_nodes)
+        program = self.program_cache.get_fur_program(
+            VERTEX_SHADER, FRAGMENT_SHADER,
+            shader_defines(node.params, node.fur_space, skin=False, n_lights=self._frame["lights"][0]),
+            transform_feedback=("v_world_pos",))
+        program._bind()
+        V, P = self._renderer.camera_matrices(scene)
+        self._set_uniforms(program, scene, node, V, P, n_layers)
+        program.set_uniform("u_layer_first", 0)
+        nbytes = n_layers * gm.n_vertices * 3 * 4
+        buf = GL.glGenBuffers(1)
+        GL.glBindBuffer(GL.GL_TRANSFORM_FEEDBACK_BUFFER, buf)
+        GL.glBufferData(GL.GL_TRANSFORM_FEEDBACK_BUFFER, nbytes, None, GL.GL_STATIC_READ)
+        GL.glBindBufferBase(GL.GL_TRANSFORM_FEEDBACK_BUFFER, 0, buf)
+        GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, self._framebuffer().fbo)
+        GL.glBindVertexArray(gm.vao)
+        GL.glEnable(GL.GL_RASTERIZER_DISCARD)
+        GL.glBeginTransformFeedback(GL.GL_POINTS)
+        GL.glDrawArraysInstanced(GL.GL_POINTS, 0, gm.n_vertices, n_layers)
+        GL.glEndTransformFeedback()
+        GL.glDisable(GL.GL_RASTERIZER_DISCARD)
+        GL.glBindVertexArray(0)
+        out = np.empty(n_layers * gm.n_vertices * 3, np.float32)
+        ptr = GL.glMapBufferRange(GL.GL_TRANSFORM_FEEDBACK_BUFFER, 0, nbytes, GL.GL_MAP_READ_BIT)
+        GL.ctypes.memmove(out.ctypes.data, ptr, nbytes)
+        GL.glUnmapBuffer(GL.GL_TRANSFORM_FEEDBACK_BUFFER)
+        GL.glBindBufferBase(GL.GL_TRANSFORM_FEEDBACK_BUFFER, 0, 0)
+        GL.glDeleteBuffers(1, [buf])
+        GL.glUseProgram(0)
+        return out.reshape(n_layers, gm.n_vertices, 3)
+
+    def wind_uniforms(self, scene, node: FurNode, time: float) -> Optional[dict]:
+        """The wind as the shader gets it (world units), or None without wind."""
+        params = node.params
+        if not params.wind:
+            return None
+        M = scene.get_pose(node)
+        scale = abs(float(np.linalg.det(M[:3, :3]))) ** (1.0 / 3.0)
+        d = np.asarray(params.wind_direction, float)
+        norm = float(np.linalg.norm(d))
+        return {
+            "direction": d / norm if norm > 0 else np.zeros(3),
+            "strength": params.wind_strength if norm > 0 else 0.0,
+            # the phase is reduced in float64 so huge times stay smooth
+            "phase": math.fmod(2.0 * math.pi * params.wind_speed * float(time), 2.0 * math.pi),
+            "wavenumber": params.wind_wavenumber,
+            "center": (M @ np.append(node.mesh_data.center, 1.0))[:3],
+            "radius": node.mesh_data.radius * scale,
+        }
+
+    def read(self) -> np.ndarray:
+        """The last frame, (H, W, 4) float32 display-encoded RGBA, top row first."""
+        if self._fb is None:
+            raise RuntimeError("nothing rendered yet")
+        return self._fb.read()
+
+    @property
+    def color_texture(self) -> int:
+        """GL name of the resolved colour texture (for the viewer's passes)."""
+        return self._framebuffer().color_tex
+
+    @property
+    def framebuffer(self) -> int:
+        """GL name of the resolved framebuffer (for blitting to a window)."""
+        return self._framebuffer().fbo
+
+    def delete(self) -> None:
+        """Free every GL object this renderer made."""
+        for m in self._meshes.values():
+            m.delete()
+        self._meshes.clear()
+        if self._noise:
+            GL.glDeleteTextures(list(self._noise.values()))
+        self._noise.clear()
+        if self._fb is not None:
+            self._fb.delete()
+            self._fb = None
+        self._renderer.delete()
+
+    # -- internals ------------------------------------------------------
+    def _framebuffer(self) -> _Framebuffer:
+        if self._fb is None:
+            self._fb = _Framebuffer(self.width, self.height, self.msaa if self.msaa > 1 else 0,
+                                    self.color_format)
+        return self._fb
+
+    def _gpu_mesh(self, mesh: MeshData) -> _GpuMesh:
+        key = mesh.fingerprint()
+        gm = self._meshes.get(key)
+        if gm is None:
+            gm = self._meshes[key] = _GpuMesh(mesh)
+            self.stats.mesh_uploads += 1
+        return gm
+
+    def _noise_texture(self, frequency: float, seed: int) -> int:
+        size, cells = noise_layout(frequency)
+        key = (size, cells, seed)
+        tid = self._noise.get(key)
+        if tid is None:
+            tid = self._noise[key] = _upload_noise(noise_texture(frequency, seed))
+            self.stats.noise_uploads += 1
+        return tid
+
+    @staticmethod
+    def _lights(scene) -> Tuple[int, np.ndarray, np.ndarray]:
+        import pyrender
+
+        vecs, rads = [], []
+        for node in sorted(scene.light_nodes, key=lambda n: (n.name or "", id(n))):
+            light = node.light
+            pose = scene.get_pose(node)
+            if isinstance(light, pyrender.DirectionalLight):
+                d = pose[:3, 2]
+                vecs.append([*(d / max(np.linalg.norm(d), 1e-30)), 0.0])
+            else:  # point and spot lights (a spot's cone is ignored)
+                vecs.append([*pose[:3, 3], 1.0])
+            rads.append(np.asarray(light.color, float) * float(light.intensity))
+        n = min(len(vecs), 8)
+        vec = np.zeros((8, 4), np.float32)
+        rad = np.zeros((8, 3), np.float32)
+        if n:
+            vec[:n] = np.asarray(vecs[:n])
+            rad[:n] = np.asarray(rads[:n])
+        return n, vec, rad
+
+    def _begin_frame(self, scene, time: float) -> None:
+        self._frame = {"time": float(time), "lights": self._lights(scene),
+                       "cam_pos": scene.get_pose(scene.main_camera_node)[:3, 3].copy(),
+                       "ambient": np.asarray(scene.ambient_light, np.float32)}
+
+    def _draw_fur(self, scene, node: FurNode, V, P, opaque: bool) -> None:
+        params = node.params
+        n_layers = len(node.layer_nodes)
+        if self.only_layer is not None:
+            first, count = (self.only_layer, 1) if (not opaque and 0 < self.only_layer < n_layers) else (0, 0)
+        elif opaque:
+            first, count = 0, min(1, n_layers)
+        else:
+            # layers that cannot contribute are not drawn: with no length
+            # every shell coincides with the skin
+            first, count = 1, (n_layers - 1 if node.length_object > 0.0 else 0)
+        if count <= 0:
+            return
+        mesh = node.mesh_data
+        gm = self._gpu_mesh(mesh)
+        program = self.program_cache.get_fur_program(
+            VERTEX_SHADER, FRAGMENT_SHADER, shader_defines(params, node.fur_space, skin=opaque,
+                                                            n_lights=self._frame["lights"][0]))
+        program._bind()
+        self._set_uniforms(program, scene, node, V, P, n_layers)
+        GL.glBindVertexArray(gm.vao)
+        GL.glPolygonMode(GL.GL_FRONT_AND_BACK, GL.GL_FILL)
+        if params.double_sided:
+            GL.glDisable(GL.GL_CULL_FACE)
+        else:
+            GL.glEnable(GL.GL_CULL_FACE)
+            GL.glCullFace(GL.GL_BACK)
+        if opaque:
+            GL.glDisable(GL.GL_BLEND)
+            GL.glDepthMask(GL.GL_TRUE)
+        else:
+            GL.glEnable(GL.GL_BLEND)
+            # colour: "over"; alpha: coverage accumulates correctly
+            GL.glBlendFuncSeparate(GL.GL_SRC_ALPHA, GL.GL_ONE_MINUS_SRC_ALPHA,
+                                   GL.GL_ONE, GL.GL_ONE_MINUS_SRC_ALPHA)
+            GL.glDepthMask(GL.GL_FALSE)
+        if opaque or params.draw == "instanced":
+            program.set_uniform("u_layer_first", first)
+            GL.glDrawElementsInstanced(GL.GL_TRIANGLES, gm.count, GL.GL_UNSIGNED_INT, None, count)
+            self.stats.draw_calls += 1
+        else:
+            # one call per layer node, from the inside out, each at its pose
+            for layer_node in node.layer_nodes[first:first + count]:
+                program.set_uniform("u_layer_first", layer_node.layer)
+                self._set_model(program, scene.get_pose(layer_node))
+                GL.glDrawElementsInstanced(GL.GL_TRIANGLES, gm.count, GL.GL_UNSIGNED_INT, None, 1)
+                self.stats.draw_calls += 1
+        GL.glDepthMask(GL.GL_TRUE)
+        GL.glBindVertexArray(0)
+
+    @staticmethod
+    def _set_model(program, M: np.ndarray) -> float:
+        M3 = M[:3, :3]
+        det = float(np.linalg.det(M3))
+        if not math.isfinite(det) or abs(det) < 1e-300:
+            raise ParameterError("furry object's pose is singular (zero scale)")
+        program.set_uniform("u_model", M)
+        program.set_uniform("u_normal_matrix", np.linalg.inv(M3).T)
+        return abs(det) ** (1.0 / 3.0)
+
+    def _set_uniforms(self, program, scene, node: FurNode, V, P, n_layers: int) -> None:
+        params, mesh, frame = node.params, node.mesh_data, self._frame
+        M = scene.get_pose(node)
+        scale = self._set_model(program, M)
+        set_ = program.set_uniform
+        set_("u_view_proj", P @ V)
+        set_("u_layers", n_layers)
+        set_("u_length", node.length_object * scale)
+        set_("u_frequency", params.frequency)
+        set_("u_softness", params.softness)
+        wind = self.wind_uniforms(scene, node, frame["time"])
+        if wind is not None:
+            set_("u_wind_dir", wind["direction"])
+            set_("u_wind_strength", wind["strength"])
+            set_("u_wind_phase", wind["phase"])
+            set_("u_wind_wavenumber", wind["wavenumber"])
+            set_("u_center", wind["center"])
+            set_("u_radius", wind["radius"])
+        n, vec, rad = frame["lights"]
+        for i in range(n):
+            set_(f"u_light_vec[{i}]", vec[i])
+            set_(f"u_light_radiance[{i}]", rad[i])
+        set_("u_ambient_light", frame["ambient"])
+        set_("u_cam_pos", frame["cam_pos"])
+        set_("u_base_color", params.base_color)
+        set_("u_tip_color", params.tip_color)
+        set_("u_ambient", params.ambient)
+        set_("u_diffuse", params.diffuse)
+        set_("u_specular", params.specular)
+        set_("u_shininess", params.shininess)
+        set_("u_shadow", params.shadow)
+        set_("u_tilt", params.tilt)
+        set_("u_obj_center", mesh.center)
+        set_("u_obj_radius", mesh.radius)
+        if params.noise:
+            GL.glActiveTexture(GL.GL_TEXTURE0)
+            GL.glBindTexture(GL.GL_TEXTURE_2D, self._noise_texture(params.frequency, params.seed))
+            set_("u_noise", 0)
+            set_("u_noise_jitter", params.noise_jitter)
+            set_("u_noise_freq_var", params.noise_frequency_variation)
+
+
+class OffscreenRenderer(FurRenderer):
+    """A :class:`FurRenderer` with its own headless EGL context.
+
+    ``render`` returns the image: (H, W, 4) float32 display-encoded RGBA.
+    """
+
+    def __init__(self, width: int = 640, height: int = 480, msaa: int = 4,
+                 color_format: str = "rgba16f"):
+        _gl_platform.require_egl()
+        self._platform = _pyrender.egl_context(width, height)
+        super().__init__(width, height, msaa=msaa, color_format=color_format)
+
+    def render(self, scene, time: float = 0.0, supersample: int = 1) -> np.ndarray:
+        """Render and read back; ``supersample`` K renders K x K larger and box-filters down
+        (in linear light)."""
+        if isinstance(supersample, bool) or not isinstance(supersample, (int, np.integer)) or supersample < 1:
+            raise ParameterError(f"supersample must be an integer >= 1, got {supersample!r}")
+        self._platform.make_current()
+        w, h = self.width, self.height
+        if supersample == 1:
+            super().render(scene, time)
+            return self.read()
+        check_size(w * supersample, h * supersample)
+        try:
+            self.resize(w * supersample, h * supersample)
+            super().render(scene, time)
+            big = self.read()
+        finally:
+            self.resize(w, h)
+        return downsample(big, supersample)
+
+    def delete(self) -> None:
+        if getattr(self, "_platform", None) is None:
+            return
+        self._platform.make_current()
+        super().delete()
+        self._platform.delete_context()
+        self._platform = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.delete()
+
+
+def downsample(img: np.ndarray, k: int) -> np.ndarray:
+    """Box-filter a display-encoded (kH, kW, 4) image by k, averaging in linear light."""
+    H, W = img.shape[0] // k, img.shape[1] // k
+    lin = linear_from_display(img)
+    lin = lin[:H * k, :W * k].reshape(H, k, W, k, 4).mean(axis=(1, 3))
+    return display_from_linear(lin).astype(np.float32)
+
+
+def timed_frames(renderer: OffscreenRenderer, scene, times) -> List[float]:
+    """Milliseconds per frame (render + finish) for each scene time."""
+    out = []
+    for t in times:
+        t0 = _time.perf_counter()
+        FurRenderer.render(renderer, scene, t)
+        GL.glFinish()
+        out.append((_time.perf_counter() - t0) * 1e3)
+    return out

@@ -1,0 +1,245 @@
+"""Furry objects as ordinary parts of a pyrender scene graph.
+
+A furry object is one parent :class:`FurNode` (it carries the base mesh,
+the fur parameters and an invisible proxy mesh that gives pyrender its
+bounds) with one child :class:`FurLayerNode` per layer: layer 0 is the
+opaque skin, layers 1..N-1 the transparent shells. Plain meshes, lights and
+cameras sit beside it and render exactly as pyrender renders them.
+
+Nothing here touches GL: the nodes are data, and
+:class:`furscene.renderer.FurRenderer` draws them.
+"""
+from __future__ import annotations
+
+import math
+import weakref
+from typing import Optional, Sequence
+
+import numpy as np
+
+from . import _gl_platform  # noqa: F401  (chooses the GL platform before pyrender loads OpenGL)
+import pyrender
+
+from . import _pyrender  # noqa: F401  (NumPy 2 fix for pyrender.Mesh.bounds)
+from .meshdata import MeshData
+from .params import FurParams, ParameterError
+
+__all__ = ["FurNode", "FurLayerNode", "add_fur", "default_scene", "frame_camera",
+           "default_light_pose", "look_at"]
+
+
+class FurLayerNode(pyrender.Node):
+    """One layer of a furry object (a transform-only child of its FurNode).
+
+    Attributes
+    ----------
+    layer : int
+        0 for the skin, 1..N-1 for the shells, from the inside out.
+    """
+
+    def __init__(self, layer: int, name: Optional[str] = None):
+        super().__init__(name=name)
+        self.layer = int(layer)
+
+    def __repr__(self) -> str:
+        return f"FurLayerNode(layer={self.layer}, name={self.name!r})"
+
+
+class FurNode(pyrender.Node):
+    """The parent node of a furry object.
+
+    Parameters
+    ----------
+    mesh : MeshData
+        The base mesh, with normals, tangents and texture coordinates
+        (:func:`furscene.loading.load_mesh` makes one from anything).
+    params : FurParams, optional
+        Fur parameters (defaults if omitted).
+    name : str, optional
+        Node name; the layer nodes are named ``{name}/layer{k}``.
+    matrix : (4, 4) float, optional
+        Local pose.
+    """
+
+    def __init__(self, mesh: MeshData, params: Optional[FurParams] = None,
+                 name: Optional[str] = None, matrix: Optional[np.ndarray] = None):
+        if not isinstance(mesh, MeshData):
+            raise ParameterError(f"mesh must be a furscene MeshData, got {type(mesh).__name__} "
+                                 "(use furscene.load_mesh)")
+        params = FurParams() if params is None else params
+        if not isinstance(params, FurParams):
+            raise ParameterError(f"params must be FurParams, got {type(params).__name__}")
+        name = name or mesh.name
+        self._mesh_data = mesh
+        self._params = params
+        self._scene_ref = None
+        super().__init__(name=name, mesh=self._proxy_mesh(mesh, params),
+                         matrix=np.eye(4) if matrix is None else matrix)
+        self.children = [FurLayerNode(k, f"{name}/layer{k}") for k in range(params.layers)]
+
+    # -- data -----------------------------------------------------------
+    @property
+    def mesh_data(self) -> MeshData:
+        """The base mesh."""
+        return self._mesh_data
+
+    @property
+    def params(self) -> FurParams:
+        """The fur parameters; assign a new FurParams to change them."""
+        return self._params
+
+    @params.setter
+    def params(self, value: FurParams) -> None:
+        if not isinstance(value, FurParams):
+            raise ParameterError(f"params must be FurParams, got {type(value).__name__}")
+        old = self._params
+        self._params = value
+        if value.layers != old.layers:
+            self._set_layer_count(value.layers)
+        if value.length != old.length:
+            _pyrender.set_points(self.mesh, self._proxy_corners(self._mesh_data, value))
+
+    @property
+    def layer_nodes(self) -> Sequence[FurLayerNode]:
+        """The layer nodes, skin first."""
+        return [c for c in self.children if isinstance(c, FurLayerNode)]
+
+    @property
+    def fur_space(self) -> str:
+        """'uv' or 'solid': where the fur function is evaluated for this mesh."""
+        space = self._params.fur_space
+        if space == "auto":
+            return "uv" if self._mesh_data.uv_source == "mesh" else "solid"
+        return space
+
+    @property
+    def length_object(self) -> float:
+        """Fur length in the mesh's own units."""
+        return self._params.length * self._mesh_data.radius
+
+    def _set_layer_count(self, n: int) -> None:
+        scene = self._scene_ref() if self._scene_ref is not None else None
+        layers = self.layer_nodes
+        if scene is not None and scene.has_node(self):
+            for node in layers[n:]:
+                scene.remove_node(node)
+            for k in range(len(layers), n):
+                scene.add_node(FurLayerNode(k, f"{self.name}/layer{k}"), parent_node=self)
+        else:
+            keep = [c for c in self.children if not isinstance(c, FurLayerNode)]
+            self.children = keep + layers[:n] + [
+                FurLayerNode(k, f"{self.name}/layer{k}") for k in range(len(layers), n)]
+
+    @staticmethod
+    def _proxy_corners(mesh: MeshData, params: FurParams) -> np.ndarray:
+        lo, hi = mesh.bounds
+        pad = params.length * mesh.radius
+        return np.array([[x, y, z] for x in (lo[0] - pad, hi[0] + pad)
+                         for y in (lo[1] - pad, hi[1] + pad)
+                         for z in (lo[2] - pad, hi[2] + pad)])
+
+    @classmethod
+    def _proxy_mesh(cls, mesh: MeshData, params: FurParams) -> pyrender.Mesh:
+        # pyrender needs a mesh for bounds and centroid; it never draws this
+        # one (is_visible=False), the fur renderer does the drawing.
+        prim = pyrender.Primitive(positions=cls._proxy_corners(mesh, params),
+                                  mode=pyrender.constants.GLTF.POINTS)
+        return pyrender.Mesh([prim], name=f"{mesh.name}-fur-bounds", is_visible=False)
+
+    def __repr__(self) -> str:
+        return (f"FurNode(name={self.name!r}, mesh={self._mesh_data.name!r}, "
+                f"layers={len(self.layer_nodes)}, fur_space={self.fur_space!r}, params={self._params!r})")
+
+
+def add_fur(scene: pyrender.Scene, mesh: MeshData, params: Optional[FurParams] = None,
+            pose: Optional[np.ndarray] = None, name: Optional[str] = None,
+            parent_node: Optional[pyrender.Node] = None) -> FurNode:
+    """Add a furry object to a pyrender scene and return its :class:`FurNode`.
+
+    Parameters
+    ----------
+    scene : pyrender.Scene
+    mesh : MeshData
+        From :func:`furscene.load_mesh` (``"sphere"``, ``"teapot"``, a file
+        path or a ``trimesh.Trimesh``).
+    params : FurParams, optional
+    pose : (4, 4) float, optional
+        World pose of the object.
+    """
+    node = FurNode(mesh, params, name=name, matrix=pose)
+    scene.add_node(node, parent_node=parent_node)
+    node._scene_ref = weakref.ref(scene)
+    return node
+
+
+# ------------------------------------------------------------------ framing
+def look_at(eye, target, up=(0.0, 1.0, 0.0)) -> np.ndarray:
+    """(4, 4) camera pose at ``eye`` looking at ``target`` (OpenGL: -Z forward)."""
+    eye = np.asarray(eye, float)
+    target = np.asarray(target, float)
+    f = target - eye
+    f /= np.linalg.norm(f)
+    up = np.asarray(up, float)
+    if abs(np.dot(f, up / np.linalg.norm(up))) > 0.999:
+        up = np.array([0.0, 0.0, 1.0])
+    r = np.cross(f, up)
+    r /= np.linalg.norm(r)
+    u = np.cross(r, f)
+    pose = np.eye(4)
+    pose[:3, 0], pose[:3, 1], pose[:3, 2], pose[:3, 3] = r, u, -f, eye
+    return pose
+
+
+VIEW_DIRECTION = (0.0, 0.35, 1.0)
+"""Default direction from the object to the camera: front, a little above."""
+LIGHT_DIRECTION = (0.5, 0.9, 0.8)
+"""Default direction from the object to the light: upper front right."""
+
+
+def frame_camera(center, radius, width, height, yfov=math.radians(40.0),
+                 direction=VIEW_DIRECTION):
+    """A camera and pose that frame a bounding sphere.
+
+    Returns
+    -------
+    camera : pyrender.PerspectiveCamera
+    pose : (4, 4) float
+    """
+    aspect = width / height
+    half = min(yfov, 2.0 * math.atan(math.tan(yfov / 2.0) * aspect)) / 2.0
+    dist = radius / math.sin(half) * 1.08
+    d = np.asarray(direction, float)
+    d /= np.linalg.norm(d)
+    center = np.asarray(center, float)
+    # a tight near/far range keeps depth precise at any scale
+    camera = pyrender.PerspectiveCamera(yfov=yfov, aspectRatio=aspect,
+                                        znear=max(dist - 2.0 * radius, dist * 1e-3),
+                                        zfar=dist + 2.0 * radius)
+    return camera, look_at(center + dist * d, center)
+
+
+def default_light_pose(direction=LIGHT_DIRECTION) -> np.ndarray:
+    """Pose of a directional light shining from ``direction`` onto the origin."""
+    d = np.asarray(direction, float)
+    d /= np.linalg.norm(d)
+    return look_at(d, np.zeros(3))
+
+
+def default_scene(mesh: MeshData, params: Optional[FurParams] = None, width: int = 640,
+                  height: int = 480, light_intensity: float = 3.0,
+                  bg_color=(0.0, 0.0, 0.0, 0.0)):
+    """A scene with one furry object, a framing camera and a light from the upper front.
+
+    Returns
+    -------
+    scene : pyrender.Scene
+    fur : FurNode
+    """
+    scene = pyrender.Scene(bg_color=bg_color, ambient_light=(0.0, 0.0, 0.0))
+    fur = add_fur(scene, mesh, params)
+    radius = mesh.radius * (1.0 + fur.params.length)
+    camera, pose = frame_camera(mesh.center, radius, width, height)
+    scene.add(camera, pose=pose, name="camera")
+    scene.add(pyrender.DirectionalLight(color=np.ones(3), intensity=light_intensity),
+              pose=default_light_pose(), name="light")
+    return scene, fur

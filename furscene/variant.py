@@ -1,0 +1,49 @@
+"""The fur's shader variant: which code a furry object compiles.
+
+A define exists only where code changes (a feature on or off, a mode); all
+continuous values are uniforms (:mod:`furscene.renderer` sets them). This is
+the only function that builds the fur's defines, so the program cache key,
+the compiled code and the tests agree on what a switch removes.
+"""
+from __future__ import annotations
+
+from typing import Dict
+
+from .params import FurParams
+
+__all__ = ["shader_defines", "VERTEX_SHADER", "FRAGMENT_SHADER", "MAX_LIGHTS"]
+
+MAX_LIGHTS = 8
+"""Most scene lights the fur shades with (the nearest by name order beyond that are dropped)."""
+
+VERTEX_SHADER = "fur_shell.vert"
+FRAGMENT_SHADER = "fur_shell.frag"
+
+
+def shader_defines(params: FurParams, fur_space: str, skin: bool, n_lights: int = 1) -> Dict[str, int]:
+    """Defines for one furry object's skin (``skin=True``) or shells.
+
+    Parameters
+    ----------
+    params : FurParams
+    fur_space : {'uv', 'solid'}
+        Resolved fur space of the object (see :attr:`FurNode.fur_space`).
+    skin : bool
+        The opaque layer 0 (alpha 1, no fur function test).
+    n_lights : int
+        Number of scene lights (0 to 8): the lighting loop is unrolled for it.
+    """
+    if fur_space not in ("uv", "solid"):
+        raise ValueError(f"fur_space must be 'uv' or 'solid', got {fur_space!r}")
+    defines: Dict[str, int] = {"FUR_N_LIGHTS": max(0, min(int(n_lights), MAX_LIGHTS))}
+    if params.wind:
+        defines["FUR_WIND"] = 1
+    if params.noise:
+        defines["FUR_NOISE"] = 1
+    if fur_space == "solid":
+        defines["FUR_SOLID"] = 1
+    if params.tilt > 0.0:
+        defines["FUR_TILT_ANALYTIC" if params.tilt_mode == "analytic" else "FUR_TILT_DERIVATIVES"] = 1
+    if skin:
+        defines["FUR_SKIN"] = 1
+    return defines

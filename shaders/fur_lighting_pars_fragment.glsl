@@ -1,0 +1,47 @@
+// fur_lighting_pars_fragment.glsl: ambient + Lambert diffuse + Blinn-Phong
+// specular from the scene's pyrender lights, attenuated on lower layers.
+// Radiance = colour * intensity as in pyrender's own shader, and the
+// diffuse term carries the same 1/pi, so a furry and a plain object under
+// the same light are equally bright.
+
+// FUR_N_LIGHTS (a define: the loop is unrolled for the scene's light count)
+#ifndef FUR_N_LIGHTS
+#define FUR_N_LIGHTS 1
+#endif
+
+#if FUR_N_LIGHTS > 0
+uniform vec4 u_light_vec[FUR_N_LIGHTS];      // xyz: direction to light (w=0) or position (w=1)
+uniform vec3 u_light_radiance[FUR_N_LIGHTS];
+#endif
+uniform vec3 u_ambient_light;                  // the scene's ambient light
+uniform vec3 u_cam_pos;
+
+uniform vec3 u_base_color;     // albedo at the skin
+uniform vec3 u_tip_color;      // albedo at the tips
+uniform float u_ambient;       // ambient factor
+uniform float u_diffuse;       // diffuse factor
+uniform float u_specular;      // specular factor
+uniform float u_shininess;     // Blinn-Phong exponent, >= 1
+uniform float u_shadow;        // attenuation at the skin, in [0, 1]
+
+vec3 fur_shade(vec3 n, vec3 pos, float h)
+{
+    vec3 albedo = mix(u_base_color, u_tip_color, h);
+    float atten = 1.0 - u_shadow * (1.0 - h);
+    vec3 v = safe_normalize(u_cam_pos - pos, n);
+    vec3 c = albedo * (u_ambient + u_ambient_light);
+#if FUR_N_LIGHTS > 0
+    for (int i = 0; i < FUR_N_LIGHTS; ++i) {
+        vec3 l = u_light_vec[i].w > 0.5 ? u_light_vec[i].xyz - pos : u_light_vec[i].xyz;
+        float d2 = max(dot(l, l), 1e-30);
+        l = safe_normalize(l, n);
+        // point lights fall off with 1/d^2, as pyrender's do
+        vec3 radiance = u_light_radiance[i] / (u_light_vec[i].w > 0.5 ? d2 : 1.0);
+        float ndl = max(dot(n, l), 0.0);
+        vec3 hv = safe_normalize(l + v, n);
+        float spec = ndl > 0.0 ? pow(max(dot(n, hv), 0.0), u_shininess) : 0.0;
+        c += radiance * (albedo * (u_diffuse / FUR_PI) * ndl + u_specular * spec);
+    }
+#endif
+    return c * atten;
+}

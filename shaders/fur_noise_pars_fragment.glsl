@@ -1,0 +1,30 @@
+// fur_noise_pars_fragment.glsl: the precomputed Perlin noise texture
+// (tileable, RGBA = s jitter, t jitter, frequency variation, spare).
+
+uniform sampler2D u_noise;
+uniform float u_noise_jitter;     // jitter amplitude, in hair periods
+uniform float u_noise_freq_var;   // relative frequency variation
+
+// Jittered coordinates and local frequency for the UV fur function.
+vec2 noise_jitter_uv(vec2 st, float f, out float f_local)
+{
+    vec4 nz = textureLod(u_noise, st, 0.0);
+    f_local = f * (1.0 + u_noise_freq_var * (nz.b - 0.5));
+    // one hair period along t is 2 pi / f
+    return st + (nz.rg - 0.5) * (u_noise_jitter * 2.0 * FUR_PI / f);
+}
+
+// Triplanar jitter of the object-space point for the solid fur function.
+vec3 noise_jitter_solid(vec3 q, vec3 n, float f, out float f_local)
+{
+    vec3 aw = abs(n);
+    aw /= max(aw.x + aw.y + aw.z, 1e-6);
+    // the noise texture tiles once per bounding radius
+    vec4 nx = textureLod(u_noise, q.yz, 0.0);
+    vec4 ny = textureLod(u_noise, q.zx, 0.0);
+    vec4 nq = textureLod(u_noise, q.xy, 0.0);
+    vec4 nz = aw.x * nx + aw.y * ny + aw.z * nq;
+    f_local = f * (1.0 + u_noise_freq_var * (nz.b - 0.5));
+    vec3 j = vec3(nq.r, nx.g, ny.r) - 0.5;
+    return q + j * (u_noise_jitter * 2.0 * FUR_PI * FUR_PI / f);
+}

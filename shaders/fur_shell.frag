@@ -1,0 +1,83 @@
+#version 330 core
+// fur_shell.frag: alpha from the fur function at the layer's height, and
+// per-pixel lighting with the normal tilted along the hair's gradient.
+//
+// Defines (code that changes): FUR_NOISE, FUR_SOLID (3-D fur, no UVs),
+// FUR_TILT_ANALYTIC or FUR_TILT_DERIVATIVES, FUR_SKIN (opaque layer 0).
+
+#include "fur_common.glsl"
+#include "fur_function_pars.glsl"
+#include "fur_lighting_pars_fragment.glsl"
+#ifdef FUR_NOISE
+#include "fur_noise_pars_fragment.glsl"
+#endif
+
+in vec3 v_world_pos;
+in vec3 v_normal;
+in vec3 v_tangent;
+in vec3 v_binormal;
+in vec2 v_uv;
+in vec3 v_obj_pos;
+flat in float v_h;
+
+uniform mat3 u_normal_matrix; // inverse transpose of the model's 3x3
+uniform float u_tilt;       // how far the normal leans along the hair gradient
+uniform vec3 u_obj_center;  // object-space centre (solid fur)
+uniform float u_obj_radius; // object-space bounding radius (solid fur)
+
+out vec4 frag_color;
+
+void main()
+{
+    vec3 n = safe_normalize(v_normal, vec3(0.0, 0.0, 1.0));
+    vec3 T = safe_normalize(v_tangent, vec3(1.0, 0.0, 0.0));
+    vec3 B = safe_normalize(v_binormal, vec3(0.0, 1.0, 0.0));
+    float f = u_frequency;
+
+#ifdef FUR_SOLID
+    vec3 q = (v_obj_pos - u_obj_center) / max(u_obj_radius, 1e-30);
+  #ifdef FUR_NOISE
+    q = noise_jitter_solid(q, n, f, f);
+  #endif
+    FurValue3 fv = fur_value_solid(q, f);
+    float x = fv.x;
+  #ifdef FUR_TILT_ANALYTIC
+    // a gradient maps to world space by the inverse transpose; keep its size
+    vec3 gw = u_normal_matrix * fv.grad;
+    gw *= length(fv.grad) / max(length(gw), 1e-30);
+    vec3 lean = gw - n * dot(n, gw);
+  #endif
+#else
+    vec2 st = v_uv;
+  #ifdef FUR_NOISE
+    st = noise_jitter_uv(st, f, f);
+  #endif
+    FurValue fv = fur_value_uv(st, f);
+    float x = fv.x;
+  #ifdef FUR_TILT_ANALYTIC
+    vec3 lean = fv.grad.x * T + fv.grad.y * B;
+  #endif
+#endif
+
+#ifdef FUR_TILT_DERIVATIVES
+    // the report's way: screen-space derivatives of the continuous value
+    vec3 lean = dFdx(x) * T + dFdy(x) * B;
+#endif
+
+#ifdef FUR_SKIN
+    float alpha = 1.0;
+#else
+    float alpha = fur_alpha(x, v_h);
+#endif
+
+    // the normal leans away from the hair's centre (where x peaks)
+#if defined(FUR_TILT_ANALYTIC) || defined(FUR_TILT_DERIVATIVES)
+    vec3 nt = safe_normalize(n - u_tilt * lean, n);
+#else
+    vec3 nt = n;
+#endif
+    vec3 c = fur_shade(nt, v_world_pos, v_h);
+    // pyrender's display encoding, so fur and plain meshes share a framebuffer
+    frag_color = vec4(pow(max(c, vec3(0.0)), vec3(1.0 / 2.2)), alpha);
+    frag_color = clamp(frag_color, 0.0, 1.0);
+}

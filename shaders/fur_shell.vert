@@ -1,0 +1,50 @@
+#version 330 core
+// fur_shell.vert: one shell of the fur (or every shell, instanced).
+// Layer k of N (k = 0 is the skin) sits at normalised height h = k / N on
+// its strand; the strand starts at the base mesh vertex.
+
+#include "fur_common.glsl"
+#include "fur_wind_pars_vertex.glsl"
+
+layout(location = 0) in vec3 a_position;
+layout(location = 1) in vec3 a_normal;
+layout(location = 2) in vec4 a_tangent;   // xyz tangent, w handedness
+layout(location = 3) in vec2 a_uv;
+
+uniform mat4 u_model;
+uniform mat3 u_normal_matrix;   // inverse transpose of u_model's 3x3
+uniform mat4 u_view_proj;
+uniform int u_layers;           // N
+uniform int u_layer_first;      // layer of instance 0
+
+out vec3 v_world_pos;
+out vec3 v_normal;
+out vec3 v_tangent;
+out vec3 v_binormal;
+out vec2 v_uv;
+out vec3 v_obj_pos;
+flat out float v_h;
+
+void main()
+{
+    int layer = u_layer_first + gl_InstanceID;
+    float h = float(layer) / float(max(u_layers, 1));
+
+    vec3 p0 = (u_model * vec4(a_position, 1.0)).xyz;
+    vec3 n = safe_normalize(u_normal_matrix * a_normal, vec3(0.0, 0.0, 1.0));
+    vec3 t = mat3(u_model) * a_tangent.xyz;
+    t = safe_normalize(t - n * dot(n, t), abs(n.x) < 0.9 ? safe_normalize(cross(n, vec3(1.0, 0.0, 0.0)), vec3(0.0, 1.0, 0.0))
+                                                          : safe_normalize(cross(n, vec3(0.0, 1.0, 0.0)), vec3(0.0, 0.0, 1.0)));
+    float w = a_tangent.w < 0.0 ? -1.0 : 1.0;
+
+    vec3 p = p0 + strand_offset(p0, n, h);
+
+    v_world_pos = p;
+    v_normal = n;
+    v_tangent = t;
+    v_binormal = w * cross(n, t);
+    v_uv = a_uv;
+    v_obj_pos = a_position;
+    v_h = h;
+    gl_Position = u_view_proj * vec4(p, 1.0);
+}
