@@ -1,0 +1,197 @@
+"""Immutable triangle-mesh container with per-vertex tangent frames and UVs.
+
+:class:`MeshData` is what every loader and primitive in furscene produces and
+what the renderer consumes. It is pure numpy: no GL objects live here.
+"""
+from __future__ import annotations
+
+import hashlib
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+
+__all__ = ["MeshData", "UV_SOURCES"]
+
+#: Allowed values of :attr:`MeshData.uv_source`.
+UV_SOURCES = ("mesh", "generated")
+
+# Tolerance for "unit length" and "orthogonal" checks on stored frames. Loose
+# enough for frames that went through float32 (files, GPU read-back).
+_FRAME_TOL = 1e-3
+
+
+def _as_array(name, value, dtype, width):
+    """Return `value` as a C-contiguous, read-only copy of shape (k, width)."""
+    try:
+        arr = np.array(value, dtype=dtype, order="C", copy=True)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name}: cannot convert to {np.dtype(dtype).name} array ({exc})") from None
+    if arr.ndim != 2 or arr.shape[1] != width:
+        raise ValueError(f"{name}: expected shape (k, {width}), got {arr.shape}")
+    return arr
+
+
+@dataclass(frozen=True, eq=False)
+class MeshData:
+    """A triangle mesh with unit normals, tangent frames and texture coordinates.
+
+    All arrays are copied on construction, cast to float64 / int32,
+    C-contiguous and read-only, so a ``MeshData`` can be shared and cached
+    safely (see :meth:`fingerprint`).
+
+    Parameters
+    ----------
+    positions : (n, 3) array_like of float
+        Vertex positions.
+    normals : (n, 3) array_like of float
+        Unit vertex normals.
+    tangents : (n, 4) array_like of float
+        ``xyz`` is a unit tangent orthogonal to the normal (pointing along
+        increasing texture ``s``); ``w`` is the handedness, +1 or -1, so that
+        the binormal (along increasing ``t``) is ``B = w * cross(n, t)``.
+    uvs : (n, 2) array_like of float
+        Texture coordinates ``(s, t)``.
+    faces : (m, 3) array_like of int
+        Vertex indices per triangle, counter-clockwise seen from the front.
+        ``m >= 1``.
+    name : str, optional
+        Display name.
+    uv_source : {"mesh", "generated"}, optional
+        ``"mesh"`` when the UVs came with the file or are analytic,
+        ``"generated"`` when furscene invented them (see
+        :func:`furscene.uvgen.generate_uvs`); the renderer then uses a solid
+        (3-D) fur function instead of the UVs.
+
+    Raises
+    ------
+    ValueError
+        If a field has the wrong shape or type, holds non-finite values, the
+        frames are not unit / orthogonal, ``w`` is not +-1, a face index is
+        out of range, there is no face, or all vertices coincide.
+    """
+
+    positions: np.ndarray
+    normals: np.ndarray
+    tangents: np.ndarray
+    uvs: np.ndarray
+    faces: np.ndarray
+    name: str = "mesh"
+    uv_source: str = "mesh"
+
+    def __post_init__(self):
+        positions = _as_array("positions", self.positions, np.float64, 3)
+        n = positions.shape[0]
+        normals = _as_array("normals", self.normals, np.float64, 3)
+        tangents = _as_array("tangents", self.tangents, np.float64, 4)
+        uvs = _as_array("uvs", self.uvs, np.float64, 2)
+        for fname, arr in (("normals", normals), ("tangents", tangents), ("uvs", uvs)):
+            if arr.shape[0] != n:
+                raise ValueError(f"{fname}: expected {n} rows (one per position), got {arr.shape[0]}")
+        for fname, arr in (("positions", positions), ("normals", normals),
+                           ("tangents", tangents), ("uvs", uvs)):
+            bad = ~np.isfinite(arr).all(axis=1)
+            if bad.any():
+                raise ValueError(f"{fname}: {int(bad.sum())} rows hold non-finite values "
+                                 f"(first at row {int(np.argmax(bad))})")
+
+        nlen = np.linalg.norm(normals, axis=1)
+        bad = np.abs(nlen - 1.0) > _FRAME_TOL
+        if bad.any():
+            i = int(np.argmax(bad))
+            raise ValueError(f"normals: {int(bad.sum())} are not unit length (row {i} has length {nlen[i]:.6g})")
+        tlen = np.linalg.norm(tangents[:, :3], axis=1)
+        bad = np.abs(tlen - 1.0) > _FRAME_TOL
+        if bad.any():
+            i = int(np.argmax(bad))
+            raise ValueError(f"tangents: {int(bad.sum())} xyz are not unit length (row {i} has length {tlen[i]:.6g})")
+        ndott = np.abs(np.einsum("ij,ij->i", normals, tangents[:, :3]))
+        bad = ndott > _FRAME_TOL
+        if bad.any():
+            i = int(np.argmax(bad))
+            raise ValueError(f"tangents: {int(bad.sum())} are not orthogonal to the normal "
+                             f"(row {i} has |n.t| = {ndott[i]:.6g})")
+        bad = np.abs(tangents[:, 3]) != 1.0
+        if bad.any():
+            i = int(np.argmax(bad))
+            raise ValueError(f"tangents: w must be +1 or -1, row {i} has w = {tangents[i, 3]!r}")
+
+        faces_in = np.asarray(self.faces)
+        if faces_in.size and not np.issubdtype(faces_in.dtype, np.integer):
+            raise ValueError(f"faces: expected an integer array, got dtype {faces_in.dtype}")
+        faces = _as_array("faces", faces_in if faces_in.size else faces_in.reshape(-1, 3), np.int64, 3)
+        if faces.shape[0] == 0:
+            raise ValueError("faces: mesh has no faces")
+        lo, hi = int(faces.min()), int(faces.max())
+        if lo < 0 or hi >= n:
+            raise ValueError(f"faces: index out of range [0, {n}): min {lo}, max {hi}")
+        faces = faces.astype(np.int32)
+
+        if not isinstance(self.name, str):
+            raise ValueError(f"name: expected a str, got {type(self.name).__name__}")
+        if self.uv_source not in UV_SOURCES:
+            raise ValueError(f"uv_source: expected one of {UV_SOURCES}, got {self.uv_source!r}")
+        if np.ptp(positions, axis=0).max() <= 0.0:
+            raise ValueError(f"positions: all {n} vertices coincide, the mesh has no extent")
+
+        for fname, arr in (("positions", positions), ("normals", normals), ("tangents", tangents),
+                           ("uvs", uvs), ("faces", faces)):
+            arr.setflags(write=False)
+            object.__setattr__(self, fname, arr)
+
+    @property
+    def n_vertices(self) -> int:
+        """int : Number of vertices ``n``."""
+        return int(self.positions.shape[0])
+
+    @property
+    def n_faces(self) -> int:
+        """int : Number of triangles ``m``."""
+        return int(self.faces.shape[0])
+
+    @cached_property
+    def bounds(self) -> np.ndarray:
+        """(2, 3) ndarray of float64 : Axis-aligned bounding box, rows min and max (read-only)."""
+        b = np.stack([self.positions.min(axis=0), self.positions.max(axis=0)])
+        b.setflags(write=False)
+        return b
+
+    @cached_property
+    def center(self) -> np.ndarray:
+        """(3,) ndarray of float64 : Centre of the bounding box (read-only)."""
+        c = self.bounds.mean(axis=0)
+        c.setflags(write=False)
+        return c
+
+    @cached_property
+    def radius(self) -> float:
+        """float : Largest distance of a vertex from :attr:`center` (> 0)."""
+        return float(np.linalg.norm(self.positions - self.center, axis=1).max())
+
+    def fingerprint(self) -> str:
+        """Content hash, usable as a cache key for GPU buffers and derived data.
+
+        Returns
+        -------
+        str
+            Hex SHA-1 over the shape and bytes of every array plus
+            ``uv_source`` (which changes how the renderer treats the UVs).
+            ``name`` is not included: renaming a mesh does not invalidate
+            its caches.
+        """
+        cached = self.__dict__.get("_fingerprint")
+        if cached is None:
+            h = hashlib.sha1()
+            for arr in (self.positions, self.normals, self.tangents, self.uvs, self.faces):
+                h.update(repr((arr.dtype.str, arr.shape)).encode())
+                h.update(arr.tobytes())
+            h.update(self.uv_source.encode())
+            cached = h.hexdigest()
+            # Frozen dataclass: write the memo straight into the instance dict.
+            self.__dict__["_fingerprint"] = cached
+        return cached
+
+    def __repr__(self) -> str:
+        return (f"MeshData(name={self.name!r}, n_vertices={self.n_vertices}, "
+                f"n_faces={self.n_faces}, uv_source={self.uv_source!r}, "
+                f"radius={self.radius:.6g})")

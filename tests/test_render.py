@@ -1,0 +1,202 @@
+"""Rendering invariants, each computed from first principles.
+
+- a shell's alpha read back from the GPU equals the fur formula in numpy;
+- the vertex shader's strand geometry equals furmath's and keeps its spacing;
+- zero length renders like the bare skin; same inputs give the same bytes;
+- error against the converged reference shrinks as N grows;
+- switched-off features are compiled out; nothing is rebuilt or re-uploaded
+  per frame; instanced and per-layer drawing give the same image.
+"""
+from __future__ import annotations
+
+import numpy as np
+import pyrender
+import pytest
+
+from furscene import furmath
+from furscene.meshdata import MeshData
+from furscene.params import FurParams
+from furscene.primitives import uv_sphere
+from furscene.scene import add_fur, default_scene, look_at
+
+
+def plane_mesh(n: int = 8) -> MeshData:
+    """The unit square in z = 0, uv = (x, y), facing +z."""
+    g = np.linspace(0.0, 1.0, n + 1)
+    x, y = np.meshgrid(g, g)
+    pos = np.stack([x.ravel(), y.ravel(), np.zeros(x.size)], axis=1)
+    idx = np.arange((n + 1) ** 2).reshape(n + 1, n + 1)
+    a, b, c, d = idx[:-1, :-1].ravel(), idx[:-1, 1:].ravel(), idx[1:, 1:].ravel(), idx[1:, :-1].ravel()
+    faces = np.concatenate([np.stack([a, b, c], 1), np.stack([a, c, d], 1)])
+    k = len(pos)
+    return MeshData(positions=pos, normals=np.tile([0.0, 0.0, 1.0], (k, 1)),
+                    tangents=np.tile([1.0, 0.0, 0.0, 1.0], (k, 1)), uvs=pos[:, :2].copy(),
+                    faces=faces, name="plane")
+
+
+def ortho_plane_scene(params: FurParams):
+    """The plane seen straight on by an orthographic camera: pixel centres map to uv exactly."""
+    scene = pyrender.Scene(bg_color=(0.0, 0.0, 0.0, 0.0))
+    fur = add_fur(scene, plane_mesh(), params)
+    cam = pyrender.OrthographicCamera(xmag=0.5, ymag=0.5, znear=0.01, zfar=10.0)
+    scene.add(cam, pose=look_at((0.5, 0.5, 2.0), (0.5, 0.5, 0.0)))
+    scene.add(pyrender.DirectionalLight(intensity=3.0), pose=look_at((0, 0, 1), (0, 0, 0)))
+    return scene, fur
+
+
+@pytest.mark.parametrize("layer", [1, 5, 12, 23])
+def test_shell_alpha_matches_formula(gl, layer):
+    size = 128
+    N, f = 24, 60.0
+    params = FurParams(layers=N, frequency=f, noise=False, wind=False, length=0.01)
+    scene, _ = ortho_plane_scene(params)
+    gl.resize(size, size)
+    gl.only_layer = layer
+    try:
+        img = gl.render(scene)
+    finally:
+        gl.only_layer = None
+    s = (np.arange(size) + 0.5) / size
+    t = 1.0 - (np.arange(size) + 0.5) / size   # top row first
+    S, T = np.meshgrid(s, t)
+    x, _ = furmath.fur_value_uv(S, T, f)
+    expected = furmath.fur_alpha(x, layer / N, params.softness)
+    diff = np.abs(img[..., 3] - expected)
+    assert np.isfinite(img).all()
+    assert (diff <= 2.0 / 255.0).mean() >= 0.999, f"max diff {diff.max():.4f}"
+    # the test can fail: a different layer's formula is far off
+    wrong = furmath.fur_alpha(x, (layer + 3) / N, params.softness)
+    assert (np.abs(img[..., 3] - wrong) <= 2.0 / 255.0).mean() < 0.99
+
+
+@pytest.mark.parametrize("strength,time", [(0.0, 0.0), (0.8, 0.37), (50.0, 123.4), (2.0, 1e6)])
+def test_strand_geometry_matches_numpy_and_keeps_spacing(gl, strength, time):
+    mesh = uv_sphere(segments=16, rings=8)
+    N = 9
+    params = FurParams(layers=N, length=0.3, wind_strength=strength, wind=True)
+    scene, fur = default_scene(mesh, params, 64, 48)
+    got = gl.shell_positions(scene, fur, time=time).astype(float)
+    wind = gl.wind_uniforms(scene, fur, time)
+    L = fur.length_object
+    expected = np.stack([mesh.positions + furmath.strand_offset(mesh.positions, mesh.normals, h, L, wind)
+                         for h in furmath.layer_heights(N)])
+    assert np.abs(got - expected).max() < 1e-5
+    assert np.allclose(got[0], mesh.positions, atol=1e-6)        # the skin stays on the mesh
+    steps = np.linalg.norm(np.diff(got, axis=0), axis=2)          # (N-1, n_vertices)
+    # equal arcs of a circle have equal chords: the spacing along each strand is constant
+    assert np.abs(steps - steps.mean(axis=0)).max() < 1e-5
+    # and the strand does not stretch: no chord is longer than its arc L / N
+    assert steps.max() <= L / N + 1e-6
+    if strength > 0:
+        straight = np.stack([mesh.positions + h * L * mesh.normals for h in furmath.layer_heights(N)])
+        assert np.abs(got - straight).max() > 0.01 * L             # the wind does bend it
+
+
+def test_wind_animates_and_no_wind_is_static(gl):
+    mesh = uv_sphere(segments=24, rings=12)
+    gl.resize(96, 72)
+    scene, fur = default_scene(mesh, FurParams(layers=8, noise=False), 96, 72)
+    a, b = gl.render(scene, 0.0), gl.render(scene, 0.5)
+    assert np.abs(a - b).max() > 0.05
+    fur.params = fur.params.replace(wind=False)
+    a, b = gl.render(scene, 0.0), gl.render(scene, 0.5)
+    assert np.array_equal(a, b)
+
+
+def test_zero_length_renders_like_the_bare_skin(gl):
+    mesh = uv_sphere(segments=24, rings=12)
+    gl.resize(96, 72)
+    scene, fur = default_scene(mesh, FurParams(layers=16, length=0.0), 96, 72)
+    furry = gl.render(scene)
+    drawn = gl.stats.last_frame_draw_calls
+    fur.params = fur.params.replace(layers=1)
+    bare = gl.render(scene)
+    assert drawn == 1                     # no shell was drawn at all
+    assert np.array_equal(furry, bare)
+    assert furry[..., 3].max() == 1.0     # and the skin is there
+
+
+def test_same_inputs_same_bytes():
+    from furscene.renderer import OffscreenRenderer
+
+    images = []
+    for _ in range(2):
+        with OffscreenRenderer(80, 60) as r:
+            scene, _ = default_scene(uv_sphere(segments=24, rings=12), FurParams(layers=12, seed=3), 80, 60)
+            images.append(r.render(scene, time=0.25).tobytes())
+    assert images[0] == images[1]
+
+
+def test_instanced_and_per_layer_draws_agree(gl):
+    gl.resize(96, 72)
+    scene, fur = default_scene(uv_sphere(segments=24, rings=12), FurParams(layers=10), 96, 72)
+    inst = gl.render(scene, 0.2)
+    assert gl.stats.last_frame_draw_calls == 2          # skin + all shells in one call
+    fur.params = fur.params.replace(draw="layers")
+    per_layer = gl.render(scene, 0.2)
+    assert gl.stats.last_frame_draw_calls == 10         # skin + one per shell
+    assert np.abs(inst - per_layer).max() < 1e-5
+
+
+def test_features_off_are_compiled_out(gl):
+    from furscene.glsl import assemble
+    from furscene.variant import FRAGMENT_SHADER, VERTEX_SHADER, shader_defines
+
+    on = shader_defines(FurParams(), "uv", skin=False)
+    off = shader_defines(FurParams(wind=False, noise=False, tilt=0.0), "uv", skin=False)
+    assert {"FUR_WIND", "FUR_NOISE", "FUR_TILT_ANALYTIC"} <= set(on)
+    assert not {"FUR_WIND", "FUR_NOISE", "FUR_TILT_ANALYTIC", "FUR_TILT_DERIVATIVES"} & set(off)
+    # the compiled programs: the uniforms of a feature that is off do not exist
+    gl.resize(32, 24)
+    scene, fur = default_scene(uv_sphere(segments=8, rings=4), FurParams(layers=3), 32, 24)
+    gl.render(scene)
+    p_on = gl.program_cache.get_fur_program(VERTEX_SHADER, FRAGMENT_SHADER, {**on, "FUR_N_LIGHTS": 1})
+    p_off = gl.program_cache.get_fur_program(VERTEX_SHADER, FRAGMENT_SHADER, {**off, "FUR_N_LIGHTS": 1})
+    assert p_on.has_uniform("u_wind_strength") and p_on.has_uniform("u_noise")
+    assert not p_off.has_uniform("u_wind_strength") and not p_off.has_uniform("u_noise")
+    assert "FUR_WIND 1" not in assemble(VERTEX_SHADER, off).text
+
+
+def test_uniform_changes_never_rebuild_and_switches_rebuild_once():
+    from furscene.renderer import OffscreenRenderer
+
+    with OffscreenRenderer(48, 36) as gl:
+        _rebuild_checks(gl)
+
+
+def _rebuild_checks(gl):
+    scene, fur = default_scene(uv_sphere(segments=12, rings=6), FurParams(layers=6), 48, 36)
+    gl.render(scene)
+    compiles, uploads = gl.program_cache.compiles, gl.stats.mesh_uploads
+    noise_uploads = gl.stats.noise_uploads
+    for k in range(4):  # continuous parameters: uniforms only
+        fur.params = fur.params.replace(wind_strength=0.1 * k, length=0.05 + 0.01 * k,
+                                        base_color=(0.1 * k, 0.2, 0.3), softness=1.2 + 0.1 * k)
+        gl.render(scene, 0.1 * k)
+    assert gl.program_cache.compiles == compiles
+    assert gl.stats.mesh_uploads == uploads          # static buffers are not uploaded again
+    assert gl.stats.noise_uploads == noise_uploads   # noise only changes with frequency or seed
+    fur.params = fur.params.replace(noise=False)     # a switch: one rebuild (skin + shells)
+    for k in range(3):
+        gl.render(scene, 0.1 * k)
+    assert gl.program_cache.compiles == compiles + 2
+    fur.params = fur.params.replace(noise=True, seed=7)
+    gl.render(scene)
+    assert gl.stats.noise_uploads == noise_uploads + 1
+
+
+def test_error_shrinks_with_layers(gl):
+    from furscene.metrics import flip_error
+    from furscene.renderer import OffscreenRenderer
+
+    w, h = 120, 90
+    mesh = uv_sphere(segments=32, rings=16)
+    base = FurParams(frequency=120.0, length=0.15, wind=False)
+    with OffscreenRenderer(w, h, msaa=0, color_format="rgba32f") as ref_r:
+        scene, fur = default_scene(mesh, base.replace(layers=256), w, h, bg_color=(0, 0, 0, 1))
+        reference = ref_r.render(scene, supersample=4)
+        errors = {}
+        for n in (8, 16, 32):
+            fur.params = base.replace(layers=n)
+            errors[n] = flip_error(reference, ref_r.render(scene, supersample=4))[0]
+    assert errors[8] > errors[16] > errors[32], errors
