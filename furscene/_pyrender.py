@@ -36,7 +36,7 @@ from .glsl import ShaderSource, assemble
 
 __all__ = [
     "PYRENDER_VERSION", "ShaderCompileError", "FurProgram", "FurProgramCache",
-    "SceneRenderer", "install_numpy2_fixes", "mesh_bounds", "egl_context", "set_points",
+    "SceneRenderer", "install_numpy2_fixes", "mesh_bounds", "egl_context", "egl_release", "set_points",
 ]
 
 PYRENDER_VERSION = "0.1.45"
@@ -93,6 +93,11 @@ class _FixedBounds(property):
 class ShaderCompileError(RuntimeError):
     """A fur shader failed to compile or link: message holds source and log."""
 
+
+_UNIFORM_SIZES = {
+    GL.GL_FLOAT: 1, GL.GL_FLOAT_VEC2: 2, GL.GL_FLOAT_VEC3: 3, GL.GL_FLOAT_VEC4: 4, GL.GL_INT: 1,
+    GL.GL_BOOL: 1, GL.GL_SAMPLER_2D: 1, GL.GL_FLOAT_MAT3: 9, GL.GL_FLOAT_MAT4: 16,
+}
 
 _UNIFORM_SETTERS = {
     GL.GL_FLOAT: lambda loc, v: GL.glUniform1f(loc, float(v)),
@@ -196,6 +201,11 @@ class FurProgram(ShaderProgram):
         setter = _UNIFORM_SETTERS.get(kind)
         if setter is None:
             raise TypeError(f"uniform '{name}' has a GL type furscene does not set ({kind})")
+        size = np.size(value)
+        if size != _UNIFORM_SIZES[kind]:
+            raise ValueError(f"uniform '{name}' takes {_UNIFORM_SIZES[kind]} values, got {size}")
+        if not np.all(np.isfinite(value)):
+            raise ValueError(f"uniform '{name}' must be finite, got {value!r}")
         setter(loc, value)
 
 
@@ -252,6 +262,23 @@ def egl_context(width: int, height: int):
     platform.init_context()
     platform.make_current()
     return platform
+
+
+def egl_release(platform) -> None:
+    """Destroy a context from :func:`egl_context`, leaving the EGL display up.
+
+    pyrender's ``delete_context`` also calls ``eglTerminate``, which kills
+    every other context of the process on the same display.
+    """
+    from OpenGL.EGL import EGL_NO_CONTEXT, EGL_NO_SURFACE, eglDestroyContext, eglMakeCurrent
+
+    if platform._egl_context is not None:
+        eglMakeCurrent(platform._egl_display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT)
+        eglDestroyContext(platform._egl_display, platform._egl_context)
+        platform._egl_context = None
+    # the platform's __del__ would call eglTerminate on a display that is
+    # not its own to end
+    platform._egl_display = None
 
 
 # ---------------------------------------------------------------- renderer

@@ -126,14 +126,21 @@ class _Framebuffer:
         for p in (GL.GL_TEXTURE_WRAP_S, GL.GL_TEXTURE_WRAP_T):
             GL.glTexParameteri(GL.GL_TEXTURE_2D, p, GL.GL_CLAMP_TO_EDGE)
         GL.glBindTexture(GL.GL_TEXTURE_2D, 0)
-        self.depth_rb = GL.glGenRenderbuffers(1)
-        GL.glBindRenderbuffer(GL.GL_RENDERBUFFER, self.depth_rb)
-        GL.glRenderbufferStorage(GL.GL_RENDERBUFFER, GL.GL_DEPTH_COMPONENT24, width, height)
+        # depth as a texture, so post passes (edge blur) can sample it
+        self.depth_tex = GL.glGenTextures(1)
+        GL.glBindTexture(GL.GL_TEXTURE_2D, self.depth_tex)
+        GL.glTexImage2D(GL.GL_TEXTURE_2D, 0, GL.GL_DEPTH_COMPONENT24, width, height, 0,
+                        GL.GL_DEPTH_COMPONENT, GL.GL_FLOAT, None)
+        for p in (GL.GL_TEXTURE_MIN_FILTER, GL.GL_TEXTURE_MAG_FILTER):
+            GL.glTexParameteri(GL.GL_TEXTURE_2D, p, GL.GL_NEAREST)
+        for p in (GL.GL_TEXTURE_WRAP_S, GL.GL_TEXTURE_WRAP_T):
+            GL.glTexParameteri(GL.GL_TEXTURE_2D, p, GL.GL_CLAMP_TO_EDGE)
+        GL.glBindTexture(GL.GL_TEXTURE_2D, 0)
         GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, self.fbo)
         GL.glFramebufferTexture2D(GL.GL_FRAMEBUFFER, GL.GL_COLOR_ATTACHMENT0, GL.GL_TEXTURE_2D,
                                   self.color_tex, 0)
-        GL.glFramebufferRenderbuffer(GL.GL_FRAMEBUFFER, GL.GL_DEPTH_ATTACHMENT, GL.GL_RENDERBUFFER,
-                                     self.depth_rb)
+        GL.glFramebufferTexture2D(GL.GL_FRAMEBUFFER, GL.GL_DEPTH_ATTACHMENT, GL.GL_TEXTURE_2D,
+                                  self.depth_tex, 0)
         self._check("resolve")
         self.fbo_ms = None
         self.rb_ms: Tuple[int, ...] = ()
@@ -184,8 +191,7 @@ class _Framebuffer:
 
     def delete(self) -> None:
         GL.glDeleteFramebuffers(1, [self.fbo])
-        GL.glDeleteTextures([self.color_tex])
-        GL.glDeleteRenderbuffers(1, [self.depth_rb])
+        GL.glDeleteTextures([self.color_tex, self.depth_tex])
         if self.fbo_ms is not None:
             GL.glDeleteFramebuffers(1, [self.fbo_ms])
             GL.glDeleteRenderbuffers(2, list(self.rb_ms))
@@ -243,6 +249,9 @@ class FurRenderer:
         self.renderer_name = GL.glGetString(GL.GL_RENDERER).decode(errors="replace")
 
     # -- public ---------------------------------------------------------
+    def activate(self) -> None:
+        """Make this renderer's GL context current (a no-op: the caller owns the context)."""
+
     @property
     def program_cache(self) -> _pyrender.FurProgramCache:
         return self._renderer.program_cache
@@ -263,6 +272,7 @@ class FurRenderer:
             raise ParameterError(f"time must be a finite number of seconds, got {time!r}")
         if scene.main_camera_node is None:
             raise ParameterError("scene has no camera to render from")
+        self.activate()
         fb = self._framebuffer()
         GL.glBindFramebuffer(GL.GL_DRAW_FRAMEBUFFER, fb.draw_fbo)
         GL.glViewport(0, 0, self.width, self.height)
@@ -295,6 +305,7 @@ class FurRenderer:
         -------
         (N, n_vertices, 3) float32, layer 0 (the skin) first.
         """
+        self.activate()
         self._begin_frame(scene, time)
         gm = self._gpu_mesh(node.mesh_data)
         n_layers = len(node.layer_nodes)
@@ -351,6 +362,7 @@ class FurRenderer:
         """The last frame, (H, W, 4) float32 display-encoded RGBA, top row first."""
         if self._fb is None:
             raise RuntimeError("nothing rendered yet")
+        self.activate()
         return self._fb.read()
 
     @property
@@ -359,12 +371,18 @@ class FurRenderer:
         return self._framebuffer().color_tex
 
     @property
+    def depth_texture(self) -> int:
+        """GL name of the resolved depth texture (window depth in [0, 1]; 1 = background)."""
+        return self._framebuffer().depth_tex
+
+    @property
     def framebuffer(self) -> int:
         """GL name of the resolved framebuffer (for blitting to a window)."""
         return self._framebuffer().fbo
 
     def delete(self) -> None:
         """Free every GL object this renderer made."""
+        self.activate()
         for m in self._meshes.values():
             m.delete()
         self._meshes.clear()
@@ -546,7 +564,6 @@ class OffscreenRenderer(FurRenderer):
         (in linear light)."""
         if isinstance(supersample, bool) or not isinstance(supersample, (int, np.integer)) or supersample < 1:
             raise ParameterError(f"supersample must be an integer >= 1, got {supersample!r}")
-        self._platform.make_current()
         w, h = self.width, self.height
         if supersample == 1:
             super().render(scene, time)
@@ -560,12 +577,15 @@ class OffscreenRenderer(FurRenderer):
             self.resize(w, h)
         return downsample(big, supersample)
 
+    def activate(self) -> None:
+        self._platform.make_current()
+
     def delete(self) -> None:
         if getattr(self, "_platform", None) is None:
             return
         self._platform.make_current()
         super().delete()
-        self._platform.delete_context()
+        _pyrender.egl_release(self._platform)
         self._platform = None
 
     def __enter__(self):
