@@ -50,9 +50,11 @@ class FurParams:
     """Jitter the fur coordinates and vary the frequency with Perlin noise."""
     noise_jitter: float = 2.5
     """Noise jitter amplitude, in hair periods per unit of noise (the noise deviates about +-0.15)."""
-    noise_frequency_variation: float = 0.03
-    """Relative frequency variation from the noise; it shifts the phase f*s by up to
-    f * variation / 2, so large values warp the pattern (0.03 = +-1.5 %)."""
+    noise_frequency_variation: float = 0.0
+    """Relative frequency variation from the noise (the report's second use of it). It
+    scales the phase f*s, so it shifts the pattern by up to f*|s|*variation/2: far
+    from s = 0 (the teapot's patch atlas reaches s = 8) it warps the hairs, hence off
+    by default; the jitter already varies the local frequency smoothly."""
     wind: bool = True
     """Animate the strands with wind (compiled out when False)."""
     wind_direction: Color = (1.0, 0.0, 0.35)

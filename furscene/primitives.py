@@ -5,7 +5,6 @@ patches, converted to Y up). Both are pure numpy and fully vectorised.
 """
 from __future__ import annotations
 
-import importlib.resources
 from pathlib import Path
 
 import numpy as np
@@ -112,18 +111,13 @@ def uv_sphere(radius=1.0, segments=64, rings=32):
 # --------------------------------------------------------------------------
 
 def _read_asset_text(name):
-    try:
-        res = importlib.resources.files("furscene.assets") / name
-        if res.is_file():
-            return res.read_text(encoding="utf-8")
-    except (ModuleNotFoundError, TypeError, FileNotFoundError, NotADirectoryError):
-        pass
-    # Source-tree checkout: assets/ sits next to the package directory.
-    path = Path(__file__).resolve().parent.parent / "assets" / name
+    from .resources import asset_dir
+
+    path = asset_dir() / name
     try:
         return path.read_text(encoding="utf-8")
     except OSError as exc:
-        raise ValueError(f"cannot find asset {name!r} in furscene.assets or {path.parent}: {exc.strerror}") from None
+        raise ValueError(f"cannot read asset {name!r} in {path.parent}: {exc.strerror}") from None
 
 
 def read_bpt(text, source="<bpt>"):
@@ -339,14 +333,15 @@ def utah_teapot(subdivisions=10, path=None):
 
     UVs: patch ``p`` maps its ``(u, v)`` to::
 
-        s = (p % 8) + u * len_u / L0
+        s = (p % 8) + u * len_u / (2 L0)
         t = (p // 8) + v * len_v / L0
 
     where ``len_u`` / ``len_v`` are the patch's mean arc lengths along
     ``u`` / ``v`` and ``L0 = pi * radius`` (radius = bounding-sphere radius
-    of the teapot). One UV unit is thus ``L0`` of surface on every patch
-    (hair density roughly uniform, and equal to :func:`uv_sphere`'s density
-    along ``t`` for a sphere of the same radius), and each patch sits in
+    of the teapot). One unit of t is ``L0`` of surface and one unit of s is
+    ``2 L0`` on every patch, as on :func:`uv_sphere` (the fur function
+    carries ``2 f`` on s), so the hairs are round and their density roughly
+    uniform and equal to the sphere's for a sphere of the same radius, and each patch sits in
     its own unit cell of an 8 x 4 atlas so patches never share UVs.
     Tangents are ``normalize(dP/du)`` (= ``dP/ds`` by the chain rule).
     Vertices on shared patch borders are not merged (each patch keeps its
@@ -437,7 +432,10 @@ def utah_teapot(subdivisions=10, path=None):
     L0 = np.pi * float(np.linalg.norm(positions - centre, axis=1).max())
     cols, rows = np.arange(n_p) % 8, np.arange(n_p) // 8
     shape = (n_p, k + 1, k + 1)
-    s = np.broadcast_to(cols[:, None, None] + g[None, :, None] * (len_u / L0)[:, None, None], shape)
+    # s carries 2 f in the fur function and t carries f: half the UV per
+    # unit length along s keeps the hairs round (as on the sphere, whose
+    # s spans 2 pi r and t spans pi r)
+    s = np.broadcast_to(cols[:, None, None] + g[None, :, None] * (len_u / (2.0 * L0))[:, None, None], shape)
     tt = np.broadcast_to(rows[:, None, None] + g[None, None, :] * (len_v / L0)[:, None, None], shape)
     uvs = np.stack([s, tt], axis=-1).reshape(-1, 2)
 

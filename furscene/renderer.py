@@ -555,7 +555,6 @@ class OffscreenRenderer(FurRenderer):
 
     def __init__(self, width: int = 640, height: int = 480, msaa: int = 4,
                  color_format: str = "rgba16f"):
-        _gl_platform.require_egl()
         self._platform = _pyrender.egl_context(width, height)
         super().__init__(width, height, msaa=msaa, color_format=color_format)
 

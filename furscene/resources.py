@@ -6,27 +6,22 @@ from pathlib import Path
 __all__ = ["shader_dir", "asset_dir"]
 
 
-def _locate(package: str, folder: str) -> Path:
-    try:
-        from importlib.resources import files
-
-        path = Path(str(files(package)))
+def _locate(folder: str) -> Path:
+    here = Path(__file__).resolve().parent
+    # installed: setup.cfg maps shaders/ and assets/ into the package
+    # (furscene.shaders, furscene.assets); a source checkout keeps them at
+    # the top, beside furscene/, as the design card has it
+    for path in (here / folder, here.parent / folder):
         if path.is_dir():
             return path
-    except (ImportError, ModuleNotFoundError, TypeError):
-        pass
-    # a source checkout: the design card keeps shaders/ and assets/ at the top
-    path = Path(__file__).resolve().parent.parent / folder
-    if path.is_dir():
-        return path
     raise FileNotFoundError(f"furscene data folder '{folder}' not found (broken install?)")
 
 
 def shader_dir() -> Path:
     """Folder of the GLSL files."""
-    return _locate("furscene.shaders", "shaders")
+    return _locate("shaders")
 
 
 def asset_dir() -> Path:
     """Folder of the bundled assets (the Newell teapot)."""
-    return _locate("furscene.assets", "assets")
+    return _locate("assets")

@@ -396,14 +396,15 @@ def test_teapot_uvs_per_patch_atlas(teapot):
     cell = np.floor(uv.min(axis=1))
     np.testing.assert_array_equal(cell, np.floor(uv.max(axis=1) - 1e-12))  # one cell each
     assert len({tuple(c) for c in cell}) == 32  # patches never share UVs
-    # Density: 3-D area per UV area is about L0^2 = (pi * radius)^2 on every patch.
+    # Density: 3-D area per UV area is about 2 L0^2 = 2 (pi * radius)^2 on every
+    # patch (a unit of s spans 2 L0, a unit of t spans L0: round hairs).
     tri = teapot.positions[teapot.faces]
     area3 = 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
     tuv = teapot.uvs[teapot.faces]
     d1, d2 = tuv[:, 1] - tuv[:, 0], tuv[:, 2] - tuv[:, 0]
     area2 = 0.5 * np.abs(d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0])
     patch = teapot.faces[:, 0] // TEAPOT_NV
-    ratio = np.bincount(patch, area3) / np.bincount(patch, area2) / (np.pi * teapot.radius) ** 2
+    ratio = np.bincount(patch, area3) / np.bincount(patch, area2) / (2.0 * (np.pi * teapot.radius) ** 2)
     assert ratio.min() > 0.5 and ratio.max() < 1.5
 
 
