@@ -36,7 +36,7 @@ from .glsl import ShaderSource, assemble
 
 __all__ = [
     "PYRENDER_VERSION", "ShaderCompileError", "FurProgram", "FurProgramCache",
-    "SceneRenderer", "install_numpy2_fixes", "mesh_bounds", "egl_context", "egl_release", "set_points",
+    "SceneRenderer", "install_numpy2_fixes", "mesh_bounds", "egl_context", "egl_release", "release_offscreen", "set_points",
 ]
 
 PYRENDER_VERSION = "0.1.45"
@@ -279,6 +279,24 @@ def egl_release(platform) -> None:
     # the platform's __del__ would call eglTerminate on a display that is
     # not its own to end
     platform._egl_display = None
+
+
+def release_offscreen(renderer: "pyrender.OffscreenRenderer") -> None:
+    """Free a pyrender OffscreenRenderer without ending other EGL contexts.
+
+    Its own ``delete()`` (also run by ``__del__``) calls ``eglTerminate`` on
+    the display that every EGL context of the process shares.
+    """
+    if getattr(renderer, "_platform", None) is None:
+        return
+    renderer._platform.make_current()
+    renderer._renderer.delete()
+    if hasattr(renderer._platform, "_egl_display"):
+        egl_release(renderer._platform)
+    else:  # pragma: no cover - another platform owns its context alone
+        renderer._platform.delete_context()
+    renderer._renderer = None
+    renderer._platform = None
 
 
 # ---------------------------------------------------------------- renderer

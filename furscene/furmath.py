@@ -8,11 +8,12 @@ reference can evaluate the same fur volume without the shell renderer.
 from __future__ import annotations
 
 import math
+from functools import lru_cache
 
 import numpy as np
 
 __all__ = ["safe_smoothstep", "fur_value_uv", "fur_value_solid", "fur_alpha", "layer_heights",
-           "wind_theta", "strand_offset", "THETA_MAX"]
+           "wind_theta", "strand_offset", "THETA_MAX", "coverage_table", "aa_weight", "COVERAGE_SAMPLES"]
 
 THETA_MAX = 1.4
 """Saturation of the tip bend angle (radians): strands never bend into the skin."""
@@ -105,3 +106,58 @@ def strand_offset(p0, n, h, length, wind=None):
     along_n = np.where(small, h, np.sin(theta * h) / safe)
     along_w = np.where(small, 0.5 * theta * h * h, 2.0 * np.sin(0.5 * theta * h) ** 2 / safe)
     return length * (along_n[:, None] * n + along_w[:, None] * w)
+
+
+# ------------------------------------------------------------ anti-aliasing
+COVERAGE_SAMPLES = 257
+"""Heights h = i / 256 at which :func:`coverage_table` tabulates the mean coverage."""
+
+
+@lru_cache(maxsize=4)
+def _value_distribution(space: str, bins: int = 4096) -> np.ndarray:
+    """Probability of each bin of x in [0, 1] over one period of the hair pattern."""
+    if space == "uv":
+        a = (np.arange(1024) + 0.5) * (2.0 * math.pi / 1024)
+        A, B = np.meshgrid(a, a, indexing="ij")
+        x = 0.5 * np.abs(np.sin(A) + np.sin(B))
+    elif space == "solid":
+        a = (np.arange(96) + 0.5) * (2.0 * math.pi / 96)
+        s = np.sin(a)
+        x = np.abs(s[:, None, None] + s[None, :, None] + s[None, None, :]) / 3.0
+    else:
+        raise ValueError(f"space must be 'uv' or 'solid', got {space!r}")
+    hist, _ = np.histogram(x.ravel(), bins=bins, range=(0.0, 1.0))
+    return hist / hist.sum()
+
+
+@lru_cache(maxsize=32)
+def _coverage_table(softness: float, space: str) -> np.ndarray:
+    p = _value_distribution(space)
+    x = (np.arange(p.size) + 0.5) / p.size
+    h = np.arange(COVERAGE_SAMPLES) / (COVERAGE_SAMPLES - 1.0)
+    table = fur_alpha(x[None, :], h[:, None], softness) @ p
+    table = table.astype(np.float32)
+    table.setflags(write=False)
+    return table
+
+
+def coverage_table(softness: float, space: str = "uv") -> np.ndarray:
+    """Mean shell alpha over the hair pattern at heights h = i/256, (257,) float32.
+
+    This is what a shell converges to when its hairs shrink below a pixel:
+    the anti-aliased fur blends towards it (``FUR_AA``). It is the fur
+    function's coverage averaged over one period of (2 f s, f t) (or of the
+    three phases in solid mode), computed once per (softness, space).
+    """
+    return _coverage_table(float(softness), space)
+
+
+def aa_weight(phase_per_pixel):
+    """Blend weight towards the mean coverage for a phase change per pixel (radians).
+
+    A sinusoid of w radians per pixel keeps exp(-(w s)^2 / 2) of its
+    amplitude through a Gaussian pixel filter of s = 0.6 px; the weight is
+    the part it loses. Mirrors ``fur_aa_weight`` in fur_function_pars.glsl.
+    """
+    w = np.asarray(phase_per_pixel, float)
+    return 1.0 - np.exp(-0.18 * w * w)

@@ -88,6 +88,8 @@ class FurParams:
     ('uv' where the mesh has its own texture coordinates, else 'solid')."""
     draw: str = "instanced"
     """'instanced' (all shells of an object in one draw call) or 'layers' (one call per layer node)."""
+    aa: bool = True
+    """Analytic anti-aliasing: sub-pixel hairs converge to the shell's mean coverage."""
     double_sided: bool = False
     """Draw back faces of skin and shells too (for open meshes seen from inside)."""
 

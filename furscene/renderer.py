@@ -23,7 +23,7 @@ import numpy as np
 from . import _gl_platform
 from OpenGL import GL
 
-from . import _pyrender
+from . import _pyrender, furmath
 from .imageio import display_from_linear, linear_from_display
 from .meshdata import MeshData
 from .noise import noise_layout, noise_texture
@@ -243,6 +243,7 @@ class FurRenderer:
         self._fb: Optional[_Framebuffer] = None
         self._meshes: Dict[str, _GpuMesh] = {}
         self._noise: Dict[Tuple[int, int, int], int] = {}
+        self._coverage: Dict[Tuple[float, str], int] = {}
         self._frame: dict = {}
         self.only_layer: Optional[int] = None
         """Diagnostic: draw just this one shell layer of every furry object, no skin."""
@@ -386,9 +387,11 @@ class FurRenderer:
         for m in self._meshes.values():
             m.delete()
         self._meshes.clear()
-        if self._noise:
-            GL.glDeleteTextures(list(self._noise.values()))
+        textures = list(self._noise.values()) + list(self._coverage.values())
+        if textures:
+            GL.glDeleteTextures(textures)
         self._noise.clear()
+        self._coverage.clear()
         if self._fb is not None:
             self._fb.delete()
             self._fb = None
@@ -416,6 +419,21 @@ class FurRenderer:
         if tid is None:
             tid = self._noise[key] = _upload_noise(noise_texture(frequency, seed))
             self.stats.noise_uploads += 1
+        return tid
+
+    def _coverage_texture(self, softness: float, space: str) -> int:
+        key = (softness, space)
+        tid = self._coverage.get(key)
+        if tid is None:
+            table = furmath.coverage_table(softness, space)
+            tid = self._coverage[key] = GL.glGenTextures(1)
+            GL.glBindTexture(GL.GL_TEXTURE_2D, tid)
+            GL.glTexImage2D(GL.GL_TEXTURE_2D, 0, GL.GL_R32F, table.size, 1, 0, GL.GL_RED, GL.GL_FLOAT,
+                            np.ascontiguousarray(table))
+            for p, v in ((GL.GL_TEXTURE_MIN_FILTER, GL.GL_LINEAR), (GL.GL_TEXTURE_MAG_FILTER, GL.GL_LINEAR),
+                         (GL.GL_TEXTURE_WRAP_S, GL.GL_CLAMP_TO_EDGE), (GL.GL_TEXTURE_WRAP_T, GL.GL_CLAMP_TO_EDGE)):
+                GL.glTexParameteri(GL.GL_TEXTURE_2D, p, v)
+            GL.glBindTexture(GL.GL_TEXTURE_2D, 0)
         return tid
 
     @staticmethod
@@ -545,6 +563,11 @@ class FurRenderer:
             set_("u_noise", 0)
             set_("u_noise_jitter", params.noise_jitter)
             set_("u_noise_freq_var", params.noise_frequency_variation)
+        if params.aa:
+            GL.glActiveTexture(GL.GL_TEXTURE1)
+            GL.glBindTexture(GL.GL_TEXTURE_2D, self._coverage_texture(params.softness, node.fur_space))
+            GL.glActiveTexture(GL.GL_TEXTURE0)
+            set_("u_coverage", 1)
 
 
 class OffscreenRenderer(FurRenderer):

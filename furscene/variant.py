@@ -44,6 +44,8 @@ def shader_defines(params: FurParams, fur_space: str, skin: bool, n_lights: int 
         defines["FUR_SOLID"] = 1
     if params.tilt > 0.0:
         defines["FUR_TILT_ANALYTIC" if params.tilt_mode == "analytic" else "FUR_TILT_DERIVATIVES"] = 1
+    if params.aa:
+        defines["FUR_AA"] = 1
     if skin:
         defines["FUR_SKIN"] = 1
     return defines

@@ -60,3 +60,23 @@ float fur_alpha(float x, float h)
 {
     return safe_smoothstep(h, u_softness * h, x);
 }
+
+#ifdef FUR_AA
+// Analytic anti-aliasing (the report's open problem). When a hair shrinks
+// below a pixel, the shell's alpha converges to its mean coverage over the
+// hair pattern (tabulated on the CPU over h, furmath.coverage_table)
+// instead of aliasing. The blend weight comes from the fur phase's change
+// per pixel: a sinusoid of w radians per pixel keeps exp(-(0.6 w)^2 / 2)
+// of its amplitude through a Gaussian pixel filter (sigma 0.6 px).
+uniform sampler2D u_coverage;   // (257 x 1): mean alpha at h = i / 256
+
+float fur_aa_weight(float phase_per_pixel)
+{
+    return 1.0 - exp(-0.18 * phase_per_pixel * phase_per_pixel);
+}
+
+float fur_mean_coverage(float h)
+{
+    return textureLod(u_coverage, vec2((h * 256.0 + 0.5) / 257.0, 0.5), 0.0).r;
+}
+#endif

@@ -3,7 +3,8 @@
 // per-pixel lighting with the normal tilted along the hair's gradient.
 //
 // Defines (code that changes): FUR_NOISE, FUR_SOLID (3-D fur, no UVs),
-// FUR_TILT_ANALYTIC or FUR_TILT_DERIVATIVES, FUR_SKIN (opaque layer 0).
+// FUR_TILT_ANALYTIC or FUR_TILT_DERIVATIVES, FUR_SKIN (opaque layer 0),
+// FUR_AA (analytic anti-aliasing).
 
 #include "fur_common.glsl"
 #include "fur_function_pars.glsl"
@@ -70,8 +71,26 @@ void main()
     float alpha = fur_alpha(x, v_h);
 #endif
 
+#ifdef FUR_AA
+    // phase change per pixel of the fastest-varying term of the fur function
+  #ifdef FUR_SOLID
+    float a_ = f / FUR_PI;
+    float w_ph = a_ * max(length(dFdx(q)), length(dFdy(q)));
+  #else
+    float w_ph = max(2.0 * f * length(vec2(dFdx(st.x), dFdy(st.x))),
+                     f * length(vec2(dFdx(st.y), dFdy(st.y))));
+  #endif
+    float aa = fur_aa_weight(w_ph);
+  #ifndef FUR_SKIN
+    alpha = mix(alpha, fur_mean_coverage(v_h), aa);
+  #endif
+#endif
+
     // the normal leans away from the hair's centre (where x peaks)
 #if defined(FUR_TILT_ANALYTIC) || defined(FUR_TILT_DERIVATIVES)
+  #ifdef FUR_AA
+    lean *= 1.0 - aa;   // sub-pixel hairs average out to the surface normal
+  #endif
     vec3 nt = safe_normalize(n - u_tilt * lean, n);
 #else
     vec3 nt = n;

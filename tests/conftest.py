@@ -23,8 +23,7 @@ def shared_mesh(name: str) -> Path:
 
 
 @pytest.fixture(scope="session")
-def gl():
-    """The session's one offscreen renderer (and GL context); tests resize it."""
+def _gl_session():
     from furscene.renderer import OffscreenRenderer
 
     r = OffscreenRenderer(64, 48, msaa=0, color_format="rgba32f")
@@ -32,14 +31,19 @@ def gl():
     r.delete()
 
 
-@pytest.fixture(autouse=True)
-def _no_gl_errors(request):
-    """Fail a test that leaves a GL error behind."""
-    yield
-    if "gl" in request.fixturenames:
-        from OpenGL import GL
 
-        r = request.getfixturevalue("gl")
-        r.activate()
-        err = GL.glGetError()
-        assert err == GL.GL_NO_ERROR, f"GL error 0x{err:x} left by the test"
+
+@pytest.fixture
+def gl(_gl_session):
+    """The session's one offscreen renderer (and GL context), made current; tests resize it.
+
+    A test that leaves a GL error behind fails.
+    """
+    from OpenGL import GL
+
+    _gl_session.activate()
+    _gl_session.only_layer = None
+    yield _gl_session
+    _gl_session.activate()
+    err = GL.glGetError()
+    assert err == GL.GL_NO_ERROR, f"GL error 0x{err:x} left by the test"

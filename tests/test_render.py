@@ -48,7 +48,7 @@ def ortho_plane_scene(params: FurParams):
 def test_shell_alpha_matches_formula(gl, layer):
     size = 128
     N, f = 24, 60.0
-    params = FurParams(layers=N, frequency=f, noise=False, wind=False, length=0.01)
+    params = FurParams(layers=N, frequency=f, noise=False, wind=False, length=0.01, aa=False)
     scene, _ = ortho_plane_scene(params)
     gl.resize(size, size)
     gl.only_layer = layer
