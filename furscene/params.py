@@ -88,6 +88,11 @@ class FurParams:
     ('uv' where the mesh has its own texture coordinates, else 'solid')."""
     draw: str = "instanced"
     """'instanced' (all shells of an object in one draw call) or 'layers' (one call per layer node)."""
+    silhouette: str = "none"
+    """Silhouette fix: 'none', 'fins' (Lengyel et al. 2001: edge quads near the outline, any mesh)
+    or 'polygon' (the report's camera-facing polygon through the centre, made for the sphere)."""
+    fin_fade: float = 0.35
+    """Fins fade out as |edge normal . view| grows to this value."""
     aa: bool = True
     """Analytic anti-aliasing: sub-pixel hairs converge to the shell's mean coverage."""
     double_sided: bool = False
@@ -97,6 +102,7 @@ class FurParams:
         "tilt_mode": ("analytic", "derivatives"),
         "fur_space": ("auto", "uv", "solid"),
         "draw": ("instanced", "layers"),
+        "silhouette": ("none", "fins", "polygon"),
     }
     _LIMITS = {
         # name: (low, high, low_inclusive); high is inclusive
@@ -116,6 +122,7 @@ class FurParams:
         "shininess": (1.0, 1e4, True),
         "shadow": (0.0, 1.0, True),
         "tilt": (0.0, 100.0, True),
+        "fin_fade": (0.0, 1.0, False),
     }
 
     def __init__(self, **kwargs: Any) -> None:

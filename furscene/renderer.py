@@ -29,7 +29,9 @@ from .meshdata import MeshData
 from .noise import noise_layout, noise_texture
 from .params import ParameterError
 from .scene import FurNode
-from .variant import FRAGMENT_SHADER, VERTEX_SHADER, shader_defines
+from .fins import fin_geometry
+from .variant import (FIN_VERTEX_SHADER, FRAGMENT_SHADER, POLYGON_FRAGMENT_SHADER, POLYGON_VERTEX_SHADER,
+                      VERTEX_SHADER, shader_defines)
 
 __all__ = ["FurRenderer", "OffscreenRenderer", "RenderStats", "MAX_PIXELS"]
 
@@ -61,34 +63,55 @@ class RenderStats:
 
 # ---------------------------------------------------------------- GPU data
 class _GpuMesh:
-    """VAO with interleaved position, normal, tangent (xyzw), uv; uint32 indices."""
+    """VAO of interleaved float32 attributes (locations 0, 1, ...) and uint32 indices.
 
-    STRIDE = 12  # floats per vertex
+    The shells use position, normal, tangent (xyzw), uv; the fins add a
+    fifth attribute (h, edge normal).
+    """
 
-    def __init__(self, mesh: MeshData):
-        data = np.hstack([mesh.positions, mesh.normals, mesh.tangents, mesh.uvs]).astype(np.float32)
-        # texture coordinates far from the origin lose float32 precision in
-        # sin(f s); the fur function is periodic in whole tiles, so shift
-        # each coordinate by a whole number (the same for every vertex)
-        data[:, 10:12] -= np.floor(np.nanmin(mesh.uvs, axis=0)).astype(np.float32)
-        data = np.ascontiguousarray(data)
-        idx = np.ascontiguousarray(mesh.faces.astype(np.uint32).ravel())
+    def __init__(self, columns, faces: np.ndarray, n_vertices: int):
+        data = np.ascontiguousarray(np.hstack(columns).astype(np.float32))
+        sizes = [c.shape[1] for c in columns]
+        stride = sum(sizes)
+        idx = np.ascontiguousarray(np.asarray(faces).astype(np.uint32).ravel())
         self.count = int(idx.size)
-        self.n_vertices = int(mesh.n_vertices)
+        self.n_vertices = int(n_vertices)
         self.vao = GL.glGenVertexArrays(1)
         GL.glBindVertexArray(self.vao)
         self.vbo, self.ibo = GL.glGenBuffers(2)
         GL.glBindBuffer(GL.GL_ARRAY_BUFFER, self.vbo)
         GL.glBufferData(GL.GL_ARRAY_BUFFER, data.nbytes, data, GL.GL_STATIC_DRAW)
         offset = 0
-        for loc, size in enumerate((3, 3, 4, 2)):
+        for loc, size in enumerate(sizes):
             GL.glEnableVertexAttribArray(loc)
-            GL.glVertexAttribPointer(loc, size, GL.GL_FLOAT, GL.GL_FALSE, 4 * self.STRIDE,
+            GL.glVertexAttribPointer(loc, size, GL.GL_FLOAT, GL.GL_FALSE, 4 * stride,
                                      GL.ctypes.c_void_p(4 * offset))
             offset += size
         GL.glBindBuffer(GL.GL_ELEMENT_ARRAY_BUFFER, self.ibo)
         GL.glBufferData(GL.GL_ELEMENT_ARRAY_BUFFER, idx.nbytes, idx, GL.GL_STATIC_DRAW)
         GL.glBindVertexArray(0)
+
+    @staticmethod
+    def shell_uvs(uvs: np.ndarray) -> np.ndarray:
+        # texture coordinates far from the origin lose float32 precision in
+        # sin(f s); shifting them all by the same whole number keeps the
+        # noise (which tiles per unit) and moves the phase by 2 f k, which
+        # the fur function absorbs only for whole periods: so shift only when
+        # it matters (|uv| > 1e3), where precision would be gone anyway
+        shift = np.floor(np.nanmin(uvs, axis=0))
+        shift = np.where(np.abs(shift) > 1e3, shift, 0.0)
+        return uvs - shift
+
+    @classmethod
+    def for_shells(cls, mesh: MeshData) -> "_GpuMesh":
+        return cls([mesh.positions, mesh.normals, mesh.tangents, cls.shell_uvs(mesh.uvs)], mesh.faces,
+                   mesh.n_vertices)
+
+    @classmethod
+    def for_fins(cls, mesh: MeshData) -> "_GpuMesh":
+        fins = fin_geometry(mesh)
+        return cls([fins.positions, fins.normals, fins.tangents, cls.shell_uvs(fins.uvs), fins.fin],
+                   fins.faces, len(fins.positions))
 
     def delete(self) -> None:
         GL.glDeleteVertexArrays(1, [self.vao])
@@ -241,7 +264,7 @@ class FurRenderer:
         self.stats = RenderStats()
         self._renderer = _pyrender.SceneRenderer(self.width, self.height)
         self._fb: Optional[_Framebuffer] = None
-        self._meshes: Dict[str, _GpuMesh] = {}
+        self._meshes: Dict[Tuple[str, str], _GpuMesh] = {}
         self._noise: Dict[Tuple[int, int, int], int] = {}
         self._coverage: Dict[Tuple[float, str], int] = {}
         self._frame: dict = {}
@@ -404,11 +427,12 @@ class FurRenderer:
                                     self.color_format)
         return self._fb
 
-    def _gpu_mesh(self, mesh: MeshData) -> _GpuMesh:
-        key = mesh.fingerprint()
+    def _gpu_mesh(self, mesh: MeshData, kind: str = "shells") -> _GpuMesh:
+        key = (kind, mesh.fingerprint())
         gm = self._meshes.get(key)
         if gm is None:
-            gm = self._meshes[key] = _GpuMesh(mesh)
+            build = _GpuMesh.for_fins if kind == "fins" else _GpuMesh.for_shells
+            gm = self._meshes[key] = build(mesh)
             self.stats.mesh_uploads += 1
         return gm
 
@@ -510,8 +534,73 @@ class FurRenderer:
                 self._set_model(program, scene.get_pose(layer_node))
                 GL.glDrawElementsInstanced(GL.GL_TRIANGLES, gm.count, GL.GL_UNSIGNED_INT, None, 1)
                 self.stats.draw_calls += 1
+        if not opaque and self.only_layer is None:
+            if params.silhouette == "fins":
+                self._draw_fins(scene, node, V, P, n_layers)
+            elif params.silhouette == "polygon":
+                self._draw_polygon(scene, node, V, P)
         GL.glDepthMask(GL.GL_TRUE)
         GL.glBindVertexArray(0)
+
+    def _draw_fins(self, scene, node: FurNode, V, P, n_layers: int) -> None:
+        """The fins of one object: blended, depth-tested, not written, both sides."""
+        gm = self._gpu_mesh(node.mesh_data, "fins")
+        program = self.program_cache.get_fur_program(
+            FIN_VERTEX_SHADER, FRAGMENT_SHADER,
+            shader_defines(node.params, node.fur_space, skin=False, n_lights=self._frame["lights"][0],
+                           fin=True))
+        program._bind()
+        self._set_uniforms(program, scene, node, V, P, n_layers)
+        program.set_uniform("u_fin_fade", node.params.fin_fade)
+        GL.glBindVertexArray(gm.vao)
+        GL.glDisable(GL.GL_CULL_FACE)
+        GL.glEnable(GL.GL_BLEND)
+        GL.glBlendFuncSeparate(GL.GL_SRC_ALPHA, GL.GL_ONE_MINUS_SRC_ALPHA, GL.GL_ONE, GL.GL_ONE_MINUS_SRC_ALPHA)
+        GL.glDepthMask(GL.GL_FALSE)
+        GL.glDrawElements(GL.GL_TRIANGLES, gm.count, GL.GL_UNSIGNED_INT, None)
+        self.stats.draw_calls += 1
+
+    def _draw_polygon(self, scene, node: FurNode, V, P) -> None:
+        """The report's background polygon: one camera-facing square through the centre."""
+        params = node.params
+        program = self.program_cache.get_fur_program(
+            POLYGON_VERTEX_SHADER, POLYGON_FRAGMENT_SHADER, {"FUR_N_LIGHTS": self._frame["lights"][0]})
+        program._bind()
+        M = scene.get_pose(node)
+        scale = abs(float(np.linalg.det(M[:3, :3]))) ** (1.0 / 3.0)
+        cam = np.linalg.inv(V)
+        radius = node.mesh_data.radius * scale
+        length = node.length_object * scale
+        center = (M @ np.append(node.mesh_data.center, 1.0))[:3]
+        # a sphere's outline seen from distance D lies, projected onto the
+        # plane through its centre, at R D / sqrt(D^2 - R^2): put the ring there
+        D = float(np.linalg.norm(cam[:3, 3] - center))
+
+        def outline(r):
+            return r * D / math.sqrt(max(D * D - r * r, 1e-12 * D * D))
+
+        r_in, r_out = outline(radius), outline(radius + length)
+        radius, length = r_in, max(r_out - r_in, 1e-12 * r_in)
+        set_ = program.set_uniform
+        set_("u_view_proj", P @ V)
+        set_("u_center", center)
+        set_("u_right", cam[:3, 0])
+        set_("u_up", cam[:3, 1])
+        set_("u_extent", (radius + length) * 1.05)
+        set_("u_radius", radius)
+        set_("u_length", length)
+        hairs = max(1.0, round(params.frequency / math.pi))
+        set_("u_hairs", hairs)
+        set_("u_phase", math.fmod(hairs * polygon_phase(M[:3, :3] / scale, V[:3, :3]), 2.0 * math.pi))
+        set_("u_softness", params.softness)
+        self._set_lighting(program, params)
+        GL.glBindVertexArray(program._vao_id)
+        GL.glDisable(GL.GL_CULL_FACE)
+        GL.glEnable(GL.GL_BLEND)
+        GL.glBlendFuncSeparate(GL.GL_SRC_ALPHA, GL.GL_ONE_MINUS_SRC_ALPHA, GL.GL_ONE, GL.GL_ONE_MINUS_SRC_ALPHA)
+        GL.glDepthMask(GL.GL_FALSE)
+        GL.glDrawArrays(GL.GL_TRIANGLE_STRIP, 0, 4)
+        self.stats.draw_calls += 1
 
     @staticmethod
     def _set_model(program, M: np.ndarray) -> float:
@@ -522,6 +611,22 @@ class FurRenderer:
         program.set_uniform("u_model", M)
         program.set_uniform("u_normal_matrix", np.linalg.inv(M3).T)
         return abs(det) ** (1.0 / 3.0)
+
+    def _set_lighting(self, program, params) -> None:
+        frame, set_ = self._frame, program.set_uniform
+        n, vec, rad = frame["lights"]
+        for i in range(n):
+            set_(f"u_light_vec[{i}]", vec[i])
+            set_(f"u_light_radiance[{i}]", rad[i])
+        set_("u_ambient_light", frame["ambient"])
+        set_("u_cam_pos", frame["cam_pos"])
+        set_("u_base_color", params.base_color)
+        set_("u_tip_color", params.tip_color)
+        set_("u_ambient", params.ambient)
+        set_("u_diffuse", params.diffuse)
+        set_("u_specular", params.specular)
+        set_("u_shininess", params.shininess)
+        set_("u_shadow", params.shadow)
 
     def _set_uniforms(self, program, scene, node: FurNode, V, P, n_layers: int) -> None:
         params, mesh, frame = node.params, node.mesh_data, self._frame
@@ -541,19 +646,7 @@ class FurRenderer:
             set_("u_wind_wavenumber", wind["wavenumber"])
             set_("u_center", wind["center"])
             set_("u_radius", wind["radius"])
-        n, vec, rad = frame["lights"]
-        for i in range(n):
-            set_(f"u_light_vec[{i}]", vec[i])
-            set_(f"u_light_radiance[{i}]", rad[i])
-        set_("u_ambient_light", frame["ambient"])
-        set_("u_cam_pos", frame["cam_pos"])
-        set_("u_base_color", params.base_color)
-        set_("u_tip_color", params.tip_color)
-        set_("u_ambient", params.ambient)
-        set_("u_diffuse", params.diffuse)
-        set_("u_specular", params.specular)
-        set_("u_shininess", params.shininess)
-        set_("u_shadow", params.shadow)
+        self._set_lighting(program, params)
         set_("u_tilt", params.tilt)
         set_("u_obj_center", mesh.center)
         set_("u_obj_radius", mesh.radius)
@@ -615,6 +708,19 @@ class OffscreenRenderer(FurRenderer):
 
     def __exit__(self, *exc):
         self.delete()
+
+
+def polygon_phase(rotation: np.ndarray, view_rotation: np.ndarray) -> float:
+    """Rotation angle (radians) the report's polygon's hair phase follows.
+
+    The object's rotation seen from the camera, as roll (about the view
+    axis) plus yaw and pitch: the rim's hairs turn with a spinning sphere.
+    """
+    R = view_rotation @ rotation          # object axes in camera space
+    roll = math.atan2(R[1, 0], R[0, 0])
+    yaw = math.atan2(R[0, 2], R[2, 2])
+    pitch = math.atan2(-R[1, 2], R[2, 2])
+    return roll + yaw + pitch
 
 
 def downsample(img: np.ndarray, k: int) -> np.ndarray:

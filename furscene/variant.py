@@ -11,16 +11,21 @@ from typing import Dict
 
 from .params import FurParams
 
-__all__ = ["shader_defines", "VERTEX_SHADER", "FRAGMENT_SHADER", "MAX_LIGHTS"]
+__all__ = ["shader_defines", "VERTEX_SHADER", "FIN_VERTEX_SHADER", "FRAGMENT_SHADER", "MAX_LIGHTS",
+           "POLYGON_VERTEX_SHADER", "POLYGON_FRAGMENT_SHADER"]
 
 MAX_LIGHTS = 8
 """Most scene lights the fur shades with (the nearest by name order beyond that are dropped)."""
 
 VERTEX_SHADER = "fur_shell.vert"
+FIN_VERTEX_SHADER = "fur_fin.vert"
+POLYGON_VERTEX_SHADER = "fur_polygon.vert"
+POLYGON_FRAGMENT_SHADER = "fur_polygon.frag"
 FRAGMENT_SHADER = "fur_shell.frag"
 
 
-def shader_defines(params: FurParams, fur_space: str, skin: bool, n_lights: int = 1) -> Dict[str, int]:
+def shader_defines(params: FurParams, fur_space: str, skin: bool, n_lights: int = 1,
+                   fin: bool = False) -> Dict[str, int]:
     """Defines for one furry object's skin (``skin=True``) or shells.
 
     Parameters
@@ -32,6 +37,8 @@ def shader_defines(params: FurParams, fur_space: str, skin: bool, n_lights: int 
         The opaque layer 0 (alpha 1, no fur function test).
     n_lights : int
         Number of scene lights (0 to 8): the lighting loop is unrolled for it.
+    fin : bool
+        The fins' fragments (height varies along the fin; faded by the edge's facing).
     """
     if fur_space not in ("uv", "solid"):
         raise ValueError(f"fur_space must be 'uv' or 'solid', got {fur_space!r}")
@@ -46,6 +53,10 @@ def shader_defines(params: FurParams, fur_space: str, skin: bool, n_lights: int 
         defines["FUR_TILT_ANALYTIC" if params.tilt_mode == "analytic" else "FUR_TILT_DERIVATIVES"] = 1
     if params.aa:
         defines["FUR_AA"] = 1
+    if skin and fin:
+        raise ValueError("a fin is never the skin")
     if skin:
         defines["FUR_SKIN"] = 1
+    if fin:
+        defines["FUR_FIN"] = 1
     return defines

@@ -4,7 +4,7 @@
 //
 // Defines (code that changes): FUR_NOISE, FUR_SOLID (3-D fur, no UVs),
 // FUR_TILT_ANALYTIC or FUR_TILT_DERIVATIVES, FUR_SKIN (opaque layer 0),
-// FUR_AA (analytic anti-aliasing).
+// FUR_AA (analytic anti-aliasing), FUR_FIN (the fins' fragments).
 
 #include "fur_common.glsl"
 #include "fur_function_pars.glsl"
@@ -19,12 +19,20 @@ in vec3 v_tangent;
 in vec3 v_binormal;
 in vec2 v_uv;
 in vec3 v_obj_pos;
+#ifdef FUR_FIN
+in float v_h;        // the fin runs from the skin (0) to the tips (1)
+in float v_fade;     // 0 where the edge faces the camera
+#else
 flat in float v_h;
+#endif
 
 uniform mat3 u_normal_matrix; // inverse transpose of the model's 3x3
 uniform float u_tilt;       // how far the normal leans along the hair gradient
 uniform vec3 u_obj_center;  // object-space centre (solid fur)
 uniform float u_obj_radius; // object-space bounding radius (solid fur)
+#ifdef FUR_FIN
+uniform int u_layers;
+#endif
 
 out vec4 frag_color;
 
@@ -67,6 +75,10 @@ void main()
 
 #ifdef FUR_SKIN
     float alpha = 1.0;
+#elif defined(FUR_FIN)
+    // the side view of the hairs: the fur function cut along the edge,
+    // with the skin's own layer (h < 1/N) left to the skin
+    float alpha = v_h * float(u_layers) < 1.0 ? 0.0 : fur_alpha(x, v_h);
 #else
     float alpha = fur_alpha(x, v_h);
 #endif
@@ -84,6 +96,10 @@ void main()
   #ifndef FUR_SKIN
     alpha = mix(alpha, fur_mean_coverage(v_h), aa);
   #endif
+#endif
+
+#ifdef FUR_FIN
+    alpha *= v_fade;
 #endif
 
     // the normal leans away from the hair's centre (where x peaks)

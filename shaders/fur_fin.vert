@@ -1,0 +1,55 @@
+#version 330 core
+// fur_fin.vert: a fin, the quad standing on a mesh edge from the skin
+// (h = 0) to the fur's tips (h = 1), on the same strands as the shells, so
+// the wind bends it with them. Faded out as the edge turns to face the
+// camera (Lengyel et al. 2001): only edges near the silhouette show.
+
+#include "fur_common.glsl"
+#include "fur_wind_pars_vertex.glsl"
+
+layout(location = 0) in vec3 a_position;
+layout(location = 1) in vec3 a_normal;
+layout(location = 2) in vec4 a_tangent;
+layout(location = 3) in vec2 a_uv;
+layout(location = 4) in vec4 a_fin;       // x: h (0 or 1); yzw: edge normal
+
+uniform mat4 u_model;
+uniform mat3 u_normal_matrix;
+uniform mat4 u_view_proj;
+uniform vec3 u_cam_pos;
+uniform float u_fin_fade;                 // |edge normal . view| at which a fin is gone
+
+out vec3 v_world_pos;
+out vec3 v_normal;
+out vec3 v_tangent;
+out vec3 v_binormal;
+out vec2 v_uv;
+out vec3 v_obj_pos;
+out float v_h;
+out float v_fade;
+
+void main()
+{
+    float h = a_fin.x;
+    vec3 p0 = (u_model * vec4(a_position, 1.0)).xyz;
+    vec3 n = safe_normalize(u_normal_matrix * a_normal, vec3(0.0, 0.0, 1.0));
+    vec3 t = mat3(u_model) * a_tangent.xyz;
+    t = safe_normalize(t - n * dot(n, t), safe_normalize(cross(n, abs(n.x) < 0.9 ? vec3(1.0, 0.0, 0.0)
+                                                                          : vec3(0.0, 1.0, 0.0)), vec3(0.0, 1.0, 0.0)));
+    float w = a_tangent.w < 0.0 ? -1.0 : 1.0;
+    vec3 p = p0 + strand_offset(p0, n, h);
+
+    // the fade uses the base of the edge, so both ends of a fin agree
+    vec3 en = safe_normalize(u_normal_matrix * a_fin.yzw, n);
+    vec3 view = safe_normalize(u_cam_pos - p0, en);
+    v_fade = 1.0 - smoothstep(0.0, max(u_fin_fade, 1e-4), abs(dot(en, view)));
+
+    v_world_pos = p;
+    v_normal = n;
+    v_tangent = t;
+    v_binormal = w * cross(n, t);
+    v_uv = a_uv;
+    v_obj_pos = a_position;
+    v_h = h;
+    gl_Position = u_view_proj * vec4(p, 1.0);
+}
