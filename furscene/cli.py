@@ -85,6 +85,11 @@ def add_fur_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--draw", choices=("instanced", "layers"), default=d.draw,
                    help="one instanced call for all shells (default) or one call per layer node")
     g.add_argument("--double-sided", action="store_true", help="draw back faces too (open meshes)")
+    g.add_argument("--silhouette", choices=("none", "fins", "polygon"), default=d.silhouette,
+                   help=f"silhouette fix: fins (any mesh), the report's polygon (sphere), none (default {d.silhouette})")
+    g.add_argument("--aa", dest="aa", action="store_true", default=d.aa,
+                   help="analytic anti-aliasing of the fur function (default on)")
+    g.add_argument("--no-aa", dest="aa", action="store_false", help="no anti-aliasing")
 
 
 def params_from_args(args) -> FurParams:
@@ -92,7 +97,8 @@ def params_from_args(args) -> FurParams:
                      softness=args.softness, seed=args.seed, wind=args.wind,
                      wind_strength=args.wind_strength, noise=args.noise, tilt=args.tilt,
                      tilt_mode=args.tilt_mode, fur_space=args.fur_space, base_color=args.base_color,
-                     tip_color=args.tip_color, draw=args.draw, double_sided=args.double_sided)
+                     tip_color=args.tip_color, draw=args.draw, double_sided=args.double_sided,
+                     silhouette=args.silhouette, aa=args.aa)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -114,6 +120,13 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--background", type=_color, default=None, metavar="R,G,B",
                    help="opaque background colour (default: transparent)")
     add_fur_options(r)
+    v = sub.add_parser("view", help="open an interactive window (pyglet) on a furry mesh")
+    v.add_argument("mesh", help="'sphere', 'teapot', or a mesh file (OBJ, PLY, STL, OFF, GLB/glTF)")
+    v.add_argument("--size", type=_size, default=(640, 480), metavar="WxH", help="window size (default 640x480)")
+    v.add_argument("--screenshot", metavar="PATH", default=None, help="save the last frame shown (.png or .npy) on exit")
+    v.add_argument("--quit-after", type=_finite, default=None, metavar="SECONDS", help="close after SECONDS")
+    v.add_argument("--headless", action="store_true", help="no display: pyglet's headless EGL window")
+    add_fur_options(v)
     return p
 
 
@@ -172,6 +185,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             raise CliError("missing command (try 'furscene render sphere -o fur.png')")
         if args.command == "render":
             return _render(args)
+        if args.command == "view":
+            from .viewer import run_view
+            return run_view(args)
         raise CliError(f"unknown command {args.command!r}")
     except (CliError, ValueError) as exc:
         msg = " ".join(str(exc).split()) or type(exc).__name__

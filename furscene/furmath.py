@@ -13,7 +13,7 @@ from functools import lru_cache
 import numpy as np
 
 __all__ = ["safe_smoothstep", "fur_value_uv", "fur_value_solid", "fur_alpha", "layer_heights",
-           "wind_theta", "strand_offset", "THETA_MAX", "coverage_table", "aa_weight", "COVERAGE_SAMPLES"]
+           "wind_theta", "strand_offset", "THETA_MAX", "layer_alphas", "mean_alphas", "aa_weight"]
 
 THETA_MAX = 1.4
 """Saturation of the tip bend angle (radians): strands never bend into the skin."""
@@ -109,10 +109,6 @@ def strand_offset(p0, n, h, length, wind=None):
 
 
 # ------------------------------------------------------------ anti-aliasing
-COVERAGE_SAMPLES = 257
-"""Heights h = i / 256 at which :func:`coverage_table` tabulates the mean coverage."""
-
-
 @lru_cache(maxsize=4)
 def _value_distribution(space: str, bins: int = 4096) -> np.ndarray:
     """Probability of each bin of x in [0, 1] over one period of the hair pattern."""
@@ -131,25 +127,65 @@ def _value_distribution(space: str, bins: int = 4096) -> np.ndarray:
 
 
 @lru_cache(maxsize=32)
-def _coverage_table(softness: float, space: str) -> np.ndarray:
+def _layer_alphas(layers: int, softness: float, space: str) -> np.ndarray:
     p = _value_distribution(space)
     x = (np.arange(p.size) + 0.5) / p.size
-    h = np.arange(COVERAGE_SAMPLES) / (COVERAGE_SAMPLES - 1.0)
-    table = fur_alpha(x[None, :], h[:, None], softness) @ p
-    table = table.astype(np.float32)
-    table.setflags(write=False)
-    return table
+    a = fur_alpha(x[None, :], layer_heights(layers)[:, None], softness)      # (N, bins)
+    # the same hair spans every layer, so layers are not independent: the
+    # expected weight with which layer k shows is E_x[a_k(x) prod_{j>k} (1 - a_j(x))]
+    above = np.cumprod((1.0 - a)[::-1], axis=0)[::-1]                        # prod_{j>=k}
+    trans_above = np.vstack([above[1:], np.ones((1, p.size))])               # prod_{j>k}
+    weight = (a * trans_above) @ p                                            # (N,)
+    # per-layer alphas whose inner-to-outer "over" blend shows layer k with
+    # exactly that weight, for any layer colours: solve from the top down
+    eff = np.zeros(layers)
+    trans = 1.0
+    for k in range(layers - 1, -1, -1):
+        eff[k] = min(weight[k] / trans, 1.0) if trans > 1e-12 else 1.0
+        trans *= 1.0 - eff[k]
+    eff[0] = 1.0   # the skin stays opaque
+    out = eff.astype(np.float32)
+    out.setflags(write=False)
+    return out
 
 
-def coverage_table(softness: float, space: str = "uv") -> np.ndarray:
-    """Mean shell alpha over the hair pattern at heights h = i/256, (257,) float32.
+@lru_cache(maxsize=32)
+def _mean_alphas(layers: int, softness: float, space: str) -> np.ndarray:
+    p = _value_distribution(space)
+    x = (np.arange(p.size) + 0.5) / p.size
+    out = (fur_alpha(x[None, :], layer_heights(layers)[:, None], softness) @ p).astype(np.float32)
+    out[0] = 1.0
+    out.setflags(write=False)
+    return out
 
-    This is what a shell converges to when its hairs shrink below a pixel:
-    the anti-aliased fur blends towards it (``FUR_AA``). It is the fur
-    function's coverage averaged over one period of (2 f s, f t) (or of the
-    three phases in solid mode), computed once per (softness, space).
+
+def mean_alphas(layers: int, softness: float, space: str = "uv") -> np.ndarray:
+    """Each layer's mean coverage over the hair pattern, (N,) float32.
+
+    The averaged alphas when the layers see *unrelated* hairs, as they do
+    where parallax shifts each layer by more than a hair period (oblique
+    views of long fur); :func:`layer_alphas` is the other limit.
     """
-    return _coverage_table(float(softness), space)
+    if isinstance(layers, bool) or int(layers) != layers or layers < 1:
+        raise ValueError(f"layers must be an integer >= 1, got {layers!r}")
+    return _mean_alphas(int(layers), float(softness), space)
+
+
+def layer_alphas(layers: int, softness: float, space: str = "uv") -> np.ndarray:
+    """Per-layer alphas of the fully averaged (sub-pixel) fur, (N,) float32.
+
+    When hairs shrink far below a pixel, a pixel shows the average over the
+    hair pattern of the whole stack's composite. Because one hair runs
+    through all layers, that is not the composite of each layer's mean
+    coverage; these alphas reproduce it exactly: blended from the skin out,
+    layer k shows with weight E_x[a_k(x) prod_{j>k}(1 - a_j(x))], x
+    distributed as the fur value over one period of the pattern. Computed
+    once per (N, softness, fur space); the anti-aliased shader blends
+    towards them.
+    """
+    if isinstance(layers, bool) or int(layers) != layers or layers < 1:
+        raise ValueError(f"layers must be an integer >= 1, got {layers!r}")
+    return _layer_alphas(int(layers), float(softness), space)
 
 
 def aa_weight(phase_per_pixel):

@@ -91,7 +91,7 @@ class FurParams:
     silhouette: str = "none"
     """Silhouette fix: 'none', 'fins' (Lengyel et al. 2001: edge quads near the outline, any mesh)
     or 'polygon' (the report's camera-facing polygon through the centre, made for the sphere)."""
-    fin_fade: float = 0.35
+    fin_fade: float = 0.25
     """Fins fade out as |edge normal . view| grows to this value."""
     aa: bool = True
     """Analytic anti-aliasing: sub-pixel hairs converge to the shell's mean coverage."""

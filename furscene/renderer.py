@@ -266,7 +266,7 @@ class FurRenderer:
         self._fb: Optional[_Framebuffer] = None
         self._meshes: Dict[Tuple[str, str], _GpuMesh] = {}
         self._noise: Dict[Tuple[int, int, int], int] = {}
-        self._coverage: Dict[Tuple[float, str], int] = {}
+        self._coverage: Dict[Tuple[int, float, str], int] = {}
         self._frame: dict = {}
         self.only_layer: Optional[int] = None
         """Diagnostic: draw just this one shell layer of every furry object, no skin."""
@@ -445,16 +445,17 @@ class FurRenderer:
             self.stats.noise_uploads += 1
         return tid
 
-    def _coverage_texture(self, softness: float, space: str) -> int:
-        key = (softness, space)
+    def _coverage_texture(self, layers: int, softness: float, space: str) -> int:
+        key = (layers, softness, space)
         tid = self._coverage.get(key)
         if tid is None:
-            table = furmath.coverage_table(softness, space)
+            table = np.stack([furmath.layer_alphas(layers, softness, space),
+                              furmath.mean_alphas(layers, softness, space)])
             tid = self._coverage[key] = GL.glGenTextures(1)
             GL.glBindTexture(GL.GL_TEXTURE_2D, tid)
-            GL.glTexImage2D(GL.GL_TEXTURE_2D, 0, GL.GL_R32F, table.size, 1, 0, GL.GL_RED, GL.GL_FLOAT,
-                            np.ascontiguousarray(table))
-            for p, v in ((GL.GL_TEXTURE_MIN_FILTER, GL.GL_LINEAR), (GL.GL_TEXTURE_MAG_FILTER, GL.GL_LINEAR),
+            GL.glTexImage2D(GL.GL_TEXTURE_2D, 0, GL.GL_R32F, layers, 2, 0, GL.GL_RED, GL.GL_FLOAT,
+                            np.ascontiguousarray(table, np.float32))
+            for p, v in ((GL.GL_TEXTURE_MIN_FILTER, GL.GL_NEAREST), (GL.GL_TEXTURE_MAG_FILTER, GL.GL_NEAREST),
                          (GL.GL_TEXTURE_WRAP_S, GL.GL_CLAMP_TO_EDGE), (GL.GL_TEXTURE_WRAP_T, GL.GL_CLAMP_TO_EDGE)):
                 GL.glTexParameteri(GL.GL_TEXTURE_2D, p, v)
             GL.glBindTexture(GL.GL_TEXTURE_2D, 0)
@@ -648,6 +649,7 @@ class FurRenderer:
             set_("u_radius", wind["radius"])
         self._set_lighting(program, params)
         set_("u_tilt", params.tilt)
+        set_("u_radius_world", mesh.radius * scale)
         set_("u_obj_center", mesh.center)
         set_("u_obj_radius", mesh.radius)
         if params.noise:
@@ -658,7 +660,7 @@ class FurRenderer:
             set_("u_noise_freq_var", params.noise_frequency_variation)
         if params.aa:
             GL.glActiveTexture(GL.GL_TEXTURE1)
-            GL.glBindTexture(GL.GL_TEXTURE_2D, self._coverage_texture(params.softness, node.fur_space))
+            GL.glBindTexture(GL.GL_TEXTURE_2D, self._coverage_texture(n_layers, params.softness, node.fur_space))
             GL.glActiveTexture(GL.GL_TEXTURE0)
             set_("u_coverage", 1)
 

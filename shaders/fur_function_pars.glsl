@@ -63,20 +63,28 @@ float fur_alpha(float x, float h)
 
 #ifdef FUR_AA
 // Analytic anti-aliasing (the report's open problem). When a hair shrinks
-// below a pixel, the shell's alpha converges to its mean coverage over the
-// hair pattern (tabulated on the CPU over h, furmath.coverage_table)
-// instead of aliasing. The blend weight comes from the fur phase's change
-// per pixel: a sinusoid of w radians per pixel keeps exp(-(0.6 w)^2 / 2)
-// of its amplitude through a Gaussian pixel filter (sigma 0.6 px).
-uniform sampler2D u_coverage;   // (257 x 1): mean alpha at h = i / 256
+// below a pixel, the pixel shows the average of the fur over the hair
+// pattern; the shells then take per-layer alphas that reproduce that
+// average exactly (computed on the CPU, furmath.layer_alphas: one hair runs
+// through all layers, so it is not each layer's mean coverage). The blend
+// weight comes from the fur phase's change per pixel: a sinusoid of w
+// radians per pixel keeps exp(-(0.6 w)^2 / 2) of its amplitude through a
+// Gaussian pixel filter (sigma 0.6 px).
+//
+// Parallax decides which average: seen straight on, a pixel's layers cut
+// the same hairs (row 0: furmath.layer_alphas); seen obliquely, each layer
+// is shifted by up to L tan(theta) and cuts other hairs, so the layers are
+// unrelated (row 1: their mean coverage). rho in [0, 1] moves between them.
+uniform sampler2D u_coverage;   // (N x 2) averaged alphas: row 0 related, row 1 unrelated layers
 
 float fur_aa_weight(float phase_per_pixel)
 {
     return 1.0 - exp(-0.18 * phase_per_pixel * phase_per_pixel);
 }
 
-float fur_mean_coverage(float h)
+float fur_mean_alpha(float h, int layers, float rho)
 {
-    return textureLod(u_coverage, vec2((h * 256.0 + 0.5) / 257.0, 0.5), 0.0).r;
+    int k = clamp(int(h * float(layers) + 0.5), 0, layers - 1);
+    return mix(texelFetch(u_coverage, ivec2(k, 0), 0).r, texelFetch(u_coverage, ivec2(k, 1), 0).r, rho);
 }
 #endif

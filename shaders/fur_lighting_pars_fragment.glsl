@@ -24,8 +24,13 @@ uniform float u_specular;      // specular factor
 uniform float u_shininess;     // Blinn-Phong exponent, >= 1
 uniform float u_shadow;        // attenuation at the skin, in [0, 1]
 
-vec3 fur_shade(vec3 n, vec3 pos, float h)
+// lean_var: variance of the normal's lean over the pixel (anti-aliasing):
+// averaged sub-pixel hairs widen the highlight (Toksvig 2005), so the
+// exponent drops to s / (1 + s var) with the lobe's energy kept.
+vec3 fur_shade(vec3 n, vec3 pos, float h, float lean_var)
 {
+    float shininess = u_shininess / (1.0 + u_shininess * lean_var);
+    float spec_norm = (1.0 + shininess) / (1.0 + u_shininess);
     vec3 albedo = mix(u_base_color, u_tip_color, h);
     float atten = 1.0 - u_shadow * (1.0 - h);
     vec3 v = safe_normalize(u_cam_pos - pos, n);
@@ -39,7 +44,7 @@ vec3 fur_shade(vec3 n, vec3 pos, float h)
         vec3 radiance = u_light_radiance[i] / (u_light_vec[i].w > 0.5 ? d2 : 1.0);
         float ndl = max(dot(n, l), 0.0);
         vec3 hv = safe_normalize(l + v, n);
-        float spec = ndl > 0.0 ? pow(max(dot(n, hv), 0.0), u_shininess) : 0.0;
+        float spec = ndl > 0.0 ? spec_norm * pow(max(dot(n, hv), 0.0), shininess) : 0.0;
         c += radiance * (albedo * (u_diffuse / FUR_PI) * ndl + u_specular * spec);
     }
 #endif

@@ -30,9 +30,9 @@ uniform mat3 u_normal_matrix; // inverse transpose of the model's 3x3
 uniform float u_tilt;       // how far the normal leans along the hair gradient
 uniform vec3 u_obj_center;  // object-space centre (solid fur)
 uniform float u_obj_radius; // object-space bounding radius (solid fur)
-#ifdef FUR_FIN
 uniform int u_layers;
-#endif
+uniform float u_length;        // fur length, world
+uniform float u_radius_world;  // bounding radius, world
 
 out vec4 frag_color;
 
@@ -94,24 +94,48 @@ void main()
   #endif
     float aa = fur_aa_weight(w_ph);
   #ifndef FUR_SKIN
-    alpha = mix(alpha, fur_mean_coverage(v_h), aa);
+    // parallax across the fur height, in hair periods
+    vec3 view_dir = safe_normalize(u_cam_pos - v_world_pos, n);
+    float cos_v = clamp(abs(dot(view_dir, n)), 1e-3, 1.0);
+    float shift = u_length * sqrt(1.0 - cos_v * cos_v) / cos_v;
+    #ifdef FUR_SOLID
+    float period = 2.0 * FUR_PI * FUR_PI / f * u_radius_world;
+    #else
+    // world length per unit of t, from the screen derivatives
+    float per_uv = length(dFdy(v_world_pos)) / max(length(dFdy(v_uv)), 1e-30);
+    per_uv = max(per_uv, length(dFdx(v_world_pos)) / max(length(dFdx(v_uv)), 1e-30));
+    float period = 2.0 * FUR_PI / f * per_uv;
+    #endif
+    float rho = clamp(shift / max(period, 1e-30), 0.0, 1.0);
+    alpha = mix(alpha, fur_mean_alpha(v_h, u_layers, rho), aa);
   #endif
 #endif
 
 #ifdef FUR_FIN
-    alpha *= v_fade;
+    // the fin's base fades in: the skin and the dense lowest shells already
+    // cover it, and an opaque base would draw a dark line along the outline
+    alpha *= v_fade * smoothstep(0.0, 0.25, v_h);
 #endif
 
     // the normal leans away from the hair's centre (where x peaks)
+    float lean_var = 0.0;
 #if defined(FUR_TILT_ANALYTIC) || defined(FUR_TILT_DERIVATIVES)
   #ifdef FUR_AA
-    lean *= 1.0 - aa;   // sub-pixel hairs average out to the surface normal
+    // sub-pixel hairs average out to the surface normal, and their spread
+    // of normals (E|grad|^2 = 5/8 for the UV function, 1/6 solid) widens
+    // the highlight instead
+    lean *= 1.0 - aa;
+    #ifdef FUR_SOLID
+    lean_var = aa * u_tilt * u_tilt * (1.0 / 6.0);
+    #else
+    lean_var = aa * u_tilt * u_tilt * 0.625;
+    #endif
   #endif
     vec3 nt = safe_normalize(n - u_tilt * lean, n);
 #else
     vec3 nt = n;
 #endif
-    vec3 c = fur_shade(nt, v_world_pos, v_h);
+    vec3 c = fur_shade(nt, v_world_pos, v_h, lean_var);
     // pyrender's display encoding, so fur and plain meshes share a framebuffer
     frag_color = vec4(pow(max(c, vec3(0.0)), vec3(1.0 / 2.2)), alpha);
     frag_color = clamp(frag_color, 0.0, 1.0);
