@@ -87,7 +87,16 @@ class FurParams:
     """'uv' (the report's function over texture coordinates), 'solid' (3-D, no UVs needed) or 'auto'
     ('uv' where the mesh has its own texture coordinates, else 'solid')."""
     draw: str = "instanced"
-    """'instanced' (all shells of an object in one draw call) or 'layers' (one call per layer node)."""
+    """'instanced' (all shells of an object in one draw call), 'layers' (one call per layer
+    node), or 'march' (one pass over the outer shell that walks the view ray through all
+    layer heights in the local tangent plane: no per-layer geometry or blending)."""
+    opacity: str = "report"
+    """'report': each shell has the report's alpha (more shells = denser fur); 'volume':
+    opacity corrected for the path through a layer, 1 - (1 - a)^(ds / ds0), ds = (L/N) / |n.v|,
+    ds0 = L/30, so the image converges to one fur volume as N grows (equal to 'report'
+    at N = 30 seen head-on)."""
+    march_min_cos: float = 0.2
+    """'march': the smallest |n.v| the tangent-plane march assumes (bounds its parallax)."""
     silhouette: str = "none"
     """Silhouette fix: 'none', 'fins' (Lengyel et al. 2001: edge quads near the outline, any mesh)
     or 'polygon' (the report's camera-facing polygon through the centre, made for the sphere)."""
@@ -101,7 +110,8 @@ class FurParams:
     _CHOICES = {
         "tilt_mode": ("analytic", "derivatives"),
         "fur_space": ("auto", "uv", "solid"),
-        "draw": ("instanced", "layers"),
+        "draw": ("instanced", "layers", "march"),
+        "opacity": ("report", "volume"),
         "silhouette": ("none", "fins", "polygon"),
     }
     _LIMITS = {
@@ -123,6 +133,7 @@ class FurParams:
         "shadow": (0.0, 1.0, True),
         "tilt": (0.0, 100.0, True),
         "fin_fade": (0.0, 1.0, False),
+        "march_min_cos": (0.0, 1.0, False),
     }
 
     def __init__(self, **kwargs: Any) -> None:

@@ -30,8 +30,9 @@ from .noise import noise_layout, noise_texture
 from .params import ParameterError
 from .scene import FurNode
 from .fins import fin_geometry
-from .variant import (FIN_VERTEX_SHADER, FRAGMENT_SHADER, POLYGON_FRAGMENT_SHADER, POLYGON_VERTEX_SHADER,
-                      VERTEX_SHADER, shader_defines)
+from .tangents import vertex_curvature
+from .variant import (FIN_VERTEX_SHADER, FRAGMENT_SHADER, MARCH_FRAGMENT_SHADER, POLYGON_FRAGMENT_SHADER,
+                      POLYGON_VERTEX_SHADER, VERTEX_SHADER, shader_defines)
 
 __all__ = ["FurRenderer", "OffscreenRenderer", "RenderStats", "MAX_PIXELS"]
 
@@ -65,8 +66,8 @@ class RenderStats:
 class _GpuMesh:
     """VAO of interleaved float32 attributes (locations 0, 1, ...) and uint32 indices.
 
-    The shells use position, normal, tangent (xyzw), uv; the fins add a
-    fifth attribute (h, edge normal).
+    The shells use position, normal, tangent (xyzw), uv and mean curvature;
+    the fins use position, normal, tangent, uv and (h, edge normal).
     """
 
     def __init__(self, columns, faces: np.ndarray, n_vertices: int):
@@ -104,8 +105,10 @@ class _GpuMesh:
 
     @classmethod
     def for_shells(cls, mesh: MeshData) -> "_GpuMesh":
-        return cls([mesh.positions, mesh.normals, mesh.tangents, cls.shell_uvs(mesh.uvs)], mesh.faces,
-                   mesh.n_vertices)
+        # the mean curvature lets the one-pass march follow a curved surface
+        curvature = vertex_curvature(mesh.positions, mesh.normals, mesh.faces)[:, None]
+        return cls([mesh.positions, mesh.normals, mesh.tangents, cls.shell_uvs(mesh.uvs), curvature],
+                   mesh.faces, mesh.n_vertices)
 
     @classmethod
     def for_fins(cls, mesh: MeshData) -> "_GpuMesh":
@@ -503,9 +506,10 @@ class FurRenderer:
             return
         mesh = node.mesh_data
         gm = self._gpu_mesh(mesh)
+        march = not opaque and params.draw == "march" and self.only_layer is None
         program = self.program_cache.get_fur_program(
-            VERTEX_SHADER, FRAGMENT_SHADER, shader_defines(params, node.fur_space, skin=opaque,
-                                                            n_lights=self._frame["lights"][0]))
+            VERTEX_SHADER, MARCH_FRAGMENT_SHADER if march else FRAGMENT_SHADER,
+            shader_defines(params, node.fur_space, skin=opaque, n_lights=self._frame["lights"][0]))
         program._bind()
         self._set_uniforms(program, scene, node, V, P, n_layers)
         GL.glBindVertexArray(gm.vao)
@@ -524,7 +528,16 @@ class FurRenderer:
             GL.glBlendFuncSeparate(GL.GL_SRC_ALPHA, GL.GL_ONE_MINUS_SRC_ALPHA,
                                    GL.GL_ONE, GL.GL_ONE_MINUS_SRC_ALPHA)
             GL.glDepthMask(GL.GL_FALSE)
-        if opaque or params.draw == "instanced":
+        if march:
+            # one pass over the outermost shell; its fragments composite the
+            # hairs of every layer below, premultiplied, over the skin
+            program.set_uniform("u_layer_first", n_layers - 1)
+            program.set_uniform("u_model_inv", np.linalg.inv(scene.get_pose(node)))
+            program.set_uniform("u_march_min_cos", params.march_min_cos)
+            GL.glBlendFuncSeparate(GL.GL_ONE, GL.GL_ONE_MINUS_SRC_ALPHA, GL.GL_ONE, GL.GL_ONE_MINUS_SRC_ALPHA)
+            GL.glDrawElementsInstanced(GL.GL_TRIANGLES, gm.count, GL.GL_UNSIGNED_INT, None, 1)
+            self.stats.draw_calls += 1
+        elif opaque or params.draw == "instanced":
             program.set_uniform("u_layer_first", first)
             GL.glDrawElementsInstanced(GL.GL_TRIANGLES, gm.count, GL.GL_UNSIGNED_INT, None, count)
             self.stats.draw_calls += 1

@@ -9,6 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 __all__ = [
+    "vertex_curvature",
     "face_normals",
     "corner_angles",
     "vertex_normals",
@@ -385,3 +386,31 @@ def corner_tangents(positions, normals, corner_uvs, faces):
     side = np.einsum("ij,ij->i", np.cross(nrm, out_t), acc_b)
     w = np.where(good & (side < 0), -1.0, 1.0)
     return np.concatenate([out_t, w[:, None]], axis=1)
+
+
+def vertex_curvature(positions, normals, faces):
+    """Mean curvature per vertex from the normal field, (n,) float64 (1 / length).
+
+    Along each edge (i, j) the normal turns by ``(n_j - n_i) . (p_j - p_i) /
+    |p_j - p_i|^2`` per unit length (the normal curvature in that
+    direction); a vertex takes the mean over its edges. Positive where the
+    surface bends away from its normals (a convex sphere of radius R gives
+    1/R), negative in hollows, 0 for a vertex without edges. Finite always.
+    """
+    p = np.asarray(positions, np.float64)
+    nrm = np.asarray(normals, np.float64)
+    f = np.asarray(faces, np.int64)
+    i = np.concatenate([f[:, 0], f[:, 1], f[:, 2]])
+    j = np.concatenate([f[:, 1], f[:, 2], f[:, 0]])
+    e = p[j] - p[i]
+    l2 = np.einsum("ij,ij->i", e, e)
+    ok = l2 > 1e-30
+    k = np.zeros_like(l2)
+    k[ok] = np.einsum("ij,ij->i", nrm[j][ok] - nrm[i][ok], e[ok]) / l2[ok]
+    total = np.zeros(len(p))
+    count = np.zeros(len(p))
+    for a in (i, j):  # each edge counts for both of its ends
+        np.add.at(total, a[ok], k[ok])
+        np.add.at(count, a[ok], 1.0)
+    out = np.where(count > 0, total / np.maximum(count, 1.0), 0.0)
+    return np.nan_to_num(out, nan=0.0, posinf=0.0, neginf=0.0)

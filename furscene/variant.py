@@ -12,13 +12,14 @@ from typing import Dict
 from .params import FurParams
 
 __all__ = ["shader_defines", "VERTEX_SHADER", "FIN_VERTEX_SHADER", "FRAGMENT_SHADER", "MAX_LIGHTS",
-           "POLYGON_VERTEX_SHADER", "POLYGON_FRAGMENT_SHADER"]
+           "POLYGON_VERTEX_SHADER", "POLYGON_FRAGMENT_SHADER", "MARCH_FRAGMENT_SHADER"]
 
 MAX_LIGHTS = 8
 """Most scene lights the fur shades with (the nearest by name order beyond that are dropped)."""
 
 VERTEX_SHADER = "fur_shell.vert"
 FIN_VERTEX_SHADER = "fur_fin.vert"
+MARCH_FRAGMENT_SHADER = "fur_march.frag"
 POLYGON_VERTEX_SHADER = "fur_polygon.vert"
 POLYGON_FRAGMENT_SHADER = "fur_polygon.frag"
 FRAGMENT_SHADER = "fur_shell.frag"
@@ -53,6 +54,8 @@ def shader_defines(params: FurParams, fur_space: str, skin: bool, n_lights: int 
         defines["FUR_TILT_ANALYTIC" if params.tilt_mode == "analytic" else "FUR_TILT_DERIVATIVES"] = 1
     if params.aa:
         defines["FUR_AA"] = 1
+    if params.opacity == "volume":
+        defines["FUR_VOLUME"] = 1
     if skin and fin:
         raise ValueError("a fin is never the skin")
     if skin:

@@ -111,6 +111,17 @@ void main()
   #endif
 #endif
 
+#if defined(FUR_VOLUME) && !defined(FUR_SKIN)
+    // volume rendering's opacity correction: the report's alpha holds for a
+    // path of one reference spacing L/30 along the normal; this shell's
+    // path is (L/N) / |n.v| (bounded at grazing angles)
+    {
+        vec3 vdir = safe_normalize(u_cam_pos - v_world_pos, n);
+        float cv = max(abs(dot(vdir, n)), 0.05);
+        alpha = 1.0 - exp2(log2(max(1.0 - alpha, 1e-6)) * (30.0 / float(u_layers)) / cv);
+    }
+#endif
+
 #ifdef FUR_FIN
     // the fin's base fades in: the skin and the dense lowest shells already
     // cover it, and an opaque base would draw a dark line along the outline

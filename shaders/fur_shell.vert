@@ -10,6 +10,7 @@ layout(location = 0) in vec3 a_position;
 layout(location = 1) in vec3 a_normal;
 layout(location = 2) in vec4 a_tangent;   // xyz tangent, w handedness
 layout(location = 3) in vec2 a_uv;
+layout(location = 4) in float a_curvature;  // mean curvature, object units (the march uses it)
 
 uniform mat4 u_model;
 uniform mat3 u_normal_matrix;   // inverse transpose of u_model's 3x3
@@ -24,6 +25,7 @@ out vec3 v_binormal;
 out vec2 v_uv;
 out vec3 v_obj_pos;
 flat out float v_h;
+out float v_curvature;        // world units
 
 void main()
 {
@@ -46,5 +48,7 @@ void main()
     v_uv = a_uv;
     v_obj_pos = a_position;
     v_h = h;
+    // curvature scales inversely with the model's (uniform part of its) scale
+    v_curvature = a_curvature * pow(abs(determinant(u_normal_matrix)), 1.0 / 3.0);
     gl_Position = u_view_proj * vec4(p, 1.0);
 }

@@ -200,3 +200,61 @@ def test_error_shrinks_with_layers(gl):
             fur.params = base.replace(layers=n)
             errors[n] = flip_error(reference, ref_r.render(scene, supersample=4))[0]
     assert errors[8] > errors[16] > errors[32], errors
+
+
+def test_march_matches_the_shells_it_replaces(gl):
+    """The one-pass march walks the same layer heights the shells draw: its
+    error against the converged shells is close to the shells' own."""
+    from furscene.metrics import flip_error
+
+    w, h = 160, 120
+    gl.resize(w, h)
+    scene, fur = default_scene(uv_sphere(segments=48, rings=24), FurParams(layers=128, wind=False), w, h,
+                               bg_color=(0.1, 0.12, 0.15, 1.0))
+    ref = gl.render(scene, supersample=2)
+    fur.params = fur.params.replace(layers=16)
+    shells = gl.render(scene)
+    fur.params = fur.params.replace(draw="march")
+    march = gl.render(scene)
+    assert gl.stats.last_frame_draw_calls == 2          # skin + one march pass
+    assert np.isfinite(march).all()
+    e_shells, e_march = flip_error(ref, shells)[0], flip_error(ref, march)[0]
+    # measured: 0.10 and 0.12 here; the march's approximations (one
+    # lighting evaluation, linearised noise) may cost at most 30 % more
+    assert e_march < 1.3 * e_shells, (e_march, e_shells)
+    # same coverage of the object (fuzzy outline included)
+    assert abs((march[..., 0] > 0.15).mean() - (shells[..., 0] > 0.15).mean()) < 0.01
+
+
+def test_volume_opacity_converges_and_equals_report_at_30_head_on(gl):
+    from furscene.metrics import flip_error
+
+    gl.resize(96, 72)
+    mesh = uv_sphere(segments=32, rings=16)
+    scene, fur = default_scene(mesh, FurParams(wind=False, opacity="volume", layers=128), 96, 72)
+    ref = gl.render(scene, supersample=2)
+    errs = []
+    for n in (8, 16, 32, 64):
+        fur.params = fur.params.replace(layers=n)
+        errs.append(flip_error(ref, gl.render(scene, supersample=2))[0])
+    assert errs == sorted(errs, reverse=True) and errs[-1] < 0.5 * errs[0], errs
+    # the correction itself, read back: 1 - (1 - a)^((30 / N) / cos), cos
+    # between the normal and the direction to the camera (as the shader
+    # takes it, from the camera's position)
+    N, k, size = 20, 7, 64
+    params = FurParams(layers=N, frequency=40.0, noise=False, wind=False, length=0.01, aa=False)
+    gl.resize(size, size)
+    gl.only_layer = k
+    plane, fur = ortho_plane_scene(params)
+    report = gl.render(plane)
+    fur.params = params.replace(opacity="volume")
+    volume = gl.render(plane)
+    gl.only_layer = None
+    c = (np.arange(size) + 0.5) / size
+    S, T = np.meshgrid(c, 1.0 - c)
+    z = fur.length_object * k / N
+    cos = (2.0 - z) / np.sqrt((S - 0.5) ** 2 + (T - 0.5) ** 2 + (2.0 - z) ** 2)
+    a = report[..., 3].astype(float)
+    expected = 1.0 - (1.0 - np.minimum(a, 1 - 1e-6)) ** ((30.0 / N) / cos)
+    assert np.abs(volume[..., 3] - expected).max() < 2e-3
+    assert np.abs(volume[..., 3] - a).max() > 0.05        # and it does change the alpha

@@ -1,0 +1,192 @@
+#version 330 core
+// fur_march.frag: all shells in one pass. Drawn on the outermost shell
+// only; each fragment walks its view ray down through the N-1 shell
+// heights (front to back) in the local tangent plane, evaluates the fur
+// function where the ray crosses each height, and composites the hairs it
+// meets over the skin already in the framebuffer (premultiplied "over").
+// One texture fetch for the noise and one lighting evaluation per fragment
+// (with the composite's weighted mean height and lean), no per-layer
+// geometry, rasterisation or blending.
+//
+// Model: over the ray's path the surface is locally a sphere of the base's
+// mean curvature (a plane where it is flat or hollow): the ray crosses each
+// shell height where a shell renderer's front face would be, and a ray
+// that passes above a height (near the outline) stops there, as shells do.
+// Drift in the tangent plane maps to uv through the screen derivatives.
+// Strands are straight along the normal for the marched samples (the wind
+// moves the outer shell, so whole columns sway). Defines as fur_shell.frag, plus
+// FUR_VOLUME (opacity corrected for the path length).
+
+#include "fur_common.glsl"
+#include "fur_function_pars.glsl"
+#include "fur_lighting_pars_fragment.glsl"
+#ifdef FUR_NOISE
+#include "fur_noise_pars_fragment.glsl"
+#endif
+
+in vec3 v_world_pos;
+in vec3 v_normal;
+in vec3 v_tangent;
+in vec3 v_binormal;
+in vec2 v_uv;
+in vec3 v_obj_pos;
+flat in float v_h;          // height of the shell drawn (the outermost)
+in float v_curvature;       // mean curvature at the base, world units
+
+uniform mat3 u_normal_matrix;
+uniform mat4 u_model_inv;   // world to object
+uniform float u_tilt;
+uniform vec3 u_obj_center;
+uniform float u_obj_radius;
+uniform int u_layers;
+uniform float u_length;
+uniform float u_radius_world;
+uniform float u_march_min_cos;
+
+out vec4 frag_color;
+
+void main()
+{
+    vec3 n = safe_normalize(v_normal, vec3(0.0, 0.0, 1.0));
+    vec3 T = safe_normalize(v_tangent, vec3(1.0, 0.0, 0.0));
+    vec3 B = safe_normalize(v_binormal, vec3(0.0, 1.0, 0.0));
+    float f = u_frequency;
+    vec3 d = safe_normalize(v_world_pos - u_cam_pos, -n);
+    float cos_v = max(-dot(d, n), u_march_min_cos);
+    vec3 d_tan = d - n * dot(d, n);            // lateral drift per unit of ray length
+    float tan_len = length(d_tan);
+    vec3 d_dir = tan_len > 1e-12 ? d_tan / tan_len : vec3(0.0);
+
+#ifdef FUR_SOLID
+    vec3 q0 = (v_obj_pos - u_obj_center) / max(u_obj_radius, 1e-30);
+    // object-space drift per unit of ray length, in bounding radii
+    vec3 dq = mat3(u_model_inv) * d_dir / max(u_obj_radius, 1e-30);   // per unit of lateral drift
+  #ifdef FUR_NOISE
+    vec3 q_jit = noise_jitter_solid(q0, n, f, f) - q0;
+  #else
+    vec3 q_jit = vec3(0.0);
+  #endif
+    float a_ = f / FUR_PI;
+  #ifdef FUR_AA
+    float aa = fur_aa_weight(a_ * max(length(dFdx(q0)), length(dFdy(q0))));
+  #endif
+#else
+    vec2 st0 = v_uv;
+    // world displacement on the surface -> uv, from the screen derivatives
+    vec3 px = dFdx(v_world_pos), py = dFdy(v_world_pos);
+    vec2 ux = dFdx(st0), uy = dFdy(st0);
+    float g11 = dot(px, px), g12 = dot(px, py), g22 = dot(py, py);
+    float det = g11 * g22 - g12 * g12;
+    vec2 c_ = det > 1e-30 ? vec2(g22 * dot(px, d_dir) - g12 * dot(py, d_dir),
+                                 g11 * dot(py, d_dir) - g12 * dot(px, d_dir)) / det : vec2(0.0);
+    vec2 dst = ux * c_.x + uy * c_.y;           // uv drift per unit of lateral drift
+  #ifdef FUR_NOISE
+    // the jitter at the entry point and its derivative (one texel apart),
+    // so every sample along the drift gets its own jitter, linearised
+    float f_unused;
+    float texel = 1.0 / float(textureSize(u_noise, 0).x);
+    vec2 st_jit = noise_jitter_uv(st0, f, f) - st0;
+    vec2 jit_ds = (noise_jitter_uv(st0 + vec2(texel, 0.0), u_frequency, f_unused) - st0 - vec2(texel, 0.0) - st_jit) / texel;
+    vec2 jit_dt = (noise_jitter_uv(st0 + vec2(0.0, texel), u_frequency, f_unused) - st0 - vec2(0.0, texel) - st_jit) / texel;
+  #else
+    vec2 st_jit = vec2(0.0);
+  #endif
+  #ifdef FUR_AA
+    float aa = fur_aa_weight(max(2.0 * f * length(vec2(ux.x, uy.x)), f * length(vec2(ux.y, uy.y))));
+  #endif
+#endif
+
+    float N = float(u_layers);
+    float dz = u_length / N;                    // spacing of the shell heights
+    float step_len = dz / cos_v;                // ray length between two heights
+    float top = v_h * N;                        // index of the outermost shell
+#ifdef FUR_AA
+    float shift = u_length * sqrt(max(1.0 - cos_v * cos_v, 0.0)) / cos_v;
+  #ifdef FUR_SOLID
+    float period = 2.0 * FUR_PI * FUR_PI / f * u_radius_world;
+  #else
+    float per_uv = sqrt(max(g11, g22)) / max(max(length(ux), length(uy)), 1e-30);
+    float period = 2.0 * FUR_PI / f * per_uv;
+  #endif
+    float rho = clamp(shift / max(period, 1e-30), 0.0, 1.0);
+    float lean_var = aa * u_tilt * u_tilt * 0.625;
+#else
+    float lean_var = 0.0;
+#endif
+
+    // front to back: the weight each layer's hairs show with, and the
+    // weighted height and lean; shading once with the weighted means
+    // (albedo and attenuation are linear in h, so only the product of the
+    // two and the specular lobe's curvature are approximated)
+    float trans = 1.0;
+    float w_sum = 0.0, h_sum = 0.0, w_best = 0.0;
+    vec3 lean_sum = vec3(0.0);
+    // the local sphere: radius Rc under the base; the ray starts on the
+    // outer shell at radius R1 with incidence cos_v
+    float kappa = v_curvature;
+    bool curved = kappa * u_length > 1e-3;
+    float Rc = curved ? 1.0 / kappa : 0.0;
+    float R1 = Rc + v_h * u_length;
+    float c_true = max(-dot(d, n), 0.0);
+    float b = R1 * c_true;
+    for (int k = u_layers - 1; k >= 1; --k) {
+        float h = float(k) / N;
+        float t;
+        if (curved) {
+            // |p0 + t d - centre| = Rc + h L, nearest root (the front crossing)
+            float rk = Rc + h * u_length;
+            float disc = b * b - (R1 * R1 - rk * rk);
+            if (disc < 0.0) break;              // the ray passes above this height
+            t = b - sqrt(disc);
+        } else {
+            t = (top - float(k)) * step_len;    // ray length from the outer shell
+        }
+        // lateral drift over the surface, measured on the outer shell: the
+        // arc the ray's point sweeps around the local sphere's centre
+        float lateral = curved ? R1 * atan(t * tan_len, max(R1 - t * c_true, 1e-30)) : t * tan_len;
+#ifdef FUR_SOLID
+        vec3 q = q0 + q_jit + dq * lateral;
+        FurValue3 fv = fur_value_solid(q, f);
+        vec3 gw = u_normal_matrix * fv.grad;
+        gw *= length(fv.grad) / max(length(gw), 1e-30);
+        vec3 lean = gw - n * dot(n, gw);
+#else
+        vec2 drift = dst * lateral;
+  #ifdef FUR_NOISE
+        vec2 st = st0 + st_jit + drift + jit_ds * drift.x + jit_dt * drift.y;
+  #else
+        vec2 st = st0 + drift;
+  #endif
+        FurValue fv = fur_value_uv(st, f);
+        vec3 lean = fv.grad.x * T + fv.grad.y * B;
+#endif
+        float a = fur_alpha(fv.x, h);
+#ifdef FUR_AA
+        a = mix(a, fur_mean_alpha(h, u_layers, rho), aa);
+#endif
+#ifdef FUR_VOLUME
+        // the report's alpha is per reference spacing L/30 along the normal
+        a = 1.0 - exp2(log2(max(1.0 - a, 1e-6)) * (30.0 / N) / cos_v);
+#endif
+        float w = trans * a;
+        w_sum += w;
+        h_sum += w * h;
+        // the lean of the hair that shows most: averaging leans over
+        // different hairs would flatten the hairs' shading
+        if (w > w_best) { w_best = w; lean_sum = lean; }
+        trans *= 1.0 - a;
+        if (trans < 1.0 / 512.0) break;         // nothing below can show
+    }
+    vec3 color = vec3(0.0);
+    if (w_sum > 0.0) {
+        vec3 lean = lean_sum;
+#ifdef FUR_AA
+        lean *= 1.0 - aa;
+#endif
+        float h = h_sum / w_sum;
+        vec3 nt = safe_normalize(n - u_tilt * lean, n);
+        color = w_sum * pow(max(fur_shade(nt, v_world_pos, h, lean_var), vec3(0.0)), vec3(1.0 / 2.2));
+    }
+    // premultiplied: the framebuffer (the skin) shows through what is left
+    frag_color = clamp(vec4(color, 1.0 - trans), 0.0, 1.0);
+}
