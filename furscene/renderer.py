@@ -502,7 +502,7 @@ class FurRenderer:
             # layers that cannot contribute are not drawn: with no length
             # every shell coincides with the skin
             first, count = 1, (n_layers - 1 if node.length_object > 0.0 else 0)
-        if count <= 0:
+        if count <= 0 or not self._in_view(scene, node, V, P):
             return
         mesh = node.mesh_data
         gm = self._gpu_mesh(mesh)
@@ -555,6 +555,21 @@ class FurRenderer:
                 self._draw_polygon(scene, node, V, P)
         GL.glDepthMask(GL.GL_TRUE)
         GL.glBindVertexArray(0)
+
+    @staticmethod
+    def _in_view(scene, node: FurNode, V, P) -> bool:
+        """Whether the object's fur-padded bounding sphere meets the view frustum."""
+        M = scene.get_pose(node)
+        scale = abs(float(np.linalg.det(M[:3, :3]))) ** (1.0 / 3.0)
+        center = (V @ M @ np.append(node.mesh_data.center, 1.0))[:3]
+        radius = (node.mesh_data.radius + node.length_object) * scale * 1.05
+        # the six clip planes of P, in camera space (Gribb & Hartmann)
+        rows = [P[3] + P[0], P[3] - P[0], P[3] + P[1], P[3] - P[1], P[3] + P[2], P[3] - P[2]]
+        for plane in rows:
+            norm = float(np.linalg.norm(plane[:3]))
+            if norm > 0 and (plane[:3] @ center + plane[3]) / norm < -radius:
+                return False
+        return True
 
     def _draw_fins(self, scene, node: FurNode, V, P, n_layers: int) -> None:
         """The fins of one object: blended, depth-tested, not written, both sides."""

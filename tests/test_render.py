@@ -258,3 +258,19 @@ def test_volume_opacity_converges_and_equals_report_at_30_head_on(gl):
     expected = 1.0 - (1.0 - np.minimum(a, 1 - 1e-6)) ** ((30.0 / N) / cos)
     assert np.abs(volume[..., 3] - expected).max() < 2e-3
     assert np.abs(volume[..., 3] - a).max() > 0.05        # and it does change the alpha
+
+
+def test_objects_outside_the_view_are_not_drawn(gl):
+    gl.resize(64, 48)
+    scene, fur = default_scene(uv_sphere(segments=16, rings=8), FurParams(layers=12), 64, 48)
+    gl.render(scene)
+    assert gl.stats.last_frame_draw_calls == 2
+    away = np.eye(4)
+    away[:3, 3] = (0.0, 0.0, 50.0)      # behind the camera
+    scene.set_pose(fur, away)
+    img = gl.render(scene)
+    assert gl.stats.last_frame_draw_calls == 0 and img[..., 3].max() == 0.0
+    away[:3, 3] = (1.6, 0.0, 0.0)        # half out of the frame: still drawn (culling is conservative)
+    scene.set_pose(fur, away)
+    img = gl.render(scene)
+    assert gl.stats.last_frame_draw_calls == 2 and img[:, -1, 3].max() > 0 and img[:, 0, 3].max() == 0
