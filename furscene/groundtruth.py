@@ -1,0 +1,751 @@
+"""An independent ground truth for the furry sphere: the fur ray-traced in numpy.
+
+The shell renderer rasterises N tessellated shells on the GPU. This module
+computes the same picture another way, per pixel on the CPU, from the same
+inputs (the pyrender scene's camera, lights and the :class:`FurNode`'s
+parameters) and the same formulas (:mod:`furscene.furmath`, the noise
+texture of :func:`furscene.noise.noise_texture` and the GLSL lighting, each
+restated here), but with the analytic sphere and no rasterisation:
+
+* ``mode="report"``: the exact composite of the report's N blended shells.
+  Each ray is intersected with every shell surface (without wind the
+  spheres ``r + k/N L``; with wind the bent shells, found by marching the
+  strand height along the ray and refining each crossing); only the hits
+  where the ray enters a shell count, because the renderer culls back
+  faces. The hits are composited over the opaque skin (or the background)
+  in display space, as the framebuffer blends: ``c = a c_src + (1 - a) c_dst``.
+  This is not a volume: more shells make it more opaque.
+* ``mode="volume"``: the continuous fur volume whose limit the shells with
+  opacity correction approach. A shell of alpha ``a(h)`` at the report's
+  spacing ``ds0 = L / 30`` is read as a slab of extinction
+  ``sigma(h) = -ln(1 - a(h)) / ds0``; the ray is marched in small steps
+  ``ds`` with step opacity ``1 - exp(-sigma ds) = volume_alpha(a, ds, ds0)``.
+  Colours are emitted and composited in display space, as in the
+  framebuffer, so N opacity-corrected shells converge to it as N grows.
+  The volume has no back-face culling: at the silhouette a ray also
+  crosses the far half of the fur, which no single-sided shell draws.
+
+Both modes shade every sample exactly as ``fur_shade`` in
+``shaders/fur_lighting_pars_fragment.glsl`` does, with the analytically
+tilted normal, and write display-encoded RGBA like
+:meth:`furscene.renderer.OffscreenRenderer.render`. The renderer's
+approximations of this picture (analytic anti-aliasing, silhouette fins,
+blur) are not modelled: they are what it is measured against. Nothing
+here touches GL.
+"""
+from __future__ import annotations
+
+import math
+import numbers
+from dataclasses import dataclass
+from typing import Optional, Tuple
+
+import numpy as np
+
+from . import furmath
+from .imageio import display_from_linear, linear_from_display
+from .noise import noise_texture
+
+__all__ = ["render_sphere_reference", "volume_alpha", "strand_base", "sample_noise", "sphere_frame",
+           "MODES", "REPORT_LAYERS"]
+
+MODES = ("volume", "report")
+REPORT_LAYERS = 30
+"""The report's layer count: its spacing ``L / 30`` is the volume's reference slab ``ds0``."""
+
+_MAX_LIGHTS = 8            # as furscene.variant.MAX_LIGHTS
+_SAMPLES_PER_CHUNK = 1 << 18   # ray samples per vectorised chunk (bounds memory to ~100 MB)
+_REFINE_ITERATIONS = 6     # Illinois steps per shell crossing: from 64 brackets a ray, exact to 1e-7
+_RESIDUAL_TOL = 1e-4       # of L: a strand solved worse than this is unsolved
+_MAX_UNSOLVED = 1e-3       # fraction of fur samples allowed unsolved before the render fails
+_MIN_COS = 1e-3            # |n.v| floor of the opacity-corrected shells' spacing (L/N)/|n.v|
+_BLOCK_STEPS = 32          # volume steps marched per block before opaque rays are dropped
+_OPAQUE_EPS = 1e-7         # transmittance below which a ray is opaque
+_WEIGHT_EPS = 1e-9         # a sample weighing less than this cannot change a float32 pixel
+
+
+# ------------------------------------------------------------------ formulas
+def volume_alpha(a, ds, ds0):
+    """Opacity of a step ``ds`` through fur whose slab of thickness ``ds0`` has alpha ``a``.
+
+    ``1 - (1 - a) ** (ds / ds0)``, computed as ``-expm1(ds / ds0 * log1p(-a))``
+    so small alphas and small steps keep their precision. ``a = 0`` gives 0,
+    ``a = 1`` gives 1 for any ``ds > 0``, and ``ds = 0`` gives 0.
+
+    Parameters
+    ----------
+    a : array_like
+        Alpha per reference slab, clipped to [0, 1].
+    ds : array_like
+        Step length (>= 0), broadcast against ``a``.
+    ds0 : float
+        Reference slab thickness, > 0.
+
+    Returns
+    -------
+    ndarray of float64, the broadcast shape of ``a`` and ``ds``.
+    """
+    if not (isinstance(ds0, numbers.Real) and math.isfinite(ds0) and ds0 > 0):
+        raise ValueError(f"ds0 must be a finite number > 0, got {ds0!r}")
+    a = np.clip(np.asarray(a, float), 0.0, 1.0)
+    ratio = np.maximum(np.asarray(ds, float), 0.0) / float(ds0)
+    a, ratio = np.broadcast_arrays(a, ratio)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        out = -np.expm1(ratio * np.log1p(-a))
+    out = np.where(a >= 1.0, 1.0, out)
+    return np.where(ratio <= 0.0, 0.0, out)
+
+
+def sample_noise(tex: np.ndarray, s, t) -> np.ndarray:
+    """Bilinear GL_LINEAR + GL_REPEAT lookup of the noise texture at (s, t).
+
+    Row 0 of ``tex`` is ``t = 0`` (glTexImage2D's first row); texel centres
+    sit at ``(i + 0.5) / size``, so the lookup is at ``s * size - 0.5``.
+
+    Parameters
+    ----------
+    tex : (size, size, C) float
+    s, t : (n,) float
+
+    Returns
+    -------
+    (n, C) float64
+    """
+    size_y, size_x = tex.shape[:2]
+    x = np.asarray(s, float) * size_x - 0.5
+    y = np.asarray(t, float) * size_y - 0.5
+    x0, y0 = np.floor(x), np.floor(y)
+    fx, fy = (x - x0)[:, None], (y - y0)[:, None]
+    i0 = x0.astype(np.int64) % size_x
+    j0 = y0.astype(np.int64) % size_y
+    i1, j1 = (i0 + 1) % size_x, (j0 + 1) % size_y
+    bottom = tex[j0, i0] * (1.0 - fx) + tex[j0, i1] * fx
+    top = tex[j1, i0] * (1.0 - fx) + tex[j1, i1] * fx
+    return bottom * (1.0 - fy) + top * fy
+
+
+def sphere_frame(n_obj: np.ndarray) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Texture coordinates and tangent of :func:`furscene.primitives.uv_sphere` at unit directions.
+
+    ``uv_sphere`` maps ``phi = 2 pi s``, ``theta = pi t`` to
+    ``(sin theta cos phi, -cos theta, -sin theta sin phi)``; its tangent is
+    ``normalize(dP/ds) = (-sin phi, 0, -cos phi)`` with handedness +1.
+
+    Parameters
+    ----------
+    n_obj : (n, 3) float
+        Unit directions from the centre, object space.
+
+    Returns
+    -------
+    s, t : (n,) float64, s in [0, 1), t in [0, 1]
+    tangent : (n, 3) float64, object space
+    """
+    theta = np.arccos(np.clip(-n_obj[:, 1], -1.0, 1.0))
+    phi = np.mod(np.arctan2(-n_obj[:, 2], n_obj[:, 0]), 2.0 * math.pi)
+    s = phi / (2.0 * math.pi)
+    s = np.where(s >= 1.0, 0.0, s)
+    tangent = np.stack([-np.sin(phi), np.zeros_like(phi), -np.cos(phi)], axis=1)
+    return s, theta / math.pi, tangent
+
+
+def _unit(v: np.ndarray, fallback: Optional[np.ndarray] = None) -> np.ndarray:
+    """Rows of v normalised; rows of length ~0 become ``fallback`` (as GLSL safe_normalize)."""
+    n2 = np.einsum("ij,ij->i", v, v)
+    ok = n2 > 1e-24
+    out = v / np.sqrt(np.where(ok, n2, 1.0))[:, None]
+    if fallback is None:
+        return np.where(ok[:, None], out, 0.0)
+    return np.where(ok[:, None], out, fallback)
+
+
+def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return np.einsum("ij,ij->i", a, b)
+
+
+def strand_base(points, center, radius, length, wind=None, iterations=12, tol=1e-8, init=None):
+    """Base point and height of the strand through each point of the fur shell.
+
+    Without wind the strand is straight along the normal: the base
+    direction is ``(p - c) / |p - c|`` and ``h = (|p - c| - r) / L``. With
+    wind it solves ``p = p0 + strand_offset(p0, n0, h)`` (p0 = c + r n0)
+    by fixed-point iteration: given n0, h follows from the strand's
+    distance to the centre, ``|r n0 + offset(h)| = |p - c|`` (3 Newton
+    steps, monotone in h because the bend stays below pi/2); then
+    ``n0 <- normalize(p - c - offset(n0, h))``. The offset changes slowly
+    with n0 (on the scale of r, by a factor L/r), so each iteration shrinks
+    the error by about ``(L/r) * theta_max * (1 + strength * wavenumber / 2)``,
+    ~0.1 at the defaults: 8 iterations reach 1e-8 L, 12 (the bound) 1e-12 L,
+    and the loop stops once no n0 moves by more than ``tol``. Where the
+    strands cross (very strong wind: neighbouring strands bent by very
+    different angles) a point has no unique strand and the residual stays
+    large; :func:`render_sphere_reference` counts such samples and fails
+    when more than 0.1 % of the fur's are.
+
+    Parameters
+    ----------
+    points : (n, 3) float
+        World points with ``r <= |p - c| <= r + L``.
+    center : (3,) float
+    radius, length : float
+        Sphere radius r and fur length L (world), L > 0.
+    wind : dict, optional
+        As :func:`furscene.furmath.strand_offset` takes it; None: no wind.
+    iterations : int
+        Most fixed-point iterations.
+    tol : float
+        Stop when no base direction moves by more than this.
+    init : (base_dirs, h), optional
+        A starting guess (a nearby point's solution), for fewer iterations.
+
+    Returns
+    -------
+    base_dirs : (n, 3) float64
+        Unit normals n0 at the base points.
+    h : (n,) float64
+        Normalised heights along the strands.
+    residual : (n,) float64
+        ``|p0 + strand_offset(p0, n0, h) - p|`` (world), 0 without wind.
+    """
+    q = np.asarray(points, float) - np.asarray(center, float)
+    rho = np.sqrt(_dot(q, q))
+    R, L = float(radius), float(length)
+    u = _unit(q, np.array([0.0, 0.0, 1.0]))
+    h = (rho - R) / L
+    if wind is None or float(wind["strength"]) == 0.0:
+        return u, h, np.zeros_like(h)
+    if init is not None:
+        u, h = np.array(init[0], float), np.array(init[1], float)
+    d = np.asarray(wind["direction"], float)
+    c = np.asarray(center, float)
+    for it in range(int(iterations)):
+        wt = d[None, :] - u * (u @ d)[:, None]
+        m = np.sqrt(_dot(wt, wt))
+        w = np.where(m[:, None] > 1e-6, wt / np.maximum(m, 1e-30)[:, None], 0.0)
+        theta = furmath.wind_theta(c + R * u, np.minimum(m, 1.0), center=np.asarray(wind["center"], float),
+                                   radius=wind["radius"], direction=d, strength=wind["strength"],
+                                   phase=wind["phase"], wavenumber=wind["wavenumber"])
+        small = theta < 1e-4
+        th = np.where(small, 1.0, theta)
+        # Newton on G(h) = |r n + L (S n + C w)|^2 - rho^2 (n perpendicular to w);
+        # later iterations start next to the root, one quadratic step keeps up
+        for _ in range(3 if it == 0 else 1):
+            a = theta * h
+            sa, ca = np.sin(a), np.cos(a)
+            S = np.where(small, h, sa / th)
+            C = np.where(small, 0.5 * a * h, 2.0 * np.sin(0.5 * a) ** 2 / th)
+            radial = R + L * S
+            G = radial * radial + (L * C) ** 2 - rho * rho
+            dG = 2.0 * L * (radial * np.where(small, 1.0, ca) + L * C * np.where(small, a, sa))
+            h = np.clip(h - G / np.maximum(dG, 1e-300), 0.0, 2.0)
+        a = theta * h
+        S = np.where(small, h, np.sin(a) / th)
+        C = np.where(small, 0.5 * a * h, 2.0 * np.sin(0.5 * a) ** 2 / th)
+        u_new = _unit(q - L * (S[:, None] * u + C[:, None] * w), u)
+        moved = float(np.max(np.abs(u_new - u))) if len(u) else 0.0
+        u = u_new
+        if moved < tol:
+            break
+    off = furmath.strand_offset(c + R * u, u, h, L, wind)
+    residual = np.sqrt(np.sum((c + R * u + off - (q + c)) ** 2, axis=1))
+    return u, h, residual
+
+
+# ------------------------------------------------------------------ set-up
+@dataclass
+class _Setup:
+    """Everything a sample's colour depends on, in world units."""
+
+    center: np.ndarray
+    radius: float
+    length: float
+    rot: np.ndarray          # rotation part of the object's pose (world = rot @ object)
+    params: object
+    wind: Optional[dict]
+    light_vec: np.ndarray    # (k, 4): xyz direction to light (w=0) or position (w=1)
+    light_rad: np.ndarray    # (k, 3)
+    ambient_light: np.ndarray
+    cam_pos: np.ndarray
+    noise: Optional[np.ndarray]
+    inverted: int = 0        # fur samples whose strand was solved for
+    unsolved: int = 0        # ... and did not converge (strands that cross)
+
+    def invert(self, points: np.ndarray, init=None) -> Tuple[np.ndarray, np.ndarray]:
+        """Base normals (n, 3) and heights (n,) of world points, counting unsolved ones."""
+        n_w, h, res = strand_base(points, self.center, self.radius, self.length, self.wind, init=init)
+        if self.wind is not None:
+            fur = h < 1.0
+            self.inverted += int(fur.sum())
+            self.unsolved += int((fur & (res > _RESIDUAL_TOL * self.length)).sum())
+        return n_w, h
+
+
+def _lights(scene) -> Tuple[np.ndarray, np.ndarray]:
+    """The scene's lights as the fur shader gets them (FurRenderer._lights)."""
+    import pyrender
+
+    vecs, rads = [], []
+    for node in sorted(scene.light_nodes, key=lambda n: (n.name or "", id(n))):
+        pose = scene.get_pose(node)
+        if isinstance(node.light, pyrender.DirectionalLight):
+            dz = pose[:3, 2]
+            vecs.append([*(dz / max(np.linalg.norm(dz), 1e-30)), 0.0])
+        else:  # point and spot lights (a spot's cone is ignored, as in the shader)
+            vecs.append([*pose[:3, 3], 1.0])
+        rads.append(np.asarray(node.light.color, float) * float(node.light.intensity))
+    vecs, rads = vecs[:_MAX_LIGHTS], rads[:_MAX_LIGHTS]
+    return np.asarray(vecs, float).reshape(-1, 4), np.asarray(rads, float).reshape(-1, 3)
+
+
+def _wind(params, pose: np.ndarray, mesh, time: float) -> Optional[dict]:
+    """The wind in world units, as FurRenderer.wind_uniforms gives it to the shader."""
+    if not params.wind:
+        return None
+    scale = abs(float(np.linalg.det(pose[:3, :3]))) ** (1.0 / 3.0)
+    d = np.asarray(params.wind_direction, float)
+    norm = float(np.linalg.norm(d))
+    return {
+        "direction": d / norm if norm > 0 else np.zeros(3),
+        "strength": params.wind_strength if norm > 0 else 0.0,
+        "phase": math.fmod(2.0 * math.pi * params.wind_speed * float(time), 2.0 * math.pi),
+        "wavenumber": params.wind_wavenumber,
+        "center": (pose @ np.append(mesh.center, 1.0))[:3],
+        "radius": mesh.radius * scale,
+    }
+
+
+def _check_sphere(mesh) -> None:
+    r, c = mesh.radius, mesh.center
+    dist = np.linalg.norm(mesh.positions - c, axis=1)
+    if np.max(np.abs(dist - r)) > 1e-6 * r:
+        raise ValueError(f"ground truth only supports the sphere: vertices of mesh {mesh.name!r} "
+                         f"are not all at distance {r:.6g} from its centre")
+    # the analytic texture coordinates must be the mesh's own (uv_sphere's)
+    phi, theta = 2.0 * math.pi * mesh.uvs[:, 0], math.pi * mesh.uvs[:, 1]
+    dirs = np.stack([np.sin(theta) * np.cos(phi), -np.cos(theta), -np.sin(theta) * np.sin(phi)], axis=1)
+    if np.max(np.abs(dirs - (mesh.positions - c) / r)) > 1e-5:
+        raise ValueError(f"ground truth only supports the sphere with uv_sphere's texture coordinates; "
+                         f"mesh {mesh.name!r} maps them differently")
+
+
+def _check_int(name, value, low, high=None):
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise ValueError(f"{name} must be an integer, got {value!r}")
+    if value < low or (high is not None and value > high):
+        rng = f">= {low}" if high is None else f"in [{low}, {high}]"
+        raise ValueError(f"{name} must be {rng}, got {value}")
+    return int(value)
+
+
+def _setup(scene, fur_node, time: float) -> _Setup:
+    from .scene import FurNode
+
+    if not isinstance(fur_node, FurNode):
+        raise ValueError(f"fur_node must be a furscene FurNode, got {type(fur_node).__name__}")
+    if not scene.has_node(fur_node):
+        raise ValueError(f"fur_node {fur_node.name!r} is not in the scene")
+    if scene.main_camera_node is None:
+        raise ValueError("scene has no camera to render from")
+    params, mesh = fur_node.params, fur_node.mesh_data
+    _check_sphere(mesh)
+    if fur_node.fur_space != "uv":
+        raise ValueError(f"ground truth only supports fur_space 'uv' on the sphere, got {fur_node.fur_space!r}")
+    if params.tilt > 0.0 and params.tilt_mode != "analytic":
+        raise ValueError(f"ground truth only supports tilt_mode 'analytic' (screen-space derivatives have "
+                         f"no ray-traced equivalent), got {params.tilt_mode!r}")
+    pose = np.asarray(scene.get_pose(fur_node), float)
+    M3 = pose[:3, :3]
+    det = float(np.linalg.det(M3))
+    scale = abs(det) ** (1.0 / 3.0)
+    rot = M3 / max(scale, 1e-300)
+    if det <= 0.0 or np.max(np.abs(rot.T @ rot - np.eye(3))) > 1e-6:
+        raise ValueError("ground truth only supports a fur pose of rotation, uniform scale and translation, "
+                         f"got a 3x3 part with det {det:.6g} that is not a positive similarity")
+    vec, rad = _lights(scene)
+    return _Setup(
+        center=(pose @ np.append(mesh.center, 1.0))[:3], radius=mesh.radius * scale,
+        length=fur_node.length_object * scale, rot=rot, params=params,
+        wind=_wind(params, pose, mesh, time), light_vec=vec, light_rad=rad,
+        ambient_light=np.asarray(scene.ambient_light, float)[:3],
+        cam_pos=np.asarray(scene.get_pose(scene.main_camera_node), float)[:3, 3].copy(),
+        # the renderer uploads the noise as RGBA16F: sample the same rounded values
+        noise=(np.asarray(noise_texture(params.frequency, params.seed)).astype(np.float16).astype(np.float64)
+               if params.noise else None))
+
+
+def _rays(scene, width: int, height: int, k: int, seed: int) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """World ray origins on the near plane, unit directions and far distances, pixel-major.
+
+    Pixel (i, j) (row 0 at the top) is sampled at its centre for k = 1, else
+    on a k x k stratified grid jittered from ``seed``.
+    """
+    node = scene.main_camera_node
+    P = np.asarray(node.camera.get_projection_matrix(width, height), float)
+    pose = np.asarray(scene.get_pose(node), float)
+    ii, jj = np.meshgrid(np.arange(height, dtype=float), np.arange(width, dtype=float), indexing="ij")
+    if k == 1:
+        off = np.full((height, width, 1, 2), 0.5)
+    else:
+        grid = (np.stack(np.meshgrid(np.arange(k), np.arange(k), indexing="ij"), axis=-1).reshape(-1, 2))
+        jitter = np.random.default_rng(seed).random((height, width, k * k, 2))
+        off = (grid[None, None] + jitter) / k
+    y_px = ii[..., None] + off[..., 0]
+    x_px = jj[..., None] + off[..., 1]
+    ndc_x = (2.0 * x_px / width - 1.0).ravel()
+    ndc_y = (1.0 - 2.0 * y_px / height).ravel()
+    Pinv = np.linalg.inv(P)
+
+    def unproject(z):
+        v = np.stack([ndc_x, ndc_y, np.full_like(ndc_x, z), np.ones_like(ndc_x)], axis=1) @ Pinv.T
+        return v[:, :3] / v[:, 3:4]
+
+    near, far = unproject(-1.0), unproject(1.0)
+    o = near @ pose[:3, :3].T + pose[:3, 3]
+    d = (far - near) @ pose[:3, :3].T
+    t_far = np.sqrt(_dot(d, d))
+    return o, d / t_far[:, None], t_far
+
+
+def _sphere_hits(o, d, center, radius) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Near and far ray distances to a sphere, and whether the ray meets it."""
+    oc = o - center
+    b = _dot(d, oc)
+    disc = b * b - (_dot(oc, oc) - radius * radius)
+    hit = disc >= 0.0
+    root = np.sqrt(np.where(hit, disc, 0.0))
+    return -b - root, -b + root, hit
+
+
+# ------------------------------------------------------------------ shading
+def _fur_value(su: _Setup, n_w: np.ndarray):
+    """Fur value x (n,) and shading normal (n, 3) at base directions n_w (world)."""
+    p = su.params
+    n_o = n_w @ su.rot          # rot.T @ n for each row
+    s, t, tan_o = sphere_frame(n_o)
+    f = p.frequency
+    f_local = np.full_like(s, f)
+    if su.noise is not None:
+        nz = sample_noise(su.noise, s, t)
+        f_local = f * (1.0 + p.noise_frequency_variation * (nz[:, 2] - 0.5))
+        jit = p.noise_jitter * 2.0 * math.pi / f
+        s = s + (nz[:, 0] - 0.5) * jit
+        t = t + (nz[:, 1] - 0.5) * jit
+    x, grad = furmath.fur_value_uv(s, t, f_local)
+    if p.tilt > 0.0:
+        T = tan_o @ su.rot.T
+        B = np.cross(n_w, T)
+        lean = grad[:, :1] * T + grad[:, 1:2] * B
+        n = _unit(n_w - p.tilt * lean, n_w)
+    else:
+        n = n_w
+    return x, n
+
+
+def _shade(su: _Setup, n: np.ndarray, pos: np.ndarray, h: np.ndarray) -> np.ndarray:
+    """``fur_shade`` of fur_lighting_pars_fragment.glsl, display-encoded and clamped: (n, 3)."""
+    p = su.params
+    h = np.broadcast_to(np.asarray(h, float), (len(n),))[:, None]
+    base, tip = np.asarray(p.base_color, float), np.asarray(p.tip_color, float)
+    albedo = base + (tip - base) * h
+    atten = 1.0 - p.shadow * (1.0 - h)
+    v = _unit(su.cam_pos - pos, n)
+    c = albedo * (p.ambient + su.ambient_light)
+    for vec, rad in zip(su.light_vec, su.light_rad):
+        if vec[3] > 0.5:
+            l = vec[:3] - pos
+            d2 = np.maximum(_dot(l, l), 1e-30)[:, None]
+            radiance = rad / d2
+        else:
+            l = np.broadcast_to(vec[:3], pos.shape)
+            radiance = rad
+        l = _unit(l, n)
+        ndl = np.maximum(_dot(n, l), 0.0)[:, None]
+        hv = _unit(l + v, n)
+        spec = np.where(ndl > 0.0, np.maximum(_dot(n, hv), 0.0)[:, None] ** p.shininess, 0.0)
+        c = c + radiance * (albedo * (p.diffuse / math.pi) * ndl + p.specular * spec)
+    c = c * atten
+    return np.clip(np.maximum(c, 0.0) ** (1.0 / 2.2), 0.0, 1.0)
+
+
+def _sample(su: _Setup, pos: np.ndarray, n_w: np.ndarray, h: np.ndarray, skin: bool = False):
+    """Alpha (n,) and display colour (n, 3) of fur samples at world points with base normals n_w."""
+    x, n = _fur_value(su, n_w)
+    alpha = np.ones(len(pos)) if skin else np.clip(furmath.fur_alpha(x, h, su.params.softness), 0.0, 1.0)
+    return alpha, _shade(su, n, pos, h)
+
+
+def _corrected(su: _Setup, a: np.ndarray, n_w: np.ndarray, pos: np.ndarray, N: int) -> np.ndarray:
+    """Shell alpha with volume rendering's opacity correction for the spacing along the ray.
+
+    Neighbouring shells lie ``L / N`` apart along the base normal n0, so a
+    ray crosses ``ds = (L / N) / |n0 . v|`` of fur between them (``|n0 . v|``
+    floored at ``_MIN_COS``); the alpha becomes ``volume_alpha(a, ds, L / 30)``.
+    """
+    v = _unit(su.cam_pos - pos, n_w)
+    cos = np.maximum(np.abs(_dot(n_w, v)), _MIN_COS)
+    return volume_alpha(a, (su.length / N) / cos, su.length / REPORT_LAYERS)
+
+
+def _composite(alpha: np.ndarray, color: np.ndarray, dst: np.ndarray) -> np.ndarray:
+    """Front-to-back "over" of (n, K) alphas and (n, K, 3) colours onto (n, 4) dst: (n, 4)."""
+    if alpha.shape[1] == 0:
+        return dst
+    trans = np.cumprod(1.0 - alpha, axis=1)
+    before = np.concatenate([np.ones((len(alpha), 1)), trans[:, :-1]], axis=1)
+    w = before * alpha
+    rgb = np.einsum("nk,nkc->nc", w, color) + trans[:, -1:] * dst[:, :3]
+    a = w.sum(axis=1) + trans[:, -1] * dst[:, 3]
+    return np.concatenate([rgb, a[:, None]], axis=1)
+
+
+# ------------------------------------------------------------------ integrators
+def _dst(su: _Setup, o, d, t_skin, skin_hit, bg) -> np.ndarray:
+    """What lies behind the fur: the opaque skin where the ray meets it, else the background."""
+    dst = np.tile(bg, (len(o), 1))
+    if skin_hit.any():
+        pos = o[skin_hit] + t_skin[skin_hit, None] * d[skin_hit]
+        n_w = _unit(pos - su.center)
+        _, col = _sample(su, pos, n_w, np.zeros(len(pos)), skin=True)
+        dst[skin_hit, :3] = col
+        dst[skin_hit, 3] = 1.0
+    return dst
+
+
+def _volume_chunk(su: _Setup, o, d, t0, t1, dst, steps: int) -> np.ndarray:
+    """March ``steps`` equal steps from t0 to t1, front to back, in blocks.
+
+    A ray whose transmittance falls below ``_OPAQUE_EPS`` stops: what lies
+    behind it cannot change its colour by more than that.
+    """
+    n = len(o)
+    ds = (t1 - t0) / steps                                       # (n,)
+    trans = np.ones(n)
+    acc = np.zeros((n, 4))
+    for b0 in range(0, steps, _BLOCK_STEPS):
+        rays = np.nonzero(trans > _OPAQUE_EPS)[0]
+        if len(rays) == 0:
+            break
+        j = np.arange(b0, min(b0 + _BLOCK_STEPS, steps)) + 0.5
+        tj = t0[rays, None] + j[None, :] * ds[rays, None]
+        pos = (o[rays, None, :] + tj[..., None] * d[rays, None, :]).reshape(-1, 3)
+        n_w, h = su.invert(pos)
+        inside = np.nonzero((h >= 0.0) & (h < 1.0))[0]
+        a = np.zeros(len(pos))
+        normal = np.zeros((len(inside), 3))
+        if len(inside):
+            x, normal = _fur_value(su, n_w[inside])
+            a[inside] = furmath.fur_alpha(x, h[inside], su.params.softness)
+        alpha = volume_alpha(a, np.repeat(ds[rays], len(j)), su.length / REPORT_LAYERS).reshape(len(rays), len(j))
+        cum = np.cumprod(1.0 - alpha, axis=1)
+        before = trans[rays, None] * np.concatenate([np.ones((len(rays), 1)), cum[:, :-1]], axis=1)
+        w = (before * alpha).ravel()
+        live = np.nonzero(w[inside] > _WEIGHT_EPS)[0]
+        if len(live):
+            k = inside[live]
+            emitted = np.zeros((len(pos), 3))
+            emitted[k] = w[k, None] * _shade(su, normal[live], pos[k], h[k])
+            acc[rays, :3] += emitted.reshape(len(rays), len(j), 3).sum(axis=1)
+        acc[rays, 3] += w.reshape(len(rays), len(j)).sum(axis=1)
+        trans[rays] *= cum[:, -1]
+    acc[:, :3] += trans[:, None] * dst[:, :3]
+    acc[:, 3] += trans * dst[:, 3]
+    return acc
+
+
+def _report_chunk_straight(su: _Setup, o, d, t_lo, t_skin, skin_hit, dst, N: int,
+                           correct: bool) -> np.ndarray:
+    """N straight shells: the spheres r + k/N L, near (front-facing) hits only, outermost first."""
+    n = len(o)
+    ks = np.arange(N - 1, 0, -1)
+    alpha = np.zeros((n, len(ks)))
+    color = np.zeros((n, len(ks), 3))
+    for col, k in enumerate(ks):
+        hk = k / N
+        tn, _, hit = _sphere_hits(o, d, su.center, su.radius + hk * su.length)
+        # a ray starting inside the shell sees only its back faces (culled)
+        ok = hit & (tn >= t_lo) & (~skin_hit | (tn < t_skin))
+        if not ok.any():
+            continue
+        pos = o[ok] + tn[ok, None] * d[ok]
+        n_w = _unit(pos - su.center)
+        a, c = _sample(su, pos, n_w, np.full(int(ok.sum()), hk))
+        alpha[ok, col] = _corrected(su, a, n_w, pos, N) if correct else a
+        color[ok, col] = c
+    return _composite(alpha, color, dst)
+
+
+def _report_chunk_wind(su: _Setup, o, d, t0, t1, dst, N: int, steps: int, correct: bool) -> np.ndarray:
+    """N bent shells: h(t) marched along the ray, every downward crossing of k/N refined."""
+    n = len(o)
+    tj = t0[:, None] + np.linspace(0.0, 1.0, steps + 1)[None, :] * (t1 - t0)[:, None]   # (n, M+1)
+    pos = (o[:, None, :] + tj[..., None] * d[:, None, :]).reshape(-1, 3)
+    _, h = su.invert(pos)
+    h = h.reshape(n, steps + 1)
+    # shells k with h[j+1] < k/N <= h[j]: the ray enters them in interval j
+    k_hi = np.minimum(np.floor(h[:, :-1] * N), N - 1).astype(np.int64)
+    k_lo = np.maximum(np.floor(h[:, 1:] * N) + 1, 1).astype(np.int64)
+    count = np.maximum(k_hi - k_lo + 1, 0)
+    ray, j = np.nonzero(count)
+    reps = count[ray, j]
+    ray, j, k_top = np.repeat(ray, reps), np.repeat(j, reps), np.repeat(k_hi[ray, j], reps)
+    start = np.repeat(np.cumsum(reps) - reps, reps)
+    k = k_top - (np.arange(len(ray)) - start)
+    hk = k / N
+    # Illinois regula falsi on g(t) = h(t) - k/N, bracket g(ta) >= 0 > g(tb)
+    ta, tb = tj[ray, j], tj[ray, j + 1]
+    ga, gb = h[ray, j] - hk, h[ray, j + 1] - hk
+    side = np.zeros(len(ray))
+    guess = None
+    for _ in range(_REFINE_ITERATIONS):
+        tm = tb - gb * (tb - ta) / np.where(gb - ga == 0.0, -1e-300, gb - ga)
+        pm = o[ray] + tm[:, None] * d[ray]
+        # each iterate is close to the last: start its strand there
+        um, hm = su.invert(pm, guess)
+        guess = (um, hm)
+        gm = hm - hk
+        left = gm >= 0.0      # root lies in [tm, tb]
+        ta, ga = np.where(left, tm, ta), np.where(left, gm, ga)
+        tb, gb = np.where(left, tb, tm), np.where(left, gb, gm)
+        # Illinois: halve the stale end's value when the same end is kept twice
+        ga = np.where(~left & (side < 0), 0.5 * ga, ga)
+        gb = np.where(left & (side > 0), 0.5 * gb, gb)
+        side = np.where(left, 1.0, -1.0)
+    t_hit = np.where(np.abs(ga) < np.abs(gb), ta, tb)
+    pos_hit = o[ray] + t_hit[:, None] * d[ray]
+    n_w, _ = su.invert(pos_hit, guess)
+    a, c = _sample(su, pos_hit, n_w, hk)
+    if correct:
+        a = _corrected(su, a, n_w, pos_hit, N)
+    # the renderer blends layer by layer from the inside out: front to back is outermost k first
+    order = np.lexsort((t_hit, -k, ray))
+    ray, a, c = ray[order], a[order], c[order]
+    per_ray = np.bincount(ray, minlength=n)
+    rank = np.arange(len(ray)) - np.repeat(np.cumsum(per_ray) - per_ray, per_ray)
+    K = int(per_ray.max()) if len(ray) else 0
+    alpha = np.zeros((n, K))
+    color = np.zeros((n, K, 3))
+    alpha[ray, rank] = a
+    color[ray, rank] = c
+    return _composite(alpha, color, dst)
+
+
+# ------------------------------------------------------------------ entry point
+def render_sphere_reference(scene, fur_node, width: int, height: int, time: float = 0.0,
+                            mode: str = "volume", layers: Optional[int] = None,
+                            samples_per_pixel: int = 1, steps: int = 256, seed: int = 0,
+                            opacity_correction: bool = False) -> np.ndarray:
+    """Ray-trace the furry sphere of ``fur_node`` as seen by the scene's main camera.
+
+    Parameters
+    ----------
+    scene : pyrender.Scene
+        Camera (``scene.main_camera_node``), lights, ambient light and
+        background are taken from it; other meshes are not drawn.
+    fur_node : FurNode
+        A furry :func:`furscene.primitives.uv_sphere` in ``scene`` (any
+        rotation, uniform scale and translation).
+    width, height : int
+        Image size in pixels.
+    time : float
+        Scene time in seconds (the wind's phase).
+    mode : {'volume', 'report'}
+        'volume': the continuous fur volume (independent of N);
+        'report': the exact composite of N blended shells.
+    layers : int, optional
+        N for ``mode='report'`` (default: the node's layer count); not
+        accepted with ``mode='volume'``.
+    samples_per_pixel : int
+        A square k*k: rays per pixel on a k x k stratified jittered grid,
+        averaged in linear light as the renderer's supersampling does;
+        1 = the pixel centre, as the rasteriser samples.
+    steps : int
+        Volume mode: ray-march steps across each ray's path through the
+        fur shell. Report mode with wind: the strand height is sampled at
+        ``max(32, steps // 4)`` points per ray to bracket the shell
+        crossings, each then refined (64 brackets give the image of 512
+        to 1e-7).
+    seed : int
+        Seed of the sub-pixel jitter.
+    opacity_correction : bool
+        ``mode='report'`` only: give each shell the alpha
+        ``volume_alpha(a, (L/N) / |n0 . v|, L/30)`` (n0 the base normal, v
+        towards the camera, ``|n0 . v|`` floored at 1e-3), the shells that
+        converge to ``mode='volume'`` as N grows.
+
+    Returns
+    -------
+    (height, width, 4) float32
+        Display-encoded RGBA, top row first, alpha = coverage.
+
+    Raises
+    ------
+    ValueError
+        On a bad argument, or a fur node that is not a uv_sphere.
+    """
+    width = _check_int("width", width, 1, 16384)
+    height = _check_int("height", height, 1, 16384)
+    if not isinstance(time, (int, float, np.integer, np.floating)) or not math.isfinite(time):
+        raise ValueError(f"time must be a finite number of seconds, got {time!r}")
+    if mode not in MODES:
+        raise ValueError(f"mode must be one of {', '.join(MODES)}, got {mode!r}")
+    spp = _check_int("samples_per_pixel", samples_per_pixel, 1, 1024)
+    k = math.isqrt(spp)
+    if k * k != spp:
+        raise ValueError(f"samples_per_pixel must be a square (1, 4, 9, 16, ...), got {spp}")
+    steps = _check_int("steps", steps, 4, 1 << 16)
+    seed = _check_int("seed", seed, 0)
+    if not isinstance(opacity_correction, (bool, np.bool_)):
+        raise ValueError(f"opacity_correction must be True or False, got {opacity_correction!r}")
+    su = _setup(scene, fur_node, float(time))
+    if mode == "volume":
+        if layers is not None:
+            raise ValueError(f"layers applies to mode='report' only; the volume has no layers, got {layers!r}")
+        N = 0
+        if opacity_correction:
+            raise ValueError("opacity_correction applies to mode='report' only; the volume needs none")
+    else:
+        N = len(fur_node.layer_nodes) if layers is None else _check_int("layers", layers, 1, 1024)
+        if su.params.double_sided:
+            raise ValueError("mode='report' models back-face culled shells; double_sided fur is not supported")
+
+    o, d, t_far = _rays(scene, width, height, k, seed)
+    bg = np.asarray(scene.bg_color, float)[:4]
+    out = np.tile(bg, (len(o), 1))
+    has_fur = su.length > 0.0 and (mode == "volume" or N > 1)
+    # straight report shells end at (N-1)/N; bent ones and the volume within r + L
+    r_out = su.radius + (su.length if (mode == "volume" or su.wind is not None) else
+                         (N - 1) / max(N, 1) * su.length) if has_fur else su.radius
+    t_in, t_out, hit_out = _sphere_hits(o, d, su.center, r_out)
+    t_sk, _, hit_sk = _sphere_hits(o, d, su.center, su.radius)
+    # the rasteriser clips at the near and far planes: rays start on the near plane
+    hit_sk &= (t_sk >= 0.0) & (t_sk <= t_far)
+    todo = np.nonzero(hit_out & (t_out > 0.0))[0]
+    per = max(1, _SAMPLES_PER_CHUNK // max(steps if has_fur else 1, 1))
+    for lo in range(0, len(todo), per):
+        idx = todo[lo:lo + per]
+        oo, dd = o[idx], d[idx]
+        sk = hit_sk[idx]
+        dst = _dst(su, oo, dd, t_sk[idx], sk, bg)
+        if not has_fur:
+            out[idx] = dst
+            continue
+        t0 = np.maximum(t_in[idx], 0.0)
+        t1 = np.minimum(np.where(sk, t_sk[idx], t_out[idx]), t_far[idx])
+        if mode == "volume":
+            out[idx] = _volume_chunk(su, oo, dd, t0, np.maximum(t1, t0), dst, steps)
+        elif su.wind is None:
+            out[idx] = _report_chunk_straight(su, oo, dd, 0.0, t_sk[idx], sk, dst, N, opacity_correction)
+        else:
+            out[idx] = _report_chunk_wind(su, oo, dd, t0, np.maximum(t1, t0), dst, N,
+                                          max(32, steps // 4), opacity_correction)
+    if su.unsolved > _MAX_UNSOLVED * max(su.inverted, 1):
+        raise ValueError(f"ground truth: the strands cross at wind_strength={su.params.wind_strength} "
+                         f"({su.unsolved} of {su.inverted} fur samples have no unique strand); "
+                         "use a weaker wind")
+
+    img = out.reshape(height, width, spp, 4)
+    if spp > 1:
+        img = display_from_linear(linear_from_display(img).mean(axis=2))
+    else:
+        img = img[:, :, 0]
+    return np.clip(img, 0.0, 1.0).astype(np.float32)
