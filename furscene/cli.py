@@ -122,8 +122,10 @@ def build_parser() -> argparse.ArgumentParser:
     add_fur_options(r)
     v = sub.add_parser("view", help="open an interactive window (pyglet) on a furry mesh")
     v.add_argument("mesh", help="'sphere', 'teapot', or a mesh file (OBJ, PLY, STL, OFF, GLB/glTF)")
-    v.add_argument("--size", type=_size, default=(640, 480), metavar="WxH", help="window size (default 640x480)")
-    v.add_argument("--screenshot", metavar="PATH", default=None, help="save the last frame shown (.png or .npy) on exit")
+    v.add_argument("--size", type=_size, default=(640, 480), metavar="WxH",
+                   help="window size (default 640x480)")
+    v.add_argument("--screenshot", metavar="PATH", default=None,
+                   help="save the last frame shown (.png or .npy) on exit")
     v.add_argument("--quit-after", type=_finite, default=None, metavar="SECONDS", help="close after SECONDS")
     v.add_argument("--headless", action="store_true", help="no display: pyglet's headless EGL window")
     add_fur_options(v)
