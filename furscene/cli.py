@@ -90,6 +90,11 @@ def add_fur_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--aa", dest="aa", action="store_true", default=d.aa,
                    help="analytic anti-aliasing of the fur function (default on)")
     g.add_argument("--no-aa", dest="aa", action="store_false", help="no anti-aliasing")
+    g.add_argument("--blur", choices=("none", "full", "edges"), default="none",
+                   help="final blur pass: the whole image (the report's), only the fur fringe at the "
+                        "outline (edges), or none (default)")
+    g.add_argument("--blur-radius", type=_finite, default=None, metavar="PX",
+                   help="blur radius in pixels (default: height / 24 for edges, height / 320 for full)")
 
 
 def params_from_args(args) -> FurParams:
@@ -156,7 +161,8 @@ def _render(args) -> int:
     bg = (0.0, 0.0, 0.0, 0.0) if args.background is None else (*args.background, 1.0)
     scene, fur = default_scene(mesh, params, width, height, bg_color=bg)
     times_ms: List[float] = []
-    with OffscreenRenderer(width, height, msaa=args.msaa) as renderer:
+    with OffscreenRenderer(width, height, msaa=args.msaa, blur=args.blur,
+                           blur_radius=args.blur_radius) as renderer:
         for k, path in enumerate(paths):
             t0 = time.perf_counter()
             img = renderer.render(scene, time=args.time + k / 30.0, supersample=args.supersample)

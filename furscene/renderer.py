@@ -27,6 +27,7 @@ from . import _pyrender, furmath
 from .imageio import display_from_linear, linear_from_display
 from .meshdata import MeshData
 from .noise import noise_layout, noise_texture
+from .post import BlurPass
 from .params import ParameterError
 from .scene import FurNode
 from .fins import fin_geometry
@@ -38,6 +39,7 @@ __all__ = ["FurRenderer", "OffscreenRenderer", "RenderStats", "MAX_PIXELS"]
 
 MAX_PIXELS = 64 * 1024 * 1024
 """Largest framebuffer (width x height, supersampling included) we allocate."""
+BLUR_CHOICES = ("none", "full", "edges")
 MAX_SIDE = 16384
 """Largest framebuffer side (llvmpipe's limit)."""
 
@@ -56,6 +58,7 @@ class RenderStats:
     draw_calls: int = 0
     mesh_uploads: int = 0
     noise_uploads: int = 0
+    post_passes: int = 0
     last_frame_draw_calls: int = 0
 
     def as_dict(self) -> dict:
@@ -246,6 +249,13 @@ class FurRenderer:
     ----------
     width, height : int
         Framebuffer size in pixels.
+    blur : {'none', 'full', 'edges'}
+        The final Gaussian blur pass: none, the report's whole-image blur, or
+        only the fur fringe outside the objects' outline (interior untouched).
+    blur_radius : float, optional
+        Blur radius (3 sigma) in pixels; default ``height / 24`` for 'edges'
+        (the best measured at 160x120 and 320x240) and ``height / 320`` (at
+        least 1) for 'full', at most 32.
     msaa : int
         Multisample count for geometry edges (0 or 1 = off). pyrender's own
         offscreen renderer uses 4; the fur's hairs are shaded once per pixel
@@ -256,7 +266,7 @@ class FurRenderer:
     """
 
     def __init__(self, width: int = 640, height: int = 480, msaa: int = 4,
-                 color_format: str = "rgba16f"):
+                 color_format: str = "rgba16f", blur: str = "none", blur_radius: Optional[float] = None):
         if color_format not in _FORMATS:
             raise ParameterError(f"color_format must be one of {', '.join(_FORMATS)}, got {color_format!r}")
         if isinstance(msaa, bool) or not isinstance(msaa, int) or msaa < 0 or msaa > 16:
@@ -271,11 +281,46 @@ class FurRenderer:
         self._noise: Dict[Tuple[int, int, int], int] = {}
         self._coverage: Dict[Tuple[int, float, str], int] = {}
         self._frame: dict = {}
+        self.blur = blur
+        self.blur_radius = blur_radius
+        self._blur: Optional[BlurPass] = None
+        self._post_fb: Optional[_Framebuffer] = None
         self.only_layer: Optional[int] = None
         """Diagnostic: draw just this one shell layer of every furry object, no skin."""
         self.renderer_name = GL.glGetString(GL.GL_RENDERER).decode(errors="replace")
 
     # -- public ---------------------------------------------------------
+    @property
+    def blur(self) -> str:
+        """The blur pass: 'none' (not run at all), 'full' or 'edges'."""
+        return self._blur_mode
+
+    @blur.setter
+    def blur(self, mode: str) -> None:
+        if mode not in BLUR_CHOICES:
+            raise ParameterError(f"blur must be one of {', '.join(BLUR_CHOICES)}, got {mode!r}")
+        self._blur_mode = mode
+
+    @property
+    def blur_radius(self) -> Optional[float]:
+        return self._blur_radius
+
+    @blur_radius.setter
+    def blur_radius(self, radius: Optional[float]) -> None:
+        if radius is not None and (isinstance(radius, bool) or not isinstance(radius, (int, float))
+                                   or not math.isfinite(radius) or not 0.0 <= radius <= 32.0):
+            raise ParameterError(f"blur_radius must be a number of pixels in [0, 32], got {radius!r}")
+        self._blur_radius = radius
+
+    def effective_blur_radius(self) -> float:
+        """The blur radius used at the current size, in pixels."""
+        if self._blur_radius is not None:
+            return float(self._blur_radius)
+        if self._blur_mode == "full":
+            # a whole-image blur only softens: it smears everything it touches
+            return float(min(max(self.height / 320.0, 1.0), 32.0))
+        return float(min(max(self.height / 24.0, 1.0), 32.0))
+
     def activate(self) -> None:
         """Make this renderer's GL context current (a no-op: the caller owns the context)."""
 
@@ -289,9 +334,10 @@ class FurRenderer:
         if (width, height) != (self.width, self.height):
             self.width, self.height = width, height
             self._renderer.resize(width, height)
-            if self._fb is not None:
-                self._fb.delete()
-                self._fb = None
+            for name in ("_fb", "_post_fb"):
+                if getattr(self, name) is not None:
+                    getattr(self, name).delete()
+                    setattr(self, name, None)
 
     def render(self, scene, time: float = 0.0) -> None:
         """Draw ``scene`` at scene time ``time`` (seconds) into the framebuffer."""
@@ -318,6 +364,8 @@ class FurRenderer:
         self._begin_frame(scene, time)
         self._renderer.forward(scene, fur_roots, self._draw_fur)
         fb.resolve()
+        if self._blur_mode != "none":
+            self._post(scene)
         GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, 0)
         self.stats.frames += 1
         self.stats.last_frame_draw_calls = self.stats.draw_calls - calls_before
@@ -390,12 +438,12 @@ class FurRenderer:
         if self._fb is None:
             raise RuntimeError("nothing rendered yet")
         self.activate()
-        return self._fb.read()
+        return self._output().read()
 
     @property
     def color_texture(self) -> int:
-        """GL name of the resolved colour texture (for the viewer's passes)."""
-        return self._framebuffer().color_tex
+        """GL name of the finished frame's colour texture (for the viewer's passes)."""
+        return self._output().color_tex
 
     @property
     def depth_texture(self) -> int:
@@ -404,8 +452,8 @@ class FurRenderer:
 
     @property
     def framebuffer(self) -> int:
-        """GL name of the resolved framebuffer (for blitting to a window)."""
-        return self._framebuffer().fbo
+        """GL name of the finished frame's framebuffer (for blitting to a window)."""
+        return self._output().fbo
 
     def delete(self) -> None:
         """Free every GL object this renderer made."""
@@ -418,12 +466,33 @@ class FurRenderer:
             GL.glDeleteTextures(textures)
         self._noise.clear()
         self._coverage.clear()
-        if self._fb is not None:
-            self._fb.delete()
-            self._fb = None
+        for name in ("_fb", "_post_fb"):
+            if getattr(self, name) is not None:
+                getattr(self, name).delete()
+                setattr(self, name, None)
+        if self._blur is not None:
+            self._blur.delete()
+            self._blur = None
         self._renderer.delete()
 
     # -- internals ------------------------------------------------------
+    def _post(self, scene) -> None:
+        """The blur pass: from the resolved frame into the post framebuffer."""
+        if self._post_fb is None:
+            self._post_fb = _Framebuffer(self.width, self.height, 0, self.color_format)
+        if self._blur is None:
+            self._blur = BlurPass(self.program_cache)
+        fb = self._fb
+        self._blur.apply(fb.color_tex, fb.depth_tex, self.width, self.height, self._blur_mode,
+                         self.effective_blur_radius(), self._post_fb.fbo, background=scene.bg_color)
+        self.stats.post_passes += 1
+
+    def _output(self) -> _Framebuffer:
+        """The framebuffer holding the finished frame (after the blur, if any)."""
+        if self._blur_mode != "none" and self._post_fb is not None:
+            return self._post_fb
+        return self._framebuffer()
+
     def _framebuffer(self) -> _Framebuffer:
         if self._fb is None:
             self._fb = _Framebuffer(self.width, self.height, self.msaa if self.msaa > 1 else 0,
@@ -700,9 +769,10 @@ class OffscreenRenderer(FurRenderer):
     """
 
     def __init__(self, width: int = 640, height: int = 480, msaa: int = 4,
-                 color_format: str = "rgba16f"):
+                 color_format: str = "rgba16f", blur: str = "none", blur_radius: Optional[float] = None):
         self._platform = _pyrender.egl_context(width, height)
-        super().__init__(width, height, msaa=msaa, color_format=color_format)
+        super().__init__(width, height, msaa=msaa, color_format=color_format, blur=blur,
+                         blur_radius=blur_radius)
 
     def render(self, scene, time: float = 0.0, supersample: int = 1) -> np.ndarray:
         """Render and read back; ``supersample`` K renders K x K larger and box-filters down
@@ -714,11 +784,15 @@ class OffscreenRenderer(FurRenderer):
             super().render(scene, time)
             return self.read()
         check_size(w * supersample, h * supersample)
+        radius = self._blur_radius
         try:
             self.resize(w * supersample, h * supersample)
+            # the blur is specified at the output size
+            self._blur_radius = None if radius is None else min(radius * supersample, 32.0)
             super().render(scene, time)
             big = self.read()
         finally:
+            self._blur_radius = radius
             self.resize(w, h)
         return downsample(big, supersample)
 

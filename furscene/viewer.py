@@ -646,6 +646,13 @@ def run_view(args) -> int:
     from .cli import params_from_args
 
     viewer = Viewer(args.mesh, params_from_args(args), *args.size, headless=args.headless)
+    # the same blur as furscene render's --blur / --blur-radius (radius
+    # height / 24 unless given, as FurRenderer.effective_blur_radius)
+    full = getattr(args, "blur", "none") == "full"
+    viewer.blur_radius = (args.blur_radius if getattr(args, "blur_radius", None) is not None
+                          else min(max(args.size[1] / (320.0 if full else 24.0), 1.0), 32.0))
+    while viewer.blur_mode != (None if getattr(args, "blur", "none") == "none" else args.blur):
+        viewer.cycle_blur()
     viewer.exit_screenshot = args.screenshot
     viewer.run(quit_after=quit_after)
     if quit_after is not None:

@@ -138,3 +138,26 @@ def test_anti_aliasing_lowers_error_and_flicker():
     assert rmse_on < 0.6 * rmse_off, result
     assert flip_on < flip_off, result
     assert flick_on < 0.5 * flick_off, result
+
+
+def test_blur_pass_runs_only_when_on_and_edges_keeps_the_interior(gl):
+    gl.resize(96, 72)
+    scene, fur = default_scene(uv_sphere(segments=24, rings=12), FurParams(layers=8, wind=False), 96, 72)
+    try:
+        sharp = gl.render(scene)
+        passes = gl.stats.post_passes
+        gl.blur = "edges"
+        edges = gl.render(scene)
+        assert gl.stats.post_passes == passes + 1
+        gl.blur = "full"
+        full = gl.render(scene)
+    finally:
+        gl.blur = "none"
+    gl.render(scene)
+    assert gl.stats.post_passes == passes + 2            # off again: the pass does not run
+    from scipy.ndimage import binary_erosion
+
+    inside = binary_erosion(sharp[..., 3] > 0.999, iterations=3)
+    assert np.array_equal(edges[inside], sharp[inside])  # the interior stays sharp
+    assert np.abs(full[inside] - sharp[inside]).max() > 2e-3   # radius 1 px here: a light touch
+    assert np.abs(edges[~inside] - sharp[~inside]).max() > 0.01
