@@ -87,6 +87,9 @@ class FinGeometry:
     uvs : (4e, 2) float32
     fin : (4e, 4) float32
         ``(h, edge normal xyz)``: h is 0 at the skin and 1 at the tip.
+    midpoint : (4e, 3) float32
+        The edge's midpoint, the same for its four vertices, so that they
+        agree on the fade (and a faded-out fin collapses whole).
     faces : (2e, 3) uint32
     """
 
@@ -95,6 +98,7 @@ class FinGeometry:
     tangents: np.ndarray
     uvs: np.ndarray
     fin: np.ndarray
+    midpoint: np.ndarray
     faces: np.ndarray
 
     @property
@@ -122,7 +126,8 @@ def fin_geometry(mesh: MeshData) -> FinGeometry:
     base = 4 * np.arange(len(e))[:, None]
     quads = np.concatenate([base + [0, 1, 2], base + [0, 2, 3]], axis=1).reshape(-1, 3)
     fin = np.concatenate([h[:, None], np.repeat(n_e, 4, axis=0)], axis=1)
+    mid = np.repeat(0.5 * (mesh.positions[e[:, 0]] + mesh.positions[e[:, 1]]), 4, axis=0)
     f32 = np.float32
     return FinGeometry(positions=mesh.positions[vid].astype(f32), normals=mesh.normals[vid].astype(f32),
                        tangents=mesh.tangents[vid].astype(f32), uvs=mesh.uvs[vid].astype(f32),
-                       fin=fin.astype(f32), faces=quads.astype(np.uint32))
+                       fin=fin.astype(f32), midpoint=mid.astype(f32), faces=quads.astype(np.uint32))

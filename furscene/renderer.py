@@ -70,7 +70,7 @@ class _GpuMesh:
     """VAO of interleaved float32 attributes (locations 0, 1, ...) and uint32 indices.
 
     The shells use position, normal, tangent (xyzw), uv and mean curvature;
-    the fins use position, normal, tangent, uv and (h, edge normal).
+    the fins use position, normal, tangent, uv, (h, edge normal) and the edge's midpoint.
     """
 
     def __init__(self, columns, faces: np.ndarray, n_vertices: int):
@@ -116,8 +116,8 @@ class _GpuMesh:
     @classmethod
     def for_fins(cls, mesh: MeshData) -> "_GpuMesh":
         fins = fin_geometry(mesh)
-        return cls([fins.positions, fins.normals, fins.tangents, cls.shell_uvs(fins.uvs), fins.fin],
-                   fins.faces, len(fins.positions))
+        return cls([fins.positions, fins.normals, fins.tangents, cls.shell_uvs(fins.uvs), fins.fin,
+                    fins.midpoint], fins.faces, len(fins.positions))
 
     def delete(self) -> None:
         GL.glDeleteVertexArrays(1, [self.vao])

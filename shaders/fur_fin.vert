@@ -12,6 +12,7 @@ layout(location = 1) in vec3 a_normal;
 layout(location = 2) in vec4 a_tangent;
 layout(location = 3) in vec2 a_uv;
 layout(location = 4) in vec4 a_fin;       // x: h (0 or 1); yzw: edge normal
+layout(location = 5) in vec3 a_midpoint;  // the edge's midpoint (the same for the fin's 4 vertices)
 
 uniform mat4 u_model;
 uniform mat3 u_normal_matrix;
@@ -39,9 +40,10 @@ void main()
     float w = a_tangent.w < 0.0 ? -1.0 : 1.0;
     vec3 p = p0 + strand_offset(p0, n, h);
 
-    // the fade uses the base of the edge, so both ends of a fin agree
+    // the fade uses the edge's midpoint, so all four vertices of a fin agree
     vec3 en = safe_normalize(u_normal_matrix * a_fin.yzw, n);
-    vec3 view = safe_normalize(u_cam_pos - p0, en);
+    vec3 mid = (u_model * vec4(a_midpoint, 1.0)).xyz;
+    vec3 view = safe_normalize(u_cam_pos - mid, en);
     v_fade = 1.0 - smoothstep(0.0, max(u_fin_fade, 1e-4), abs(dot(en, view)));
 
     v_world_pos = p;
@@ -52,4 +54,7 @@ void main()
     v_obj_pos = a_position;
     v_h = h;
     gl_Position = u_view_proj * vec4(p, 1.0);
+    // a fin facing the camera is invisible: collapse it (all four vertices
+    // agree) so it is never rasterised
+    if (v_fade <= 0.0) gl_Position = vec4(0.0, 0.0, -2.0, 1.0);
 }
