@@ -5,21 +5,32 @@ as the file has them; only invalid data (degenerate faces, unused vertices)
 is removed. Normals and tangents are always recomputed with
 :mod:`furscene.tangents`. Every failure to read a source raises
 :class:`MeshLoadError` with one line naming the source and the problem.
+
+Files are untrusted (see :mod:`furscene.safety`): only the formats in
+:data:`furscene.safety.MESH_SUFFIXES` are read, a file over the face limit is
+refused before it is parsed, referenced files (materials, textures, glTF
+buffers) are read only from inside the mesh's own folder, nothing is fetched
+from the network, and no file is ever written.
 """
 from __future__ import annotations
 
+import io
+import json
 import os
+import stat
+import warnings
 from pathlib import Path
 
 import numpy as np
 import trimesh
 
+from . import safety
 from .meshdata import MeshData
 from .primitives import utah_teapot, uv_sphere
 from .tangents import corner_tangents, face_normals, vertex_normals, vertex_tangents
 from .uvgen import generate_uvs, unwrap_seam
 
-__all__ = ["MeshLoadError", "from_trimesh", "load_mesh", "BUILTIN_MESHES"]
+__all__ = ["BUILTIN_MESHES", "MeshLoadError", "MeshWarning", "from_trimesh", "load_mesh"]
 
 #: Names :func:`load_mesh` resolves to built-in shapes instead of files.
 BUILTIN_MESHES = ("sphere", "teapot")
@@ -27,6 +38,22 @@ BUILTIN_MESHES = ("sphere", "teapot")
 
 class MeshLoadError(ValueError):
     """A mesh source could not be read or holds no usable triangles."""
+
+
+class MeshWarning(UserWarning):
+    """Faces were dropped because their vertices are not finite or out of range."""
+
+
+class _BadFile(ValueError):
+    """A file found malformed here, before trimesh parses it; the message is complete."""
+
+
+# Name of each format in messages.
+_FORMAT_NAMES = {".obj": "OBJ", ".ply": "PLY", ".stl": "STL", ".off": "OFF",
+                 ".glb": "GLB", ".gltf": "glTF"}
+# Text formats: decoded here, so a file in a legacy encoding loads even
+# without charset-normalizer (trimesh needs it for anything but UTF-8).
+_TEXT_FORMATS = (".obj", ".off", ".gltf")
 
 
 def _one_line(text):
@@ -45,7 +72,8 @@ def _texture_uvs(mesh):
     if uv.ndim != 2 or uv.shape[0] != len(mesh.vertices) or uv.shape[1] < 2:
         return None
     uv = uv[:, :2]
-    if not np.isfinite(uv).all():
+    # beyond float32's range a UV would reach the shader as inf (sin(inf) = NaN)
+    if not np.isfinite(uv).all() or np.abs(uv).max(initial=0.0) > safety.MAX_COORDINATE:
         return None
     return uv
 
@@ -53,8 +81,9 @@ def _texture_uvs(mesh):
 def _build(positions, faces, uvs, name):
     """Clean arrays and compute frames; `uvs` None means generate them.
 
-    Removes faces that are degenerate (zero area, non-finite vertex) and
-    vertices no remaining face uses.
+    Removes faces that are degenerate (zero area, index out of range), faces
+    with a vertex that is non-finite or beyond ``safety.MAX_COORDINATE``
+    (with a :class:`MeshWarning`), and vertices no remaining face uses.
     """
     positions = np.asarray(positions, dtype=np.float64).reshape(-1, 3)
     faces = np.asarray(faces, dtype=np.int64).reshape(-1, 3)
@@ -62,11 +91,30 @@ def _build(positions, faces, uvs, name):
     if n_in:
         in_range = (faces >= 0).all(axis=1) & (faces < len(positions)).all(axis=1)
         faces = faces[in_range]
+    n_bad_vertex = 0
+    if len(faces):
+        with np.errstate(invalid="ignore"):
+            usable = (np.abs(positions) <= safety.MAX_COORDINATE).all(axis=1)  # False for NaN
+        keep = usable[faces].all(axis=1)
+        n_bad_vertex = int(len(faces) - keep.sum())
+        faces = faces[keep]
     if len(faces):
         _, valid = face_normals(positions, faces)
         faces = faces[valid]
     if len(faces) == 0:
+        if n_bad_vertex:
+            with np.errstate(invalid="ignore"):
+                finite = positions[np.isfinite(positions).all(axis=1)]
+            big = float(np.abs(finite).max()) if len(finite) else 0.0
+            hint = (f"; coordinates reach {big:.3g}: scale the mesh down"
+                    if big > safety.MAX_COORDINATE else "")
+            what = f"all {n_in}" if n_bad_vertex == n_in else f"{n_bad_vertex} of {n_in} (the rest degenerate)"
+            raise ValueError(f"mesh has no faces ({what} have a vertex that is not finite or beyond "
+                             f"+-{safety.MAX_COORDINATE:g}{hint})")
         raise ValueError(f"mesh has no faces (after removing {n_in} degenerate)")
+    if n_bad_vertex:
+        warnings.warn(f"{name}: dropped {n_bad_vertex} of {n_in} faces with a vertex that is not "
+                      f"finite or beyond +-{safety.MAX_COORDINATE:g}", MeshWarning, stacklevel=3)
     used = np.zeros(len(positions), dtype=bool)
     used[faces.ravel()] = True
     remap = np.cumsum(used) - 1
@@ -76,6 +124,11 @@ def _build(positions, faces, uvs, name):
         uvs = np.asarray(uvs, dtype=np.float64)[used]
 
     normals = vertex_normals(positions, faces)
+    extent = float(np.linalg.norm(positions - 0.5 * (positions.min(axis=0) + positions.max(axis=0)),
+                                  axis=1).max())
+    if extent < safety.MIN_RADIUS:
+        raise ValueError(f"mesh is too small to render: radius {extent:.3g} is below "
+                         f"{safety.MIN_RADIUS:g} (float32 shading breaks down); scale it up")
     if uvs is None:
         uvs = generate_uvs(positions, normals, faces)
         # Faces across the projection seam see it unwrapped, so the seam
@@ -95,8 +148,10 @@ def from_trimesh(mesh, name="mesh"):
     ``TextureVisuals`` whose UVs are finite and one per vertex
     (``uv_source="mesh"``); otherwise they are generated with
     :func:`furscene.uvgen.generate_uvs` (``uv_source="generated"``).
-    Degenerate faces (zero area, non-finite vertices) and unused vertices are
-    dropped; vertices are never merged. Normals come from
+    Degenerate faces (zero area, non-finite vertices or beyond
+    :data:`furscene.safety.MAX_COORDINATE`, the latter two with a
+    :class:`MeshWarning`) and unused vertices are dropped; vertices are never
+    merged. Normals come from
     :func:`furscene.tangents.vertex_normals` (trimesh's are not used),
     tangents from :func:`furscene.tangents.vertex_tangents` (for generated
     UVs with the projection seam unwrapped per face).
@@ -156,31 +211,115 @@ def _from_scene(scene, name):
     return _build(positions, faces, uvs, name)
 
 
-def _convert(obj, name):
-    """MeshData from whatever trimesh returned; ValueError if it has no faces."""
+def _instanced_counts(scene):
+    """(faces, vertices) of a scene once every node's instance is concatenated."""
+    faces = vertices = 0
+    for node in scene.graph.nodes_geometry:
+        geom = scene.geometry.get(scene.graph[node][1])
+        if isinstance(geom, trimesh.Trimesh):
+            faces += len(geom.faces)
+            vertices += len(geom.vertices)
+    return faces, vertices
+
+
+def _convert(obj, name, limit, fmt=None):
+    """MeshData from whatever trimesh returned; ValueError if it has no faces or is too big.
+
+    ``fmt`` names the file format the object was parsed from (None: in memory).
+    """
     if isinstance(obj, trimesh.Trimesh):
         if len(obj.faces) == 0:
             raise ValueError("mesh has no faces")
+        safety.check_counts(len(obj.faces), len(obj.vertices), limit)
         return from_trimesh(obj, name=name)
+    if isinstance(obj, (list, tuple)):
+        obj = trimesh.Scene(list(obj))
     if isinstance(obj, trimesh.Scene):
         if len(obj.geometry) == 0:
-            raise ValueError("no geometry found (empty or truncated file?)")
+            if fmt is None:
+                raise ValueError("no geometry found (empty scene)")
+            # parsers return an empty scene for text that is not their format
+            article = "an" if fmt in ("OBJ", "OFF", "STL") else "a"  # by sound
+            raise ValueError(f"no geometry found (empty or truncated file, or not {article} {fmt} file?)")
+        # a scene may instance one mesh many times: check before concatenating
+        safety.check_counts(*_instanced_counts(obj), limit)
         return _from_scene(obj, name)
-    if isinstance(obj, (list, tuple)):
-        return _from_scene(trimesh.Scene(list(obj)), name)
+    if isinstance(obj, trimesh.PointCloud):
+        raise ValueError(f"holds {len(obj.vertices)} points and no faces (a point cloud, "
+                         "or a file truncated before its faces)")
     raise ValueError(f"contains no faces (loaded as {type(obj).__name__})")
 
 
-def load_mesh(source):
+def _decode_text(data):
+    """Text of a legacy-encoded file: UTF-8 (with or without BOM), a detected
+    encoding, or Latin-1 (which accepts any bytes; OBJ keywords are ASCII)."""
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError:
+        pass
+    try:
+        from charset_normalizer import from_bytes
+    except ImportError:  # optional here: Latin-1 still reads every OBJ keyword
+        from_bytes = None
+    if from_bytes is not None:
+        best = from_bytes(data[:65536]).best()
+        if best is not None:
+            try:
+                return data.decode(best.encoding)
+            except (UnicodeDecodeError, LookupError):
+                pass
+    return data.decode("latin-1")
+
+
+def _parse_file(path, suffix):
+    """trimesh's result for a file, reading only through our own handles.
+
+    The file is read once here and handed to trimesh as a stream; every
+    other file trimesh asks for goes through a :class:`safety.FolderResolver`.
+    """
+    data = path.read_bytes()
+    if suffix in _TEXT_FORMATS:
+        text = _decode_text(data)
+        if suffix == ".gltf":
+            try:  # else trimesh falls back to reading 'model.gltf' and reports that
+                json.loads(text)
+            except ValueError as exc:
+                raise _BadFile(f"not valid glTF JSON ({_one_line(exc)})") from None
+        data = text.encode("utf-8")
+    resolver = safety.FolderResolver(path.parent)
+    resolver.file_name = path.name
+    return trimesh.load(io.BytesIO(data), file_type=suffix[1:], resolver=resolver,
+                        process=False, force=None)
+
+
+def _parse_error(fmt, exc):
+    """One line for an exception raised while parsing a file of format ``fmt``."""
+    if isinstance(exc, (safety.ReferenceRefused, FileNotFoundError)):
+        return _one_line(exc)  # from safety.check_reference: names the reference
+    if isinstance(exc, MemoryError):
+        return "out of memory while parsing it"
+    text = _one_line(exc)
+    if len(text) > 200:
+        text = text[:197] + "..."
+    return f"not a valid {fmt} file ({type(exc).__name__}: {text})" if text else \
+        f"not a valid {fmt} file ({type(exc).__name__})"
+
+
+def load_mesh(source, *, max_faces=None):
     """Load a mesh from a built-in name, a file or a trimesh object.
 
     Parameters
     ----------
     source : str, os.PathLike, trimesh.Trimesh or trimesh.Scene
         ``"sphere"`` or ``"teapot"`` (built-ins, checked before any file of
-        that name), a path to any format trimesh reads, a ``Trimesh``, or a
-        ``Scene`` (all mesh geometry concatenated with its scene-graph
-        transforms; point clouds and paths are ignored).
+        that name), a path to an OBJ, PLY, STL, OFF, GLB or glTF file, a
+        ``Trimesh``, or a ``Scene`` (all mesh geometry concatenated with its
+        scene-graph transforms; point clouds and paths are ignored).
+    max_faces : int, optional
+        Refuse meshes with more triangles (or more than 4 x as many
+        vertices). Default: ``$FURSCENE_MAX_FACES``, else
+        :data:`furscene.safety.DEFAULT_MAX_FACES` (5 million). A file is
+        sized up from its header or its face lines before it is parsed.
 
     Returns
     -------
@@ -191,15 +330,29 @@ def load_mesh(source):
     ------
     MeshLoadError
         One line naming the source and the problem: missing file,
-        directory, empty file, a file trimesh cannot parse (its exception
-        type and message are included), or something without faces.
+        directory or other non-regular file, empty file, unsupported format,
+        over the face limit, a file trimesh cannot parse (its exception type
+        and message are included), a refused reference to a required file
+        (a glTF buffer outside the folder), or something without faces.
+
+    Warns
+    -----
+    furscene.safety.MeshReferenceWarning
+        For each refused optional reference (material, texture) that was
+        ignored.
+    MeshWarning
+        When faces with non-finite or out-of-range vertices were dropped.
     """
+    try:
+        limit = safety.max_faces(max_faces)
+    except ValueError as exc:
+        raise MeshLoadError(_one_line(exc)) from None
     if isinstance(source, str) and source in BUILTIN_MESHES:
         return uv_sphere() if source == "sphere" else utah_teapot()
     if isinstance(source, (trimesh.Trimesh, trimesh.Scene)):
         label = f"<{type(source).__name__}>"
         try:
-            return _convert(source, "mesh")
+            return _convert(source, "mesh", limit)
         except ValueError as exc:
             raise MeshLoadError(f"cannot use mesh {label}: {_one_line(exc)}") from exc
     if not isinstance(source, (str, os.PathLike)):
@@ -207,23 +360,46 @@ def load_mesh(source):
             f"cannot load mesh from {type(source).__name__}: expected 'sphere', 'teapot', "
             "a path, a trimesh.Trimesh or a trimesh.Scene")
 
-    path = Path(source)
+    try:
+        path = Path(source)
+    except TypeError as exc:  # an os.PathLike returning bytes or garbage
+        raise MeshLoadError(f"cannot load mesh from {source!r}: {_one_line(exc)}") from None
     label = f"cannot read mesh '{path}'"
-    if not path.exists():
-        raise MeshLoadError(f"{label}: file not found")
-    if path.is_dir():
+    try:
+        st = path.stat()
+    except FileNotFoundError:
+        raise MeshLoadError(f"{label}: file not found") from None
+    except OSError as exc:  # permission, a file used as a folder, a name too long
+        raise MeshLoadError(f"{label}: {_one_line(exc.strerror or exc)}") from None
+    except ValueError as exc:  # an embedded NUL byte
+        raise MeshLoadError(f"cannot read mesh {str(path)!r}: {_one_line(exc)}") from None
+    if stat.S_ISDIR(st.st_mode):
         raise MeshLoadError(f"{label}: is a directory, not a file")
-    try:
-        size = path.stat().st_size
-    except OSError as exc:
-        raise MeshLoadError(f"{label}: {_one_line(exc.strerror or exc)}") from exc
-    if size == 0:
+    if not stat.S_ISREG(st.st_mode):
+        # a FIFO or device would block or never end
+        raise MeshLoadError(f"{label}: not a regular file")
+    if st.st_size == 0:
         raise MeshLoadError(f"{label}: file is empty")
+    suffix = path.suffix.lower()
+    if suffix not in safety.MESH_SUFFIXES:
+        what = f"unsupported format '{path.suffix}'" if path.suffix else "no file extension"
+        names = ", ".join(safety.MESH_SUFFIXES[:-1]) + " or " + safety.MESH_SUFFIXES[-1]
+        raise MeshLoadError(f"{label}: {what} (use {names})")
+    fmt = _FORMAT_NAMES[suffix]
     try:
-        loaded = trimesh.load(str(path), process=False, force=None)
+        safety.check_counts(*safety.estimate_counts(path, suffix), limit)
+        loaded = _parse_file(path, suffix)
+    except OSError as exc:
+        if isinstance(exc, (safety.ReferenceRefused, FileNotFoundError)) or exc.filename is None:
+            raise MeshLoadError(f"{label}: {_parse_error(fmt, exc)}") from exc
+        raise MeshLoadError(f"{label}: {_one_line(exc.strerror or exc)}") from exc
+    except (safety.MeshLimitError, _BadFile) as exc:
+        raise MeshLoadError(f"{label}: {_one_line(exc)}") from exc
     except Exception as exc:  # trimesh raises anything from any parser
-        raise MeshLoadError(f"{label}: {type(exc).__name__}: {_one_line(exc)}") from exc
+        raise MeshLoadError(f"{label}: {_parse_error(fmt, exc)}") from exc
     try:
-        return _convert(loaded, path.stem or "mesh")
+        return _convert(loaded, path.stem or "mesh", limit, fmt)
     except ValueError as exc:
         raise MeshLoadError(f"{label}: {_one_line(exc)}") from exc
+    except Exception as exc:  # malformed data trimesh accepted (ragged arrays...)
+        raise MeshLoadError(f"{label}: {_parse_error(fmt, exc)}") from exc

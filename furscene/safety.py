@@ -1,0 +1,408 @@
+"""Limits and the file-reference policy for loading meshes from untrusted files.
+
+Mesh files come from the internet, so :func:`furscene.loading.load_mesh`
+treats them as untrusted:
+
+* only the formats in :data:`MESH_SUFFIXES` are read (each has a parser in
+  trimesh itself; archives and formats needing extra packages are not);
+* a file is sized up from its header or a streaming count of its face lines
+  (:func:`estimate_counts`) and refused *before* it is parsed when it holds
+  more than :func:`max_faces` faces (default :data:`DEFAULT_MAX_FACES`, raised
+  with the environment variable :data:`MAX_FACES_ENV` or the ``max_faces=``
+  argument), so a huge or lying file cannot exhaust memory;
+* files a mesh refers to (an OBJ ``mtllib`` and its ``map_Kd`` textures, a
+  glTF buffer or image URI, a PLY ``TextureFile``) are served only by
+  :class:`FolderResolver`: relative paths that stay inside the mesh's own
+  folder, to regular files. A URL, an absolute path, a ``..`` component or a
+  symbolic link leading out of the folder is refused with a
+  :class:`MeshReferenceWarning`; nothing is ever fetched from the network.
+
+Coordinates are limited too, because the renderer works in float32: vertices
+further than :data:`MAX_COORDINATE` from the origin are treated like
+non-finite ones, and a mesh smaller than :data:`MIN_RADIUS` is refused
+(docs/LIMITS.md has the measurements).
+"""
+from __future__ import annotations
+
+import json
+import numbers
+import os
+import re
+import stat
+import struct
+import warnings
+from pathlib import Path, PurePosixPath
+
+import trimesh
+
+__all__ = [
+    "DEFAULT_MAX_FACES",
+    "MAX_COORDINATE",
+    "MAX_FACES_ENV",
+    "MESH_SUFFIXES",
+    "MIN_RADIUS",
+    "FolderResolver",
+    "MeshReferenceWarning",
+    "ReferenceRefused",
+    "check_counts",
+    "check_reference",
+    "estimate_counts",
+    "max_faces",
+]
+
+#: File suffixes :func:`furscene.loading.load_mesh` reads (lower case).
+MESH_SUFFIXES = (".obj", ".ply", ".stl", ".off", ".glb", ".gltf")
+
+DEFAULT_MAX_FACES = 5_000_000
+"""Most triangles a loaded mesh may have unless raised (about 1 GB of work
+memory while loading, and more faces than pixels in a 4K image)."""
+
+MAX_FACES_ENV = "FURSCENE_MAX_FACES"
+"""Environment variable that overrides :data:`DEFAULT_MAX_FACES`."""
+
+MAX_COORDINATE = 1e15
+"""Largest |coordinate| of a usable vertex. A sphere renders the same at any
+radius from 1e-12 to 3e16 (measured on llvmpipe); from 1e17 edges move and
+beyond ~1e19 float32 squared lengths overflow in the shaders."""
+
+MIN_RADIUS = 1e-10
+"""Smallest bounding radius of a loadable mesh. Below ~3e-13 the view vector
+is shorter than the shaders' normalize guard (1e-12) and shading changes."""
+
+# A file may hold up to this many vertices per allowed face: three each
+# (every triangle with its own corners) plus slack for unused ones.
+_VERTICES_PER_FACE = 4
+_CHUNK = 1 << 20
+# "http:", "file:", "data:"... but not a one-letter Windows drive ("C:").
+_SCHEME_RE = re.compile(r"^[A-Za-z][A-Za-z0-9+.\-]+:")
+
+
+class MeshLimitError(ValueError):
+    """A mesh is over a size limit; the message names the limit and how to raise it."""
+
+
+class MeshReferenceWarning(UserWarning):
+    """A mesh file refers to a file that was refused (outside its folder, a URL...)."""
+
+
+class ReferenceRefused(PermissionError):
+    """A referenced file was refused by :class:`FolderResolver`; the message is one line."""
+
+
+# ------------------------------------------------------------------ limits
+def max_faces(limit=None) -> int:
+    """The face limit in force: ``limit`` if given, else ``$FURSCENE_MAX_FACES``, else the default.
+
+    Parameters
+    ----------
+    limit : int, optional
+        Explicit limit, >= 1.
+
+    Returns
+    -------
+    int
+
+    Raises
+    ------
+    ValueError
+        If ``limit`` or the environment variable is not an integer >= 1.
+    """
+    if limit is None:
+        text = os.environ.get(MAX_FACES_ENV, "").strip()
+        if not text:
+            return DEFAULT_MAX_FACES
+        try:
+            limit = int(text.replace("_", ""))
+        except ValueError:
+            raise ValueError(f"{MAX_FACES_ENV} must be an integer >= 1, got {text!r}") from None
+        if limit < 1:
+            raise ValueError(f"{MAX_FACES_ENV} must be an integer >= 1, got {text!r}")
+        return limit
+    if isinstance(limit, bool) or not isinstance(limit, numbers.Integral) or limit < 1:
+        raise ValueError(f"max_faces must be an integer >= 1, got {limit!r}")
+    return int(limit)
+
+
+def check_counts(faces, vertices, limit) -> None:
+    """Refuse a mesh with more faces (or vertices) than the limit allows.
+
+    Parameters
+    ----------
+    faces, vertices : int or None
+        Counts (None: unknown, not checked).
+    limit : int
+        Face limit from :func:`max_faces`; vertices may be up to 4 x limit.
+
+    Raises
+    ------
+    MeshLimitError
+        One line naming the count, the limit and how to raise it.
+    """
+    how = f"set {MAX_FACES_ENV} or pass max_faces= to load_mesh to raise it"
+    if faces is not None and faces > limit:
+        raise MeshLimitError(f"has {faces:,} faces, over the limit of {limit:,} ({how})")
+    vlimit = _VERTICES_PER_FACE * limit
+    if vertices is not None and vertices > vlimit:
+        raise MeshLimitError(f"has {vertices:,} vertices, over the limit of {vlimit:,} "
+                             f"({_VERTICES_PER_FACE} per allowed face; {how})")
+
+
+# --------------------------------------------------------- cheap counting
+def _stream_count(path, needles, line_start=True):
+    """Occurrences of each byte string (at a line start), streaming the file."""
+    pats = [b"\n" + n if line_start else n for n in needles]
+    counts = [0] * len(pats)
+    carry = b"\n"  # the file's first line starts a line too
+    longest = max(len(p) for p in pats) - 1
+    with open(path, "rb") as f:
+        while True:
+            chunk = f.read(_CHUNK)
+            if not chunk:
+                break
+            data = carry + chunk
+            for i, p in enumerate(pats):
+                # a match inside `carry` alone was counted with the last chunk
+                counts[i] += data.count(p) - carry.count(p)
+            carry = data[-longest:] if longest > 0 else b""
+    return counts
+
+
+def _ply_counts(path):
+    with open(path, "rb") as f:
+        head = f.read(65536)
+    end = head.find(b"end_header")
+    if not head.startswith(b"ply") or end < 0:
+        return None, None
+    counts = {}
+    for line in head[:end].decode("latin-1").splitlines():
+        parts = line.split()
+        if len(parts) == 3 and parts[0] == "element" and parts[2].isdigit():
+            counts[parts[1]] = int(parts[2])
+    return counts.get("face"), counts.get("vertex")
+
+
+def _off_counts(path):
+    with open(path, "rb") as f:
+        head = f.read(4096).decode("latin-1")
+    tokens = []
+    for line in head.splitlines():
+        tokens += line.split("#", 1)[0].split()
+        if len(tokens) >= 4:
+            break
+    if not tokens or not tokens[0].upper().endswith("OFF"):
+        return None, None
+    try:
+        return int(tokens[2]), int(tokens[1])
+    except (IndexError, ValueError):
+        return None, None
+
+
+def _stl_counts(path, size):
+    with open(path, "rb") as f:
+        head = f.read(84)
+    if len(head) == 84:
+        (n,) = struct.unpack("<I", head[80:84])
+        if size == 84 + 50 * n or not head.lstrip().lower().startswith(b"solid"):
+            # binary: no more triangles than the file has bytes for
+            return min(n, max(size - 84, 0) // 50), None
+    # ASCII: keywords are indented, so count them anywhere in the line
+    (n,) = _stream_count(path, [b"endfacet"], line_start=False)
+    return n, 3 * n
+
+
+def _gltf_counts(tree):
+    """Faces and vertices of every mesh primitive in a glTF JSON tree (each mesh once)."""
+    try:
+        accessors = tree.get("accessors", [])
+        faces = vertices = 0
+        for mesh in tree.get("meshes", []):
+            for prim in mesh.get("primitives", []):
+                nv = int(accessors[prim["attributes"]["POSITION"]]["count"])
+                ni = int(accessors[prim["indices"]]["count"]) if "indices" in prim else nv
+                mode = prim.get("mode", 4)
+                faces += ni // 3 if mode == 4 else max(ni - 2, 0) if mode in (5, 6) else 0
+                vertices += nv
+        return faces, vertices
+    except (AttributeError, KeyError, IndexError, TypeError, ValueError):
+        return None, None  # malformed: trimesh's parser reports it
+
+
+def _glb_json(path):
+    with open(path, "rb") as f:
+        head = f.read(20)
+        if len(head) < 20 or head[:4] != b"glTF":
+            return None
+        length, kind = struct.unpack("<II", head[12:20])
+        if kind != 0x4E4F534A or length > 64 << 20:  # "JSON"
+            return None
+        raw = f.read(length)
+    try:
+        return json.loads(raw.decode("utf-8"))
+    except (UnicodeDecodeError, ValueError):
+        return None
+
+
+def estimate_counts(path, suffix=None):
+    """Cheap (faces, vertices) of a mesh file, without parsing its geometry.
+
+    Reads the header (PLY, OFF, binary STL, glTF/GLB JSON) or streams the
+    file counting face and vertex lines (OBJ, ASCII STL). Polygons count as
+    one face, so the result is a lower bound on triangles for OBJ; the
+    loader checks the exact count after parsing as well.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+    suffix : str, optional
+        Format, e.g. ``".obj"``; default: the path's suffix.
+
+    Returns
+    -------
+    faces, vertices : int or None
+        None where the file does not say (the parser then decides).
+    """
+    path = Path(path)
+    suffix = (suffix or path.suffix).lower()
+    if suffix == ".obj":
+        f1, f2, v1, v2 = _stream_count(path, [b"f ", b"f\t", b"v ", b"v\t"])
+        return f1 + f2, v1 + v2
+    if suffix == ".ply":
+        return _ply_counts(path)
+    if suffix == ".off":
+        return _off_counts(path)
+    if suffix == ".stl":
+        return _stl_counts(path, path.stat().st_size)
+    if suffix in (".glb", ".gltf"):
+        if suffix == ".glb":
+            tree = _glb_json(path)
+        else:
+            try:
+                tree = json.loads(path.read_bytes().decode("utf-8-sig"))
+            except (UnicodeDecodeError, ValueError):
+                tree = None
+        return _gltf_counts(tree) if isinstance(tree, dict) else (None, None)
+    return None, None
+
+
+# ----------------------------------------------------- referenced files
+def check_reference(folder, name) -> Path:
+    """The file a mesh in ``folder`` may read for the reference ``name``.
+
+    Parameters
+    ----------
+    folder : str or os.PathLike
+        The mesh file's folder.
+    name : str
+        The reference as written in the file (``mtllib``, a glTF ``uri``).
+        Backslashes count as separators.
+
+    Returns
+    -------
+    pathlib.Path
+        Resolved path of an existing regular file inside ``folder``.
+
+    Raises
+    ------
+    ReferenceRefused
+        For a URL (any ``scheme:``), an absolute path, a ``..`` component,
+        a path whose real location (after symbolic links) is outside the
+        folder, or something that is not a regular file (a FIFO could
+        block forever).
+    FileNotFoundError
+        If the reference is allowed but no such file exists.
+    """
+    text = str(name).strip()
+    shown = text if len(text) <= 80 else text[:77] + "..."
+    if not text:
+        raise ReferenceRefused("refused to read an empty file reference")
+    if _SCHEME_RE.match(text):
+        raise ReferenceRefused(f"refused to read '{shown}': URLs are never fetched")
+    rel = PurePosixPath(text.replace("\\", "/"))
+    if rel.is_absolute() or re.match(r"^[A-Za-z]:", text):
+        raise ReferenceRefused(f"refused to read '{shown}': absolute paths are not followed "
+                               "(only files in the mesh's folder are read)")
+    if ".." in rel.parts:
+        raise ReferenceRefused(f"refused to read '{shown}': '..' leads outside the mesh's folder")
+    root = Path(folder).resolve()
+    target = (root / Path(*rel.parts)).resolve()
+    if target != root and root not in target.parents:
+        raise ReferenceRefused(f"refused to read '{shown}': it links outside the mesh's folder")
+    try:
+        mode = target.stat().st_mode
+    except FileNotFoundError:
+        raise FileNotFoundError(f"referenced file '{shown}' not found next to the mesh") from None
+    if not stat.S_ISREG(mode):
+        raise ReferenceRefused(f"refused to read '{shown}': not a regular file")
+    return target
+
+
+class FolderResolver(trimesh.resolvers.Resolver):
+    """A trimesh resolver that serves only files inside one folder, read-only.
+
+    Refused references raise :class:`ReferenceRefused` (trimesh then skips
+    an optional asset such as a material or texture, or fails for a
+    required one such as a glTF buffer) after a :class:`MeshReferenceWarning`.
+
+    Parameters
+    ----------
+    folder : str or os.PathLike
+        The mesh file's folder.
+
+    Attributes
+    ----------
+    requested : list of str
+        Every reference asked for, in order.
+    served : list of pathlib.Path
+        Files actually read.
+    refused : list of str
+        One-line reasons for the refusals.
+    """
+
+    def __init__(self, folder):
+        self.folder = Path(folder).resolve()
+        self.requested = []
+        self.served = []
+        self.refused = []
+        # trimesh's OBJ loader names materials after this
+        self.file_name = None
+
+    def get(self, name):
+        self.requested.append(str(name))
+        try:
+            path = check_reference(self.folder, name)
+        except ReferenceRefused as exc:
+            self.refused.append(str(exc))
+            warnings.warn(str(exc), MeshReferenceWarning, stacklevel=2)
+            raise
+        with open(path, "rb") as f:
+            data = f.read()
+        self.served.append(path)
+        return data
+
+    def write(self, name, data):
+        raise ReferenceRefused(f"refused to write '{name}': loading never writes files")
+
+    def namespaced(self, namespace):
+        # a sub-resolver may narrow the folder, never widen it
+        sub = FolderResolver(_folder_inside(self.folder, namespace))
+        sub.requested, sub.served, sub.refused = self.requested, self.served, self.refused
+        return sub
+
+    def keys(self):
+        return iter(sorted(p.name for p in self.folder.iterdir() if p.is_file()))
+
+    def __repr__(self):
+        return f"FolderResolver({str(self.folder)!r}, served={len(self.served)}, refused={len(self.refused)})"
+
+
+def _folder_inside(root, name) -> Path:
+    """``root / name`` if it is a folder inside ``root`` (same rules as :func:`check_reference`)."""
+    text = str(name).replace("\\", "/").strip()
+    rel = PurePosixPath(text)
+    if _SCHEME_RE.match(text) or rel.is_absolute() or ".." in rel.parts:
+        raise ReferenceRefused(f"refused to look in '{text}': outside the mesh's folder")
+    root = Path(root).resolve()
+    target = (root / Path(*rel.parts)).resolve()
+    if target != root and root not in target.parents:
+        raise ReferenceRefused(f"refused to look in '{text}': it links outside the mesh's folder")
+    return target
