@@ -124,7 +124,15 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--msaa", type=int, default=0, help="multisample count (default 0: off)")
     r.add_argument("--background", type=_color, default=None, metavar="R,G,B",
                    help="opaque background colour (default: transparent)")
+    r.add_argument("--target-error", type=_finite, default=None, metavar="E",
+                   help="pick the fastest calibrated configuration whose predicted FLIP stays under E")
+    r.add_argument("--budget-ms", type=_finite, default=None, metavar="T",
+                   help="pick the lowest-error calibrated configuration predicted to fit in T ms")
     add_fur_options(r)
+    b = sub.add_parser("bench", help="measure frame time against error on this machine")
+    b.add_argument("--quick", action="store_true", help="a subset that runs in a few minutes")
+    b.add_argument("--out", default="bench-out", metavar="DIR", help="output folder (default bench-out)")
+    b.add_argument("--tiny", action="store_true", help=argparse.SUPPRESS)
     v = sub.add_parser("view", help="open an interactive window (pyglet) on a furry mesh")
     v.add_argument("mesh", help="'sphere', 'teapot', or a mesh file (OBJ, PLY, STL, OFF, GLB/glTF)")
     v.add_argument("--size", type=_size, default=(640, 480), metavar="WxH",
@@ -143,7 +151,9 @@ def _render(args) -> int:
     if args.frames < 1:
         raise ParameterError(f"frames must be >= 1, got {args.frames}")
     if args.supersample < 1:
-        raise ParameterError(f"supersample must be >= 1, got {args.supersample}")
+        raise ParameterError(f"supersample must be an integer >= 1, got {args.supersample}")
+    if args.background is not None and not all(math.isfinite(c) and 0.0 <= c <= 1.0 for c in args.background):
+        raise ParameterError(f"background colour must lie in [0, 1], got {args.background!r}")
     params = params_from_args(args)
     paths = frame_paths(args.output, args.frames)
     for path in paths:
@@ -155,6 +165,12 @@ def _render(args) -> int:
 
     from .loading import load_mesh
     mesh = load_mesh(args.mesh)
+    if args.target_error is not None or args.budget_ms is not None:
+        from . import quality
+        choice = quality.choose_config(params, mesh, width, height, target_error=args.target_error,
+                                       budget_ms=args.budget_ms)
+        params = choice.params
+        print(f"furscene: quality: {choice}", file=sys.stderr)
 
     from .renderer import OffscreenRenderer
     from .scene import default_scene
@@ -193,6 +209,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             raise CliError("missing command (try 'furscene render sphere -o fur.png')")
         if args.command == "render":
             return _render(args)
+        if args.command == "bench":
+            from .bench import run_bench
+            return run_bench(args)
         if args.command == "view":
             from .viewer import run_view
             return run_view(args)

@@ -74,7 +74,12 @@ class _GpuMesh:
     """
 
     def __init__(self, columns, faces: np.ndarray, n_vertices: int):
-        data = np.ascontiguousarray(np.hstack(columns).astype(np.float32))
+        with np.errstate(over="ignore"):
+            data = np.ascontiguousarray(np.hstack(columns).astype(np.float32))
+        if not np.isfinite(data).all():
+            # finite in float64 but past float32 (|x| > 3.4e38): inf on the GPU, NaN in the blend
+            raise ParameterError("mesh data does not fit in float32 (a coordinate or UV beyond 3.4e38); "
+                                 "scale the mesh down")
         sizes = [c.shape[1] for c in columns]
         stride = sum(sizes)
         idx = np.ascontiguousarray(np.asarray(faces).astype(np.uint32).ravel())
@@ -110,14 +115,16 @@ class _GpuMesh:
     def for_shells(cls, mesh: MeshData) -> "_GpuMesh":
         # the mean curvature lets the one-pass march follow a curved surface
         curvature = vertex_curvature(mesh.positions, mesh.normals, mesh.faces)[:, None]
-        return cls([mesh.positions, mesh.normals, mesh.tangents, cls.shell_uvs(mesh.uvs), curvature],
-                   mesh.faces, mesh.n_vertices)
+        # float32 keeps ~7 digits: upload positions relative to the mesh centre
+        # (in float64), the model matrix puts the centre back (_set_model)
+        return cls([mesh.positions - mesh.center, mesh.normals, mesh.tangents, cls.shell_uvs(mesh.uvs),
+                    curvature], mesh.faces, mesh.n_vertices)
 
     @classmethod
     def for_fins(cls, mesh: MeshData) -> "_GpuMesh":
         fins = fin_geometry(mesh)
-        return cls([fins.positions, fins.normals, fins.tangents, cls.shell_uvs(fins.uvs), fins.fin,
-                    fins.midpoint], fins.faces, len(fins.positions))
+        return cls([fins.positions - mesh.center, fins.normals, fins.tangents, cls.shell_uvs(fins.uvs),
+                    fins.fin, fins.midpoint - mesh.center], fins.faces, len(fins.positions))
 
     def delete(self) -> None:
         GL.glDeleteVertexArrays(1, [self.vao])
@@ -227,6 +234,13 @@ class _Framebuffer:
 
 
 # ---------------------------------------------------------------- renderer
+def _translation(t) -> np.ndarray:
+    """(4, 4) float64 translation by t."""
+    T = np.eye(4)
+    T[:3, 3] = t
+    return T
+
+
 def check_size(width: int, height: int) -> Tuple[int, int]:
     """Validate a framebuffer size; raises ParameterError naming the limit."""
     for name, v in (("width", width), ("height", height)):
@@ -272,6 +286,9 @@ class FurRenderer:
         if isinstance(msaa, bool) or not isinstance(msaa, int) or msaa < 0 or msaa > 16:
             raise ParameterError(f"msaa must be an integer in [0, 16], got {msaa!r}")
         self.width, self.height = check_size(width, height)
+        max_samples = int(GL.glGetIntegerv(GL.GL_MAX_SAMPLES))
+        if msaa > max_samples:
+            raise ParameterError(f"msaa must be <= {max_samples} (GL_MAX_SAMPLES of this GL), got {msaa}")
         self.msaa = msaa
         self.color_format = color_format
         self.stats = RenderStats()
@@ -412,7 +429,7 @@ class FurRenderer:
         GL.glBindBufferBase(GL.GL_TRANSFORM_FEEDBACK_BUFFER, 0, 0)
         GL.glDeleteBuffers(1, [buf])
         GL.glUseProgram(0)
-        return out.reshape(n_layers, gm.n_vertices, 3)
+        return out.reshape(n_layers, gm.n_vertices, 3) + self._origin
 
     def wind_uniforms(self, scene, node: FurNode, time: float) -> Optional[dict]:
         """The wind as the shader gets it (world units), or None without wind."""
@@ -548,7 +565,7 @@ class FurRenderer:
                 vecs.append([*pose[:3, 3], 1.0])
             rads.append(np.asarray(light.color, float) * float(light.intensity))
         n = min(len(vecs), 8)
-        vec = np.zeros((8, 4), np.float32)
+        vec = np.zeros((8, 4), np.float64)  # point-light positions stay float64 until made relative
         rad = np.zeros((8, 3), np.float32)
         if n:
             vec[:n] = np.asarray(vecs[:n])
@@ -601,7 +618,7 @@ class FurRenderer:
             # one pass over the outermost shell; its fragments composite the
             # hairs of every layer below, premultiplied, over the skin
             program.set_uniform("u_layer_first", n_layers - 1)
-            program.set_uniform("u_model_inv", np.linalg.inv(scene.get_pose(node)))
+            program.set_uniform("u_model_inv", np.linalg.inv(self._model))
             program.set_uniform("u_march_min_cos", params.march_min_cos)
             GL.glBlendFuncSeparate(GL.GL_ONE, GL.GL_ONE_MINUS_SRC_ALPHA, GL.GL_ONE, GL.GL_ONE_MINUS_SRC_ALPHA)
             GL.glDrawElementsInstanced(GL.GL_TRIANGLES, gm.count, GL.GL_UNSIGNED_INT, None, 1)
@@ -614,7 +631,7 @@ class FurRenderer:
             # one call per layer node, from the inside out, each at its pose
             for layer_node in node.layer_nodes[first:first + count]:
                 program.set_uniform("u_layer_first", layer_node.layer)
-                self._set_model(program, scene.get_pose(layer_node))
+                self._set_model(program, scene.get_pose(layer_node), node.mesh_data.center, self._origin)
                 GL.glDrawElementsInstanced(GL.GL_TRIANGLES, gm.count, GL.GL_UNSIGNED_INT, None, 1)
                 self.stats.draw_calls += 1
         if not opaque and self.only_layer is None:
@@ -680,8 +697,8 @@ class FurRenderer:
         r_in, r_out = outline(radius), outline(radius + length)
         radius, length = r_in, max(r_out - r_in, 1e-12 * r_in)
         set_ = program.set_uniform
-        set_("u_view_proj", P @ V)
-        set_("u_center", center)
+        set_("u_view_proj", P @ V @ _translation(center))
+        set_("u_center", np.zeros(3))
         set_("u_right", cam[:3, 0])
         set_("u_up", cam[:3, 1])
         set_("u_extent", (radius + length) * 1.05)
@@ -691,7 +708,7 @@ class FurRenderer:
         set_("u_hairs", hairs)
         set_("u_phase", math.fmod(hairs * polygon_phase(M[:3, :3] / scale, V[:3, :3]), 2.0 * math.pi))
         set_("u_softness", params.softness)
-        self._set_lighting(program, params)
+        self._set_lighting(program, params, center)
         GL.glBindVertexArray(program._vao_id)
         GL.glDisable(GL.GL_CULL_FACE)
         GL.glEnable(GL.GL_BLEND)
@@ -700,24 +717,31 @@ class FurRenderer:
         GL.glDrawArrays(GL.GL_TRIANGLE_STRIP, 0, 4)
         self.stats.draw_calls += 1
 
-    @staticmethod
-    def _set_model(program, M: np.ndarray) -> float:
+    def _set_model(self, program, M: np.ndarray, center, origin) -> float:
+        """Model matrix from centred mesh coordinates to world coordinates minus ``origin``."""
         M3 = M[:3, :3]
         det = float(np.linalg.det(M3))
         if not math.isfinite(det) or abs(det) < 1e-300:
             raise ParameterError("furry object's pose is singular (zero scale)")
-        program.set_uniform("u_model", M)
+        # composed in float64, so only small numbers reach float32
+        Mr = np.array(M, dtype=np.float64)
+        Mr[:3, 3] = M3 @ np.asarray(center, float) + M[:3, 3] - origin
+        self._model = Mr
+        program.set_uniform("u_model", Mr)
         program.set_uniform("u_normal_matrix", np.linalg.inv(M3).T)
         return abs(det) ** (1.0 / 3.0)
 
-    def _set_lighting(self, program, params) -> None:
+    def _set_lighting(self, program, params, origin) -> None:
         frame, set_ = self._frame, program.set_uniform
         n, vec, rad = frame["lights"]
         for i in range(n):
-            set_(f"u_light_vec[{i}]", vec[i])
+            v = vec[i].copy()
+            if v[3] > 0.5:  # a point light's position
+                v[:3] -= origin
+            set_(f"u_light_vec[{i}]", v)
             set_(f"u_light_radiance[{i}]", rad[i])
         set_("u_ambient_light", frame["ambient"])
-        set_("u_cam_pos", frame["cam_pos"])
+        set_("u_cam_pos", frame["cam_pos"] - origin)
         set_("u_base_color", params.base_color)
         set_("u_tip_color", params.tip_color)
         set_("u_ambient", params.ambient)
@@ -729,9 +753,12 @@ class FurRenderer:
     def _set_uniforms(self, program, scene, node: FurNode, V, P, n_layers: int) -> None:
         params, mesh, frame = node.params, node.mesh_data, self._frame
         M = scene.get_pose(node)
-        scale = self._set_model(program, M)
+        # the shaders work in world space shifted to the object's centre, so
+        # float32 resolves the object however far it is from the origin
+        origin = self._origin = (M @ np.append(mesh.center, 1.0))[:3]
+        scale = self._set_model(program, M, mesh.center, origin)
         set_ = program.set_uniform
-        set_("u_view_proj", P @ V)
+        set_("u_view_proj", P @ V @ _translation(origin))
         set_("u_layers", n_layers)
         set_("u_length", node.length_object * scale)
         set_("u_frequency", params.frequency)
@@ -742,12 +769,12 @@ class FurRenderer:
             set_("u_wind_strength", wind["strength"])
             set_("u_wind_phase", wind["phase"])
             set_("u_wind_wavenumber", wind["wavenumber"])
-            set_("u_center", wind["center"])
+            set_("u_center", wind["center"] - origin)
             set_("u_radius", wind["radius"])
-        self._set_lighting(program, params)
+        self._set_lighting(program, params, origin)
         set_("u_tilt", params.tilt)
         set_("u_radius_world", mesh.radius * scale)
-        set_("u_obj_center", mesh.center)
+        set_("u_obj_center", np.zeros(3))  # the uploaded positions are centred
         set_("u_obj_radius", mesh.radius)
         if params.noise:
             GL.glActiveTexture(GL.GL_TEXTURE0)
@@ -771,8 +798,15 @@ class OffscreenRenderer(FurRenderer):
     def __init__(self, width: int = 640, height: int = 480, msaa: int = 4,
                  color_format: str = "rgba16f", blur: str = "none", blur_radius: Optional[float] = None):
         self._platform = _pyrender.egl_context(width, height)
-        super().__init__(width, height, msaa=msaa, color_format=color_format, blur=blur,
-                         blur_radius=blur_radius)
+        try:
+            super().__init__(width, height, msaa=msaa, color_format=color_format, blur=blur,
+                             blur_radius=blur_radius)
+        except BaseException:
+            # dropped, pyrender's EGLPlatform would eglTerminate the display
+            # and with it every other EGL context of the process
+            _pyrender.egl_release(self._platform)
+            self._platform = None
+            raise
 
     def render(self, scene, time: float = 0.0, supersample: int = 1) -> np.ndarray:
         """Render and read back; ``supersample`` K renders K x K larger and box-filters down

@@ -190,9 +190,7 @@ CASES = [
     Case("supersample-over-pixel-limit", _sphere("--size", "4000x3000", "--supersample", "3"),
          "over the limit of 67108864 pixels", "12000x9000", _check_size(12000, 9000)),
     Case("supersample-zero", _sphere("--supersample", "0"), "supersample must be", "got 0",
-         lambda i, o: _render_api(supersample=0),
-         api_xfail="defect 4: the CLI says 'supersample must be >= 1, got 0' but "
-                   "OffscreenRenderer.render says 'supersample must be an integer >= 1, got 0'"),
+         lambda i, o: _render_api(supersample=0)),
     Case("time-nan", _sphere("--time", "nan"), "expected a finite number", "'nan'"),
     Case("msaa-negative", _sphere("--msaa", "-1"), r"msaa must be an integer in \[0, 16\]", "got -1",
          lambda i, o: _fur_renderer(msaa=-1), subprocess=True),
@@ -200,8 +198,8 @@ CASES = [
     Case("missing-mesh-argument", [], "the following arguments are required: mesh, -o/--output", "mesh"),
 ]
 
-# Mistakes the CLI currently accepts or answers with a traceback: each one is
-# a defect passed to the lead (see the module's xfail reasons).
+# Mistakes the CLI used to accept or answer with a traceback (defects this
+# suite found, now fixed; _CLI_DEFECT_REASONS says what each was).
 CLI_DEFECTS = [
     Case("msaa-over-gl-limit", _sphere("--msaa", "16"), "msaa", "16"),
     Case("background-nan", _sphere("--background", "nan,0,0"), "colour", "nan"),
@@ -299,10 +297,8 @@ def test_python_api_gives_the_same_message(case, folders, capsys, monkeypatch):
     assert line == f"furscene: error: {text}"
 
 
-@pytest.mark.parametrize("case", [
-    pytest.param(c, marks=pytest.mark.xfail(strict=True, reason=_CLI_DEFECT_REASONS[c.id])) for c in CLI_DEFECTS
-], ids=[c.id for c in CLI_DEFECTS])
-def test_cli_mistakes_it_does_not_catch_yet(case, folders, capsys, monkeypatch):
+@pytest.mark.parametrize("case", CLI_DEFECTS, ids=[c.id for c in CLI_DEFECTS])
+def test_cli_mistakes_found_by_this_suite_are_caught(case, folders, capsys, monkeypatch):
     line = run_cli(case, folders, capsys, monkeypatch)
     assert case.value in line
 
@@ -446,9 +442,6 @@ print("ok")
 """
 
 
-@pytest.mark.xfail(strict=True, reason="defect 7: an OffscreenRenderer whose constructor raises after making "
-                   "its EGL context drops the pyrender EGLPlatform, whose __del__ calls eglTerminate and "
-                   "kills every other EGL context of the process")
 def test_a_refused_renderer_leaves_other_contexts_alone():
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     p = subprocess.run([sys.executable, "-c", _EGL_CHECK], env=env, capture_output=True, text=True, timeout=120, check=False)

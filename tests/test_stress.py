@@ -453,9 +453,9 @@ SCALE_CASES = [(1e-6, 0.0), (1e-3, 0.0), (1e3, 0.0), (1e6, 0.0), (1e3, 1e5)]
 _OFFSET_DEFECT = ("defect 1: shell positions are computed in float32 world space, so a mesh 1e5 from "
                   "the origin is quantised to ~0.008 units (renderer.py uploads absolute positions)")
 OFFSET_CASES = [
-    pytest.param(1.0, 1e5, marks=pytest.mark.xfail(strict=True, reason=_OFFSET_DEFECT)),
-    pytest.param(1e-3, 1e5, marks=pytest.mark.xfail(strict=True, reason=_OFFSET_DEFECT)),
-    pytest.param(1e-6, 1e5, marks=pytest.mark.xfail(strict=True, reason=_OFFSET_DEFECT)),
+    (1.0, 1e5),
+    (1e-3, 1e5),
+    (1e-6, 1e5),
 ]
 
 
@@ -786,8 +786,6 @@ def test_trap_nan_never_reaches_the_blend(gl):
         MeshData(bad, s.normals, s.tangents, s.uvs, s.faces)
 
 
-@pytest.mark.xfail(strict=True, reason="defect 3: MeshData accepts float64 values that overflow float32 "
-                   "and the renderer uploads them as inf (an empty image, no error)")
 def test_trap_values_past_float32_are_refused(gl):
     """A MeshData built directly (not through load_mesh) with coordinates past float32."""
     s = _SPHERE
