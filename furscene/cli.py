@@ -94,7 +94,7 @@ def add_fur_options(p: argparse.ArgumentParser) -> None:
                    help="final blur pass: the whole image (the report's), only the fur fringe at the "
                         "outline (edges), or none (default)")
     g.add_argument("--blur-radius", type=_finite, default=None, metavar="PX",
-                   help="blur radius in pixels (default: height / 24 for edges, height / 320 for full)")
+                   help="blur radius in pixels (default: 10 sqrt(height/480) for edges, height/320 for full)")
 
 
 def params_from_args(args) -> FurParams:

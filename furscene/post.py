@@ -78,6 +78,18 @@ BLUR_SHADER = "fur_post_blur.frag"
 EDGE_SHADER = "fur_post_edges.frag"
 
 
+def default_radius(mode: str, height: int) -> float:
+    """The blur radius (pixels, 3 sigma) furscene uses when none is given.
+
+    'edges': ``10 sqrt(height / 480)``, the best measured on the sphere,
+    teapot and bunny (5 px at 160x120, 10 px at 640x480, against 256
+    layers, supersampled); 'full' only softens, ``max(1, height / 320)``.
+    """
+    if mode == "full":
+        return float(min(max(height / 320.0, 1.0), MAX_RADIUS))
+    return float(min(max(10.0 * math.sqrt(height / 480.0), 1.0), MAX_RADIUS))
+
+
 def _check_radius(radius) -> float:
     if isinstance(radius, bool) or not isinstance(radius, (int, float, np.integer, np.floating)):
         raise ValueError(f"blur radius must be a number of pixels, got {radius!r}")

@@ -27,7 +27,7 @@ from . import _pyrender, furmath
 from .imageio import display_from_linear, linear_from_display
 from .meshdata import MeshData
 from .noise import noise_layout, noise_texture
-from .post import BlurPass
+from .post import BlurPass, default_radius
 from .params import ParameterError
 from .scene import FurNode
 from .fins import fin_geometry
@@ -267,9 +267,8 @@ class FurRenderer:
         The final Gaussian blur pass: none, the report's whole-image blur, or
         only the fur fringe outside the objects' outline (interior untouched).
     blur_radius : float, optional
-        Blur radius (3 sigma) in pixels; default ``height / 24`` for 'edges'
-        (the best measured at 160x120 and 320x240) and ``height / 320`` (at
-        least 1) for 'full', at most 32.
+        Blur radius (3 sigma) in pixels; default :func:`furscene.post.default_radius`
+        (10 px at 640x480 for 'edges', 1.5 px for 'full').
     msaa : int
         Multisample count for geometry edges (0 or 1 = off). pyrender's own
         offscreen renderer uses 4; the fur's hairs are shaded once per pixel
@@ -333,10 +332,7 @@ class FurRenderer:
         """The blur radius used at the current size, in pixels."""
         if self._blur_radius is not None:
             return float(self._blur_radius)
-        if self._blur_mode == "full":
-            # a whole-image blur only softens: it smears everything it touches
-            return float(min(max(self.height / 320.0, 1.0), 32.0))
-        return float(min(max(self.height / 24.0, 1.0), 32.0))
+        return default_radius(self._blur_mode, self.height)
 
     def activate(self) -> None:
         """Make this renderer's GL context current (a no-op: the caller owns the context)."""

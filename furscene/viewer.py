@@ -219,8 +219,8 @@ FRAME_WINDOW = 30
 
 BLUR_CYCLE = (None, "full", "edges")
 """What ``B`` cycles through: no post pass, then :class:`furscene.post.BlurPass` modes."""
-BLUR_RADIUS = 3.0
-"""Blur radius of the viewer's blur pass, pixels (3 sigma)."""
+BLUR_RADIUS = None
+"""Blur radius of the viewer's blur pass, pixels (3 sigma); None: :func:`furscene.post.default_radius`."""
 
 
 # ---------------------------------------------------------------- viewer
@@ -357,8 +357,13 @@ class Viewer:
         return mode
 
     def _blur_pass(self, renderer, target) -> None:
+        from .post import default_radius
+
+        # None: the same default as furscene render's, for the mode and size shown
+        radius = self.blur_radius if self.blur_radius is not None else default_radius(self.blur_mode,
+                                                                                       renderer.height)
         self._blur.apply(renderer.color_texture, renderer.depth_texture, renderer.width, renderer.height,
-                         self.blur_mode, self.blur_radius, target.id, background=self.scene.bg_color)
+                         self.blur_mode, radius, target.id, background=self.scene.bg_color)
 
     def tick(self, dt: float) -> None:
         """The clock's callback: advance :attr:`time` by ``dt`` unless paused."""
@@ -648,9 +653,7 @@ def run_view(args) -> int:
     viewer = Viewer(args.mesh, params_from_args(args), *args.size, headless=args.headless)
     # the same blur as furscene render's --blur / --blur-radius (radius
     # height / 24 unless given, as FurRenderer.effective_blur_radius)
-    full = getattr(args, "blur", "none") == "full"
-    viewer.blur_radius = (args.blur_radius if getattr(args, "blur_radius", None) is not None
-                          else min(max(args.size[1] / (320.0 if full else 24.0), 1.0), 32.0))
+    viewer.blur_radius = getattr(args, "blur_radius", None)   # None: furscene render's default
     while viewer.blur_mode != (None if getattr(args, "blur", "none") == "none" else args.blur):
         viewer.cycle_blur()
     viewer.exit_screenshot = args.screenshot

@@ -197,6 +197,7 @@ DRIVER = textwrap.dedent(r'''
     info["aa"] = v.params.aa
     frame("no_aa")
     press(key.A)
+    v.blur_radius = 3.0      # a visible full blur at this size (the default, 1 px, only softens)
     press(key.B)
     frame("blur_full", window=True)
     info["blur"] = [v.blur_mode, type(v._post_target[0]).__name__ if v._post_target else None]
