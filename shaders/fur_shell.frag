@@ -123,9 +123,11 @@ void main()
 #endif
 
 #ifdef FUR_FIN
-    // the fin's base fades in: the skin and the dense lowest shells already
-    // cover it, and an opaque base would draw a dark line along the outline
-    alpha *= v_fade * smoothstep(0.0, 0.25, v_h);
+    // the fin's lower part fades in: the skin and the dense lower shells
+    // already cover it, and an opaque, shadowed base draws a dark line along
+    // the outline (measured: smoothstep(0, 0.25) gave the sphere FLIP 0.099,
+    // (0.3, 0.8) 0.088 against 0.092 with no fins; teapot 0.049 -> 0.038)
+    alpha *= v_fade * smoothstep(0.3, 0.8, v_h);
 #endif
 
     // the normal leans away from the hair's centre (where x peaks)
