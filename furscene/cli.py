@@ -82,14 +82,18 @@ def add_fur_options(p: argparse.ArgumentParser) -> None:
                    help="albedo at the skin, linear, in [0, 1]")
     g.add_argument("--tip-color", type=_color, default=d.tip_color, metavar="R,G,B",
                    help="albedo at the tips, linear, in [0, 1]")
-    g.add_argument("--draw", choices=("instanced", "layers"), default=d.draw,
-                   help="one instanced call for all shells (default) or one call per layer node")
+    g.add_argument("--draw", choices=("instanced", "layers", "march"), default=d.draw,
+                   help="shells in one instanced call, one call per layer node, or 'march': one pass "
+                        f"over the outer shell walking all layers (default {d.draw})")
+    g.add_argument("--opacity", choices=("report", "volume"), default=d.opacity,
+                   help="the report's plain shell alpha, or opacity corrected for the path through each "
+                        f"layer so images converge as N grows (default {d.opacity})")
     g.add_argument("--double-sided", action="store_true", help="draw back faces too (open meshes)")
     g.add_argument("--silhouette", choices=("none", "fins", "polygon"), default=d.silhouette,
                    help=f"silhouette fix: fins (any mesh), the report's polygon (sphere), none (default {d.silhouette})")
     g.add_argument("--aa", dest="aa", action="store_true", default=d.aa,
-                   help="analytic anti-aliasing of the fur function (default on)")
-    g.add_argument("--no-aa", dest="aa", action="store_false", help="no anti-aliasing")
+                   help="analytic anti-aliasing of the fur function, for hairs below a pixel (default off)")
+    g.add_argument("--no-aa", dest="aa", action="store_false", help="no anti-aliasing (the default)")
     g.add_argument("--blur", choices=("none", "full", "edges"), default="none",
                    help="final blur pass: the whole image (the report's), only the fur fringe at the "
                         "outline (edges), or none (default)")
@@ -103,7 +107,7 @@ def params_from_args(args) -> FurParams:
                      wind_strength=args.wind_strength, noise=args.noise, tilt=args.tilt,
                      tilt_mode=args.tilt_mode, fur_space=args.fur_space, base_color=args.base_color,
                      tip_color=args.tip_color, draw=args.draw, double_sided=args.double_sided,
-                     silhouette=args.silhouette, aa=args.aa)
+                     silhouette=args.silhouette, aa=args.aa, opacity=args.opacity)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -102,8 +102,16 @@ class FurParams:
     or 'polygon' (the report's camera-facing polygon through the centre, made for the sphere)."""
     fin_fade: float = 0.25
     """Fins fade out as |edge normal . view| grows to this value."""
-    aa: bool = True
-    """Analytic anti-aliasing: sub-pixel hairs converge to the shell's mean coverage."""
+    aa: bool = False
+    """Analytic anti-aliasing: sub-pixel hairs converge to the averaged fur instead of aliasing.
+    Off by default: at 640x480 with the default frequency (hairs ~6 px) it measured slightly more
+    whole-image error on the teapot and the bunny; with hairs below a pixel (high frequency, small
+    or distant objects) it cuts RMSE about 3x and removes the flicker."""
+    lod_error: float = 0.0
+    """Level of detail: when > 0, each frame draws the fewest layers (up to ``layers``) whose
+    error, predicted from the benchmark's curves for the object's size on screen, stays under
+    this mean FLIP over the object's pixels. 0 draws all layers. Best with opacity='volume',
+    where fewer layers keep the same density."""
     double_sided: bool = False
     """Draw back faces of skin and shells too (for open meshes seen from inside)."""
 
@@ -134,6 +142,7 @@ class FurParams:
         "tilt": (0.0, 100.0, True),
         "fin_fade": (0.0, 1.0, False),
         "march_min_cos": (0.0, 1.0, False),
+        "lod_error": (0.0, 1.0, True),
     }
 
     def __init__(self, **kwargs: Any) -> None:

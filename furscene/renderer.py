@@ -59,6 +59,7 @@ class RenderStats:
     mesh_uploads: int = 0
     noise_uploads: int = 0
     post_passes: int = 0
+    last_frame_layers: int = 0
     last_frame_draw_calls: int = 0
 
     def as_dict(self) -> dict:
@@ -296,6 +297,7 @@ class FurRenderer:
         self._meshes: Dict[Tuple[str, str], _GpuMesh] = {}
         self._noise: Dict[Tuple[int, int, int], int] = {}
         self._coverage: Dict[Tuple[int, float, str], int] = {}
+        self._lod_cache: Dict[tuple, int] = {}
         self._frame: dict = {}
         self.blur = blur
         self.blur_radius = blur_radius
@@ -573,9 +575,29 @@ class FurRenderer:
                        "cam_pos": scene.get_pose(scene.main_camera_node)[:3, 3].copy(),
                        "ambient": np.asarray(scene.ambient_light, np.float32)}
 
+    def _lod_layers(self, scene, node: FurNode, V, P, n_layers: int) -> int:
+        """Layers to draw this frame: all, or fewer for an object small on screen (lod_error)."""
+        params = node.params
+        if params.lod_error <= 0.0 or n_layers <= 2:
+            return n_layers
+        M = scene.get_pose(node)
+        scale = abs(float(np.linalg.det(M[:3, :3]))) ** (1.0 / 3.0)
+        c = V @ M @ np.append(node.mesh_data.center, 1.0)
+        depth = max(-float(c[2]), 1e-12)
+        radius = (node.mesh_data.radius + node.length_object) * scale
+        r_px = radius / depth * abs(float(P[1, 1])) * 0.5 * self.height
+        # quantised (2^(1/8) steps) and cached: no curve lookups per frame
+        q = int(round(8.0 * math.log2(max(r_px, 1e-3))))
+        key = (q, params.lod_error, params.draw, params.opacity, params.aa, params.silhouette, n_layers)
+        n = self._lod_cache.get(key)
+        if n is None:
+            n = self._lod_cache[key] = lod_from_curves(2.0 ** (q / 8.0), params, self._blur_mode, n_layers)
+        return n
+
     def _draw_fur(self, scene, node: FurNode, V, P, opaque: bool) -> None:
         params = node.params
-        n_layers = len(node.layer_nodes)
+        n_layers = self._lod_layers(scene, node, V, P, len(node.layer_nodes))
+        self.stats.last_frame_layers = n_layers
         if self.only_layer is not None:
             first, count = (self.only_layer, 1) if (not opaque and 0 < self.only_layer < n_layers) else (0, 0)
         elif opaque:
@@ -842,6 +864,33 @@ class OffscreenRenderer(FurRenderer):
 
     def __exit__(self, *exc):
         self.delete()
+
+
+def lod_from_curves(radius_px: float, params, blur: str, n_layers: int) -> int:
+    """Layers for an object whose fur-padded bounding sphere spans ``radius_px`` pixels.
+
+    The benchmark measured, at its own object size r_cal, the error of each
+    N (furscene.quality's curves). What the layers resolve is their spacing
+    in pixels, so an object r_px across needs the N that met the target at
+    r_cal scaled by r_px / r_cal: half the size, half the layers, for the
+    same layer spacing on screen. At least 2, at most ``n_layers``; all
+    layers when the configuration has no curve.
+    """
+    from . import quality
+
+    method = {"instanced": "furscene-instanced", "layers": "furscene-layers", "march": "furscene-march"}[params.draw]
+    try:
+        curves = quality.default_curves()
+        key = quality.config_key(method, params.opacity, params.aa, params.silhouette, blur)
+        radii = [c["radius_px"] for c in curves["curves"] if c["key"] == key]
+        if not radii:
+            return n_layers
+        r_cal = float(np.exp(np.mean(np.log(radii))))
+        n_cal = quality.lod_layers(r_cal, params.lod_error, curves, method=method, opacity=params.opacity,
+                                   aa=params.aa, silhouette=params.silhouette, blur=blur)
+    except (ValueError, OSError, KeyError):
+        return n_layers
+    return int(max(2, min(n_layers, math.ceil(n_cal * radius_px / r_cal))))
 
 
 def polygon_phase(rotation: np.ndarray, view_rotation: np.ndarray) -> float:

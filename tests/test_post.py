@@ -406,8 +406,12 @@ def test_edge_blur_beats_full_blur_on_the_sphere():
     assert edges_band < full_band, errors
     # measured 0.44 -> 0.31; the margin leaves room for changes to the fur shaders
     assert edges_band < 0.9 * none_band, errors
-    # the object itself is never touched (its pixels are fully covered)
-    covered = images["none"][..., 3] >= 1.0
+    # the object itself (the skin, which writes depth) is never touched;
+    # fringe pixels beyond it may hold hard hairs of alpha 1 and are the
+    # pass's to fill
+    from scipy.ndimage import binary_erosion
+
+    covered = binary_erosion(images["none"][..., 3] >= 1.0, iterations=2)
     assert (images["edges"][covered] == images["none"][covered]).mean() > 0.99
 
 

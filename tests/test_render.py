@@ -274,3 +274,27 @@ def test_objects_outside_the_view_are_not_drawn(gl):
     scene.set_pose(fur, away)
     img = gl.render(scene)
     assert gl.stats.last_frame_draw_calls == 2 and img[:, -1, 3].max() > 0 and img[:, 0, 3].max() == 0
+
+
+def test_level_of_detail_draws_fewer_layers_for_a_small_object(gl):
+    from furscene import quality
+
+    curves = quality.default_curves()     # the calibration ships in assets/
+    key = quality.config_key("furscene-instanced", "volume", False, "none", "none")
+    curve = next(c for c in curves["curves"] if c["key"] == key)
+    # a target the calibration meets at its middle N
+    target = float(curve["object_error"][len(curve["layers"]) // 2])
+    gl.resize(160, 120)
+    params = FurParams(layers=64, opacity="volume", lod_error=target, wind=False)
+    scene, fur = default_scene(uv_sphere(segments=32, rings=16), params, 160, 120)
+    gl.render(scene)
+    near = gl.stats.last_frame_layers
+    far = np.eye(4)
+    far[:3, 3] = (0.0, 0.0, -30.0)       # ten times further: a few pixels across
+    scene.set_pose(fur, far)
+    gl.render(scene)
+    small = gl.stats.last_frame_layers
+    assert 2 <= small < near <= 64, (small, near)
+    fur.params = params.replace(lod_error=0.0)
+    gl.render(scene)
+    assert gl.stats.last_frame_layers == 64      # off: every layer
