@@ -675,7 +675,9 @@ def test_trap_normalize_zero_interpolated_normal(gl, layers):
     tan = np.array([[1, 0, 0, 1], [1, 0, 0, -1], [1, 0, 0, -1], [1, 0, 0, 1]], float)
     mesh = MeshData(pos, nrm, tan, (pos[:, :2] + 1) / 2, [[0, 1, 2], [0, 2, 3]])
     scene = pyrender.Scene(bg_color=(0.0, 0.0, 0.0, 0.0))
-    add_fur(scene, mesh, FurParams(layers=layers, noise=False, wind=False, double_sided=True, length=0.05))
+    # aa on (as measured when written): the neighbour bounds assume smooth hair edges
+    add_fur(scene, mesh, FurParams(layers=layers, noise=False, wind=False, double_sided=True, length=0.05,
+                                   aa=True))
     c = 1.0 / 64.0
     scene.add(pyrender.OrthographicCamera(xmag=1.0, ymag=1.0, znear=0.01, zfar=10.0),
               pose=look_at((c, c, 2.0), (c, c, 0.0)))
@@ -754,7 +756,7 @@ def test_trap_huge_time_keeps_the_gust_phase(gl):
     """Time 1e6 s: the wind phase is reduced in float64, so t = 1e6 (a whole number of
     gust periods at 0.5 Hz) looks like t = 0 and a frame step is still a small change."""
     mesh = _sweep_mesh("sphere")
-    params = FurParams(layers=12, length=0.3, noise=False)
+    params = FurParams(layers=12, length=0.3, noise=False, aa=True)   # smooth hairs: the bound is on the gust
     a = render(gl, mesh, params, 0.0)
     b = render(gl, mesh, params, 1e6)
     c = render(gl, mesh, params, 1e6 + 1.0 / 30.0)

@@ -370,7 +370,9 @@ def test_silhouette_aa_and_blur_keys(driven):
     assert info["silhouette"] == "fins" and info["silhouette_back"] == "none"
     assert 1 <= info["fins_compiles"] <= 3  # the fins' program and the shells' variant, once
     assert _changed_pixels(a["home"], a["fins"]) > 0.005
-    assert info["aa"] is False and _changed_pixels(a["home"], a["no_aa"]) > 0.01
+    from furscene.params import FurParams
+
+    assert info["aa"] is (not FurParams().aa) and _changed_pixels(a["home"], a["no_aa"]) > 0.01
     assert info["blur"] == ["full", "Framebuffer"] and info["blur_edges"] == "edges"
     assert info["blur_off"] == [None, True]
     # a full blur smooths the hair: far less pixel-to-pixel detail
