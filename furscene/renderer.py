@@ -271,15 +271,15 @@ class FurRenderer:
         Blur radius (3 sigma) in pixels; default :func:`furscene.post.default_radius`
         (10 px at 640x480 for 'edges', 1.5 px for 'full').
     msaa : int
-        Multisample count for geometry edges (0 or 1 = off). pyrender's own
-        offscreen renderer uses 4; the fur's hairs are shaded once per pixel
-        either way.
+        Multisample count for geometry edges (0 or 1 = off, the default:
+        the fur's hairs are shaded once per pixel either way, and 4x cost
+        +65 % on llvmpipe). pyrender's own offscreen renderer uses 4.
     color_format : {'rgba16f', 'rgba32f', 'rgba8'}
         Colour target. Floating point keeps 30+ blended layers from
         banding; 'rgba8' is exactly pyrender's target.
     """
 
-    def __init__(self, width: int = 640, height: int = 480, msaa: int = 4,
+    def __init__(self, width: int = 640, height: int = 480, msaa: int = 0,
                  color_format: str = "rgba16f", blur: str = "none", blur_radius: Optional[float] = None):
         if color_format not in _FORMATS:
             raise ParameterError(f"color_format must be one of {', '.join(_FORMATS)}, got {color_format!r}")
@@ -813,7 +813,7 @@ class OffscreenRenderer(FurRenderer):
     ``render`` returns the image: (H, W, 4) float32 display-encoded RGBA.
     """
 
-    def __init__(self, width: int = 640, height: int = 480, msaa: int = 4,
+    def __init__(self, width: int = 640, height: int = 480, msaa: int = 0,
                  color_format: str = "rgba16f", blur: str = "none", blur_radius: Optional[float] = None):
         self._platform = _pyrender.egl_context(width, height)
         try:

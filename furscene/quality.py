@@ -1,0 +1,529 @@
+"""Automatic quality: layers and options chosen from curves the benchmark measured.
+
+``furscene bench`` measures, on the machine it runs on, the error (mean FLIP
+against the converged reference) of each configuration at each layer count
+N, and the frame time of many configurations. :func:`build_curves` turns
+that into a small JSON document (``quality_curves.json``; the copy in
+``assets/`` is what :func:`default_curves` loads), reused as it is: nothing
+is re-measured at render time.
+
+Two predictions come out of it, for a mesh framed by
+:func:`furscene.scene.default_scene` at ``width x height``:
+
+* **time**, from a linear cost model per method, fitted by non-negative
+  least squares on relative error over every timed row of the benchmark
+  (:func:`fit_time_model`); its terms (:func:`time_features`) are the work
+  llvmpipe does: a constant, the image's pixels (clear, resolve), the
+  object's covered pixels (skin) and triangles, covered pixels x N (shell
+  fragments, or march steps per fragment) and triangles x N (shell
+  vertices), with N-scaled terms for anti-aliasing and per-pixel or
+  per-triangle terms for fins, the polygon and the two blurs. The covered
+  pixels are estimated without rendering (:func:`covered_pixels`: the outer
+  shell's surface sampled and projected by the default camera).
+* **error**, from the measured curve of the same configuration (method,
+  opacity, anti-aliasing, silhouette, blur) at the same N. The mean FLIP of
+  an image is, to first order, the object's own error times the fraction of
+  the image it covers (the background has none), so each measured point is
+  stored as an *object error* ``flip / coverage`` and predicted back as
+  ``object_error x coverage`` of the new scene. The object error depends on
+  how many pixels a hair spans, so the curves of all calibrated meshes are
+  averaged with weights that fall with the distance in log projected radius
+  (a Gaussian, sigma = ln 2: a curve measured at twice the radius weighs
+  0.61). Only measured N are candidates: nothing is extrapolated in N.
+
+The error target of :func:`choose` is a whole-image mean FLIP (what
+``bench.json``'s ``flip`` column holds); the target of :func:`lod_layers`
+is an object error (mean FLIP over the object's pixels), so that a small
+object is not let off because it covers little of the image.
+
+Predictions hold for the fur parameters the benchmark used (the defaults
+but for layers, draw, opacity, anti-aliasing and silhouette); a different
+frequency or length changes both error and time.
+"""
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Dict, Iterable, List, Optional, Tuple
+
+import numpy as np
+
+from .meshdata import MeshData
+from .params import FurParams
+
+__all__ = ["CURVES_FILE", "FORMAT", "TIME_FEATURES", "Choice", "default_curves", "load_curves",
+           "projected_radius_px", "covered_pixels", "is_sphere", "time_features", "fit_time_model",
+           "predict_ms", "build_curves", "predict_error", "candidates", "choose_config", "choose",
+           "lod_layers", "config_key"]
+
+CURVES_FILE = "quality_curves.json"
+"""Name of the calibration file (in ``assets/`` and in ``furscene bench``'s output folder)."""
+FORMAT = 1
+"""Version of the calibration document."""
+RADIUS_SIGMA = math.log(2.0)
+"""Width (in ln projected radius) of the weights that average curves across sizes."""
+
+TIME_FEATURES = ("const", "pixels", "px", "tris", "px_layers", "tri_layers", "layers",
+                 "aa_px_layers", "fins_tris", "fins_px", "polygon_px", "blur_full", "blur_edges")
+"""Terms of the cost model, see :func:`time_features`."""
+
+_FURSCENE_METHODS = ("furscene-instanced", "furscene-layers", "furscene-march")
+_BLURS = ("none", "full", "edges")
+
+
+# ------------------------------------------------------------------ geometry
+def _fur_length(length: Optional[float]) -> float:
+    return FurParams().length if length is None else float(length)
+
+
+def projected_radius_px(mesh: MeshData, width: int, height: int, length: Optional[float] = None) -> float:
+    """Radius in pixels of the fur's bounding sphere as the default camera frames it.
+
+    :func:`furscene.scene.frame_camera` fits the bounding sphere of radius
+    ``r (1 + length)`` into the smaller field of view, so this depends only
+    on the image size (and the field of view), not on the mesh.
+    """
+    from .scene import frame_camera
+
+    _check_size(width, height)
+    R = mesh.radius * (1.0 + _fur_length(length))
+    camera, pose = frame_camera(mesh.center, R, width, height)
+    dist = float(np.linalg.norm(pose[:3, 3] - mesh.center))
+    half = math.asin(min(R / dist, 1.0))
+    return float(math.tan(half) / math.tan(camera.yfov / 2.0) * height / 2.0)
+
+
+def covered_pixels(mesh: MeshData, width: int, height: int, length: Optional[float] = None,
+                   samples: int = 60000, seed: int = 0) -> float:
+    """Estimated pixels covered by the furry mesh in the default camera, without rendering.
+
+    The outer shell (the mesh pushed out by the fur length) is sampled
+    uniformly by area, projected, and binned into a grid of cells of about
+    ``max(width, height) / 160`` pixels; the marked cells are closed and
+    their holes filled. Deterministic for a given ``seed``.
+
+    Returns
+    -------
+    float
+        Pixels, at most ``width * height``.
+    """
+    from scipy.ndimage import binary_closing, binary_fill_holes
+
+    from .scene import frame_camera
+
+    _check_size(width, height)
+    L = _fur_length(length) * mesh.radius
+    P = mesh.positions + L * mesh.normals
+    tri = P[mesh.faces]
+    area = 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
+    total = float(area.sum())
+    if not total > 0.0:
+        return 0.0
+    rng = np.random.default_rng(seed)
+    pick = rng.choice(len(tri), size=int(samples), p=area / total)
+    u, v = rng.random((2, int(samples)))
+    flip = u + v > 1.0
+    u, v = np.where(flip, 1.0 - u, u), np.where(flip, 1.0 - v, v)
+    t = tri[pick]
+    pts = t[:, 0] + u[:, None] * (t[:, 1] - t[:, 0]) + v[:, None] * (t[:, 2] - t[:, 0])
+    camera, pose = frame_camera(mesh.center, mesh.radius * (1.0 + _fur_length(length)), width, height)
+    clip = np.c_[pts, np.ones(len(pts))] @ np.linalg.inv(pose).T @ np.asarray(
+        camera.get_projection_matrix(width, height)).T
+    ok = clip[:, 3] > 1e-12
+    ndc = clip[ok, :2] / clip[ok, 3:4]
+    x = (ndc[:, 0] + 1.0) * 0.5 * width
+    y = (1.0 - ndc[:, 1]) * 0.5 * height
+    cell = max(1.0, max(width, height) / 160.0)
+    gw, gh = math.ceil(width / cell), math.ceil(height / cell)
+    inside = (x >= 0) & (x < width) & (y >= 0) & (y < height)
+    grid = np.zeros((gh, gw), bool)
+    grid[(y[inside] / cell).astype(int), (x[inside] / cell).astype(int)] = True
+    grid = binary_fill_holes(binary_closing(grid, iterations=2, border_value=0))
+    return float(min(grid.sum() * cell * cell, width * height))
+
+
+def is_sphere(mesh: MeshData, tol: float = 1e-3) -> bool:
+    """Whether every vertex lies at the bounding radius from the centre (the report's polygon fits)."""
+    d = np.linalg.norm(mesh.positions - mesh.center, axis=1)
+    return bool(np.max(np.abs(d - mesh.radius)) <= tol * mesh.radius)
+
+
+def _check_size(width, height) -> None:
+    for name, v in (("width", width), ("height", height)):
+        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
+            raise ValueError(f"{name} must be an integer >= 1, got {v!r}")
+
+
+# ------------------------------------------------------------------ time model
+def time_features(method: str, n_faces: int, covered_px: float, width: int, height: int, layers: int,
+                  aa: bool = True, silhouette: str = "none", blur: str = "none") -> np.ndarray:
+    """The cost model's terms for one frame, (len(TIME_FEATURES),) float64.
+
+    ``march`` draws the outer shell once, so its triangle term does not
+    scale with N (its per-fragment loop does: ``px_layers``); the other
+    methods draw every shell's triangles. The per-layer term ``layers``
+    is the Python and driver work per draw call of ``draw='layers'``.
+    """
+    if method not in _FURSCENE_METHODS:
+        raise ValueError(f"method must be one of {', '.join(_FURSCENE_METHODS)}, got {method!r}")
+    if blur not in _BLURS:
+        raise ValueError(f"blur must be one of {', '.join(_BLURS)}, got {blur!r}")
+    N = float(layers)
+    px, tris, pixels = float(covered_px), float(n_faces), float(width * height)
+    march = method == "furscene-march"
+    f = {
+        "const": 1.0, "pixels": pixels, "px": px, "tris": tris,
+        "px_layers": px * N,
+        "tri_layers": 0.0 if march else tris * N,
+        "layers": N if method == "furscene-layers" else 0.0,
+        "aa_px_layers": px * N if aa else 0.0,
+        "fins_tris": tris if silhouette == "fins" else 0.0,
+        "fins_px": px if silhouette == "fins" else 0.0,
+        "polygon_px": px if silhouette == "polygon" else 0.0,
+        "blur_full": pixels if blur == "full" else 0.0,
+        "blur_edges": pixels if blur == "edges" else 0.0,
+    }
+    return np.array([f[k] for k in TIME_FEATURES])
+
+
+def _row_features(row: dict) -> np.ndarray:
+    opts = row.get("options", {})
+    return time_features(row["method"], row["faces"], row["covered_px"], row["width"], row["height"],
+                         row["layers"], aa=opts.get("aa", True), silhouette=opts.get("silhouette", "none"),
+                         blur=opts.get("blur", "none"))
+
+
+def fit_time_model(rows: Iterable[dict]) -> Dict[str, dict]:
+    """Fit the cost model per method on timed benchmark rows.
+
+    Non-negative least squares on the relative error (each row divided by
+    its measured median), so fast and slow frames weigh alike; terms that
+    never vary in the rows get weight 0.
+
+    Parameters
+    ----------
+    rows : iterable of dict
+        ``bench.json`` rows with ``method``, ``faces``, ``covered_px``,
+        ``width``, ``height``, ``layers``, ``options`` and ``ms_median``.
+
+    Returns
+    -------
+    dict
+        ``{method: {"features": [...], "coef": [...], "rows": n, "rel_rms": r}}``
+        with ``coef`` in ms per unit of each feature.
+    """
+    from scipy.optimize import nnls
+
+    by_method: Dict[str, List[dict]] = {}
+    for r in rows:
+        if r.get("method") in _FURSCENE_METHODS and r.get("ms_median") and r.get("error") is None:
+            by_method.setdefault(r["method"], []).append(r)
+    out = {}
+    for method, rs in sorted(by_method.items()):
+        A = np.array([_row_features(r) for r in rs])
+        b = np.array([float(r["ms_median"]) for r in rs])
+        scale = np.where(A.max(axis=0) > 0, A.max(axis=0), 1.0)
+        As = A / scale / b[:, None]
+        coef_s, _ = nnls(As, np.ones(len(b)), maxiter=50 * A.shape[1])
+        coef = coef_s / scale
+        rel = (A @ coef) / b - 1.0
+        out[method] = {"features": list(TIME_FEATURES), "coef": [float(c) for c in coef],
+                       "rows": len(rs), "rel_rms": float(np.sqrt(np.mean(rel ** 2)))}
+    return out
+
+
+def predict_ms(model: Dict[str, dict], method: str, mesh: MeshData, width: int, height: int, layers: int,
+               aa: bool = True, silhouette: str = "none", blur: str = "none",
+               covered_px: Optional[float] = None) -> float:
+    """Predicted median frame time (ms) of one configuration from a fitted model."""
+    if method not in model:
+        raise ValueError(f"no time model for method {method!r} in the curves "
+                         f"(have: {', '.join(sorted(model)) or 'none'})")
+    m = model[method]
+    if list(m["features"]) != list(TIME_FEATURES):
+        raise ValueError(f"time model of {method!r} has features {m['features']}, expected {list(TIME_FEATURES)}")
+    px = covered_pixels(mesh, width, height) if covered_px is None else covered_px
+    x = time_features(method, mesh.n_faces, px, width, height, layers, aa, silhouette, blur)
+    return float(x @ np.asarray(m["coef"], float))
+
+
+# ------------------------------------------------------------------ error curves
+def config_key(method: str, opacity: str, aa: bool, silhouette: str, blur: str) -> str:
+    """The name of a calibrated configuration, e.g. ``furscene-march/volume/aa/none/none``."""
+    return f"{method}/{opacity}/{'aa' if aa else 'no-aa'}/{silhouette}/{blur}"
+
+
+def _row_key(row: dict) -> str:
+    opts = row.get("options", {})
+    return config_key(row["method"], opts.get("opacity", "report"), opts.get("aa", True),
+                      opts.get("silhouette", "none"), opts.get("blur", "none"))
+
+
+def build_curves(bench: dict) -> dict:
+    """The calibration document from a ``bench.json`` dict.
+
+    Error points are the rows with a ``flip`` against a converged
+    reference (``reference`` starting with ``converged/``); every timed
+    furscene row feeds the time model.
+
+    Returns
+    -------
+    dict
+        ``{"format", "renderer", "machine", "time_model", "curves"}``;
+        ``curves`` is a list of ``{"key", "mesh", "width", "height",
+        "radius_px", "coverage", "layers": [...], "flip": [...],
+        "object_error": [...]}``, one per (configuration, mesh, size).
+    """
+    rows = [r for r in bench.get("rows", []) if r.get("error") is None]
+    groups: Dict[Tuple[str, str, int, int], List[dict]] = {}
+    for r in rows:
+        if r.get("method") not in _FURSCENE_METHODS or r.get("flip") is None:
+            continue
+        if not str(r.get("reference", "")).startswith("converged/"):
+            continue
+        groups.setdefault((_row_key(r), r["mesh"], r["width"], r["height"]), []).append(r)
+    curves = []
+    for (key, mesh, w, h), rs in sorted(groups.items()):
+        rs = sorted(rs, key=lambda r: r["layers"])
+        cov = float(rs[0]["covered_px"]) / (w * h)
+        curves.append({
+            "key": key, "mesh": mesh, "width": w, "height": h,
+            "radius_px": float(rs[0]["radius_px"]), "coverage": cov,
+            "layers": [int(r["layers"]) for r in rs],
+            "flip": [float(r["flip"]) for r in rs],
+            "object_error": [float(r["flip"]) / max(cov, 1e-9) for r in rs],
+        })
+    timed = [r for r in bench.get("rows", []) + bench.get("scaling", {}).get("rows", [])
+             if r.get("error") is None]
+    return {"format": FORMAT, "renderer": bench.get("renderer"), "machine": bench.get("machine"),
+            "time_model": fit_time_model(timed), "curves": curves}
+
+
+def load_curves(path) -> dict:
+    """Read and check a calibration document."""
+    path = Path(path)
+    try:
+        doc = json.loads(path.read_text())
+    except OSError as exc:
+        raise ValueError(f"cannot read quality curves {str(path)!r}: {exc.strerror or exc}") from None
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"quality curves {str(path)!r} are not JSON: {exc}") from None
+    return _check_curves(doc, str(path))
+
+
+def _check_curves(doc, where: str = "curves") -> dict:
+    if not isinstance(doc, dict) or doc.get("format") != FORMAT:
+        got = doc.get("format") if isinstance(doc, dict) else type(doc).__name__
+        raise ValueError(f"{where}: expected a quality-curves document of format {FORMAT}, got {got!r}")
+    for name in ("time_model", "curves"):
+        if name not in doc:
+            raise ValueError(f"{where}: missing {name!r}")
+    for c in doc["curves"]:
+        if len(c["layers"]) != len(c["object_error"]):
+            raise ValueError(f"{where}: curve {c.get('key')!r} has {len(c['layers'])} layer counts "
+                             f"but {len(c['object_error'])} errors")
+    return doc
+
+
+_DEFAULT: Optional[dict] = None
+
+
+def default_curves() -> dict:
+    """The calibration shipped in ``assets/quality_curves.json`` (read once)."""
+    global _DEFAULT
+    if _DEFAULT is None:
+        from .resources import asset_dir
+
+        path = asset_dir() / CURVES_FILE
+        if not path.is_file():
+            raise ValueError(f"no quality calibration at {path}: run 'furscene bench' and copy "
+                             f"its {CURVES_FILE} there")
+        _DEFAULT = load_curves(path)
+    return _DEFAULT
+
+
+def predict_error(curves: dict, key: str, layers: int, radius_px: float, coverage: float = 1.0,
+                  object_error: bool = False) -> Optional[float]:
+    """Predicted mean FLIP of configuration ``key`` at N = ``layers``, or None if never measured.
+
+    Parameters
+    ----------
+    curves : dict
+        A calibration document.
+    key : str
+        :func:`config_key` of the configuration.
+    layers : int
+        N; only measured values count.
+    radius_px : float
+        Projected radius of the new scene's bounding sphere (pixels).
+    coverage : float
+        Fraction of the image the object covers.
+    object_error : bool
+        Return the object error (mean over the object's pixels) instead.
+    """
+    if not radius_px > 0:
+        raise ValueError(f"radius_px must be > 0, got {radius_px!r}")
+    num = den = 0.0
+    for c in curves["curves"]:
+        if c["key"] != key or layers not in c["layers"]:
+            continue
+        v = c["object_error"][c["layers"].index(layers)]
+        w = math.exp(-0.5 * (math.log(radius_px / c["radius_px"]) / RADIUS_SIGMA) ** 2)
+        w = max(w, 1e-12)  # a far-off curve still answers when it is the only one
+        num += w * v
+        den += w
+    if den == 0.0:
+        return None
+    obj = num / den
+    return float(obj if object_error else obj * coverage)
+
+
+# ------------------------------------------------------------------ choosing
+@dataclass(frozen=True)
+class Choice:
+    """A configuration :func:`choose_config` picked, with its predictions."""
+
+    params: FurParams
+    blur: str
+    predicted_ms: float
+    predicted_error: float
+    key: str
+
+    def __str__(self) -> str:
+        p = self.params
+        return (f"draw={p.draw} layers={p.layers} opacity={p.opacity} aa={'on' if p.aa else 'off'} "
+                f"silhouette={p.silhouette} blur={self.blur}: predicted {self.predicted_ms:.1f} ms, "
+                f"FLIP {self.predicted_error:.4f}")
+
+
+def candidates(params: FurParams, mesh: MeshData, width: int, height: int, curves: Optional[dict] = None,
+               blur: str = "none") -> List[Choice]:
+    """Every calibrated configuration for this scene, with predicted time and error.
+
+    The opacity mode is the caller's (it changes what the fur looks like);
+    draw, N, anti-aliasing and silhouette vary over what the curves hold;
+    the report's polygon is offered only for a sphere.
+    """
+    curves = default_curves() if curves is None else _check_curves(curves)
+    _check_size(width, height)
+    if blur not in _BLURS:
+        raise ValueError(f"blur must be one of {', '.join(_BLURS)}, got {blur!r}")
+    radius = projected_radius_px(mesh, width, height, params.length)
+    px = covered_pixels(mesh, width, height, params.length)
+    cov = px / (width * height)
+    sphere = is_sphere(mesh)
+    seen = set()
+    out = []
+    for c in curves["curves"]:
+        method, opacity, aa, silhouette, cblur = c["key"].split("/")
+        if opacity != params.opacity or cblur != blur or (silhouette == "polygon" and not sphere):
+            continue
+        if method not in curves["time_model"]:
+            continue
+        for n in c["layers"]:
+            if (c["key"], n) in seen:
+                continue
+            seen.add((c["key"], n))
+            err = predict_error(curves, c["key"], n, radius, cov)
+            ms = predict_ms(curves["time_model"], method, mesh, width, height, n, aa == "aa", silhouette,
+                            blur, covered_px=px)
+            chosen = params.replace(draw=method.split("-", 1)[1], layers=n, aa=aa == "aa",
+                                    silhouette=silhouette)
+            out.append(Choice(chosen, blur, ms, err, c["key"]))
+    return out
+
+
+def choose_config(params: FurParams, mesh: MeshData, width: int, height: int,
+                  target_error: Optional[float] = None, budget_ms: Optional[float] = None,
+                  curves: Optional[dict] = None, blur: str = "none") -> Choice:
+    """The fastest configuration under ``target_error``, or the most accurate within ``budget_ms``.
+
+    With both given, the target wins among those within the budget.
+
+    Raises
+    ------
+    ValueError
+        If neither is given, a value is not a positive number, or no
+        calibrated configuration qualifies.
+    """
+    if target_error is None and budget_ms is None:
+        raise ValueError("give target_error or budget_ms")
+    for name, v in (("target_error", target_error), ("budget_ms", budget_ms)):
+        if v is not None and (isinstance(v, bool) or not isinstance(v, (int, float))
+                              or not math.isfinite(v) or v <= 0):
+            raise ValueError(f"{name} must be a finite number > 0, got {v!r}")
+    cands = candidates(params, mesh, width, height, curves, blur)
+    if not cands:
+        raise ValueError(f"no calibrated configuration for opacity={params.opacity!r} and blur={blur!r} "
+                         "in the quality curves")
+    if budget_ms is not None:
+        fits = [c for c in cands if c.predicted_ms <= budget_ms]
+        if not fits:
+            best = min(cands, key=lambda c: c.predicted_ms)
+            raise ValueError(f"no configuration fits in {budget_ms:g} ms at {width}x{height}: the fastest "
+                             f"calibrated one is predicted at {best.predicted_ms:.1f} ms")
+        cands = fits
+    if target_error is not None:
+        under = [c for c in cands if c.predicted_error <= target_error]
+        if not under:
+            best = min(cands, key=lambda c: c.predicted_error)
+            within = f" within {budget_ms:g} ms" if budget_ms is not None else ""
+            raise ValueError(f"no configuration{within} reaches FLIP {target_error:g} at {width}x{height}: "
+                             f"the most accurate is predicted at {best.predicted_error:.4f}")
+        return min(under, key=lambda c: (c.predicted_ms, c.predicted_error))
+    return min(cands, key=lambda c: (c.predicted_error, c.predicted_ms))
+
+
+def choose(params: FurParams, mesh: MeshData, width: int, height: int, target_error: Optional[float] = None,
+           budget_ms: Optional[float] = None, curves: Optional[dict] = None, blur: str = "none") -> FurParams:
+    """:func:`choose_config`'s parameters (draw, layers, aa and silhouette set; the rest kept)."""
+    return choose_config(params, mesh, width, height, target_error, budget_ms, curves, blur).params
+
+
+def lod_layers(projected_radius_px: float, target_error: float, curves: Optional[dict] = None,
+               method: str = "furscene-instanced", opacity: str = "volume", aa: bool = True,
+               silhouette: str = "none", blur: str = "none", max_layers: Optional[int] = None) -> int:
+    """Fewest layers whose predicted object error stays under ``target_error`` (level of detail).
+
+    Parameters
+    ----------
+    projected_radius_px : float
+        Radius in pixels of the object's bounding sphere on screen.
+    target_error : float
+        Mean FLIP over the object's own pixels.
+    curves : dict, optional
+        Calibration (default: :func:`default_curves`).
+    method, opacity, aa, silhouette, blur
+        The configuration whose curves are used.
+    max_layers : int, optional
+        The object's own N: never more, and only calibrated N up to it.
+
+    Returns
+    -------
+    int
+        The smallest calibrated N that qualifies; ``max_layers`` (or the
+        largest calibrated N) when none does, since more layers than the
+        object asked for are never drawn.
+    """
+    curves = default_curves() if curves is None else _check_curves(curves)
+    if isinstance(projected_radius_px, bool) or not isinstance(projected_radius_px, (int, float)) \
+            or not math.isfinite(projected_radius_px) or projected_radius_px <= 0:
+        raise ValueError(f"projected_radius_px must be a finite number > 0, got {projected_radius_px!r}")
+    if isinstance(target_error, bool) or not isinstance(target_error, (int, float)) \
+            or not math.isfinite(target_error) or target_error <= 0:
+        raise ValueError(f"target_error must be a finite number > 0, got {target_error!r}")
+    key = config_key(method, opacity, aa, silhouette, blur)
+    ns = sorted({n for c in curves["curves"] if c["key"] == key for n in c["layers"]})
+    if max_layers is not None:
+        ns = [n for n in ns if n <= max_layers]
+    if not ns:
+        if max_layers is not None:
+            return int(max_layers)
+        raise ValueError(f"no calibrated curve for {key!r}")
+    for n in ns:
+        err = predict_error(curves, key, n, float(projected_radius_px), object_error=True)
+        if err is not None and err <= target_error:
+            return int(n)
+    return int(max_layers) if max_layers is not None else int(ns[-1])

@@ -1,0 +1,113 @@
+"""The benchmark's machinery (furscene.bench), on a tiny plan.
+
+Two configurations at 64x48 with cheap references (16 layers x ss2, the
+ground truth with 32 steps), two scaling and two overhead rows: the
+command writes bench.json with the documented schema, the calibration and
+the figures, prints the table and draws the progress bar. About 10 s.
+"""
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from furscene import bench, cli, quality
+
+ROW_KEYS = {"group", "method", "mesh", "faces", "width", "height", "layers", "options", "covered_px",
+            "radius_px", "ms", "ms_median", "ms_min", "fps", "draw_calls", "flip", "rmse", "reference", "error"}
+
+
+@pytest.fixture(scope="module")
+def tiny(tmp_path_factory):
+    out = tmp_path_factory.mktemp("bench")
+    return out, cli.main(["bench", "--tiny", "--out", str(out)])
+
+
+def test_bench_command_writes_json_curves_and_figures(tiny, gl):
+    out, rc = tiny
+    assert rc == 0
+    for name in ("bench.json", "quality_curves.json", "pareto.png", "scaling.png", "convergence.png"):
+        data = (out / name).read_bytes()
+        assert len(data) > 1000, name
+        if name.endswith(".png"):
+            assert data[:8] == b"\x89PNG\r\n\x1a\n"
+    doc = json.loads((out / "bench.json").read_text())
+    assert "partial" not in doc
+    assert "llvmpipe" in doc["renderer"] or doc["renderer"]
+    assert doc["machine"]["cpu_count"] >= 1 and len(doc["machine"]["load_average_start"]) == 3
+    assert [r["method"] for r in doc["rows"]] == ["furscene-instanced", "furscene-march"]
+    for r in doc["rows"]:
+        assert ROW_KEYS <= set(r), ROW_KEYS - set(r)
+        assert r["error"] is None
+        assert len(r["ms"]) == 5 and r["ms_min"] <= r["ms_median"] and r["ms_min"] > 0
+        assert 0.0 < r["flip"] < 1.0 and 0.0 < r["rmse"] < 1.0
+        assert r["reference"] == "converged/sphere/64x48/volume"
+        assert (r["width"], r["height"], r["layers"]) == (64, 48, 4)
+    first, second = doc["rows"]
+    assert second["options"]["blur"] == "full" and first["options"]["blur"] == "none"
+    # the ground truth is measured for the row that asks for it
+    assert set(first["errors"]) == {"converged/sphere/64x48/volume", "groundtruth-volume/sphere/64x48"}
+    ref = doc["references"]["converged/sphere/64x48/volume"]
+    assert (ref["layers"], ref["supersample"], ref["draw"]) == (16, 2, "instanced")
+    assert set(ref["convergence"]) == {"layers8_vs_16", "ss1_vs_ss2"}
+    assert doc["references"]["groundtruth-volume/sphere/64x48"]["kind"] == "groundtruth-volume"
+    fit = doc["scaling"]["layers"]["furscene-march"]
+    assert fit["x"] == [2, 4] and set(fit["fit"]) == {"a", "b", "r2"}
+    ov = doc["overhead"]["fits"]["uv_sphere:8:4"]["furscene-instanced"]
+    assert ov["x"] == [2, 8] and "b" in ov["fit"] and len(ov["thread_cpu_ms"]) == 2
+    assert "summary" in doc and "64x48" in doc["overhead"]["readback_ms"]
+
+
+def test_bench_curves_are_a_calibration_choose_can_use(tiny, gl):
+    out, _ = tiny
+    curves = quality.load_curves(out / "quality_curves.json")
+    keys = {c["key"] for c in curves["curves"]}
+    assert keys == {"furscene-instanced/volume/aa/none/none", "furscene-march/volume/aa/none/full"}
+    assert set(curves["time_model"]) == {"furscene-instanced", "furscene-march"}
+    from furscene.primitives import uv_sphere
+    from furscene.params import FurParams
+
+    choice = quality.choose_config(FurParams(opacity="volume"), uv_sphere(), 64, 48, target_error=1.0,
+                                   curves=curves)
+    assert choice.params.layers == 4 and choice.params.draw == "instanced"
+
+
+def test_progress_bar_and_table(capsys):
+    import io
+
+    s = io.StringIO()
+    p = bench._Progress(4, s, width=10)
+    p.step("sphere march N=16")
+    p.close()
+    assert s.getvalue().startswith("\r[##........] 1/4 sphere march N=16")
+    row = {"method": "furscene-march", "mesh": "sphere", "width": 64, "height": 48, "layers": 4,
+           "options": {"opacity": "volume", "aa": True, "silhouette": "fins", "blur": "none"},
+           "ms_median": 3.0, "ms_min": 2.5, "fps": 333.3, "flip": 0.1, "rmse": 0.05, "reference": "r",
+           "error": None}
+    table = bench.format_table({"rows": [row]}).splitlines()
+    assert table[0].startswith("| method | mesh | size | N |") and len(table) == 3
+    assert "| furscene-march | sphere | 64x48 | 4 | volume, fins | 3.0 |" in table[2]
+
+
+def test_pareto_front():
+    pts = [(1.0, 0.5), (2.0, 0.6), (3.0, 0.2), (4.0, 0.3), (5.0, 0.1)]
+    assert bench.pareto_front(pts) == [(1.0, 0.5), (3.0, 0.2), (5.0, 0.1)]
+
+
+def test_quick_plan_is_the_documented_subset():
+    plan = bench.plan_quick()
+    rows = plan.rows
+    assert {r.mesh for r in rows} >= {"sphere", "teapot"}
+    assert {r.params.silhouette for r in rows} == set(bench.SILHOUETTES)
+    assert {r.blur for r in rows} == set(bench.BLURS)
+    assert {r.params.aa for r in rows} == {True, False}
+    assert sorted({r.params.layers for r in rows if r.naive}) == [8, 16, 30]
+    report = [r for r in rows if r.group == "report" and (r.width, r.height) == (640, 480)]
+    assert report and all(r.params.layers == 30 and r.params.wind and r.params.noise and r.blur != "none"
+                          and r.params.silhouette != "none" for r in report)
+    full = bench.plan_full()
+    assert {r.params.layers for r in full.rows if r.group == "layers"} == set(bench.LAYERS)
+    assert {(r.width, r.height) for r in full.rows if r.group in ("layers", "options")} == {(640, 480)}
+    assert max(r.params.layers for r in full.scaling) == 256
+    assert min(r.width * r.height for r in full.scaling) == 320 * 240
+    assert max(r.width * r.height for r in full.scaling) == 1920 * 1080
