@@ -13,7 +13,7 @@ from functools import lru_cache
 import numpy as np
 
 __all__ = ["safe_smoothstep", "fur_value_uv", "fur_value_solid", "fur_alpha", "layer_heights",
-           "wind_theta", "strand_offset", "THETA_MAX", "layer_alphas", "mean_alphas", "aa_weight"]
+           "wind_theta", "strand_offset", "THETA_MAX", "layer_alphas", "mean_alphas", "aa_weight", "wind_world"]
 
 THETA_MAX = 1.4
 """Saturation of the tip bend angle (radians): strands never bend into the skin."""
@@ -197,3 +197,32 @@ def aa_weight(phase_per_pixel):
     """
     w = np.asarray(phase_per_pixel, float)
     return 1.0 - np.exp(-0.18 * w * w)
+
+
+def wind_world(params, pose, mesh, time: float):
+    """The wind as the shaders get it, in world units, or None without wind.
+
+    Parameters
+    ----------
+    params : FurParams
+    pose : (4, 4) float
+        The object's world pose.
+    mesh : MeshData
+    time : float
+        Scene time in seconds; the gust phase is reduced mod 2 pi in float64,
+        so huge times stay smooth.
+    """
+    if not params.wind:
+        return None
+    pose = np.asarray(pose, float)
+    scale = abs(float(np.linalg.det(pose[:3, :3]))) ** (1.0 / 3.0)
+    d = np.asarray(params.wind_direction, float)
+    norm = float(np.linalg.norm(d))
+    return {
+        "direction": d / norm if norm > 0 else np.zeros(3),
+        "strength": params.wind_strength if norm > 0 else 0.0,
+        "phase": math.fmod(2.0 * math.pi * params.wind_speed * float(time), 2.0 * math.pi),
+        "wavenumber": params.wind_wavenumber,
+        "center": (pose @ np.append(mesh.center, 1.0))[:3],
+        "radius": mesh.radius * scale,
+    }

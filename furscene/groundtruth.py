@@ -299,19 +299,7 @@ def _lights(scene) -> Tuple[np.ndarray, np.ndarray]:
 
 def _wind(params, pose: np.ndarray, mesh, time: float) -> Optional[dict]:
     """The wind in world units, as FurRenderer.wind_uniforms gives it to the shader."""
-    if not params.wind:
-        return None
-    scale = abs(float(np.linalg.det(pose[:3, :3]))) ** (1.0 / 3.0)
-    d = np.asarray(params.wind_direction, float)
-    norm = float(np.linalg.norm(d))
-    return {
-        "direction": d / norm if norm > 0 else np.zeros(3),
-        "strength": params.wind_strength if norm > 0 else 0.0,
-        "phase": math.fmod(2.0 * math.pi * params.wind_speed * float(time), 2.0 * math.pi),
-        "wavenumber": params.wind_wavenumber,
-        "center": (pose @ np.append(mesh.center, 1.0))[:3],
-        "radius": mesh.radius * scale,
-    }
+    return furmath.wind_world(params, pose, mesh, time)
 
 
 def _check_sphere(mesh) -> None:

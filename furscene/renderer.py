@@ -431,22 +431,7 @@ class FurRenderer:
 
     def wind_uniforms(self, scene, node: FurNode, time: float) -> Optional[dict]:
         """The wind as the shader gets it (world units), or None without wind."""
-        params = node.params
-        if not params.wind:
-            return None
-        M = scene.get_pose(node)
-        scale = abs(float(np.linalg.det(M[:3, :3]))) ** (1.0 / 3.0)
-        d = np.asarray(params.wind_direction, float)
-        norm = float(np.linalg.norm(d))
-        return {
-            "direction": d / norm if norm > 0 else np.zeros(3),
-            "strength": params.wind_strength if norm > 0 else 0.0,
-            # the phase is reduced in float64 so huge times stay smooth
-            "phase": math.fmod(2.0 * math.pi * params.wind_speed * float(time), 2.0 * math.pi),
-            "wavenumber": params.wind_wavenumber,
-            "center": (M @ np.append(node.mesh_data.center, 1.0))[:3],
-            "radius": node.mesh_data.radius * scale,
-        }
+        return furmath.wind_world(node.params, scene.get_pose(node), node.mesh_data, time)
 
     def read(self) -> np.ndarray:
         """The last frame, (H, W, 4) float32 display-encoded RGBA, top row first."""
