@@ -13,8 +13,8 @@
 // shell height where a shell renderer's front face would be, and a ray
 // that passes above a height (near the outline) stops there, as shells do.
 // Drift in the tangent plane maps to uv through the screen derivatives.
-// Strands are straight along the normal for the marched samples (the wind
-// moves the outer shell, so whole columns sway). Defines as fur_shell.frag, plus
+// The wind's sideways bend is followed per sample (each height's strand
+// base shifts by the bend's offset there); its vertical compression is not. Defines as fur_shell.frag, plus
 // FUR_VOLUME (opacity corrected for the path length).
 
 #include "fur_common.glsl"
@@ -32,6 +32,7 @@ in vec2 v_uv;
 in vec3 v_obj_pos;
 flat in float v_h;          // height of the shell drawn (the outermost)
 in float v_curvature;       // mean curvature at the base, world units
+in vec4 v_bend;             // tangential wind direction (xyz) and tip angle (w)
 
 uniform mat3 u_normal_matrix;
 uniform mat4 u_model_inv;   // world to object
@@ -44,6 +45,14 @@ uniform float u_radius_world;
 uniform float u_march_min_cos;
 
 out vec4 frag_color;
+
+// sideways offset of a bent strand at height h, in fur lengths (as strand_offset)
+float wind_side(float theta, float h)
+{
+    if (theta < 1e-4) return 0.5 * theta * h * h;
+    float s = sin(0.5 * theta * h);
+    return 2.0 * s * s / theta;
+}
 
 void main()
 {
@@ -80,6 +89,10 @@ void main()
     vec2 c_ = det > 1e-30 ? vec2(g22 * dot(px, d_dir) - g12 * dot(py, d_dir),
                                  g11 * dot(py, d_dir) - g12 * dot(px, d_dir)) / det : vec2(0.0);
     vec2 dst = ux * c_.x + uy * c_.y;           // uv drift per unit of lateral drift
+    vec3 w_dir = v_bend.xyz;
+    vec2 cw = det > 1e-30 ? vec2(g22 * dot(px, w_dir) - g12 * dot(py, w_dir),
+                                 g11 * dot(py, w_dir) - g12 * dot(px, w_dir)) / det : vec2(0.0);
+    vec2 dst_w = ux * cw.x + uy * cw.y;         // uv per unit of displacement along the wind
   #ifdef FUR_NOISE
     // the jitter at the entry point and its derivative (one texel apart),
     // so every sample along the drift gets its own jitter, linearised
@@ -152,6 +165,12 @@ void main()
         vec3 lean = gw - n * dot(n, gw);
 #else
         vec2 drift = dst * lateral;
+  #ifdef FUR_WIND
+        // the sample at height h lies on a strand bent by the wind: its base
+        // is where the outer shell's strand base is, moved by the difference
+        // of the two heights' sideways offsets
+        drift += dst_w * (u_length * (wind_side(v_bend.w, v_h) - wind_side(v_bend.w, h)));
+  #endif
   #ifdef FUR_NOISE
         vec2 st = st0 + st_jit + drift + jit_ds * drift.x + jit_dt * drift.y;
   #else

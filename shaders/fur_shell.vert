@@ -26,6 +26,7 @@ out vec2 v_uv;
 out vec3 v_obj_pos;
 flat out float v_h;
 out float v_curvature;        // world units
+out vec4 v_bend;              // the strand's tangential wind direction and tip angle (the march)
 
 void main()
 {
@@ -40,6 +41,7 @@ void main()
     float w = a_tangent.w < 0.0 ? -1.0 : 1.0;
 
     vec3 p = p0 + strand_offset(p0, n, h);
+    v_bend = strand_bend(p0, n);
 
     v_world_pos = p;
     v_normal = n;

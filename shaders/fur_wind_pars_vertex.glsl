@@ -31,13 +31,26 @@ float wind_theta(vec3 p0, float m)
 }
 #endif
 
-vec3 strand_offset(vec3 p0, vec3 n, float h)
+// The strand's bend at base p0: tangential wind direction (unit, or 0) and
+// tip angle theta (the march needs them per fragment).
+vec4 strand_bend(vec3 p0, vec3 n)
 {
 #ifdef FUR_WIND
     vec3 wt = u_wind_dir - n * dot(n, u_wind_dir);
     float m = length(wt);
     vec3 w = m > 1e-6 ? wt / m : vec3(0.0);
-    float theta = wind_theta(p0, min(m, 1.0));
+    return vec4(w, wind_theta(p0, min(m, 1.0)));
+#else
+    return vec4(0.0);
+#endif
+}
+
+vec3 strand_offset(vec3 p0, vec3 n, float h)
+{
+#ifdef FUR_WIND
+    vec4 bend = strand_bend(p0, n);
+    vec3 w = bend.xyz;
+    float theta = bend.w;
     float along_n, along_w;
     if (theta < 1e-4) {
         // series of sin(th)/th and (1-cos(th))/th: no 0/0
