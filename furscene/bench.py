@@ -188,9 +188,15 @@ def _scaling(size_small, layers_list, sizes, segments, layers_res, layers_tri, s
 
 
 def _overhead(layers_list, meshes, frames) -> List[Config]:
-    return [Config("overhead", mesh, 160, 120, _fp(layers=n, draw=draw), references=(), look_away=True,
+    """Frames with the object off-screen (the renderer culls it: nothing of the fur is drawn) and,
+    to see the cost of drawing it, in view at 16x12 with the 48-triangle sphere (almost no
+    raster work: what remains is Python, driver and vertex submission)."""
+    away = [Config("overhead", mesh, 160, 120, _fp(layers=n, draw=draw), references=(), look_away=True,
                    frames=frames)
             for mesh in meshes for draw in ("instanced", "march", "layers") for n in layers_list]
+    tiny = [Config("overhead", "uv_sphere:8:4", 16, 12, _fp(layers=n, draw=draw), references=(), frames=frames)
+            for draw in ("instanced", "march", "layers") for n in layers_list]
+    return away + tiny
 
 
 def _report_rows(size, references) -> List[Config]:
@@ -201,7 +207,7 @@ def _report_rows(size, references) -> List[Config]:
 
 
 def plan_quick() -> Plan:
-    """A subset that runs in about 3 minutes on 2 llvmpipe cores.
+    """A subset that runs in 1 to 2.5 minutes on 2 llvmpipe cores (70 s at load average 1.4, 133 s at 4-5).
 
     Error rows at 160x120 (sphere and teapot; the bunny only at N = 16):
     instanced and march, both opacity modes, N = 4, 8, 16, 30, 64; options
@@ -250,7 +256,7 @@ def plan_quick() -> Plan:
 
 
 def plan_full() -> Plan:
-    """The full benchmark (about an hour and a half on 2 llvmpipe cores).
+    """The full benchmark (31 minutes on 2 llvmpipe cores at load average 5 falling to 2).
 
     At 640x480: sphere, teapot and bunny; instanced and march; N = 4, 8, 16,
     30, 64, 128; both opacity modes with default options; with
@@ -312,8 +318,8 @@ def plan_tiny() -> Plan:
             Config("layers", "sphere", *S, _fp(layers=4, draw="march", opacity="volume"), blur="full")]
     scaling = [Config("scaling-layers", "sphere", *S, _fp(layers=n, draw="march"), references=(), frames=2)
                for n in (2, 4)]
-    overhead = [Config("overhead", "uv_sphere:8:4", *S, _fp(layers=n), references=(), look_away=True, frames=2)
-                for n in (2, 8)]
+    overhead = [Config("overhead", "uv_sphere:8:4", *S, _fp(layers=n), references=(), look_away=away, frames=2)
+                for away in (True, False) for n in (2, 8)]
     return Plan("tiny", rows, scaling, overhead, reference_layers=16, reference_supersample=2,
                 groundtruth_steps=32, notes=["tiny: smoke-test plan, references 16 layers x ss2"])
 
@@ -576,7 +582,10 @@ class _Runner:
         from .quality import covered_pixels, projected_radius_px
 
         mesh = self.mesh(cfg.mesh)
+        from .quality import geometry_id
+
         row = {"group": cfg.group, "method": cfg.method, "mesh": cfg.mesh, "faces": int(mesh.n_faces),
+               "geometry_id": geometry_id(mesh),
                "width": cfg.width, "height": cfg.height, "layers": cfg.params.layers, "options": cfg.options,
                "covered_px": covered_pixels(mesh, cfg.width, cfg.height, cfg.params.length),
                "radius_px": projected_radius_px(mesh, cfg.width, cfg.height, cfg.params.length),
@@ -642,6 +651,7 @@ class _Runner:
         if radius is not None:
             out["blur_radius"] = radius
         if cfg.group == "overhead":
+            out["look_away"] = cfg.look_away
             # the calling thread's CPU time: Python and driver, not llvmpipe's raster threads
             cpu = []
             for t in self._times(cfg):
@@ -767,7 +777,7 @@ def run(plan: Plan, out, stream=None, echo: Optional[Callable[[str], None]] = No
             progress.step(cfg.label())
             _write_json(out / "bench.json", dict(result, partial=True))
         for cfg in plan.overhead:
-            progress.show(cfg.label() + " (looking away)")
+            progress.show(cfg.label() + (" (looking away)" if cfg.look_away else ""))
             result["overhead"]["rows"].append(runner.measure(cfg))
             progress.step(cfg.label())
         sizes = sorted({(c.width, c.height) for c in plan.rows + plan.scaling})
@@ -845,7 +855,8 @@ def _overhead_fits(rows: List[dict]) -> dict:
     out: Dict[str, dict] = {}
     for r in rows:
         if r["error"] is None:
-            out.setdefault(r["mesh"], {}).setdefault(r["method"], []).append(r)
+            where = "off-screen" if r.get("look_away", True) else f"in view {r['width']}x{r['height']}"
+            out.setdefault(f"{r['mesh']} {where}", {}).setdefault(r["method"], []).append(r)
     fits = {}
     for mesh, by in out.items():
         fits[mesh] = {}
@@ -855,6 +866,7 @@ def _overhead_fits(rows: List[dict]) -> dict:
             fits[mesh][method] = {"x": x, "ms": [r["ms_median"] for r in rs],
                                   "thread_cpu_ms": [r["thread_cpu_ms_median"] for r in rs],
                                   "submit_ms": [r["submit_ms_median"] for r in rs],
+                                  "draw_calls": [r["draw_calls"] for r in rs],
                                   "fit": _fit_line(x, [r["ms_median"] for r in rs]),
                                   "fit_thread_cpu": _fit_line(x, [r["thread_cpu_ms_median"] for r in rs])}
     return fits
@@ -910,9 +922,11 @@ def summarize(result: dict) -> dict:
                            "errors": {k: {"flip": v["flip"], "rmse": v["rmse"]} for k, v in r["errors"].items()}})
     s["thirty_shells"] = thirty
     ov = result.get("overhead", {}).get("fits", {})
-    s["overhead_slope_ms_per_layer"] = {f"{mesh}/{m}": d["fit"]["b"] for mesh, by in ov.items()
+    s["overhead_slope_ms_per_layer"] = {f"{mesh}: {m}": d["fit"]["b"] for mesh, by in ov.items()
                                         for m, d in by.items()}
-    s["overhead_thread_cpu_slope_ms_per_layer"] = {f"{mesh}/{m}": d["fit_thread_cpu"]["b"]
+    s["overhead_ms"] = {f"{mesh}: {m}": {"layers": d["x"], "ms": d["ms"], "draw_calls": d.get("draw_calls")}
+                        for mesh, by in ov.items() for m, d in by.items()}
+    s["overhead_thread_cpu_slope_ms_per_layer"] = {f"{mesh}: {m}": d["fit_thread_cpu"]["b"]
                                                    for mesh, by in ov.items() for m, d in by.items()}
     return s
 
@@ -970,7 +984,7 @@ def format_summary(result: dict) -> str:
         errs = ", ".join(f"{k}: FLIP {v['flip']:.4f}" for k, v in t["errors"].items())
         lines.append(f"30 shells, sphere {t['size']} {t['method']} {t['opacity']}: {errs}")
     if s["overhead_slope_ms_per_layer"]:
-        lines.append("per-frame overhead slope (ms per layer, object off-screen): " + ", ".join(
+        lines.append("per-frame overhead slope (ms per layer): " + ", ".join(
             f"{k} {v:+.4f} (thread CPU {s['overhead_thread_cpu_slope_ms_per_layer'][k]:+.4f})"
             for k, v in s["overhead_slope_ms_per_layer"].items()))
     for name, ref in result["references"].items():

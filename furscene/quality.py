@@ -25,16 +25,26 @@ Two predictions come out of it, for a mesh framed by
   an image is, to first order, the object's own error times the fraction of
   the image it covers (the background has none), so each measured point is
   stored as an *object error* ``flip / coverage`` and predicted back as
-  ``object_error x coverage`` of the new scene. The object error depends on
-  how many pixels a hair spans, so the curves of all calibrated meshes are
-  averaged with weights that fall with the distance in log projected radius
-  (a Gaussian, sigma = ln 2: a curve measured at twice the radius weighs
-  0.61). Only measured N are candidates: nothing is extrapolated in N.
+  ``object_error x coverage`` of the new scene. Two things change the
+  object error: how many pixels a hair spans, and the mesh (its outline
+  and its curvature: at 640x480 the teapot's object error is about 1.4
+  and the bunny's about 1.6 times the sphere's, at the same N). So each
+  calibrated mesh gets a *mesh factor*, the geometric mean ratio of its
+  object errors to the sphere's at the same configuration, N and size;
+  the curves of all meshes, divided by their factors, are averaged with
+  weights that fall with the distance in log projected radius (a
+  Gaussian, sigma = ln 2: a curve measured at twice the radius weighs
+  0.61), and the result is multiplied by the new mesh's factor: its own
+  if it was calibrated (matched by :func:`geometry_id`, at any size), 1
+  for a sphere, and the geometric mean of the calibrated non-sphere meshes'
+  factors for a mesh never seen. Only measured N are candidates: nothing
+  is extrapolated in N. ``draw='layers'`` is never chosen (it draws the
+  same image as 'instanced', more slowly).
 
-The error target of :func:`choose` is a whole-image mean FLIP (what
-``bench.json``'s ``flip`` column holds); the target of :func:`lod_layers`
-is an object error (mean FLIP over the object's pixels), so that a small
-object is not let off because it covers little of the image.
+The error targets of :func:`choose` and :func:`lod_layers` are whole-image
+mean FLIP (what ``bench.json``'s ``flip`` column holds): the level of
+detail gives a small object the fewest layers whose share of the image's
+error stays under the target.
 
 Predictions hold for the fur parameters the benchmark used (the defaults
 but for layers, draw, opacity, anti-aliasing and silhouette); a different
@@ -54,7 +64,8 @@ from .meshdata import MeshData
 from .params import FurParams
 
 __all__ = ["CURVES_FILE", "FORMAT", "TIME_FEATURES", "Choice", "default_curves", "load_curves",
-           "projected_radius_px", "covered_pixels", "is_sphere", "time_features", "fit_time_model",
+           "projected_radius_px", "covered_pixels", "is_sphere", "geometry_id", "mesh_factor",
+           "time_features", "fit_time_model",
            "predict_ms", "build_curves", "predict_error", "candidates", "choose_config", "choose",
            "lod_layers", "config_key"]
 
@@ -145,9 +156,32 @@ def covered_pixels(mesh: MeshData, width: int, height: int, length: Optional[flo
 
 
 def is_sphere(mesh: MeshData, tol: float = 1e-3) -> bool:
-    """Whether every vertex lies at the bounding radius from the centre (the report's polygon fits)."""
+    """Whether the mesh is a tessellated sphere (the report's polygon fits its outline).
+
+    Every vertex lies at the bounding radius from the centre (within
+    ``tol``), and every face's centroid within 10 % of it: a cube's corners
+    pass the first test, not the second.
+    """
     d = np.linalg.norm(mesh.positions - mesh.center, axis=1)
-    return bool(np.max(np.abs(d - mesh.radius)) <= tol * mesh.radius)
+    if np.max(np.abs(d - mesh.radius)) > tol * mesh.radius:
+        return False
+    c = np.linalg.norm(mesh.positions[mesh.faces].mean(axis=1) - mesh.center, axis=1)
+    return bool(np.min(c) >= 0.9 * mesh.radius)
+
+
+def geometry_id(mesh: MeshData) -> str:
+    """Hash of the positions (to 1e-5 of the radius) and faces: which calibrated mesh this is.
+
+    Unlike :meth:`MeshData.fingerprint` it ignores normals, tangents and
+    texture coordinates, so a change in how those are computed keeps the
+    calibration's mesh factors matched.
+    """
+    import hashlib
+
+    q = np.round((mesh.positions - mesh.center) / (mesh.radius * 1e-5)).astype(np.int64)
+    h = hashlib.sha1(q.tobytes())
+    h.update(np.asarray(mesh.faces, np.int64).tobytes())
+    return h.hexdigest()[:16]
 
 
 def _check_size(width, height) -> None:
@@ -285,9 +319,11 @@ def build_curves(bench: dict) -> dict:
             continue
         groups.setdefault((_row_key(r), r["mesh"], r["width"], r["height"]), []).append(r)
     curves = []
+    geometry = {}
     for (key, mesh, w, h), rs in sorted(groups.items()):
         rs = sorted(rs, key=lambda r: r["layers"])
         cov = float(rs[0]["covered_px"]) / (w * h)
+        geometry.setdefault(mesh, rs[0].get("geometry_id"))
         curves.append({
             "key": key, "mesh": mesh, "width": w, "height": h,
             "radius_px": float(rs[0]["radius_px"]), "coverage": cov,
@@ -298,7 +334,36 @@ def build_curves(bench: dict) -> dict:
     timed = [r for r in bench.get("rows", []) + bench.get("scaling", {}).get("rows", [])
              if r.get("error") is None]
     return {"format": FORMAT, "renderer": bench.get("renderer"), "machine": bench.get("machine"),
-            "time_model": fit_time_model(timed), "curves": curves}
+            "time_model": fit_time_model(timed), "mesh_factors": _mesh_factors(curves, geometry),
+            "curves": curves}
+
+
+def _mesh_factors(curves: List[dict], geometry: Dict[str, Optional[str]]) -> Dict[str, dict]:
+    """Per calibrated mesh: geometric mean ratio of its object errors to the sphere's."""
+    points: Dict[str, Dict[tuple, float]] = {}
+    for c in curves:
+        for n, v in zip(c["layers"], c["object_error"]):
+            points.setdefault(c["mesh"], {})[(c["key"], n, c["width"], c["height"])] = v
+    base = points.get("sphere", {})
+    out = {}
+    for mesh, pts in points.items():
+        logs = [math.log(v / base[k]) for k, v in pts.items() if k in base and v > 0 and base[k] > 0]
+        out[mesh] = {"geometry_id": geometry.get(mesh), "factor": math.exp(float(np.mean(logs))) if logs else 1.0,
+                     "points": len(logs), "sphere": mesh == "sphere"}
+    return out
+
+
+def mesh_factor(curves: dict, mesh: MeshData) -> float:
+    """How much harder than the sphere ``mesh`` is, from the calibration (see the module docstring)."""
+    factors = curves.get("mesh_factors") or {}
+    gid = geometry_id(mesh)
+    for f in factors.values():
+        if f.get("geometry_id") == gid:
+            return float(f["factor"])
+    if is_sphere(mesh):
+        return 1.0
+    others = [f["factor"] for f in factors.values() if not f.get("sphere") and f.get("points")]
+    return float(math.exp(np.mean(np.log(others)))) if others else 1.0
 
 
 def load_curves(path) -> dict:
@@ -345,7 +410,7 @@ def default_curves() -> dict:
 
 
 def predict_error(curves: dict, key: str, layers: int, radius_px: float, coverage: float = 1.0,
-                  object_error: bool = False) -> Optional[float]:
+                  object_error: bool = False, factor: float = 1.0) -> Optional[float]:
     """Predicted mean FLIP of configuration ``key`` at N = ``layers``, or None if never measured.
 
     Parameters
@@ -362,21 +427,25 @@ def predict_error(curves: dict, key: str, layers: int, radius_px: float, coverag
         Fraction of the image the object covers.
     object_error : bool
         Return the object error (mean over the object's pixels) instead.
+    factor : float
+        The new mesh's factor (:func:`mesh_factor`); each curve is first
+        divided by its own mesh's factor.
     """
     if not radius_px > 0:
         raise ValueError(f"radius_px must be > 0, got {radius_px!r}")
+    factors = curves.get("mesh_factors") or {}
     num = den = 0.0
     for c in curves["curves"]:
         if c["key"] != key or layers not in c["layers"]:
             continue
-        v = c["object_error"][c["layers"].index(layers)]
+        v = c["object_error"][c["layers"].index(layers)] / factors.get(c["mesh"], {}).get("factor", 1.0)
         w = math.exp(-0.5 * (math.log(radius_px / c["radius_px"]) / RADIUS_SIGMA) ** 2)
         w = max(w, 1e-12)  # a far-off curve still answers when it is the only one
         num += w * v
         den += w
     if den == 0.0:
         return None
-    obj = num / den
+    obj = num / den * factor
     return float(obj if object_error else obj * coverage)
 
 
@@ -404,7 +473,8 @@ def candidates(params: FurParams, mesh: MeshData, width: int, height: int, curve
 
     The opacity mode is the caller's (it changes what the fur looks like);
     draw, N, anti-aliasing and silhouette vary over what the curves hold;
-    the report's polygon is offered only for a sphere.
+    the report's polygon is offered only for a sphere, and
+    ``draw='layers'`` never (the same image as 'instanced', slower).
     """
     curves = default_curves() if curves is None else _check_curves(curves)
     _check_size(width, height)
@@ -414,19 +484,20 @@ def candidates(params: FurParams, mesh: MeshData, width: int, height: int, curve
     px = covered_pixels(mesh, width, height, params.length)
     cov = px / (width * height)
     sphere = is_sphere(mesh)
+    factor = mesh_factor(curves, mesh)
     seen = set()
     out = []
     for c in curves["curves"]:
         method, opacity, aa, silhouette, cblur = c["key"].split("/")
         if opacity != params.opacity or cblur != blur or (silhouette == "polygon" and not sphere):
             continue
-        if method not in curves["time_model"]:
+        if method not in curves["time_model"] or method == "furscene-layers":
             continue
         for n in c["layers"]:
             if (c["key"], n) in seen:
                 continue
             seen.add((c["key"], n))
-            err = predict_error(curves, c["key"], n, radius, cov)
+            err = predict_error(curves, c["key"], n, radius, cov, factor=factor)
             ms = predict_ms(curves["time_model"], method, mesh, width, height, n, aa == "aa", silhouette,
                             blur, covered_px=px)
             chosen = params.replace(draw=method.split("-", 1)[1], layers=n, aa=aa == "aa",
@@ -482,23 +553,39 @@ def choose(params: FurParams, mesh: MeshData, width: int, height: int, target_er
     return choose_config(params, mesh, width, height, target_error, budget_ms, curves, blur).params
 
 
-def lod_layers(projected_radius_px: float, target_error: float, curves: Optional[dict] = None,
-               method: str = "furscene-instanced", opacity: str = "volume", aa: bool = True,
-               silhouette: str = "none", blur: str = "none", max_layers: Optional[int] = None) -> int:
-    """Fewest layers whose predicted object error stays under ``target_error`` (level of detail).
+def lod_layers(projected_radius_px: float, target_error: float, curves: Optional[dict] = None, *,
+               image_pixels: int = 640 * 480, fill: float = 1.0, method: str = "furscene-instanced",
+               opacity: str = "volume", aa: bool = True, silhouette: str = "none", blur: str = "none",
+               max_layers: Optional[int] = None, factor: float = 1.0) -> int:
+    """Fewest layers whose predicted share of the image's error stays under ``target_error`` (LOD).
+
+    The target is a whole-image mean FLIP, as for :func:`choose`; an
+    object's share of it is its object error times the fraction of the
+    image it covers, ``fill * pi * r^2 / image_pixels``. The object error
+    itself *grows* as an object shrinks (measured: instanced, volume, N = 30,
+    0.073 at a radius of 222 px, 0.128 at 28 px: sub-pixel hairs), so a
+    per-object target would need more layers for small objects, not fewer;
+    their share of the image's error is what falls.
 
     Parameters
     ----------
     projected_radius_px : float
-        Radius in pixels of the object's bounding sphere on screen.
+        Radius in pixels of the object's fur-padded bounding sphere on screen.
     target_error : float
-        Mean FLIP over the object's own pixels.
+        Whole-image mean FLIP the object may contribute.
     curves : dict, optional
         Calibration (default: :func:`default_curves`).
+    image_pixels : int
+        Pixels of the image (width x height; the default is the report's 640x480).
+    fill : float
+        Fraction of the bounding disc the object covers (1: conservative;
+        :func:`covered_pixels` over ``pi r^2`` for a known mesh).
     method, opacity, aa, silhouette, blur
         The configuration whose curves are used.
     max_layers : int, optional
         The object's own N: never more, and only calibrated N up to it.
+    factor : float
+        The object's mesh factor (:func:`mesh_factor`; 1 = as the sphere).
 
     Returns
     -------
@@ -508,12 +595,11 @@ def lod_layers(projected_radius_px: float, target_error: float, curves: Optional
         object asked for are never drawn.
     """
     curves = default_curves() if curves is None else _check_curves(curves)
-    if isinstance(projected_radius_px, bool) or not isinstance(projected_radius_px, (int, float)) \
-            or not math.isfinite(projected_radius_px) or projected_radius_px <= 0:
-        raise ValueError(f"projected_radius_px must be a finite number > 0, got {projected_radius_px!r}")
-    if isinstance(target_error, bool) or not isinstance(target_error, (int, float)) \
-            or not math.isfinite(target_error) or target_error <= 0:
-        raise ValueError(f"target_error must be a finite number > 0, got {target_error!r}")
+    for name, v in (("projected_radius_px", projected_radius_px), ("target_error", target_error),
+                    ("image_pixels", image_pixels), ("fill", fill)):
+        if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)) \
+                or not math.isfinite(v) or v <= 0:
+            raise ValueError(f"{name} must be a finite number > 0, got {v!r}")
     key = config_key(method, opacity, aa, silhouette, blur)
     ns = sorted({n for c in curves["curves"] if c["key"] == key for n in c["layers"]})
     if max_layers is not None:
@@ -522,8 +608,9 @@ def lod_layers(projected_radius_px: float, target_error: float, curves: Optional
         if max_layers is not None:
             return int(max_layers)
         raise ValueError(f"no calibrated curve for {key!r}")
+    coverage = min(1.0, float(fill) * math.pi * float(projected_radius_px) ** 2 / float(image_pixels))
     for n in ns:
-        err = predict_error(curves, key, n, float(projected_radius_px), object_error=True)
+        err = predict_error(curves, key, n, float(projected_radius_px), coverage, factor=factor)
         if err is not None and err <= target_error:
             return int(n)
     return int(max_layers) if max_layers is not None else int(ns[-1])

@@ -53,8 +53,11 @@ def test_bench_command_writes_json_curves_and_figures(tiny, gl):
     assert doc["references"]["groundtruth-volume/sphere/64x48"]["kind"] == "groundtruth-volume"
     fit = doc["scaling"]["layers"]["furscene-march"]
     assert fit["x"] == [2, 4] and set(fit["fit"]) == {"a", "b", "r2"}
-    ov = doc["overhead"]["fits"]["uv_sphere:8:4"]["furscene-instanced"]
-    assert ov["x"] == [2, 8] and "b" in ov["fit"] and len(ov["thread_cpu_ms"]) == 2
+    away = doc["overhead"]["fits"]["uv_sphere:8:4 off-screen"]["furscene-instanced"]
+    assert away["x"] == [2, 8] and "b" in away["fit"] and len(away["thread_cpu_ms"]) == 2
+    assert away["draw_calls"] == [0, 0]   # off-screen: the renderer culls the object
+    seen = doc["overhead"]["fits"]["uv_sphere:8:4 in view 64x48"]["furscene-instanced"]
+    assert seen["draw_calls"] == [2, 2]   # skin + one instanced call for every shell
     assert "summary" in doc and "64x48" in doc["overhead"]["readback_ms"]
 
 
@@ -64,8 +67,8 @@ def test_bench_curves_are_a_calibration_choose_can_use(tiny, gl):
     keys = {c["key"] for c in curves["curves"]}
     assert keys == {"furscene-instanced/volume/aa/none/none", "furscene-march/volume/aa/none/full"}
     assert set(curves["time_model"]) == {"furscene-instanced", "furscene-march"}
-    from furscene.primitives import uv_sphere
     from furscene.params import FurParams
+    from furscene.primitives import uv_sphere
 
     choice = quality.choose_config(FurParams(opacity="volume"), uv_sphere(), 64, 48, target_error=1.0,
                                    curves=curves)

@@ -132,13 +132,23 @@ def test_error_scales_with_coverage_and_averages_sizes():
 
 def test_lod_uses_fewer_layers_for_small_objects():
     curves = synthetic()
-    big = quality.lod_layers(100.0, 0.15, curves)
-    small = quality.lod_layers(10.0, 0.15, curves)
-    assert big == 30 and small == 8
-    assert quality.lod_layers(10.0, 0.15, curves, max_layers=6) == 6  # nothing under 6 qualifies: keep N
-    assert quality.lod_layers(100.0, 0.001, curves) == 64                # never more than measured
+    pixels = int(math.pi * 100.0 ** 2 / 0.5)     # an object of radius 100 px covers half the image
+
+    def expected(r, target, ns=(4, 8, 16, 30, 64)):
+        cov = min(1.0, math.pi * r * r / pixels)
+        return next((n for n in ns if quality.predict_error(curves, INST, n, r, cov) <= target), ns[-1])
+
+    big = quality.lod_layers(100.0, 0.075, curves, image_pixels=pixels)
+    small = quality.lod_layers(30.0, 0.075, curves, image_pixels=pixels)
+    assert (big, small) == (expected(100.0, 0.075), expected(30.0, 0.075)) == (30, 4)
+    # nothing under max_layers qualifies: keep the object's own N
+    assert quality.lod_layers(100.0, 0.075, curves, image_pixels=pixels, max_layers=20) == 20
+    # never more than measured
+    assert quality.lod_layers(100.0, 1e-4, curves, image_pixels=pixels) == 64
     with pytest.raises(ValueError, match="projected_radius_px must be a finite number > 0, got 0"):
         quality.lod_layers(0, 0.1, curves)
+    with pytest.raises(ValueError, match="image_pixels must be a finite number > 0, got -5"):
+        quality.lod_layers(10.0, 0.1, curves, image_pixels=-5)
 
 
 def test_time_model_fit_recovers_coefficients():
@@ -176,13 +186,14 @@ def test_covered_pixels_of_the_sphere_is_its_disc():
 MEASURED_FACTOR = 2.0
 """How far the measured error may sit from the prediction (either way) on an uncalibrated scene.
 
-Raised from 1.6 to 2.0 when the shipped calibration became the full
-benchmark at 640x480 (the quick one was at 160x120): predicting the teapot
-at 200x150 from curves measured at 640x480 came out 1.67x low here.
-
-The calibration is measured at 640x480 (all three meshes) and 80x60 to
-320x240 (the sphere); the teapot at 200x150 is none of them. Measured
-when this test was written: see the lead's notes (ratios 0.8 to 1.3).
+The shipped calibration (``furscene bench``, full plan) has the teapot and
+the bunny at 640x480 only. Against it, measured / predicted FLIP was 0.94
+to 1.22 for the teapot at 200x150 (targets at 10 to 90 % of the predicted
+range) and 0.58 to 1.54 over 24 choices (3 targets, 3 budgets) for the
+teapot and the bunny at 320x240 and 960x720, 11 of 12 targets met (the
+twelfth exceeded by 1.02x). Before the calibration had mesh factors the
+teapot at 200x150 came out 1.67x low, hence 2 and not 1.6: a margin for
+a recalibration on a noisier machine.
 """
 
 
@@ -207,3 +218,26 @@ def test_chosen_configuration_meets_its_target_on_the_teapot(gl):
     assert 1.0 / MEASURED_FACTOR <= ratio <= MEASURED_FACTOR, (
         f"{choice}: measured FLIP {measured:.4f} (target {target:.4f}), ratio {ratio:.2f}")
     assert measured <= MEASURED_FACTOR * target
+
+
+def test_mesh_factors_carry_a_mesh_from_one_size_to_another(sphere):
+    teapot = load_mesh("teapot")
+    curves = synthetic()
+    # the teapot measured at radius 100 only, twice as hard as the sphere there
+    curves["curves"].append(_curve(INST, 100.0, (4, 8, 16, 30, 64), (0.80, 0.60, 0.40, 0.30, 0.24),
+                                   mesh="teapot"))
+    curves["mesh_factors"] = quality._mesh_factors(
+        [dict(c, width=1, height=1) for c in curves["curves"] if c["radius_px"] == 100.0],
+        {"sphere": quality.geometry_id(sphere), "teapot": quality.geometry_id(teapot)})
+    assert curves["mesh_factors"]["teapot"]["factor"] == pytest.approx(2.0)
+    assert quality.mesh_factor(curves, teapot) == pytest.approx(2.0)
+    assert quality.mesh_factor(curves, sphere) == 1.0
+    assert quality.mesh_factor(curves, uv_sphere(2.0, 12, 6)) == 1.0      # any sphere
+    import trimesh
+
+    box = load_mesh(trimesh.creation.box())
+    assert not quality.is_sphere(box)
+    assert quality.mesh_factor(curves, box) == pytest.approx(2.0)       # never seen: as the others
+    # at radius 25 only the sphere was measured: the teapot's factor carries it there
+    small = quality.predict_error(curves, INST, 16, 25.0, object_error=True, factor=2.0)
+    assert small == pytest.approx(2.0 * quality.predict_error(curves, INST, 16, 25.0, object_error=True))
