@@ -398,7 +398,7 @@ class FurRenderer:
         self.activate()
         self._begin_frame(scene, time)
         gm = self._gpu_mesh(node.mesh_data)
-        n_layers = len(node.layer_nodes)
+        n_layers = node.n_layers
         program = self.program_cache.get_fur_program(
             VERTEX_SHADER, FRAGMENT_SHADER,
             shader_defines(node.params, node.fur_space, skin=False, n_lights=self._frame["lights"][0]),
@@ -581,7 +581,8 @@ class FurRenderer:
 
     def _draw_fur(self, scene, node: FurNode, V, P, opaque: bool) -> None:
         params = node.params
-        n_layers = self._lod_layers(scene, node, V, P, len(node.layer_nodes))
+        # no per-layer Python work per frame: the count comes from the params
+        n_layers = self._lod_layers(scene, node, V, P, node.n_layers)
         self.stats.last_frame_layers = n_layers
         if self.only_layer is not None:
             first, count = (self.only_layer, 1) if (not opaque and 0 < self.only_layer < n_layers) else (0, 0)

@@ -100,6 +100,11 @@ class FurNode(pyrender.Node):
             _pyrender.set_points(self.mesh, self._proxy_corners(self._mesh_data, value))
 
     @property
+    def n_layers(self) -> int:
+        """Number of layer nodes (kept equal to ``params.layers``; no walk over the children)."""
+        return self._params.layers
+
+    @property
     def layer_nodes(self) -> Sequence[FurLayerNode]:
         """The layer nodes, skin first."""
         return [c for c in self.children if isinstance(c, FurLayerNode)]
