@@ -27,7 +27,6 @@ from typing import Callable, Dict, List, Sequence, Tuple
 import numpy as np
 import pyrender
 from OpenGL import GL
-from OpenGL.GL import shaders as gl_shaders
 import OpenGL.contextdata
 from pyrender.constants import ProgramFlags, RenderFlags
 from pyrender.shader_program import ShaderProgram, ShaderProgramCache

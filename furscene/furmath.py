@@ -13,7 +13,7 @@ from functools import lru_cache
 import numpy as np
 
 __all__ = ["safe_smoothstep", "fur_value_uv", "fur_value_solid", "fur_alpha", "layer_heights",
-           "wind_theta", "strand_offset", "THETA_MAX", "layer_alphas", "mean_alphas", "aa_weight", "wind_world"]
+           "wind_theta", "strand_offset", "THETA_MAX", "layer_alphas", "mean_alphas", "wind_world", "uniform_scale"]
 
 THETA_MAX = 1.4
 """Saturation of the tip bend angle (radians): strands never bend into the skin."""
@@ -188,15 +188,9 @@ def layer_alphas(layers: int, softness: float, space: str = "uv") -> np.ndarray:
     return _layer_alphas(int(layers), float(softness), space)
 
 
-def aa_weight(phase_per_pixel):
-    """Blend weight towards the mean coverage for a phase change per pixel (radians).
-
-    A sinusoid of w radians per pixel keeps exp(-(w s)^2 / 2) of its
-    amplitude through a Gaussian pixel filter of s = 0.6 px; the weight is
-    the part it loses. Mirrors ``fur_aa_weight`` in fur_function_pars.glsl.
-    """
-    w = np.asarray(phase_per_pixel, float)
-    return 1.0 - np.exp(-0.18 * w * w)
+def uniform_scale(pose) -> float:
+    """The uniform part of a pose's scale, |det(M3)|^(1/3): world length per object length."""
+    return abs(float(np.linalg.det(np.asarray(pose, float)[:3, :3]))) ** (1.0 / 3.0)
 
 
 def wind_world(params, pose, mesh, time: float):
@@ -215,7 +209,7 @@ def wind_world(params, pose, mesh, time: float):
     if not params.wind:
         return None
     pose = np.asarray(pose, float)
-    scale = abs(float(np.linalg.det(pose[:3, :3]))) ** (1.0 / 3.0)
+    scale = uniform_scale(pose)
     d = np.asarray(params.wind_direction, float)
     norm = float(np.linalg.norm(d))
     return {

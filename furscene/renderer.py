@@ -14,13 +14,12 @@ difference). Geometry and noise are uploaded once per mesh and per
 from __future__ import annotations
 
 import math
-import time as _time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Dict, List, Optional, Tuple
 
 import numpy as np
 
-from . import _gl_platform
+from . import _gl_platform  # noqa: F401  (chooses EGL before OpenGL loads)
 from OpenGL import GL
 
 from . import _pyrender, furmath
@@ -566,7 +565,7 @@ class FurRenderer:
         if params.lod_error <= 0.0 or n_layers <= 2:
             return n_layers
         M = scene.get_pose(node)
-        scale = abs(float(np.linalg.det(M[:3, :3]))) ** (1.0 / 3.0)
+        scale = furmath.uniform_scale(M)
         c = V @ M @ np.append(node.mesh_data.center, 1.0)
         depth = max(-float(c[2]), 1e-12)
         radius = (node.mesh_data.radius + node.length_object) * scale
@@ -650,7 +649,7 @@ class FurRenderer:
     def _in_view(scene, node: FurNode, V, P) -> bool:
         """Whether the object's fur-padded bounding sphere meets the view frustum."""
         M = scene.get_pose(node)
-        scale = abs(float(np.linalg.det(M[:3, :3]))) ** (1.0 / 3.0)
+        scale = furmath.uniform_scale(M)
         center = (V @ M @ np.append(node.mesh_data.center, 1.0))[:3]
         radius = (node.mesh_data.radius + node.length_object) * scale * 1.05
         # the six clip planes of P, in camera space (Gribb & Hartmann)
@@ -686,7 +685,7 @@ class FurRenderer:
             POLYGON_VERTEX_SHADER, POLYGON_FRAGMENT_SHADER, {"FUR_N_LIGHTS": self._frame["lights"][0]})
         program._bind()
         M = scene.get_pose(node)
-        scale = abs(float(np.linalg.det(M[:3, :3]))) ** (1.0 / 3.0)
+        scale = furmath.uniform_scale(M)
         cam = np.linalg.inv(V)
         radius = node.mesh_data.radius * scale
         length = node.length_object * scale
@@ -901,11 +900,7 @@ def downsample(img: np.ndarray, k: int) -> np.ndarray:
 
 
 def timed_frames(renderer: OffscreenRenderer, scene, times) -> List[float]:
-    """Milliseconds per frame (render + finish) for each scene time."""
-    out = []
-    for t in times:
-        t0 = _time.perf_counter()
-        FurRenderer.render(renderer, scene, t)
-        GL.glFinish()
-        out.append((_time.perf_counter() - t0) * 1e3)
-    return out
+    """Milliseconds per frame (render + finish, no readback) for each scene time."""
+    from .evaluate import time_frames
+
+    return time_frames(lambda t: FurRenderer.render(renderer, scene, t), times, GL.glFinish)
