@@ -4,7 +4,7 @@
 // heights (front to back) in the local tangent plane, evaluates the fur
 // function where the ray crosses each height, and composites the hairs it
 // meets over the skin already in the framebuffer (premultiplied "over").
-// One texture fetch for the noise and one lighting evaluation per fragment
+// One noise fetch per sample and one lighting evaluation per fragment
 // (with the composite's weighted mean height and lean), no per-layer
 // geometry, rasterisation or blending.
 //
@@ -70,11 +70,6 @@ void main()
     vec3 q0 = (v_obj_pos - u_obj_center) / max(u_obj_radius, 1e-30);
     // object-space drift per unit of ray length, in bounding radii
     vec3 dq = mat3(u_model_inv) * d_dir / max(u_obj_radius, 1e-30);   // per unit of lateral drift
-  #ifdef FUR_NOISE
-    vec3 q_jit = noise_jitter_solid(q0, n, f, f) - q0;
-  #else
-    vec3 q_jit = vec3(0.0);
-  #endif
     float a_ = f / FUR_PI;
   #ifdef FUR_AA
     float aa = fur_aa_weight(a_ * max(length(dFdx(q0)), length(dFdy(q0))));
@@ -93,17 +88,6 @@ void main()
     vec2 cw = det > 1e-30 ? vec2(g22 * dot(px, w_dir) - g12 * dot(py, w_dir),
                                  g11 * dot(py, w_dir) - g12 * dot(px, w_dir)) / det : vec2(0.0);
     vec2 dst_w = ux * cw.x + uy * cw.y;         // uv per unit of displacement along the wind
-  #ifdef FUR_NOISE
-    // the jitter at the entry point and its derivative (one texel apart),
-    // so every sample along the drift gets its own jitter, linearised
-    float f_unused;
-    float texel = 1.0 / float(textureSize(u_noise, 0).x);
-    vec2 st_jit = noise_jitter_uv(st0, f, f) - st0;
-    vec2 jit_ds = (noise_jitter_uv(st0 + vec2(texel, 0.0), u_frequency, f_unused) - st0 - vec2(texel, 0.0) - st_jit) / texel;
-    vec2 jit_dt = (noise_jitter_uv(st0 + vec2(0.0, texel), u_frequency, f_unused) - st0 - vec2(0.0, texel) - st_jit) / texel;
-  #else
-    vec2 st_jit = vec2(0.0);
-  #endif
   #ifdef FUR_AA
     float aa = fur_aa_weight(max(2.0 * f * length(vec2(ux.x, uy.x)), f * length(vec2(ux.y, uy.y))));
   #endif
@@ -158,8 +142,13 @@ void main()
         // arc the ray's point sweeps around the local sphere's centre
         float lateral = curved ? R1 * atan(t * tan_len, max(R1 - t * c_true, 1e-30)) : t * tan_len;
 #ifdef FUR_SOLID
-        vec3 q = q0 + q_jit + dq * lateral;
-        FurValue3 fv = fur_value_solid(q, f);
+        vec3 q = q0 + dq * lateral;
+        float f_s = f;                          // the local frequency
+  #ifdef FUR_NOISE
+        // the jitter where the ray crosses this height (as the UV case)
+        q = noise_jitter_solid(q, n, f, f_s);
+  #endif
+        FurValue3 fv = fur_value_solid(q, f_s);
         vec3 gw = u_normal_matrix * fv.grad;
         gw *= length(fv.grad) / max(length(gw), 1e-30);
         vec3 lean = gw - n * dot(n, gw);
@@ -171,12 +160,15 @@ void main()
         // of the two heights' sideways offsets
         drift += dst_w * (u_length * (wind_side(v_bend.w, v_h) - wind_side(v_bend.w, h)));
   #endif
-  #ifdef FUR_NOISE
-        vec2 st = st0 + st_jit + drift + jit_ds * drift.x + jit_dt * drift.y;
-  #else
         vec2 st = st0 + drift;
+        float f_s = f;                          // the local frequency
+  #ifdef FUR_NOISE
+        // the jitter where the ray crosses this height, fetched per sample:
+        // it changes within a hair period, so a linearisation about the
+        // entry point (tried) raised the error above 30 blended shells'
+        st = noise_jitter_uv(st, f, f_s);
   #endif
-        FurValue fv = fur_value_uv(st, f);
+        FurValue fv = fur_value_uv(st, f_s);
         vec3 lean = fv.grad.x * T + fv.grad.y * B;
 #endif
         float a = fur_alpha(fv.x, h);
