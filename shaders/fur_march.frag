@@ -5,8 +5,10 @@
 // function where the ray crosses each height, and composites the hairs it
 // meets over the skin already in the framebuffer (premultiplied "over").
 // One noise fetch per sample and one lighting evaluation per fragment
-// (with the composite's weighted mean height and lean), no per-layer
-// geometry, rasterisation or blending.
+// (with the composite's weighted mean height, depth and normal, and the
+// lean of the hair that shows most), no per-layer geometry, rasterisation
+// or blending. Shading every sample instead (measured, sphere 640x480) cost
+// +50 % for a volume-mode FLIP 0.043 against 0.045 at 64 layers.
 //
 // Model: over the ray's path the surface is locally a sphere of the base's
 // mean curvature (a plane where it is flat or hollow): the ray crosses each
@@ -116,7 +118,7 @@ void main()
     // (albedo and attenuation are linear in h, so only the product of the
     // two and the specular lobe's curvature are approximated)
     float trans = 1.0;
-    float w_sum = 0.0, h_sum = 0.0, w_best = 0.0;
+    float w_sum = 0.0, h_sum = 0.0, w_best = 0.0, t_sum = 0.0, phi_sum = 0.0;
     vec3 lean_sum = vec3(0.0);
     // the local sphere: radius Rc under the base; the ray starts on the
     // outer shell at radius R1 with incidence cos_v
@@ -182,6 +184,8 @@ void main()
         float w = trans * a;
         w_sum += w;
         h_sum += w * h;
+        t_sum += w * t;
+        phi_sum += w * (curved ? lateral / R1 : 0.0);
         // the lean of the hair that shows most: averaging leans over
         // different hairs would flatten the hairs' shading
         if (w > w_best) { w_best = w; lean_sum = lean; }
@@ -195,8 +199,10 @@ void main()
         lean *= 1.0 - aa;
 #endif
         float h = h_sum / w_sum;
-        vec3 nt = safe_normalize(n - u_tilt * lean, n);
-        color = w_sum * pow(max(fur_shade(nt, v_world_pos, h, lean_var), vec3(0.0)), vec3(1.0 / 2.2));
+        float phi = phi_sum / w_sum;
+        vec3 n_m = n * cos(phi) + d_dir * sin(phi);
+        vec3 nt = safe_normalize(n_m - u_tilt * lean, n_m);
+        color = w_sum * pow(max(fur_shade(nt, v_world_pos + (t_sum / w_sum) * d, h, lean_var), vec3(0.0)), vec3(1.0 / 2.2));
     }
     // premultiplied: the framebuffer (the skin) shows through what is left
     frag_color = clamp(vec4(color, 1.0 - trans), 0.0, 1.0);

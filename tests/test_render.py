@@ -219,11 +219,30 @@ def test_march_matches_the_shells_it_replaces(gl):
     assert gl.stats.last_frame_draw_calls == 2          # skin + one march pass
     assert np.isfinite(march).all()
     e_shells, e_march = flip_error(ref, shells)[0], flip_error(ref, march)[0]
-    # measured: 0.10 and 0.12 here; the march's approximations (one
-    # lighting evaluation, linearised noise) may cost at most 30 % more
+    # the march's approximations (one lighting evaluation, the uv drift
+    # linearised through the screen derivatives) may cost at most 30 % more
     assert e_march < 1.3 * e_shells, (e_march, e_shells)
     # same coverage of the object (fuzzy outline included)
     assert abs((march[..., 0] > 0.15).mean() - (shells[..., 0] > 0.15).mean()) < 0.01
+
+
+@pytest.mark.parametrize("opacity", ["report", "volume"])
+def test_march_is_faithful_to_the_same_shells(gl, opacity):
+    """The march with the defaults (noise and wind on) against instanced
+    shells of the same count, directly. Measured at 160x120: FLIP 0.030
+    (report) and 0.033 (volume); with the noise jitter linearised about the
+    ray's entry 0.051 / 0.054, and with the jitter fetched per sample but
+    shaded at the entry point's normal and depth 0.045 / 0.046. The bound
+    sits between, so either of those fails it."""
+    from furscene.metrics import flip_error
+
+    w, h = 160, 120
+    gl.resize(w, h)
+    scene, fur = default_scene(uv_sphere(), FurParams(layers=30, opacity=opacity), w, h)
+    shells = gl.render(scene)
+    fur.params = fur.params.replace(draw="march")
+    march = gl.render(scene)
+    assert flip_error(shells, march)[0] < 0.038
 
 
 def test_volume_opacity_converges_and_equals_report_at_30_head_on(gl):
