@@ -200,10 +200,19 @@ def _overhead(layers_list, meshes, frames) -> List[Config]:
 
 
 def _report_rows(size, references) -> List[Config]:
-    """The report's configuration: sphere, 30 layers, wind, noise, a silhouette fix, blur on."""
-    return [Config("report", "sphere", *size, _fp(layers=30, draw=draw, silhouette=sil), blur=blur,
+    """The report's configuration: sphere, 30 layers, wind, noise, a silhouette fix, blur on.
+
+    Every silhouette fix and blur with 30 layers, and the march with 32 and
+    40 layers (fins, full blur): its time grows slowly with N, so a few more
+    layers buy the error back where 30 of its layers fall just short of 30
+    shells'.
+    """
+    rows = [Config("report", "sphere", *size, _fp(layers=30, draw=draw, silhouette=sil), blur=blur,
                    references=references)
             for draw in ("instanced", "march") for sil in ("polygon", "fins") for blur in ("full", "edges")]
+    rows += [Config("report", "sphere", *size, _fp(layers=n, draw="march", silhouette="fins"), blur="full",
+                    references=references) for n in (32, 40)]
+    return rows
 
 
 def plan_quick() -> Plan:
@@ -888,7 +897,8 @@ def summarize(result: dict) -> dict:
     s: dict = {}
     rep = [r for r in rows if r["group"] == "report"]
     s["report_configuration"] = [
-        {"method": r["method"], "size": f"{r['width']}x{r['height']}", "silhouette": r["options"]["silhouette"],
+        {"method": r["method"], "size": f"{r['width']}x{r['height']}", "layers": r["layers"],
+         "silhouette": r["options"]["silhouette"],
          "blur": r["options"]["blur"], "ms_median": r["ms_median"], "fps": r["fps"], "flip": r.get("flip")}
         for r in rep]
     naive = []
@@ -968,7 +978,7 @@ def format_summary(result: dict) -> str:
     lines = [(f"renderer: {result['renderer']}; {m['cpu_count']} CPUs; load average "
               f"{m['load_average_start']} -> {m.get('load_average_end')}; {result.get('seconds', 0):.0f} s")]
     for r in s["report_configuration"]:
-        lines.append(f"report's configuration ({r['method']}, {r['size']}, 30 layers, wind, noise, "
+        lines.append(f"report's configuration ({r['method']}, {r['size']}, {r.get('layers', 30)} layers, wind, noise, "
                      f"{r['silhouette']}, blur {r['blur']}): {r['ms_median']:.1f} ms = {r['fps']:.1f} fps"
                      + (f", FLIP {r['flip']:.4f}" if r.get("flip") is not None else ""))
     for n in s["naive"]:
