@@ -49,9 +49,19 @@ from .params import FurParams
 __all__ = ["Config", "Plan", "plan_quick", "plan_full", "plan_tiny", "run", "finish", "run_bench", "format_table",
            "BUNNY_PATH", "REFERENCE_LAYERS", "REFERENCE_SUPERSAMPLE"]
 
-BUNNY_PATH = Path(os.environ.get("FURSCENE_SHARED_MESHES",
-                                 Path(__file__).resolve().parents[2] / "shared" / "meshes")) / "stanford-bunny.obj"
-"""Where the Stanford bunny is looked for (absent in a user's clone: its rows are skipped)."""
+def _bunny_path() -> Path:
+    if os.environ.get("FURSCENE_SHARED_MESHES"):
+        return Path(os.environ["FURSCENE_SHARED_MESHES"]) / "stanford-bunny.obj"
+    # beside a source checkout (run from it, or imported from it); an
+    # installed package's own location says nothing about the checkout
+    candidates = [Path(__file__).resolve().parents[2], Path.cwd().resolve().parent, Path.cwd().resolve()]
+    paths = [c / "shared" / "meshes" / "stanford-bunny.obj" for c in candidates]
+    return next((p for p in paths if p.is_file()), paths[0])
+
+
+BUNNY_PATH = _bunny_path()
+"""Where the Stanford bunny is looked for: $FURSCENE_SHARED_MESHES, else ../shared/meshes beside the
+checkout or the current folder (absent in a user's clone: its rows are skipped)."""
 REFERENCE_LAYERS = 256
 REFERENCE_SUPERSAMPLE = 4
 BLUR_RADIUS = 3.0
@@ -202,16 +212,15 @@ def _overhead(layers_list, meshes, frames) -> List[Config]:
 def _report_rows(size, references) -> List[Config]:
     """The report's configuration: sphere, 30 layers, wind, noise, a silhouette fix, blur on.
 
-    Every silhouette fix and blur with 30 layers, and the march with 32 and
-    40 layers (fins, full blur): its time grows slowly with N, so a few more
-    layers buy the error back where 30 of its layers fall just short of 30
-    shells'.
+    As the report: no anti-aliasing. Every silhouette fix and blur with 30
+    layers, and the march with 32 and 40 layers (fins, full blur): its time
+    grows slowly with N, so this shows what a few more of its layers buy.
     """
-    rows = [Config("report", "sphere", *size, _fp(layers=30, draw=draw, silhouette=sil), blur=blur,
+    rows = [Config("report", "sphere", *size, _fp(layers=30, draw=draw, silhouette=sil, aa=False), blur=blur,
                    references=references)
             for draw in ("instanced", "march") for sil in ("polygon", "fins") for blur in ("full", "edges")]
-    rows += [Config("report", "sphere", *size, _fp(layers=n, draw="march", silhouette="fins"), blur="full",
-                    references=references) for n in (32, 40)]
+    rows += [Config("report", "sphere", *size, _fp(layers=n, draw="march", silhouette="fins", aa=False),
+                    blur="full", references=references) for n in (32, 40)]
     return rows
 
 
