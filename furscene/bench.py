@@ -1043,6 +1043,26 @@ def pareto_front(points: Sequence[Tuple[float, float]]) -> List[Tuple[float, flo
     return front
 
 
+def _plain_log_ticks(axis) -> None:
+    """Log axis ticks as plain numbers (20, 50, 100k, 1M) at 1, 2, 5 x 10^k,
+    or at 10^k on spans over two decades (matplotlib's own minor labels
+    overlap)."""
+    from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
+
+    lo, hi = axis.axes.get_xlim() if axis is axis.axes.xaxis else axis.axes.get_ylim()
+    wide = lo > 0 and hi / lo > 150.0
+    axis.set_major_locator(LogLocator(base=10.0, subs=(1.0,) if wide else (1.0, 2.0, 5.0)))
+
+    def plain(v, _pos):
+        for scale, suffix in ((1e6, "M"), (1e3, "k")):
+            if v >= scale:
+                return f"{v / scale:g}{suffix}"
+        return f"{v:g}"
+
+    axis.set_major_formatter(FuncFormatter(plain))
+    axis.set_minor_formatter(NullFormatter())
+
+
 def plot_pareto(result: dict, path: Path) -> None:
     """Frame time (log) against FLIP, one panel per mesh at its most-measured size, Pareto front drawn."""
     plt = _plt()
@@ -1067,6 +1087,7 @@ def plot_pareto(result: dict, path: Path) -> None:
             fx, fy = zip(*front)
             ax.step(fx, fy, where="post", color="black", lw=1.0, label="Pareto front")
         ax.set_xscale("log")
+        _plain_log_ticks(ax.xaxis)
         ax.set_xlabel("median frame time (ms, log)")
         ax.set_ylabel("mean FLIP vs converged reference")
         ax.set_title(f"{mesh} {size[0]}x{size[1]}")
@@ -1097,6 +1118,7 @@ def plot_scaling(result: dict, path: Path) -> None:
                     label=f"fit {f['a']:.1f} + {f['b']:.3g} x (r2 {f['r2']:.2f})")
         if logx:
             ax.set_xscale("log")
+            _plain_log_ticks(ax.xaxis)
         ax.set_xlabel(label)
         ax.set_ylabel("median frame time (ms)")
         ax.grid(True, which="both", alpha=0.3)
