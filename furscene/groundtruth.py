@@ -44,6 +44,7 @@ import numpy as np
 
 from . import furmath
 from .imageio import display_from_linear, linear_from_display
+from .lights import cone_factor, scene_lights
 from .noise import noise_texture
 
 __all__ = ["render_sphere_reference", "volume_alpha", "strand_base", "sample_noise", "sphere_frame",
@@ -53,7 +54,6 @@ MODES = ("volume", "report")
 REPORT_LAYERS = 30
 """The report's layer count: its spacing ``L / 30`` is the volume's reference slab ``ds0``."""
 
-_MAX_LIGHTS = 8            # as furscene.variant.MAX_LIGHTS
 _SAMPLES_PER_CHUNK = 1 << 18   # ray samples per vectorised chunk (bounds memory to ~100 MB)
 _REFINE_ITERATIONS = 6     # Illinois steps per shell crossing: from 64 brackets a ray, exact to 1e-7
 _RESIDUAL_TOL = 1e-4       # of L: a strand solved worse than this is unsolved
@@ -264,6 +264,8 @@ class _Setup:
     wind: Optional[dict]
     light_vec: np.ndarray    # (k, 4): xyz direction to light (w=0) or position (w=1)
     light_rad: np.ndarray    # (k, 3)
+    light_spot: np.ndarray   # (k, 4): a spot's axis and cone scale (lights.scene_lights)
+    light_offset: np.ndarray  # (k,): its cone offset
     ambient_light: np.ndarray
     cam_pos: np.ndarray
     noise: Optional[np.ndarray]
@@ -278,23 +280,6 @@ class _Setup:
             self.inverted += int(fur.sum())
             self.unsolved += int((fur & (res > _RESIDUAL_TOL * self.length)).sum())
         return n_w, h
-
-
-def _lights(scene) -> Tuple[np.ndarray, np.ndarray]:
-    """The scene's lights as the fur shader gets them (FurRenderer._lights)."""
-    import pyrender
-
-    vecs, rads = [], []
-    for node in sorted(scene.light_nodes, key=lambda n: (n.name or "", id(n))):
-        pose = scene.get_pose(node)
-        if isinstance(node.light, pyrender.DirectionalLight):
-            dz = pose[:3, 2]
-            vecs.append([*(dz / max(np.linalg.norm(dz), 1e-30)), 0.0])
-        else:  # point and spot lights (a spot's cone is ignored, as in the shader)
-            vecs.append([*pose[:3, 3], 1.0])
-        rads.append(np.asarray(node.light.color, float) * float(node.light.intensity))
-    vecs, rads = vecs[:_MAX_LIGHTS], rads[:_MAX_LIGHTS]
-    return np.asarray(vecs, float).reshape(-1, 4), np.asarray(rads, float).reshape(-1, 3)
 
 
 def _wind(params, pose: np.ndarray, mesh, time: float) -> Optional[dict]:
@@ -349,11 +334,12 @@ def _setup(scene, fur_node, time: float) -> _Setup:
     if det <= 0.0 or np.max(np.abs(rot.T @ rot - np.eye(3))) > 1e-6:
         raise ValueError("ground truth only supports a fur pose of rotation, uniform scale and translation, "
                          f"got a 3x3 part with det {det:.6g} that is not a positive similarity")
-    vec, rad = _lights(scene)
+    lights = scene_lights(scene)
     return _Setup(
         center=(pose @ np.append(mesh.center, 1.0))[:3], radius=mesh.radius * scale,
         length=fur_node.length_object * scale, rot=rot, params=params,
-        wind=_wind(params, pose, mesh, time), light_vec=vec, light_rad=rad,
+        wind=_wind(params, pose, mesh, time), light_vec=lights.vec, light_rad=lights.radiance,
+        light_spot=lights.spot, light_offset=lights.offset,
         ambient_light=np.asarray(scene.ambient_light, float)[:3],
         cam_pos=np.asarray(scene.get_pose(scene.main_camera_node), float)[:3, 3].copy(),
         # the renderer uploads the noise as RGBA16F: sample the same rounded values
@@ -438,7 +424,7 @@ def _shade(su: _Setup, n: np.ndarray, pos: np.ndarray, h: np.ndarray) -> np.ndar
     atten = 1.0 - p.shadow * (1.0 - h)
     v = _unit(su.cam_pos - pos, n)
     c = albedo * (p.ambient + su.ambient_light)
-    for vec, rad in zip(su.light_vec, su.light_rad):
+    for vec, rad, spot, offset in zip(su.light_vec, su.light_rad, su.light_spot, su.light_offset):
         if vec[3] > 0.5:
             l = vec[:3] - pos
             d2 = np.maximum(_dot(l, l), 1e-30)[:, None]
@@ -447,6 +433,7 @@ def _shade(su: _Setup, n: np.ndarray, pos: np.ndarray, h: np.ndarray) -> np.ndar
             l = np.broadcast_to(vec[:3], pos.shape)
             radiance = rad
         l = _unit(l, n)
+        radiance = radiance * cone_factor(spot, offset, l)[:, None]
         ndl = np.maximum(_dot(n, l), 0.0)[:, None]
         hv = _unit(l + v, n)
         spec = np.where(ndl > 0.0, np.maximum(_dot(n, hv), 0.0)[:, None] ** p.shininess, 0.0)

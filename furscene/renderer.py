@@ -26,6 +26,7 @@ from . import _pyrender, furmath
 from .imageio import display_from_linear, linear_from_display
 from .meshdata import MeshData
 from .noise import noise_layout, noise_texture
+from .lights import MAX_LIGHTS, scene_lights
 from .post import BlurPass, default_radius
 from .params import ParameterError
 from .scene import FurNode
@@ -533,26 +534,15 @@ class FurRenderer:
         return tid
 
     @staticmethod
-    def _lights(scene) -> Tuple[int, np.ndarray, np.ndarray]:
-        import pyrender
-
-        vecs, rads = [], []
-        for node in sorted(scene.light_nodes, key=lambda n: (n.name or "", id(n))):
-            light = node.light
-            pose = scene.get_pose(node)
-            if isinstance(light, pyrender.DirectionalLight):
-                d = pose[:3, 2]
-                vecs.append([*(d / max(np.linalg.norm(d), 1e-30)), 0.0])
-            else:  # point and spot lights (a spot's cone is ignored)
-                vecs.append([*pose[:3, 3], 1.0])
-            rads.append(np.asarray(light.color, float) * float(light.intensity))
-        n = min(len(vecs), 8)
-        vec = np.zeros((8, 4), np.float64)  # point-light positions stay float64 until made relative
-        rad = np.zeros((8, 3), np.float32)
-        if n:
-            vec[:n] = np.asarray(vecs[:n])
-            rad[:n] = np.asarray(rads[:n])
-        return n, vec, rad
+    def _lights(scene) -> Tuple[int, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        lights = scene_lights(scene)
+        n = lights.count
+        vec = np.zeros((MAX_LIGHTS, 4), np.float64)  # point-light positions stay float64 until made relative
+        rad = np.zeros((MAX_LIGHTS, 3), np.float32)
+        spot = np.zeros((MAX_LIGHTS, 4), np.float32)
+        offset = np.ones(MAX_LIGHTS, np.float32)
+        vec[:n], rad[:n], spot[:n], offset[:n] = lights.vec, lights.radiance, lights.spot, lights.offset
+        return n, vec, rad, spot, offset
 
     def _begin_frame(self, scene, time: float) -> None:
         self._frame = {"time": float(time), "lights": self._lights(scene),
@@ -736,13 +726,15 @@ class FurRenderer:
 
     def _set_lighting(self, program, params, origin) -> None:
         frame, set_ = self._frame, program.set_uniform
-        n, vec, rad = frame["lights"]
+        n, vec, rad, spot, offset = frame["lights"]
         for i in range(n):
             v = vec[i].copy()
             if v[3] > 0.5:  # a point light's position
                 v[:3] -= origin
             set_(f"u_light_vec[{i}]", v)
             set_(f"u_light_radiance[{i}]", rad[i])
+            set_(f"u_light_spot[{i}]", spot[i])
+            set_(f"u_light_spot_offset[{i}]", float(offset[i]))
         set_("u_ambient_light", frame["ambient"])
         set_("u_cam_pos", frame["cam_pos"] - origin)
         set_("u_base_color", params.base_color)

@@ -9,13 +9,12 @@ from __future__ import annotations
 
 from typing import Dict
 
+from .lights import MAX_LIGHTS  # most scene lights the fur shades with (the first by name)
 from .params import FurParams
 
 __all__ = ["shader_defines", "VERTEX_SHADER", "FIN_VERTEX_SHADER", "FRAGMENT_SHADER", "MAX_LIGHTS",
            "POLYGON_VERTEX_SHADER", "POLYGON_FRAGMENT_SHADER", "MARCH_FRAGMENT_SHADER"]
 
-MAX_LIGHTS = 8
-"""Most scene lights the fur shades with (the nearest by name order beyond that are dropped)."""
 
 VERTEX_SHADER = "fur_shell.vert"
 FIN_VERTEX_SHADER = "fur_fin.vert"

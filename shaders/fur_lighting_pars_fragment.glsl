@@ -12,6 +12,11 @@
 #if FUR_N_LIGHTS > 0
 uniform vec4 u_light_vec[FUR_N_LIGHTS];      // xyz: direction to light (w=0) or position (w=1)
 uniform vec3 u_light_radiance[FUR_N_LIGHTS];
+// a spot's cone as pyrender's: clamp(cos * scale + offset, 0, 1)^2 with
+// cos between its axis (xyz, where it shines) and the direction to the
+// point; scale (w) 0 and offset 1 for other lights
+uniform vec4 u_light_spot[FUR_N_LIGHTS];
+uniform float u_light_spot_offset[FUR_N_LIGHTS];
 #endif
 uniform vec3 u_ambient_light;                  // the scene's ambient light
 uniform vec3 u_cam_pos;
@@ -42,6 +47,9 @@ vec3 fur_shade(vec3 n, vec3 pos, float h, float lean_var)
         l = safe_normalize(l, n);
         // point lights fall off with 1/d^2, as pyrender's do
         vec3 radiance = u_light_radiance[i] / (u_light_vec[i].w > 0.5 ? d2 : 1.0);
+        float cone = clamp(clamp(dot(u_light_spot[i].xyz, -l), 0.0, 1.0) * u_light_spot[i].w
+                           + u_light_spot_offset[i], 0.0, 1.0);
+        radiance *= cone * cone;
         float ndl = max(dot(n, l), 0.0);
         vec3 hv = safe_normalize(l + v, n);
         float spec = ndl > 0.0 ? spec_norm * pow(max(dot(n, hv), 0.0), shininess) : 0.0;

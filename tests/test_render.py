@@ -317,3 +317,38 @@ def test_level_of_detail_draws_fewer_layers_for_a_small_object(gl):
     fur.params = params.replace(lod_error=0.0)
     gl.render(scene)
     assert gl.stats.last_frame_layers == 64      # off: every layer
+
+
+@pytest.mark.parametrize("draw", ["instanced", "march"])
+def test_spot_light_cone_is_pyrender_s(gl, draw):
+    """A spot light lights its cone only, with pyrender's falloff: inside the
+    inner cone as a point light of the same pose and intensity, outside the
+    outer cone not at all (the fur's own ambient term remains)."""
+    w, h = 96, 72
+    gl.resize(w, h)
+    scene, fur = default_scene(uv_sphere(), FurParams(layers=8, draw=draw), w, h)
+    scene.remove_node(next(iter(scene.light_nodes)))
+    cam_pose = scene.get_pose(scene.main_camera_node)
+
+    def render(light):
+        node = scene.add(light, pose=cam_pose)
+        try:
+            return gl.render(scene)[..., :3].mean(axis=2)
+        finally:
+            scene.remove_node(node)
+
+    import math
+
+    point = render(pyrender.PointLight(intensity=30.0))
+    # the camera frames the furry sphere in about 1.3 of its 40 degree field
+    spot = render(pyrender.SpotLight(intensity=30.0, innerConeAngle=math.radians(4.0),
+                                     outerConeAngle=math.radians(6.0)))
+    fur.params = fur.params.replace(diffuse=0.0, specular=0.0)
+    unlit = gl.render(scene)[..., :3].mean(axis=2)
+    cy, cx = h // 2, w // 2
+    centre = (slice(cy - 3, cy + 3), slice(cx - 3, cx + 3))
+    rim = (slice(cy - 3, cy + 3), slice(cx - 24, cx - 16))
+    assert point[centre].mean() > unlit[centre].mean() + 0.1
+    np.testing.assert_allclose(spot[centre], point[centre], atol=2e-3)
+    assert point[rim].mean() > unlit[rim].mean() + 0.05
+    np.testing.assert_allclose(spot[rim], unlit[rim], atol=2e-3)
