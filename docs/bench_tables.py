@@ -20,10 +20,10 @@ def _ok(rows):
 
 
 def _default(r) -> bool:
-    from furscene.params import FurParams
-
+    # the 'layers' group is the benchmark's base configuration: no
+    # silhouette fix, no blur, anti-aliasing on (bench._fp)
     o = r["options"]
-    return o.get("silhouette") == "none" and o.get("blur") == "none" and bool(o.get("aa")) == FurParams().aa
+    return o.get("silhouette") == "none" and o.get("blur") == "none"
 
 
 def header(d) -> str:
@@ -62,7 +62,8 @@ def mesh_table(d, mesh: str, size=(640, 480)) -> str:
         cells[key][r["layers"]] = f"{r['ms_median']:.0f} / {flip:.3f}" if flip is not None else f"{r['ms_median']:.0f}"
     if not cells:
         return ""
-    out = [f"**{mesh}, {size[0]}x{size[1]}, default options**: median ms / FLIP", "",
+    out = [f"**{mesh}, {size[0]}x{size[1]}, base options** (no silhouette fix, no blur, anti-aliasing on; "
+           "naive-pyrender has none of these): median ms / FLIP", "",
            "| method | opacity | " + " | ".join(f"N={n}" for n in LAYERS) + " |",
            "|---|---|" + "---:|" * len(LAYERS)]
     for method in METHODS:
