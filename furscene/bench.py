@@ -452,6 +452,35 @@ class _Blur:
             self._pass = None
 
 
+def _load_mesh(key: str):
+    """A plan's mesh by its key: 'sphere', 'teapot', 'bunny' or 'uv_sphere:SEGMENTS:RINGS'."""
+    from .loading import load_mesh
+    from .primitives import uv_sphere
+
+    if key.startswith("uv_sphere:"):
+        _, s, r = key.split(":")
+        return uv_sphere(1.0, int(s), int(r))
+    return load_mesh(str(BUNNY_PATH) if key == "bunny" else key)
+
+
+def _fill_fur_space(rows: Sequence[dict]) -> None:
+    """Rows of runs from before ``fur_space`` was recorded: derived from the mesh (when it loads)."""
+    from .meshdata import mesh_fur_space
+
+    spaces: Dict[str, Optional[str]] = {}
+    for r in rows:
+        key = r.get("mesh")
+        if "fur_space" in r or not key:
+            continue
+        if key not in spaces:
+            try:
+                spaces[key] = mesh_fur_space(_load_mesh(key))
+            except Exception:  # the bunny absent here: its rows keep the 'uv' default
+                spaces[key] = None
+        if spaces[key] is not None:
+            r["fur_space"] = spaces[key]
+
+
 def _median(xs: Sequence[float]) -> float:
     return float(statistics.median(xs))
 
@@ -492,17 +521,7 @@ class _Runner:
     def mesh(self, key: str):
         m = self.meshes.get(key)
         if m is None:
-            from .loading import load_mesh
-            from .primitives import uv_sphere
-
-            if key.startswith("uv_sphere:"):
-                _, s, r = key.split(":")
-                m = uv_sphere(1.0, int(s), int(r))
-            elif key == "bunny":
-                m = load_mesh(str(BUNNY_PATH))
-            else:
-                m = load_mesh(key)
-            self.meshes[key] = m
+            m = self.meshes[key] = _load_mesh(key)
         return m
 
     # -- references -------------------------------------------------------
@@ -602,8 +621,10 @@ class _Runner:
         mesh = self.mesh(cfg.mesh)
         from .quality import geometry_id
 
+        from .meshdata import mesh_fur_space
+
         row = {"group": cfg.group, "method": cfg.method, "mesh": cfg.mesh, "faces": int(mesh.n_faces),
-               "geometry_id": geometry_id(mesh),
+               "geometry_id": geometry_id(mesh), "fur_space": mesh_fur_space(mesh, cfg.params.fur_space),
                "width": cfg.width, "height": cfg.height, "layers": cfg.params.layers, "options": cfg.options,
                "covered_px": covered_pixels(mesh, cfg.width, cfg.height, cfg.params.length),
                "radius_px": projected_radius_px(mesh, cfg.width, cfg.height, cfg.params.length),
@@ -825,6 +846,7 @@ def finish(out, echo: Optional[Callable[[str], None]] = None) -> dict:
     out = Path(out)
     result = json.loads((out / "bench.json").read_text())
     result.pop("partial", None)
+    _fill_fur_space(result["rows"] + result["scaling"]["rows"] + result["overhead"]["rows"])
     result["scaling"].update(_scaling_fits(result["scaling"]["rows"]))
     result["overhead"]["fits"] = _overhead_fits(result["overhead"]["rows"])
     result["summary"] = summarize(result)

@@ -11,7 +11,7 @@ from functools import cached_property
 
 import numpy as np
 
-__all__ = ["MeshData", "UV_SOURCES"]
+__all__ = ["MeshData", "UV_SOURCES", "mesh_fur_space"]
 
 #: Allowed values of :attr:`MeshData.uv_source`.
 UV_SOURCES = ("mesh", "generated")
@@ -195,3 +195,11 @@ class MeshData:
         return (f"MeshData(name={self.name!r}, n_vertices={self.n_vertices}, "
                 f"n_faces={self.n_faces}, uv_source={self.uv_source!r}, "
                 f"radius={self.radius:.6g})")
+
+
+def mesh_fur_space(mesh: MeshData, fur_space: str = "auto") -> str:
+    """'uv' or 'solid': where the fur function is evaluated for ``mesh`` (``fur_space='auto'``:
+    its own texture coordinates if it has them, else the solid function)."""
+    if fur_space == "auto":
+        return "uv" if mesh.uv_source == "mesh" else "solid"
+    return fur_space

@@ -77,7 +77,8 @@ RADIUS_SIGMA = math.log(2.0)
 """Width (in ln projected radius) of the weights that average curves across sizes."""
 
 TIME_FEATURES = ("const", "pixels", "px", "tris", "px_layers", "tri_layers", "layers",
-                 "aa_px_layers", "fins_tris", "fins_px", "polygon_px", "blur_full", "blur_edges")
+                 "aa_px_layers", "fins_tris", "fins_px", "polygon_px", "blur_full",
+                 "blur_edges")
 """Terms of the cost model, see :func:`time_features`."""
 
 _FURSCENE_METHODS = ("furscene-instanced", "furscene-layers", "furscene-march")
@@ -195,10 +196,17 @@ def time_features(method: str, n_faces: int, covered_px: float, width: int, heig
                   aa: bool = True, silhouette: str = "none", blur: str = "none") -> np.ndarray:
     """The cost model's terms for one frame, (len(TIME_FEATURES),) float64.
 
-    ``march`` draws the outer shell once, so its triangle term does not
-    scale with N (its per-fragment loop does: ``px_layers``); the other
-    methods draw every shell's triangles. The per-layer term ``layers``
+    ``march`` draws the outer shell once, but its per-fragment loop runs
+    N steps (``px_layers``) in every block of fragments llvmpipe shades
+    for a triangle, however few of them the triangle covers, so small
+    triangles cost it N steps each too (``tri_layers``: without it the
+    march's time on the 70k-triangle bunny was predicted 2.5 to 3.4 times
+    too low); the other methods draw every shell's triangles. The per-layer term ``layers``
     is the Python and driver work per draw call of ``draw='layers'``.
+    The solid fur function (meshes without UVs) has no term of its own:
+    the bunny is the only solid mesh the benchmark times, so such a term
+    took on the bunny's small-triangle cost and over-predicted a solid
+    sphere 2.1x (measured 107 ms, predicted 228; without it 72).
     """
     if method not in _FURSCENE_METHODS:
         raise ValueError(f"method must be one of {', '.join(_FURSCENE_METHODS)}, got {method!r}")
@@ -210,7 +218,7 @@ def time_features(method: str, n_faces: int, covered_px: float, width: int, heig
     f = {
         "const": 1.0, "pixels": pixels, "px": px, "tris": tris,
         "px_layers": px * N,
-        "tri_layers": 0.0 if march else tris * N,
+        "tri_layers": tris * N,
         "layers": N if method == "furscene-layers" else 0.0,
         "aa_px_layers": px * N if aa else 0.0,
         "fins_tris": tris if silhouette == "fins" else 0.0,

@@ -21,7 +21,7 @@ from . import _gl_platform  # noqa: F401  (chooses the GL platform before pyrend
 import pyrender
 
 from . import _pyrender  # noqa: F401  (NumPy 2 fix for pyrender.Mesh.bounds)
-from .meshdata import MeshData
+from .meshdata import MeshData, mesh_fur_space
 from .params import FurParams, ParameterError
 
 __all__ = ["FurNode", "FurLayerNode", "add_fur", "default_scene", "frame_camera",
@@ -112,10 +112,7 @@ class FurNode(pyrender.Node):
     @property
     def fur_space(self) -> str:
         """'uv' or 'solid': where the fur function is evaluated for this mesh."""
-        space = self._params.fur_space
-        if space == "auto":
-            return "uv" if self._mesh_data.uv_source == "mesh" else "solid"
-        return space
+        return mesh_fur_space(self._mesh_data, self._params.fur_space)
 
     @property
     def length_object(self) -> float:

@@ -241,3 +241,18 @@ def test_mesh_factors_carry_a_mesh_from_one_size_to_another(sphere):
     # at radius 25 only the sphere was measured: the teapot's factor carries it there
     small = quality.predict_error(curves, INST, 16, 25.0, object_error=True, factor=2.0)
     assert small == pytest.approx(2.0 * quality.predict_error(curves, INST, 16, 25.0, object_error=True))
+
+
+
+def test_time_model_prices_small_triangles_for_the_march():
+    """The march runs its N steps in every fragment block llvmpipe shades
+    for a triangle: the shipped calibration charges it per triangle and
+    layer (before, the 70k-triangle bunny's march was predicted 2.5-3.4x
+    too fast, docs/quality_check.py)."""
+    from furscene.primitives import uv_sphere
+
+    model = quality.default_curves()["time_model"]
+    coarse, fine = uv_sphere(segments=32, rings=16), uv_sphere(segments=400, rings=200)
+    grow = [quality.predict_ms(model, "furscene-march", fine, 320, 240, n) -
+            quality.predict_ms(model, "furscene-march", coarse, 320, 240, n) for n in (8, 64)]
+    assert grow[1] > 2.0 * grow[0] > 0.0, grow
