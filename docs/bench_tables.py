@@ -32,7 +32,7 @@ def header(d) -> str:
     return (f"Measured by `furscene bench` ({d['plan']} plan, {d.get('seconds', 0) / 60:.0f} min) on "
             f"{d['renderer']}, {m['cpu_count']} CPU cores (load average {la(m.get('load_average_start'))} "
             f"at the start, {la(m.get('load_average_end'))} at the end); wind and noise on, msaa off; "
-            f"FLIP = mean FLIP against the converged reference (256 layers, supersample 4, same opacity mode).")
+            f"FLIP = mean FLIP against the converged reference (256 layers, supersample 4, anti-aliasing on, same opacity mode).")
 
 
 def report_table(d) -> str:
