@@ -66,7 +66,7 @@ from .params import FurParams
 __all__ = ["CURVES_FILE", "FORMAT", "TIME_FEATURES", "Choice", "default_curves", "load_curves",
            "projected_radius_px", "covered_pixels", "is_sphere", "geometry_id", "mesh_factor",
            "time_features", "fit_time_model",
-           "predict_ms", "build_curves", "predict_error", "candidates", "choose_config", "choose",
+           "predict_ms", "build_curves", "cross_validated_margin", "predict_error", "candidates", "choose_config", "choose",
            "lod_layers", "config_key"]
 
 CURVES_FILE = "quality_curves.json"
@@ -341,9 +341,36 @@ def build_curves(bench: dict) -> dict:
         })
     timed = [r for r in bench.get("rows", []) + bench.get("scaling", {}).get("rows", [])
              if r.get("error") is None]
-    return {"format": FORMAT, "renderer": bench.get("renderer"), "machine": bench.get("machine"),
-            "time_model": fit_time_model(timed), "mesh_factors": _mesh_factors(curves, geometry),
-            "curves": curves}
+    doc = {"format": FORMAT, "renderer": bench.get("renderer"), "machine": bench.get("machine"),
+           "time_model": fit_time_model(timed), "mesh_factors": _mesh_factors(curves, geometry),
+           "curves": curves}
+    doc["error_margin"] = cross_validated_margin(doc)
+    return doc
+
+
+def cross_validated_margin(curves: dict, quantile: float = 0.9) -> dict:
+    """How far measured error runs above the prediction at a size it was not calibrated at.
+
+    Each curve (one configuration, mesh and size) is predicted from the
+    others alone (its own mesh's factor kept, its size left out) at every
+    N it measured; the ``quantile`` of measured / predicted over all those
+    points is the margin :func:`choose_config` divides an error target by,
+    so a target is met that often on a scene of another size.
+    """
+    ratios = []
+    all_curves = curves["curves"]
+    for i, c in enumerate(all_curves):
+        others = dict(curves, curves=[o for j, o in enumerate(all_curves) if j != i])
+        f = (curves.get("mesh_factors") or {}).get(c["mesh"], {}).get("factor", 1.0)
+        for n, v in zip(c["layers"], c["object_error"]):
+            pred = predict_error(others, c["key"], n, c["radius_px"], object_error=True, factor=f)
+            if pred is not None and pred > 0 and v > 0:
+                ratios.append(v / pred)
+    if not ratios:
+        return {"factor": 1.0, "quantile": quantile, "points": 0}
+    r = np.asarray(ratios)
+    return {"factor": float(max(1.0, np.quantile(r, quantile))), "quantile": quantile, "points": int(r.size),
+            "median_ratio": float(np.median(r)), "max_ratio": float(r.max())}
 
 
 def _mesh_factors(curves: List[dict], geometry: Dict[str, Optional[str]]) -> Dict[str, dict]:
@@ -516,10 +543,15 @@ def candidates(params: FurParams, mesh: MeshData, width: int, height: int, curve
 
 def choose_config(params: FurParams, mesh: MeshData, width: int, height: int,
                   target_error: Optional[float] = None, budget_ms: Optional[float] = None,
-                  curves: Optional[dict] = None, blur: str = "none") -> Choice:
+                  curves: Optional[dict] = None, blur: str = "none", margin: Optional[float] = None) -> Choice:
     """The fastest configuration under ``target_error``, or the most accurate within ``budget_ms``.
 
-    With both given, the target wins among those within the budget.
+    With both given, the target wins among those within the budget. A
+    configuration is under the target when its predicted error times
+    ``margin`` is; ``margin=None`` takes the calibration's cross-validated
+    margin (:func:`cross_validated_margin`: measured error at a size left
+    out of the calibration stays under the prediction times this in 90 %
+    of the points), 1 trusts the prediction as it is.
 
     Raises
     ------
@@ -533,7 +565,12 @@ def choose_config(params: FurParams, mesh: MeshData, width: int, height: int,
         if v is not None and (isinstance(v, bool) or not isinstance(v, (int, float))
                               or not math.isfinite(v) or v <= 0):
             raise ValueError(f"{name} must be a finite number > 0, got {v!r}")
+    if margin is not None and (isinstance(margin, bool) or not isinstance(margin, (int, float))
+                               or not math.isfinite(margin) or margin < 1.0):
+        raise ValueError(f"margin must be a finite number >= 1, got {margin!r}")
     cands = candidates(params, mesh, width, height, curves, blur)
+    if margin is None:
+        margin = float(((curves or default_curves()).get("error_margin") or {}).get("factor", 1.0))
     if not cands:
         raise ValueError(f"no calibrated configuration for opacity={params.opacity!r} and blur={blur!r} "
                          "in the quality curves")
@@ -545,20 +582,22 @@ def choose_config(params: FurParams, mesh: MeshData, width: int, height: int,
                              f"calibrated one is predicted at {best.predicted_ms:.1f} ms")
         cands = fits
     if target_error is not None:
-        under = [c for c in cands if c.predicted_error <= target_error]
+        under = [c for c in cands if c.predicted_error * margin <= target_error]
         if not under:
             best = min(cands, key=lambda c: c.predicted_error)
             within = f" within {budget_ms:g} ms" if budget_ms is not None else ""
             raise ValueError(f"no configuration{within} reaches FLIP {target_error:g} at {width}x{height}: "
-                             f"the most accurate is predicted at {best.predicted_error:.4f}")
+                             f"the most accurate is predicted at {best.predicted_error:.4f}"
+                             + (f" (x {margin:.2f} margin)" if margin > 1.0 else ""))
         return min(under, key=lambda c: (c.predicted_ms, c.predicted_error))
     return min(cands, key=lambda c: (c.predicted_error, c.predicted_ms))
 
 
 def choose(params: FurParams, mesh: MeshData, width: int, height: int, target_error: Optional[float] = None,
-           budget_ms: Optional[float] = None, curves: Optional[dict] = None, blur: str = "none") -> FurParams:
+           budget_ms: Optional[float] = None, curves: Optional[dict] = None, blur: str = "none",
+           margin: Optional[float] = None) -> FurParams:
     """:func:`choose_config`'s parameters (draw, layers, aa and silhouette set; the rest kept)."""
-    return choose_config(params, mesh, width, height, target_error, budget_ms, curves, blur).params
+    return choose_config(params, mesh, width, height, target_error, budget_ms, curves, blur, margin).params
 
 
 def lod_layers(projected_radius_px: float, target_error: float, curves: Optional[dict] = None, *,

@@ -256,3 +256,33 @@ def test_time_model_prices_small_triangles_for_the_march():
     grow = [quality.predict_ms(model, "furscene-march", fine, 320, 240, n) -
             quality.predict_ms(model, "furscene-march", coarse, 320, 240, n) for n in (8, 64)]
     assert grow[1] > 2.0 * grow[0] > 0.0, grow
+
+
+def test_error_margin_is_cross_validated_and_applied(sphere):
+    """The margin is the measured/predicted ratio at a size left out of the
+    calibration; choose_config divides the target by it."""
+    Ns = (4, 8, 16)
+    # one configuration at two sizes whose object errors differ by 1.25x:
+    # each predicts the other off by 1.25 (one way) or 0.8 (the other)
+    curves = synthetic()
+    curves["curves"] = [_curve(INST, 100.0, Ns, (0.40, 0.30, 0.20)),
+                        _curve(INST, 200.0, Ns, (0.50, 0.375, 0.25))]
+    m = quality.cross_validated_margin(curves, quantile=0.9)
+    assert m["points"] == 6
+    assert m["factor"] == pytest.approx(1.25, rel=1e-9)
+    curves["error_margin"] = m
+    params = FurParams(opacity="volume")
+    # predictions mix both curves by projected size
+    pred = {c.params.layers: c.predicted_error for c in quality.candidates(params, sphere, W, H, curves)}
+    target = 0.5 * (pred[8] + pred[4])                  # N=8 qualifies on the prediction alone
+    assert quality.choose(params, sphere, W, H, target_error=target, curves=curves, margin=1.0).layers == 8
+    assert quality.choose(params, sphere, W, H, target_error=target, curves=curves).layers == 16
+    with pytest.raises(ValueError, match=r"x 1\.25 margin"):
+        quality.choose(params, sphere, W, H, target_error=0.9 * pred[16] * 1.25, curves=curves)
+    with pytest.raises(ValueError, match="margin must be a finite number >= 1, got 0.5"):
+        quality.choose(params, sphere, W, H, target_error=0.3, curves=curves, margin=0.5)
+
+
+def test_shipped_margin_is_measured():
+    m = quality.default_curves()["error_margin"]
+    assert m["points"] > 100 and 1.0 <= m["factor"] < 2.0 and 0.8 < m["median_ratio"] < 1.25
