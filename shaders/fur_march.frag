@@ -15,8 +15,9 @@
 // shell height where a shell renderer's front face would be, and a ray
 // that passes above a height (near the outline) stops there, as shells do.
 // Drift in the tangent plane maps to uv through the screen derivatives.
-// The wind's sideways bend is followed per sample (each height's strand
-// base shifts by the bend's offset there); its vertical compression is not. Defines as fur_shell.frag, plus
+// The wind's bend is followed per sample: each height's strand base shifts
+// by the bend's sideways offset there, and the heights sit lower along the
+// normal as the bent strand keeps its length. Defines as fur_shell.frag, plus
 // FUR_VOLUME (opacity corrected for the path length).
 
 #include "fur_common.glsl"
@@ -48,6 +49,12 @@ uniform float u_march_min_cos;
 
 out vec4 frag_color;
 
+// height along the normal of a bent strand at height h, in fur lengths (as strand_offset)
+float wind_up(float theta, float h)
+{
+    return theta < 1e-4 ? h : sin(theta * h) / theta;
+}
+
 // sideways offset of a bent strand at height h, in fur lengths (as strand_offset)
 float wind_side(float theta, float h)
 {
@@ -72,6 +79,7 @@ void main()
     vec3 q0 = (v_obj_pos - u_obj_center) / max(u_obj_radius, 1e-30);
     // object-space drift per unit of ray length, in bounding radii
     vec3 dq = mat3(u_model_inv) * d_dir / max(u_obj_radius, 1e-30);   // per unit of lateral drift
+    vec3 dq_w = mat3(u_model_inv) * v_bend.xyz / max(u_obj_radius, 1e-30);   // per unit along the wind
     float a_ = f / FUR_PI;
   #ifdef FUR_AA
     float aa = fur_aa_weight(a_ * max(length(dFdx(q0)), length(dFdy(q0))));
@@ -96,9 +104,6 @@ void main()
 #endif
 
     float N = float(u_layers);
-    float dz = u_length / N;                    // spacing of the shell heights
-    float step_len = dz / cos_v;                // ray length between two heights
-    float top = v_h * N;                        // index of the outermost shell
 #ifdef FUR_AA
     float shift = u_length * sqrt(max(1.0 - cos_v * cos_v, 0.0)) / cos_v;
   #ifdef FUR_SOLID
@@ -125,26 +130,52 @@ void main()
     float kappa = v_curvature;
     bool curved = kappa * u_length > 1e-3;
     float Rc = curved ? 1.0 / kappa : 0.0;
-    float R1 = Rc + v_h * u_length;
+#ifdef FUR_WIND
+    // the wind bends strands at constant length: each shell height sits
+    // lower along the normal and shifted along the wind (strand_offset's
+    // along_n and along_w); sin and cos of theta h are stepped down one
+    // layer per sample by a rotation instead of evaluated
+    float theta = v_bend.w;                     // the strand's tip angle
+    bool bent = theta >= 1e-4;
+    float z_top = wind_up(theta, v_h), side_top = wind_side(theta, v_h);
+    float h_first = float(u_layers - 1) / N;
+    float sk = sin(theta * h_first), ck = cos(theta * h_first);
+    float s_step = sin(theta / N), c_step = cos(theta / N);
+#else
+    float z_top = v_h;
+#endif
+    float R1 = Rc + z_top * u_length;
     float c_true = max(-dot(d, n), 0.0);
     float b = R1 * c_true;
     for (int k = u_layers - 1; k >= 1; --k) {
         float h = float(k) / N;
+#ifdef FUR_WIND
+        float z = bent ? sk / theta : h;        // = wind_up(theta, h)
+        float side = bent ? (1.0 - ck) / theta : 0.5 * theta * h * h;   // = wind_side(theta, h)
+        float s_next = sk * c_step - ck * s_step;
+        ck = ck * c_step + sk * s_step;
+        sk = s_next;
+#else
+        float z = h;
+#endif
         float t;
         if (curved) {
-            // |p0 + t d - centre| = Rc + h L, nearest root (the front crossing)
-            float rk = Rc + h * u_length;
+            // |p0 + t d - centre| = Rc + z L, nearest root (the front crossing)
+            float rk = Rc + z * u_length;
             float disc = b * b - (R1 * R1 - rk * rk);
             if (disc < 0.0) break;              // the ray passes above this height
             t = b - sqrt(disc);
         } else {
-            t = (top - float(k)) * step_len;    // ray length from the outer shell
+            t = (z_top - z) * u_length / cos_v; // ray length from the outer shell
         }
         // lateral drift over the surface, measured on the outer shell: the
         // arc the ray's point sweeps around the local sphere's centre
         float lateral = curved ? R1 * atan(t * tan_len, max(R1 - t * c_true, 1e-30)) : t * tan_len;
 #ifdef FUR_SOLID
         vec3 q = q0 + dq * lateral;
+  #ifdef FUR_WIND
+        q += dq_w * (u_length * (side_top - side));   // as the UV case's bend
+  #endif
         float f_s = f;                          // the local frequency
   #ifdef FUR_NOISE
         // the jitter where the ray crosses this height (as the UV case)
@@ -160,7 +191,7 @@ void main()
         // the sample at height h lies on a strand bent by the wind: its base
         // is where the outer shell's strand base is, moved by the difference
         // of the two heights' sideways offsets
-        drift += dst_w * (u_length * (wind_side(v_bend.w, v_h) - wind_side(v_bend.w, h)));
+        drift += dst_w * (u_length * (side_top - side));
   #endif
         vec2 st = st0 + drift;
         float f_s = f;                          // the local frequency

@@ -230,7 +230,8 @@ def test_march_matches_the_shells_it_replaces(gl):
 def test_march_is_faithful_to_the_same_shells(gl, opacity):
     """The march with the defaults (noise and wind on) against instanced
     shells of the same count, directly. Measured at 160x120: FLIP 0.030
-    (report) and 0.033 (volume); with the noise jitter linearised about the
+    (report) and 0.033 (volume) (0.027 / 0.030 once the wind's bent heights
+    were followed too); with the noise jitter linearised about the
     ray's entry 0.051 / 0.054, and with the jitter fetched per sample but
     shaded at the entry point's normal and depth 0.045 / 0.046. The bound
     sits between, so either of those fails it."""
@@ -243,6 +244,22 @@ def test_march_is_faithful_to_the_same_shells(gl, opacity):
     fur.params = fur.params.replace(draw="march")
     march = gl.render(scene)
     assert flip_error(shells, march)[0] < 0.038
+
+
+def test_march_follows_a_strong_wind_s_bend(gl):
+    """In a strong wind the shells sit lower and shifted along the wind;
+    the march walks the same bent heights. Measured at 160x120, wind
+    strength 2, t = 0.5, FLIP against the same 30 shells: 0.032; with the
+    heights left unbent (only the sideways shift followed) 0.054."""
+    from furscene.metrics import flip_error
+
+    w, h = 160, 120
+    gl.resize(w, h)
+    scene, fur = default_scene(uv_sphere(), FurParams(layers=30, wind_strength=2.0), w, h)
+    shells = gl.render(scene, 0.5)
+    fur.params = fur.params.replace(draw="march")
+    march = gl.render(scene, 0.5)
+    assert flip_error(shells, march)[0] < 0.043
 
 
 def test_volume_opacity_converges_and_equals_report_at_30_head_on(gl):
