@@ -16,7 +16,8 @@ Two predictions come out of it, for a mesh framed by
   llvmpipe does: a constant, the image's pixels (clear, resolve), the
   object's covered pixels (skin) and triangles, covered pixels x N (shell
   fragments, or march steps per fragment) and triangles x N (shell
-  vertices), with N-scaled terms for anti-aliasing and per-pixel or
+  vertices, or the march's steps in each triangle's partly covered fragment
+  blocks), with N-scaled terms for anti-aliasing and per-pixel or
   per-triangle terms for fins, the polygon and the two blurs. The covered
   pixels are estimated without rendering (:func:`covered_pixels`: the outer
   shell's surface sampled and projected by the default camera).
