@@ -129,7 +129,8 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--background", type=_color, default=None, metavar="R,G,B",
                    help="opaque background colour (default: transparent)")
     r.add_argument("--target-error", type=_finite, default=None, metavar="E",
-                   help="pick the fastest calibrated configuration whose predicted FLIP stays under E")
+                   help="pick the fastest calibrated configuration whose predicted FLIP, times the "
+                        "calibration's cross-validated margin, stays under E")
     r.add_argument("--budget-ms", type=_finite, default=None, metavar="T",
                    help="pick the lowest-error calibrated configuration predicted to fit in T ms")
     add_fur_options(r)
