@@ -13,6 +13,7 @@ difference). Geometry and noise are uploaded once per mesh and per
 """
 from __future__ import annotations
 
+import contextlib
 import math
 from dataclasses import dataclass
 from typing import Dict, List, Optional, Tuple
@@ -308,6 +309,15 @@ class FurRenderer:
         self.renderer_name = GL.glGetString(GL.GL_RENDERER).decode(errors="replace")
 
     # -- public ---------------------------------------------------------
+    @contextlib.contextmanager
+    def layer_only(self, layer: int):
+        """Diagnostic: within the block draw just shell ``layer`` (see :attr:`only_layer`), then restore."""
+        previous, self.only_layer = self.only_layer, int(layer)
+        try:
+            yield self
+        finally:
+            self.only_layer = previous
+
     @property
     def blur(self) -> str:
         """The blur pass: 'none' (not run at all), 'full' or 'edges'."""

@@ -101,6 +101,11 @@ def _load(name):
     return lambda i, o: load_mesh(i / name)
 
 
+def _file_case(case_id, name, words):
+    """A mesh file that must be refused, from the CLI and from load_mesh, naming the file."""
+    return Case(case_id, _mesh(name), words, name, _load(name))
+
+
 def _params(**kw):
     return lambda i, o: FurParams(**kw)
 
@@ -115,31 +120,24 @@ def _check_size(w, h):
 
 CASES = [
     # ---- the mesh
-    Case("missing-file", _mesh("nope.obj"), "file not found", "nope.obj", _load("nope.obj")),
-    Case("directory", _mesh("a-folder.obj"), "is a directory", "a-folder.obj", _load("a-folder.obj")),
-    Case("empty-file", _mesh("empty.obj"), "file is empty", "empty.obj", _load("empty.obj")),
-    Case("truncated-obj", _mesh("vertices-only.obj"), "no faces", "vertices-only.obj",
-         _load("vertices-only.obj")),
-    Case("corrupt-obj", _mesh("garbage.obj"), "no geometry found", "garbage.obj", _load("garbage.obj")),
-    Case("obj-index-out-of-range", _mesh("bad-index.obj"), "not a valid OBJ file.*index 8", "bad-index.obj",
-         _load("bad-index.obj")),
-    Case("obj-only-degenerate", _mesh("flat.obj"), r"no faces \(after removing 1 degenerate\)", "flat.obj",
-         _load("flat.obj")),
-    Case("obj-nan-vertex", _mesh("nan.obj"), "not finite", "nan.obj", _load("nan.obj")),
-    Case("truncated-ply", _mesh("truncated.ply"), "not a valid PLY file", "truncated.ply",
-         _load("truncated.ply")),
-    Case("corrupt-ply", _mesh("corrupt.ply"), "not a valid PLY file", "corrupt.ply", _load("corrupt.ply")),
-    Case("point-cloud", _mesh("points.ply"), "10 points and no faces", "points.ply", _load("points.ply")),
-    Case("truncated-stl", _mesh("truncated.stl"), "no geometry found.*STL", "truncated.stl",
-         _load("truncated.stl")),
-    Case("corrupt-glb", _mesh("corrupt.glb"), "not a valid GLB file", "corrupt.glb", _load("corrupt.glb")),
-    Case("truncated-glb", _mesh("truncated.glb"), "not a valid GLB file", "truncated.glb",
-         _load("truncated.glb")),
-    Case("broken-gltf-json", _mesh("broken.gltf"), "not valid glTF JSON", "broken.gltf", _load("broken.gltf")),
-    Case("wrong-extension", _mesh("really-ply.obj"), "not an OBJ file", "really-ply.obj",
-         _load("really-ply.obj")),
+    _file_case("missing-file", "nope.obj", "file not found"),
+    _file_case("directory", "a-folder.obj", "is a directory"),
+    _file_case("empty-file", "empty.obj", "file is empty"),
+    _file_case("truncated-obj", "vertices-only.obj", "no faces"),
+    _file_case("corrupt-obj", "garbage.obj", "no geometry found"),
+    _file_case("obj-index-out-of-range", "bad-index.obj", "not a valid OBJ file.*index 8"),
+    _file_case("obj-only-degenerate", "flat.obj", r"no faces \(after removing 1 degenerate\)"),
+    _file_case("obj-nan-vertex", "nan.obj", "not finite"),
+    _file_case("truncated-ply", "truncated.ply", "not a valid PLY file"),
+    _file_case("corrupt-ply", "corrupt.ply", "not a valid PLY file"),
+    _file_case("point-cloud", "points.ply", "10 points and no faces"),
+    _file_case("truncated-stl", "truncated.stl", "no geometry found.*STL"),
+    _file_case("corrupt-glb", "corrupt.glb", "not a valid GLB file"),
+    _file_case("truncated-glb", "truncated.glb", "not a valid GLB file"),
+    _file_case("broken-gltf-json", "broken.gltf", "not valid glTF JSON"),
+    _file_case("wrong-extension", "really-ply.obj", "not an OBJ file"),
     Case("unsupported-extension", _mesh("mesh.txt"), r"unsupported format '\.txt'", ".txt", _load("mesh.txt")),
-    Case("no-extension", _mesh("no-extension"), "no file extension", "no-extension", _load("no-extension")),
+    _file_case("no-extension", "no-extension", "no file extension"),
     Case("over-face-limit", _mesh("good.obj"), "over the limit of 10 .*FURSCENE_MAX_FACES", "80 faces",
          _load("good.obj"), env={"FURSCENE_MAX_FACES": "10"}),
     Case("bad-face-limit-variable", _mesh("good.obj"), "FURSCENE_MAX_FACES must be an integer", "'lots'",

@@ -51,11 +51,8 @@ def test_shell_alpha_matches_formula(gl, layer):
     params = FurParams(layers=N, frequency=f, noise=False, wind=False, length=0.01, aa=False)
     scene, _ = ortho_plane_scene(params)
     gl.resize(size, size)
-    gl.only_layer = layer
-    try:
+    with gl.layer_only(layer):
         img = gl.render(scene)
-    finally:
-        gl.only_layer = None
     s = (np.arange(size) + 0.5) / size
     t = 1.0 - (np.arange(size) + 0.5) / size   # top row first
     S, T = np.meshgrid(s, t)
@@ -280,12 +277,11 @@ def test_volume_opacity_converges_and_equals_report_at_30_head_on(gl):
     N, k, size = 20, 7, 64
     params = FurParams(layers=N, frequency=40.0, noise=False, wind=False, length=0.01, aa=False)
     gl.resize(size, size)
-    gl.only_layer = k
     plane, fur = ortho_plane_scene(params)
-    report = gl.render(plane)
-    fur.params = params.replace(opacity="volume")
-    volume = gl.render(plane)
-    gl.only_layer = None
+    with gl.layer_only(k):
+        report = gl.render(plane)
+        fur.params = params.replace(opacity="volume")
+        volume = gl.render(plane)
     c = (np.arange(size) + 0.5) / size
     S, T = np.meshgrid(c, 1.0 - c)
     z = fur.length_object * k / N

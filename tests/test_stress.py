@@ -567,11 +567,8 @@ def _ortho_plane(params, size, light_from=(0.0, 0.0, 1.0)):
 def _layer_alpha(gl, params, layer, size=64):
     gl.resize(size, size)
     scene, _ = _ortho_plane(params, size)
-    gl.only_layer = layer
-    try:
+    with gl.layer_only(layer):
         img = gl.render(scene)
-    finally:
-        gl.only_layer = None
     _STATS["cases"] += 1
     s = (np.arange(size) + 0.5) / size
     S, T = np.meshgrid(s, 1.0 - s)  # top row first
@@ -738,11 +735,8 @@ def test_trap_zero_derivative_constant_uvs(gl, tilt_mode):
     scene.add(pyrender.OrthographicCamera(xmag=0.5, ymag=0.5, znear=0.01, zfar=10.0),
               pose=look_at((0.0, 0.0, 2.0), (0.0, 0.0, 0.0)))
     scene.add(pyrender.DirectionalLight(intensity=3.0), pose=look_at((0, 0, 1), (0, 0, 0)))
-    gl.only_layer = layer
-    try:
+    with gl.layer_only(layer):
         img = gl.render(scene)
-    finally:
-        gl.only_layer = None
     _STATS["cases"] += 1
     x, _ = furmath.fur_value_uv(s0, s0, f)
     expected = float(furmath.fur_alpha(x, layer / N, params.softness))
