@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 import furscene
-from furscene.scene import default_scene
+from furscene.render.scene import default_scene
 
 DOCS = Path(__file__).resolve().parent
 W, H = 1280, 960

@@ -14,8 +14,8 @@ from pathlib import Path
 import numpy as np
 
 import furscene
-from furscene.metrics import flip_error, rmse
-from furscene.scene import default_scene
+from furscene.eval.metrics import flip_error, rmse
+from furscene.render.scene import default_scene
 
 DOCS = Path(__file__).resolve().parent
 quick = "--quick" in sys.argv

@@ -17,9 +17,9 @@ from pathlib import Path
 import numpy as np
 
 import furscene
-from furscene.evaluate import errors, silhouette_band
-from furscene.renderer import OffscreenRenderer, timed_frames
-from furscene.scene import default_scene
+from furscene.eval.evaluate import errors, silhouette_band
+from furscene.render.renderer import OffscreenRenderer, timed_frames
+from furscene.render.scene import default_scene
 
 SHARED = Path(__file__).resolve().parents[2] / "shared" / "meshes"
 

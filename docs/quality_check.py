@@ -5,7 +5,7 @@
 For the teapot and the bunny (the bunny from ../shared/meshes, skipped when
 absent) at 320x240 and 960x720 (the curves in assets/ were measured at
 640x480, 160x120 and 80x60), for several error targets and time budgets:
-the configuration :func:`furscene.quality.choose_config` picks is rendered,
+the configuration :func:`furscene.eval.quality.choose_config` picks is rendered,
 its FLIP measured against that scene's converged reference (256 layers,
 supersample 4, same opacity mode) and its frame time measured (median of 5
 frames, wind animating), beside the predictions. Prints a table and writes
@@ -22,11 +22,11 @@ from pathlib import Path
 import numpy as np
 
 import furscene
-from furscene import quality
-from furscene.metrics import flip_error
-from furscene.params import FurParams
-from furscene.renderer import timed_frames
-from furscene.scene import default_scene
+from furscene.eval import quality
+from furscene.eval.metrics import flip_error
+from furscene.fur.params import FurParams
+from furscene.render.renderer import timed_frames
+from furscene.render.scene import default_scene
 
 SHARED = Path(__file__).resolve().parents[2] / "shared" / "meshes"
 TARGETS = (0.03, 0.05, 0.08)

@@ -12,7 +12,7 @@ import pyrender
 import trimesh
 
 import furscene
-from furscene.scene import add_fur, look_at
+from furscene.render.scene import add_fur, look_at
 
 out = sys.argv[1] if len(sys.argv) > 1 else "scene.png"
 W, H = 640, 480

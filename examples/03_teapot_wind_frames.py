@@ -7,7 +7,7 @@ OUT_PATTERN holds a %d-style frame number (default wind_%03d.png).
 import sys
 
 import furscene
-from furscene.imageio import frame_paths
+from furscene.io.imageio import frame_paths
 
 pattern = sys.argv[1] if len(sys.argv) > 1 else "wind_%03d.png"
 frames = int(sys.argv[2]) if len(sys.argv) > 2 else 30

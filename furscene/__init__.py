@@ -10,21 +10,21 @@ Headless use::
     furscene.write_image("teapot.png", image)
 
 Importing furscene does not import OpenGL: the GL platform is chosen (EGL
-for headless rendering, see :mod:`furscene._gl_platform`) when the first
+for headless rendering, see :mod:`furscene.render._gl_platform`) when the first
 GL-using name below is touched.
 """
 from ._version import __version__
-from .params import FurParams, ParameterError
+from .fur.params import FurParams, ParameterError
 
 __all__ = ["__version__", "FurParams", "ParameterError", "load_mesh", "MeshData", "MeshLoadError",
            "FurNode", "add_fur", "default_scene", "FurRenderer", "OffscreenRenderer",
            "write_image", "read_image"]
 
 _LAZY = {
-    "load_mesh": "loading", "MeshLoadError": "loading", "MeshData": "meshdata",
-    "FurNode": "scene", "add_fur": "scene", "default_scene": "scene",
-    "FurRenderer": "renderer", "OffscreenRenderer": "renderer",
-    "write_image": "imageio", "read_image": "imageio",
+    "load_mesh": "geometry.loading", "MeshLoadError": "geometry.loading", "MeshData": "geometry.meshdata",
+    "FurNode": "render.scene", "add_fur": "render.scene", "default_scene": "render.scene",
+    "FurRenderer": "render.renderer", "OffscreenRenderer": "render.renderer",
+    "write_image": "io.imageio", "read_image": "io.imageio",
 }
 
 

@@ -8,7 +8,7 @@ import pytest
 
 os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
 
-import furscene._gl_platform  # noqa: E402,F401  (EGL before OpenGL loads)
+import furscene.render._gl_platform  # noqa: E402,F401  (EGL before OpenGL loads)
 
 SHARED_MESHES = Path(os.environ.get("FURSCENE_SHARED_MESHES",
                                     Path(__file__).resolve().parents[2] / "shared" / "meshes"))
@@ -24,7 +24,7 @@ def shared_mesh(name: str) -> Path:
 
 @pytest.fixture(scope="session")
 def _gl_session():
-    from furscene.renderer import OffscreenRenderer
+    from furscene.render.renderer import OffscreenRenderer
 
     r = OffscreenRenderer(64, 48, msaa=0, color_format="rgba32f")
     yield r

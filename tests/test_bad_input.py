@@ -1,6 +1,6 @@
 """Bad input: every way a user can get it wrong gets one clear line, and nothing is lost.
 
-On the command line (``furscene.cli.main`` in-process, and a few real
+On the command line (``furscene.app.cli.main`` in-process, and a few real
 subprocesses to prove there is no traceback): exit code 2, exactly one line
 ``furscene: error: ...`` on stderr that names the problem and the offending
 value, nothing on stdout, no file left in the output folder (temporary files
@@ -22,10 +22,10 @@ import numpy as np
 import pytest
 import trimesh
 
-from furscene.cli import main
-from furscene.imageio import check_output_path, read_image, write_image
-from furscene.loading import MeshLoadError, load_mesh
-from furscene.params import FurParams, ParameterError
+from furscene.app.cli import main
+from furscene.io.imageio import check_output_path, read_image, write_image
+from furscene.geometry.loading import MeshLoadError, load_mesh
+from furscene.fur.params import FurParams, ParameterError
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -112,7 +112,7 @@ def _params(**kw):
 
 def _check_size(w, h):
     def call(i, o):
-        from furscene.renderer import check_size
+        from furscene.render.renderer import check_size
 
         check_size(w, h)
     return call
@@ -212,8 +212,8 @@ _CLI_DEFECT_REASONS = {
 
 
 def _render_api(**kw):
-    from furscene.renderer import OffscreenRenderer
-    from furscene.scene import default_scene
+    from furscene.render.renderer import OffscreenRenderer
+    from furscene.render.scene import default_scene
 
     with OffscreenRenderer(16, 12, msaa=0) as r:
         scene, _ = default_scene(load_mesh("sphere"), FurParams(layers=2), 16, 12)
@@ -221,7 +221,7 @@ def _render_api(**kw):
 
 
 def _fur_renderer(**kw):
-    from furscene.renderer import FurRenderer
+    from furscene.render.renderer import FurRenderer
 
     FurRenderer(16, 12, **kw)  # validates before touching GL
 
@@ -338,7 +338,7 @@ API_CASES = [
 
 
 def _fur_node(mesh):
-    from furscene.scene import FurNode
+    from furscene.render.scene import FurNode
 
     FurNode(mesh)
 
@@ -359,7 +359,7 @@ def test_python_api_bad_input(call, kind, words, value):
 # ---------------------------------------------------- real subprocesses
 def _furscene(*args, env=None):
     env = {**os.environ, "PYTHONPATH": str(ROOT), **(env or {})}
-    return subprocess.run([sys.executable, "-m", "furscene.cli", *map(str, args)], env=env,
+    return subprocess.run([sys.executable, "-m", "furscene.app.cli", *map(str, args)], env=env,
                           capture_output=True, text=True, timeout=120, check=False)
 
 
@@ -410,9 +410,9 @@ def test_write_failing_halfway_leaves_the_old_file_and_no_temporary(folders, cap
 
         monkeypatch.setattr(PIL.Image.Image, "save", lambda self, f, **kw: half_then_fail(f))
     else:
-        import furscene.imageio
+        import furscene.io.imageio
 
-        monkeypatch.setattr(furscene.imageio.np, "save", lambda f, a, **kw: half_then_fail(f))
+        monkeypatch.setattr(furscene.io.imageio.np, "save", lambda f, a, **kw: half_then_fail(f))
     rc = main(["render", "sphere", "-o", str(target), "--size", "32x24", "--layers", "2"])
     err = capsys.readouterr().err
     assert rc == 2 and err.count("\n") == 1 and "No space left on device" in err, err
@@ -421,11 +421,11 @@ def test_write_failing_halfway_leaves_the_old_file_and_no_temporary(folders, cap
 
 
 _EGL_CHECK = """
-import furscene._gl_platform
-from furscene.loading import load_mesh
-from furscene.params import ParameterError
-from furscene.renderer import OffscreenRenderer
-from furscene.scene import default_scene
+import furscene.render._gl_platform
+from furscene.geometry.loading import load_mesh
+from furscene.fur.params import ParameterError
+from furscene.render.renderer import OffscreenRenderer
+from furscene.render.scene import default_scene
 gl = OffscreenRenderer(32, 24, msaa=0)
 scene, _ = default_scene(load_mesh("sphere"), None, 32, 24)
 gl.render(scene)

@@ -1,4 +1,4 @@
-"""The naive pyrender baseline (furscene.baseline, method 'naive-pyrender').
+"""The naive pyrender baseline (furscene.eval.baseline, method 'naive-pyrender').
 
 - the scene is what the naive user builds: N blended nodes (or one node
   with N primitives), offset by k/N L, each texture the fur formula;
@@ -12,13 +12,13 @@ import numpy as np
 import pyrender
 import pytest
 
-from furscene import furmath
-from furscene.baseline import (METHOD, NaiveRenderer, bake_layer_texture, build_naive_scene,
+from furscene.fur import furmath
+from furscene.eval.baseline import (METHOD, NaiveRenderer, bake_layer_texture, build_naive_scene,
                                render_naive)
-from furscene.groundtruth import render_sphere_reference
-from furscene.params import FurParams, ParameterError
-from furscene.primitives import uv_sphere
-from furscene.scene import default_scene
+from furscene.eval.groundtruth import render_sphere_reference
+from furscene.fur.params import FurParams, ParameterError
+from furscene.geometry.primitives import uv_sphere
+from furscene.render.scene import default_scene
 
 W, H = 96, 72
 

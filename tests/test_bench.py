@@ -1,4 +1,4 @@
-"""The benchmark's machinery (furscene.bench), on a tiny plan.
+"""The benchmark's machinery (furscene.eval.bench), on a tiny plan.
 
 Two configurations at 64x48 with cheap references (16 layers x ss2, the
 ground truth with 32 steps), two scaling and two overhead rows: the
@@ -11,7 +11,11 @@ import json
 
 import pytest
 
-from furscene import bench, cli, quality
+from furscene.eval import bench
+
+from furscene.app import cli
+
+from furscene.eval import quality
 
 ROW_KEYS = {"group", "method", "mesh", "faces", "width", "height", "layers", "options", "covered_px",
             "radius_px", "ms", "ms_median", "ms_min", "fps", "draw_calls", "flip", "rmse", "reference", "error"}
@@ -67,8 +71,8 @@ def test_bench_curves_are_a_calibration_choose_can_use(tiny, gl):
     keys = {c["key"] for c in curves["curves"]}
     assert keys == {"furscene-instanced/volume/aa/none/none", "furscene-march/volume/aa/none/full"}
     assert set(curves["time_model"]) == {"furscene-instanced", "furscene-march"}
-    from furscene.params import FurParams
-    from furscene.primitives import uv_sphere
+    from furscene.fur.params import FurParams
+    from furscene.geometry.primitives import uv_sphere
 
     choice = quality.choose_config(FurParams(opacity="volume"), uv_sphere(), 64, 48, target_error=1.0,
                                    curves=curves)

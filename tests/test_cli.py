@@ -10,15 +10,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from furscene.cli import main
-from furscene.imageio import read_image
+from furscene.app.cli import main
+from furscene.io.imageio import read_image
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
 def furscene(*args, cwd=None):
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    return subprocess.run([sys.executable, "-m", "furscene.cli", *map(str, args)], cwd=cwd, env=env,
+    return subprocess.run([sys.executable, "-m", "furscene.app.cli", *map(str, args)], cwd=cwd, env=env,
                           capture_output=True, text=True, timeout=300)
 
 

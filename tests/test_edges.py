@@ -10,12 +10,12 @@ import pyrender
 import pytest
 import trimesh
 
-from furscene.evaluate import errors, flicker, rotation_pose, silhouette_band
-from furscene.fins import edge_adjacency, fin_geometry
-from furscene.loading import from_trimesh, load_mesh
-from furscene.params import FurParams
-from furscene.primitives import uv_sphere
-from furscene.scene import default_scene
+from furscene.eval.evaluate import errors, flicker, rotation_pose, silhouette_band
+from furscene.geometry.fins import edge_adjacency, fin_geometry
+from furscene.geometry.loading import from_trimesh, load_mesh
+from furscene.fur.params import FurParams
+from furscene.geometry.primitives import uv_sphere
+from furscene.render.scene import default_scene
 
 
 # ------------------------------------------------------------ fin geometry
@@ -65,13 +65,13 @@ def test_switched_off_features_build_and_run_nothing(gl):
     fur.params = fur.params.replace(silhouette="polygon")
     gl.render(scene)
     assert gl.stats.last_frame_draw_calls == calls + 1
-    from furscene.variant import shader_defines
+    from furscene.render.variant import shader_defines
 
     assert "FUR_AA" not in shader_defines(FurParams(aa=False), "uv", skin=False)
 
 
 def test_polygon_phase_follows_rotation():
-    from furscene.renderer import polygon_phase
+    from furscene.render.renderer import polygon_phase
 
     V = np.eye(3)
     a = polygon_phase(rotation_pose(0.0)[:3, :3], V)
@@ -82,7 +82,7 @@ def test_polygon_phase_follows_rotation():
 
 # ------------------------------------------------------------ measured against the reference
 def _reference(mesh, params, w, h):
-    from furscene.renderer import OffscreenRenderer
+    from furscene.render.renderer import OffscreenRenderer
 
     with OffscreenRenderer(w, h, msaa=0, color_format="rgba32f") as r:
         scene, _ = default_scene(mesh, params, w, h)
@@ -90,7 +90,7 @@ def _reference(mesh, params, w, h):
 
 
 def test_fins_lower_the_silhouette_error():
-    from furscene.renderer import OffscreenRenderer
+    from furscene.render.renderer import OffscreenRenderer
 
     w, h = 160, 120
     mesh = uv_sphere(segments=48, rings=24)
@@ -107,7 +107,7 @@ def test_fins_lower_the_silhouette_error():
 
 def test_anti_aliasing_lowers_error_and_flicker():
     """High frequency at low resolution: hairs far below a pixel."""
-    from furscene.renderer import OffscreenRenderer
+    from furscene.render.renderer import OffscreenRenderer
 
     w, h = 96, 72
     mesh = uv_sphere(segments=32, rings=16)

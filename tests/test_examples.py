@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from furscene.imageio import read_image
+from furscene.io.imageio import read_image
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
@@ -66,9 +66,9 @@ def test_03_teapot_wind_frames(tmp_path):
 
 def test_furry_check_rejects_a_smooth_mesh(gl):
     """Control: the check above can fail (a bare, untilted skin is not furry)."""
-    from furscene.loading import load_mesh
-    from furscene.params import FurParams
-    from furscene.scene import default_scene
+    from furscene.geometry.loading import load_mesh
+    from furscene.fur.params import FurParams
+    from furscene.render.scene import default_scene
 
     gl.resize(160, 120)
     scene, _ = default_scene(load_mesh("sphere"), FurParams(layers=1, tilt=0.0), 160, 120,

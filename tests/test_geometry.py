@@ -13,12 +13,12 @@ import numpy as np
 import pytest
 import trimesh
 
-from furscene.loading import MeshLoadError, from_trimesh, load_mesh
-from furscene.meshdata import MeshData
-from furscene.primitives import read_bpt, utah_teapot, uv_sphere
-from furscene.tangents import (corner_tangents, face_normals, orthonormal_frame,
+from furscene.geometry.loading import MeshLoadError, from_trimesh, load_mesh
+from furscene.geometry.meshdata import MeshData
+from furscene.geometry.primitives import read_bpt, utah_teapot, uv_sphere
+from furscene.geometry.tangents import (corner_tangents, face_normals, orthonormal_frame,
                                vertex_normals, vertex_tangents)
-from furscene.uvgen import generate_uvs, unwrap_seam
+from furscene.geometry.uvgen import generate_uvs, unwrap_seam
 
 TEAPOT_K = 10
 TEAPOT_NV = (TEAPOT_K + 1) ** 2  # vertices per patch (see utah_teapot)

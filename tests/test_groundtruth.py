@@ -1,4 +1,4 @@
-"""The ray-traced ground truth of the furry sphere (furscene.groundtruth).
+"""The ray-traced ground truth of the furry sphere (furscene.eval.groundtruth).
 
 - its pieces against first principles: volume_alpha's limits and
   composition, the strand inversion against strand_offset, the noise
@@ -17,15 +17,15 @@ import numpy as np
 import pytest
 from scipy.ndimage import binary_erosion
 
-from furscene import furmath
-from furscene.groundtruth import (render_sphere_reference, sample_noise, sphere_frame, strand_base,
+from furscene.fur import furmath
+from furscene.eval.groundtruth import (render_sphere_reference, sample_noise, sphere_frame, strand_base,
                                   volume_alpha)
-from furscene.meshdata import MeshData
-from furscene.metrics import flip_error
-from furscene.noise import noise_texture
-from furscene.params import FurParams
-from furscene.primitives import utah_teapot, uv_sphere
-from furscene.scene import default_scene
+from furscene.geometry.meshdata import MeshData
+from furscene.eval.metrics import flip_error
+from furscene.fur.noise import noise_texture
+from furscene.fur.params import FurParams
+from furscene.geometry.primitives import utah_teapot, uv_sphere
+from furscene.render.scene import default_scene
 
 W, H = 96, 72
 TIME = 0.3

@@ -1,4 +1,4 @@
-"""Tests for furscene.imageio: output path checks and atomic image writes."""
+"""Tests for furscene.io.imageio: output path checks and atomic image writes."""
 import os
 import stat
 from pathlib import Path
@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from furscene import imageio
-from furscene.imageio import (check_output_path, display_from_linear, frame_paths,
+from furscene.io import imageio
+from furscene.io.imageio import (check_output_path, display_from_linear, frame_paths,
                               linear_from_display, read_image, to_uint8, write_image)
 
 

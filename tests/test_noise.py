@@ -1,12 +1,12 @@
-"""Tests for furscene.noise: tileable Perlin noise textures."""
+"""Tests for furscene.fur.noise: tileable Perlin noise textures."""
 import math
 import time
 
 import numpy as np
 import pytest
 
-from furscene import noise
-from furscene.noise import noise_cache_info, noise_layout, noise_texture, perlin_2d
+from furscene.fur import noise
+from furscene.fur.noise import noise_cache_info, noise_layout, noise_texture, perlin_2d
 
 
 def _reference_perlin(size, cells, seed):

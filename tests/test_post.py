@@ -1,4 +1,4 @@
-"""The blur pass (furscene.post) against numpy, and against the converged fur.
+"""The blur pass (furscene.render.post) against numpy, and against the converged fur.
 
 - 'full' equals scipy's separable gaussian_filter1d (mode='nearest'), in
   linear light and in display space; a constant image stays constant;
@@ -28,11 +28,11 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 from scipy import ndimage  # noqa: E402
 
-import furscene._gl_platform  # noqa: E402,F401
+import furscene.render._gl_platform  # noqa: E402,F401
 from OpenGL import GL  # noqa: E402
 
-from furscene.imageio import display_from_linear, linear_from_display  # noqa: E402
-from furscene.post import BlurPass, MAX_RADIUS, blur_taps, edge_profile, gaussian_weights  # noqa: E402
+from furscene.io.imageio import display_from_linear, linear_from_display  # noqa: E402
+from furscene.render.post import BlurPass, MAX_RADIUS, blur_taps, edge_profile, gaussian_weights  # noqa: E402
 
 W, H = 64, 48
 
@@ -136,7 +136,7 @@ def model_full(img: np.ndarray, radius: float, linear: bool) -> np.ndarray:
 
 
 def model_edges(img, depth, radius, linear, background=(0, 0, 0, 0)):
-    """furscene.post's 'edges' mode in numpy: (output, weight w)."""
+    """furscene.render.post's 'edges' mode in numpy: (output, weight w)."""
     taps = blur_taps(radius)
     bg = depth >= 1.0
     outline = np.zeros_like(bg)
@@ -368,12 +368,12 @@ def fur_errors(mesh="sphere", w=160, h=120, layers=30, radius=4.0, msaa=0, bg_co
     errors : dict of mode -> (whole-image FLIP, silhouette-band FLIP)
     images : dict of mode -> (h, w, 4) float32
     """
-    from furscene.loading import load_mesh
-    from furscene.metrics import flip_error
-    from furscene.params import FurParams
-    from furscene.primitives import uv_sphere
-    from furscene.renderer import OffscreenRenderer
-    from furscene.scene import default_scene
+    from furscene.geometry.loading import load_mesh
+    from furscene.eval.metrics import flip_error
+    from furscene.fur.params import FurParams
+    from furscene.geometry.primitives import uv_sphere
+    from furscene.render.renderer import OffscreenRenderer
+    from furscene.render.scene import default_scene
 
     params = FurParams(**fur)
     mesh = uv_sphere() if mesh == "sphere" else load_mesh(mesh)
@@ -418,10 +418,10 @@ def test_edge_blur_beats_full_blur_on_the_sphere():
 # ---------------------------------------------------------------- measurement
 def time_modes(w=640, h=480, radius=5.0, repeats=20, linear_light=True):
     """Milliseconds per application of each mode on a rendered furry sphere (glFinish each)."""
-    from furscene.params import FurParams
-    from furscene.primitives import uv_sphere
-    from furscene.renderer import OffscreenRenderer
-    from furscene.scene import default_scene
+    from furscene.fur.params import FurParams
+    from furscene.geometry.primitives import uv_sphere
+    from furscene.render.renderer import OffscreenRenderer
+    from furscene.render.scene import default_scene
 
     out = {}
     with OffscreenRenderer(w, h, color_format="rgba16f") as r:

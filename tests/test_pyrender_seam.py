@@ -6,10 +6,10 @@ import pyrender
 import pytest
 import trimesh
 
-from furscene import _pyrender
-from furscene.params import FurParams
-from furscene.primitives import uv_sphere
-from furscene.scene import add_fur, default_scene, look_at
+from furscene.render import _pyrender
+from furscene.fur.params import FurParams
+from furscene.geometry.primitives import uv_sphere
+from furscene.render.scene import add_fur, default_scene, look_at
 
 
 def plain_scene():
@@ -30,7 +30,7 @@ def plain_scene():
 
 
 def test_plain_scene_renders_exactly_as_pyrender():
-    from furscene.renderer import OffscreenRenderer
+    from furscene.render.renderer import OffscreenRenderer
 
     w, h = 160, 120
     theirs = pyrender.OffscreenRenderer(w, h)
@@ -72,7 +72,7 @@ def test_program_cache_serves_pyrender_programs_unchanged(gl):
 
 
 def test_compile_error_raises_with_source_and_log(gl, tmp_path, monkeypatch):
-    from furscene import glsl
+    from furscene.render import glsl
 
     (tmp_path / "fur_bad.vert").write_text("#version 330 core\nvoid main() { gl_Position = vec4(oops); }\n")
     (tmp_path / "fur_bad.frag").write_text("#version 330 core\nout vec4 c;\nvoid main() { c = vec4(1.0); }\n")

@@ -1,4 +1,4 @@
-"""Automatic quality (furscene.quality).
+"""Automatic quality (furscene.eval.quality).
 
 - on a small synthetic calibration, ``choose`` returns the fastest
   candidate under the error target and the most accurate one within the
@@ -18,11 +18,11 @@ import math
 import numpy as np
 import pytest
 
-from furscene import quality
-from furscene.loading import load_mesh
-from furscene.params import FurParams
-from furscene.primitives import uv_sphere
-from furscene.quality import TIME_FEATURES, config_key
+from furscene.eval import quality
+from furscene.geometry.loading import load_mesh
+from furscene.fur.params import FurParams
+from furscene.geometry.primitives import uv_sphere
+from furscene.eval.quality import TIME_FEATURES, config_key
 
 W, H = 160, 120
 
@@ -198,8 +198,8 @@ a recalibration on a noisier machine.
 
 
 def test_chosen_configuration_meets_its_target_on_the_teapot(gl):
-    from furscene.metrics import flip_error
-    from furscene.scene import default_scene
+    from furscene.eval.metrics import flip_error
+    from furscene.render.scene import default_scene
 
     curves = quality.default_curves()
     mesh = load_mesh("teapot")
@@ -249,7 +249,7 @@ def test_time_model_prices_small_triangles_for_the_march():
     for a triangle: the shipped calibration charges it per triangle and
     layer (before, the 70k-triangle bunny's march was predicted 2.5-3.4x
     too fast, docs/quality_check.py)."""
-    from furscene.primitives import uv_sphere
+    from furscene.geometry.primitives import uv_sphere
 
     model = quality.default_curves()["time_model"]
     coarse, fine = uv_sphere(segments=32, rings=16), uv_sphere(segments=400, rings=200)

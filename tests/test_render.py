@@ -13,11 +13,11 @@ import numpy as np
 import pyrender
 import pytest
 
-from furscene import furmath
-from furscene.meshdata import MeshData
-from furscene.params import FurParams
-from furscene.primitives import uv_sphere
-from furscene.scene import add_fur, default_scene, look_at
+from furscene.fur import furmath
+from furscene.geometry.meshdata import MeshData
+from furscene.fur.params import FurParams
+from furscene.geometry.primitives import uv_sphere
+from furscene.render.scene import add_fur, default_scene, look_at
 
 
 def plane_mesh(n: int = 8) -> MeshData:
@@ -114,7 +114,7 @@ def test_zero_length_renders_like_the_bare_skin(gl):
 
 
 def test_same_inputs_same_bytes():
-    from furscene.renderer import OffscreenRenderer
+    from furscene.render.renderer import OffscreenRenderer
 
     images = []
     for _ in range(2):
@@ -136,8 +136,8 @@ def test_instanced_and_per_layer_draws_agree(gl):
 
 
 def test_features_off_are_compiled_out(gl):
-    from furscene.glsl import assemble
-    from furscene.variant import FRAGMENT_SHADER, VERTEX_SHADER, shader_defines
+    from furscene.render.glsl import assemble
+    from furscene.render.variant import FRAGMENT_SHADER, VERTEX_SHADER, shader_defines
 
     on = shader_defines(FurParams(), "uv", skin=False)
     off = shader_defines(FurParams(wind=False, noise=False, tilt=0.0), "uv", skin=False)
@@ -155,7 +155,7 @@ def test_features_off_are_compiled_out(gl):
 
 
 def test_uniform_changes_never_rebuild_and_switches_rebuild_once():
-    from furscene.renderer import OffscreenRenderer
+    from furscene.render.renderer import OffscreenRenderer
 
     with OffscreenRenderer(48, 36) as gl:
         _rebuild_checks(gl)
@@ -183,8 +183,8 @@ def _rebuild_checks(gl):
 
 
 def test_error_shrinks_with_layers(gl):
-    from furscene.metrics import flip_error
-    from furscene.renderer import OffscreenRenderer
+    from furscene.eval.metrics import flip_error
+    from furscene.render.renderer import OffscreenRenderer
 
     w, h = 120, 90
     mesh = uv_sphere(segments=32, rings=16)
@@ -202,7 +202,7 @@ def test_error_shrinks_with_layers(gl):
 def test_march_matches_the_shells_it_replaces(gl):
     """The one-pass march walks the same layer heights the shells draw: its
     error against the converged shells is close to the shells' own."""
-    from furscene.metrics import flip_error
+    from furscene.eval.metrics import flip_error
 
     w, h = 160, 120
     gl.resize(w, h)
@@ -232,7 +232,7 @@ def test_march_is_faithful_to_the_same_shells(gl, opacity):
     ray's entry 0.051 / 0.054, and with the jitter fetched per sample but
     shaded at the entry point's normal and depth 0.045 / 0.046. The bound
     sits between, so either of those fails it."""
-    from furscene.metrics import flip_error
+    from furscene.eval.metrics import flip_error
 
     w, h = 160, 120
     gl.resize(w, h)
@@ -248,7 +248,7 @@ def test_march_follows_a_strong_wind_s_bend(gl):
     the march walks the same bent heights. Measured at 160x120, wind
     strength 2, t = 0.5, FLIP against the same 30 shells: 0.032; with the
     heights left unbent (only the sideways shift followed) 0.054."""
-    from furscene.metrics import flip_error
+    from furscene.eval.metrics import flip_error
 
     w, h = 160, 120
     gl.resize(w, h)
@@ -260,7 +260,7 @@ def test_march_follows_a_strong_wind_s_bend(gl):
 
 
 def test_volume_opacity_converges_and_equals_report_at_30_head_on(gl):
-    from furscene.metrics import flip_error
+    from furscene.eval.metrics import flip_error
 
     gl.resize(96, 72)
     mesh = uv_sphere(segments=32, rings=16)
@@ -309,7 +309,7 @@ def test_objects_outside_the_view_are_not_drawn(gl):
 
 
 def test_level_of_detail_draws_fewer_layers_for_a_small_object(gl):
-    from furscene import quality
+    from furscene.eval import quality
 
     curves = quality.default_curves()     # the calibration ships in assets/
     key = quality.config_key("furscene-instanced", "volume", False, "none", "none")

@@ -30,12 +30,14 @@ from conftest import shared_mesh
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from furscene import furmath, safety
-from furscene.loading import MeshLoadError, MeshWarning, load_mesh
-from furscene.meshdata import MeshData
-from furscene.params import FurParams
-from furscene.primitives import uv_sphere
-from furscene.scene import add_fur, default_scene, look_at
+from furscene.fur import furmath
+
+from furscene.geometry import safety
+from furscene.geometry.loading import MeshLoadError, MeshWarning, load_mesh
+from furscene.geometry.meshdata import MeshData
+from furscene.fur.params import FurParams
+from furscene.geometry.primitives import uv_sphere
+from furscene.render.scene import add_fur, default_scene, look_at
 
 W, H = 64, 48
 LUMA = np.array([0.2126, 0.7152, 0.0722])

@@ -6,11 +6,11 @@ import math
 import numpy as np
 import pytest
 
-from furscene.trackball import Trackball, arcball_point, arcball_rotation, orbit, pan, zoom
+from furscene.app.trackball import Trackball, arcball_point, arcball_rotation, orbit, pan, zoom
 
 
 def _pose(eye, target=(0.0, 0.0, 0.0)):
-    from furscene.scene import look_at
+    from furscene.render.scene import look_at
 
     return look_at(eye, target)
 

@@ -3,7 +3,7 @@ fetched, nothing is written, and oversized files are refused before they are par
 
 Which files were opened is observed with a Python audit hook (every
 ``open()`` raises an ``"open"`` audit event, whoever calls it) and with the
-:class:`furscene.safety.FolderResolver` the loader hands to trimesh; network
+:class:`furscene.geometry.safety.FolderResolver` the loader hands to trimesh; network
 use is observed with the ``socket.*`` audit events and by replacing
 ``socket.socket.connect`` and ``socket.getaddrinfo``.
 """
@@ -23,10 +23,10 @@ import numpy as np
 import pytest
 import trimesh
 
-from furscene import safety
-from furscene.cli import main
-from furscene.loading import MeshLoadError, load_mesh
-from furscene.safety import (
+from furscene.geometry import safety
+from furscene.app.cli import main
+from furscene.geometry.loading import MeshLoadError, load_mesh
+from furscene.geometry.safety import (
     FolderResolver,
     MeshReferenceWarning,
     ReferenceRefused,
@@ -438,7 +438,7 @@ def test_estimate_counts_matches_the_files(tmp_path):
 
 
 def test_pixel_limit_is_refused_before_allocating():
-    from furscene.renderer import MAX_PIXELS, FurRenderer, check_size
+    from furscene.render.renderer import MAX_PIXELS, FurRenderer, check_size
 
     side = int(np.sqrt(MAX_PIXELS)) + 1
     with pytest.raises(ValueError, match=f"over the limit of {MAX_PIXELS} pixels"):

@@ -2,7 +2,7 @@
 
 The test process is bound to EGL (tests/conftest.py), and a window needs
 PyOpenGL and pyglet bound to GLX before they load, so every window runs in a
-subprocess: one driver script (below) opens a :class:`furscene.viewer.Viewer`,
+subprocess: one driver script (below) opens a :class:`furscene.app.viewer.Viewer`,
 dispatches mouse, key and resize events through pyglet's event machinery and
 saves what it saw; the tests here check those results against
 ``furscene render`` run in this process. Without a display (no DISPLAY and no
@@ -21,8 +21,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from furscene import cli
-from furscene.imageio import read_image
+from furscene.app import cli
+from furscene.io.imageio import read_image
 
 ROOT = Path(__file__).resolve().parents[1]
 SIZE = (160, 120)
@@ -97,8 +97,8 @@ DRIVER = textwrap.dedent(r'''
     import json, sys, time
     from pathlib import Path
     import numpy as np
-    from furscene.viewer import KEY_BINDINGS, Viewer
-    from furscene.params import FurParams
+    from furscene.app.viewer import KEY_BINDINGS, Viewer
+    from furscene.fur.params import FurParams
 
     out = Path(sys.argv[1])
     v = Viewer("teapot", FurParams(), 160, 120, screenshot_dir=out)
@@ -370,7 +370,7 @@ def test_silhouette_aa_and_blur_keys(driven):
     assert info["silhouette"] == "fins" and info["silhouette_back"] == "none"
     assert 1 <= info["fins_compiles"] <= 3  # the fins' program and the shells' variant, once
     assert _changed_pixels(a["home"], a["fins"]) > 0.005
-    from furscene.params import FurParams
+    from furscene.fur.params import FurParams
 
     assert info["aa"] is (not FurParams().aa) and _changed_pixels(a["home"], a["no_aa"]) > 0.01
     assert info["blur"] == ["full", "Framebuffer"] and info["blur_edges"] == "edges"
@@ -444,10 +444,10 @@ def test_resize_keeps_image_correct(driven, tmp_path):
         assert np.abs(win - expect)[info["overlay_rows"]:].max() <= 1.0, name
     # tall: framing is kept (the camera does not move on a resize), so the
     # image is what the renderer makes from the home pose at the new aspect
-    from furscene.loading import load_mesh
-    from furscene.params import FurParams
-    from furscene.renderer import OffscreenRenderer
-    from furscene.scene import default_scene
+    from furscene.geometry.loading import load_mesh
+    from furscene.fur.params import FurParams
+    from furscene.render.renderer import OffscreenRenderer
+    from furscene.render.scene import default_scene
 
     mesh = load_mesh("teapot")
     home_scene, _ = default_scene(mesh, FurParams(), *SIZE)
@@ -470,7 +470,7 @@ def test_frame_time_is_median_of_last_frames(driven):
 # ---------------------------------------------------------------- command line
 def test_view_command_screenshot_and_quit(display, tmp_path):
     shot = tmp_path / "view.png"
-    proc = _run(["-m", "furscene.cli", "view", "teapot", "--size", "96x72", "--layers", "12", "--no-wind",
+    proc = _run(["-m", "furscene.app.cli", "view", "teapot", "--size", "96x72", "--layers", "12", "--no-wind",
                  "--screenshot", str(shot), "--quit-after", "0.5"], display)
     assert proc.returncode == 0, proc.stderr[-4000:]
     assert "frame time" in proc.stdout
@@ -480,7 +480,7 @@ def test_view_command_screenshot_and_quit(display, tmp_path):
 
 def test_view_headless_needs_no_display(tmp_path):
     shot = tmp_path / "headless.png"
-    proc = _run(["-m", "furscene.cli", "view", "teapot", "--size", "64x48", "--layers", "8", "--no-wind",
+    proc = _run(["-m", "furscene.app.cli", "view", "teapot", "--size", "64x48", "--layers", "8", "--no-wind",
                  "--headless", "--screenshot", str(shot), "--quit-after", "0.2"], None)
     assert proc.returncode == 0, proc.stderr[-4000:]
     _match(read_image(shot), _render_png(tmp_path, "ref", "--size", "64x48", "--layers", "8", "--no-wind"))
@@ -493,7 +493,7 @@ def test_view_headless_needs_no_display(tmp_path):
     (["--screenshot", "x.jpg"], "unsupported extension"),
 ])
 def test_view_errors_are_one_line(args, message):
-    proc = _run(["-m", "furscene.cli", "view", "teapot", *args], None, timeout=30)
+    proc = _run(["-m", "furscene.app.cli", "view", "teapot", *args], None, timeout=30)
     assert proc.returncode == 2
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and message in lines[0] and lines[0].startswith("furscene: error:")
@@ -508,11 +508,11 @@ def test_headless_rendering_imports_no_viewer_code(tmp_path):
         import sys, types
         stub = types.ModuleType("pyrender.viewer"); stub.Viewer = None
         sys.modules["pyrender.viewer"] = stub
-        import furscene, furscene.renderer, furscene.cli
-        assert furscene.cli.main(["render", "sphere", "-o", {str(tmp_path / "s.png")!r},
+        import furscene, furscene.render.renderer, furscene.app.cli
+        assert furscene.app.cli.main(["render", "sphere", "-o", {str(tmp_path / "s.png")!r},
                                   "--size", "32x24", "--layers", "4"]) == 0
         bad = sorted(m for m in sys.modules
-                     if m.split(".")[0] == "pyglet" or m in ("furscene.viewer", "furscene.trackball"))
+                     if m.split(".")[0] == "pyglet" or m in ("furscene.app.viewer", "furscene.app.trackball"))
         print(bad)
         sys.exit(1 if bad else 0)
     ''')
@@ -522,8 +522,8 @@ def test_headless_rendering_imports_no_viewer_code(tmp_path):
 
 # ---------------------------------------------------------------- the key table (no window)
 def test_key_table_binds_only_existing_parameters_and_documents_every_key():
-    from furscene.params import FurParams
-    from furscene.viewer import COLOR_PRESETS, KEY_BINDINGS, MOUSE_HELP, KeyBinding, help_text
+    from furscene.fur.params import FurParams
+    from furscene.app.viewer import COLOR_PRESETS, KEY_BINDINGS, MOUSE_HELP, KeyBinding, help_text
 
     keys = [b.key for b in KEY_BINDINGS]
     assert len(keys) == len(set(keys))

@@ -13,8 +13,8 @@ import sys
 import time
 from typing import List, Optional, Sequence
 
-from ._version import __version__
-from .params import FurParams, ParameterError
+from .._version import __version__
+from ..fur.params import FurParams, ParameterError
 
 __all__ = ["main", "build_parser"]
 
@@ -151,7 +151,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _render(args) -> int:
-    from .imageio import check_output_path, frame_paths, write_image
+    from ..io.imageio import check_output_path, frame_paths, write_image
 
     if args.frames < 1:
         raise ParameterError(f"frames must be >= 1, got {args.frames}")
@@ -164,21 +164,21 @@ def _render(args) -> int:
     for path in paths:
         check_output_path(path)
     width, height = args.size
-    from .renderer import check_size
+    from ..render.renderer import check_size
 
     check_size(width * args.supersample, height * args.supersample)
 
-    from .loading import load_mesh
+    from ..geometry.loading import load_mesh
     mesh = load_mesh(args.mesh)
     if args.target_error is not None or args.budget_ms is not None:
-        from . import quality
+        from ..eval import quality
         choice = quality.choose_config(params, mesh, width, height, target_error=args.target_error,
                                        budget_ms=args.budget_ms)
         params = choice.params
         print(f"furscene: quality: {choice}", file=sys.stderr)
 
-    from .renderer import OffscreenRenderer
-    from .scene import default_scene
+    from ..render.renderer import OffscreenRenderer
+    from ..render.scene import default_scene
     bg = (0.0, 0.0, 0.0, 0.0) if args.background is None else (*args.background, 1.0)
     scene, fur = default_scene(mesh, params, width, height, bg_color=bg)
     times_ms: List[float] = []
@@ -215,7 +215,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         if args.command == "render":
             return _render(args)
         if args.command == "bench":
-            from .bench import run_bench
+            from ..eval.bench import run_bench
             return run_bench(args)
         if args.command == "view":
             from .viewer import run_view

@@ -3,8 +3,8 @@
 The shell renderer rasterises N tessellated shells on the GPU. This module
 computes the same picture another way, per pixel on the CPU, from the same
 inputs (the pyrender scene's camera, lights and the :class:`FurNode`'s
-parameters) and the same formulas (:mod:`furscene.furmath`, the noise
-texture of :func:`furscene.noise.noise_texture` and the GLSL lighting, each
+parameters) and the same formulas (:mod:`furscene.fur.furmath`, the noise
+texture of :func:`furscene.fur.noise.noise_texture` and the GLSL lighting, each
 restated here), but with the analytic sphere and no rasterisation:
 
 * ``mode="report"``: the exact composite of the report's N blended shells.
@@ -28,7 +28,7 @@ restated here), but with the analytic sphere and no rasterisation:
 Both modes shade every sample exactly as ``fur_shade`` in
 ``shaders/fur_lighting_pars_fragment.glsl`` does, with the analytically
 tilted normal, and write display-encoded RGBA like
-:meth:`furscene.renderer.OffscreenRenderer.render`. The renderer's
+:meth:`furscene.render.renderer.OffscreenRenderer.render`. The renderer's
 approximations of this picture (analytic anti-aliasing, silhouette fins,
 blur) are not modelled: they are what it is measured against. Nothing
 here touches GL.
@@ -42,10 +42,10 @@ from typing import Optional, Tuple
 
 import numpy as np
 
-from . import furmath
-from .imageio import display_from_linear, linear_from_display
-from .lights import cone_factor, scene_lights
-from .noise import noise_texture
+from ..fur import furmath
+from ..io.imageio import display_from_linear, linear_from_display
+from ..fur.lights import cone_factor, scene_lights
+from ..fur.noise import noise_texture
 
 __all__ = ["render_sphere_reference", "volume_alpha", "strand_base", "sample_noise", "sphere_frame",
            "MODES", "REPORT_LAYERS"]
@@ -125,7 +125,7 @@ def sample_noise(tex: np.ndarray, s, t) -> np.ndarray:
 
 
 def sphere_frame(n_obj: np.ndarray) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Texture coordinates and tangent of :func:`furscene.primitives.uv_sphere` at unit directions.
+    """Texture coordinates and tangent of :func:`furscene.geometry.primitives.uv_sphere` at unit directions.
 
     ``uv_sphere`` maps ``phi = 2 pi s``, ``theta = pi t`` to
     ``(sin theta cos phi, -cos theta, -sin theta sin phi)``; its tangent is
@@ -190,7 +190,7 @@ def strand_base(points, center, radius, length, wind=None, iterations=12, tol=1e
     radius, length : float
         Sphere radius r and fur length L (world), L > 0.
     wind : dict, optional
-        As :func:`furscene.furmath.strand_offset` takes it; None: no wind.
+        As :func:`furscene.fur.furmath.strand_offset` takes it; None: no wind.
     iterations : int
         Most fixed-point iterations.
     tol : float
@@ -311,7 +311,7 @@ def _check_int(name, value, low, high=None):
 
 
 def _setup(scene, fur_node, time: float) -> _Setup:
-    from .scene import FurNode
+    from ..render.scene import FurNode
 
     if not isinstance(fur_node, FurNode):
         raise ValueError(f"fur_node must be a furscene FurNode, got {type(fur_node).__name__}")
@@ -617,7 +617,7 @@ def render_sphere_reference(scene, fur_node, width: int, height: int, time: floa
         Camera (``scene.main_camera_node``), lights, ambient light and
         background are taken from it; other meshes are not drawn.
     fur_node : FurNode
-        A furry :func:`furscene.primitives.uv_sphere` in ``scene`` (any
+        A furry :func:`furscene.geometry.primitives.uv_sphere` in ``scene`` (any
         rotation, uniform scale and translation).
     width, height : int
         Image size in pixels.

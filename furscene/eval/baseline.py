@@ -36,15 +36,15 @@ from typing import Optional
 
 import numpy as np
 
-from . import _gl_platform  # (EGL before pyrender loads OpenGL)
+from ..render import _gl_platform  # (EGL before pyrender loads OpenGL)
 import pyrender
 from pyrender.constants import RenderFlags
 
-from . import _pyrender
-from . import furmath
-from .meshdata import MeshData
-from .params import FurParams, ParameterError
-from .scene import default_light_pose, frame_camera
+from ..render import _pyrender
+from ..fur import furmath
+from ..geometry.meshdata import MeshData
+from ..fur.params import FurParams, ParameterError
+from ..render.scene import default_light_pose, frame_camera
 
 __all__ = ["METHOD", "LAYOUTS", "bake_layer_texture", "fur_value_grid", "build_naive_scene",
            "NaiveRenderer", "render_naive", "release_pyrender_offscreen"]
@@ -111,7 +111,7 @@ def build_naive_scene(mesh: MeshData, params: FurParams, width: int, height: int
     """The naive furry scene: N offset, textured, blended copies of ``mesh``.
 
     Camera, light and background are those of
-    :func:`furscene.scene.default_scene` for the same mesh and parameters.
+    :func:`furscene.render.scene.default_scene` for the same mesh and parameters.
 
     Parameters
     ----------
@@ -186,7 +186,7 @@ def release_pyrender_offscreen(renderer: pyrender.OffscreenRenderer) -> None:
     (furscene's renderers, the test session's). This reaches into
     pyrender's private ``_platform`` and ``_renderer`` to free its GL
     objects and destroy only its own context (see
-    :func:`furscene._pyrender.egl_release`). Idempotent.
+    :func:`furscene.render._pyrender.egl_release`). Idempotent.
     """
     platform = getattr(renderer, "_platform", None)
     if platform is None:

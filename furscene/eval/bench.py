@@ -6,7 +6,7 @@ baseline) and the reference settings. :func:`run` renders each
 configuration once at scene time 0 (a warm-up frame: programs compile,
 buffers upload; its image is the one measured), then times
 ``frames`` more frames (render + ``glFinish``, wind advancing at 30 frames
-per second) with :func:`furscene.evaluate.time_frames`, and measures the
+per second) with :func:`furscene.eval.evaluate.time_frames`, and measures the
 image against its references:
 
 * ``converged/...``: the same scene with 256 layers, ``draw='instanced'``,
@@ -14,13 +14,13 @@ image against its references:
   linear light, with the row's own opacity mode; its convergence is shown
   by the error of 128 layers and of supersample 2 against it;
 * ``groundtruth-volume/...`` and ``groundtruth-report/...``: the sphere
-  ray-traced on the CPU (:func:`furscene.groundtruth.render_sphere_reference`),
+  ray-traced on the CPU (:func:`furscene.eval.groundtruth.render_sphere_reference`),
   the continuous volume (against which opacity-corrected shells converge)
   and the exact composite of the report's N shells.
 
 It writes ``bench.json`` (schema in :func:`run`), ``pareto.png``,
 ``scaling.png``, ``convergence.png`` and ``quality_curves.json`` (the
-calibration :mod:`furscene.quality` reads; copy it to ``assets/``), and
+calibration :mod:`furscene.eval.quality` reads; copy it to ``assets/``), and
 prints a markdown table. Timings are wall-clock on a machine that may be
 shared: ``bench.json`` keeps the load average at the start and the end.
 
@@ -44,7 +44,7 @@ from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .params import FurParams
+from ..fur.params import FurParams
 
 __all__ = ["Config", "Plan", "plan_quick", "plan_full", "plan_tiny", "run", "finish", "run_bench", "format_table",
            "BUNNY_PATH", "REFERENCE_LAYERS", "REFERENCE_SUPERSAMPLE"]
@@ -372,7 +372,7 @@ class _Progress:
 
 # ------------------------------------------------------------------ the run
 class _Blur:
-    """The blur of a row: the renderer's own if it has one, else :class:`furscene.post.BlurPass`
+    """The blur of a row: the renderer's own if it has one, else :class:`furscene.render.post.BlurPass`
     applied after the render into a framebuffer of this object's."""
 
     def __init__(self, renderer):
@@ -384,7 +384,7 @@ class _Blur:
 
     @property
     def path(self) -> str:
-        return "renderer" if self.native else "furscene.post.BlurPass after the render"
+        return "renderer" if self.native else "furscene.render.post.BlurPass after the render"
 
     def set(self, mode: str, radius: Optional[float]) -> Optional[float]:
         """Switch the blur; returns the radius in pixels it runs with (None when off)."""
@@ -403,7 +403,7 @@ class _Blur:
             return
         from OpenGL import GL
 
-        from .post import BlurPass
+        from ..render.post import BlurPass
 
         if self._pass is None:
             self._pass = BlurPass(self.r.program_cache)
@@ -454,8 +454,8 @@ class _Blur:
 
 def _load_mesh(key: str):
     """A plan's mesh by its key: 'sphere', 'teapot', 'bunny' or 'uv_sphere:SEGMENTS:RINGS'."""
-    from .loading import load_mesh
-    from .primitives import uv_sphere
+    from ..geometry.loading import load_mesh
+    from ..geometry.primitives import uv_sphere
 
     if key.startswith("uv_sphere:"):
         _, s, r = key.split(":")
@@ -465,7 +465,7 @@ def _load_mesh(key: str):
 
 def _fill_fur_space(rows: Sequence[dict]) -> None:
     """Rows of runs from before ``fur_space`` was recorded: derived from the mesh (when it loads)."""
-    from .meshdata import mesh_fur_space
+    from ..geometry.meshdata import mesh_fur_space
 
     spaces: Dict[str, Optional[str]] = {}
     for r in rows:
@@ -498,7 +498,7 @@ def _fit_line(x, y) -> dict:
 
 class _Runner:
     def __init__(self, plan: Plan, progress: _Progress):
-        from .renderer import OffscreenRenderer
+        from ..render.renderer import OffscreenRenderer
 
         self.plan = plan
         self.progress = progress
@@ -562,7 +562,7 @@ class _Runner:
         if img is not None:
             return img
         from .evaluate import silhouette_band
-        from .scene import default_scene
+        from ..render.scene import default_scene
 
         self.progress.show(f"reference {name}")
         t0 = _time.perf_counter()
@@ -608,7 +608,7 @@ class _Runner:
         return img
 
     def _converged(self, mesh, p: FurParams, w: int, h: int, ss: int) -> np.ndarray:
-        from .scene import default_scene
+        from ..render.scene import default_scene
 
         scene, _ = default_scene(mesh, p, w, h)
         self.ref_r.resize(w, h)
@@ -621,7 +621,7 @@ class _Runner:
         mesh = self.mesh(cfg.mesh)
         from .quality import geometry_id
 
-        from .meshdata import mesh_fur_space
+        from ..geometry.meshdata import mesh_fur_space
 
         row = {"group": cfg.group, "method": cfg.method, "mesh": cfg.mesh, "faces": int(mesh.n_faces),
                "geometry_id": geometry_id(mesh), "fur_space": mesh_fur_space(mesh, cfg.params.fur_space),
@@ -664,8 +664,8 @@ class _Runner:
         from OpenGL import GL
 
         from .evaluate import time_frames
-        from .renderer import FurRenderer
-        from .scene import default_scene, look_at
+        from ..render.renderer import FurRenderer
+        from ..render.scene import default_scene, look_at
 
         scene, _ = default_scene(mesh, cfg.params, cfg.width, cfg.height)
         if cfg.look_away:
@@ -719,8 +719,8 @@ class _Runner:
                      "fps": 1e3 / _median(ms), "build_s": build, "draw_calls": cfg.params.layers}
 
     def readback_ms(self, w: int, h: int) -> float:
-        from .renderer import FurRenderer
-        from .scene import default_scene
+        from ..render.renderer import FurRenderer
+        from ..render.scene import default_scene
 
         scene, _ = default_scene(self.mesh("sphere"), FurParams(layers=2), w, h)
         self.r.activate()

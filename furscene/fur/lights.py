@@ -17,7 +17,7 @@ import numpy as np
 __all__ = ["MAX_LIGHTS", "SceneLights", "scene_lights", "cone_factor"]
 
 MAX_LIGHTS = 8
-"""Lights a fur shader takes (the first in name order; furscene.variant unrolls the loop)."""
+"""Lights a fur shader takes (the first in name order; furscene.render.variant unrolls the loop)."""
 
 
 class SceneLights(NamedTuple):

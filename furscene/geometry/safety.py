@@ -1,6 +1,6 @@
 """Limits and the file-reference policy for loading meshes from untrusted files.
 
-Mesh files come from the internet, so :func:`furscene.loading.load_mesh`
+Mesh files come from the internet, so :func:`furscene.geometry.loading.load_mesh`
 treats them as untrusted:
 
 * only the formats in :data:`MESH_SUFFIXES` are read (each has a parser in
@@ -50,7 +50,7 @@ __all__ = [
     "max_faces",
 ]
 
-#: File suffixes :func:`furscene.loading.load_mesh` reads (lower case).
+#: File suffixes :func:`furscene.geometry.loading.load_mesh` reads (lower case).
 MESH_SUFFIXES = (".obj", ".ply", ".stl", ".off", ".glb", ".gltf")
 
 DEFAULT_MAX_FACES = 5_000_000

@@ -35,7 +35,7 @@ this 0.32. The best radius grows with the image: 5 px at 160x120, about
 was rejected.
 
 Blurring happens in linear light by default (each source tap decoded with
-``max(c, 0) ** gamma`` as :mod:`furscene.imageio` does, the result
+``max(c, 0) ** gamma`` as :mod:`furscene.io.imageio` does, the result
 encoded), as the supersampled reference averages; ``linear_light=False``
 blurs the display-encoded values, as the report's 8-bit pass did. Linear
 light measured lower error (sphere, 3 px full blur, whole-image FLIP 0.097
@@ -64,7 +64,7 @@ import numpy as np
 from . import _gl_platform  # noqa: F401  (EGL before OpenGL loads)
 from OpenGL import GL
 
-from .imageio import DEFAULT_GAMMA
+from ..io.imageio import DEFAULT_GAMMA
 
 __all__ = ["BlurPass", "BLUR_MODES", "MAX_RADIUS", "gaussian_weights", "blur_taps", "edge_profile"]
 
@@ -193,7 +193,7 @@ class BlurPass:
 
     Parameters
     ----------
-    program_cache : furscene._pyrender.FurProgramCache
+    program_cache : furscene.render._pyrender.FurProgramCache
         The renderer's program cache (``FurRenderer.program_cache``); the
         pass's programs are built and kept there, per GL context.
     linear_light : bool
@@ -201,7 +201,7 @@ class BlurPass:
         supersampled reference) or on the display-encoded values (the
         report's pass).
     gamma : float
-        The display encoding's exponent (:data:`furscene.imageio.DEFAULT_GAMMA`).
+        The display encoding's exponent (:data:`furscene.io.imageio.DEFAULT_GAMMA`).
 
     Notes
     -----

@@ -1,6 +1,6 @@
 """The interactive viewer: ``furscene view MESH``, a pyglet 2 window.
 
-The window draws with the same :class:`furscene.renderer.FurRenderer` as
+The window draws with the same :class:`furscene.render.renderer.FurRenderer` as
 ``furscene render``: each frame the fur is rendered into the renderer's own
 framebuffer at scene time ``t``, optionally run through a post pass (the
 :attr:`Viewer.post_pass` hook, where the blur goes), and blitted 1:1 to the
@@ -31,7 +31,7 @@ from typing import Callable, Optional, Tuple
 
 import numpy as np
 
-from .params import FurParams, ParameterError
+from ..fur.params import FurParams, ParameterError
 from .trackball import Trackball
 
 __all__ = ["Viewer", "KeyBinding", "KEY_BINDINGS", "MOUSE_HELP", "COLOR_PRESETS", "help_text",
@@ -83,7 +83,7 @@ def prepare_platform(headless: bool = False):
             # headless scripts would send every GL call to no context
             if os.environ.get("PYOPENGL_PLATFORM") == "egl":
                 del os.environ["PYOPENGL_PLATFORM"]
-            os.environ["FURSCENE_HEADLESS"] = "0"  # read by furscene._gl_platform
+            os.environ["FURSCENE_HEADLESS"] = "0"  # read by furscene.render._gl_platform
     import pyglet
 
     if "pyglet.window" in sys.modules and bool(pyglet.options["headless"]) != headless:
@@ -218,9 +218,9 @@ FRAME_WINDOW = 30
 """Frames the on-screen frame time and fps are the median of."""
 
 BLUR_CYCLE = (None, "full", "edges")
-"""What ``B`` cycles through: no post pass, then :class:`furscene.post.BlurPass` modes."""
+"""What ``B`` cycles through: no post pass, then :class:`furscene.render.post.BlurPass` modes."""
 BLUR_RADIUS = None
-"""Blur radius of the viewer's blur pass, pixels (3 sigma); None: :func:`furscene.post.default_radius`."""
+"""Blur radius of the viewer's blur pass, pixels (3 sigma); None: :func:`furscene.render.post.default_radius`."""
 
 
 # ---------------------------------------------------------------- viewer
@@ -230,7 +230,7 @@ class Viewer:
     Parameters
     ----------
     mesh : str, path, trimesh.Trimesh or MeshData
-        Anything :func:`furscene.loading.load_mesh` takes.
+        Anything :func:`furscene.geometry.loading.load_mesh` takes.
     params : FurParams, optional
     width, height : int
         Window size in pixels (the window is resizable).
@@ -260,9 +260,9 @@ class Viewer:
         if not isinstance(params, FurParams):
             raise ParameterError(f"params must be FurParams, got {type(params).__name__}")
         pyglet = prepare_platform(headless)
-        from .loading import load_mesh
-        from .meshdata import MeshData
-        from .renderer import check_size
+        from ..geometry.loading import load_mesh
+        from ..geometry.meshdata import MeshData
+        from ..render.renderer import check_size
 
         check_size(width, height)
         mesh = mesh if isinstance(mesh, MeshData) else load_mesh(mesh)
@@ -274,8 +274,8 @@ class Viewer:
         # PyOpenGL (renderer, pyrender) draws into whatever context is current
         from OpenGL import GL
 
-        from .renderer import FurRenderer
-        from .scene import default_scene
+        from ..render.renderer import FurRenderer
+        from ..render.scene import default_scene
 
         self._GL = GL
         fbw, fbh = self._framebuffer_size()
@@ -346,7 +346,7 @@ class Viewer:
         mode = BLUR_CYCLE[(BLUR_CYCLE.index(self.blur_mode) + 1) % len(BLUR_CYCLE)]
         if mode is not None and self._blur is None:
             try:
-                from .post import BlurPass
+                from ..render.post import BlurPass
             except ImportError:  # the viewer does not need the post module to run
                 self._message = ("no blur pass in this furscene", _time.perf_counter() + 3.0)
                 mode = None
@@ -357,7 +357,7 @@ class Viewer:
         return mode
 
     def _blur_pass(self, renderer, target) -> None:
-        from .post import default_radius
+        from ..render.post import default_radius
 
         # None: the same default as furscene render's, for the mode and size shown
         radius = self.blur_radius if self.blur_radius is not None else default_radius(self.blur_mode,
@@ -443,7 +443,7 @@ class Viewer:
 
     def save_image(self, path) -> str:
         """Write the last frame shown (no overlay) to ``path`` (.png or .npy)."""
-        from .imageio import write_image
+        from ..io.imageio import write_image
 
         write_image(path, self.shown_image(), alpha=True)
         return str(path)
@@ -637,14 +637,14 @@ class Viewer:
 
 # ---------------------------------------------------------------- command
 def run_view(args) -> int:
-    """The ``furscene view`` command (``args`` from :func:`furscene.cli.build_parser`)."""
+    """The ``furscene view`` command (``args`` from :func:`furscene.app.cli.build_parser`)."""
     quit_after = args.quit_after
     if quit_after is not None and not (math.isfinite(quit_after) and quit_after >= 0):
         raise ParameterError(f"quit-after must be a finite number of seconds >= 0, got {quit_after!r}")
     if args.headless and quit_after is None:
         raise ParameterError("--headless gets no input events: give --quit-after SECONDS")
     if args.screenshot:
-        from .imageio import check_output_path
+        from ..io.imageio import check_output_path
 
         check_output_path(args.screenshot)
     prepare_platform(args.headless)

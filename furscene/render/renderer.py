@@ -23,16 +23,18 @@ import numpy as np
 from . import _gl_platform  # noqa: F401  (chooses EGL before OpenGL loads)
 from OpenGL import GL
 
-from . import _pyrender, furmath
-from .imageio import display_from_linear, linear_from_display
-from .meshdata import MeshData
-from .noise import noise_layout, noise_texture
-from .lights import MAX_LIGHTS, scene_lights
+from . import _pyrender
+
+from ..fur import furmath
+from ..io.imageio import display_from_linear, linear_from_display
+from ..geometry.meshdata import MeshData
+from ..fur.noise import noise_layout, noise_texture
+from ..fur.lights import MAX_LIGHTS, scene_lights
 from .post import BlurPass, default_radius
-from .params import ParameterError
+from ..fur.params import ParameterError
 from .scene import FurNode
-from .fins import fin_geometry
-from .tangents import vertex_curvature
+from ..geometry.fins import fin_geometry
+from ..geometry.tangents import vertex_curvature
 from .variant import (FIN_VERTEX_SHADER, FRAGMENT_SHADER, MARCH_FRAGMENT_SHADER, POLYGON_FRAGMENT_SHADER,
                       POLYGON_VERTEX_SHADER, VERTEX_SHADER, shader_defines)
 
@@ -254,7 +256,7 @@ def check_size(width: int, height: int) -> Tuple[int, int]:
             raise ParameterError(f"{name} must be <= {MAX_SIDE} (the GL limit), got {v}")
     if width * height > MAX_PIXELS:
         raise ParameterError(f"image of {width}x{height} pixels is over the limit of {MAX_PIXELS} pixels "
-                             "(furscene.renderer.MAX_PIXELS); render smaller or with less supersampling")
+                             "(furscene.render.renderer.MAX_PIXELS); render smaller or with less supersampling")
     return int(width), int(height)
 
 
@@ -269,7 +271,7 @@ class FurRenderer:
         The final Gaussian blur pass: none, the report's whole-image blur, or
         only the fur fringe outside the objects' outline (interior untouched).
     blur_radius : float, optional
-        Blur radius (3 sigma) in pixels; default :func:`furscene.post.default_radius`
+        Blur radius (3 sigma) in pixels; default :func:`furscene.render.post.default_radius`
         (10 px at 640x480 for 'edges', 1.5 px for 'full').
     msaa : int
         Multisample count for geometry edges (0 or 1 = off, the default:
@@ -399,7 +401,7 @@ class FurRenderer:
         """World positions of every shell vertex as the vertex shader computes them.
 
         Captured with transform feedback (nothing is drawn), for testing the
-        strand geometry against :func:`furscene.furmath.strand_offset`.
+        strand geometry against :func:`furscene.fur.furmath.strand_offset`.
 
         Returns
         -------
@@ -857,13 +859,13 @@ def lod_from_curves(radius_px: float, params, blur: str, n_layers: int) -> int:
     """Layers for an object whose fur-padded bounding sphere spans ``radius_px`` pixels.
 
     The benchmark measured, at its own object size r_cal, the error of each
-    N (furscene.quality's curves). What the layers resolve is their spacing
+    N (furscene.eval.quality's curves). What the layers resolve is their spacing
     in pixels, so an object r_px across needs the N that met the target at
     r_cal scaled by r_px / r_cal: half the size, half the layers, for the
     same layer spacing on screen. At least 2, at most ``n_layers``; all
     layers when the configuration has no curve.
     """
-    from . import quality
+    from ..eval import quality
 
     method = {"instanced": "furscene-instanced", "layers": "furscene-layers", "march": "furscene-march"}[params.draw]
     try:
@@ -903,6 +905,6 @@ def downsample(img: np.ndarray, k: int) -> np.ndarray:
 
 def timed_frames(renderer: OffscreenRenderer, scene, times) -> List[float]:
     """Milliseconds per frame (render + finish, no readback) for each scene time."""
-    from .evaluate import time_frames
+    from ..eval.evaluate import time_frames
 
     return time_frames(lambda t: FurRenderer.render(renderer, scene, t), times, GL.glFinish)

@@ -17,7 +17,7 @@ def generate_uvs(positions, normals, faces):
     """Spherical-projection UVs about the bounding-box centre, in [0, 1]^2.
 
     With ``d = p - c`` (``c`` the bounding-box centre) and Y up, matching
-    :func:`furscene.primitives.uv_sphere`::
+    :func:`furscene.geometry.primitives.uv_sphere`::
 
         s = atan2(-d_z, d_x) / (2 pi)  wrapped to [0, 1)
         t = arccos(-d_y / |d|) / pi    (t = 0 towards -Y, t = 1 towards +Y)
@@ -85,7 +85,7 @@ def unwrap_seam(uvs, faces, period=1.0):
     the face's largest ``s`` are moved up by one period, so a face that
     straddles the seam of :func:`generate_uvs` gets a small, correctly
     oriented UV triangle (e.g. ``0.98, 1.01`` instead of ``0.98, 0.01``).
-    Feed the result to :func:`furscene.tangents.corner_tangents`.
+    Feed the result to :func:`furscene.geometry.tangents.corner_tangents`.
 
     Parameters
     ----------

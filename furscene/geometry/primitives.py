@@ -111,7 +111,7 @@ def uv_sphere(radius=1.0, segments=64, rings=32):
 # --------------------------------------------------------------------------
 
 def _read_asset_text(name):
-    from .resources import asset_dir
+    from ..io.resources import asset_dir
 
     path = asset_dir() / name
     try:

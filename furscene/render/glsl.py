@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import List, Mapping, Tuple
 
-from .resources import shader_dir
+from ..io.resources import shader_dir
 
 __all__ = ["ShaderSource", "ShaderSourceError", "assemble", "format_defines"]
 

@@ -8,7 +8,7 @@ that into a small JSON document (``quality_curves.json``; the copy in
 is re-measured at render time.
 
 Two predictions come out of it, for a mesh framed by
-:func:`furscene.scene.default_scene` at ``width x height``:
+:func:`furscene.render.scene.default_scene` at ``width x height``:
 
 * **time**, from a linear cost model per method, fitted by non-negative
   least squares on relative error over every timed row of the benchmark
@@ -61,8 +61,8 @@ from typing import Dict, Iterable, List, Optional, Tuple
 
 import numpy as np
 
-from .meshdata import MeshData
-from .params import FurParams
+from ..geometry.meshdata import MeshData
+from ..fur.params import FurParams
 
 __all__ = ["CURVES_FILE", "FORMAT", "TIME_FEATURES", "Choice", "default_curves", "load_curves",
            "projected_radius_px", "covered_pixels", "is_sphere", "geometry_id", "mesh_factor",
@@ -94,11 +94,11 @@ def _fur_length(length: Optional[float]) -> float:
 def projected_radius_px(mesh: MeshData, width: int, height: int, length: Optional[float] = None) -> float:
     """Radius in pixels of the fur's bounding sphere as the default camera frames it.
 
-    :func:`furscene.scene.frame_camera` fits the bounding sphere of radius
+    :func:`furscene.render.scene.frame_camera` fits the bounding sphere of radius
     ``r (1 + length)`` into the smaller field of view, so this depends only
     on the image size (and the field of view), not on the mesh.
     """
-    from .scene import frame_camera
+    from ..render.scene import frame_camera
 
     _check_size(width, height)
     R = mesh.radius * (1.0 + _fur_length(length))
@@ -124,7 +124,7 @@ def covered_pixels(mesh: MeshData, width: int, height: int, length: Optional[flo
     """
     from scipy.ndimage import binary_closing, binary_fill_holes
 
-    from .scene import frame_camera
+    from ..render.scene import frame_camera
 
     _check_size(width, height)
     L = _fur_length(length) * mesh.radius
@@ -435,7 +435,7 @@ def default_curves() -> dict:
     """The calibration shipped in ``assets/quality_curves.json`` (read once)."""
     global _DEFAULT
     if _DEFAULT is None:
-        from .resources import asset_dir
+        from ..io.resources import asset_dir
 
         path = asset_dir() / CURVES_FILE
         if not path.is_file():

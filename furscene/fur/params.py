@@ -7,7 +7,7 @@ call that introduced it, with a message naming the field and the value
 * continuous values (frequency, length, colours, wind strength, ...) reach
   the shaders as uniforms: changing them never recompiles anything;
 * switches (noise, wind, tilt mode, fur space, ...) change the shader code
-  and are emitted as defines by :func:`furscene.variant.shader_defines`.
+  and are emitted as defines by :func:`furscene.render.variant.shader_defines`.
 """
 from __future__ import annotations
 

@@ -7,11 +7,11 @@ __all__ = ["shader_dir", "asset_dir"]
 
 
 def _locate(folder: str) -> Path:
-    here = Path(__file__).resolve().parent
+    package = Path(__file__).resolve().parent.parent
     # installed: setup.cfg maps shaders/ and assets/ into the package
     # (furscene.shaders, furscene.assets); a source checkout keeps them at
     # the top, beside furscene/, as the design card has it
-    for path in (here / folder, here.parent / folder):
+    for path in (package / folder, package.parent / folder):
         if path.is_dir():
             return path
     raise FileNotFoundError(f"furscene data folder '{folder}' not found (broken install?)")

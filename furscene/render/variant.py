@@ -1,7 +1,7 @@
 """The fur's shader variant: which code a furry object compiles.
 
 A define exists only where code changes (a feature on or off, a mode); all
-continuous values are uniforms (:mod:`furscene.renderer` sets them). This is
+continuous values are uniforms (:mod:`furscene.render.renderer` sets them). This is
 the only function that builds the fur's defines, so the program cache key,
 the compiled code and the tests agree on what a switch removes.
 """
@@ -9,8 +9,8 @@ from __future__ import annotations
 
 from typing import Dict
 
-from .lights import MAX_LIGHTS  # most scene lights the fur shades with (the first by name)
-from .params import FurParams
+from ..fur.lights import MAX_LIGHTS  # most scene lights the fur shades with (the first by name)
+from ..fur.params import FurParams
 
 __all__ = ["shader_defines", "VERTEX_SHADER", "FIN_VERTEX_SHADER", "FRAGMENT_SHADER", "MAX_LIGHTS",
            "POLYGON_VERTEX_SHADER", "POLYGON_FRAGMENT_SHADER", "MARCH_FRAGMENT_SHADER"]

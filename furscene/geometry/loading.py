@@ -3,11 +3,11 @@
 Meshes are loaded with ``process=False`` so vertices stay split at UV seams
 as the file has them; only invalid data (degenerate faces, unused vertices)
 is removed. Normals and tangents are always recomputed with
-:mod:`furscene.tangents`. Every failure to read a source raises
+:mod:`furscene.geometry.tangents`. Every failure to read a source raises
 :class:`MeshLoadError` with one line naming the source and the problem.
 
-Files are untrusted (see :mod:`furscene.safety`): only the formats in
-:data:`furscene.safety.MESH_SUFFIXES` are read, a file over the face limit is
+Files are untrusted (see :mod:`furscene.geometry.safety`): only the formats in
+:data:`furscene.geometry.safety.MESH_SUFFIXES` are read, a file over the face limit is
 refused before it is parsed, referenced files (materials, textures, glTF
 buffers) are read only from inside the mesh's own folder, nothing is fetched
 from the network, and no file is ever written.
@@ -147,13 +147,13 @@ def from_trimesh(mesh, name="mesh"):
     UVs are taken from ``mesh.visual.uv`` when the visual is a
     ``TextureVisuals`` whose UVs are finite and one per vertex
     (``uv_source="mesh"``); otherwise they are generated with
-    :func:`furscene.uvgen.generate_uvs` (``uv_source="generated"``).
+    :func:`furscene.geometry.uvgen.generate_uvs` (``uv_source="generated"``).
     Degenerate faces (zero area, non-finite vertices or beyond
-    :data:`furscene.safety.MAX_COORDINATE`, the latter two with a
+    :data:`furscene.geometry.safety.MAX_COORDINATE`, the latter two with a
     :class:`MeshWarning`) and unused vertices are dropped; vertices are never
     merged. Normals come from
-    :func:`furscene.tangents.vertex_normals` (trimesh's are not used),
-    tangents from :func:`furscene.tangents.vertex_tangents` (for generated
+    :func:`furscene.geometry.tangents.vertex_normals` (trimesh's are not used),
+    tangents from :func:`furscene.geometry.tangents.vertex_tangents` (for generated
     UVs with the projection seam unwrapped per face).
 
     Parameters
@@ -318,7 +318,7 @@ def load_mesh(source, *, max_faces=None):
     max_faces : int, optional
         Refuse meshes with more triangles (or more than 4 x as many
         vertices). Default: ``$FURSCENE_MAX_FACES``, else
-        :data:`furscene.safety.DEFAULT_MAX_FACES` (5 million). A file is
+        :data:`furscene.geometry.safety.DEFAULT_MAX_FACES` (5 million). A file is
         sized up from its header or its face lines before it is parsed.
 
     Returns
@@ -337,7 +337,7 @@ def load_mesh(source, *, max_faces=None):
 
     Warns
     -----
-    furscene.safety.MeshReferenceWarning
+    furscene.geometry.safety.MeshReferenceWarning
         For each refused optional reference (material, texture) that was
         ignored.
     MeshWarning

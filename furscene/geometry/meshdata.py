@@ -60,7 +60,7 @@ class MeshData:
     uv_source : {"mesh", "generated"}, optional
         ``"mesh"`` when the UVs came with the file or are analytic,
         ``"generated"`` when furscene invented them (see
-        :func:`furscene.uvgen.generate_uvs`); the renderer then uses a solid
+        :func:`furscene.geometry.uvgen.generate_uvs`); the renderer then uses a solid
         (3-D) fur function instead of the UVs.
 
     Raises

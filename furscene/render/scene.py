@@ -7,7 +7,7 @@ opaque skin, layers 1..N-1 the transparent shells. Plain meshes, lights and
 cameras sit beside it and render exactly as pyrender renders them.
 
 Nothing here touches GL: the nodes are data, and
-:class:`furscene.renderer.FurRenderer` draws them.
+:class:`furscene.render.renderer.FurRenderer` draws them.
 """
 from __future__ import annotations
 
@@ -21,8 +21,8 @@ from . import _gl_platform  # noqa: F401  (chooses the GL platform before pyrend
 import pyrender
 
 from . import _pyrender  # noqa: F401  (NumPy 2 fix for pyrender.Mesh.bounds)
-from .meshdata import MeshData, mesh_fur_space
-from .params import FurParams, ParameterError
+from ..geometry.meshdata import MeshData, mesh_fur_space
+from ..fur.params import FurParams, ParameterError
 
 __all__ = ["FurNode", "FurLayerNode", "add_fur", "default_scene", "frame_camera",
            "default_light_pose", "look_at"]
@@ -52,7 +52,7 @@ class FurNode(pyrender.Node):
     ----------
     mesh : MeshData
         The base mesh, with normals, tangents and texture coordinates
-        (:func:`furscene.loading.load_mesh` makes one from anything).
+        (:func:`furscene.geometry.loading.load_mesh` makes one from anything).
     params : FurParams, optional
         Fur parameters (defaults if omitted).
     name : str, optional
