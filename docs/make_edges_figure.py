@@ -22,12 +22,12 @@ def main():
     r = furscene.OffscreenRenderer(W, H, msaa=0)
     scene, fur = default_scene(furscene.load_mesh("sphere"), furscene.FurParams(layers=256, wind=False),
                                W, H, bg_color=BG)
-    tiles = [r.render(scene, supersample=2)]
+    tiles = [r.render_rgba(scene, supersample=2)]
     for sil, blur in (("none", "none"), ("polygon", "none"), ("fins", "none"), ("none", "full"),
                       ("none", "edges")):
         fur.params = furscene.FurParams(layers=30, wind=False, silhouette=sil)
         r.blur = blur
-        tiles.append(r.render(scene))
+        tiles.append(r.render_rgba(scene))
     r.delete()
     crops = [t[60:380, 200:520] for t in tiles]
     furscene.write_image(DOCS / "edges.png", np.concatenate(crops, axis=1), alpha=False)

@@ -31,11 +31,11 @@ def main():
     row = []
     for mode in ("derivatives", "analytic"):
         scene, fur = default_scene(sphere, furscene.FurParams(tilt_mode=mode, wind=False), W, H, bg_color=BG)
-        img = r.render(scene)
+        img = r.render_rgba(scene)
         # how much the look depends on the pixel size: the same 30 layers, 4x4 supersampled
-        same_n = r.render(scene, supersample=4)
+        same_n = r.render_rgba(scene, supersample=4)
         fur.params = fur.params.replace(layers=256)
-        ref = r.render(scene, supersample=4)
+        ref = r.render_rgba(scene, supersample=4)
         print(json.dumps({"figure": "tilt", "mode": mode, "size": f"{W}x{H}", "layers": 30,
                           "flip_vs_supersampled_same_layers": round(flip_error(same_n, img)[0], 4),
                           "flip_vs_converged": round(flip_error(ref, img)[0], 4),
@@ -45,16 +45,16 @@ def main():
 
     # 2. error against N (FLIP against 256 layers, 4x4 supersampled)
     scene, fur = default_scene(sphere, furscene.FurParams(wind=False, layers=256), W, H, bg_color=BG)
-    ref = r.render(scene, supersample=4)
+    ref = r.render_rgba(scene, supersample=4)
     for n in (8, 16, 32, 64):
         fur.params = fur.params.replace(layers=n)
-        img = r.render(scene)
+        img = r.render_rgba(scene)
         print(json.dumps({"figure": "layers", "layers": n, "flip": round(flip_error(ref, img)[0], 4),
                           "rmse": round(rmse(ref, img), 4)}))
 
     # 3. the pictures
     scene, _ = default_scene(furscene.load_mesh("teapot"), furscene.FurParams(), W, H, bg_color=BG)
-    furscene.write_image(DOCS / "teapot.png", r.render(scene), alpha=False)
+    furscene.write_image(DOCS / "teapot.png", r.render_rgba(scene), alpha=False)
     shared = DOCS.parents[1] / "shared" / "meshes"
     tiles = []
     for name in ("sphere", "teapot", "spot.obj", "stanford-bunny.obj", "suzanne.obj"):
@@ -63,7 +63,7 @@ def main():
             continue
         scene, _ = default_scene(furscene.load_mesh(src), furscene.FurParams(), W // 2, H // 2, bg_color=BG)
         r.resize(W // 2, H // 2)
-        tiles.append(r.render(scene))
+        tiles.append(r.render_rgba(scene))
         r.resize(W, H)
     furscene.write_image(DOCS / "meshes.png", np.concatenate(tiles, axis=1), alpha=False)
     r.delete()

@@ -18,7 +18,8 @@ import numpy as np
 
 import furscene
 from furscene.eval.evaluate import errors, silhouette_band
-from furscene.render.renderer import OffscreenRenderer, timed_frames
+from furscene.eval.evaluate import timed_frames
+from furscene.render.renderer import OffscreenRenderer
 from furscene.render.scene import default_scene
 
 SHARED = Path(__file__).resolve().parents[2] / "shared" / "meshes"
@@ -45,7 +46,7 @@ def main(argv=None):
         base = furscene.FurParams(wind=False, layers=args.layers)
         scene, fur = default_scene(mesh, base.replace(layers=256, aa=False), w, h)
         t0 = time.time()
-        ref = r.render(scene, supersample=4)
+        ref = r.render_rgba(scene, supersample=4)
         band = silhouette_band(ref[..., 3], width=3)
         ref_s = time.time() - t0
         blurs = ("none", "full", "edges") if has_blur else ("none",)

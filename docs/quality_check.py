@@ -25,7 +25,7 @@ import furscene
 from furscene.eval import quality
 from furscene.eval.metrics import flip_error
 from furscene.fur.params import FurParams
-from furscene.render.renderer import timed_frames
+from furscene.eval.evaluate import timed_frames
 from furscene.render.scene import default_scene
 
 SHARED = Path(__file__).resolve().parents[2] / "shared" / "meshes"
@@ -53,7 +53,7 @@ def main(argv=None) -> int:
             r = furscene.OffscreenRenderer(w, h)
             scene, fur = default_scene(mesh, base.replace(layers=256), w, h)
             t0 = time.perf_counter()
-            ref = r.render(scene, supersample=4)
+            ref = r.render_rgba(scene, supersample=4)
             print(f"{name} {w}x{h}: reference in {time.perf_counter() - t0:.0f} s", flush=True)
             asks = [("target_error", e) for e in TARGETS] + [("budget_ms", b) for b in BUDGETS_MS]
             for kind, value in asks:
@@ -64,7 +64,7 @@ def main(argv=None) -> int:
                     rows.append(dict(mesh=name, width=w, height=h, ask=kind, value=value, error=str(e)))
                     continue
                 fur.params = c.params
-                img = r.render(scene, 0.0)
+                img = r.render_rgba(scene, 0.0)
                 flip = float(flip_error(ref, img)[0])
                 ms = float(np.median(timed_frames(r, scene, [0.0] + [k / 30 for k in range(5)])[1:]))
                 row = dict(mesh=name, width=w, height=h, ask=kind, value=value, draw=c.params.draw,

@@ -49,6 +49,6 @@ scene.add(pyrender.DirectionalLight(intensity=3.0), pose=look_at((2.0, 4.0, 3.0)
 scene.add(pyrender.PointLight(intensity=6.0, color=(0.9, 0.9, 1.0)), pose=look_at((-3.0, 2.0, 2.0), (0, 0, 0)))
 
 with furscene.OffscreenRenderer(W, H, msaa=4) as renderer:
-    image = renderer.render(scene, time=0.0)
+    image = renderer.render_rgba(scene, time=0.0)
 furscene.write_image(out, image)
 print(f"wrote {out}")

@@ -18,5 +18,5 @@ scene, fur = furscene.default_scene(mesh, params, 480, 360, bg_color=(0.1, 0.12,
 with furscene.OffscreenRenderer(480, 360) as renderer:
     for k, path in enumerate(paths):
         # animation is a pure function of time: frame k shows t = k / 30 s
-        furscene.write_image(path, renderer.render(scene, time=k / 30.0))
+        furscene.write_image(path, renderer.render_rgba(scene, time=k / 30.0))
 print(f"wrote {len(paths)} frames: {paths[0]} .. {paths[-1]}")

@@ -6,7 +6,7 @@ Headless use::
     mesh = furscene.load_mesh("teapot")            # or "sphere", a file, a trimesh.Trimesh
     scene, fur = furscene.default_scene(mesh, furscene.FurParams(layers=30))
     with furscene.OffscreenRenderer(640, 480) as r:
-        image = r.render(scene, time=0.0)          # (480, 640, 4) float32
+        image = r.render_rgba(scene, time=0.0)          # (480, 640, 4) float32
     furscene.write_image("teapot.png", image)
 
 Importing furscene does not import OpenGL: the GL platform is chosen (EGL

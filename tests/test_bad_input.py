@@ -217,7 +217,7 @@ def _render_api(**kw):
 
     with OffscreenRenderer(16, 12, msaa=0) as r:
         scene, _ = default_scene(load_mesh("sphere"), FurParams(layers=2), 16, 12)
-        r.render(scene, **kw)
+        r.render_rgba(scene, **kw)
 
 
 def _fur_renderer(**kw):
@@ -428,14 +428,14 @@ from furscene.render.renderer import OffscreenRenderer
 from furscene.render.scene import default_scene
 gl = OffscreenRenderer(32, 24, msaa=0)
 scene, _ = default_scene(load_mesh("sphere"), None, 32, 24)
-gl.render(scene)
+gl.render_rgba(scene)
 try:
     OffscreenRenderer(32, 24, msaa=-1)
 except ParameterError:
     pass
 import gc
 gc.collect()
-gl.render(scene)   # the first renderer's context must still work
+gl.render_rgba(scene)   # the first renderer's context must still work
 print("ok")
 """
 

@@ -99,7 +99,7 @@ def test_naive_render_is_furry_and_leaves_other_contexts_alive(gl):
     assert abs(r_other) < 0.5 * r, (r, r_other)
     # the session's renderer still works after pyrender's was released
     gl.resize(32, 24)
-    out = gl.render(default_scene(uv_sphere(1.0, 16, 8), FurParams(layers=4), 32, 24)[0])
+    out = gl.render_rgba(default_scene(uv_sphere(1.0, 16, 8), FurParams(layers=4), 32, 24)[0])
     assert np.isfinite(out).all() and out[..., 3].max() > 0.9
 
 

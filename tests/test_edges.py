@@ -55,15 +55,15 @@ def test_fin_geometry_is_finite_and_stands_on_the_edges():
 def test_switched_off_features_build_and_run_nothing(gl):
     gl.resize(64, 48)
     scene, fur = default_scene(uv_sphere(segments=16, rings=8), FurParams(layers=6, silhouette="none"), 64, 48)
-    gl.render(scene)
+    gl.render_rgba(scene)
     assert not any(kind == "fins" for kind, _ in gl._meshes)        # no fin geometry built
     calls = gl.stats.last_frame_draw_calls
     fur.params = fur.params.replace(silhouette="fins")
-    gl.render(scene)
+    gl.render_rgba(scene)
     assert any(kind == "fins" for kind, _ in gl._meshes)
     assert gl.stats.last_frame_draw_calls == calls + 1              # one more call: the fins
     fur.params = fur.params.replace(silhouette="polygon")
-    gl.render(scene)
+    gl.render_rgba(scene)
     assert gl.stats.last_frame_draw_calls == calls + 1
     from furscene.render.variant import shader_defines
 
@@ -86,7 +86,7 @@ def _reference(mesh, params, w, h):
 
     with OffscreenRenderer(w, h, msaa=0, color_format="rgba32f") as r:
         scene, _ = default_scene(mesh, params, w, h)
-        return r.render(scene, supersample=4)
+        return r.render_rgba(scene, supersample=4)
 
 
 def test_fins_lower_the_silhouette_error():
@@ -99,9 +99,9 @@ def test_fins_lower_the_silhouette_error():
     band = silhouette_band(ref[..., 3], width=3)
     with OffscreenRenderer(w, h, msaa=0, color_format="rgba32f") as r:
         scene, fur = default_scene(mesh, base.replace(layers=16), w, h)
-        none = errors(ref, r.render(scene), band)
+        none = errors(ref, r.render_rgba(scene), band)
         fur.params = fur.params.replace(silhouette="fins")
-        fins = errors(ref, r.render(scene), band)
+        fins = errors(ref, r.render_rgba(scene), band)
     assert fins["flip_band"] < none["flip_band"], (fins, none)
 
 
@@ -117,7 +117,7 @@ def test_anti_aliasing_lowers_error_and_flicker():
     def series(r, scene, fur, ss):
         def frame(k):
             scene.set_pose(fur, rotation_pose(angles[k]))
-            return r.render(scene, supersample=ss)
+            return r.render_rgba(scene, supersample=ss)
         return frame
 
     with OffscreenRenderer(w, h, msaa=0, color_format="rgba32f") as r:
@@ -144,16 +144,16 @@ def test_blur_pass_runs_only_when_on_and_edges_keeps_the_interior(gl):
     gl.resize(96, 72)
     scene, fur = default_scene(uv_sphere(segments=24, rings=12), FurParams(layers=8, wind=False), 96, 72)
     try:
-        sharp = gl.render(scene)
+        sharp = gl.render_rgba(scene)
         passes = gl.stats.post_passes
         gl.blur = "edges"
-        edges = gl.render(scene)
+        edges = gl.render_rgba(scene)
         assert gl.stats.post_passes == passes + 1
         gl.blur = "full"
-        full = gl.render(scene)
+        full = gl.render_rgba(scene)
     finally:
         gl.blur = "none"
-    gl.render(scene)
+    gl.render_rgba(scene)
     assert gl.stats.post_passes == passes + 2            # off again: the pass does not run
     from scipy.ndimage import binary_erosion
 

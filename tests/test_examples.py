@@ -73,6 +73,6 @@ def test_furry_check_rejects_a_smooth_mesh(gl):
     gl.resize(160, 120)
     scene, _ = default_scene(load_mesh("sphere"), FurParams(layers=1, tilt=0.0), 160, 120,
                              bg_color=(0.1, 0.12, 0.15, 1.0))
-    assert not furry(gl.render(scene))
+    assert not furry(gl.render_rgba(scene))
     scene, _ = default_scene(load_mesh("sphere"), FurParams(), 160, 120, bg_color=(0.1, 0.12, 0.15, 1.0))
-    assert furry(gl.render(scene))
+    assert furry(gl.render_rgba(scene))

@@ -126,7 +126,7 @@ def test_sphere_frame_matches_uv_sphere():
 def test_skin_only_matches_gpu_exactly_without_tilt(gl, fine_sphere):
     scene, node = default_scene(fine_sphere, fur(layers=1, tilt=0.0), W, H)
     gl.resize(W, H)
-    gpu = gl.render(scene)
+    gpu = gl.render_rgba(scene)
     ref = render_sphere_reference(scene, node, W, H, mode="report")
     # same coverage, pixel for pixel, and the same lighting
     assert np.array_equal(gpu[..., 3] > 0.5, ref[..., 3] > 0.5)
@@ -139,7 +139,7 @@ def test_skin_only_matches_gpu_exactly_without_tilt(gl, fine_sphere):
 def test_skin_only_matches_gpu_with_tilt(gl, fine_sphere):
     scene, node = default_scene(fine_sphere, fur(layers=1), W, H)
     gl.resize(W, H)
-    gpu = gl.render(scene)
+    gpu = gl.render_rgba(scene)
     ref = render_sphere_reference(scene, node, W, H, mode="report")
     assert np.array_equal(gpu[..., 3] > 0.5, ref[..., 3] > 0.5)
     # the tilt follows the hair gradient, whose sign flips on the hair
@@ -153,7 +153,7 @@ def test_report_mode_matches_gpu_shells(gl, fine_sphere, wind):
     params = fur(layers=N, wind=wind, noise=True)
     scene, node = default_scene(fine_sphere, params, W, H)
     gl.resize(W, H)
-    gpu = gl.render(scene, time=TIME)
+    gpu = gl.render_rgba(scene, time=TIME)
     ref = render_sphere_reference(scene, node, W, H, time=TIME, mode="report")
     assert np.isfinite(ref).all() and ref.dtype == np.float32 and ref.shape == (H, W, 4)
     flip, _ = flip_error(ref, gpu)

@@ -379,12 +379,12 @@ def fur_errors(mesh="sphere", w=160, h=120, layers=30, radius=4.0, msaa=0, bg_co
     mesh = uv_sphere() if mesh == "sphere" else load_mesh(mesh)
     with OffscreenRenderer(w, h, msaa=msaa, color_format="rgba32f") as r:
         scene, node = default_scene(mesh, params.replace(layers=256), w, h)
-        band = silhouette_band(r.render(scene, supersample=4))  # the outline needs alpha
+        band = silhouette_band(r.render_rgba(scene, supersample=4))  # the outline needs alpha
         if bg_color[3] > 0.0:
             scene.bg_color = np.asarray(bg_color, np.float64)
-        reference = r.render(scene, supersample=4)
+        reference = r.render_rgba(scene, supersample=4)
         node.params = params.replace(layers=layers)
-        images = {"none": r.render(scene)}
+        images = {"none": r.render_rgba(scene)}
         target = Images(np.zeros((h, w, 4), np.float32))
         blur = BlurPass(r.program_cache)
         for mode in ("full", "edges"):
@@ -428,7 +428,7 @@ def time_modes(w=640, h=480, radius=5.0, repeats=20, linear_light=True):
         scene, _ = default_scene(uv_sphere(), FurParams(), w, h)
         t0 = time.perf_counter()
         for _ in range(5):
-            r.render(scene)
+            r.render_rgba(scene)
         GL.glFinish()
         out["render"] = (time.perf_counter() - t0) / 5 * 1e3
         target = Images(np.zeros((h, w, 4), np.float32))

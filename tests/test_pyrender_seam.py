@@ -39,7 +39,7 @@ def test_plain_scene_renders_exactly_as_pyrender():
     # (A pyrender primitive lives in one GL context at a time, so each
     # renderer gets its own, identical, scene.)
     with OffscreenRenderer(w, h, msaa=4, color_format="rgba8") as ours:
-        got = ours.render(plain_scene())
+        got = ours.render_rgba(plain_scene())
     got8 = np.rint(got[..., :3] * 255.0).astype(np.uint8)
     _pyrender.release_offscreen(theirs)   # pyrender's own delete would eglTerminate our display
     assert got8.shape == expected.shape

@@ -210,9 +210,9 @@ def test_chosen_configuration_meets_its_target_on_the_teapot(gl):
     choice = quality.choose_config(params, mesh, w, h, target_error=target, curves=curves)
     gl.resize(w, h)
     scene, fur = default_scene(mesh, choice.params, w, h)
-    img = gl.render(scene, 0.0)
+    img = gl.render_rgba(scene, 0.0)
     fur.params = params.replace(layers=256, draw="instanced", silhouette="none", aa=True)
-    ref = gl.render(scene, 0.0, supersample=4)
+    ref = gl.render_rgba(scene, 0.0, supersample=4)
     measured, _ = flip_error(ref, img)
     ratio = measured / choice.predicted_error
     assert 1.0 / MEASURED_FACTOR <= ratio <= MEASURED_FACTOR, (

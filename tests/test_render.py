@@ -52,7 +52,7 @@ def test_shell_alpha_matches_formula(gl, layer):
     scene, _ = ortho_plane_scene(params)
     gl.resize(size, size)
     with gl.layer_only(layer):
-        img = gl.render(scene)
+        img = gl.render_rgba(scene)
     s = (np.arange(size) + 0.5) / size
     t = 1.0 - (np.arange(size) + 0.5) / size   # top row first
     S, T = np.meshgrid(s, t)
@@ -93,10 +93,10 @@ def test_wind_animates_and_no_wind_is_static(gl):
     mesh = uv_sphere(segments=24, rings=12)
     gl.resize(96, 72)
     scene, fur = default_scene(mesh, FurParams(layers=8, noise=False), 96, 72)
-    a, b = gl.render(scene, 0.0), gl.render(scene, 0.5)
+    a, b = gl.render_rgba(scene, 0.0), gl.render_rgba(scene, 0.5)
     assert np.abs(a - b).max() > 0.05
     fur.params = fur.params.replace(wind=False)
-    a, b = gl.render(scene, 0.0), gl.render(scene, 0.5)
+    a, b = gl.render_rgba(scene, 0.0), gl.render_rgba(scene, 0.5)
     assert np.array_equal(a, b)
 
 
@@ -104,10 +104,10 @@ def test_zero_length_renders_like_the_bare_skin(gl):
     mesh = uv_sphere(segments=24, rings=12)
     gl.resize(96, 72)
     scene, fur = default_scene(mesh, FurParams(layers=16, length=0.0), 96, 72)
-    furry = gl.render(scene)
+    furry = gl.render_rgba(scene)
     drawn = gl.stats.last_frame_draw_calls
     fur.params = fur.params.replace(layers=1)
-    bare = gl.render(scene)
+    bare = gl.render_rgba(scene)
     assert drawn == 1                     # no shell was drawn at all
     assert np.array_equal(furry, bare)
     assert furry[..., 3].max() == 1.0     # and the skin is there
@@ -120,17 +120,17 @@ def test_same_inputs_same_bytes():
     for _ in range(2):
         with OffscreenRenderer(80, 60) as r:
             scene, _ = default_scene(uv_sphere(segments=24, rings=12), FurParams(layers=12, seed=3), 80, 60)
-            images.append(r.render(scene, time=0.25).tobytes())
+            images.append(r.render_rgba(scene, time=0.25).tobytes())
     assert images[0] == images[1]
 
 
 def test_instanced_and_per_layer_draws_agree(gl):
     gl.resize(96, 72)
     scene, fur = default_scene(uv_sphere(segments=24, rings=12), FurParams(layers=10), 96, 72)
-    inst = gl.render(scene, 0.2)
+    inst = gl.render_rgba(scene, 0.2)
     assert gl.stats.last_frame_draw_calls == 2          # skin + all shells in one call
     fur.params = fur.params.replace(draw="layers")
-    per_layer = gl.render(scene, 0.2)
+    per_layer = gl.render_rgba(scene, 0.2)
     assert gl.stats.last_frame_draw_calls == 10         # skin + one per shell
     assert np.abs(inst - per_layer).max() < 1e-5
 
@@ -146,7 +146,7 @@ def test_features_off_are_compiled_out(gl):
     # the compiled programs: the uniforms of a feature that is off do not exist
     gl.resize(32, 24)
     scene, fur = default_scene(uv_sphere(segments=8, rings=4), FurParams(layers=3), 32, 24)
-    gl.render(scene)
+    gl.render_rgba(scene)
     p_on = gl.program_cache.get_fur_program(VERTEX_SHADER, FRAGMENT_SHADER, {**on, "FUR_N_LIGHTS": 1})
     p_off = gl.program_cache.get_fur_program(VERTEX_SHADER, FRAGMENT_SHADER, {**off, "FUR_N_LIGHTS": 1})
     assert p_on.has_uniform("u_wind_strength") and p_on.has_uniform("u_noise")
@@ -163,22 +163,22 @@ def test_uniform_changes_never_rebuild_and_switches_rebuild_once():
 
 def _rebuild_checks(gl):
     scene, fur = default_scene(uv_sphere(segments=12, rings=6), FurParams(layers=6), 48, 36)
-    gl.render(scene)
+    gl.render_rgba(scene)
     compiles, uploads = gl.program_cache.compiles, gl.stats.mesh_uploads
     noise_uploads = gl.stats.noise_uploads
     for k in range(4):  # continuous parameters: uniforms only
         fur.params = fur.params.replace(wind_strength=0.1 * k, length=0.05 + 0.01 * k,
                                         base_color=(0.1 * k, 0.2, 0.3), softness=1.2 + 0.1 * k)
-        gl.render(scene, 0.1 * k)
+        gl.render_rgba(scene, 0.1 * k)
     assert gl.program_cache.compiles == compiles
     assert gl.stats.mesh_uploads == uploads          # static buffers are not uploaded again
     assert gl.stats.noise_uploads == noise_uploads   # noise only changes with frequency or seed
     fur.params = fur.params.replace(noise=False)     # a switch: one rebuild (skin + shells)
     for k in range(3):
-        gl.render(scene, 0.1 * k)
+        gl.render_rgba(scene, 0.1 * k)
     assert gl.program_cache.compiles == compiles + 2
     fur.params = fur.params.replace(noise=True, seed=7)
-    gl.render(scene)
+    gl.render_rgba(scene)
     assert gl.stats.noise_uploads == noise_uploads + 1
 
 
@@ -191,11 +191,11 @@ def test_error_shrinks_with_layers(gl):
     base = FurParams(frequency=120.0, length=0.15, wind=False)
     with OffscreenRenderer(w, h, msaa=0, color_format="rgba32f") as ref_r:
         scene, fur = default_scene(mesh, base.replace(layers=256), w, h, bg_color=(0, 0, 0, 1))
-        reference = ref_r.render(scene, supersample=4)
+        reference = ref_r.render_rgba(scene, supersample=4)
         errors = {}
         for n in (8, 16, 32):
             fur.params = base.replace(layers=n)
-            errors[n] = flip_error(reference, ref_r.render(scene, supersample=4))[0]
+            errors[n] = flip_error(reference, ref_r.render_rgba(scene, supersample=4))[0]
     assert errors[8] > errors[16] > errors[32], errors
 
 
@@ -208,11 +208,11 @@ def test_march_matches_the_shells_it_replaces(gl):
     gl.resize(w, h)
     scene, fur = default_scene(uv_sphere(segments=48, rings=24), FurParams(layers=128, wind=False), w, h,
                                bg_color=(0.1, 0.12, 0.15, 1.0))
-    ref = gl.render(scene, supersample=2)
+    ref = gl.render_rgba(scene, supersample=2)
     fur.params = fur.params.replace(layers=16)
-    shells = gl.render(scene)
+    shells = gl.render_rgba(scene)
     fur.params = fur.params.replace(draw="march")
-    march = gl.render(scene)
+    march = gl.render_rgba(scene)
     assert gl.stats.last_frame_draw_calls == 2          # skin + one march pass
     assert np.isfinite(march).all()
     e_shells, e_march = flip_error(ref, shells)[0], flip_error(ref, march)[0]
@@ -237,9 +237,9 @@ def test_march_is_faithful_to_the_same_shells(gl, opacity):
     w, h = 160, 120
     gl.resize(w, h)
     scene, fur = default_scene(uv_sphere(), FurParams(layers=30, opacity=opacity), w, h)
-    shells = gl.render(scene)
+    shells = gl.render_rgba(scene)
     fur.params = fur.params.replace(draw="march")
-    march = gl.render(scene)
+    march = gl.render_rgba(scene)
     assert flip_error(shells, march)[0] < 0.038
 
 
@@ -253,9 +253,9 @@ def test_march_follows_a_strong_wind_s_bend(gl):
     w, h = 160, 120
     gl.resize(w, h)
     scene, fur = default_scene(uv_sphere(), FurParams(layers=30, wind_strength=2.0), w, h)
-    shells = gl.render(scene, 0.5)
+    shells = gl.render_rgba(scene, 0.5)
     fur.params = fur.params.replace(draw="march")
-    march = gl.render(scene, 0.5)
+    march = gl.render_rgba(scene, 0.5)
     assert flip_error(shells, march)[0] < 0.043
 
 
@@ -265,11 +265,11 @@ def test_volume_opacity_converges_and_equals_report_at_30_head_on(gl):
     gl.resize(96, 72)
     mesh = uv_sphere(segments=32, rings=16)
     scene, fur = default_scene(mesh, FurParams(wind=False, opacity="volume", layers=128), 96, 72)
-    ref = gl.render(scene, supersample=2)
+    ref = gl.render_rgba(scene, supersample=2)
     errs = []
     for n in (8, 16, 32, 64):
         fur.params = fur.params.replace(layers=n)
-        errs.append(flip_error(ref, gl.render(scene, supersample=2))[0])
+        errs.append(flip_error(ref, gl.render_rgba(scene, supersample=2))[0])
     assert errs == sorted(errs, reverse=True) and errs[-1] < 0.5 * errs[0], errs
     # the correction itself, read back: 1 - (1 - a)^((30 / N) / cos), cos
     # between the normal and the direction to the camera (as the shader
@@ -279,9 +279,9 @@ def test_volume_opacity_converges_and_equals_report_at_30_head_on(gl):
     gl.resize(size, size)
     plane, fur = ortho_plane_scene(params)
     with gl.layer_only(k):
-        report = gl.render(plane)
+        report = gl.render_rgba(plane)
         fur.params = params.replace(opacity="volume")
-        volume = gl.render(plane)
+        volume = gl.render_rgba(plane)
     c = (np.arange(size) + 0.5) / size
     S, T = np.meshgrid(c, 1.0 - c)
     z = fur.length_object * k / N
@@ -295,16 +295,16 @@ def test_volume_opacity_converges_and_equals_report_at_30_head_on(gl):
 def test_objects_outside_the_view_are_not_drawn(gl):
     gl.resize(64, 48)
     scene, fur = default_scene(uv_sphere(segments=16, rings=8), FurParams(layers=12), 64, 48)
-    gl.render(scene)
+    gl.render_rgba(scene)
     assert gl.stats.last_frame_draw_calls == 2
     away = np.eye(4)
     away[:3, 3] = (0.0, 0.0, 50.0)      # behind the camera
     scene.set_pose(fur, away)
-    img = gl.render(scene)
+    img = gl.render_rgba(scene)
     assert gl.stats.last_frame_draw_calls == 0 and img[..., 3].max() == 0.0
     away[:3, 3] = (1.6, 0.0, 0.0)        # half out of the frame: still drawn (culling is conservative)
     scene.set_pose(fur, away)
-    img = gl.render(scene)
+    img = gl.render_rgba(scene)
     assert gl.stats.last_frame_draw_calls == 2 and img[:, -1, 3].max() > 0 and img[:, 0, 3].max() == 0
 
 
@@ -319,16 +319,16 @@ def test_level_of_detail_draws_fewer_layers_for_a_small_object(gl):
     gl.resize(160, 120)
     params = FurParams(layers=64, opacity="volume", lod_error=target, wind=False)
     scene, fur = default_scene(uv_sphere(segments=32, rings=16), params, 160, 120)
-    gl.render(scene)
+    gl.render_rgba(scene)
     near = gl.stats.last_frame_layers
     far = np.eye(4)
     far[:3, 3] = (0.0, 0.0, -30.0)       # ten times further: a few pixels across
     scene.set_pose(fur, far)
-    gl.render(scene)
+    gl.render_rgba(scene)
     small = gl.stats.last_frame_layers
     assert 2 <= small < near <= 64, (small, near)
     fur.params = params.replace(lod_error=0.0)
-    gl.render(scene)
+    gl.render_rgba(scene)
     assert gl.stats.last_frame_layers == 64      # off: every layer
 
 
@@ -346,7 +346,7 @@ def test_spot_light_cone_is_pyrender_s(gl, draw):
     def render(light):
         node = scene.add(light, pose=cam_pose)
         try:
-            return gl.render(scene)[..., :3].mean(axis=2)
+            return gl.render_rgba(scene)[..., :3].mean(axis=2)
         finally:
             scene.remove_node(node)
 
@@ -357,7 +357,7 @@ def test_spot_light_cone_is_pyrender_s(gl, draw):
     spot = render(pyrender.SpotLight(intensity=30.0, innerConeAngle=math.radians(4.0),
                                      outerConeAngle=math.radians(6.0)))
     fur.params = fur.params.replace(diffuse=0.0, specular=0.0)
-    unlit = gl.render(scene)[..., :3].mean(axis=2)
+    unlit = gl.render_rgba(scene)[..., :3].mean(axis=2)
     cy, cx = h // 2, w // 2
     centre = (slice(cy - 3, cy + 3), slice(cx - 3, cx + 3))
     rim = (slice(cy - 3, cy + 3), slice(cx - 24, cx - 16))

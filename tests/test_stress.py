@@ -68,7 +68,7 @@ def render(gl, mesh, params, time_s=0.0, supersample=1, bg=(0.0, 0.0, 0.0, 0.0),
     gl.resize(w, h)
     gl.only_layer = None
     scene, _ = default_scene(mesh, params, w, h, bg_color=bg)
-    img = gl.render(scene, time=time_s, supersample=supersample)
+    img = gl.render_rgba(scene, time=time_s, supersample=supersample)
     gl.activate()
     err = GL.glGetError()
     assert err == GL.GL_NO_ERROR, f"GL error 0x{err:x}"
@@ -570,7 +570,7 @@ def _layer_alpha(gl, params, layer, size=64):
     gl.resize(size, size)
     scene, _ = _ortho_plane(params, size)
     with gl.layer_only(layer):
-        img = gl.render(scene)
+        img = gl.render_rgba(scene)
     _STATS["cases"] += 1
     s = (np.arange(size) + 0.5) / size
     S, T = np.meshgrid(s, 1.0 - s)  # top row first
@@ -631,7 +631,7 @@ def test_trap_sin_precision_with_antialiasing(gl):
         params = FurParams(layers=10, frequency=f, noise=False, wind=False, aa=True)
         shells.append(_layer_alpha(gl, params, 3)[0][..., 3])
         gl.resize(W, W)
-        images.append(gl.render(_ortho_plane(params, W)[0]))
+        images.append(gl.render_rgba(_ortho_plane(params, W)[0]))
         _STATS["cases"] += 1
     for img, shell in zip(images, shells):
         assert np.isfinite(img).all()
@@ -650,7 +650,7 @@ def test_trap_normalize_zero_wind_along_the_normal(gl):
     for params in (base.replace(wind_direction=(0.0, 0.0, 1.0)), base.replace(wind_direction=(0.0, 0.0, 0.0)),
                    base.replace(wind=False)):
         scene, _ = _ortho_plane(params, W)
-        images.append(gl.render(scene, time=0.25))
+        images.append(gl.render_rgba(scene, time=0.25))
         _STATS["cases"] += 1
     for img in images:
         assert np.isfinite(img).all()
@@ -683,7 +683,7 @@ def test_trap_normalize_zero_interpolated_normal(gl, layers):
     for z in (1.0, -1.0):
         scene.add(pyrender.DirectionalLight(intensity=3.0), pose=look_at((0.3, 0.2, z), (0.0, 0.0, 0.0)))
     gl.resize(64, 64)
-    img = gl.render(scene)
+    img = gl.render_rgba(scene)
     _STATS["cases"] += 1
     assert np.isfinite(img).all()
     y = _luma(img)[8:56]
@@ -709,7 +709,7 @@ def test_trap_pow_of_zero_and_light_from_behind(gl):
     for spec, shin in ((0.0, 24.0), (100.0, 1.0), (100.0, 1e4)):
         params = FurParams(layers=8, noise=False, wind=False, specular=spec, shininess=shin, tilt=0.0)
         scene, _ = _ortho_plane(params, W, light_from=(0.0, 0.3, -1.0))
-        images.append(gl.render(scene))
+        images.append(gl.render_rgba(scene))
         _STATS["cases"] += 1
     for img in images:
         assert np.isfinite(img).all()
@@ -738,7 +738,7 @@ def test_trap_zero_derivative_constant_uvs(gl, tilt_mode):
               pose=look_at((0.0, 0.0, 2.0), (0.0, 0.0, 0.0)))
     scene.add(pyrender.DirectionalLight(intensity=3.0), pose=look_at((0, 0, 1), (0, 0, 0)))
     with gl.layer_only(layer):
-        img = gl.render(scene)
+        img = gl.render_rgba(scene)
     _STATS["cases"] += 1
     x, _ = furmath.fur_value_uv(s0, s0, f)
     expected = float(furmath.fur_alpha(x, layer / N, params.softness))

@@ -457,7 +457,7 @@ def test_resize_keeps_image_correct(driven, tmp_path):
     scene.set_pose(cam, home_scene.get_pose(home))
     cam.camera.znear, cam.camera.zfar = home.camera.znear, home.camera.zfar
     with OffscreenRenderer(120, 160, msaa=0) as r:
-        _match(a["tall"], r.render(scene, time=TIME))
+        _match(a["tall"], r.render_rgba(scene, time=TIME))
 
 
 def test_frame_time_is_median_of_last_frames(driven):

@@ -186,7 +186,7 @@ def _render(args) -> int:
                            blur_radius=args.blur_radius) as renderer:
         for k, path in enumerate(paths):
             t0 = time.perf_counter()
-            img = renderer.render(scene, time=args.time + k / 30.0, supersample=args.supersample)
+            img = renderer.render_rgba(scene, time=args.time + k / 30.0, supersample=args.supersample)
             times_ms.append((time.perf_counter() - t0) * 1e3)
             write_image(path, img, alpha=args.background is None)
         name = renderer.renderer_name

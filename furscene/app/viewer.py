@@ -398,7 +398,7 @@ class Viewer:
         self.window.switch_to()
         self._sync_camera()
         t0 = _time.perf_counter()
-        self.renderer.render(self.scene, time=self.time)
+        self.renderer.draw(self.scene, time=self.time)
         GL.glFinish()
         self.frame_times_ms.append((_time.perf_counter() - t0) * 1e3)
         self._stamps.append(_time.perf_counter())

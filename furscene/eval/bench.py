@@ -612,7 +612,7 @@ class _Runner:
 
         scene, _ = default_scene(mesh, p, w, h)
         self.ref_r.resize(w, h)
-        return self.ref_r.render(scene, 0.0, supersample=ss)
+        return self.ref_r.render_rgba(scene, 0.0, supersample=ss)
 
     # -- rows ---------------------------------------------------------------
     def measure(self, cfg: Config) -> dict:
@@ -678,7 +678,7 @@ class _Runner:
         radius = self.blur.set(cfg.blur, cfg.blur_radius)
 
         def frame(t: float) -> None:
-            FurRenderer.render(r, scene, t)
+            r.draw(scene, t)
             self.blur.apply(scene)
 
         frame(0.0)
@@ -725,7 +725,7 @@ class _Runner:
         scene, _ = default_scene(self.mesh("sphere"), FurParams(layers=2), w, h)
         self.r.activate()
         self.r.resize(w, h)
-        FurRenderer.render(self.r, scene, 0.0)
+        self.r.draw(scene, 0.0)
         from OpenGL import GL
 
         GL.glFinish()

@@ -74,3 +74,8 @@ def time_frames(render: Callable[[float], object], times: Iterable[float], finis
         finish()
         out.append((time.perf_counter() - t0) * 1e3)
     return out
+
+
+def timed_frames(renderer, scene, times) -> List[float]:
+    """Milliseconds per frame (draw + finish, no readback) of a furscene renderer for each scene time."""
+    return time_frames(lambda t: renderer.draw(scene, t), times, renderer.finish)

@@ -366,7 +366,7 @@ class FurRenderer:
                     getattr(self, name).delete()
                     setattr(self, name, None)
 
-    def render(self, scene, time: float = 0.0) -> None:
+    def draw(self, scene, time: float = 0.0) -> None:
         """Draw ``scene`` at scene time ``time`` (seconds) into the framebuffer."""
         if not isinstance(time, (int, float, np.floating, np.integer)) or not math.isfinite(time):
             raise ParameterError(f"time must be a finite number of seconds, got {time!r}")
@@ -444,6 +444,11 @@ class FurRenderer:
     def wind_uniforms(self, scene, node: FurNode, time: float) -> Optional[dict]:
         """The wind as the shader gets it (world units), or None without wind."""
         return furmath.wind_world(node.params, scene.get_pose(node), node.mesh_data, time)
+
+    def finish(self) -> None:
+        """Wait until the GL has finished every command given so far (for timing)."""
+        self.activate()
+        GL.glFinish()
 
     def read(self) -> np.ndarray:
         """The last frame, (H, W, 4) float32 display-encoded RGBA, top row first."""
@@ -815,14 +820,14 @@ class OffscreenRenderer(FurRenderer):
             self._platform = None
             raise
 
-    def render(self, scene, time: float = 0.0, supersample: int = 1) -> np.ndarray:
+    def render_rgba(self, scene, time: float = 0.0, supersample: int = 1) -> np.ndarray:
         """Render and read back; ``supersample`` K renders K x K larger and box-filters down
         (in linear light)."""
         if isinstance(supersample, bool) or not isinstance(supersample, (int, np.integer)) or supersample < 1:
             raise ParameterError(f"supersample must be an integer >= 1, got {supersample!r}")
         w, h = self.width, self.height
         if supersample == 1:
-            super().render(scene, time)
+            self.draw(scene, time)
             return self.read()
         check_size(w * supersample, h * supersample)
         radius = self._blur_radius
@@ -830,7 +835,7 @@ class OffscreenRenderer(FurRenderer):
             self.resize(w * supersample, h * supersample)
             # the blur is specified at the output size
             self._blur_radius = None if radius is None else min(radius * supersample, 32.0)
-            super().render(scene, time)
+            self.draw(scene, time)
             big = self.read()
         finally:
             self._blur_radius = radius
@@ -903,8 +908,3 @@ def downsample(img: np.ndarray, k: int) -> np.ndarray:
     return display_from_linear(lin).astype(np.float32)
 
 
-def timed_frames(renderer: OffscreenRenderer, scene, times) -> List[float]:
-    """Milliseconds per frame (render + finish, no readback) for each scene time."""
-    from ..eval.evaluate import time_frames
-
-    return time_frames(lambda t: FurRenderer.render(renderer, scene, t), times, GL.glFinish)
