@@ -25,6 +25,7 @@ import numpy as np
 import trimesh
 
 from . import safety
+from .colors import merge_part_colors, part_color
 from .meshdata import MeshData
 from .primitives import utah_teapot, uv_sphere
 from .tangents import corner_tangents, face_normals, vertex_normals, vertex_tangents
@@ -78,8 +79,9 @@ def _texture_uvs(mesh):
     return uv
 
 
-def _build(positions, faces, uvs, name):
-    """Clean arrays and compute frames; `uvs` None means generate them.
+def _build(positions, faces, uvs, name, colors=None):
+    """Clean arrays and compute frames; `uvs` None means generate them;
+    `colors` (a :class:`furscene.geometry.colors.MeshColors` or None) rides along.
 
     Removes faces that are degenerate (zero area, index out of range), faces
     with a vertex that is non-finite or beyond ``safety.MAX_COORDINATE``
@@ -122,6 +124,8 @@ def _build(positions, faces, uvs, name):
     faces = remap[faces]
     if uvs is not None:
         uvs = np.asarray(uvs, dtype=np.float64)[used]
+    if colors is not None:
+        colors = colors.select(used)
 
     normals = vertex_normals(positions, faces)
     extent = float(np.linalg.norm(positions - 0.5 * (positions.min(axis=0) + positions.max(axis=0)),
@@ -138,7 +142,8 @@ def _build(positions, faces, uvs, name):
     else:
         tangents = vertex_tangents(positions, normals, uvs, faces)
         source = "mesh"
-    return MeshData(positions, normals, tangents, uvs, faces, name=name, uv_source=source)
+    mesh = MeshData(positions, normals, tangents, uvs, faces, name=name, uv_source=source)
+    return mesh if colors is None else colors.attach(mesh)
 
 
 def from_trimesh(mesh, name="mesh"):
@@ -175,11 +180,17 @@ def from_trimesh(mesh, name="mesh"):
     """
     if not isinstance(mesh, trimesh.Trimesh):
         raise ValueError(f"expected a trimesh.Trimesh, got {type(mesh).__name__}")
-    return _build(mesh.vertices, mesh.faces, _texture_uvs(mesh), name)
+    uvs = _texture_uvs(mesh)
+    return _build(mesh.vertices, mesh.faces, uvs, name, _mesh_colors([(mesh, uvs)]))
+
+
+def _mesh_colors(geoms_uvs):
+    """The asset's colour from (trimesh part, usable uvs) pairs, or None when it has none."""
+    return merge_part_colors([part_color(g, uv) for g, uv in geoms_uvs])
 
 
 def _scene_parts(scene):
-    """(positions, faces, uvs-or-None) of every Trimesh in the scene, in world space."""
+    """(positions, faces, uvs-or-None, part colour) of every Trimesh in the scene, in world space."""
     parts = []
     for node in scene.graph.nodes_geometry:
         transform, geom_name = scene.graph[node]
@@ -191,7 +202,8 @@ def _scene_parts(scene):
         faces = np.asarray(geom.faces, dtype=np.int64)
         if np.linalg.det(t[:3, :3]) < 0:
             faces = faces[:, ::-1]  # a mirroring transform flips the winding
-        parts.append((pos, faces, _texture_uvs(geom)))
+        uvs = _texture_uvs(geom)
+        parts.append((pos, faces, uvs, part_color(geom, uvs)))
     return parts
 
 
@@ -199,16 +211,17 @@ def _from_scene(scene, name):
     parts = _scene_parts(scene)
     if not parts:
         raise ValueError("scene has no mesh geometry with faces")
-    offsets = np.cumsum([0] + [len(p) for p, _, _ in parts])
-    positions = np.concatenate([p for p, _, _ in parts])
-    faces = np.concatenate([f + o for (_, f, _), o in zip(parts, offsets)])
+    offsets = np.cumsum([0] + [len(p) for p, _, _, _ in parts])
+    positions = np.concatenate([p for p, _, _, _ in parts])
+    faces = np.concatenate([f + o for (_, f, _, _), o in zip(parts, offsets)])
     # One uv_source per mesh: if any part lacks UVs the whole mesh gets
     # generated ones, so the renderer treats it uniformly.
-    if all(uv is not None for _, _, uv in parts):
-        uvs = np.concatenate([uv for _, _, uv in parts])
+    if all(uv is not None for _, _, uv, _ in parts):
+        uvs = np.concatenate([uv for _, _, uv, _ in parts])
     else:
         uvs = None
-    return _build(positions, faces, uvs, name)
+    # each part keeps its own material (the texture's UVs stay the part's own)
+    return _build(positions, faces, uvs, name, merge_part_colors([c for _, _, _, c in parts]))
 
 
 def _instanced_counts(scene):

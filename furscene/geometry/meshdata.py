@@ -8,6 +8,7 @@ from __future__ import annotations
 import hashlib
 from dataclasses import dataclass
 from functools import cached_property
+from typing import Optional
 
 import numpy as np
 
@@ -62,6 +63,15 @@ class MeshData:
         ``"generated"`` when furscene invented them (see
         :func:`furscene.geometry.uvgen.generate_uvs`); the renderer then uses a solid
         (3-D) fur function instead of the UVs.
+    colors : (n, 3) array_like of float, optional
+        The asset's own linear RGB albedo factor per vertex (vertex colours
+        times the material's base colour factor), in [0, 1]; None: white.
+    texture : (h, w, 3) array_like of uint8, optional
+        The asset's base colour texture, display-encoded, row 0 at the top
+        (as an image file stores it); None: no texture.
+    color_uvs : (n, 2) array_like of float, optional
+        Where ``texture`` is sampled (the mesh's own UVs, or their place in a
+        packed atlas); given exactly when ``texture`` is.
 
     Raises
     ------
@@ -78,6 +88,9 @@ class MeshData:
     faces: np.ndarray
     name: str = "mesh"
     uv_source: str = "mesh"
+    colors: Optional[np.ndarray] = None
+    texture: Optional[np.ndarray] = None
+    color_uvs: Optional[np.ndarray] = None
 
     def __post_init__(self):
         positions = _as_array("positions", self.positions, np.float64, 3)
@@ -138,6 +151,49 @@ class MeshData:
                            ("uvs", uvs), ("faces", faces)):
             arr.setflags(write=False)
             object.__setattr__(self, fname, arr)
+        self._check_colors(n)
+
+    def _check_colors(self, n: int) -> None:
+        """Validate and freeze the optional colour fields (see the class docstring)."""
+        colors, texture, color_uvs = self.colors, self.texture, self.color_uvs
+        if colors is not None:
+            colors = _as_array("colors", colors, np.float64, 3)
+            if colors.shape[0] != n:
+                raise ValueError(f"colors: expected {n} rows (one per position), got {colors.shape[0]}")
+            if not (np.isfinite(colors).all() and colors.min() >= 0.0 and colors.max() <= 1.0):
+                raise ValueError("colors: values must be finite and in [0, 1]")
+        if (texture is None) != (color_uvs is None):
+            raise ValueError("texture and color_uvs: give both or neither")
+        if texture is not None:
+            texture = np.array(texture, copy=True)
+            if texture.dtype != np.uint8 or texture.ndim != 3 or texture.shape[2] != 3 or \
+                    min(texture.shape[:2]) < 1:
+                raise ValueError(f"texture: expected an (h, w, 3) uint8 image, got {texture.dtype} "
+                                 f"{texture.shape}")
+            texture = np.ascontiguousarray(texture)
+            color_uvs = _as_array("color_uvs", color_uvs, np.float64, 2)
+            if color_uvs.shape[0] != n:
+                raise ValueError(f"color_uvs: expected {n} rows (one per position), got {color_uvs.shape[0]}")
+            if not np.isfinite(color_uvs).all():
+                raise ValueError("color_uvs: values must be finite")
+        for fname, arr in (("colors", colors), ("texture", texture), ("color_uvs", color_uvs)):
+            if arr is not None:
+                arr.setflags(write=False)
+            object.__setattr__(self, fname, arr)
+
+    @property
+    def has_own_color(self) -> bool:
+        """bool : The asset brought a colour (vertex colours, material factor or texture)."""
+        return self.colors is not None or self.texture is not None
+
+    @cached_property
+    def offset_normals(self) -> np.ndarray:
+        """(n, 4) ndarray : Shell offset direction and scale per vertex, equal for all vertices
+        at one location, so hard edges do not crack (see :mod:`furscene.geometry.offsets`)."""
+        from .offsets import offset_normals
+        out = offset_normals(self.positions, self.normals, self.faces)
+        out.setflags(write=False)
+        return out
 
     @property
     def n_vertices(self) -> int:
@@ -185,6 +241,11 @@ class MeshData:
             for arr in (self.positions, self.normals, self.tangents, self.uvs, self.faces):
                 h.update(repr((arr.dtype.str, arr.shape)).encode())
                 h.update(arr.tobytes())
+            for tag, arr in (("colors", self.colors), ("texture", self.texture),
+                             ("color_uvs", self.color_uvs)):
+                if arr is not None:  # absent colours leave the hash as it always was
+                    h.update(repr((tag, arr.dtype.str, arr.shape)).encode())
+                    h.update(arr.tobytes())
             h.update(self.uv_source.encode())
             cached = h.hexdigest()
             # Frozen dataclass: write the memo straight into the instance dict.

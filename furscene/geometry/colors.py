@@ -1,0 +1,175 @@
+"""The asset's own colour, read from trimesh visuals into plain arrays.
+
+A mesh's colour reaches the fur as two optional things (see
+:class:`furscene.geometry.meshdata.MeshData`): a per-vertex linear RGB factor
+(vertex colours times the part's material base colour factor) and one base
+colour texture sampled at the mesh's own UVs. A file of several parts keeps
+each part's material: factors go per vertex, and the parts' textures are
+packed into one atlas (stacked rows) with their UVs remapped into it.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from typing import List, Optional, Sequence
+
+import numpy as np
+import trimesh
+
+from ..io.imageio import linear_from_display
+
+__all__ = ["PartColor", "MeshColors", "part_color", "merge_part_colors", "MAX_TEXTURE_SIDE"]
+
+#: Largest side of a base colour texture kept (a larger one is downsized).
+MAX_TEXTURE_SIDE = 4096
+# Rows of white added under packed textures for parts that have none.
+_WHITE_ROWS = 4
+
+
+@dataclass(frozen=True)
+class PartColor:
+    """One part's colour: linear RGB factor per vertex and an optional texture at its UVs."""
+
+    factor: np.ndarray                      # (n, 3) linear RGB in [0, 1]
+    texture: Optional[np.ndarray] = None    # (h, w, 3) uint8, display-encoded, row 0 at the top
+    uvs: Optional[np.ndarray] = None        # (n, 2) where the texture is sampled (t up)
+    has_color: bool = False                 # the file gave a colour (not just a white default)
+
+
+@dataclass(frozen=True)
+class MeshColors:
+    """Colour arrays for a whole mesh, aligned with its vertices."""
+
+    colors: Optional[np.ndarray]            # (n, 3) linear, or None (no vertex colour or factor)
+    texture: Optional[np.ndarray]           # (h, w, 3) uint8 or None
+    color_uvs: Optional[np.ndarray]         # (n, 2) or None (None when there is no texture)
+
+    def select(self, keep: np.ndarray) -> "MeshColors":
+        """The same colours for the vertices where the boolean mask `keep` is True."""
+        return MeshColors(None if self.colors is None else self.colors[keep], self.texture,
+                          None if self.color_uvs is None else self.color_uvs[keep])
+
+    def attach(self, mesh):
+        """`mesh` (a MeshData) with these colours."""
+        return replace(mesh, colors=self.colors, texture=self.texture, color_uvs=self.color_uvs)
+
+
+def _rgb01(value, default=(1.0, 1.0, 1.0)) -> np.ndarray:
+    """A trimesh colour (uint8 0..255 or float 0..1, RGB or RGBA) as float RGB in [0, 1]."""
+    if value is None:
+        return np.asarray(default, dtype=np.float64)
+    arr = np.asarray(value)
+    if arr.dtype.kind in "ui":
+        arr = arr.astype(np.float64) / 255.0
+    arr = np.asarray(arr, dtype=np.float64).reshape(-1)
+    if arr.size < 3 or not np.isfinite(arr[:3]).all():
+        return np.asarray(default, dtype=np.float64)
+    return np.clip(arr[:3], 0.0, 1.0)
+
+
+def _image_rgb(image) -> Optional[np.ndarray]:
+    """A PIL image (or array) as (h, w, 3) uint8, downsized to MAX_TEXTURE_SIDE; None if unusable."""
+    if image is None:
+        return None
+    try:
+        from PIL import Image
+        if not isinstance(image, Image.Image):
+            image = Image.fromarray(np.asarray(image))
+        if image.width < 1 or image.height < 1:
+            return None
+        side = max(image.width, image.height)
+        if side > MAX_TEXTURE_SIDE:
+            k = MAX_TEXTURE_SIDE / side
+            image = image.resize((max(1, round(image.width * k)), max(1, round(image.height * k))))
+        return np.ascontiguousarray(np.asarray(image.convert("RGB"), dtype=np.uint8))
+    except Exception:  # a texture trimesh kept but PIL cannot decode: the fur falls back to white
+        return None
+
+
+def part_color(geom, uvs: Optional[np.ndarray]) -> PartColor:
+    """The colour of one trimesh part; `uvs` are its usable texture coordinates (or None).
+
+    Base colour factors (glTF) are linear; vertex colours are taken as
+    display-encoded (what a viewer shows) and decoded with the project's gamma.
+    """
+    n = len(geom.vertices)
+    visual = getattr(geom, "visual", None)
+    ones = np.ones((n, 3))
+    if isinstance(visual, trimesh.visual.texture.TextureVisuals):
+        mat = visual.material
+        if isinstance(mat, trimesh.visual.material.PBRMaterial):
+            factor = mat.baseColorFactor
+            image = mat.baseColorTexture
+            has = factor is not None or image is not None
+            factor = _rgb01(factor)
+        elif isinstance(mat, trimesh.visual.material.SimpleMaterial):
+            image = mat.image
+            diffuse = getattr(mat, "diffuse", None)
+            # an OBJ's Kd is display-encoded like its texture
+            factor = linear_from_display(_rgb01(diffuse))
+            has = image is not None or (diffuse is not None and not np.allclose(factor, 1.0))
+        else:
+            return PartColor(ones)
+        tex = _image_rgb(image) if uvs is not None else None
+        return PartColor(ones * factor, tex, uvs if tex is not None else None, has)
+    if isinstance(visual, trimesh.visual.color.ColorVisuals) and visual.kind in ("vertex", "face"):
+        vc = np.asarray(visual.vertex_colors)  # face colours: trimesh averages them to vertices
+        if vc.shape[0] == n:
+            return PartColor(linear_from_display(_rgb01_rows(vc)), None, None, True)
+    return PartColor(ones)
+
+
+def _rgb01_rows(vc: np.ndarray) -> np.ndarray:
+    arr = vc.astype(np.float64)
+    if vc.dtype.kind in "ui":
+        arr = arr / 255.0
+    arr = np.where(np.isfinite(arr), arr, 1.0)
+    return np.clip(arr[:, :3], 0.0, 1.0)
+
+
+def _pack(textures: Sequence[Optional[np.ndarray]]):
+    """One atlas from several textures stacked top to bottom (plus white rows for the
+    untextured); returns it and, per part, (row0, rows, height) in atlas rows."""
+    from PIL import Image
+    width = max(t.shape[1] for t in textures if t is not None)
+    blocks, spans, row = [], [], 0
+    for t in textures:
+        if t is None:
+            spans.append(None)
+            continue
+        if t.shape[1] != width:
+            h = max(1, round(t.shape[0] * width / t.shape[1]))
+            t = np.asarray(Image.fromarray(t).resize((width, h)), dtype=np.uint8)
+        blocks.append(t)
+        spans.append((row, t.shape[0]))
+        row += t.shape[0]
+    white = row
+    blocks.append(np.full((_WHITE_ROWS, width, 3), 255, np.uint8))
+    return np.concatenate(blocks, axis=0), spans, white
+
+
+def merge_part_colors(parts: List[PartColor]) -> Optional[MeshColors]:
+    """Concatenate the parts' colours; None when no part has any colour of its own."""
+    if not any(p.has_color for p in parts):
+        return None
+    factors = np.concatenate([p.factor for p in parts])
+    colors = None if np.all(factors == 1.0) else factors
+    textured = [p.texture for p in parts]
+    if not any(t is not None for t in textured):
+        return MeshColors(colors, None, None)
+    if sum(t is not None for t in textured) == 1 and all(t is not None for t in textured):
+        return MeshColors(colors, textured[0], np.asarray(parts[0].uvs, dtype=np.float64))
+    atlas, spans, white = _pack(textured)
+    total = atlas.shape[0]
+    uv_blocks = []
+    for p, span in zip(parts, spans):
+        n = len(p.factor)
+        if span is None:  # the middle of the white rows
+            uv = np.tile([0.5, 1.0 - (white + 0.5 * _WHITE_ROWS) / total], (n, 1))
+        else:
+            # packed textures cannot repeat: UVs are clamped to the part's own tile
+            r0, rows = span
+            u = np.clip(p.uvs[:, 0], 0.0, 1.0)
+            v = np.clip(p.uvs[:, 1], 0.0, 1.0)
+            uv = np.stack([u, 1.0 - (r0 + (1.0 - v) * rows) / total], axis=1)
+        uv_blocks.append(uv)
+    return MeshColors(colors, atlas, np.concatenate(uv_blocks))
