@@ -187,6 +187,13 @@ class MeshData:
         return self.colors is not None or self.texture is not None
 
     @cached_property
+    def uv_spread(self) -> float:
+        """float : How unevenly the UVs size the fur: area-weighted coefficient of variation of
+        its world-space frequency (:func:`furscene.geometry.uvspread.uv_frequency_spread`)."""
+        from .uvspread import uv_frequency_spread
+        return uv_frequency_spread(self.positions, self.uvs, self.faces)
+
+    @cached_property
     def offset_normals(self) -> np.ndarray:
         """(n, 4) ndarray : Shell offset direction and scale per vertex, equal for all vertices
         at one location, so hard edges do not crack (see :mod:`furscene.geometry.offsets`)."""
@@ -260,7 +267,9 @@ class MeshData:
 
 def mesh_fur_space(mesh: MeshData, fur_space: str = "auto") -> str:
     """'uv' or 'solid': where the fur function is evaluated for ``mesh`` (``fur_space='auto'``:
-    its own texture coordinates if it has them, else the solid function)."""
+    its own texture coordinates if it has them and they size the fur evenly
+    (:attr:`MeshData.uv_spread` at most ``UV_SPREAD_LIMIT``), else the even solid function)."""
     if fur_space == "auto":
-        return "uv" if mesh.uv_source == "mesh" else "solid"
+        from .uvspread import UV_SPREAD_LIMIT
+        return "uv" if mesh.uv_source == "mesh" and mesh.uv_spread <= UV_SPREAD_LIMIT else "solid"
     return fur_space

@@ -1,0 +1,78 @@
+"""How unevenly a mesh's own UVs would size the fur.
+
+The UV fur function has a fixed number of hairs per unit of UV area, so on
+a face its hairs per unit *world* area is proportional to the face's UV area
+over its world area. The fur's world-space frequency on the face is the
+square root of that (hairs per unit length). :func:`uv_frequency_spread` is
+the area-weighted coefficient of variation (standard deviation over mean)
+of that frequency over the surface: 0 for UVs that are an isometry up to
+scale, large for a texture atlas whose charts have different scales.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["face_uv_frequency", "uv_frequency_spread", "weighted_cv", "UV_SPREAD_LIMIT"]
+
+#: Above this spread ``fur_space='auto'`` does not use the mesh's UVs: between the
+#: designed UVs of the built-in sphere and teapot and a texture atlas such as
+#: Spot's (the measured values are in docs/measure_spacing.md).
+UV_SPREAD_LIMIT = 0.4
+
+
+def face_uv_frequency(positions, uvs, faces):
+    """(world areas, frequencies) per face: ``sqrt(uv area / world area)``, 0 on degenerate faces."""
+    p = np.asarray(positions, float)[np.asarray(faces)]
+    t = np.asarray(uvs, float)[np.asarray(faces)]
+    area = 0.5 * np.linalg.norm(np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]), axis=1)
+    e1, e2 = t[:, 1] - t[:, 0], t[:, 2] - t[:, 0]
+    uv_area = 0.5 * np.abs(e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        freq = np.where(area > 0, np.sqrt(uv_area / np.where(area > 0, area, 1.0)), 0.0)
+    return area, freq
+
+
+def weighted_cv(values, weights) -> float:
+    """Weighted coefficient of variation: sqrt(weighted variance) / weighted mean (0 if the mean is 0)."""
+    w = np.asarray(weights, float)
+    v = np.asarray(values, float)
+    total = w.sum()
+    if total <= 0:
+        return 0.0
+    mean = float((w * v).sum() / total)
+    if mean <= 0:
+        return 0.0
+    var = float((w * (v - mean) ** 2).sum() / total)
+    return float(np.sqrt(var) / mean)
+
+
+def uv_frequency_spread(positions, uvs, faces) -> float:
+    """Area-weighted CV of the UV fur's world-space frequency (see the module docstring)."""
+    area, freq = face_uv_frequency(positions, uvs, faces)
+    return weighted_cv(freq, area)
+
+
+def uv_seam_length(positions, uvs, faces) -> float:
+    """Seam length over the square root of the surface area: total length of the edges
+    where the faces on either side give the shared location different UVs (scale free)."""
+    from .offsets import location_groups
+    p = np.asarray(positions, float)
+    f = np.asarray(faces, np.int64)
+    uv = np.asarray(uvs, float)
+    loc = location_groups(p)
+    a, b = f.ravel(), np.roll(f, -1, axis=1).ravel()  # directed edges, face order
+    la, lb = loc[a], loc[b]
+    # key each undirected edge by its two locations; each side's UV pair in the same order
+    swap = la > lb
+    lo, hi = np.where(swap, lb, la), np.where(swap, la, lb)
+    ua, ub = np.where(swap[:, None], uv[b], uv[a]), np.where(swap[:, None], uv[a], uv[b])
+    order = np.lexsort((hi, lo))
+    lo, hi, ua, ub, a_s, b_s = lo[order], hi[order], ua[order], ub[order], a[order], b[order]
+    same_edge = (lo[1:] == lo[:-1]) & (hi[1:] == hi[:-1])
+    tol = 1e-6 * max(float(np.ptp(uv, axis=0).max()), 1e-12)
+    differs = (np.abs(ua[1:] - ua[:-1]).max(axis=1) > tol) | (np.abs(ub[1:] - ub[:-1]).max(axis=1) > tol)
+    seam = same_edge & differs
+    length = np.linalg.norm(p[a_s[1:]] - p[b_s[1:]], axis=1)
+    tri = p[f]
+    area = 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1).sum()
+    return float(length[seam].sum() / np.sqrt(max(area, 1e-300)))
