@@ -10,6 +10,8 @@
 //             alpha = smoothstep(h, softness * h, x).
 // This is the same function, without sqrt(f) in the arithmetic.
 
+#include "fur_domain_pars.glsl"
+
 uniform float u_frequency;   // f: strand density
 uniform float u_softness;    // hair edge softness (report: 1.4), >= 1
 
@@ -45,12 +47,12 @@ struct FurValue3 {
 FurValue3 fur_value_solid(vec3 q, float f)
 {
     float a = f / FUR_PI;
-    vec3 p = a * q;
+    vec3 p = a * fur_domain_point(q);   // off the axes: fur_domain_pars.glsl
     float S = sin(p.x) + sin(p.y) + sin(p.z);
     float sgn = S >= 0.0 ? 1.0 : -1.0;
     FurValue3 r;
     r.x = abs(S) / 3.0;
-    r.grad = sgn * cos(p) / 3.0;
+    r.grad = fur_domain_back(sgn * cos(p) / 3.0);
     return r;
 }
 

@@ -44,12 +44,10 @@ def fur_value_uv(s, t, f):
 
 
 def fur_value_solid(q, f):
-    """Solid fur over object-space points q (in bounding radii): x in [0, 1] and d x / d q / a."""
-    a = f / math.pi
-    p = a * np.asarray(q, float)
-    S = np.sin(p).sum(axis=-1)
-    sgn = np.where(S >= 0.0, 1.0, -1.0)[..., None]
-    return np.abs(S) / 3.0, sgn * np.cos(p) / 3.0
+    """Solid fur over object-space points q (in bounding radii): x in [0, 1] and d x / d q / a,
+    on the lattice turned off the axes (:mod:`furscene.fur.domain`)."""
+    from .domain import fur_value_even
+    return fur_value_even(q, f)
 
 
 def fur_alpha(x, h, softness=1.4):

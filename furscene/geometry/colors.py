@@ -166,10 +166,13 @@ def merge_part_colors(parts: List[PartColor]) -> Optional[MeshColors]:
         if span is None:  # the middle of the white rows
             uv = np.tile([0.5, 1.0 - (white + 0.5 * _WHITE_ROWS) / total], (n, 1))
         else:
-            # packed textures cannot repeat: UVs are clamped to the part's own tile
+            # packed textures cannot repeat: UVs are clamped to the part's own tile,
+            # between its outer texel centres so linear filtering never reads a neighbour
             r0, rows = span
+            width = atlas.shape[1]
             u = np.clip(p.uvs[:, 0], 0.0, 1.0)
             v = np.clip(p.uvs[:, 1], 0.0, 1.0)
-            uv = np.stack([u, 1.0 - (r0 + (1.0 - v) * rows) / total], axis=1)
+            uv = np.stack([(0.5 + u * (width - 1)) / width,
+                           1.0 - (r0 + 0.5 + (1.0 - v) * (rows - 1)) / total], axis=1)
         uv_blocks.append(uv)
     return MeshColors(colors, atlas, np.concatenate(uv_blocks))

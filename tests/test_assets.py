@@ -1,0 +1,155 @@
+"""Fur on real assets (issue 10): the asset's colours, even hair size, no axis lines, no cracks."""
+import re
+
+import numpy as np
+import pytest
+import trimesh
+from PIL import Image
+
+from furscene.fur.domain import DOMAIN_ROTATION, fur_value_even, hairs_per_area_solid
+from furscene.geometry.loading import load_mesh
+from furscene.geometry.meshdata import mesh_fur_space
+from furscene.geometry.uvspread import UV_SPREAD_LIMIT, uv_frequency_spread
+from furscene.io.resources import shader_dir
+
+from asset_builders import BLUE, RED, checker_box, flat_box, two_part_scene, vertex_colored_sphere
+
+
+# ------------------------------------------------------------ colour extraction
+def test_checker_box_keeps_its_texture_and_uvs(tmp_path):
+    path = tmp_path / "checker.glb"
+    checker_box().export(path)
+    mesh = load_mesh(path)
+    assert mesh.has_own_color
+    assert mesh.texture is not None and mesh.texture.shape == (64, 64, 3)
+    assert tuple(mesh.texture[5, 5]) == RED and tuple(mesh.texture[5, 60]) == BLUE
+    np.testing.assert_allclose(mesh.color_uvs, mesh.uvs)
+
+
+def test_vertex_colours_become_linear_per_vertex_factors():
+    mesh = load_mesh(vertex_colored_sphere())
+    up = mesh.positions[:, 1] > 0
+    np.testing.assert_allclose(mesh.colors[up][0], (np.array(RED) / 255.0) ** 2.2)
+    np.testing.assert_allclose(mesh.colors[~up][0], (np.array(BLUE) / 255.0) ** 2.2)
+    assert mesh.texture is None
+
+
+def test_each_part_keeps_its_material(tmp_path):
+    path = tmp_path / "two.glb"
+    two_part_scene().export(path)
+    mesh = load_mesh(path)
+    left = mesh.positions[:, 0] < 0
+    # glTF base colour factors are linear: kept as they are
+    np.testing.assert_allclose(mesh.colors[left], np.tile(np.array(RED) / 255.0, (left.sum(), 1)), atol=1e-6)
+    np.testing.assert_allclose(mesh.colors[~left], np.tile(np.array(BLUE) / 255.0, ((~left).sum(), 1)),
+                               atol=1e-6)
+
+
+def test_two_textured_parts_are_packed_into_one_atlas():
+    scene = trimesh.Scene()
+    a, b = checker_box(), checker_box()
+    b.visual.material = trimesh.visual.material.PBRMaterial(
+        baseColorTexture=Image.new("RGB", (32, 32), (0, 200, 0)))
+    scene.add_geometry(a)
+    scene.add_geometry(b, transform=trimesh.transformations.translation_matrix([2, 0, 0]))
+    mesh = load_mesh(scene)
+    h, w = mesh.texture.shape[:2]
+    assert w == 64 and h > 64 + 32
+    # every vertex of the second part samples the green tile
+    right = mesh.positions[:, 0] > 1
+    rows = np.clip(((1.0 - mesh.color_uvs[right, 1]) * h).astype(int), 0, h - 1)
+    cols = np.clip((mesh.color_uvs[right, 0] * w).astype(int), 0, w - 1)
+    assert (mesh.texture[rows, cols, 1] == 200).all()
+
+
+def test_a_mesh_without_colour_has_none():
+    mesh = load_mesh(trimesh.creation.icosphere())
+    assert not mesh.has_own_color and mesh.colors is None and mesh.texture is None
+    assert not load_mesh("sphere").has_own_color
+
+
+# ------------------------------------------------------------ hard edges
+def _flat(mesh):
+    return trimesh.Trimesh(mesh.vertices[mesh.faces].reshape(-1, 3),
+                           np.arange(3 * len(mesh.faces)).reshape(-1, 3), process=False)
+
+
+def test_offset_normals_agree_at_a_location_and_keep_the_fur_length():
+    mesh = load_mesh(_flat(trimesh.creation.box()))
+    off = mesh.offset_normals
+    corner = np.all(np.isclose(mesh.positions, 0.5), axis=1)
+    np.testing.assert_allclose(off[corner, :3], np.tile(np.ones(3) / np.sqrt(3), (corner.sum(), 1)))
+    np.testing.assert_allclose(off[corner, 3], np.sqrt(3))
+    # every vertex's shell moves a full fur length along its own face's normal
+    along = np.einsum("ij,ij->i", off[:, :3] * off[:, 3:], mesh.normals)
+    np.testing.assert_allclose(along, 1.0)
+
+
+def test_offset_normals_leave_smooth_meshes_alone():
+    mesh = load_mesh("teapot")
+    sphere = load_mesh(trimesh.creation.icosphere())
+    np.testing.assert_array_equal(sphere.offset_normals[:, :3], sphere.normals)
+    np.testing.assert_array_equal(sphere.offset_normals[:, 3], 1.0)
+    # the teapot's patch borders split vertices: only those move
+    moved = np.any(mesh.offset_normals[:, :3] != mesh.normals, axis=1)
+    assert 0 < moved.mean() < 0.3
+
+
+# ------------------------------------------------------------ the even domain
+def test_glsl_domain_rotation_is_the_python_one():
+    text = (shader_dir() / "fur_domain_pars.glsl").read_text()
+    body = re.search(r"mat3\(([^;]*)\);", text).group(1)
+    numbers = np.array([float(v) for v in re.findall(r"-?\d+\.\d+", body)])
+    # GLSL's mat3 takes columns: the transpose of the row-major Python matrix
+    np.testing.assert_allclose(numbers.reshape(3, 3).T, DOMAIN_ROTATION, atol=1e-10)
+
+
+def test_domain_rotation_is_a_rotation_off_the_axes():
+    np.testing.assert_allclose(DOMAIN_ROTATION @ DOMAIN_ROTATION.T, np.eye(3), atol=1e-9)
+    assert np.linalg.det(DOMAIN_ROTATION) > 0
+    # no lattice direction within 45 degrees of a coordinate axis
+    assert np.abs(DOMAIN_ROTATION).max() < np.cos(np.radians(45))
+
+
+def test_even_value_gradient_matches_finite_differences():
+    rng = np.random.default_rng(3)
+    q = rng.normal(size=(50, 3)) * 0.3
+    f = 40.0
+    x, g = fur_value_even(q, f)
+    eps = 1e-6
+    for k in range(3):
+        dq = np.zeros(3)
+        dq[k] = eps
+        num = (fur_value_even(q + dq, f)[0] - fur_value_even(q - dq, f)[0]) / (2 * eps)
+        ok = np.abs(x) > 1e-3  # |S| has a kink at S = 0
+        np.testing.assert_allclose(num[ok] / (f / np.pi), g[ok, k], atol=1e-5)
+
+
+def test_axis_faces_of_the_even_domain_have_typical_hair_density():
+    # the unrotated lattice on an axis face has the most hairs of any orientation;
+    # turned, the axis faces sit in the middle of the range
+    dens = [hairs_per_area_solid(n, periods=16) for n in np.eye(3)]
+    spread = [hairs_per_area_solid(n, periods=16) for n in ((1, 1, 1), (1, 2, 3), (0, 1, 1))]
+    assert max(dens) < 1.8 and min(dens) > 1.2, dens
+    assert max(spread) < 2.1 and min(spread) > 1.0, spread
+
+
+# ------------------------------------------------------------ auto: when UVs distort the fur
+def test_designed_uvs_are_even_and_kept():
+    for name in ("sphere", "teapot"):
+        mesh = load_mesh(name)
+        assert mesh.uv_spread <= UV_SPREAD_LIMIT, (name, mesh.uv_spread)
+        assert mesh_fur_space(mesh) == "uv"
+
+
+def test_an_atlas_with_charts_of_different_scale_gets_the_even_domain():
+    box, uv = flat_box()
+    # two faces' charts are 5 x smaller in UV than the others: their hairs would be 5 x bigger
+    uv = uv.copy()
+    uv[:8] *= 0.2
+    box.visual = trimesh.visual.TextureVisuals(uv=uv)
+    mesh = load_mesh(box)
+    assert mesh.uv_source == "mesh"
+    assert uv_frequency_spread(mesh.positions, mesh.uvs, mesh.faces) > UV_SPREAD_LIMIT
+    assert mesh_fur_space(mesh) == "solid"
+    assert mesh_fur_space(mesh, "uv") == "uv"  # asked for: kept
