@@ -153,3 +153,38 @@ def test_an_atlas_with_charts_of_different_scale_gets_the_even_domain():
     assert uv_frequency_spread(mesh.positions, mesh.uvs, mesh.faces) > UV_SPREAD_LIMIT
     assert mesh_fur_space(mesh) == "solid"
     assert mesh_fur_space(mesh, "uv") == "uv"  # asked for: kept
+
+
+# ------------------------------------------------------------ renders
+def _head_on_scene(mesh, params, eye=(0.0, 0.0, 3.2), size=160):
+    import pyrender
+
+    from furscene.render.scene import add_fur, look_at
+    scene = pyrender.Scene(bg_color=(0.0, 0.0, 0.0, 0.0), ambient_light=(0.0, 0.0, 0.0))
+    add_fur(scene, mesh, params)
+    scene.add(pyrender.PerspectiveCamera(yfov=np.radians(30.0), aspectRatio=1.0),
+              pose=look_at(np.asarray(eye, float), np.zeros(3)), name="camera")
+    scene.add(pyrender.DirectionalLight(color=np.ones(3), intensity=3.0),
+              pose=look_at(np.asarray(eye, float) + (1.0, 1.5, 0.0), np.zeros(3)), name="light")
+    return scene
+
+
+def _line_strength(gray):
+    """Share of the pixel variance in the row means and in the column means: straight
+    rows (or columns) of hairs put a large share there, an isotropic pattern a small one."""
+    r = gray - gray.mean()
+    return float(r.mean(axis=1).var() / r.var()), float(r.mean(axis=0).var() / r.var())
+
+
+def test_no_axis_lines_on_an_axis_aligned_box_with_noise(gl):
+    from furscene.fur.params import FurParams
+    box = trimesh.creation.box().subdivide().subdivide().subdivide()
+    mesh = load_mesh(trimesh.Trimesh(box.vertices, box.faces, process=False))
+    assert mesh_fur_space(mesh) == "solid"
+    gl.resize(160, 160)
+    img = gl.render_rgba(_head_on_scene(mesh, FurParams(noise=True, layers=16)))
+    face = img[45:115, 45:115, :3].mean(axis=2)  # inside the +z face
+    rows, cols = _line_strength(face)
+    # measured: rows 0.24 before the domain was turned off the axes (and its jitter taken from
+    # the blended sample), 0.05 after
+    assert rows < 0.1 and cols < 0.1, (rows, cols)
