@@ -23,7 +23,7 @@ __all__ = ["__version__", "FurParams", "ParameterError", "load_mesh", "MeshData"
 _LAZY = {
     "load_mesh": "geometry.loading", "MeshLoadError": "geometry.loading", "MeshData": "geometry.meshdata",
     "FurNode": "render.scene", "add_fur": "render.scene", "default_scene": "render.scene",
-    "FurRenderer": "render.renderer", "OffscreenRenderer": "render.renderer",
+    "FurRenderer": "api", "OffscreenRenderer": "api",
     "write_image": "io.imageio", "read_image": "io.imageio",
 }
 

@@ -24,7 +24,7 @@ def shared_mesh(name: str) -> Path:
 
 @pytest.fixture(scope="session")
 def _gl_session():
-    from furscene.render.renderer import OffscreenRenderer
+    from furscene import OffscreenRenderer
 
     r = OffscreenRenderer(64, 48, msaa=0, color_format="rgba32f")
     yield r

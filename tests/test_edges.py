@@ -56,11 +56,11 @@ def test_switched_off_features_build_and_run_nothing(gl):
     gl.resize(64, 48)
     scene, fur = default_scene(uv_sphere(segments=16, rings=8), FurParams(layers=6, silhouette="none"), 64, 48)
     gl.render_rgba(scene)
-    assert not any(kind == "fins" for kind, _ in gl._meshes)        # no fin geometry built
+    assert not any(kind == "fins" for kind, _ in gl.resources.meshes)        # no fin geometry built
     calls = gl.stats.last_frame_draw_calls
     fur.params = fur.params.replace(silhouette="fins")
     gl.render_rgba(scene)
-    assert any(kind == "fins" for kind, _ in gl._meshes)
+    assert any(kind == "fins" for kind, _ in gl.resources.meshes)
     assert gl.stats.last_frame_draw_calls == calls + 1              # one more call: the fins
     fur.params = fur.params.replace(silhouette="polygon")
     gl.render_rgba(scene)

@@ -177,13 +177,14 @@ def _render(args) -> int:
         params = choice.params
         print(f"furscene: quality: {choice}", file=sys.stderr)
 
+    from ..eval.lod import default_lod
     from ..render.renderer import OffscreenRenderer
     from ..render.scene import default_scene
     bg = (0.0, 0.0, 0.0, 0.0) if args.background is None else (*args.background, 1.0)
     scene, fur = default_scene(mesh, params, width, height, bg_color=bg)
     times_ms: List[float] = []
     with OffscreenRenderer(width, height, msaa=args.msaa, blur=args.blur,
-                           blur_radius=args.blur_radius) as renderer:
+                           blur_radius=args.blur_radius, lod=default_lod()) as renderer:
         for k, path in enumerate(paths):
             t0 = time.perf_counter()
             img = renderer.render_rgba(scene, time=args.time + k / 30.0, supersample=args.supersample)

@@ -274,6 +274,7 @@ class Viewer:
         # PyOpenGL (renderer, pyrender) draws into whatever context is current
         from OpenGL import GL
 
+        from ..eval.lod import default_lod
         from ..render.renderer import FurRenderer
         from ..render.scene import default_scene
 
@@ -283,7 +284,7 @@ class Viewer:
         self.scene, self.fur = default_scene(mesh, params, fbw, fbh)
         self.camera_node = self.scene.main_camera_node
         self.camera = self.camera_node.camera
-        self.renderer = FurRenderer(fbw, fbh, msaa=msaa)
+        self.renderer = FurRenderer(fbw, fbh, msaa=msaa, lod=default_lod())
         home = self.scene.get_pose(self.camera_node)
         self.trackball = Trackball(home, mesh.center, self.window.get_size(), self.camera.yfov)
         self._home_clip = (self.camera.znear, self.camera.zfar, params.length)

@@ -36,23 +36,16 @@ from typing import Optional
 
 import numpy as np
 
-from ..render import _gl_platform  # (EGL before pyrender loads OpenGL)
-import pyrender
-from pyrender.constants import RenderFlags
-
-from ..render import _pyrender
 from ..fur import furmath
 from ..geometry.meshdata import MeshData
 from ..fur.params import FurParams, ParameterError
-from ..render.scene import default_light_pose, frame_camera
+from ..render.naive import LAYER_NAME, NaiveRenderer, layered_scene, release_pyrender_offscreen
 
 __all__ = ["METHOD", "LAYOUTS", "bake_layer_texture", "fur_value_grid", "build_naive_scene",
            "NaiveRenderer", "render_naive", "release_pyrender_offscreen"]
 
 METHOD = "naive-pyrender"
 """The benchmark's name for this method."""
-
-LAYER_NAME = "naive-layer{k}"
 
 
 def _srgb_encode(c: np.ndarray) -> np.ndarray:
@@ -107,7 +100,7 @@ LAYOUTS = ("nodes", "primitives")
 
 def build_naive_scene(mesh: MeshData, params: FurParams, width: int, height: int,
                       texture_size: int = 1024, light_intensity: float = 3.0,
-                      layout: str = "nodes") -> pyrender.Scene:
+                      layout: str = "nodes"):
     """The naive furry scene: N offset, textured, blended copies of ``mesh``.
 
     Camera, light and background are those of
@@ -151,90 +144,13 @@ def build_naive_scene(mesh: MeshData, params: FurParams, width: int, height: int
             raise ParameterError(f"{name} must be an integer >= 1, got {v!r}")
     if layout not in LAYOUTS:
         raise ParameterError(f"layout must be one of {', '.join(LAYOUTS)}, got {layout!r}")
-    N = params.layers
-    L = params.length * mesh.radius
     value = fur_value_grid(params, int(texture_size))
-    scene = pyrender.Scene(bg_color=(0.0, 0.0, 0.0, 0.0), ambient_light=(0.0, 0.0, 0.0))
-    prims = []
-    for k in range(N):
-        h = k / N
-        texture = pyrender.Texture(source=bake_layer_texture(params, h, texture_size, value),
-                                   source_channels="RGBA")
-        # metallicFactor 0: pyrender's default (1) would have no diffuse at all
-        material = pyrender.MetallicRoughnessMaterial(baseColorTexture=texture, alphaMode="BLEND",
-                                                      metallicFactor=0.0, roughnessFactor=0.8)
-        prims.append(pyrender.Primitive(positions=mesh.positions + (h * L) * mesh.normals,
-                                        normals=mesh.normals, texcoord_0=mesh.uvs, indices=mesh.faces,
-                                        material=material))
-    if layout == "nodes":
-        for k, prim in enumerate(prims):
-            scene.add(pyrender.Mesh([prim], name=LAYER_NAME.format(k=k)), name=LAYER_NAME.format(k=k))
-    else:
-        scene.add(pyrender.Mesh(prims, name="naive-layers"), name="naive-layers")
-    camera, pose = frame_camera(mesh.center, mesh.radius * (1.0 + params.length), width, height)
-    scene.add(camera, pose=pose, name="camera")
-    scene.add(pyrender.DirectionalLight(color=np.ones(3), intensity=light_intensity),
-              pose=default_light_pose(), name="light")
-    return scene
+    return layered_scene(mesh, params.layers, params.length * mesh.radius,
+                         lambda k: bake_layer_texture(params, k / params.layers, texture_size, value),
+                         width, height, mesh.radius * (1.0 + params.length), light_intensity, layout)
 
 
-def release_pyrender_offscreen(renderer: pyrender.OffscreenRenderer) -> None:
-    """Free a ``pyrender.OffscreenRenderer`` without ending the process's EGL display.
-
-    pyrender's own ``delete()`` calls ``eglTerminate`` on the EGL display
-    every context of the process shares, which kills all other contexts
-    (furscene's renderers, the test session's). This reaches into
-    pyrender's private ``_platform`` and ``_renderer`` to free its GL
-    objects and destroy only its own context (see
-    :func:`furscene.render._pyrender.egl_release`). Idempotent.
-    """
-    platform = getattr(renderer, "_platform", None)
-    if platform is None:
-        return
-    platform.make_current()
-    renderer._renderer.delete()
-    _pyrender.egl_release(platform)
-    renderer._platform = None
-    renderer._renderer = None
-
-
-class NaiveRenderer:
-    """pyrender's own ``OffscreenRenderer``, released safely; usable as a context manager.
-
-    ``render`` returns (H, W, 4) float32 display-encoded RGBA (pyrender's
-    uint8 / 255), top row first.
-    """
-
-    def __init__(self, width: int, height: int):
-        for name, v in (("width", width), ("height", height)):
-            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
-                raise ParameterError(f"{name} must be an integer >= 1, got {v!r}")
-        _gl_platform.require_egl()
-        self.width, self.height = int(width), int(height)
-        self._r = pyrender.OffscreenRenderer(self.width, self.height)
-
-    def render(self, scene: pyrender.Scene) -> np.ndarray:
-        if self._r is None:
-            raise RuntimeError("NaiveRenderer was deleted")
-        color, _ = self._r.render(scene, flags=RenderFlags.RGBA)
-        return np.asarray(color, np.float32) / np.float32(255.0)
-
-    def delete(self) -> None:
-        if self._r is not None:
-            release_pyrender_offscreen(self._r)
-            self._r = None
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.delete()
-
-    def __repr__(self) -> str:
-        return f"NaiveRenderer({self.width}x{self.height}, method={METHOD!r})"
-
-
-def render_naive(scene: pyrender.Scene, width: int, height: int) -> np.ndarray:
+def render_naive(scene, width: int, height: int) -> np.ndarray:
     """Render the naive scene once with pyrender: (H, W, 4) float32 display-encoded RGBA."""
     with NaiveRenderer(width, height) as r:
         return r.render(scene)

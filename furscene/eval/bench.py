@@ -507,8 +507,10 @@ class _Runner:
         self.ref_images: Dict[str, np.ndarray] = {}
         self.ref_bands: Dict[str, np.ndarray] = {}
         self.ref_failures: Dict[str, str] = {}
-        self.r = OffscreenRenderer(64, 48, msaa=0)
-        self.ref_r = OffscreenRenderer(64, 48, msaa=0, color_format="rgba32f")
+        from .lod import default_lod
+
+        self.r = OffscreenRenderer(64, 48, msaa=0, lod=default_lod())
+        self.ref_r = OffscreenRenderer(64, 48, msaa=0, color_format="rgba32f", lod=default_lod())
         self.blur = _Blur(self.r)
         self.renderer_name = self.r.renderer_name
 

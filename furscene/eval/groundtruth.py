@@ -44,7 +44,8 @@ import numpy as np
 
 from ..fur import furmath
 from ..io.imageio import display_from_linear, linear_from_display
-from ..fur.lights import cone_factor, scene_lights
+from ..fur.lights import cone_factor
+from ..render.lights import scene_lights
 from ..fur.noise import noise_texture
 
 __all__ = ["render_sphere_reference", "volume_alpha", "strand_base", "sample_noise", "sphere_frame",

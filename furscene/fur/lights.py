@@ -1,8 +1,8 @@
-"""A pyrender scene's lights as the fur shaders (and the CPU ground truth) take them.
+"""Lights as the fur shaders (and the CPU ground truth) take them: the pure parts.
 
-One place for the conversion, so the GPU and the numpy mirror cannot drift
-apart. Radiance is colour x intensity, as pyrender's shader has it. A spot
-light's cone is pyrender's: with ``c = cos`` of the angle between the
+One definition, so the GPU and the numpy mirror cannot drift apart; reading
+a pyrender scene's lights is :func:`furscene.render.lights.scene_lights`.
+Radiance is colour x intensity, as pyrender's shader has it. A spot light's cone is pyrender's: with ``c = cos`` of the angle between the
 spot's axis and the direction to the point, the radiance is scaled by
 ``clamp(c * scale + offset, 0, 1)^2``, ``scale = 1 / max(0.001, cos(inner) -
 cos(outer))``, ``offset = -cos(outer) * scale`` (pyrender/renderer.py).
@@ -14,7 +14,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-__all__ = ["MAX_LIGHTS", "SceneLights", "scene_lights", "cone_factor"]
+__all__ = ["MAX_LIGHTS", "SceneLights", "cone_factor"]
 
 MAX_LIGHTS = 8
 """Lights a fur shader takes (the first in name order; furscene.render.variant unrolls the loop)."""
@@ -29,33 +29,6 @@ class SceneLights(NamedTuple):
     @property
     def count(self) -> int:
         return len(self.vec)
-
-
-def scene_lights(scene) -> SceneLights:
-    """The first :data:`MAX_LIGHTS` lights of ``scene`` by name, world space."""
-    import pyrender
-
-    vecs, rads, spots, offsets = [], [], [], []
-    for node in sorted(scene.light_nodes, key=lambda n: (n.name or "", id(n))):
-        light = node.light
-        pose = scene.get_pose(node)
-        dz = pose[:3, 2] / max(float(np.linalg.norm(pose[:3, 2])), 1e-30)
-        if isinstance(light, pyrender.DirectionalLight):
-            vecs.append([*dz, 0.0])
-        else:
-            vecs.append([*pose[:3, 3], 1.0])
-        if isinstance(light, pyrender.SpotLight):
-            ci, co = np.cos(light.innerConeAngle), np.cos(light.outerConeAngle)
-            scale = 1.0 / max(0.001, ci - co)
-            spots.append([*(-dz), scale])
-            offsets.append(-co * scale)
-        else:
-            spots.append([0.0, 0.0, 0.0, 0.0])
-            offsets.append(1.0)
-        rads.append(np.asarray(light.color, float) * float(light.intensity))
-    k = min(len(vecs), MAX_LIGHTS)
-    return SceneLights(np.asarray(vecs[:k], float).reshape(-1, 4), np.asarray(rads[:k], float).reshape(-1, 3),
-                       np.asarray(spots[:k], float).reshape(-1, 4), np.asarray(offsets[:k], float).reshape(-1))
 
 
 def cone_factor(spot: np.ndarray, offset: float, to_light: np.ndarray) -> np.ndarray:

@@ -131,30 +131,35 @@ class FurProgram(ShaderProgram):
     def _add_to_context(self) -> None:
         if self._program_id is not None:
             raise ValueError("Shader program already in context")
-        ids = [self._compile(self.vertex_source, GL.GL_VERTEX_SHADER),
-               self._compile(self.fragment_source, GL.GL_FRAGMENT_SHADER)]
-        if self._vao_id is None:
-            self._vao_id = GL.glGenVertexArrays(1)
-        GL.glBindVertexArray(self._vao_id)
-        prog = GL.glCreateProgram()
-        for sid in ids:
-            GL.glAttachShader(prog, sid)
-        if self.transform_feedback:
-            import ctypes
+        ids: List[int] = []
+        prog = None
+        try:
+            # try/finally: a failed compile or link leaks neither the other
+            # shader, nor the program, nor the VAO
+            ids.append(self._compile(self.vertex_source, GL.GL_VERTEX_SHADER))
+            ids.append(self._compile(self.fragment_source, GL.GL_FRAGMENT_SHADER))
+            prog = GL.glCreateProgram()
+            for sid in ids:
+                GL.glAttachShader(prog, sid)
+            if self.transform_feedback:
+                import ctypes
 
-            names = [ctypes.create_string_buffer(n.encode()) for n in self.transform_feedback]
-            arr = (ctypes.POINTER(ctypes.c_char) * len(names))(
-                *[ctypes.cast(b, ctypes.POINTER(ctypes.c_char)) for b in names])
-            GL.glTransformFeedbackVaryings(prog, len(names), arr, GL.GL_INTERLEAVED_ATTRIBS)
-        GL.glLinkProgram(prog)
-        for sid in ids:
-            GL.glDeleteShader(sid)
-        if GL.glGetProgramiv(prog, GL.GL_LINK_STATUS) != GL.GL_TRUE:
-            log = GL.glGetProgramInfoLog(prog)
-            GL.glDeleteProgram(prog)
-            GL.glBindVertexArray(0)
-            raise ShaderCompileError("fur program failed to link:\n" + _text(log))
-        GL.glBindVertexArray(0)
+                names = [ctypes.create_string_buffer(n.encode()) for n in self.transform_feedback]
+                arr = (ctypes.POINTER(ctypes.c_char) * len(names))(
+                    *[ctypes.cast(b, ctypes.POINTER(ctypes.c_char)) for b in names])
+                GL.glTransformFeedbackVaryings(prog, len(names), arr, GL.GL_INTERLEAVED_ATTRIBS)
+            GL.glLinkProgram(prog)
+            if GL.glGetProgramiv(prog, GL.GL_LINK_STATUS) != GL.GL_TRUE:
+                raise ShaderCompileError("fur program failed to link:\n" + _text(GL.glGetProgramInfoLog(prog)))
+            if self._vao_id is None:
+                self._vao_id = GL.glGenVertexArrays(1)
+        except BaseException:
+            if prog is not None:
+                GL.glDeleteProgram(prog)
+            raise
+        finally:
+            for sid in ids:
+                GL.glDeleteShader(sid)
         self._program_id = prog
         self._uniforms = {}
         count = GL.glGetProgramiv(prog, GL.GL_ACTIVE_UNIFORMS)
@@ -168,6 +173,15 @@ class FurProgram(ShaderProgram):
                 for k in range(int(size)):
                     key = f"{base}[{k}]"
                     self._uniforms[key] = (GL.glGetUniformLocation(prog, key), int(kind), 1)
+
+    def bind(self) -> None:
+        """Make this the current program (pyrender's private ``_bind``)."""
+        self._bind()
+
+    @property
+    def vao(self) -> int:
+        """The program's own empty VAO (pyrender's private ``_vao_id``), for attribute-less draws."""
+        return self._vao_id
 
     @staticmethod
     def _compile(source: ShaderSource, stage: int) -> int:

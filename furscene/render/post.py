@@ -66,7 +66,7 @@ from OpenGL import GL
 
 from ..io.imageio import DEFAULT_GAMMA
 
-__all__ = ["BlurPass", "BLUR_MODES", "MAX_RADIUS", "gaussian_weights", "blur_taps", "edge_profile"]
+__all__ = ["BlurPass", "PostPass", "BLUR_MODES", "MAX_RADIUS", "gaussian_weights", "blur_taps", "edge_profile"]
 
 BLUR_MODES = ("full", "edges")
 """Modes of :meth:`BlurPass.apply`."""
@@ -350,7 +350,7 @@ class BlurPass:
 
     def _blur_draw(self, program, fbo: int, weights: np.ndarray, axis: int, profile: bool = False,
                    **textures: int) -> None:
-        program._bind()
+        program.bind()
         self._set_kernel(program, weights, profile)
         program.set_uniform("u_axis", axis)
         self._bind_textures(program, textures)
@@ -360,7 +360,7 @@ class BlurPass:
                      background: np.ndarray) -> None:
         outline_tex, mask_tex, outline_fbo, mrt_fbo = self._edges
         program = self.program_cache.get_fur_program(VERTEX_SHADER, EDGE_SHADER, {})
-        program._bind()
+        program.bind()
         self._bind_textures(program, {"u_depth": depth_tex})
         self._draw(outline_fbo)
         # along x: blur the colour into the intermediate, dilate the outline into the mask
@@ -371,7 +371,7 @@ class BlurPass:
         bg = background.copy()
         if self.linear_light:
             bg[:3] = np.maximum(bg[:3], 0.0) ** self.gamma
-        program._bind()
+        program.bind()
         program.set_uniform("u_background", bg)
         self._blur_draw(program, target_fbo, weights, 1, profile=True, u_color=self._tmp[0],
                         u_mask=mask_tex, u_sharp=color_tex, u_depth=depth_tex)
@@ -411,3 +411,36 @@ class BlurPass:
         GL.glViewport(*viewport)
         for cap, on in caps.items():
             (GL.glEnable if on else GL.glDisable)(cap)
+
+
+class PostPass:
+    """The renderer's post stage: the blur from the resolved frame into a framebuffer it owns."""
+
+    def __init__(self, program_cache, color_format: str) -> None:
+        self.program_cache = program_cache
+        self.color_format = color_format
+        self.target = None
+        self.blur: Optional[BlurPass] = None
+
+    def apply(self, source, mode: str, radius: float, background) -> None:
+        """Blur ``source`` (a resolved :class:`furscene.render.resources.Framebuffer`) into :attr:`target`."""
+        from .resources import Framebuffer
+
+        if self.target is None:
+            self.target = Framebuffer(source.width, source.height, 0, self.color_format)
+        if self.blur is None:
+            self.blur = BlurPass(self.program_cache)
+        self.blur.apply(source.color_tex, source.depth_tex, source.width, source.height, mode, radius,
+                        self.target.fbo, background=background)
+
+    def free_target(self) -> None:
+        """Drop the target (after a resize; reallocated on the next apply)."""
+        if self.target is not None:
+            self.target.delete()
+            self.target = None
+
+    def delete(self) -> None:
+        self.free_target()
+        if self.blur is not None:
+            self.blur.delete()
+            self.blur = None

@@ -1,0 +1,85 @@
+"""The explicit per-frame and per-object state the passes are given.
+
+:class:`FrameState` is built once per frame by the renderer (camera,
+lights, time); :class:`ObjectState` once per furry object and pass (its
+model matrix and the origin its shaders work around). Passes read these;
+nothing is left behind on the renderer for later code to read.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..fur import furmath
+from ..fur.params import ParameterError
+from .lights import PackedLights, pack_lights
+
+__all__ = ["FrameState", "ObjectState", "object_state", "translation"]
+
+
+def translation(t) -> np.ndarray:
+    """(4, 4) float64 translation by t."""
+    T = np.eye(4)
+    T[:3, 3] = t
+    return T
+
+
+@dataclass(frozen=True)
+class FrameState:
+    """What every pass of one frame shares."""
+
+    time: float
+    V: np.ndarray          # world to camera
+    P: np.ndarray          # projection
+    cam_pos: np.ndarray    # camera position, world, float64
+    ambient: np.ndarray    # scene ambient light, float32
+    lights: PackedLights
+    blur: str              # the frame's blur mode (LOD curves depend on it)
+    height: int            # framebuffer height in pixels (for LOD)
+
+    @classmethod
+    def build(cls, scene, V, P, time: float, blur: str, height: int) -> "FrameState":
+        return cls(time=float(time), V=V, P=P, cam_pos=scene.get_pose(scene.main_camera_node)[:3, 3].copy(),
+                   ambient=np.asarray(scene.ambient_light, np.float32), lights=pack_lights(scene),
+                   blur=blur, height=int(height))
+
+
+@dataclass(frozen=True)
+class ObjectState:
+    """One furry object's placement for its draw calls."""
+
+    model: np.ndarray          # centred mesh coordinates to world minus ``origin`` (float64)
+    normal_matrix: np.ndarray  # inverse transpose of the model's 3x3
+    origin: np.ndarray         # world point the shaders' coordinates are relative to
+    scale: float               # the pose's uniform scale (cube root of |det|)
+
+
+def object_state(pose: np.ndarray, center, origin=None) -> ObjectState:
+    """Model matrix of a mesh centred at ``center`` under ``pose``, relative to ``origin``.
+
+    ``origin`` defaults to the object's centre in world space: the shaders
+    then work near zero, so float32 resolves the object however far it is.
+    """
+    M = np.asarray(pose, np.float64)
+    M3 = M[:3, :3]
+    det = float(np.linalg.det(M3))
+    if not math.isfinite(det) or abs(det) < 1e-300:
+        raise ParameterError("furry object's pose is singular (zero scale)")
+    center = np.asarray(center, float)
+    if origin is None:
+        origin = (M @ np.append(center, 1.0))[:3]
+    # composed in float64, so only small numbers reach float32
+    Mr = np.array(M, dtype=np.float64)
+    Mr[:3, 3] = M3 @ center + M[:3, 3] - origin
+    return ObjectState(Mr, np.linalg.inv(M3).T, np.asarray(origin, float), abs(det) ** (1.0 / 3.0))
+
+
+def pixel_radius(frame: FrameState, pose: np.ndarray, node) -> float:
+    """Radius in pixels of the object's fur-padded bounding sphere (for LOD)."""
+    scale = furmath.uniform_scale(pose)
+    c = frame.V @ pose @ np.append(node.mesh_data.center, 1.0)
+    depth = max(-float(c[2]), 1e-12)
+    radius = (node.mesh_data.radius + node.length_object) * scale
+    return radius / depth * abs(float(frame.P[1, 1])) * 0.5 * frame.height

@@ -1,0 +1,285 @@
+"""The fur's draw passes: skin and shells, the one-pass march, fins, the report's polygon.
+
+Each pass draws one furry object with the :class:`~furscene.render.frame.FrameState`
+and :class:`~furscene.render.frame.ObjectState` it is given; the uniforms
+every fur program shares are set by :func:`set_fur_uniforms`.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from . import _gl_platform  # noqa: F401  (chooses EGL before OpenGL loads)
+from OpenGL import GL
+
+from ..fur import furmath
+from .frame import FrameState, ObjectState, object_state, translation
+from .variant import (FIN_VERTEX_SHADER, FRAGMENT_SHADER, MARCH_FRAGMENT_SHADER, POLYGON_FRAGMENT_SHADER,
+                      POLYGON_VERTEX_SHADER, VERTEX_SHADER, shader_defines)
+
+__all__ = ["ShellPass", "MarchPass", "FinPass", "PolygonPass", "set_fur_uniforms", "set_model",
+           "set_lighting", "polygon_phase"]
+
+
+def set_model(program, obj: ObjectState) -> None:
+    program.set_uniform("u_model", obj.model)
+    program.set_uniform("u_normal_matrix", obj.normal_matrix)
+
+
+def set_lighting(program, frame: FrameState, params, origin) -> None:
+    """Lights (relative to ``origin``), camera and the fur's material."""
+    set_ = program.set_uniform
+    lights = frame.lights
+    for i in range(lights.count):
+        v = lights.vec[i].copy()
+        if v[3] > 0.5:  # a point light's position
+            v[:3] -= origin
+        set_(f"u_light_vec[{i}]", v)
+        set_(f"u_light_radiance[{i}]", lights.radiance[i])
+        set_(f"u_light_spot[{i}]", lights.spot[i])
+        set_(f"u_light_spot_offset[{i}]", float(lights.offset[i]))
+    set_("u_ambient_light", frame.ambient)
+    set_("u_cam_pos", frame.cam_pos - origin)
+    set_("u_base_color", params.base_color)
+    set_("u_tip_color", params.tip_color)
+    set_("u_ambient", params.ambient)
+    set_("u_diffuse", params.diffuse)
+    set_("u_specular", params.specular)
+    set_("u_shininess", params.shininess)
+    set_("u_shadow", params.shadow)
+
+
+def wind_uniforms(scene, node, time: float):
+    """The wind as the shader gets it (world units), or None without wind."""
+    return furmath.wind_world(node.params, scene.get_pose(node), node.mesh_data, time)
+
+
+def set_fur_uniforms(program, frame: FrameState, scene, node, obj: ObjectState, n_layers: int,
+                     resources) -> None:
+    """Every uniform (and texture) the shell, march and fin programs share."""
+    params, mesh = node.params, node.mesh_data
+    origin = obj.origin
+    set_model(program, obj)
+    set_ = program.set_uniform
+    set_("u_view_proj", frame.P @ frame.V @ translation(origin))
+    set_("u_layers", n_layers)
+    set_("u_length", node.length_object * obj.scale)
+    set_("u_frequency", params.frequency)
+    set_("u_softness", params.softness)
+    wind = wind_uniforms(scene, node, frame.time)
+    if wind is not None:
+        set_("u_wind_dir", wind["direction"])
+        set_("u_wind_strength", wind["strength"])
+        set_("u_wind_phase", wind["phase"])
+        set_("u_wind_wavenumber", wind["wavenumber"])
+        set_("u_center", wind["center"] - origin)
+        set_("u_radius", wind["radius"])
+    set_lighting(program, frame, params, origin)
+    set_("u_tilt", params.tilt)
+    set_("u_radius_world", mesh.radius * obj.scale)
+    set_("u_obj_center", np.zeros(3))  # the uploaded positions are centred
+    set_("u_obj_radius", mesh.radius)
+    if params.noise:
+        GL.glActiveTexture(GL.GL_TEXTURE0)
+        GL.glBindTexture(GL.GL_TEXTURE_2D, resources.noise_texture(params.frequency, params.seed))
+        set_("u_noise", 0)
+        set_("u_noise_jitter", params.noise_jitter)
+        set_("u_noise_freq_var", params.noise_frequency_variation)
+    if params.aa:
+        GL.glActiveTexture(GL.GL_TEXTURE1)
+        GL.glBindTexture(GL.GL_TEXTURE_2D, resources.coverage_texture(n_layers, params.softness, node.fur_space))
+        GL.glActiveTexture(GL.GL_TEXTURE0)
+        set_("u_coverage", 1)
+
+
+def _blend_over() -> None:
+    GL.glEnable(GL.GL_BLEND)
+    # colour: "over"; alpha: coverage accumulates correctly
+    GL.glBlendFuncSeparate(GL.GL_SRC_ALPHA, GL.GL_ONE_MINUS_SRC_ALPHA, GL.GL_ONE, GL.GL_ONE_MINUS_SRC_ALPHA)
+    GL.glDepthMask(GL.GL_FALSE)
+
+
+def _cull(double_sided: bool) -> None:
+    if double_sided:
+        GL.glDisable(GL.GL_CULL_FACE)
+    else:
+        GL.glEnable(GL.GL_CULL_FACE)
+        GL.glCullFace(GL.GL_BACK)
+
+
+class _Pass:
+    def __init__(self, program_cache, resources, stats) -> None:
+        self.program_cache = program_cache
+        self.resources = resources
+        self.stats = stats
+
+    def _program(self, vertex, fragment, frame: FrameState, node, skin=False, fin=False):
+        return self.program_cache.get_fur_program(
+            vertex, fragment, shader_defines(node.params, node.fur_space, skin=skin, n_lights=frame.lights.count,
+                                             **({"fin": True} if fin else {})))
+
+
+class ShellPass(_Pass):
+    """The opaque skin (layer 0) and the blended shells, instanced or one call per layer node."""
+
+    def draw(self, frame: FrameState, scene, node, n_layers: int, first: int, count: int, opaque: bool) -> None:
+        params = node.params
+        gm = self.resources.mesh(node.mesh_data)
+        program = self._program(VERTEX_SHADER, FRAGMENT_SHADER, frame, node, skin=opaque)
+        program.bind()
+        obj = object_state(scene.get_pose(node), node.mesh_data.center)
+        set_fur_uniforms(program, frame, scene, node, obj, n_layers, self.resources)
+        GL.glBindVertexArray(gm.vao)
+        GL.glPolygonMode(GL.GL_FRONT_AND_BACK, GL.GL_FILL)
+        _cull(params.double_sided)
+        if opaque:
+            GL.glDisable(GL.GL_BLEND)
+            GL.glDepthMask(GL.GL_TRUE)
+        else:
+            _blend_over()
+        if opaque or params.draw != "layers":
+            program.set_uniform("u_layer_first", first)
+            GL.glDrawElementsInstanced(GL.GL_TRIANGLES, gm.count, GL.GL_UNSIGNED_INT, None, count)
+            self.stats.draw_calls += 1
+            return
+        # one call per layer node, from the inside out, each at its pose
+        for layer_node in node.layer_nodes[first:first + count]:
+            program.set_uniform("u_layer_first", layer_node.layer)
+            set_model(program, object_state(scene.get_pose(layer_node), node.mesh_data.center, obj.origin))
+            GL.glDrawElementsInstanced(GL.GL_TRIANGLES, gm.count, GL.GL_UNSIGNED_INT, None, 1)
+            self.stats.draw_calls += 1
+
+
+    def positions(self, frame: FrameState, scene, node, fbo: int) -> np.ndarray:
+        """(N, n_vertices, 3) world positions of every shell vertex, by transform feedback."""
+        gm = self.resources.mesh(node.mesh_data)
+        n_layers = node.n_layers
+        program = self.program_cache.get_fur_program(
+            VERTEX_SHADER, FRAGMENT_SHADER,
+            shader_defines(node.params, node.fur_space, skin=False, n_lights=frame.lights.count),
+            transform_feedback=("v_world_pos",))
+        program.bind()
+        obj = object_state(scene.get_pose(node), node.mesh_data.center)
+        set_fur_uniforms(program, frame, scene, node, obj, n_layers, self.resources)
+        program.set_uniform("u_layer_first", 0)
+        nbytes = n_layers * gm.n_vertices * 3 * 4
+        buf = GL.glGenBuffers(1)
+        GL.glBindBuffer(GL.GL_TRANSFORM_FEEDBACK_BUFFER, buf)
+        GL.glBufferData(GL.GL_TRANSFORM_FEEDBACK_BUFFER, nbytes, None, GL.GL_STATIC_READ)
+        GL.glBindBufferBase(GL.GL_TRANSFORM_FEEDBACK_BUFFER, 0, buf)
+        GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, fbo)
+        GL.glBindVertexArray(gm.vao)
+        GL.glEnable(GL.GL_RASTERIZER_DISCARD)
+        try:
+            GL.glBeginTransformFeedback(GL.GL_POINTS)
+            GL.glDrawArraysInstanced(GL.GL_POINTS, 0, gm.n_vertices, n_layers)
+            GL.glEndTransformFeedback()
+            out = np.empty(n_layers * gm.n_vertices * 3, np.float32)
+            ptr = GL.glMapBufferRange(GL.GL_TRANSFORM_FEEDBACK_BUFFER, 0, nbytes, GL.GL_MAP_READ_BIT)
+            GL.ctypes.memmove(out.ctypes.data, ptr, nbytes)
+            GL.glUnmapBuffer(GL.GL_TRANSFORM_FEEDBACK_BUFFER)
+        finally:
+            GL.glDisable(GL.GL_RASTERIZER_DISCARD)
+            GL.glBindVertexArray(0)
+            GL.glBindBufferBase(GL.GL_TRANSFORM_FEEDBACK_BUFFER, 0, 0)
+            GL.glDeleteBuffers(1, [buf])
+            GL.glUseProgram(0)
+        return out.reshape(n_layers, gm.n_vertices, 3) + obj.origin
+
+
+class MarchPass(_Pass):
+    """One pass over the outermost shell whose fragments composite every layer's hairs below."""
+
+    def draw(self, frame: FrameState, scene, node, n_layers: int) -> None:
+        params = node.params
+        gm = self.resources.mesh(node.mesh_data)
+        program = self._program(VERTEX_SHADER, MARCH_FRAGMENT_SHADER, frame, node)
+        program.bind()
+        obj = object_state(scene.get_pose(node), node.mesh_data.center)
+        set_fur_uniforms(program, frame, scene, node, obj, n_layers, self.resources)
+        GL.glBindVertexArray(gm.vao)
+        GL.glPolygonMode(GL.GL_FRONT_AND_BACK, GL.GL_FILL)
+        _cull(params.double_sided)
+        _blend_over()
+        program.set_uniform("u_layer_first", n_layers - 1)
+        program.set_uniform("u_model_inv", np.linalg.inv(obj.model))
+        program.set_uniform("u_march_min_cos", params.march_min_cos)
+        # premultiplied, over the skin
+        GL.glBlendFuncSeparate(GL.GL_ONE, GL.GL_ONE_MINUS_SRC_ALPHA, GL.GL_ONE, GL.GL_ONE_MINUS_SRC_ALPHA)
+        GL.glDrawElementsInstanced(GL.GL_TRIANGLES, gm.count, GL.GL_UNSIGNED_INT, None, 1)
+        self.stats.draw_calls += 1
+
+
+class FinPass(_Pass):
+    """The fins of one object: blended, depth-tested, not written, both sides."""
+
+    def draw(self, frame: FrameState, scene, node, n_layers: int) -> None:
+        gm = self.resources.mesh(node.mesh_data, "fins")
+        program = self._program(FIN_VERTEX_SHADER, FRAGMENT_SHADER, frame, node, fin=True)
+        program.bind()
+        obj = object_state(scene.get_pose(node), node.mesh_data.center)
+        set_fur_uniforms(program, frame, scene, node, obj, n_layers, self.resources)
+        program.set_uniform("u_fin_fade", node.params.fin_fade)
+        GL.glBindVertexArray(gm.vao)
+        GL.glDisable(GL.GL_CULL_FACE)
+        _blend_over()
+        GL.glDrawElements(GL.GL_TRIANGLES, gm.count, GL.GL_UNSIGNED_INT, None)
+        self.stats.draw_calls += 1
+
+
+class PolygonPass(_Pass):
+    """The report's background polygon: one camera-facing square through the centre."""
+
+    def draw(self, frame: FrameState, scene, node) -> None:
+        params = node.params
+        V, P = frame.V, frame.P
+        program = self.program_cache.get_fur_program(
+            POLYGON_VERTEX_SHADER, POLYGON_FRAGMENT_SHADER, {"FUR_N_LIGHTS": frame.lights.count})
+        program.bind()
+        M = scene.get_pose(node)
+        scale = furmath.uniform_scale(M)
+        cam = np.linalg.inv(V)
+        radius = node.mesh_data.radius * scale
+        length = node.length_object * scale
+        center = (M @ np.append(node.mesh_data.center, 1.0))[:3]
+        # a sphere's outline seen from distance D lies, projected onto the
+        # plane through its centre, at R D / sqrt(D^2 - R^2): put the ring there
+        D = float(np.linalg.norm(cam[:3, 3] - center))
+
+        def outline(r):
+            return r * D / math.sqrt(max(D * D - r * r, 1e-12 * D * D))
+
+        r_in, r_out = outline(radius), outline(radius + length)
+        radius, length = r_in, max(r_out - r_in, 1e-12 * r_in)
+        set_ = program.set_uniform
+        set_("u_view_proj", P @ V @ translation(center))
+        set_("u_center", np.zeros(3))
+        set_("u_right", cam[:3, 0])
+        set_("u_up", cam[:3, 1])
+        set_("u_extent", (radius + length) * 1.05)
+        set_("u_radius", radius)
+        set_("u_length", length)
+        hairs = max(1.0, round(params.frequency / math.pi))
+        set_("u_hairs", hairs)
+        set_("u_phase", math.fmod(hairs * polygon_phase(M[:3, :3] / scale, V[:3, :3]), 2.0 * math.pi))
+        set_("u_softness", params.softness)
+        set_lighting(program, frame, params, center)
+        GL.glBindVertexArray(program.vao)
+        GL.glDisable(GL.GL_CULL_FACE)
+        _blend_over()
+        GL.glDrawArrays(GL.GL_TRIANGLE_STRIP, 0, 4)
+        self.stats.draw_calls += 1
+
+
+def polygon_phase(rotation: np.ndarray, view_rotation: np.ndarray) -> float:
+    """Rotation angle (radians) the report's polygon's hair phase follows.
+
+    The object's rotation seen from the camera, as roll (about the view
+    axis) plus yaw and pitch: the rim's hairs turn with a spinning sphere.
+    """
+    R = view_rotation @ rotation          # object axes in camera space
+    roll = math.atan2(R[1, 0], R[0, 0])
+    yaw = math.atan2(R[0, 2], R[2, 2])
+    pitch = math.atan2(-R[1, 2], R[2, 2])
+    return roll + yaw + pitch

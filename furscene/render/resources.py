@@ -1,0 +1,318 @@
+"""GPU resources: meshes, framebuffers and textures, in bounded caches.
+
+Geometry and noise are uploaded once per mesh and per (noise layout, seed),
+never per frame; every cache holds a bounded number of entries and deletes
+the GL objects of what it evicts, so a long session of changing parameters
+(a new softness, a new LOD layer count) does not grow GPU memory.
+"""
+from __future__ import annotations
+
+from collections import OrderedDict
+from typing import Callable, Generic, Hashable, Iterator, Optional, Tuple, TypeVar
+
+import numpy as np
+
+from . import _gl_platform  # noqa: F401  (chooses EGL before OpenGL loads)
+from OpenGL import GL
+
+from ..fur import furmath
+from ..fur.noise import noise_layout, noise_texture
+from ..fur.params import ParameterError
+from ..geometry.fins import fin_geometry
+from ..geometry.meshdata import MeshData
+from ..geometry.tangents import vertex_curvature
+
+__all__ = ["LruCache", "GpuMesh", "Framebuffer", "GpuResources", "FORMATS"]
+
+FORMATS = {
+    "rgba8": (GL.GL_RGBA8, GL.GL_UNSIGNED_BYTE),
+    "rgba16f": (GL.GL_RGBA16F, GL.GL_HALF_FLOAT),
+    "rgba32f": (GL.GL_RGBA32F, GL.GL_FLOAT),
+}
+
+K = TypeVar("K", bound=Hashable)
+V = TypeVar("V")
+
+
+class LruCache(Generic[K, V]):
+    """A map of at most ``capacity`` entries; the least recently used is evicted and deleted."""
+
+    def __init__(self, capacity: int, delete: Callable[[V], None]):
+        if capacity < 1:
+            raise ValueError(f"cache capacity must be >= 1, got {capacity}")
+        self.capacity = int(capacity)
+        self._delete = delete
+        self._items: "OrderedDict[K, V]" = OrderedDict()
+        self.evictions = 0
+
+    def get(self, key: K) -> Optional[V]:
+        value = self._items.get(key)
+        if value is not None:
+            self._items.move_to_end(key)
+        return value
+
+    def put(self, key: K, value: V) -> V:
+        self._items[key] = value
+        self._items.move_to_end(key)
+        while len(self._items) > self.capacity:
+            _, old = self._items.popitem(last=False)
+            self._delete(old)
+            self.evictions += 1
+        return value
+
+    def clear(self) -> None:
+        """Delete every entry."""
+        while self._items:
+            _, value = self._items.popitem(last=False)
+            self._delete(value)
+
+    def values(self):
+        return list(self._items.values())
+
+    def __contains__(self, key) -> bool:
+        return key in self._items
+
+    def __iter__(self) -> Iterator[K]:
+        return iter(list(self._items))
+
+    def __len__(self) -> int:
+        return len(self._items)
+
+
+# ---------------------------------------------------------------- meshes
+class GpuMesh:
+    """VAO of interleaved float32 attributes (locations 0, 1, ...) and uint32 indices.
+
+    The shells use position, normal, tangent (xyzw), uv and mean curvature;
+    the fins use position, normal, tangent, uv, (h, edge normal) and the edge's midpoint.
+    """
+
+    def __init__(self, columns, faces: np.ndarray, n_vertices: int):
+        with np.errstate(over="ignore"):
+            data = np.ascontiguousarray(np.hstack(columns).astype(np.float32))
+        if not np.isfinite(data).all():
+            # finite in float64 but past float32 (|x| > 3.4e38): inf on the GPU, NaN in the blend
+            raise ParameterError("mesh data does not fit in float32 (a coordinate or UV beyond 3.4e38); "
+                                 "scale the mesh down")
+        sizes = [c.shape[1] for c in columns]
+        stride = sum(sizes)
+        idx = np.ascontiguousarray(np.asarray(faces).astype(np.uint32).ravel())
+        self.count = int(idx.size)
+        self.n_vertices = int(n_vertices)
+        self.vao = GL.glGenVertexArrays(1)
+        GL.glBindVertexArray(self.vao)
+        self.vbo, self.ibo = GL.glGenBuffers(2)
+        GL.glBindBuffer(GL.GL_ARRAY_BUFFER, self.vbo)
+        GL.glBufferData(GL.GL_ARRAY_BUFFER, data.nbytes, data, GL.GL_STATIC_DRAW)
+        offset = 0
+        for loc, size in enumerate(sizes):
+            GL.glEnableVertexAttribArray(loc)
+            GL.glVertexAttribPointer(loc, size, GL.GL_FLOAT, GL.GL_FALSE, 4 * stride,
+                                     GL.ctypes.c_void_p(4 * offset))
+            offset += size
+        GL.glBindBuffer(GL.GL_ELEMENT_ARRAY_BUFFER, self.ibo)
+        GL.glBufferData(GL.GL_ELEMENT_ARRAY_BUFFER, idx.nbytes, idx, GL.GL_STATIC_DRAW)
+        GL.glBindVertexArray(0)
+        GL.glBindBuffer(GL.GL_ARRAY_BUFFER, 0)
+
+    @staticmethod
+    def shell_uvs(uvs: np.ndarray) -> np.ndarray:
+        """UVs shifted by a whole number where |uv| > 1e3 (float32 would lose sin(f s)'s phase)."""
+        # the noise tiles per unit and the phase moves by 2 f k, which the fur
+        # function absorbs only for whole periods: so shift only where it matters
+        shift = np.floor(np.nanmin(uvs, axis=0))
+        shift = np.where(np.abs(shift) > 1e3, shift, 0.0)
+        return uvs - shift
+
+    @classmethod
+    def for_shells(cls, mesh: MeshData) -> "GpuMesh":
+        # the mean curvature lets the one-pass march follow a curved surface
+        curvature = vertex_curvature(mesh.positions, mesh.normals, mesh.faces)[:, None]
+        # float32 keeps ~7 digits: upload positions relative to the mesh centre
+        # (in float64), the model matrix puts the centre back
+        return cls([mesh.positions - mesh.center, mesh.normals, mesh.tangents, cls.shell_uvs(mesh.uvs),
+                    curvature], mesh.faces, mesh.n_vertices)
+
+    @classmethod
+    def for_fins(cls, mesh: MeshData) -> "GpuMesh":
+        fins = fin_geometry(mesh)
+        return cls([fins.positions - mesh.center, fins.normals, fins.tangents, cls.shell_uvs(fins.uvs),
+                    fins.fin, fins.midpoint - mesh.center], fins.faces, len(fins.positions))
+
+    def delete(self) -> None:
+        GL.glDeleteVertexArrays(1, [self.vao])
+        GL.glDeleteBuffers(2, [self.vbo, self.ibo])
+
+
+# ---------------------------------------------------------------- textures
+def _texture_params(filter_, wrap) -> None:
+    for p in (GL.GL_TEXTURE_MIN_FILTER, GL.GL_TEXTURE_MAG_FILTER):
+        GL.glTexParameteri(GL.GL_TEXTURE_2D, p, filter_)
+    for p in (GL.GL_TEXTURE_WRAP_S, GL.GL_TEXTURE_WRAP_T):
+        GL.glTexParameteri(GL.GL_TEXTURE_2D, p, wrap)
+
+
+def upload_noise(tex: np.ndarray) -> int:
+    """A repeating, linearly filtered RGBA16F texture of the noise."""
+    tid = GL.glGenTextures(1)
+    GL.glBindTexture(GL.GL_TEXTURE_2D, tid)
+    size = tex.shape[0]
+    GL.glTexImage2D(GL.GL_TEXTURE_2D, 0, GL.GL_RGBA16F, size, size, 0, GL.GL_RGBA, GL.GL_FLOAT,
+                    np.ascontiguousarray(tex, np.float32))
+    _texture_params(GL.GL_LINEAR, GL.GL_REPEAT)
+    GL.glBindTexture(GL.GL_TEXTURE_2D, 0)
+    return tid
+
+
+def upload_coverage(table: np.ndarray) -> int:
+    """A (2, layers) R32F lookup of per-layer and mean alphas, nearest, clamped."""
+    tid = GL.glGenTextures(1)
+    GL.glBindTexture(GL.GL_TEXTURE_2D, tid)
+    GL.glTexImage2D(GL.GL_TEXTURE_2D, 0, GL.GL_R32F, table.shape[1], 2, 0, GL.GL_RED, GL.GL_FLOAT,
+                    np.ascontiguousarray(table, np.float32))
+    _texture_params(GL.GL_NEAREST, GL.GL_CLAMP_TO_EDGE)
+    GL.glBindTexture(GL.GL_TEXTURE_2D, 0)
+    return tid
+
+
+def _delete_texture(tid: int) -> None:
+    GL.glDeleteTextures([tid])
+
+
+class Framebuffer:
+    """Colour + depth target, optionally multisampled, resolved to a texture."""
+
+    def __init__(self, width: int, height: int, samples: int, color_format: str):
+        self.width, self.height, self.samples = width, height, samples
+        internal, _ = FORMATS[color_format]
+        self.color_format = color_format
+        # resolve target: what is read back and what post passes sample
+        self.fbo = GL.glGenFramebuffers(1)
+        self.color_tex = GL.glGenTextures(1)
+        GL.glBindTexture(GL.GL_TEXTURE_2D, self.color_tex)
+        GL.glTexImage2D(GL.GL_TEXTURE_2D, 0, internal, width, height, 0, GL.GL_RGBA, GL.GL_FLOAT, None)
+        _texture_params(GL.GL_NEAREST, GL.GL_CLAMP_TO_EDGE)
+        # depth as a texture, so post passes (edge blur) can sample it
+        self.depth_tex = GL.glGenTextures(1)
+        GL.glBindTexture(GL.GL_TEXTURE_2D, self.depth_tex)
+        GL.glTexImage2D(GL.GL_TEXTURE_2D, 0, GL.GL_DEPTH_COMPONENT24, width, height, 0,
+                        GL.GL_DEPTH_COMPONENT, GL.GL_FLOAT, None)
+        _texture_params(GL.GL_NEAREST, GL.GL_CLAMP_TO_EDGE)
+        GL.glBindTexture(GL.GL_TEXTURE_2D, 0)
+        GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, self.fbo)
+        GL.glFramebufferTexture2D(GL.GL_FRAMEBUFFER, GL.GL_COLOR_ATTACHMENT0, GL.GL_TEXTURE_2D,
+                                  self.color_tex, 0)
+        GL.glFramebufferTexture2D(GL.GL_FRAMEBUFFER, GL.GL_DEPTH_ATTACHMENT, GL.GL_TEXTURE_2D,
+                                  self.depth_tex, 0)
+        self._check("resolve")
+        self.fbo_ms = None
+        self.rb_ms: Tuple[int, ...] = ()
+        if samples > 1:
+            color_rb, depth_rb = GL.glGenRenderbuffers(2)
+            GL.glBindRenderbuffer(GL.GL_RENDERBUFFER, color_rb)
+            GL.glRenderbufferStorageMultisample(GL.GL_RENDERBUFFER, samples, internal, width, height)
+            GL.glBindRenderbuffer(GL.GL_RENDERBUFFER, depth_rb)
+            GL.glRenderbufferStorageMultisample(GL.GL_RENDERBUFFER, samples, GL.GL_DEPTH_COMPONENT24,
+                                                width, height)
+            self.fbo_ms = GL.glGenFramebuffers(1)
+            GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, self.fbo_ms)
+            GL.glFramebufferRenderbuffer(GL.GL_FRAMEBUFFER, GL.GL_COLOR_ATTACHMENT0, GL.GL_RENDERBUFFER,
+                                         color_rb)
+            GL.glFramebufferRenderbuffer(GL.GL_FRAMEBUFFER, GL.GL_DEPTH_ATTACHMENT, GL.GL_RENDERBUFFER,
+                                         depth_rb)
+            self._check("multisample")
+            self.rb_ms = (color_rb, depth_rb)
+        GL.glBindRenderbuffer(GL.GL_RENDERBUFFER, 0)
+        GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, 0)
+
+    def _check(self, what: str) -> None:
+        status = GL.glCheckFramebufferStatus(GL.GL_FRAMEBUFFER)
+        if status != GL.GL_FRAMEBUFFER_COMPLETE:
+            raise RuntimeError(f"{what} framebuffer {self.width}x{self.height} "
+                               f"({self.color_format}, {self.samples} samples) incomplete: {status}")
+
+    @property
+    def draw_fbo(self) -> int:
+        return self.fbo_ms if self.fbo_ms is not None else self.fbo
+
+    def resolve(self) -> None:
+        if self.fbo_ms is None:
+            return
+        GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, self.fbo_ms)
+        GL.glBindFramebuffer(GL.GL_DRAW_FRAMEBUFFER, self.fbo)
+        w, h = self.width, self.height
+        GL.glBlitFramebuffer(0, 0, w, h, 0, 0, w, h, GL.GL_COLOR_BUFFER_BIT, GL.GL_LINEAR)
+        GL.glBlitFramebuffer(0, 0, w, h, 0, 0, w, h, GL.GL_DEPTH_BUFFER_BIT, GL.GL_NEAREST)
+
+    def read(self) -> np.ndarray:
+        """(H, W, 4) float32, top row first."""
+        GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, self.fbo)
+        GL.glPixelStorei(GL.GL_PACK_ALIGNMENT, 1)
+        buf = GL.glReadPixels(0, 0, self.width, self.height, GL.GL_RGBA, GL.GL_FLOAT)
+        img = np.frombuffer(buf, dtype=np.float32).reshape(self.height, self.width, 4)
+        return np.ascontiguousarray(img[::-1])
+
+    def read_depth(self) -> np.ndarray:
+        """(H, W) float32 window depth in [0, 1] (1 = background), top row first."""
+        GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, self.fbo)
+        GL.glPixelStorei(GL.GL_PACK_ALIGNMENT, 1)
+        buf = GL.glReadPixels(0, 0, self.width, self.height, GL.GL_DEPTH_COMPONENT, GL.GL_FLOAT)
+        img = np.frombuffer(buf, dtype=np.float32).reshape(self.height, self.width)
+        return np.ascontiguousarray(img[::-1])
+
+    def delete(self) -> None:
+        GL.glDeleteFramebuffers(1, [self.fbo])
+        GL.glDeleteTextures([self.color_tex, self.depth_tex])
+        if self.fbo_ms is not None:
+            GL.glDeleteFramebuffers(1, [self.fbo_ms])
+            GL.glDeleteRenderbuffers(2, list(self.rb_ms))
+
+
+class GpuResources:
+    """The renderer's meshes, noise and coverage textures, each in a bounded LRU cache."""
+
+    MESHES = 32
+    NOISE = 8
+    COVERAGE = 16
+
+    def __init__(self, stats) -> None:
+        self.stats = stats
+        self.meshes: LruCache[Tuple[str, str], GpuMesh] = LruCache(self.MESHES, GpuMesh.delete)
+        self.noise: LruCache[Tuple[int, int, int], int] = LruCache(self.NOISE, _delete_texture)
+        self.coverage: LruCache[Tuple[int, float, str], int] = LruCache(self.COVERAGE, _delete_texture)
+
+    def mesh(self, mesh: MeshData, kind: str = "shells") -> GpuMesh:
+        key = (kind, mesh.fingerprint())
+        gm = self.meshes.get(key)
+        if gm is None:
+            build = GpuMesh.for_fins if kind == "fins" else GpuMesh.for_shells
+            gm = self.meshes.put(key, build(mesh))
+            self.stats.mesh_uploads += 1
+        return gm
+
+    def noise_texture(self, frequency: float, seed: int) -> int:
+        size, cells = noise_layout(frequency)
+        key = (size, cells, seed)
+        tid = self.noise.get(key)
+        if tid is None:
+            tid = self.noise.put(key, upload_noise(noise_texture(frequency, seed)))
+            self.stats.noise_uploads += 1
+        return tid
+
+    def coverage_texture(self, layers: int, softness: float, space: str) -> int:
+        key = (layers, softness, space)
+        tid = self.coverage.get(key)
+        if tid is None:
+            table = np.stack([furmath.layer_alphas(layers, softness, space),
+                              furmath.mean_alphas(layers, softness, space)])
+            tid = self.coverage.put(key, upload_coverage(table))
+        return tid
+
+    def texture_count(self) -> int:
+        """Live textures held by the caches."""
+        return len(self.noise) + len(self.coverage)
+
+    def delete(self) -> None:
+        self.meshes.clear()
+        self.noise.clear()
+        self.coverage.clear()
