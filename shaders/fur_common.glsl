@@ -1,21 +1,26 @@
 // fur_common.glsl: numerically safe helpers shared by every fur stage.
 // Each one is defined for every input, so a degenerate mesh or an extreme
-// parameter cannot put a NaN on screen.
+// parameter cannot put a NaN on screen (numpy: furscene.fur.furmath).
+//
+// The FUR_ constants (FUR_PI, FUR_THETA_MAX, ...) are generated defines from
+// furscene/fur/constants.py, added by furscene.render.variant.
 
-const float FUR_PI = 3.14159265358979;
+#ifndef FUR_PI
+#error "fur constants missing: build the defines with furscene.render.variant"
+#endif
 
 // normalize() of a zero vector is NaN on llvmpipe: fall back instead.
 vec3 safe_normalize(vec3 v, vec3 fallback)
 {
     float len2 = dot(v, v);
-    return len2 > 1e-24 ? v * inversesqrt(len2) : fallback;
+    return len2 > FUR_NORMALIZE_MIN_LEN2 ? v * inversesqrt(len2) : fallback;
 }
 
 // GLSL leaves smoothstep(e, e, x) undefined (llvmpipe returns an inverted
 // step). Equal or crossed edges mean a hard edge: step(e0, x).
 float safe_smoothstep(float e0, float e1, float x)
 {
-    if (e1 - e0 <= 1e-6 * max(abs(e0), 1e-6)) {
+    if (e1 - e0 <= FUR_SMOOTHSTEP_HARD_EPS * max(abs(e0), FUR_SMOOTHSTEP_HARD_EPS)) {
         return x >= e0 ? 1.0 : 0.0;
     }
     float t = clamp((x - e0) / (e1 - e0), 0.0, 1.0);

@@ -2,7 +2,8 @@
 // specular from the scene's pyrender lights, attenuated on lower layers.
 // Radiance = colour * intensity as in pyrender's own shader, and the
 // diffuse term carries the same 1/pi, so a furry and a plain object under
-// the same light are equally bright.
+// the same light are equally bright. Mirrored in numpy, statement for
+// statement, by furscene.fur.shading.fur_shade (the CPU ground truth's).
 
 // FUR_N_LIGHTS (a define: the loop is unrolled for the scene's light count)
 #ifndef FUR_N_LIGHTS

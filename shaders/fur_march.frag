@@ -23,6 +23,7 @@
 #include "fur_common.glsl"
 #include "fur_function_pars.glsl"
 #include "fur_lighting_pars_fragment.glsl"
+#include "fur_strand_pars.glsl"
 #ifdef FUR_NOISE
 #include "fur_noise_pars_fragment.glsl"
 #endif
@@ -48,20 +49,6 @@ uniform float u_radius_world;
 uniform float u_march_min_cos;
 
 out vec4 frag_color;
-
-// height along the normal of a bent strand at height h, in fur lengths (as strand_offset)
-float wind_up(float theta, float h)
-{
-    return theta < 1e-4 ? h : sin(theta * h) / theta;
-}
-
-// sideways offset of a bent strand at height h, in fur lengths (as strand_offset)
-float wind_side(float theta, float h)
-{
-    if (theta < 1e-4) return 0.5 * theta * h * h;
-    float s = sin(0.5 * theta * h);
-    return 2.0 * s * s / theta;
-}
 
 void main()
 {
@@ -132,12 +119,12 @@ void main()
     float Rc = curved ? 1.0 / kappa : 0.0;
 #ifdef FUR_WIND
     // the wind bends strands at constant length: each shell height sits
-    // lower along the normal and shifted along the wind (strand_offset's
-    // along_n and along_w); sin and cos of theta h are stepped down one
-    // layer per sample by a rotation instead of evaluated
+    // lower along the normal and shifted along the wind (bend_offsets);
+    // sin and cos of theta h are stepped down one layer per sample by a
+    // rotation instead of evaluated
     float theta = v_bend.w;                     // the strand's tip angle
-    bool bent = theta >= 1e-4;
-    float z_top = wind_up(theta, v_h), side_top = wind_side(theta, v_h);
+    vec2 bend_top = bend_offsets(theta, v_h);
+    float z_top = bend_top.x, side_top = bend_top.y;
     float h_first = float(u_layers - 1) / N;
     float sk = sin(theta * h_first), ck = cos(theta * h_first);
     float s_step = sin(theta / N), c_step = cos(theta / N);
@@ -150,8 +137,8 @@ void main()
     for (int k = u_layers - 1; k >= 1; --k) {
         float h = float(k) / N;
 #ifdef FUR_WIND
-        float z = bent ? sk / theta : h;        // = wind_up(theta, h)
-        float side = bent ? (1.0 - ck) / theta : 0.5 * theta * h * h;   // = wind_side(theta, h)
+        vec2 bend = bend_offsets_sc(theta, h, sk, 1.0 - ck);
+        float z = bend.x, side = bend.y;
         float s_next = sk * c_step - ck * s_step;
         ck = ck * c_step + sk * s_step;
         sk = s_next;
@@ -210,7 +197,7 @@ void main()
 #endif
 #ifdef FUR_VOLUME
         // the report's alpha is per reference spacing L/30 along the normal
-        a = 1.0 - exp2(log2(max(1.0 - a, 1e-6)) * (30.0 / N) / cos_v);
+        a = 1.0 - exp2(log2(max(1.0 - a, 1e-6)) * (float(FUR_REPORT_LAYERS) / N) / cos_v);
 #endif
         float w = trans * a;
         w_sum += w;
@@ -233,7 +220,7 @@ void main()
         float phi = phi_sum / w_sum;
         vec3 n_m = n * cos(phi) + d_dir * sin(phi);
         vec3 nt = safe_normalize(n_m - u_tilt * lean, n_m);
-        color = w_sum * pow(max(fur_shade(nt, v_world_pos + (t_sum / w_sum) * d, h, lean_var), vec3(0.0)), vec3(1.0 / 2.2));
+        color = w_sum * pow(max(fur_shade(nt, v_world_pos + (t_sum / w_sum) * d, h, lean_var), vec3(0.0)), vec3(1.0 / FUR_DISPLAY_GAMMA));
     }
     // premultiplied: the framebuffer (the skin) shows through what is left
     frag_color = clamp(vec4(color, 1.0 - trans), 0.0, 1.0);

@@ -1,5 +1,5 @@
 // fur_noise_pars_fragment.glsl: the precomputed Perlin noise texture
-// (tileable, RGBA = s jitter, t jitter, frequency variation, spare).
+// (tileable, RGB = s jitter, t jitter, frequency variation).
 
 uniform sampler2D u_noise;
 uniform float u_noise_jitter;     // jitter amplitude, in hair periods

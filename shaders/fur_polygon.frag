@@ -34,5 +34,5 @@ void main()
     vec3 toward = safe_normalize(u_cam_pos - v_world_pos, radial);
     vec3 n = safe_normalize(radial * (0.5 + 0.5 * h) + toward * (1.0 - 0.5 * h), toward);
     vec3 c = fur_shade(n, v_world_pos, h, 0.0);
-    frag_color = clamp(vec4(pow(max(c, vec3(0.0)), vec3(1.0 / 2.2)), alpha), 0.0, 1.0);
+    frag_color = clamp(vec4(pow(max(c, vec3(0.0)), vec3(1.0 / FUR_DISPLAY_GAMMA)), alpha), 0.0, 1.0);
 }

@@ -118,7 +118,7 @@ void main()
     {
         vec3 vdir = safe_normalize(u_cam_pos - v_world_pos, n);
         float cv = max(abs(dot(vdir, n)), 0.05);
-        alpha = 1.0 - exp2(log2(max(1.0 - alpha, 1e-6)) * (30.0 / float(u_layers)) / cv);
+        alpha = 1.0 - exp2(log2(max(1.0 - alpha, 1e-6)) * (float(FUR_REPORT_LAYERS) / float(u_layers)) / cv);
     }
 #endif
 
@@ -150,6 +150,6 @@ void main()
 #endif
     vec3 c = fur_shade(nt, v_world_pos, v_h, lean_var);
     // pyrender's display encoding, so fur and plain meshes share a framebuffer
-    frag_color = vec4(pow(max(c, vec3(0.0)), vec3(1.0 / 2.2)), alpha);
+    frag_color = vec4(pow(max(c, vec3(0.0)), vec3(1.0 / FUR_DISPLAY_GAMMA)), alpha);
     frag_color = clamp(frag_color, 0.0, 1.0);
 }

@@ -219,7 +219,8 @@ def test_layout_accepts_numpy_float():
 def test_texture_shape_dtype_range_readonly():
     tex = noise_texture(1000.0, 3)
     size, cells = noise_layout(1000.0)
-    assert tex.shape == (size, size, 4)
+    # R, G, B: s jitter, t jitter, frequency variation; no spare channel nothing reads
+    assert tex.shape == (size, size, 3)
     assert tex.dtype == np.float32
     assert np.all(np.isfinite(tex))
     assert tex.min() >= 0.0 and tex.max() <= 1.0
@@ -232,11 +233,11 @@ def test_texture_shape_dtype_range_readonly():
 
 def test_texture_channels_independent():
     tex = noise_texture(1000.0, 3)
-    chans = tex.reshape(-1, 4).T
+    chans = tex.reshape(-1, 3).T
     corr = np.corrcoef(chans)
-    off_diag = corr[~np.eye(4, dtype=bool)]
+    off_diag = corr[~np.eye(3, dtype=bool)]
     assert np.all(np.abs(off_diag) < 0.3)
-    for k in range(4):
+    for k in range(3):
         assert abs(float(chans[k].mean()) - 0.5) < 0.05
         assert float(chans[k].std()) > 0.05
         assert 0.3 < _seam_ratio(tex[..., k]) < SEAM_LIMIT
@@ -246,7 +247,7 @@ def test_texture_channel_is_two_octave_perlin():
     size, cells = noise_layout(300.0)
     tex = noise_texture(300.0, 5)
     seeds = noise._channel_seeds(5)
-    assert len(set(seeds)) == 4
+    assert len(set(seeds)) == 3
     for k, s in enumerate(seeds):
         np.testing.assert_array_equal(tex[..., k], perlin_2d(size, cells, s, octaves=2))
 

@@ -7,6 +7,7 @@ import pytest
 import trimesh
 
 from furscene.render import _pyrender
+from furscene.render.variant import constant_defines
 from furscene.fur.params import FurParams
 from furscene.geometry.primitives import uv_sphere
 from furscene.render.scene import add_fur, default_scene, look_at
@@ -65,9 +66,10 @@ def test_program_cache_serves_pyrender_programs_unchanged(gl):
                                                                  "MAX_SPOT_LIGHTS": 0, "MAX_POINT_LIGHTS": 0,
                                                                  "USE_METALLIC_MATERIAL": 1})
     assert type(prog) is pyrender.shader_program.ShaderProgram
-    fur = cache.get_program("fur_shell.vert", "fur_shell.frag", defines={"FUR_N_LIGHTS": 1})
+    defines = {**constant_defines(), "FUR_N_LIGHTS": 1}   # the model's constants come with every fur program
+    fur = cache.get_program("fur_shell.vert", "fur_shell.frag", defines=defines)
     assert isinstance(fur, _pyrender.FurProgram)
-    again = cache.get_fur_program("fur_shell.vert", "fur_shell.frag", {"FUR_N_LIGHTS": 1})
+    again = cache.get_fur_program("fur_shell.vert", "fur_shell.frag", dict(reversed(defines.items())))
     assert again is fur                         # keyed by context, files and sorted defines
 
 
@@ -86,7 +88,8 @@ def test_compile_error_raises_with_source_and_log(gl, tmp_path, monkeypatch):
 
 def test_fur_program_uniform_errors_are_not_swallowed(gl):
     gl.activate()
-    prog = gl.program_cache.get_fur_program("fur_shell.vert", "fur_shell.frag", {"FUR_N_LIGHTS": 1})
+    prog = gl.program_cache.get_fur_program("fur_shell.vert", "fur_shell.frag",
+                                            {**constant_defines(), "FUR_N_LIGHTS": 1})
     prog._bind()
     prog.set_uniform("u_not_there", 1.0)          # compiled out or unused: a documented no-op
     with pytest.raises(ValueError, match="u_view_proj"):

@@ -3,9 +3,11 @@
 The shell renderer rasterises N tessellated shells on the GPU. This module
 computes the same picture another way, per pixel on the CPU, from the same
 inputs (the pyrender scene's camera, lights and the :class:`FurNode`'s
-parameters) and the same formulas (:mod:`furscene.fur.furmath`, the noise
-texture of :func:`furscene.fur.noise.noise_texture` and the GLSL lighting, each
-restated here), but with the analytic sphere and no rasterisation:
+parameters) and the same formulas (:mod:`furscene.fur.furmath`, the strand
+of :mod:`furscene.fur.strand`, the noise texture of
+:func:`furscene.fur.noise.noise_texture` and the lighting of
+:func:`furscene.fur.shading.fur_shade`), but with the analytic sphere and no
+rasterisation:
 
 * ``mode="report"``: the exact composite of the report's N blended shells.
   Each ray is intersected with every shell surface (without wind the
@@ -25,10 +27,10 @@ restated here), but with the analytic sphere and no rasterisation:
   The volume has no back-face culling: at the silhouette a ray also
   crosses the far half of the fur, which no single-sided shell draws.
 
-Both modes shade every sample exactly as ``fur_shade`` in
-``shaders/fur_lighting_pars_fragment.glsl`` does, with the analytically
+Both modes shade every sample with ``fur_shade`` (the numpy twin of
+``shaders/fur_lighting_pars_fragment.glsl``), with the analytically
 tilted normal, and write display-encoded RGBA like
-:meth:`furscene.render.renderer.OffscreenRenderer.render`. The renderer's
+:meth:`furscene.render.renderer.OffscreenRenderer.render_rgba`. The renderer's
 approximations of this picture (analytic anti-aliasing, silhouette fins,
 blur) are not modelled: they are what it is measured against. Nothing
 here touches GL.
@@ -44,15 +46,16 @@ import numpy as np
 
 from ..fur import furmath
 from ..io.imageio import display_from_linear, linear_from_display
-from ..fur.lights import cone_factor, scene_lights
+from ..fur.constants import DISPLAY_GAMMA, REPORT_LAYERS
+from ..fur.lights import SceneLights, scene_lights
 from ..fur.noise import noise_texture
+from ..fur.shading import fur_shade, safe_normalize
+from ..fur.strand import bend_offsets, strand_bend
 
 __all__ = ["render_sphere_reference", "volume_alpha", "strand_base", "sample_noise", "sphere_frame",
            "MODES", "REPORT_LAYERS"]
 
 MODES = ("volume", "report")
-REPORT_LAYERS = 30
-"""The report's layer count: its spacing ``L / 30`` is the volume's reference slab ``ds0``."""
 
 _SAMPLES_PER_CHUNK = 1 << 18   # ray samples per vectorised chunk (bounds memory to ~100 MB)
 _REFINE_ITERATIONS = 6     # Illinois steps per shell crossing: from 64 brackets a ray, exact to 1e-7
@@ -150,13 +153,8 @@ def sphere_frame(n_obj: np.ndarray) -> Tuple[np.ndarray, np.ndarray, np.ndarray]
 
 
 def _unit(v: np.ndarray, fallback: Optional[np.ndarray] = None) -> np.ndarray:
-    """Rows of v normalised; rows of length ~0 become ``fallback`` (as GLSL safe_normalize)."""
-    n2 = np.einsum("ij,ij->i", v, v)
-    ok = n2 > 1e-24
-    out = v / np.sqrt(np.where(ok, n2, 1.0))[:, None]
-    if fallback is None:
-        return np.where(ok[:, None], out, 0.0)
-    return np.where(ok[:, None], out, fallback)
+    """Rows of v normalised; rows of length ~0 become ``fallback`` (GLSL safe_normalize), or 0."""
+    return safe_normalize(v, 0.0 if fallback is None else fallback)
 
 
 def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -216,31 +214,18 @@ def strand_base(points, center, radius, length, wind=None, iterations=12, tol=1e
         return u, h, np.zeros_like(h)
     if init is not None:
         u, h = np.array(init[0], float), np.array(init[1], float)
-    d = np.asarray(wind["direction"], float)
     c = np.asarray(center, float)
     for it in range(int(iterations)):
-        wt = d[None, :] - u * (u @ d)[:, None]
-        m = np.sqrt(_dot(wt, wt))
-        w = np.where(m[:, None] > 1e-6, wt / np.maximum(m, 1e-30)[:, None], 0.0)
-        theta = furmath.wind_theta(c + R * u, np.minimum(m, 1.0), center=np.asarray(wind["center"], float),
-                                   radius=wind["radius"], direction=d, strength=wind["strength"],
-                                   phase=wind["phase"], wavenumber=wind["wavenumber"])
-        small = theta < 1e-4
-        th = np.where(small, 1.0, theta)
+        w, theta = strand_bend(c + R * u, u, wind)
         # Newton on G(h) = |r n + L (S n + C w)|^2 - rho^2 (n perpendicular to w);
         # later iterations start next to the root, one quadratic step keeps up
         for _ in range(3 if it == 0 else 1):
-            a = theta * h
-            sa, ca = np.sin(a), np.cos(a)
-            S = np.where(small, h, sa / th)
-            C = np.where(small, 0.5 * a * h, 2.0 * np.sin(0.5 * a) ** 2 / th)
+            S, C, dS, dC = bend_offsets(theta, h, derivative=True)
             radial = R + L * S
             G = radial * radial + (L * C) ** 2 - rho * rho
-            dG = 2.0 * L * (radial * np.where(small, 1.0, ca) + L * C * np.where(small, a, sa))
+            dG = 2.0 * L * (radial * dS + L * C * dC)
             h = np.clip(h - G / np.maximum(dG, 1e-300), 0.0, 2.0)
-        a = theta * h
-        S = np.where(small, h, np.sin(a) / th)
-        C = np.where(small, 0.5 * a * h, 2.0 * np.sin(0.5 * a) ** 2 / th)
+        S, C = bend_offsets(theta, h)
         u_new = _unit(q - L * (S[:, None] * u + C[:, None] * w), u)
         moved = float(np.max(np.abs(u_new - u))) if len(u) else 0.0
         u = u_new
@@ -262,10 +247,7 @@ class _Setup:
     rot: np.ndarray          # rotation part of the object's pose (world = rot @ object)
     params: object
     wind: Optional[dict]
-    light_vec: np.ndarray    # (k, 4): xyz direction to light (w=0) or position (w=1)
-    light_rad: np.ndarray    # (k, 3)
-    light_spot: np.ndarray   # (k, 4): a spot's axis and cone scale (lights.scene_lights)
-    light_offset: np.ndarray  # (k,): its cone offset
+    lights: SceneLights      # as the shaders get them (lights.scene_lights)
     ambient_light: np.ndarray
     cam_pos: np.ndarray
     noise: Optional[np.ndarray]
@@ -334,15 +316,13 @@ def _setup(scene, fur_node, time: float) -> _Setup:
     if det <= 0.0 or np.max(np.abs(rot.T @ rot - np.eye(3))) > 1e-6:
         raise ValueError("ground truth only supports a fur pose of rotation, uniform scale and translation, "
                          f"got a 3x3 part with det {det:.6g} that is not a positive similarity")
-    lights = scene_lights(scene)
     return _Setup(
         center=(pose @ np.append(mesh.center, 1.0))[:3], radius=mesh.radius * scale,
         length=fur_node.length_object * scale, rot=rot, params=params,
-        wind=_wind(params, pose, mesh, time), light_vec=lights.vec, light_rad=lights.radiance,
-        light_spot=lights.spot, light_offset=lights.offset,
+        wind=_wind(params, pose, mesh, time), lights=scene_lights(scene),
         ambient_light=np.asarray(scene.ambient_light, float)[:3],
         cam_pos=np.asarray(scene.get_pose(scene.main_camera_node), float)[:3, 3].copy(),
-        # the renderer uploads the noise as RGBA16F: sample the same rounded values
+        # the renderer uploads the noise as RGB16F: sample the same rounded values
         noise=(np.asarray(noise_texture(params.frequency, params.seed)).astype(np.float16).astype(np.float64)
                if params.noise else None))
 
@@ -416,30 +396,10 @@ def _fur_value(su: _Setup, n_w: np.ndarray):
 
 
 def _shade(su: _Setup, n: np.ndarray, pos: np.ndarray, h: np.ndarray) -> np.ndarray:
-    """``fur_shade`` of fur_lighting_pars_fragment.glsl, display-encoded and clamped: (n, 3)."""
-    p = su.params
-    h = np.broadcast_to(np.asarray(h, float), (len(n),))[:, None]
-    base, tip = np.asarray(p.base_color, float), np.asarray(p.tip_color, float)
-    albedo = base + (tip - base) * h
-    atten = 1.0 - p.shadow * (1.0 - h)
-    v = _unit(su.cam_pos - pos, n)
-    c = albedo * (p.ambient + su.ambient_light)
-    for vec, rad, spot, offset in zip(su.light_vec, su.light_rad, su.light_spot, su.light_offset):
-        if vec[3] > 0.5:
-            l = vec[:3] - pos
-            d2 = np.maximum(_dot(l, l), 1e-30)[:, None]
-            radiance = rad / d2
-        else:
-            l = np.broadcast_to(vec[:3], pos.shape)
-            radiance = rad
-        l = _unit(l, n)
-        radiance = radiance * cone_factor(spot, offset, l)[:, None]
-        ndl = np.maximum(_dot(n, l), 0.0)[:, None]
-        hv = _unit(l + v, n)
-        spec = np.where(ndl > 0.0, np.maximum(_dot(n, hv), 0.0)[:, None] ** p.shininess, 0.0)
-        c = c + radiance * (albedo * (p.diffuse / math.pi) * ndl + p.specular * spec)
-    c = c * atten
-    return np.clip(np.maximum(c, 0.0) ** (1.0 / 2.2), 0.0, 1.0)
+    """``fur_shade`` (:func:`furscene.fur.shading.fur_shade`), display-encoded and clamped: (n, 3)."""
+    c = fur_shade(n, pos, h, 0.0, material=su.params, lights=su.lights, ambient_light=su.ambient_light,
+                  cam_pos=su.cam_pos)
+    return np.clip(np.maximum(c, 0.0) ** (1.0 / DISPLAY_GAMMA), 0.0, 1.0)
 
 
 def _sample(su: _Setup, pos: np.ndarray, n_w: np.ndarray, h: np.ndarray, skin: bool = False):

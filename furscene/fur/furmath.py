@@ -1,9 +1,10 @@
 """The fur's mathematics in numpy: the same formulas as the shaders.
 
-These mirror ``shaders/fur_function_pars.glsl`` and
-``shaders/fur_wind_pars_vertex.glsl`` line for line, so that tests can
-compare what the GPU drew with what the formulas say, and so that a CPU
-reference can evaluate the same fur volume without the shell renderer.
+These mirror ``shaders/fur_function_pars.glsl`` and ``fur_common.glsl`` line
+for line (the wind's bend is :mod:`furscene.fur.strand`, re-exported here),
+so that tests can compare what the GPU drew with what the formulas say, and
+so that a CPU reference can evaluate the same fur volume without the shell
+renderer.
 """
 from __future__ import annotations
 
@@ -12,17 +13,17 @@ from functools import lru_cache
 
 import numpy as np
 
+from .constants import SMOOTHSTEP_HARD_EPS, THETA_MAX
+from .strand import strand_offset, wind_theta
+
 __all__ = ["safe_smoothstep", "fur_value_uv", "fur_value_solid", "fur_alpha", "layer_heights",
            "wind_theta", "strand_offset", "THETA_MAX", "layer_alphas", "mean_alphas", "wind_world", "uniform_scale"]
-
-THETA_MAX = 1.4
-"""Saturation of the tip bend angle (radians): strands never bend into the skin."""
 
 
 def safe_smoothstep(e0, e1, x):
     """smoothstep with equal (or crossed) edges defined as ``step(e0, x)``."""
     e0, e1, x = np.broadcast_arrays(np.asarray(e0, float), np.asarray(e1, float), np.asarray(x, float))
-    hard = (e1 - e0) <= 1e-6 * np.maximum(np.abs(e0), 1e-6)
+    hard = (e1 - e0) <= SMOOTHSTEP_HARD_EPS * np.maximum(np.abs(e0), SMOOTHSTEP_HARD_EPS)
     with np.errstate(divide="ignore", invalid="ignore"):
         t = np.clip((x - e0) / np.where(hard, 1.0, e1 - e0), 0.0, 1.0)
     return np.where(hard, (x >= e0).astype(float), t * t * (3.0 - 2.0 * t))
@@ -66,46 +67,6 @@ def layer_heights(layers: int) -> np.ndarray:
     geometry and threshold agree. The two differ by one spacing, 1/N.
     """
     return np.arange(layers, dtype=float) / float(max(layers, 1))
-
-
-def wind_theta(p0, m, *, center, radius, direction, strength, phase, wavenumber):
-    """Tip bend angle at base points p0 (n, 3) for tangential wind magnitude m (n,)."""
-    along = (np.asarray(p0, float) - center) @ direction / max(radius, 1e-30)
-    gust = 0.5 + 0.5 * np.sin(phase - wavenumber * along)
-    return THETA_MAX * np.tanh(strength * gust * np.asarray(m, float) / THETA_MAX)
-
-
-def strand_offset(p0, n, h, length, wind=None):
-    """Offset of the shell point at height h from its base point, (n, 3).
-
-    Parameters
-    ----------
-    p0, n : (n, 3) float
-        Base points and unit normals (world).
-    h : float
-        Normalised height in [0, 1].
-    length : float
-        Fur length L (world).
-    wind : dict, optional
-        ``center, radius, direction (unit), strength, phase, wavenumber``;
-        None means no wind (straight strands along n).
-    """
-    p0 = np.asarray(p0, float)
-    n = np.asarray(n, float)
-    if wind is None:
-        return length * h * n
-    d = np.asarray(wind["direction"], float)
-    wt = d[None, :] - n * (n @ d)[:, None]
-    m = np.linalg.norm(wt, axis=1)
-    w = np.where(m[:, None] > 1e-6, wt / np.maximum(m, 1e-30)[:, None], 0.0)
-    theta = wind_theta(p0, np.minimum(m, 1.0), center=np.asarray(wind["center"], float),
-                       radius=wind["radius"], direction=d, strength=wind["strength"],
-                       phase=wind["phase"], wavenumber=wind["wavenumber"])
-    small = theta < 1e-4
-    safe = np.where(small, 1.0, theta)
-    along_n = np.where(small, h, np.sin(theta * h) / safe)
-    along_w = np.where(small, 0.5 * theta * h * h, 2.0 * np.sin(0.5 * theta * h) ** 2 / safe)
-    return length * (along_n[:, None] * n + along_w[:, None] * w)
 
 
 # ------------------------------------------------------------ anti-aliasing

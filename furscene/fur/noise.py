@@ -1,7 +1,7 @@
 """Tileable 2-D Perlin noise textures for jittering the fur shader.
 
 Computing gradient noise per fragment was too slow on the original GPU, so
-the fur shader samples a precomputed RGBA noise texture instead.  The
+the fur shader samples a precomputed RGB noise texture instead.  The
 texture is tileable (its lattice wraps), so it repeats without a seam under
 ``GL_REPEAT``, and it is a pure function of its layout and seed: the same
 ``(size, cells, seed)`` always gives the same bytes.
@@ -23,7 +23,7 @@ _MIN_SIZE, _MAX_SIZE = 64, 2048
 _TEXELS_PER_CELL = 8
 _HAIR_PERIODS_PER_CELL = 4
 _TEXTURE_OCTAVES = 2
-_TEXTURE_CHANNELS = 4
+_TEXTURE_CHANNELS = 3
 
 
 def _check_int(name, value, minimum):
@@ -217,14 +217,14 @@ def noise_layout(frequency):
 
 
 def _channel_seeds(seed):
-    """Four independent per-channel seeds (ints >= 0) derived from ``seed``."""
+    """Independent per-channel seeds (ints >= 0) derived from ``seed``, one per channel."""
     children = np.random.SeedSequence(seed).spawn(_TEXTURE_CHANNELS)
     return [int(child.generate_state(1, np.uint64)[0]) for child in children]
 
 
 @functools.lru_cache(maxsize=8)
 def _noise_texture_cached(size, cells, seed):
-    """Build the read-only RGBA texture for one (size, cells, seed)."""
+    """Build the read-only RGB texture for one (size, cells, seed)."""
     tex = np.stack(
         [perlin_2d(size, cells, s, octaves=_TEXTURE_OCTAVES) for s in _channel_seeds(seed)],
         axis=-1,
@@ -238,16 +238,15 @@ def _noise_texture_cached(size, cells, seed):
 
 
 def noise_texture(frequency, seed):
-    """RGBA noise texture for the fur shader, memoised.
+    """RGB noise texture for the fur shader, memoised.
 
-    Layout comes from :func:`noise_layout`.  The four channels are
+    Layout comes from :func:`noise_layout`.  The three channels are
     independent two-octave :func:`perlin_2d` fields whose seeds are derived
-    from ``seed`` via ``np.random.SeedSequence(seed).spawn(4)``:
+    from ``seed`` via ``np.random.SeedSequence(seed).spawn(3)``:
 
     * R -- jitter of texture coordinate ``s``,
     * G -- jitter of texture coordinate ``t``,
-    * B -- fur frequency variation,
-    * A -- spare (per-hair length variation).
+    * B -- fur frequency variation.
 
     Results are cached by ``(size, cells, seed)`` (LRU, 8 entries), so the
     texture is regenerated only when the frequency's layout or the seed
@@ -262,8 +261,8 @@ def noise_texture(frequency, seed):
 
     Returns
     -------
-    ndarray of float32, shape (size, size, 4)
-        Read-only RGBA texture in [0, 1], row first.  Shared between
+    ndarray of float32, shape (size, size, 3)
+        Read-only RGB texture in [0, 1], row first.  Shared between
         callers: copy it before modifying.
 
     Raises

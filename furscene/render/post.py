@@ -65,6 +65,7 @@ from . import _gl_platform  # noqa: F401  (EGL before OpenGL loads)
 from OpenGL import GL
 
 from ..io.imageio import DEFAULT_GAMMA
+from .variant import post_defines
 
 __all__ = ["BlurPass", "BLUR_MODES", "MAX_RADIUS", "gaussian_weights", "blur_taps", "edge_profile"]
 
@@ -304,9 +305,8 @@ class BlurPass:
     # -- internals ------------------------------------------------------
     def _program(self, stage: int, edges: bool = False, linear: Optional[bool] = None):
         linear = self.linear_light if linear is None else linear
-        defines = {"POST_MAX_TAPS": MAX_RADIUS, "POST_PASS": stage, "POST_EDGES": int(edges),
-                   "POST_LINEAR": int(linear)}
-        return self.program_cache.get_fur_program(VERTEX_SHADER, BLUR_SHADER, defines)
+        return self.program_cache.get_fur_program(VERTEX_SHADER, BLUR_SHADER,
+                                                  post_defines(stage, edges, linear, MAX_RADIUS))
 
     def _allocate(self, width: int, height: int, edges: bool) -> None:
         if self.size != (width, height):

@@ -36,7 +36,7 @@ from .scene import FurNode
 from ..geometry.fins import fin_geometry
 from ..geometry.tangents import vertex_curvature
 from .variant import (FIN_VERTEX_SHADER, FRAGMENT_SHADER, MARCH_FRAGMENT_SHADER, POLYGON_FRAGMENT_SHADER,
-                      POLYGON_VERTEX_SHADER, VERTEX_SHADER, shader_defines)
+                      POLYGON_VERTEX_SHADER, VERTEX_SHADER, polygon_defines, shader_defines)
 
 __all__ = ["FurRenderer", "OffscreenRenderer", "RenderStats", "MAX_PIXELS"]
 
@@ -139,8 +139,11 @@ def _upload_noise(tex: np.ndarray) -> int:
     tid = GL.glGenTextures(1)
     GL.glBindTexture(GL.GL_TEXTURE_2D, tid)
     size = tex.shape[0]
-    GL.glTexImage2D(GL.GL_TEXTURE_2D, 0, GL.GL_RGBA16F, size, size, 0, GL.GL_RGBA, GL.GL_FLOAT,
-                    np.ascontiguousarray(tex, np.float32))
+    # the RGB noise goes up as RGBA (alpha 1, unused): on llvmpipe a GL_RGB
+    # upload of the same values renders differently (cause not found)
+    rgba = np.ones((size, size, 4), np.float32)
+    rgba[..., :3] = tex
+    GL.glTexImage2D(GL.GL_TEXTURE_2D, 0, GL.GL_RGBA16F, size, size, 0, GL.GL_RGBA, GL.GL_FLOAT, rgba)
     GL.glTexParameteri(GL.GL_TEXTURE_2D, GL.GL_TEXTURE_WRAP_S, GL.GL_REPEAT)
     GL.glTexParameteri(GL.GL_TEXTURE_2D, GL.GL_TEXTURE_WRAP_T, GL.GL_REPEAT)
     GL.glTexParameteri(GL.GL_TEXTURE_2D, GL.GL_TEXTURE_MIN_FILTER, GL.GL_LINEAR)
@@ -689,7 +692,7 @@ class FurRenderer:
         """The report's background polygon: one camera-facing square through the centre."""
         params = node.params
         program = self.program_cache.get_fur_program(
-            POLYGON_VERTEX_SHADER, POLYGON_FRAGMENT_SHADER, {"FUR_N_LIGHTS": self._frame["lights"][0]})
+            POLYGON_VERTEX_SHADER, POLYGON_FRAGMENT_SHADER, polygon_defines(self._frame["lights"][0]))
         program._bind()
         M = scene.get_pose(node)
         scale = furmath.uniform_scale(M)

@@ -1,18 +1,21 @@
 """The fur's shader variant: which code a furry object compiles.
 
-A define exists only where code changes (a feature on or off, a mode); all
-continuous values are uniforms (:mod:`furscene.render.renderer` sets them). This is
-the only function that builds the fur's defines, so the program cache key,
-the compiled code and the tests agree on what a switch removes.
+A define exists only where code changes (a feature on or off, a mode), plus
+the model's fixed constants (:mod:`furscene.fur.constants`, emitted here so
+GLSL and numpy share one number); all continuous values are uniforms
+(:mod:`furscene.render.renderer` sets them). This module builds every
+program's defines (fur, polygon, post), so the program cache key, the
+compiled code and the tests agree on what a switch removes.
 """
 from __future__ import annotations
 
 from typing import Dict
 
+from ..fur.constants import SHADER_CONSTANTS
 from ..fur.lights import MAX_LIGHTS  # most scene lights the fur shades with (the first by name)
 from ..fur.params import FurParams
 
-__all__ = ["shader_defines", "VERTEX_SHADER", "FIN_VERTEX_SHADER", "FRAGMENT_SHADER", "MAX_LIGHTS",
+__all__ = ["shader_defines", "constant_defines", "polygon_defines", "post_defines", "VERTEX_SHADER", "FIN_VERTEX_SHADER", "FRAGMENT_SHADER", "MAX_LIGHTS",
            "POLYGON_VERTEX_SHADER", "POLYGON_FRAGMENT_SHADER", "MARCH_FRAGMENT_SHADER"]
 
 
@@ -24,8 +27,30 @@ POLYGON_FRAGMENT_SHADER = "fur_polygon.frag"
 FRAGMENT_SHADER = "fur_shell.frag"
 
 
+def constant_defines() -> Dict[str, object]:
+    """The model's constants as defines (``FUR_PI``, ``FUR_THETA_MAX``, ...), in every fur program."""
+    return dict(SHADER_CONSTANTS)
+
+
+def _light_count(n_lights: int) -> int:
+    return max(0, min(int(n_lights), MAX_LIGHTS))
+
+
+def polygon_defines(n_lights: int = 1) -> Dict[str, object]:
+    """Defines of the report's silhouette polygon (lit like the shells)."""
+    return {**constant_defines(), "FUR_N_LIGHTS": _light_count(n_lights)}
+
+
+def post_defines(stage: int, edges: bool, linear: bool, max_taps: int) -> Dict[str, object]:
+    """Defines of one blur pass: ``stage`` 1 or 2, mode 'edges' or 'full', linear light, array size."""
+    if stage not in (1, 2):
+        raise ValueError(f"post stage must be 1 or 2, got {stage!r}")
+    return {"POST_MAX_TAPS": int(max_taps), "POST_PASS": stage, "POST_EDGES": int(edges),
+            "POST_LINEAR": int(linear)}
+
+
 def shader_defines(params: FurParams, fur_space: str, skin: bool, n_lights: int = 1,
-                   fin: bool = False) -> Dict[str, int]:
+                   fin: bool = False) -> Dict[str, object]:
     """Defines for one furry object's skin (``skin=True``) or shells.
 
     Parameters
@@ -42,7 +67,7 @@ def shader_defines(params: FurParams, fur_space: str, skin: bool, n_lights: int 
     """
     if fur_space not in ("uv", "solid"):
         raise ValueError(f"fur_space must be 'uv' or 'solid', got {fur_space!r}")
-    defines: Dict[str, int] = {"FUR_N_LIGHTS": max(0, min(int(n_lights), MAX_LIGHTS))}
+    defines: Dict[str, object] = {**constant_defines(), "FUR_N_LIGHTS": _light_count(n_lights)}
     if params.wind:
         defines["FUR_WIND"] = 1
     if params.noise:

@@ -1,0 +1,51 @@
+"""The fur model's constants, shared by the numpy model and the shaders.
+
+Each one is written here once. The Python code imports it; the shaders get
+it as a generated ``#define`` (:func:`furscene.render.variant.constant_defines`
+emits :data:`SHADER_CONSTANTS`), so GLSL and numpy cannot drift apart.
+"""
+from __future__ import annotations
+
+import math
+from typing import Dict, Union
+
+from ..io.imageio import DEFAULT_GAMMA
+
+__all__ = ["PI", "THETA_MAX", "THETA_SERIES", "WIND_MIN_TANGENTIAL", "SMOOTHSTEP_HARD_EPS",
+           "NORMALIZE_MIN_LEN2", "REPORT_LAYERS", "DISPLAY_GAMMA", "SHADER_CONSTANTS"]
+
+PI = math.pi
+"""pi (GLSL has no built-in)."""
+
+THETA_MAX = 1.4
+"""Saturation of the tip bend angle (radians), below pi/2: strands never bend into the skin."""
+
+THETA_SERIES = 1e-4
+"""Below this tip angle the bend uses its series (sin(x)/x and (1 - cos x)/x have no 0/0)."""
+
+WIND_MIN_TANGENTIAL = 1e-6
+"""A wind more nearly along the normal than this has no tangential direction: no bend."""
+
+SMOOTHSTEP_HARD_EPS = 1e-6
+"""safe_smoothstep: edges closer than this (relative) are a hard step."""
+
+NORMALIZE_MIN_LEN2 = 1e-24
+"""safe_normalize: a squared length at or below this takes the fallback."""
+
+REPORT_LAYERS = 30
+"""The report's layer count: its spacing L / 30 is the opacity correction's reference slab."""
+
+DISPLAY_GAMMA = DEFAULT_GAMMA
+"""pyrender's display encoding pow(c, 1 / 2.2) (the image files' codec owns the number, one layer down)."""
+
+SHADER_CONSTANTS: Dict[str, Union[int, float]] = {
+    "FUR_PI": PI,
+    "FUR_THETA_MAX": THETA_MAX,
+    "FUR_THETA_SERIES": THETA_SERIES,
+    "FUR_WIND_MIN_TANGENTIAL": WIND_MIN_TANGENTIAL,
+    "FUR_SMOOTHSTEP_HARD_EPS": SMOOTHSTEP_HARD_EPS,
+    "FUR_NORMALIZE_MIN_LEN2": NORMALIZE_MIN_LEN2,
+    "FUR_REPORT_LAYERS": REPORT_LAYERS,
+    "FUR_DISPLAY_GAMMA": DISPLAY_GAMMA,
+}
+"""GLSL name -> value of every constant the shaders take from here."""
