@@ -24,6 +24,7 @@ uniform vec3 u_cam_pos;
 
 uniform vec3 u_base_color;     // albedo at the skin
 uniform vec3 u_tip_color;      // albedo at the tips
+#include "fur_color_pars_fragment.glsl"
 uniform float u_ambient;       // ambient factor
 uniform float u_diffuse;       // diffuse factor
 uniform float u_specular;      // specular factor
@@ -37,7 +38,7 @@ vec3 fur_shade(vec3 n, vec3 pos, float h, float lean_var)
 {
     float shininess = u_shininess / (1.0 + u_shininess * lean_var);
     float spec_norm = (1.0 + shininess) / (1.0 + u_shininess);
-    vec3 albedo = mix(u_base_color, u_tip_color, h);
+    vec3 albedo = fur_albedo(h);   // the asset's colour or the params' (fur_color_pars_fragment.glsl)
     float atten = 1.0 - u_shadow * (1.0 - h);
     vec3 v = safe_normalize(u_cam_pos - pos, n);
     vec3 c = albedo * (u_ambient + u_ambient_light);

@@ -11,6 +11,19 @@ layout(location = 1) in vec3 a_normal;
 layout(location = 2) in vec4 a_tangent;   // xyz tangent, w handedness
 layout(location = 3) in vec2 a_uv;
 layout(location = 4) in float a_curvature;  // mean curvature, object units (the march uses it)
+#ifdef FUR_HARD_EDGES
+// offset direction shared by all vertices at one location (xyz) and its
+// length scale (w): split normals would tear the shells apart at hard edges
+layout(location = 5) in vec4 a_offset;
+#endif
+#ifdef FUR_COLOR_VERTEX
+layout(location = 6) in vec3 a_color;     // the asset's linear colour factor
+out vec3 v_color;
+#endif
+#ifdef FUR_COLOR_TEXTURE
+layout(location = 7) in vec2 a_color_uv;  // where the asset's texture is sampled
+out vec2 v_color_uv;
+#endif
 
 uniform mat4 u_model;
 uniform mat3 u_normal_matrix;   // inverse transpose of u_model's 3x3
@@ -40,7 +53,12 @@ void main()
                                                           : safe_normalize(cross(n, vec3(0.0, 1.0, 0.0)), vec3(0.0, 0.0, 1.0)));
     float w = a_tangent.w < 0.0 ? -1.0 : 1.0;
 
+#ifdef FUR_HARD_EDGES
+    vec3 m = safe_normalize(u_normal_matrix * a_offset.xyz, n);
+    vec3 p = p0 + a_offset.w * strand_offset(p0, m, h);
+#else
     vec3 p = p0 + strand_offset(p0, n, h);
+#endif
     v_bend = strand_bend(p0, n);
 
     v_world_pos = p;
@@ -48,6 +66,12 @@ void main()
     v_tangent = t;
     v_binormal = w * cross(n, t);
     v_uv = a_uv;
+#ifdef FUR_COLOR_VERTEX
+    v_color = a_color;
+#endif
+#ifdef FUR_COLOR_TEXTURE
+    v_color_uv = a_color_uv;
+#endif
     v_obj_pos = a_position;
     v_h = h;
     // curvature scales inversely with the model's (uniform part of its) scale

@@ -78,6 +78,9 @@ def add_fur_options(p: argparse.ArgumentParser) -> None:
                    help="normal tilt from the analytic gradient (default) or the report's dFdx/dFdy")
     g.add_argument("--fur-space", choices=("auto", "uv", "solid"), default=d.fur_space,
                    help="fur over texture coordinates, 3-D (solid) or auto (default)")
+    g.add_argument("--color-from", choices=("mesh", "params"), default=d.color_from,
+                   help="fur colour from the mesh's own material where it has one, tinted by "
+                        "--base-color/--tip-color (default), or from those two alone (params)")
     g.add_argument("--base-color", type=_color, default=d.base_color, metavar="R,G,B",
                    help="albedo at the skin, linear, in [0, 1]")
     g.add_argument("--tip-color", type=_color, default=d.tip_color, metavar="R,G,B",
@@ -107,7 +110,8 @@ def params_from_args(args) -> FurParams:
                      wind_strength=args.wind_strength, noise=args.noise, tilt=args.tilt,
                      tilt_mode=args.tilt_mode, fur_space=args.fur_space, base_color=args.base_color,
                      tip_color=args.tip_color, draw=args.draw, double_sided=args.double_sided,
-                     silhouette=args.silhouette, aa=args.aa, opacity=args.opacity)
+                     silhouette=args.silhouette, aa=args.aa, opacity=args.opacity,
+                     color_from=args.color_from)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -84,8 +84,9 @@ class FurParams:
     tilt_mode: str = "analytic"
     """'analytic' (gradient of the fur function in (s, t)) or 'derivatives' (the report's dFdx/dFdy)."""
     fur_space: str = "auto"
-    """'uv' (the report's function over texture coordinates), 'solid' (3-D, no UVs needed) or 'auto'
-    ('uv' where the mesh has its own texture coordinates, else 'solid')."""
+    """'uv' (the report's function over texture coordinates), 'solid' (3-D, no UVs needed, even
+    hair size on any mesh) or 'auto' ('uv' where the mesh has its own texture coordinates and they
+    size the hairs evenly, see ``furscene.geometry.uvspread``, else 'solid')."""
     draw: str = "instanced"
     """'instanced' (all shells of an object in one draw call), 'layers' (one call per layer
     node), or 'march' (one pass over the outer shell that walks the view ray through all
@@ -114,10 +115,15 @@ class FurParams:
     where fewer layers keep the same density."""
     double_sided: bool = False
     """Draw back faces of skin and shells too (for open meshes seen from inside)."""
+    color_from: str = "mesh"
+    """'mesh': the fur takes the asset's own colour (base colour texture at its UVs, vertex
+    colours, material factor) where it has one, tinted from root to tip by ``base_color`` and
+    ``tip_color`` over the tip's brightest channel; 'params': always ``base_color``/``tip_color``."""
 
     _CHOICES = {
         "tilt_mode": ("analytic", "derivatives"),
         "fur_space": ("auto", "uv", "solid"),
+        "color_from": ("mesh", "params"),
         "draw": ("instanced", "layers", "march"),
         "opacity": ("report", "volume"),
         "silhouette": ("none", "fins", "polygon"),

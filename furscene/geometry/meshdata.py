@@ -194,6 +194,13 @@ class MeshData:
         return uv_frequency_spread(self.positions, self.uvs, self.faces)
 
     @cached_property
+    def hard_edges(self) -> bool:
+        """bool : Some vertices at one location have different normals (the shells need
+        :attr:`offset_normals` to stay closed there)."""
+        off = self.offset_normals
+        return bool(np.any(off[:, 3] != 1.0) or np.any(off[:, :3] != self.normals))
+
+    @cached_property
     def offset_normals(self) -> np.ndarray:
         """(n, 4) ndarray : Shell offset direction and scale per vertex, equal for all vertices
         at one location, so hard edges do not crack (see :mod:`furscene.geometry.offsets`)."""

@@ -47,8 +47,11 @@ def weighted_cv(values, weights) -> float:
 
 
 def uv_frequency_spread(positions, uvs, faces) -> float:
-    """Area-weighted CV of the UV fur's world-space frequency (see the module docstring)."""
+    """Area-weighted CV of the UV fur's world-space frequency (see the module docstring);
+    infinite when the UVs collapse to a point or a line (no hair has a size there)."""
     area, freq = face_uv_frequency(positions, uvs, faces)
+    if not (area * freq).sum() > 0:
+        return float("inf")
     return weighted_cv(freq, area)
 
 

@@ -16,7 +16,8 @@ from OpenGL import GL
 from ..fur import furmath
 from .frame import FrameState, ObjectState, object_state, translation
 from .variant import (FIN_VERTEX_SHADER, FRAGMENT_SHADER, MARCH_FRAGMENT_SHADER, POLYGON_FRAGMENT_SHADER,
-                      POLYGON_VERTEX_SHADER, VERTEX_SHADER, polygon_defines, shader_defines)
+                      POLYGON_VERTEX_SHADER, VERTEX_SHADER, asset_switches, polygon_defines, shader_defines)
+from .asset import set_asset_uniforms
 
 __all__ = ["ShellPass", "MarchPass", "FinPass", "PolygonPass", "set_fur_uniforms", "set_model",
            "set_lighting", "polygon_phase"]
@@ -56,8 +57,9 @@ def wind_uniforms(scene, node, time: float):
 
 
 def set_fur_uniforms(program, frame: FrameState, scene, node, obj: ObjectState, n_layers: int,
-                     resources) -> None:
-    """Every uniform (and texture) the shell, march and fin programs share."""
+                     resources, asset: bool = True) -> None:
+    """Every uniform (and texture) the shell, march and fin programs share; ``asset``: the
+    program has the mesh's own look (:func:`asset_switches`; the fins have not)."""
     params, mesh = node.params, node.mesh_data
     origin = obj.origin
     set_model(program, obj)
@@ -91,6 +93,8 @@ def set_fur_uniforms(program, frame: FrameState, scene, node, obj: ObjectState, 
         GL.glBindTexture(GL.GL_TEXTURE_2D, resources.coverage_texture(n_layers, params.softness, node.fur_space))
         GL.glActiveTexture(GL.GL_TEXTURE0)
         set_("u_coverage", 1)
+    if asset:
+        set_asset_uniforms(program, asset_switches(params, mesh), params, mesh, resources)
 
 
 def _blend_over() -> None:
@@ -117,7 +121,7 @@ class _Pass:
     def _program(self, vertex, fragment, frame: FrameState, node, skin=False, fin=False):
         return self.program_cache.get_fur_program(
             vertex, fragment, shader_defines(node.params, node.fur_space, skin=skin, n_lights=frame.lights.count,
-                                             **({"fin": True} if fin else {})))
+                                             **({"fin": True} if fin else {"mesh": node.mesh_data})))
 
 
 class ShellPass(_Pass):
@@ -157,7 +161,8 @@ class ShellPass(_Pass):
         n_layers = node.n_layers
         program = self.program_cache.get_fur_program(
             VERTEX_SHADER, FRAGMENT_SHADER,
-            shader_defines(node.params, node.fur_space, skin=False, n_lights=frame.lights.count),
+            shader_defines(node.params, node.fur_space, skin=False, n_lights=frame.lights.count,
+                           mesh=node.mesh_data),
             transform_feedback=("v_world_pos",))
         program.bind()
         obj = object_state(scene.get_pose(node), node.mesh_data.center)
@@ -219,7 +224,7 @@ class FinPass(_Pass):
         program = self._program(FIN_VERTEX_SHADER, FRAGMENT_SHADER, frame, node, fin=True)
         program.bind()
         obj = object_state(scene.get_pose(node), node.mesh_data.center)
-        set_fur_uniforms(program, frame, scene, node, obj, n_layers, self.resources)
+        set_fur_uniforms(program, frame, scene, node, obj, n_layers, self.resources, asset=False)
         program.set_uniform("u_fin_fade", node.params.fin_fade)
         GL.glBindVertexArray(gm.vao)
         GL.glDisable(GL.GL_CULL_FACE)

@@ -21,6 +21,7 @@ from ..fur.params import ParameterError
 from ..geometry.fins import fin_geometry
 from ..geometry.meshdata import MeshData
 from ..geometry.tangents import vertex_curvature
+from .asset import asset_columns, upload_color_texture
 
 __all__ = ["LruCache", "GpuMesh", "Framebuffer", "GpuResources", "FORMATS"]
 
@@ -87,7 +88,10 @@ class GpuMesh:
     the fins use position, normal, tangent, uv, (h, edge normal) and the edge's midpoint.
     """
 
-    def __init__(self, columns, faces: np.ndarray, n_vertices: int):
+    def __init__(self, columns, faces: np.ndarray, n_vertices: int, locations=None):
+        # locations: one attribute location per column (default 0, 1, ...), so an optional
+        # attribute keeps its place whether or not the ones before it are there
+        locations = list(range(len(columns))) if locations is None else list(locations)
         with np.errstate(over="ignore"):
             data = np.ascontiguousarray(np.hstack(columns).astype(np.float32))
         if not np.isfinite(data).all():
@@ -105,7 +109,7 @@ class GpuMesh:
         GL.glBindBuffer(GL.GL_ARRAY_BUFFER, self.vbo)
         GL.glBufferData(GL.GL_ARRAY_BUFFER, data.nbytes, data, GL.GL_STATIC_DRAW)
         offset = 0
-        for loc, size in enumerate(sizes):
+        for loc, size in zip(locations, sizes):
             GL.glEnableVertexAttribArray(loc)
             GL.glVertexAttribPointer(loc, size, GL.GL_FLOAT, GL.GL_FALSE, 4 * stride,
                                      GL.ctypes.c_void_p(4 * offset))
@@ -130,8 +134,11 @@ class GpuMesh:
         curvature = vertex_curvature(mesh.positions, mesh.normals, mesh.faces)[:, None]
         # float32 keeps ~7 digits: upload positions relative to the mesh centre
         # (in float64), the model matrix puts the centre back
-        return cls([mesh.positions - mesh.center, mesh.normals, mesh.tangents, cls.shell_uvs(mesh.uvs),
-                    curvature], mesh.faces, mesh.n_vertices)
+        columns = [mesh.positions - mesh.center, mesh.normals, mesh.tangents, cls.shell_uvs(mesh.uvs),
+                   curvature]
+        extra = asset_columns(mesh)  # hard-edge offsets and the asset's colour, where it has them
+        return cls(columns + [c for _, c in extra], mesh.faces, mesh.n_vertices,
+                   list(range(len(columns))) + [loc for loc, _ in extra])
 
     @classmethod
     def for_fins(cls, mesh: MeshData) -> "GpuMesh":
@@ -277,12 +284,14 @@ class GpuResources:
     MESHES = 32
     NOISE = 8
     COVERAGE = 16
+    COLORS = 8
 
     def __init__(self, stats) -> None:
         self.stats = stats
         self.meshes: LruCache[Tuple[str, str], GpuMesh] = LruCache(self.MESHES, GpuMesh.delete)
         self.noise: LruCache[Tuple[int, int, int], int] = LruCache(self.NOISE, _delete_texture)
         self.coverage: LruCache[Tuple[int, float, str], int] = LruCache(self.COVERAGE, _delete_texture)
+        self.colors: LruCache[str, int] = LruCache(self.COLORS, _delete_texture)
 
     def mesh(self, mesh: MeshData, kind: str = "shells") -> GpuMesh:
         key = (kind, mesh.fingerprint())
@@ -311,11 +320,20 @@ class GpuResources:
             tid = self.coverage.put(key, upload_coverage(table))
         return tid
 
+    def color_texture(self, mesh: MeshData) -> int:
+        """The mesh's base colour texture (it must have one), uploaded once per mesh."""
+        key = mesh.fingerprint()
+        tid = self.colors.get(key)
+        if tid is None:
+            tid = self.colors.put(key, upload_color_texture(mesh.texture))
+        return tid
+
     def texture_count(self) -> int:
         """Live textures held by the caches."""
-        return len(self.noise) + len(self.coverage)
+        return len(self.noise) + len(self.coverage) + len(self.colors)
 
     def delete(self) -> None:
         self.meshes.clear()
         self.noise.clear()
         self.coverage.clear()
+        self.colors.clear()

@@ -49,8 +49,25 @@ def post_defines(stage: int, edges: bool, linear: bool, max_taps: int) -> Dict[s
             "POST_LINEAR": int(linear)}
 
 
+def asset_switches(params: FurParams, mesh) -> Dict[str, object]:
+    """The defines a mesh's own look turns on (none for a plain mesh, or ``mesh=None``):
+    FUR_HARD_EDGES where vertices at one location have different normals, FUR_COLOR_VERTEX /
+    FUR_COLOR_TEXTURE where it has its own colour and ``params.color_from == 'mesh'``."""
+    defines: Dict[str, object] = {}
+    if mesh is None:
+        return defines
+    if mesh.hard_edges:
+        defines["FUR_HARD_EDGES"] = 1
+    if params.color_from == "mesh":
+        if mesh.colors is not None:
+            defines["FUR_COLOR_VERTEX"] = 1
+        if mesh.texture is not None:
+            defines["FUR_COLOR_TEXTURE"] = 1
+    return defines
+
+
 def shader_defines(params: FurParams, fur_space: str, skin: bool, n_lights: int = 1,
-                   fin: bool = False) -> Dict[str, object]:
+                   fin: bool = False, mesh=None) -> Dict[str, object]:
     """Defines for one furry object's skin (``skin=True``) or shells.
 
     Parameters
@@ -64,6 +81,9 @@ def shader_defines(params: FurParams, fur_space: str, skin: bool, n_lights: int 
         Number of scene lights (0 to 8): the lighting loop is unrolled for it.
     fin : bool
         The fins' fragments (height varies along the fin; faded by the edge's facing).
+    mesh : MeshData, optional
+        The object's mesh, for its own look (:func:`asset_switches`); the fins' geometry
+        carries neither offsets nor colours, so they pass none.
     """
     if fur_space not in ("uv", "solid"):
         raise ValueError(f"fur_space must be 'uv' or 'solid', got {fur_space!r}")
@@ -86,4 +106,5 @@ def shader_defines(params: FurParams, fur_space: str, skin: bool, n_lights: int 
         defines["FUR_SKIN"] = 1
     if fin:
         defines["FUR_FIN"] = 1
+    defines.update(asset_switches(params, mesh))
     return defines

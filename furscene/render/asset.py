@@ -1,0 +1,67 @@
+"""The asset's own look on the GPU: hard-edge offsets and colour attributes, the colour texture.
+
+Each switch is decided by :func:`furscene.render.variant.asset_switches` and
+costs nothing when off: no attribute uploaded, no texture bound, no define.
+"""
+from __future__ import annotations
+
+from typing import List, Tuple
+
+import numpy as np
+
+from . import _gl_platform  # noqa: F401  (chooses EGL before OpenGL loads)
+from OpenGL import GL
+
+from ..fur.tint import tint_colors
+from ..geometry.meshdata import MeshData
+
+__all__ = ["asset_columns", "upload_color_texture", "set_asset_uniforms",
+           "OFFSET_LOCATION", "COLOR_LOCATION", "COLOR_UV_LOCATION", "COLOR_TEXTURE_UNIT"]
+
+# attribute locations in fur_shell.vert
+OFFSET_LOCATION, COLOR_LOCATION, COLOR_UV_LOCATION = 5, 6, 7
+COLOR_TEXTURE_UNIT = 2  # 0 noise, 1 coverage
+
+
+def asset_columns(mesh: MeshData) -> List[Tuple[int, np.ndarray]]:
+    """(location, column) of the optional shell attributes this mesh needs."""
+    cols = []
+    if mesh.hard_edges:
+        cols.append((OFFSET_LOCATION, mesh.offset_normals))
+    if mesh.colors is not None:
+        cols.append((COLOR_LOCATION, mesh.colors))
+    if mesh.texture is not None:
+        cols.append((COLOR_UV_LOCATION, mesh.color_uvs))
+    return cols
+
+
+def upload_color_texture(image: np.ndarray) -> int:
+    """An sRGB texture (so the sampler returns linear colour) with mipmaps, repeating."""
+    img = np.ascontiguousarray(np.asarray(image, np.uint8)[::-1])  # GL's row 0 is the bottom (t = 0)
+    tid = GL.glGenTextures(1)
+    GL.glBindTexture(GL.GL_TEXTURE_2D, tid)
+    GL.glPixelStorei(GL.GL_UNPACK_ALIGNMENT, 1)
+    GL.glTexImage2D(GL.GL_TEXTURE_2D, 0, GL.GL_SRGB8, img.shape[1], img.shape[0], 0, GL.GL_RGB,
+                    GL.GL_UNSIGNED_BYTE, img)
+    GL.glPixelStorei(GL.GL_UNPACK_ALIGNMENT, 4)
+    GL.glGenerateMipmap(GL.GL_TEXTURE_2D)
+    GL.glTexParameteri(GL.GL_TEXTURE_2D, GL.GL_TEXTURE_MIN_FILTER, GL.GL_LINEAR_MIPMAP_LINEAR)
+    GL.glTexParameteri(GL.GL_TEXTURE_2D, GL.GL_TEXTURE_MAG_FILTER, GL.GL_LINEAR)
+    GL.glTexParameteri(GL.GL_TEXTURE_2D, GL.GL_TEXTURE_WRAP_S, GL.GL_REPEAT)
+    GL.glTexParameteri(GL.GL_TEXTURE_2D, GL.GL_TEXTURE_WRAP_T, GL.GL_REPEAT)
+    GL.glBindTexture(GL.GL_TEXTURE_2D, 0)
+    return tid
+
+
+def set_asset_uniforms(program, switches, params, mesh: MeshData, resources) -> None:
+    """The tint and the colour texture, for the switches that are on (nothing when none is)."""
+    if "FUR_COLOR_VERTEX" not in switches and "FUR_COLOR_TEXTURE" not in switches:
+        return
+    root, tip = tint_colors(params)
+    program.set_uniform("u_tint_root", root)
+    program.set_uniform("u_tint_tip", tip)
+    if "FUR_COLOR_TEXTURE" in switches:
+        GL.glActiveTexture(GL.GL_TEXTURE0 + COLOR_TEXTURE_UNIT)
+        GL.glBindTexture(GL.GL_TEXTURE_2D, resources.color_texture(mesh))
+        GL.glActiveTexture(GL.GL_TEXTURE0)
+        program.set_uniform("u_color_texture", COLOR_TEXTURE_UNIT)

@@ -1,0 +1,38 @@
+// fur_color_pars_fragment.glsl: the fur's albedo at normalised height h.
+//
+// Without the asset's colour: the report's mix of u_base_color (skin) and
+// u_tip_color (tips). With it (FUR_COLOR_VERTEX: the mesh's per-vertex linear
+// factor, its vertex colours times its material's base colour factor;
+// FUR_COLOR_TEXTURE: its base colour texture at its own UVs, decoded to
+// linear by the sRGB sampler): the asset's colour times a root-to-tip tint,
+// u_tint_root / u_tint_tip (the params' colours over the tip colour's
+// brightest channel, so the tips show the asset's colour as it is).
+// Needs u_base_color and u_tip_color declared before it.
+
+#if defined(FUR_COLOR_VERTEX) || defined(FUR_COLOR_TEXTURE)
+uniform vec3 u_tint_root;
+uniform vec3 u_tint_tip;
+#endif
+#ifdef FUR_COLOR_VERTEX
+in vec3 v_color;
+#endif
+#ifdef FUR_COLOR_TEXTURE
+uniform sampler2D u_color_texture;
+in vec2 v_color_uv;
+#endif
+
+vec3 fur_albedo(float h)
+{
+#if defined(FUR_COLOR_VERTEX) || defined(FUR_COLOR_TEXTURE)
+    vec3 asset = vec3(1.0);
+  #ifdef FUR_COLOR_VERTEX
+    asset *= clamp(v_color, 0.0, 1.0);
+  #endif
+  #ifdef FUR_COLOR_TEXTURE
+    asset *= texture(u_color_texture, v_color_uv).rgb;
+  #endif
+    return asset * mix(u_tint_root, u_tint_tip, h);
+#else
+    return mix(u_base_color, u_tip_color, h);
+#endif
+}
