@@ -188,3 +188,111 @@ def test_no_axis_lines_on_an_axis_aligned_box_with_noise(gl):
     # measured: rows 0.24 before the domain was turned off the axes (and its jitter taken from
     # the blended sample), 0.05 after
     assert rows < 0.1 and cols < 0.1, (rows, cols)
+
+
+def _cad_part():
+    """A flat-shaded cylinder: every vertex split, hard rims and facet edges (a CAD export)."""
+    return _flat(trimesh.creation.cylinder(radius=0.6, height=1.0, sections=12))
+
+
+@pytest.mark.parametrize("make", [lambda: flat_box(subdiv=2)[0], _cad_part], ids=["flat box", "CAD part"])
+@pytest.mark.parametrize("wind", [False, True])
+def test_shells_stay_closed_along_hard_edges(gl, make, wind):
+    from furscene.fur.params import FurParams
+    from furscene.geometry.offsets import location_groups
+    from furscene.render.scene import default_scene
+    mesh = load_mesh(make())
+    assert mesh.hard_edges
+    params = FurParams(layers=4, wind=wind, length=0.1)
+    scene, fur = default_scene(mesh, params, 64, 48)
+    pos = gl.shell_positions(scene, fur).astype(float)
+    group = location_groups(mesh.positions)
+    top = pos[-1]
+    # every copy of a location sits where the location's first copy sits: no crack
+    first = np.full(group.max() + 1, -1)
+    first[group[::-1]] = np.arange(len(group))[::-1]
+    gap = np.linalg.norm(top - top[first[group]], axis=1).max()
+    length = fur.length_object
+    assert gap < 1e-4 * length, f"shells of neighbouring faces {gap / length:.3f} fur lengths apart"
+    if not wind:
+        # and every face's shell keeps at least the full height above its own face (a box's
+        # corners exactly; where more than three faces meet the mitre is the smallest that
+        # does it for all, so some get a little more)
+        height = np.einsum("ij,ij->i", top - pos[0], mesh.normals) / (0.75 * length)
+        assert height.min() > 1.0 - 1e-4 and height.max() < 1.2, (height.min(), height.max())
+
+
+def _window(img, x, y, r=6):
+    """Mean RGB of a (2r)^2 window around pixel column x, row y."""
+    return img[y - r:y + r, x - r:x + r, :3].reshape(-1, 3).mean(axis=0)
+
+
+def _is(rgb, want):
+    """The channel `want` ('red', 'blue', 'green') clearly dominates the others."""
+    k = {"red": 0, "green": 1, "blue": 2}[want]
+    others = np.delete(rgb, k)
+    return rgb[k] > 1.5 * others.max()
+
+
+def test_checker_box_renders_red_and_blue_fur_in_the_right_places(gl, tmp_path):
+    from furscene.fur.params import FurParams
+    path = tmp_path / "checker.glb"
+    checker_box(subdiv=2).export(path)
+    mesh = load_mesh(path)
+    gl.resize(160, 160)
+    img = gl.render_rgba(_head_on_scene(mesh, FurParams()))
+    # the +z face seen head-on: texture's top-left quadrant (red) at the top left
+    for (x, y), want in (((52, 52), "red"), ((108, 52), "blue"), ((52, 108), "blue"), ((108, 108), "red")):
+        rgb = _window(img, x, y)
+        assert _is(rgb, want), (x, y, want, rgb)
+
+
+def test_color_from_params_ignores_the_asset_and_binds_nothing(gl):
+    from furscene.fur.params import FurParams
+    from furscene.render.variant import shader_defines
+    mesh = load_mesh(checker_box(subdiv=2))
+    params = FurParams(color_from="params")
+    defines = shader_defines(params, mesh_fur_space(mesh), skin=False, mesh=mesh)
+    assert not {"FUR_COLOR_VERTEX", "FUR_COLOR_TEXTURE"} & set(defines)
+    assert "FUR_COLOR_TEXTURE" in shader_defines(FurParams(), "uv", skin=False, mesh=mesh)
+    gl.resources.colors.clear()
+    gl.resize(160, 160)
+    img = gl.render_rgba(_head_on_scene(mesh, params))
+    assert len(gl.resources.colors) == 0  # no colour texture uploaded, so none bound
+    rgb = _window(img, 52, 52)
+    assert np.ptp(rgb) < 0.02 * rgb.max(), rgb  # the params' grey
+
+
+def test_vertex_coloured_mesh_renders_its_colours(gl):
+    from furscene.fur.params import FurParams
+    mesh = load_mesh(vertex_colored_sphere())
+    gl.resize(160, 160)
+    img = gl.render_rgba(_head_on_scene(mesh, FurParams(specular=0.0), eye=(0.0, 0.0, 4.0)))
+    assert _is(_window(img, 80, 50), "red") and _is(_window(img, 80, 110), "blue")
+
+
+def test_textured_gltf_with_an_atlas_renders_each_chart_in_its_colour(gl, tmp_path):
+    from furscene.fur.params import FurParams
+    tiles = [(220, 30, 30), (30, 200, 30), (30, 30, 220), (220, 30, 30), (30, 200, 30), (30, 30, 220)]
+    atlas = np.zeros((64, 96, 3), np.uint8)
+    box, uv = flat_box(subdiv=2)
+    uv = uv.copy()
+    per_face = len(uv) // 6
+    for i, col in enumerate(tiles):
+        r, c = divmod(i, 3)
+        atlas[r * 32:(r + 1) * 32, c * 32:(c + 1) * 32] = col
+        # chart i fills tile (r, c), 2 texels inside its border; image row r is UV v from the top
+        tu = (c * 32 + 2 + uv[i * per_face:(i + 1) * per_face, 0] * 28) / 96
+        tv = 1.0 - (r * 32 + 2 + (1.0 - uv[i * per_face:(i + 1) * per_face, 1]) * 28) / 64
+        uv[i * per_face:(i + 1) * per_face] = np.stack([tu, tv], axis=1)
+    box.visual = trimesh.visual.TextureVisuals(
+        uv=uv, material=trimesh.visual.material.PBRMaterial(baseColorTexture=Image.fromarray(atlas)))
+    path = tmp_path / "atlas.glb"
+    box.export(path)
+    mesh = load_mesh(path)
+    gl.resize(160, 160)
+    # faces in flat_box order: +x, -x, +y, -y, +z, -z; +z is chart 4 (green), +x chart 0 (red)
+    img = gl.render_rgba(_head_on_scene(mesh, FurParams()))
+    assert _is(_window(img, 80, 80), "green")
+    img = gl.render_rgba(_head_on_scene(mesh, FurParams(), eye=(3.2, 0.0, 0.0)))
+    assert _is(_window(img, 80, 80), "red")
