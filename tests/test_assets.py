@@ -296,3 +296,16 @@ def test_textured_gltf_with_an_atlas_renders_each_chart_in_its_colour(gl, tmp_pa
     assert _is(_window(img, 80, 80), "green")
     img = gl.render_rgba(_head_on_scene(mesh, FurParams(), eye=(3.2, 0.0, 0.0)))
     assert _is(_window(img, 80, 80), "red")
+
+
+def test_obj_colours_come_from_its_mtl_and_only_from_it(tmp_path):
+    tri = "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\n"
+    # UVs and no material: trimesh makes one up (grey diffuse, 2 x 2 image); it is not the file's
+    (tmp_path / "bare.obj").write_text(tri + "f 1/1 2/2 3/3\n")
+    assert not load_mesh(tmp_path / "bare.obj").has_own_color
+    Image.new("RGB", (8, 8), (0, 255, 0)).save(tmp_path / "tex.png")
+    (tmp_path / "m.mtl").write_text("newmtl a\nKd 1 0 0\nmap_Kd tex.png\n")
+    (tmp_path / "m.obj").write_text("mtllib m.mtl\n" + tri + "usemtl a\nf 1/1 2/2 3/3\n")
+    mesh = load_mesh(tmp_path / "m.obj")
+    assert tuple(mesh.texture[0, 0]) == (0, 255, 0)
+    np.testing.assert_allclose(mesh.colors[0], (1.0, 0.0, 0.0))  # Kd times the texture

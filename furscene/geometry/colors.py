@@ -85,6 +85,18 @@ def _image_rgb(image) -> Optional[np.ndarray]:
         return None
 
 
+def _made_up(mat) -> bool:
+    """True for the material trimesh makes up for UVs without one (an OBJ without an MTL file):
+    its default diffuse and a 2 x 2 one-colour image."""
+    stand_in = trimesh.visual.material.empty_material()
+    try:
+        return (np.array_equal(np.asarray(mat.diffuse), np.asarray(stand_in.diffuse))
+                and mat.image is not None and mat.image.size == stand_in.image.size
+                and np.array_equal(np.asarray(mat.image), np.asarray(stand_in.image)))
+    except Exception:  # an odd material: take it as the file's
+        return False
+
+
 def part_color(geom, uvs: Optional[np.ndarray]) -> PartColor:
     """The colour of one trimesh part; `uvs` are its usable texture coordinates (or None).
 
@@ -102,6 +114,8 @@ def part_color(geom, uvs: Optional[np.ndarray]) -> PartColor:
             has = factor is not None or image is not None
             factor = _rgb01(factor)
         elif isinstance(mat, trimesh.visual.material.SimpleMaterial):
+            if _made_up(mat):
+                return PartColor(ones)  # trimesh's stand-in for a mesh with UVs and no material
             image = mat.image
             diffuse = getattr(mat, "diffuse", None)
             # an OBJ's Kd is display-encoded like its texture
