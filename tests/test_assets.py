@@ -309,3 +309,11 @@ def test_obj_colours_come_from_its_mtl_and_only_from_it(tmp_path):
     mesh = load_mesh(tmp_path / "m.obj")
     assert tuple(mesh.texture[0, 0]) == (0, 255, 0)
     np.testing.assert_allclose(mesh.colors[0], (1.0, 0.0, 0.0))  # Kd times the texture
+
+
+def test_spots_texture_atlas_gets_the_even_domain():
+    from conftest import shared_mesh
+    mesh = load_mesh(shared_mesh("spot.obj"))
+    # measured 0.544 (docs/measure_spacing.md): its charts size the hairs unevenly
+    assert mesh.uv_spread > UV_SPREAD_LIMIT
+    assert mesh_fur_space(mesh) == "solid"
