@@ -13,6 +13,18 @@ layout(location = 2) in vec4 a_tangent;
 layout(location = 3) in vec2 a_uv;
 layout(location = 4) in vec4 a_fin;       // x: h (0 or 1); yzw: edge normal
 layout(location = 5) in vec3 a_midpoint;  // the edge's midpoint (the same for the fin's 4 vertices)
+// the mesh's own look, as in fur_shell.vert (same locations)
+#ifdef FUR_HARD_EDGES
+layout(location = 8) in vec4 a_offset;
+#endif
+#ifdef FUR_COLOR_VERTEX
+layout(location = 9) in vec3 a_color;
+out vec3 v_color;
+#endif
+#ifdef FUR_COLOR_TEXTURE
+layout(location = 10) in vec2 a_color_uv;
+out vec2 v_color_uv;
+#endif
 
 uniform mat4 u_model;
 uniform mat3 u_normal_matrix;
@@ -38,7 +50,12 @@ void main()
     t = safe_normalize(t - n * dot(n, t), safe_normalize(cross(n, abs(n.x) < 0.9 ? vec3(1.0, 0.0, 0.0)
                                                                           : vec3(0.0, 1.0, 0.0)), vec3(0.0, 1.0, 0.0)));
     float w = a_tangent.w < 0.0 ? -1.0 : 1.0;
+#ifdef FUR_HARD_EDGES
+    vec3 m = safe_normalize(u_normal_matrix * a_offset.xyz, n);
+    vec3 p = p0 + a_offset.w * strand_offset(p0, m, h);
+#else
     vec3 p = p0 + strand_offset(p0, n, h);
+#endif
 
     // the fade uses the edge's midpoint, so all four vertices of a fin agree
     vec3 en = safe_normalize(u_normal_matrix * a_fin.yzw, n);
@@ -51,6 +68,12 @@ void main()
     v_tangent = t;
     v_binormal = w * cross(n, t);
     v_uv = a_uv;
+#ifdef FUR_COLOR_VERTEX
+    v_color = a_color;
+#endif
+#ifdef FUR_COLOR_TEXTURE
+    v_color_uv = a_color_uv;
+#endif
     v_obj_pos = a_position;
     v_h = h;
     gl_Position = u_view_proj * vec4(p, 1.0);

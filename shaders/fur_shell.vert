@@ -14,14 +14,14 @@ layout(location = 4) in float a_curvature;  // mean curvature, object units (the
 #ifdef FUR_HARD_EDGES
 // offset direction shared by all vertices at one location (xyz) and its
 // length scale (w): split normals would tear the shells apart at hard edges
-layout(location = 5) in vec4 a_offset;
+layout(location = 8) in vec4 a_offset;
 #endif
 #ifdef FUR_COLOR_VERTEX
-layout(location = 6) in vec3 a_color;     // the asset's linear colour factor
+layout(location = 9) in vec3 a_color;     // the asset's linear colour factor
 out vec3 v_color;
 #endif
 #ifdef FUR_COLOR_TEXTURE
-layout(location = 7) in vec2 a_color_uv;  // where the asset's texture is sampled
+layout(location = 10) in vec2 a_color_uv;  // where the asset's texture is sampled
 out vec2 v_color_uv;
 #endif
 

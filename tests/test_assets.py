@@ -317,3 +317,31 @@ def test_spots_texture_atlas_gets_the_even_domain():
     # measured 0.544 (docs/measure_spacing.md): its charts size the hairs unevenly
     assert mesh.uv_spread > UV_SPREAD_LIMIT
     assert mesh_fur_space(mesh) == "solid"
+
+
+def test_fin_vertices_sit_on_the_mesh_vertices_fin_vertex_ids_names():
+    from furscene.geometry.fins import fin_geometry
+    from furscene.render.asset import fin_vertex_ids
+    for mesh in (load_mesh(checker_box(subdiv=1)), load_mesh("teapot")):
+        vid = fin_vertex_ids(mesh)
+        fins = fin_geometry(mesh)
+        np.testing.assert_array_equal(mesh.positions[vid].astype(np.float32), fins.positions)
+        np.testing.assert_array_equal(mesh.uvs[vid].astype(np.float32), fins.uvs)
+
+
+@pytest.mark.parametrize("draw", ["instanced", "march"])
+def test_fins_and_the_march_take_the_asset_colour_too(gl, draw):
+    from furscene.fur.params import FurParams
+    mesh = load_mesh(checker_box(subdiv=2))
+    gl.resize(160, 160)
+    plain = gl.render_rgba(_head_on_scene(mesh, FurParams(draw=draw)))
+    params = FurParams(draw=draw, silhouette="fins")
+    img = gl.render_rgba(_head_on_scene(mesh, params))
+    assert np.isfinite(img).all()
+    for (x, y), want in (((52, 52), "red"), ((108, 52), "blue")):
+        assert _is(_window(img, x, y), want) and _is(_window(plain, x, y), want)
+    # the fins stand on the outline (seen head-on: the box's four side faces' edges)
+    rim = np.abs(img - plain)[:, :, :3].sum(axis=2) > 0.05
+    assert rim.any()
+    changed = img[rim, :3]
+    assert (changed.max(axis=1) > 1.5 * np.median(changed, axis=1)).mean() > 0.5  # coloured, not grey

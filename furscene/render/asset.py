@@ -13,25 +13,35 @@ from . import _gl_platform  # noqa: F401  (chooses EGL before OpenGL loads)
 from OpenGL import GL
 
 from ..fur.tint import tint_colors
+from ..geometry.fins import edge_adjacency
 from ..geometry.meshdata import MeshData
 
-__all__ = ["asset_columns", "upload_color_texture", "set_asset_uniforms",
+__all__ = ["asset_columns", "fin_vertex_ids", "upload_color_texture", "set_asset_uniforms",
            "OFFSET_LOCATION", "COLOR_LOCATION", "COLOR_UV_LOCATION", "COLOR_TEXTURE_UNIT"]
 
-# attribute locations in fur_shell.vert
-OFFSET_LOCATION, COLOR_LOCATION, COLOR_UV_LOCATION = 5, 6, 7
+# attribute locations in fur_shell.vert and fur_fin.vert (past both stages' own)
+OFFSET_LOCATION, COLOR_LOCATION, COLOR_UV_LOCATION = 8, 9, 10
 COLOR_TEXTURE_UNIT = 2  # 0 noise, 1 coverage
 
 
-def asset_columns(mesh: MeshData) -> List[Tuple[int, np.ndarray]]:
-    """(location, column) of the optional shell attributes this mesh needs."""
+def fin_vertex_ids(mesh: MeshData) -> np.ndarray:
+    """The mesh vertex under each fin vertex, in :func:`furscene.geometry.fins.fin_geometry`'s
+    order (a, b, b, a per edge; tests/test_assets.py holds the two together)."""
+    e = edge_adjacency(mesh.positions, mesh.faces).edges
+    return np.stack([e[:, 0], e[:, 1], e[:, 1], e[:, 0]], axis=1).ravel()
+
+
+def asset_columns(mesh: MeshData, vertex_ids=None) -> List[Tuple[int, np.ndarray]]:
+    """(location, column) of the optional attributes this mesh needs, per mesh vertex or,
+    with ``vertex_ids``, per vertex of another vertex list made from it (the fins)."""
+    pick = (lambda a: a) if vertex_ids is None else (lambda a: a[vertex_ids])
     cols = []
     if mesh.hard_edges:
-        cols.append((OFFSET_LOCATION, mesh.offset_normals))
+        cols.append((OFFSET_LOCATION, pick(mesh.offset_normals)))
     if mesh.colors is not None:
-        cols.append((COLOR_LOCATION, mesh.colors))
+        cols.append((COLOR_LOCATION, pick(mesh.colors)))
     if mesh.texture is not None:
-        cols.append((COLOR_UV_LOCATION, mesh.color_uvs))
+        cols.append((COLOR_UV_LOCATION, pick(mesh.color_uvs)))
     return cols
 
 

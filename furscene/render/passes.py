@@ -57,9 +57,8 @@ def wind_uniforms(scene, node, time: float):
 
 
 def set_fur_uniforms(program, frame: FrameState, scene, node, obj: ObjectState, n_layers: int,
-                     resources, asset: bool = True) -> None:
-    """Every uniform (and texture) the shell, march and fin programs share; ``asset``: the
-    program has the mesh's own look (:func:`asset_switches`; the fins have not)."""
+                     resources) -> None:
+    """Every uniform (and texture) the shell, march and fin programs share."""
     params, mesh = node.params, node.mesh_data
     origin = obj.origin
     set_model(program, obj)
@@ -93,8 +92,7 @@ def set_fur_uniforms(program, frame: FrameState, scene, node, obj: ObjectState, 
         GL.glBindTexture(GL.GL_TEXTURE_2D, resources.coverage_texture(n_layers, params.softness, node.fur_space))
         GL.glActiveTexture(GL.GL_TEXTURE0)
         set_("u_coverage", 1)
-    if asset:
-        set_asset_uniforms(program, asset_switches(params, mesh), params, mesh, resources)
+    set_asset_uniforms(program, asset_switches(params, mesh), params, mesh, resources)
 
 
 def _blend_over() -> None:
@@ -121,7 +119,7 @@ class _Pass:
     def _program(self, vertex, fragment, frame: FrameState, node, skin=False, fin=False):
         return self.program_cache.get_fur_program(
             vertex, fragment, shader_defines(node.params, node.fur_space, skin=skin, n_lights=frame.lights.count,
-                                             **({"fin": True} if fin else {"mesh": node.mesh_data})))
+                                             fin=fin, mesh=node.mesh_data))
 
 
 class ShellPass(_Pass):
@@ -224,7 +222,7 @@ class FinPass(_Pass):
         program = self._program(FIN_VERTEX_SHADER, FRAGMENT_SHADER, frame, node, fin=True)
         program.bind()
         obj = object_state(scene.get_pose(node), node.mesh_data.center)
-        set_fur_uniforms(program, frame, scene, node, obj, n_layers, self.resources, asset=False)
+        set_fur_uniforms(program, frame, scene, node, obj, n_layers, self.resources)
         program.set_uniform("u_fin_fade", node.params.fin_fade)
         GL.glBindVertexArray(gm.vao)
         GL.glDisable(GL.GL_CULL_FACE)

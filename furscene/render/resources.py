@@ -21,7 +21,7 @@ from ..fur.params import ParameterError
 from ..geometry.fins import fin_geometry
 from ..geometry.meshdata import MeshData
 from ..geometry.tangents import vertex_curvature
-from .asset import asset_columns, upload_color_texture
+from .asset import asset_columns, fin_vertex_ids, upload_color_texture
 
 __all__ = ["LruCache", "GpuMesh", "Framebuffer", "GpuResources", "FORMATS"]
 
@@ -143,8 +143,11 @@ class GpuMesh:
     @classmethod
     def for_fins(cls, mesh: MeshData) -> "GpuMesh":
         fins = fin_geometry(mesh)
-        return cls([fins.positions - mesh.center, fins.normals, fins.tangents, cls.shell_uvs(fins.uvs),
-                    fins.fin, fins.midpoint - mesh.center], fins.faces, len(fins.positions))
+        columns = [fins.positions - mesh.center, fins.normals, fins.tangents, cls.shell_uvs(fins.uvs),
+                   fins.fin, fins.midpoint - mesh.center]
+        extra = asset_columns(mesh, fin_vertex_ids(mesh)) if mesh.hard_edges or mesh.has_own_color else []
+        return cls(columns + [c for _, c in extra], fins.faces, len(fins.positions),
+                   list(range(len(columns))) + [loc for loc, _ in extra])
 
     def delete(self) -> None:
         GL.glDeleteVertexArrays(1, [self.vao])

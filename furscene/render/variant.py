@@ -82,8 +82,7 @@ def shader_defines(params: FurParams, fur_space: str, skin: bool, n_lights: int 
     fin : bool
         The fins' fragments (height varies along the fin; faded by the edge's facing).
     mesh : MeshData, optional
-        The object's mesh, for its own look (:func:`asset_switches`); the fins' geometry
-        carries neither offsets nor colours, so they pass none.
+        The object's mesh, for its own look (:func:`asset_switches`).
     """
     if fur_space not in ("uv", "solid"):
         raise ValueError(f"fur_space must be 'uv' or 'solid', got {fur_space!r}")
