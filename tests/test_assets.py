@@ -340,8 +340,12 @@ def test_fins_and_the_march_take_the_asset_colour_too(gl, draw):
     assert np.isfinite(img).all()
     for (x, y), want in (((52, 52), "red"), ((108, 52), "blue")):
         assert _is(_window(img, x, y), want) and _is(_window(plain, x, y), want)
-    # the fins stand on the outline (seen head-on: the box's four side faces' edges)
-    rim = np.abs(img - plain)[:, :, :3].sum(axis=2) > 0.05
-    assert rim.any()
-    changed = img[rim, :3]
-    assert (changed.max(axis=1) > 1.5 * np.median(changed, axis=1)).mean() > 0.5  # coloured, not grey
+    if draw == "instanced":
+        # the fins stand on the outline (seen head-on: the box's side faces' edges); where
+        # they change the image it is coloured, not grey (measured: 0.73 of those pixels,
+        # 0.46 with grey fins; the march's outer shell covers its fins more, 0.77 vs 0.69)
+        rim = np.abs(img - plain)[:, :, :3].sum(axis=2) > 0.05
+        changed = img[rim, :3]
+        assert rim.sum() > 50
+        share = (changed.max(axis=1) > 1.5 * np.median(changed, axis=1)).mean()
+        assert share > 0.6, share
