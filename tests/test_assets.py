@@ -349,3 +349,40 @@ def test_fins_and_the_march_take_the_asset_colour_too(gl, draw):
         assert rim.sum() > 50
         share = (changed.max(axis=1) > 1.5 * np.median(changed, axis=1)).mean()
         assert share > 0.6, share
+
+
+_STRESS_MESHES = {
+    "checker box": lambda: checker_box(subdiv=1),
+    "vertex colours": vertex_colored_sphere,
+    "two parts": two_part_scene,
+    "CAD part": _cad_part,
+    "one-texel texture": lambda: _one_texel_box(),
+}
+_STRESS_PARAMS = {
+    "default": {},
+    "march aa": {"draw": "march", "aa": True},
+    "fins wind": {"silhouette": "fins", "wind_strength": 50.0},
+    "volume 128": {"opacity": "volume", "layers": 128},
+    "black tips": {"tip_color": (0.0, 0.0, 0.0), "base_color": (1.0, 1.0, 1.0)},
+}
+
+
+def _one_texel_box():
+    box, uv = flat_box()
+    box.visual = trimesh.visual.TextureVisuals(
+        uv=uv * 1e3, material=trimesh.visual.material.PBRMaterial(baseColorTexture=Image.new("RGB", (1, 1), (9, 250, 3))))
+    return box
+
+
+@pytest.mark.parametrize("pname", list(_STRESS_PARAMS))
+@pytest.mark.parametrize("mname", list(_STRESS_MESHES))
+def test_coloured_and_hard_edged_meshes_render_finite(gl, mname, pname):
+    from furscene.fur.params import FurParams
+    from furscene.render.scene import default_scene
+    mesh = load_mesh(_STRESS_MESHES[mname]())
+    assert mesh.has_own_color or mesh.hard_edges
+    gl.resize(64, 48)
+    scene, _ = default_scene(mesh, FurParams(**_STRESS_PARAMS[pname]), 64, 48)
+    img = gl.render_rgba(scene)
+    assert np.isfinite(img).all() and img.min() >= 0.0 and img.max() <= 1.0
+    assert img[..., 3].max() > 0.5  # something was drawn
