@@ -608,3 +608,20 @@ def test_shared_meshes(name, uv_source):
         raw = trimesh.load(path, process=False, force="mesh")
         assert m.n_vertices == len(raw.vertices)  # split at seams as in the file
         np.testing.assert_array_equal(m.uvs, raw.visual.uv)
+
+
+def test_fin_positions_keep_float64_far_from_the_origin():
+    """Fins of a sphere 1e5 from the origin sit exactly on its float64 vertices and edge midpoints."""
+    from furscene.geometry.fins import fin_geometry
+
+    s = uv_sphere(segments=24, rings=12)
+    far = MeshData(s.positions + 1e5, s.normals, s.tangents, s.uvs, s.faces)
+    fins = fin_geometry(far)
+    # each fin vertex is a mesh vertex: its distance to the nearest one, relative to the centre
+    rel = fins.positions - far.center
+    mesh_rel = far.positions - far.center
+    err = np.sqrt(((rel[:, None, :] - mesh_rel[None, :, :]) ** 2).sum(-1)).min(axis=1).max()
+    mid = 0.5 * (fins.positions[0::4] + fins.positions[1::4]) - far.center
+    err_mid = np.abs((fins.midpoint[0::4] - far.center) - mid).max()
+    # float64 keeps ~1e-11 at 1e5; a float32 cast before centring rounds to ~4e-3
+    assert err < 1e-9 and err_mid < 1e-9, f"fin positions off by {err:.2e}, midpoints by {err_mid:.2e}"

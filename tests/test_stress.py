@@ -452,8 +452,6 @@ def test_removed_junk_leaves_the_same_mesh():
 
 # ----------------------------------------------- invariance under scale/offset
 SCALE_CASES = [(1e-6, 0.0), (1e-3, 0.0), (1e3, 0.0), (1e6, 0.0), (1e3, 1e5)]
-_OFFSET_DEFECT = ("defect 1: shell positions are computed in float32 world space, so a mesh 1e5 from "
-                  "the origin is quantised to ~0.008 units (renderer.py uploads absolute positions)")
 OFFSET_CASES = [
     (1.0, 1e5),
     (1e-3, 1e5),
@@ -461,10 +459,11 @@ OFFSET_CASES = [
 ]
 
 
+@pytest.mark.parametrize("silhouette", ["none", "fins"])
 @pytest.mark.parametrize("scale, offset", SCALE_CASES + OFFSET_CASES)
-def test_render_is_invariant_under_scale_and_offset(gl, scale, offset):
-    """The camera frames the mesh, so a scaled or moved mesh must render like the unit one."""
-    params = FurParams(layers=24, noise=True, wind=True)
+def test_render_is_invariant_under_scale_and_offset(gl, scale, offset, silhouette):
+    """The camera frames the mesh, so a scaled or moved mesh must render like the unit one (fins too)."""
+    params = FurParams(layers=24, noise=True, wind=True, silhouette=silhouette)
     ref = render(gl, load_mesh(sphere()), params, 0.3)
     img = render(gl, load_mesh(sphere(scale, offset)), params, 0.3)
     diff = np.abs(img - ref)

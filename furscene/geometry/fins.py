@@ -80,16 +80,21 @@ class FinGeometry:
 
     Attributes
     ----------
-    positions, normals : (4e, 3) float32
+    positions : (4e, 3) float64
         The edge's base vertices (repeated for the top: the shader lifts
-        vertices with ``fin[0] = 1`` to the strand tip).
+        vertices with ``fin[0] = 1`` to the strand tip).  Kept in float64,
+        like :attr:`MeshData.positions`, so that a mesh far from the origin
+        loses nothing before the renderer subtracts its centre.
+    normals : (4e, 3) float32
     tangents : (4e, 4) float32
-    uvs : (4e, 2) float32
+    uvs : (4e, 2) float64
+        float64 so that the renderer's shift of far-off uvs stays exact.
     fin : (4e, 4) float32
         ``(h, edge normal xyz)``: h is 0 at the skin and 1 at the tip.
-    midpoint : (4e, 3) float32
+    midpoint : (4e, 3) float64
         The edge's midpoint, the same for its four vertices, so that they
-        agree on the fade (and a faded-out fin collapses whole).
+        agree on the fade (and a faded-out fin collapses whole); float64
+        like ``positions``.
     faces : (2e, 3) uint32
     """
 
@@ -127,7 +132,10 @@ def fin_geometry(mesh: MeshData) -> FinGeometry:
     quads = np.concatenate([base + [0, 1, 2], base + [0, 2, 3]], axis=1).reshape(-1, 3)
     fin = np.concatenate([h[:, None], np.repeat(n_e, 4, axis=0)], axis=1)
     mid = np.repeat(0.5 * (mesh.positions[e[:, 0]] + mesh.positions[e[:, 1]]), 4, axis=0)
-    f32 = np.float32
-    return FinGeometry(positions=mesh.positions[vid].astype(f32), normals=mesh.normals[vid].astype(f32),
-                       tangents=mesh.tangents[vid].astype(f32), uvs=mesh.uvs[vid].astype(f32),
-                       fin=fin.astype(f32), midpoint=mid.astype(f32), faces=quads.astype(np.uint32))
+    f32, f64 = np.float32, np.float64
+    # positions and uvs stay float64: float32 here, before the renderer
+    # subtracts the centre (or shifts far uvs), would round a mesh 1e5 from
+    # the origin to ~6e-3 units
+    return FinGeometry(positions=mesh.positions[vid].astype(f64), normals=mesh.normals[vid].astype(f32),
+                       tangents=mesh.tangents[vid].astype(f32), uvs=mesh.uvs[vid].astype(f64),
+                       fin=fin.astype(f32), midpoint=mid.astype(f64), faces=quads.astype(np.uint32))
