@@ -44,8 +44,10 @@ def test_npy_is_linear_float_from_a_float_framebuffer(tmp_path):
     arr = np.load(npy)
     assert arr.dtype == np.float32 and arr.shape == (72, 96, 4) and np.isfinite(arr).all()
     disp = read_image(png)
-    # the .npy holds linear light: its 1/2.2 power is the PNG (to 8-bit rounding)
-    assert np.abs(arr[..., :3] ** (1 / 2.2) - disp[..., :3]).max() < 1.0 / 255 + 1e-3
+    # the .npy holds premultiplied linear light: read back, it is the PNG (to 8-bit rounding)
+    assert np.abs(read_image(npy) - disp).max() < 1.0 / 255 + 1e-3
+    opaque = arr[..., 3] == 1.0
+    assert opaque.any() and np.abs(arr[opaque, :3] ** (1 / 2.2) - disp[opaque, :3]).max() < 1.0 / 255 + 1e-3
     # and it is not quantised to 8 bits
     frac = arr[..., :3] ** (1 / 2.2) * 255
     assert np.abs(frac - np.rint(frac)).max() > 0.01

@@ -9,12 +9,24 @@ from PIL import Image
 
 from furscene.io import imageio
 from furscene.io.imageio import (check_output_path, display_from_linear, frame_paths,
-                              linear_from_display, read_image, to_uint8, write_image)
+                              linear_from_display, premultiplied_from_straight, read_image,
+                              straight_from_premultiplied, to_uint8, write_image)
 
 
 def _image(h=5, w=7, seed=0):
     rng = np.random.default_rng(seed)
     return rng.random((h, w, 4)).astype(np.float32)
+
+
+def _premultiplied(h=5, w=7, seed=0):
+    """A valid premultiplied image (colour <= alpha), with one fully transparent pixel."""
+    rng = np.random.default_rng(seed)
+    straight = rng.random((h, w, 4))
+    straight[..., 3] = 0.05 + 0.95 * straight[..., 3]
+    straight[0, 0] = 0.0
+    x = straight.copy()
+    x[..., :3] *= x[..., 3:]
+    return x.astype(np.float32)
 
 
 def _listdir(d):
@@ -233,15 +245,30 @@ def test_gamma_bad_shape():
 # ----------------------------------------------------- write / read images
 
 def test_png_round_trip_rgba(tmp_path):
-    x = _image(6, 9)
+    """The PNG holds straight alpha; read back, it is the premultiplied input (to 8-bit rounding)."""
+    x = _premultiplied(6, 9)
     target = tmp_path / "img.png"
     assert write_image(target, x) == 0
     with Image.open(target) as im:
         assert im.mode == "RGBA" and im.size == (9, 6)
+        stored = np.asarray(im)
+    np.testing.assert_array_equal(stored, to_uint8(straight_from_premultiplied(x)))
     y = read_image(target)
     assert y.shape == x.shape and y.dtype == np.float32
-    assert np.abs(y - x).max() <= 0.5 / 255 + 1e-6
-    np.testing.assert_array_equal(np.rint(y * 255).astype(np.uint8), to_uint8(x))
+    # straight colour and alpha each round by 0.5/255; their product by up to 1/255
+    assert np.abs(y - x).max() <= 1.0 / 255 + 1e-6
+
+
+def test_png_stores_straight_alpha(tmp_path):
+    """A half-covered pixel of premultiplied colour 0.25 is stored as colour 0.5, alpha 0.5."""
+    x = np.zeros((1, 2, 4), dtype=np.float32)
+    x[0, 0] = (0.25, 0.1, 0.0, 0.5)
+    x[0, 1] = (0.3, 0.3, 0.3, 1.0)
+    target = tmp_path / "half.png"
+    write_image(target, x)
+    with Image.open(target) as im:
+        assert im.getpixel((0, 0)) == (128, 51, 0, 128)
+        assert im.getpixel((1, 0)) == (77, 77, 77, 255)
 
 
 def test_png_top_row_first(tmp_path):
@@ -267,24 +294,57 @@ def test_png_without_alpha(tmp_path):
     np.testing.assert_array_equal(y[..., 3], 1.0)
 
 
-def test_npy_round_trip_is_linear(tmp_path):
-    x = _image(8, 8)
-    x[0, 0, :3] = 0.0
-    x[0, 1, :3] = 1.0
+def test_npy_is_premultiplied_linear_and_round_trips(tmp_path):
+    """The .npy holds alpha * (straight display colour) ** 2.2; read back, it is the input."""
+    x = _premultiplied(8, 8)
+    x[0, 1, :3] = x[0, 1, 3]          # a white, partly covered pixel
     target = tmp_path / "img.npy"
     assert write_image(target, x) == 0
     raw = np.load(target)
     assert raw.dtype == np.float32 and raw.shape == (8, 8, 4)
-    np.testing.assert_allclose(raw[..., :3], x[..., :3].astype(np.float64) ** 2.2,
-                               rtol=1e-6, atol=1e-7)
+    a = x[..., 3:].astype(np.float64)
+    straight = np.divide(x[..., :3], a, out=np.zeros((8, 8, 3)), where=a > 0)
+    np.testing.assert_allclose(raw[..., :3], a * straight ** 2.2, rtol=1e-6, atol=1e-7)
     np.testing.assert_array_equal(raw[..., 3], x[..., 3])
+    assert raw[0, 1, 0] == pytest.approx(x[0, 1, 3], rel=1e-6)   # white stays white: 1 ** 2.2
     y = read_image(target)
     assert y.dtype == np.float32 and y.shape == x.shape
     assert np.abs(y - x).max() < 1e-6
 
 
+@pytest.mark.parametrize("bg", [(1.0, 1.0, 1.0), (0.2, 0.6, 0.9)])
+def test_transparent_png_over_a_colour_is_the_render_on_that_background(tmp_path, bg):
+    """What an image viewer shows for a transparent PNG over a colour is ``--background`` that colour."""
+    from furscene.app.cli import main
+
+    clear, opaque = tmp_path / "clear.png", tmp_path / "opaque.png"
+    assert main(["render", "sphere", "-o", str(clear), "--size", "160x120"]) == 0
+    assert main(["render", "sphere", "-o", str(opaque), "--size", "160x120",
+                 "--background", ",".join(map(str, bg))]) == 0
+    with Image.open(clear) as im:
+        rgba = np.asarray(im).astype(np.float64) / 255.0
+    with Image.open(opaque) as im:
+        ref = np.asarray(im.convert("RGB")).astype(np.float64) / 255.0
+    a = rgba[..., 3:]
+    composite = rgba[..., :3] * a + np.asarray(bg) * (1.0 - a)   # display space, as viewers do
+    fringe = (a[..., 0] > 0) & (a[..., 0] < 1)
+    assert fringe.sum() > 200, f"only {fringe.sum()} partly covered pixels"
+    diff = np.abs(composite - ref)[fringe]
+    # three 8-bit roundings (straight colour times alpha, alpha, the reference): at most
+    # 1.5/255 per pixel; measured mean 0.0012, max 0.0048 (0.076 and 0.21 before the fix)
+    assert diff.mean() < 2e-3 and diff.max() <= 1.5 / 255 + 1e-9, \
+        f"fringe ({fringe.sum()} px): mean {diff.mean():.4f}, max {diff.max():.4f}"
+
+
+def test_straight_and_premultiplied_are_inverse():
+    x = _premultiplied(4, 4)
+    s = straight_from_premultiplied(x)
+    assert np.isfinite(s).all() and (s[0, 0] == 0).all()
+    np.testing.assert_allclose(premultiplied_from_straight(s), x, atol=1e-7)
+
+
 def test_uppercase_extension(tmp_path):
-    x = _image()
+    x = _premultiplied()
     write_image(tmp_path / "A.PNG", x)
     write_image(tmp_path / "B.NPY", x)
     assert read_image(tmp_path / "A.PNG").shape == x.shape
@@ -293,6 +353,7 @@ def test_uppercase_extension(tmp_path):
 
 def test_nonfinite_replaced_and_counted(tmp_path):
     x = _image(3, 3)
+    x[..., 3] = 1.0   # opaque: straight and premultiplied colour agree
     x[0, 0, 0] = np.nan
     x[1, 1, 1] = np.inf
     x[2, 2, 2] = -np.inf

@@ -117,7 +117,8 @@ def build_parser() -> argparse.ArgumentParser:
     r = sub.add_parser("render", help="render a furry mesh headless to an image")
     r.add_argument("mesh", help="'sphere', 'teapot', or a mesh file (OBJ, PLY, STL, OFF, GLB/glTF)")
     r.add_argument("-o", "--output", required=True,
-                   help="output .png (8-bit) or .npy (float32 linear RGBA); with --frames, a %%d pattern")
+                   help="output .png (8-bit, straight alpha) or .npy (float32 premultiplied linear RGBA); "
+                        "with --frames, a %%d pattern")
     r.add_argument("--size", type=_size, default=(640, 480), metavar="WxH", help="image size (default 640x480)")
     r.add_argument("--time", type=_finite, default=0.0, help="scene time in seconds (default 0)")
     r.add_argument("--supersample", type=int, default=1, metavar="K", help="render KxK larger and filter down")

@@ -6,9 +6,27 @@ atomically (:func:`write_image`): a temporary file in the target directory
 is written, flushed and fsynced, then renamed onto the target, so a target
 is never half-written and an existing one survives a failed write.
 
-The renderer's framebuffer holds display-encoded colour (pyrender's shaders
-write ``pow(c, 1/2.2)``).  PNG files store it as 8-bit display values;
-``.npy`` files store float32 *linear* RGBA (``rgb ** 2.2``, alpha as is).
+Colour conventions.  The renderer's framebuffer holds *premultiplied*,
+display-encoded RGBA: pyrender's shaders write ``pow(c, 1/2.2)``, and the
+shells blend that display-encoded colour with ``SRC_ALPHA,
+ONE_MINUS_SRC_ALPHA`` over a clear of (0, 0, 0, 0), so its RGB is colour
+times coverage, in display space.  Files use the usual conventions of their
+format:
+
+* ``.png``: 8-bit, *straight* alpha, display-encoded (RGB divided by alpha
+  in display space).  Compositing it over a colour in display space, as
+  image viewers do, gives the render with that background colour
+  (``--background``) exactly, up to 8-bit rounding, because that is the
+  space the renderer blends in.
+* ``.npy``: float32, *premultiplied*, *linear* RGBA (the straight colour
+  decoded with ``** 2.2``, times alpha), the convention of float render
+  output such as OpenEXR.  Compositing it in linear light is the physically
+  usual "over"; on partly covered pixels it differs slightly from
+  furscene's own ``--background`` render, which blends in display space.
+
+:func:`read_image` returns the renderer's convention (premultiplied,
+display-encoded) for both, so ``read_image(write_image(x))`` gives ``x``
+back (to 8-bit rounding for PNG).
 """
 import math
 import numbers
@@ -25,6 +43,8 @@ __all__ = [
     "to_uint8",
     "linear_from_display",
     "display_from_linear",
+    "straight_from_premultiplied",
+    "premultiplied_from_straight",
     "write_image",
     "read_image",
 ]
@@ -259,6 +279,48 @@ def display_from_linear(rgb, gamma=DEFAULT_GAMMA):
     return _gamma_map(rgb, 1.0 / _check_gamma(gamma), "display_from_linear")
 
 
+def straight_from_premultiplied(rgba):
+    """Divide colour by alpha (``rgb / a``; 0 where ``a <= 0``), in whatever space it is.
+
+    Parameters
+    ----------
+    rgba : array_like of float, shape (..., 4)
+        Premultiplied colour and alpha.
+
+    Returns
+    -------
+    ndarray of float64, same shape
+        Straight colour, alpha as given.
+    """
+    x = np.asarray(rgba, dtype=np.float64)
+    out = x.copy()
+    a = x[..., 3:4]
+    out[..., :3] = np.divide(x[..., :3], a, out=np.zeros_like(x[..., :3]), where=a > 0)
+    return out
+
+
+def premultiplied_from_straight(rgba):
+    """Multiply colour by alpha (``rgb * a``), in whatever space it is.
+
+    Parameters
+    ----------
+    rgba : array_like of float, shape (..., 4)
+        Straight colour and alpha.
+
+    Returns
+    -------
+    ndarray of float64, same shape
+        Premultiplied colour, alpha as given.
+    """
+    x = np.asarray(rgba, dtype=np.float64)
+    out = x.copy()
+    out[..., :3] = x[..., :3] * x[..., 3:4]
+    return out
+
+
+_F32_MAX = float(np.finfo(np.float32).max)
+
+
 def _new_file_mode():
     """Permission bits a plain ``open(path, 'w')`` would give a new file."""
     try:
@@ -322,11 +384,14 @@ def write_image(path, rgba_float, alpha=True):
     Non-finite input values are replaced (NaN -> 0, +inf -> 1, -inf -> 0)
     and counted, so the caller can warn; nothing is logged here.
 
-    * ``.png``: 8-bit RGBA, or RGB (alpha dropped, not composited) when
-      ``alpha`` is false, via Pillow (:func:`to_uint8`).
-    * ``.npy``: float32 (H, W, 4) *linear* RGBA
-      (:func:`linear_from_display` on RGB, alpha as given, finite values
-      not clipped to [0, 1]); ``alpha`` is ignored.
+    * ``.png``: 8-bit RGBA with *straight* alpha (colour divided by alpha in
+      display space, where the renderer blends, so compositing the file over
+      a colour equals rendering with that background), via Pillow
+      (:func:`to_uint8`); or, when ``alpha`` is false, RGB of the
+      premultiplied colour as is (alpha dropped: the image over black).
+    * ``.npy``: float32 (H, W, 4) *premultiplied linear* RGBA: the straight
+      display colour decoded (:func:`linear_from_display`) and multiplied
+      by alpha; finite values not clipped to [0, 1]; ``alpha`` is ignored.
 
     The data goes to a temporary file in the target's directory, is
     flushed and fsynced, and is renamed onto the target with
@@ -338,7 +403,8 @@ def write_image(path, rgba_float, alpha=True):
     path : str or os.PathLike
         Output file; extension ``.png`` or ``.npy`` (any case).
     rgba_float : array_like of float, shape (H, W, 4)
-        Display-encoded RGBA, top row first.
+        Premultiplied, display-encoded RGBA as the renderer returns it
+        (``render_rgba``), top row first.
     alpha : bool, optional
         Keep the alpha channel in PNG output.  Default True.
 
@@ -368,13 +434,15 @@ def write_image(path, rgba_float, alpha=True):
     if target.suffix.lower() == ".png":
         from PIL import Image
 
-        pixels = to_uint8(x if alpha else x[..., :3])
+        pixels = to_uint8(straight_from_premultiplied(x) if alpha else x[..., :3].astype(np.float64))
         image = Image.fromarray(np.ascontiguousarray(pixels))
 
         def write(f):
             image.save(f, format="PNG")
     else:
-        linear = linear_from_display(x.astype(np.float64)).astype(np.float32)
+        lin = premultiplied_from_straight(linear_from_display(straight_from_premultiplied(x)))
+        # float64 keeps any finite input finite; the cast to float32 must too
+        linear = np.clip(lin, -_F32_MAX, _F32_MAX).astype(np.float32)
 
         def write(f):
             np.save(f, linear, allow_pickle=False)
@@ -389,15 +457,16 @@ def read_image(path):
     Parameters
     ----------
     path : str or os.PathLike
-        A ``.png`` (any mode Pillow can convert to RGBA; missing alpha
-        reads as 1) or a ``.npy`` holding linear (H, W, 3) or (H, W, 4)
-        colour.
+        A ``.png`` (any mode Pillow can convert to RGBA, straight alpha;
+        missing alpha reads as 1) or a ``.npy`` holding premultiplied linear
+        (H, W, 4) or linear (H, W, 3) colour.
 
     Returns
     -------
     ndarray of float32, shape (H, W, 4)
-        Display-encoded RGBA, top row first; in [0, 1] for files written by
-        :func:`write_image` from [0, 1] input.
+        Premultiplied, display-encoded RGBA (the renderer's convention, so
+        ``read_image(write_image(x))`` is ``x``), top row first; in [0, 1]
+        for files written by :func:`write_image` from valid input.
 
     Raises
     ------
@@ -415,7 +484,7 @@ def read_image(path):
 
         with Image.open(p) as image:
             pixels = np.asarray(image.convert("RGBA"))
-        return pixels.astype(np.float32) / np.float32(255.0)
+        return premultiplied_from_straight(pixels / 255.0).astype(np.float32)
     if ext == ".npy":
         data = np.load(p, allow_pickle=False)
         if data.ndim != 3 or data.shape[2] not in (3, 4) \
@@ -427,6 +496,7 @@ def read_image(path):
         data = data.astype(np.float64)
         if data.shape[2] == 3:
             data = np.concatenate([data, np.ones(data.shape[:2] + (1,))], axis=2)
-        return display_from_linear(data).astype(np.float32)
+        straight = display_from_linear(straight_from_premultiplied(data))
+        return np.clip(premultiplied_from_straight(straight), -_F32_MAX, _F32_MAX).astype(np.float32)
     what = f"unsupported extension '{p.suffix}'" if p.suffix else "missing extension"
     raise ValueError(f"cannot read '{text}': {what} (use .png or .npy)")
