@@ -83,7 +83,6 @@ class Case:
     value: str                    # the offending value, which the line must name
     api: Callable | None = None  # the same mistake in Python: (in, out) -> raises
     env: dict = field(default_factory=dict)
-    api_xfail: str | None = None
     # run as a real process: the mistake is caught after an EGL context exists,
     # and (defect 7) that breaks every other EGL context of the process
     subprocess: bool = False
@@ -196,19 +195,15 @@ CASES = [
     Case("missing-mesh-argument", [], "the following arguments are required: mesh, -o/--output", "mesh"),
 ]
 
-# Mistakes the CLI used to accept or answer with a traceback (defects this
-# suite found, now fixed; _CLI_DEFECT_REASONS says what each was).
+# Mistakes the CLI once accepted or answered with a traceback (found by this
+# suite, now fixed): --msaa above GL_MAX_SAMPLES (8 on llvmpipe) ended in an
+# OpenGL error from glRenderbufferStorageMultisample; --background was not
+# checked, so nan,0,0 rendered NaN pixels and 2,0,0 was accepted.
 CLI_DEFECTS = [
     Case("msaa-over-gl-limit", _sphere("--msaa", "16"), "msaa", "16"),
     Case("background-nan", _sphere("--background", "nan,0,0"), "colour", "nan"),
     Case("background-out-of-range", _sphere("--background", "2,0,0"), "colour", "2"),
 ]
-_CLI_DEFECT_REASONS = {
-    "msaa-over-gl-limit": "defect 5: --msaa above GL_MAX_SAMPLES (8 on llvmpipe) ends in an OpenGL "
-                          "GLError traceback from glRenderbufferStorageMultisample",
-    "background-nan": "defect 6: --background is not checked: nan,0,0 renders NaN pixels (written as 0)",
-    "background-out-of-range": "defect 6: --background is not checked: 2,0,0 is accepted",
-}
 
 
 def _render_api(**kw):
@@ -281,9 +276,7 @@ def test_cli_bad_input(case, folders, capsys, monkeypatch):
 _API = [c for c in CASES if c.api is not None]
 
 
-@pytest.mark.parametrize("case", [
-    pytest.param(c, marks=pytest.mark.xfail(strict=True, reason=c.api_xfail)) if c.api_xfail else c
-    for c in _API], ids=[c.id for c in _API])
+@pytest.mark.parametrize("case", _API, ids=[c.id for c in _API])
 def test_python_api_gives_the_same_message(case, folders, capsys, monkeypatch):
     """The same mistake made in Python raises a ValueError whose text is the CLI's line."""
     line = run_cli(case, folders, capsys, monkeypatch)
@@ -470,3 +463,30 @@ def test_legacy_encodings_load_or_fail_cleanly(tmp_path, monkeypatch, missing):
             assert "utf16.obj" in str(info.value)
             continue
         assert load_mesh(tmp_path / name).n_faces == 1, name
+
+
+def _seconds(argv, env):
+    """Wall time of a fresh Python process (best of two, the machine is shared)."""
+    import time
+
+    best = float("inf")
+    for _ in range(2):
+        t0 = time.perf_counter()
+        p = subprocess.run([sys.executable, *argv], env=env, capture_output=True, text=True,
+                           timeout=120, check=False)
+        best = min(best, time.perf_counter() - t0)
+    return best, p
+
+
+def test_missing_mesh_is_reported_before_the_slow_imports(tmp_path):
+    """A missing file is refused in well under the time it takes just to import pyrender."""
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    t_import, _ = _seconds(["-c", "import pyrender"], env)
+    missing = tmp_path / "missing.obj"
+    for command, extra in (("render", ["-o", str(tmp_path / "x.png")]), ("view", [])):
+        t_cli, p = _seconds(["-m", "furscene", command, str(missing), *extra], env)
+        assert p.returncode == 2 and p.stderr.strip() == \
+            f"furscene: error: cannot read mesh '{missing}': file not found", p.stderr
+        # the CLI imports only numpy before the check; pyrender pulls in trimesh, PyOpenGL, EGL
+        assert t_cli < 0.5 * t_import, \
+            f"{command}: missing file reported in {t_cli:.2f} s, import pyrender takes {t_import:.2f} s"

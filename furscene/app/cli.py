@@ -213,6 +213,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         args = parser.parse_args(argv)
         if args.command is None:
             raise CliError("missing command (try 'furscene render sphere -o fur.png')")
+        if args.command in ("render", "view"):
+            from ..geometry.sources import check_mesh_source
+            check_mesh_source(args.mesh)  # a missing file reports before the slow imports
         if args.command == "render":
             return _render(args)
         if args.command == "bench":

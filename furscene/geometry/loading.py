@@ -17,14 +17,13 @@ from __future__ import annotations
 import io
 import json
 import os
-import stat
 import warnings
-from pathlib import Path
 
 import numpy as np
 import trimesh
 
 from . import safety
+from .sources import BUILTIN_MESHES, check_mesh_file
 from .meshdata import MeshData
 from .primitives import utah_teapot, uv_sphere
 from .tangents import corner_tangents, face_normals, vertex_normals, vertex_tangents
@@ -32,8 +31,6 @@ from .uvgen import generate_uvs, unwrap_seam
 
 __all__ = ["BUILTIN_MESHES", "MeshLoadError", "MeshWarning", "from_trimesh", "load_mesh"]
 
-#: Names :func:`load_mesh` resolves to built-in shapes instead of files.
-BUILTIN_MESHES = ("sphere", "teapot")
 
 
 class MeshLoadError(ValueError):
@@ -359,32 +356,12 @@ def load_mesh(source, *, max_faces=None):
         raise MeshLoadError(
             f"cannot load mesh from {type(source).__name__}: expected 'sphere', 'teapot', "
             "a path, a trimesh.Trimesh or a trimesh.Scene")
-
     try:
-        path = Path(source)
-    except TypeError as exc:  # an os.PathLike returning bytes or garbage
-        raise MeshLoadError(f"cannot load mesh from {source!r}: {_one_line(exc)}") from None
+        path = check_mesh_file(source)
+    except ValueError as exc:
+        raise MeshLoadError(str(exc)) from None
     label = f"cannot read mesh '{path}'"
-    try:
-        st = path.stat()
-    except FileNotFoundError:
-        raise MeshLoadError(f"{label}: file not found") from None
-    except OSError as exc:  # permission, a file used as a folder, a name too long
-        raise MeshLoadError(f"{label}: {_one_line(exc.strerror or exc)}") from None
-    except ValueError as exc:  # an embedded NUL byte
-        raise MeshLoadError(f"cannot read mesh {str(path)!r}: {_one_line(exc)}") from None
-    if stat.S_ISDIR(st.st_mode):
-        raise MeshLoadError(f"{label}: is a directory, not a file")
-    if not stat.S_ISREG(st.st_mode):
-        # a FIFO or device would block or never end
-        raise MeshLoadError(f"{label}: not a regular file")
-    if st.st_size == 0:
-        raise MeshLoadError(f"{label}: file is empty")
     suffix = path.suffix.lower()
-    if suffix not in safety.MESH_SUFFIXES:
-        what = f"unsupported format '{path.suffix}'" if path.suffix else "no file extension"
-        names = ", ".join(safety.MESH_SUFFIXES[:-1]) + " or " + safety.MESH_SUFFIXES[-1]
-        raise MeshLoadError(f"{label}: {what} (use {names})")
     fmt = _FORMAT_NAMES[suffix]
     try:
         safety.check_counts(*safety.estimate_counts(path, suffix), limit)

@@ -35,6 +35,8 @@ from pathlib import Path, PurePosixPath
 
 import trimesh
 
+from .sources import MESH_SUFFIXES  # defined beside the quick path checks; kept importable here
+
 __all__ = [
     "DEFAULT_MAX_FACES",
     "MAX_COORDINATE",
@@ -49,9 +51,6 @@ __all__ = [
     "estimate_counts",
     "max_faces",
 ]
-
-#: File suffixes :func:`furscene.geometry.loading.load_mesh` reads (lower case).
-MESH_SUFFIXES = (".obj", ".ply", ".stl", ".off", ".glb", ".gltf")
 
 DEFAULT_MAX_FACES = 5_000_000
 """Most triangles a loaded mesh may have unless raised (about 1 GB of work
