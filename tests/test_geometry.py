@@ -625,3 +625,90 @@ def test_fin_positions_keep_float64_far_from_the_origin():
     err_mid = np.abs((fins.midpoint[0::4] - far.center) - mid).max()
     # float64 keeps ~1e-11 at 1e5; a float32 cast before centring rounds to ~4e-3
     assert err < 1e-9 and err_mid < 1e-9, f"fin positions off by {err:.2e}, midpoints by {err_mid:.2e}"
+
+
+# ------------------------------------------------------------- PLY strips
+def _ply_bytes(positions, lists, fmt="ascii", element="tristrips", uvs=None):
+    """A PLY file with float x y z (and s t) vertices and one list element, built with numpy."""
+    positions = np.asarray(positions, np.float32)
+    props = "property float x\nproperty float y\nproperty float z\n"
+    if uvs is not None:
+        props += "property float s\nproperty float t\n"
+    head = (f"ply\nformat {fmt} 1.0\ncomment made by the furscene tests\n"
+            f"element vertex {len(positions)}\n{props}"
+            f"element {element} {len(lists)}\nproperty list int int vertex_indices\nend_header\n")
+    verts = positions if uvs is None else np.hstack([positions, np.asarray(uvs, np.float32)])
+    if fmt == "ascii":
+        body = "".join(" ".join(f"{v:.9g}" for v in row) + "\n" for row in verts)
+        body += "".join(f"{len(row)} " + " ".join(str(int(i)) for i in row) + "\n" for row in lists)
+        return head.encode() + body.encode()
+    body = verts.astype("<f4").tobytes()
+    for row in lists:
+        body += np.int32(len(row)).astype("<i4").tobytes() + np.asarray(row, "<i4").tobytes()
+    return head.encode() + body
+
+
+def _grid(nx=5, ny=4):
+    """A flat nx x ny grid in z = 0: positions, uvs, and one strip per row (restarted with -1)."""
+    x, y = np.meshgrid(np.arange(nx, dtype=float), np.arange(ny, dtype=float))
+    positions = np.stack([x.ravel(), y.ravel(), np.zeros(nx * ny)], axis=1)
+    strips = []
+    for r in range(ny - 1):
+        for c in range(nx):
+            strips += [(r + 1) * nx + c, r * nx + c]   # counter-clockwise seen from +z
+        strips.append(-1)
+    return positions, positions[:, :2] / [nx - 1, ny - 1], strips[:-1]
+
+
+def test_strip_triangles_alternate_winding_and_restart():
+    from furscene.geometry.ply import strip_triangles
+
+    tris = strip_triangles([0, 1, 2, 3, 4, -1, 5, 6, 7, -1, 8, 9])
+    np.testing.assert_array_equal(tris, [[0, 1, 2], [2, 1, 3], [2, 3, 4], [5, 6, 7]])
+    assert strip_triangles([]).shape == (0, 3)
+
+
+@pytest.mark.parametrize("fmt", ["ascii", "binary_little_endian"])
+@pytest.mark.parametrize("rows", ["one", "per-strip"])
+def test_ply_with_triangle_strips_loads(tmp_path, fmt, rows):
+    """A grid stored as tristrips loads with every quad's two triangles, all facing +z."""
+    positions, uvs, strips = _grid()
+    if rows == "one":
+        lists = [strips]
+    else:   # one row per strip, no -1
+        cut = [i for i, v in enumerate(strips) if v < 0]
+        lists = [s[int(s[0] < 0):] for s in np.split(np.array(strips), cut)]
+    path = tmp_path / "grid.ply"
+    path.write_bytes(_ply_bytes(positions, lists, fmt, uvs=uvs))
+    mesh = load_mesh(path)
+    assert mesh.n_faces == 2 * 4 * 3
+    assert mesh.uv_source == "mesh"
+    np.testing.assert_allclose(mesh.uvs, uvs, atol=1e-7)
+    fn, valid = face_normals(mesh.positions, mesh.faces)
+    assert valid.all()
+    np.testing.assert_allclose(fn, np.tile([0.0, 0.0, 1.0], (mesh.n_faces, 1)), atol=1e-12)
+
+
+@pytest.mark.parametrize("fmt", ["ascii", "binary_little_endian"])
+def test_ply_strips_give_the_same_mesh_as_faces(tmp_path, fmt):
+    """An icosphere as strips (two triangles per strip where they pair up) equals its face PLY."""
+    ico = trimesh.creation.icosphere(subdivisions=1)
+    f = ico.faces
+    strips = sum(([*map(int, t), -1] for t in f), [])[:-1]      # one strip per triangle
+    (tmp_path / "faces.ply").write_bytes(_ply_bytes(ico.vertices, f.tolist(), fmt, element="face"))
+    (tmp_path / "strips.ply").write_bytes(_ply_bytes(ico.vertices, [strips], fmt))
+    strips, faces = load_mesh(tmp_path / "strips.ply"), load_mesh(tmp_path / "faces.ply")
+    assert strips.n_faces == faces.n_faces == len(f)
+    assert strips.fingerprint() == faces.fingerprint()
+
+
+def test_face_less_ply_says_what_it_holds(tmp_path):
+    path = tmp_path / "edges.ply"
+    head = ("ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+            "element edge 2\nproperty int vertex1\nproperty int vertex2\nend_header\n")
+    path.write_text(head + "0 0 0\n1 0 0\n0 1 0\n0 1\n1 2\n")
+    with pytest.raises(MeshLoadError, match=r"3 points and no faces \(its header declares vertex 3, edge 2"):
+        load_mesh(path)
+    path.write_bytes(_ply_bytes(np.eye(3), [[]]))   # a tristrips element with an empty strip
+    with pytest.raises(MeshLoadError, match=r"3 points and no faces .*tristrips 1, with empty strips"):
+        load_mesh(path)

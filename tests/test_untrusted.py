@@ -445,3 +445,34 @@ def test_pixel_limit_is_refused_before_allocating():
         check_size(side, side)
     with pytest.raises(ValueError, match="over the limit"):
         FurRenderer(side, side)   # checked before any GL object exists
+
+
+# ------------------------------------------------------- PLY triangle strips
+_STRIP_HEAD = (b"ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+               b"property float z\nelement tristrips %d\nproperty list int int vertex_indices\nend_header\n")
+_STRIP_VERTS = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], "<f4").tobytes()
+
+
+def _strip_row(indices):
+    return np.int32(len(indices)).astype("<i4").tobytes() + np.asarray(indices, "<i4").tobytes()
+
+
+@pytest.mark.parametrize("name, content, words", [
+    # one strip of 100 indices is 98 triangles: refused while the list is read
+    ("long.ply", _STRIP_HEAD % 1 + _STRIP_VERTS + _strip_row([0, 1, 2] * 33 + [0]),
+     "has 98 faces, over the limit of 10"),
+    # a list that claims 2e9 indices is refused from its length, before it is read
+    ("liar-list.ply", _STRIP_HEAD % 1 + _STRIP_VERTS + np.int32(2_000_000_000).astype("<i4").tobytes(),
+     "has 1,999,999,998 faces, over the limit of 10"),
+    # a header that claims a billion strips ends at the end of the file
+    ("liar-rows.ply", _STRIP_HEAD % 10 ** 9 + _STRIP_VERTS + _strip_row([0, 1, 2]),
+     r"not a valid PLY file \(triangle strips: the file ends before its last element\)"),
+    ("cut.ply", _STRIP_HEAD % 1 + _STRIP_VERTS + _strip_row([0, 1, 2])[:-2],
+     r"not a valid PLY file \(triangle strips: the file ends before its last element\)"),
+])
+def test_ply_strips_are_read_within_the_limits(tmp_path, name, content, words):
+    path = tmp_path / name
+    path.write_bytes(content)
+    with pytest.raises(MeshLoadError, match=words) as info:
+        load_mesh(path, max_faces=10)
+    assert name in str(info.value) and "\n" not in str(info.value)

@@ -22,7 +22,7 @@ import warnings
 import numpy as np
 import trimesh
 
-from . import safety
+from . import ply, safety
 from .sources import BUILTIN_MESHES, check_mesh_file
 from .meshdata import MeshData
 from .primitives import utah_teapot, uv_sphere
@@ -289,6 +289,39 @@ def _parse_file(path, suffix):
                         process=False, force=None)
 
 
+def _ply_header(path):
+    """The PLY header of ``path``, or None when it does not parse (trimesh then reports)."""
+    with open(path, "rb") as f:
+        head = f.read(65536)
+    try:
+        return ply.parse_header(head)
+    except ValueError:
+        return None
+
+
+def _from_ply_strips(path, label, limit):
+    """MeshData of a PLY whose faces (some or all) are triangle strips, which trimesh skips."""
+    def check(n_triangles):
+        safety.check_counts(n_triangles, None, limit)
+
+    try:
+        positions, faces, uvs = ply.read_ply(path.read_bytes(), check)
+    except safety.MeshLimitError:
+        raise
+    except ValueError as exc:
+        raise _BadFile(f"not a valid PLY file (triangle strips: {_one_line(exc)})") from None
+    if uvs is not None and (not np.isfinite(uvs).all()
+                            or np.abs(uvs).max(initial=0.0) > safety.MAX_COORDINATE):
+        uvs = None
+    if len(faces) == 0:
+        raise MeshLoadError(f"{label}: holds {len(positions):,} points and no faces (its header declares "
+                            f"{ply.parse_header(path.read_bytes()[:65536]).describe()}, with empty strips)")
+    try:
+        return _build(positions, faces, uvs, path.stem or "mesh")
+    except ValueError as exc:
+        raise MeshLoadError(f"{label}: {_one_line(exc)}") from exc
+
+
 def _parse_error(fmt, exc):
     """One line for an exception raised while parsing a file of format ``fmt``."""
     if isinstance(exc, (safety.ReferenceRefused, FileNotFoundError)):
@@ -363,9 +396,16 @@ def load_mesh(source, *, max_faces=None):
     label = f"cannot read mesh '{path}'"
     suffix = path.suffix.lower()
     fmt = _FORMAT_NAMES[suffix]
+    header = None
     try:
         safety.check_counts(*safety.estimate_counts(path, suffix), limit)
+        if suffix == ".ply":
+            header = _ply_header(path)
+            if header is not None and header.count("tristrips") > 0:
+                return _from_ply_strips(path, label, limit)
         loaded = _parse_file(path, suffix)
+    except MeshLoadError:
+        raise
     except OSError as exc:
         if isinstance(exc, (safety.ReferenceRefused, FileNotFoundError)) or exc.filename is None:
             raise MeshLoadError(f"{label}: {_parse_error(fmt, exc)}") from exc
@@ -374,6 +414,11 @@ def load_mesh(source, *, max_faces=None):
         raise MeshLoadError(f"{label}: {_one_line(exc)}") from exc
     except Exception as exc:  # trimesh raises anything from any parser
         raise MeshLoadError(f"{label}: {_parse_error(fmt, exc)}") from exc
+    if header is not None and not isinstance(loaded, trimesh.Trimesh) and \
+            isinstance(getattr(loaded, "vertices", None), np.ndarray):   # a point cloud, a path
+        raise MeshLoadError(f"{label}: holds {len(loaded.vertices):,} points and no faces (its header "
+                            f"declares {header.describe()}: a point cloud, or a file truncated "
+                            "before its faces)")
     try:
         return _convert(loaded, path.stem or "mesh", limit, fmt)
     except ValueError as exc:
