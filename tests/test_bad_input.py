@@ -196,7 +196,7 @@ CASES = [
 ]
 
 # Mistakes the CLI once accepted or answered with a traceback (found by this
-# suite, now fixed): --msaa above GL_MAX_SAMPLES (8 on llvmpipe) ended in an
+# suite, now fixed): --msaa above GL_MAX_SAMPLES ended in an
 # OpenGL error from glRenderbufferStorageMultisample; --background was not
 # checked, so nan,0,0 rendered NaN pixels and 2,0,0 was accepted.
 CLI_DEFECTS = [

@@ -627,6 +627,21 @@ def test_fin_positions_keep_float64_far_from_the_origin():
     assert err < 1e-9 and err_mid < 1e-9, f"fin positions off by {err:.2e}, midpoints by {err_mid:.2e}"
 
 
+def test_fins_do_not_depend_on_where_the_mesh_sits():
+    """The fins of a moved sphere, centred, are the fins at the origin: same edges, same order."""
+    from furscene.geometry.fins import fin_geometry
+
+    s = uv_sphere(segments=24, rings=12)
+    far = MeshData(s.positions + 1e5, s.normals, s.tangents, s.uvs, s.faces)
+    near, moved = fin_geometry(s), fin_geometry(far)
+    for name in ("positions", "midpoint"):
+        err = np.abs((getattr(moved, name) - far.center) - (getattr(near, name) - s.center)).max()
+        assert err < 1e-9, f"{name}: off by {err:.3g}"
+    for name in ("normals", "tangents", "uvs", "fin", "faces"):
+        err = np.abs(getattr(moved, name).astype(float) - getattr(near, name)).max()
+        assert err < 1e-6, f"{name}: off by {err:.3g} (edges in another order?)"
+
+
 # ------------------------------------------------------------- PLY strips
 def _ply_bytes(positions, lists, fmt="ascii", element="tristrips", uvs=None):
     """A PLY file with float x y z (and s t) vertices and one list element, built with numpy."""

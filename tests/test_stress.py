@@ -622,7 +622,7 @@ def test_trap_sin_precision_at_large_frequency(gl, f, per_pixel):
 
 
 def test_trap_sin_precision_with_antialiasing(gl):
-    """With anti-aliasing on (the default), hairs far below a pixel converge to the shell's
+    """With anti-aliasing on (``aa=True``; off by default), hairs far below a pixel converge to the shell's
     mean coverage, so the float32 phase error at f = 1e6 does not show at all: each shell
     is uniform, and the plane renders the same at f = 1e4, 1e5 and 1e6."""
     images, shells = [], []
@@ -789,3 +789,45 @@ def test_trap_values_past_float32_are_refused(gl):
     with pytest.raises(ValueError):
         mesh = MeshData(s.positions * 1e39, s.normals, s.tangents, s.uvs, s.faces)
         render(gl, mesh, FurParams(layers=4))
+
+
+# ------------------------------------------------------- docs/LIMITS.md
+def _limits_script():
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "docs" / "limits.py"
+    spec = importlib.util.spec_from_file_location("furscene_docs_limits", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_limits_page_says_what_the_code_does():
+    """docs/LIMITS.md regenerated from the current code's limits and defaults is the page."""
+    limits = _limits_script()
+    diff = limits.check(limits.PAGE.read_text())
+    assert not diff, ("docs/LIMITS.md disagrees with the code (run python docs/limits.py):\n"
+                      + "\n".join(diff[:20]))
+
+
+def test_limits_page_measurements_still_hold():
+    """The page's measured lines, measured again (a fresh process: it makes its own GL context)."""
+    import json
+    import subprocess
+    import sys
+
+    limits = _limits_script()
+    page = limits.parse_measured(limits.PAGE.read_text())
+    p = subprocess.run([sys.executable, str(limits.PAGE.parent / "limits.py"), "--measure-json"],
+                       capture_output=True, text=True, timeout=300, check=False)
+    assert p.returncode == 0, p.stderr[-800:]
+    now = json.loads(p.stdout.strip().splitlines()[-1])
+    if now["renderer"] == page["renderer"]:
+        assert now["gl_max_samples"] == page["gl_max_samples"]
+        assert now["msaa_over_limit"] == page["msaa_over_limit"]
+    assert now["invariance_max_diff"].keys() == page["invariance_max_diff"].keys()
+    # one 8-bit step of slack: another GL may round an edge pixel differently
+    for key, value in now["invariance_max_diff"].items():
+        assert value <= page["invariance_max_diff"][key] + 1 / 255, (key, value)
+    assert now["time_big_max_diff"] <= page["time_big_max_diff"] + 1 / 255

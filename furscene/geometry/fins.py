@@ -51,9 +51,13 @@ def edge_adjacency(positions: np.ndarray, faces: np.ndarray) -> EdgeAdjacency:
     """
     positions = np.asarray(positions, float)
     faces = np.asarray(faces, np.int64)
-    # weld by exact position so UV seams are interior edges
-    _, weld = np.unique(positions, axis=0, return_inverse=True)
-    weld = weld.ravel()
+    # weld by exact position so UV seams are interior edges; each vertex is
+    # named by the smallest index at its position, so the edges' order (the
+    # fins' draw order) and their representative corners depend on indices
+    # only, not on where the mesh sits: a sorted-position id would change
+    # with a translation, and blended fins drawn in another order differ
+    _, lowest, weld = np.unique(positions, axis=0, return_index=True, return_inverse=True)
+    weld = lowest[weld.ravel()]
     wf = weld[faces]
     corner_pairs = np.stack([wf[:, [0, 1]], wf[:, [1, 2]], wf[:, [2, 0]]], axis=1).reshape(-1, 2)
     orig_pairs = np.stack([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]], axis=1).reshape(-1, 2)
