@@ -657,9 +657,10 @@ def _ply_bytes(positions, lists, fmt="ascii", element="tristrips", uvs=None):
         body = "".join(" ".join(f"{v:.9g}" for v in row) + "\n" for row in verts)
         body += "".join(f"{len(row)} " + " ".join(str(int(i)) for i in row) + "\n" for row in lists)
         return head.encode() + body.encode()
-    body = verts.astype("<f4").tobytes()
+    order = "<" if fmt == "binary_little_endian" else ">"
+    body = verts.astype(order + "f4").tobytes()
     for row in lists:
-        body += np.int32(len(row)).astype("<i4").tobytes() + np.asarray(row, "<i4").tobytes()
+        body += np.int32(len(row)).astype(order + "i4").tobytes() + np.asarray(row, order + "i4").tobytes()
     return head.encode() + body
 
 
@@ -683,7 +684,7 @@ def test_strip_triangles_alternate_winding_and_restart():
     assert strip_triangles([]).shape == (0, 3)
 
 
-@pytest.mark.parametrize("fmt", ["ascii", "binary_little_endian"])
+@pytest.mark.parametrize("fmt", ["ascii", "binary_little_endian", "binary_big_endian"])
 @pytest.mark.parametrize("rows", ["one", "per-strip"])
 def test_ply_with_triangle_strips_loads(tmp_path, fmt, rows):
     """A grid stored as tristrips loads with every quad's two triangles, all facing +z."""
