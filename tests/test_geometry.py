@@ -660,7 +660,7 @@ def _ply_bytes(positions, lists, fmt="ascii", element="tristrips", uvs=None):
     order = "<" if fmt == "binary_little_endian" else ">"
     body = verts.astype(order + "f4").tobytes()
     for row in lists:
-        body += np.int32(len(row)).astype(order + "i4").tobytes() + np.asarray(row, order + "i4").tobytes()
+        body += np.array([len(row), *row], order + "i4").tobytes()
     return head.encode() + body
 
 

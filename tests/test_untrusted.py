@@ -454,7 +454,7 @@ _STRIP_VERTS = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], "<f4").tobytes()
 
 
 def _strip_row(indices):
-    return np.int32(len(indices)).astype("<i4").tobytes() + np.asarray(indices, "<i4").tobytes()
+    return np.array([len(indices), *indices], "<i4").tobytes()
 
 
 @pytest.mark.parametrize("name, content, words", [
@@ -462,7 +462,7 @@ def _strip_row(indices):
     ("long.ply", _STRIP_HEAD % 1 + _STRIP_VERTS + _strip_row([0, 1, 2] * 33 + [0]),
      "has 98 faces, over the limit of 10"),
     # a list that claims 2e9 indices is refused from its length, before it is read
-    ("liar-list.ply", _STRIP_HEAD % 1 + _STRIP_VERTS + np.int32(2_000_000_000).astype("<i4").tobytes(),
+    ("liar-list.ply", _STRIP_HEAD % 1 + _STRIP_VERTS + np.array([2_000_000_000], "<i4").tobytes(),
      "has 1,999,999,998 faces, over the limit of 10"),
     # a header that claims a billion strips ends at the end of the file
     ("liar-rows.ply", _STRIP_HEAD % 10 ** 9 + _STRIP_VERTS + _strip_row([0, 1, 2]),
