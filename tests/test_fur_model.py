@@ -1,0 +1,258 @@
+"""The fur model has one source: GLSL and numpy agree on the same inputs, and the shared constants are one number.
+
+The GLSL side runs through probe shaders (tests/glsl/) that include the real
+chunks from shaders/ and hand their results back by transform feedback.
+"""
+from __future__ import annotations
+
+import math
+import re
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from furscene.fur import constants, furmath, strand
+from furscene.fur.lights import SceneLights
+from furscene.fur.params import FurParams
+from furscene.fur.shading import fur_shade
+from furscene.io.imageio import DEFAULT_GAMMA
+from furscene.io.resources import shader_dir
+from furscene.render import variant
+from furscene.render.glsl import assemble
+
+PROBES = Path(__file__).parent / "glsl"
+EPS32 = float(np.finfo(np.float32).eps)
+
+
+def _probe_program(tmp_path, vertex: str, defines: dict, outputs):
+    """A FurProgram from a probe vertex shader and the real chunks, with transform feedback."""
+    from furscene.render._pyrender import FurProgram
+
+    for f in list(shader_dir().glob("*.glsl")) + list(PROBES.iterdir()):
+        shutil.copy(f, tmp_path / f.name)
+    program = FurProgram(assemble(vertex, defines, tmp_path), assemble("fur_probe.frag", defines, tmp_path),
+                         defines)
+    program.transform_feedback = tuple(outputs)
+    program._add_to_context()
+    return program
+
+
+def _feedback(program, attributes, out_components: int) -> np.ndarray:
+    """Run the probe once per row of the attributes ({location: (n, k) array}); its output, (n, out_components)."""
+    from OpenGL import GL
+
+    n = len(next(iter(attributes.values())))
+    vao = GL.glGenVertexArrays(1)
+    GL.glBindVertexArray(vao)
+    vbos = list(np.atleast_1d(GL.glGenBuffers(len(attributes) + 1)))
+    # a draw needs a complete framebuffer, even with nothing rasterised
+    rbo = GL.glGenRenderbuffers(1)
+    GL.glBindRenderbuffer(GL.GL_RENDERBUFFER, rbo)
+    GL.glRenderbufferStorage(GL.GL_RENDERBUFFER, GL.GL_RGBA8, 1, 1)
+    fbo = GL.glGenFramebuffers(1)
+    GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, fbo)
+    GL.glFramebufferRenderbuffer(GL.GL_FRAMEBUFFER, GL.GL_COLOR_ATTACHMENT0, GL.GL_RENDERBUFFER, rbo)
+    try:
+        for vbo, (loc, data) in zip(vbos, attributes.items()):
+            data = np.ascontiguousarray(data, np.float32)
+            GL.glBindBuffer(GL.GL_ARRAY_BUFFER, vbo)
+            GL.glBufferData(GL.GL_ARRAY_BUFFER, data.nbytes, data, GL.GL_STATIC_DRAW)
+            GL.glEnableVertexAttribArray(loc)
+            GL.glVertexAttribPointer(loc, data.shape[1], GL.GL_FLOAT, GL.GL_FALSE, 0, None)
+        nbytes = n * out_components * 4
+        GL.glBindBuffer(GL.GL_TRANSFORM_FEEDBACK_BUFFER, vbos[-1])
+        GL.glBufferData(GL.GL_TRANSFORM_FEEDBACK_BUFFER, nbytes, None, GL.GL_STATIC_READ)
+        GL.glBindBufferBase(GL.GL_TRANSFORM_FEEDBACK_BUFFER, 0, vbos[-1])
+        program._bind()
+        GL.glEnable(GL.GL_RASTERIZER_DISCARD)
+        GL.glBeginTransformFeedback(GL.GL_POINTS)
+        GL.glDrawArrays(GL.GL_POINTS, 0, n)
+        GL.glEndTransformFeedback()
+        GL.glDisable(GL.GL_RASTERIZER_DISCARD)
+        out = np.empty(n * out_components, np.float32)
+        ptr = GL.glMapBufferRange(GL.GL_TRANSFORM_FEEDBACK_BUFFER, 0, nbytes, GL.GL_MAP_READ_BIT)
+        GL.ctypes.memmove(out.ctypes.data, ptr, nbytes)
+        GL.glUnmapBuffer(GL.GL_TRANSFORM_FEEDBACK_BUFFER)
+        GL.glBindBufferBase(GL.GL_TRANSFORM_FEEDBACK_BUFFER, 0, 0)
+        GL.glUseProgram(0)
+        return out.reshape(n, out_components).astype(float)
+    finally:
+        GL.glBindVertexArray(0)
+        GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, 0)
+        GL.glDeleteFramebuffers(1, [fbo])
+        GL.glDeleteRenderbuffers(1, [rbo])
+        GL.glDeleteBuffers(len(vbos), vbos)
+        GL.glDeleteVertexArrays(1, [vao])
+        program.delete()
+
+
+# ------------------------------------------------------------ the strand's bend
+def test_strand_bend_glsl_matches_numpy(gl, tmp_path):
+    # tip angles around the series' threshold, small, moderate and saturated
+    thetas = np.array([0.0, 1e-6, 0.5 * constants.THETA_SERIES, 0.999 * constants.THETA_SERIES,
+                       constants.THETA_SERIES, 1.001 * constants.THETA_SERIES, 1e-3, 0.05, 0.3, 0.8,
+                       1.2, constants.THETA_MAX])
+    hs = np.linspace(0.0, 1.0, 31)
+    T, H = (a.ravel() for a in np.meshgrid(thetas, hs, indexing="ij"))
+    # the GPU sees float32 inputs: the numpy side takes the same rounded values
+    T, H = T.astype(np.float32).astype(float), H.astype(np.float32).astype(float)
+    S = np.sin(T * H).astype(np.float32).astype(float)
+    OMC = (2.0 * np.sin(0.5 * T * H) ** 2).astype(np.float32).astype(float)
+    program = _probe_program(tmp_path, "fur_probe_strand.vert", variant.constant_defines(), ["v_out"])
+    got = _feedback(program, {0: np.stack([T, H, S, OMC], axis=1)}, 4)
+
+    want_n, want_w = strand.bend_offsets(T, H)
+    small = T < constants.THETA_SERIES
+    safe = np.where(small, 1.0, T)
+    sc_n, sc_w = np.where(small, H, S / safe), np.where(small, 0.5 * T * H * H, OMC / safe)
+    want = np.stack([want_n, want_w, sc_n, sc_w], axis=1)
+    # float32 precision: a few ulps of the value (sin and the division each round once;
+    # llvmpipe's sin is within about 2 ulps), and an absolute floor of 1 ulp of 1 for zeros
+    tol = 8.0 * EPS32 * np.abs(want) + EPS32
+    bad = np.abs(got - want) > tol
+    assert not bad.any(), (f"{int(bad.sum())} of {bad.size} differ, worst at theta={T[bad.any(1)][0]:.6g}, "
+                           f"h={H[bad.any(1)][0]:.4g}: got {got[bad.any(1)][0]}, numpy {want[bad.any(1)][0]}")
+    # the bend is really exercised: sideways offsets up to that of the saturated angle
+    assert want_w.max() > 0.5
+
+
+def test_strand_offset_is_bend_offsets_along_normal_and_wind():
+    rng = np.random.default_rng(3)
+    n = rng.normal(size=(50, 3))
+    n /= np.linalg.norm(n, axis=1, keepdims=True)
+    p0 = n * 1.0
+    wind = {"center": np.zeros(3), "radius": 1.0, "direction": np.array([1.0, 0.0, 0.0]), "strength": 1.5,
+            "phase": 0.7, "wavenumber": 2.0}
+    w, theta = strand.strand_bend(p0, n, wind)
+    assert np.all((theta >= 0.0) & (theta < constants.THETA_MAX))
+    along_n, along_w = strand.bend_offsets(theta, 0.6)
+    off = furmath.strand_offset(p0, n, 0.6, 0.2, wind)
+    np.testing.assert_allclose(off, 0.2 * (along_n[:, None] * n + along_w[:, None] * w), rtol=0, atol=1e-15)
+    # the arc keeps its length: |offset| is the chord of an arc 0.6 L
+    chord = np.where(theta > 1e-9, 2.0 * np.sin(0.5 * theta * 0.6) / np.maximum(theta, 1e-300), 0.6)
+    np.testing.assert_allclose(np.linalg.norm(off, axis=1), 0.2 * chord, rtol=1e-12)
+
+
+# ------------------------------------------------------------ lighting
+def _lights() -> SceneLights:
+    """A directional light, a point light and a spot, as scene_lights gives them."""
+    ci, co = math.cos(0.3), math.cos(0.6)
+    scale = 1.0 / max(0.001, ci - co)
+    axis = np.array([0.2, -1.0, -0.3]) / np.linalg.norm([0.2, -1.0, -0.3])
+    return SceneLights(
+        vec=np.array([[0.3, 0.8, 0.52, 0.0], [1.5, 2.0, 2.5, 1.0], [-0.4, 3.0, 1.0, 1.0]]),
+        radiance=np.array([[3.0, 2.8, 2.5], [20.0, 12.0, 8.0], [30.0, 30.0, 40.0]]),
+        spot=np.array([[0.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0], [*axis, scale]]),
+        offset=np.array([1.0, 1.0, -co * scale]))
+
+
+def _set_lighting(program, lights: SceneLights, material: FurParams, ambient_light, cam_pos) -> None:
+    """The uniforms of fur_lighting_pars_fragment.glsl, as the renderer sets them."""
+    program._bind()
+    for i in range(lights.count):
+        program.set_uniform(f"u_light_vec[{i}]", lights.vec[i])
+        program.set_uniform(f"u_light_radiance[{i}]", lights.radiance[i])
+        program.set_uniform(f"u_light_spot[{i}]", lights.spot[i])
+        program.set_uniform(f"u_light_spot_offset[{i}]", float(lights.offset[i]))
+    program.set_uniform("u_ambient_light", ambient_light)
+    program.set_uniform("u_cam_pos", cam_pos)
+    for name in ("base_color", "tip_color", "ambient", "diffuse", "specular", "shininess", "shadow"):
+        program.set_uniform(f"u_{name}", getattr(material, name))
+
+
+@pytest.mark.parametrize("shininess", [1.0, 40.0])
+def test_lighting_glsl_matches_numpy(gl, tmp_path, shininess):
+    rng = np.random.default_rng(11)
+    count = 4000
+    n = rng.normal(size=(count, 3))
+    n /= np.linalg.norm(n, axis=1, keepdims=True)
+    pos = rng.uniform(-1.0, 1.0, size=(count, 3))
+    h = rng.uniform(0.0, 1.0, count)
+    lean = np.where(rng.random(count) < 0.5, 0.0, rng.uniform(0.0, 0.3, count))
+    n, pos, h, lean = (a.astype(np.float32).astype(float) for a in (n, pos, h, lean))
+    material = FurParams(base_color=(0.1, 0.05, 0.02), tip_color=(0.9, 0.7, 0.4), ambient=0.1, diffuse=0.9,
+                         specular=0.4, shininess=shininess, shadow=0.6)
+    lights, ambient, cam = _lights(), np.array([0.05, 0.04, 0.03]), np.array([0.3, 0.5, 4.0])
+    program = _probe_program(tmp_path, "fur_probe_shade.vert",
+                             {**variant.constant_defines(), "FUR_N_LIGHTS": lights.count}, ["v_out"])
+    _set_lighting(program, lights, material, ambient, cam)
+    got = _feedback(program, {0: n, 1: pos, 2: np.stack([h, lean], axis=1)}, 3)
+    want = fur_shade(n, pos, h, lean, material=material, lights=lights, ambient_light=ambient, cam_pos=cam)
+    assert np.isfinite(got).all()
+    # float32 through ~40 operations, and pow(x, s) multiplies x's relative
+    # rounding by s (40 ulps at s = 40): 64 ulps of the value, and a floor of
+    # 64 ulps of the brightest channel for the sums that cancel to ~0
+    tol = 64.0 * EPS32 * (np.abs(want) + np.abs(want).max())
+    bad = np.abs(got - want) > tol
+    i = int(np.argmax(np.abs(got - want).max(axis=1)))
+    assert not bad.any(), (f"{int(bad.any(1).sum())} of {count} samples differ; worst: got {got[i]}, "
+                           f"numpy {want[i]} (n={n[i]}, h={h[i]:.3f}, lean_var={lean[i]:.3f})")
+    # the samples cover what the shading does: lit and unlit, highlights, the spot's cone
+    assert (want.max(axis=1) > 5.0 * want.min(axis=1)).any() and (got.max() > 0.5)
+
+
+# ------------------------------------------------------------ shared constants
+def _fur_sources():
+    """Every fur stage with the defines its program is built with."""
+    p = FurParams()
+    fur = variant.shader_defines(p, "uv", skin=False)
+    yield variant.VERTEX_SHADER, fur
+    yield variant.FRAGMENT_SHADER, fur
+    yield variant.MARCH_FRAGMENT_SHADER, fur
+    yield variant.FIN_VERTEX_SHADER, variant.shader_defines(p, "uv", skin=False, fin=True)
+    yield variant.POLYGON_FRAGMENT_SHADER, variant.polygon_defines(1)
+
+
+_DEFINE = re.compile(r"^#define (\w+) (\S+)$", re.MULTILINE)
+
+
+def test_shader_constants_are_the_python_values():
+    used = set()
+    for stage, defines in _fur_sources():
+        text = assemble(stage, defines).text
+        emitted = dict(_DEFINE.findall(text))
+        for name, value in constants.SHADER_CONSTANTS.items():
+            assert name in emitted, f"{stage}: no #define {name}"
+            # the literal as GLSL reads it (float32) is the Python value rounded to float32
+            assert np.float32(float(emitted[name])) == np.float32(value), (stage, name, emitted[name], value)
+            if re.search(rf"\b{name}\b", text.split("#line 2 0", 1)[1]):
+                used.add(name)
+    assert used == set(constants.SHADER_CONSTANTS), f"defined but used by no shader: {set(constants.SHADER_CONSTANTS) - used}"
+    assert constants.DISPLAY_GAMMA == DEFAULT_GAMMA            # the file codec's encoding is the shaders'
+    assert constants.THETA_MAX < math.pi / 2                    # a strand never bends into the skin
+
+
+# the literals a constant replaced: none may come back into shader code
+# (1e-4 and 1e-6 also serve other purposes in the shaders, so they are not scanned)
+_NUM = r"(?<![\w.\-])"
+_LITERALS = {"FUR_PI": _NUM + r"3\.14159", "FUR_THETA_MAX": _NUM + r"1\.40*\b", "FUR_DISPLAY_GAMMA": _NUM + r"2\.20*\b",
+             "FUR_REPORT_LAYERS": _NUM + r"30(\.0*)?\b", "FUR_NORMALIZE_MIN_LEN2": _NUM + r"1e-24\b"}
+
+
+def test_shader_code_has_no_copy_of_a_constant():
+    assert set(_LITERALS) <= set(constants.SHADER_CONSTANTS)
+    for f in sorted(shader_dir().iterdir()):
+        code = re.sub(r"//[^\n]*", "", f.read_text())
+        for name, literal in _LITERALS.items():
+            m = re.search(literal, code)
+            assert m is None, f"{f.name}: literal {m.group(0)!r} in code; use {name} (furscene/fur/constants.py)"
+
+
+def test_missing_constants_fail_with_a_clear_message(gl):
+    from furscene.render._pyrender import ShaderCompileError
+
+    with pytest.raises(ShaderCompileError, match="fur constants missing"):
+        gl.program_cache.get_fur_program(variant.VERTEX_SHADER, variant.FRAGMENT_SHADER, {"FUR_N_LIGHTS": 1})
+
+
+def test_every_program_takes_its_defines_from_variant():
+    # post and polygon defines come from the one module too
+    assert variant.post_defines(2, True, False, 32) == {"POST_MAX_TAPS": 32, "POST_PASS": 2, "POST_EDGES": 1,
+                                                        "POST_LINEAR": 0}
+    with pytest.raises(ValueError, match="post stage must be 1 or 2"):
+        variant.post_defines(3, False, False, 32)
+    assert variant.polygon_defines(20)["FUR_N_LIGHTS"] == 8
+    src = "\n".join(p.read_text() for p in (Path(variant.__file__).parent).glob("*.py") if p.name != "variant.py")
+    assert '"POST_PASS"' not in src and '{"FUR_N_LIGHTS"' not in src
