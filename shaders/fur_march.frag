@@ -7,8 +7,7 @@
 // One noise fetch per sample and one lighting evaluation per fragment
 // (with the composite's weighted mean height, depth and normal, and the
 // lean of the hair that shows most), no per-layer geometry, rasterisation
-// or blending. Shading every sample instead (measured, sphere 640x480) cost
-// +50 % for a volume-mode FLIP 0.043 against 0.045 at 64 layers.
+// or blending (shading every sample costs more for little gain: docs/NOTES.md).
 //
 // Model: over the ray's path the surface is locally a sphere of the base's
 // mean curvature (a plane where it is flat or hollow): the ray crosses each
@@ -185,7 +184,7 @@ void main()
   #ifdef FUR_NOISE
         // the jitter where the ray crosses this height, fetched per sample:
         // it changes within a hair period, so a linearisation about the
-        // entry point (tried) raised the error above 30 blended shells'
+        // entry point is not accurate enough (docs/NOTES.md)
         st = noise_jitter_uv(st, f, f_s);
   #endif
         FurValue fv = fur_value_uv(st, f_s);

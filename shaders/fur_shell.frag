@@ -125,8 +125,7 @@ void main()
 #ifdef FUR_FIN
     // the fin's lower part fades in: the skin and the dense lower shells
     // already cover it, and an opaque, shadowed base draws a dark line along
-    // the outline (measured: smoothstep(0, 0.25) gave the sphere FLIP 0.099,
-    // (0.3, 0.8) 0.088 against 0.092 with no fins; teapot 0.049 -> 0.038)
+    // the outline (the fade's edges were chosen by measurement: docs/NOTES.md)
     alpha *= v_fade * smoothstep(0.3, 0.8, v_h);
 #endif
 

@@ -104,9 +104,8 @@ class FurParams:
     """Fins fade out as |edge normal . view| grows to this value."""
     aa: bool = False
     """Analytic anti-aliasing: sub-pixel hairs converge to the averaged fur instead of aliasing.
-    Off by default: at 640x480 with the default frequency (hairs ~6 px) it measured slightly more
-    whole-image error on the teapot and the bunny; with hairs below a pixel (high frequency, small
-    or distant objects) it cuts RMSE about 3x and removes the flicker."""
+    Off by default: it pays off where hairs shrink below a pixel (high frequency, small or
+    distant objects), not at the default hair size (measurements: docs/NOTES.md)."""
     lod_error: float = 0.0
     """Level of detail: when > 0, each frame draws the fewest layers (up to ``layers``) whose
     error, predicted from the benchmark's curves for the object's size on screen, stays under
