@@ -47,7 +47,8 @@ import numpy as np
 from ..fur import furmath
 from ..io.imageio import display_from_linear, linear_from_display
 from ..fur.constants import DISPLAY_GAMMA, REPORT_LAYERS
-from ..fur.lights import SceneLights, scene_lights
+from ..fur.lights import SceneLights
+from ..render.lights import scene_lights
 from ..fur.noise import noise_texture
 from ..fur.shading import fur_shade, safe_normalize
 from ..fur.strand import bend_offsets, strand_bend
