@@ -65,7 +65,7 @@ def _feedback(program, attributes, out_components: int) -> np.ndarray:
         GL.glBindBuffer(GL.GL_TRANSFORM_FEEDBACK_BUFFER, vbos[-1])
         GL.glBufferData(GL.GL_TRANSFORM_FEEDBACK_BUFFER, nbytes, None, GL.GL_STATIC_READ)
         GL.glBindBufferBase(GL.GL_TRANSFORM_FEEDBACK_BUFFER, 0, vbos[-1])
-        program._bind()
+        program.bind()
         GL.glEnable(GL.GL_RASTERIZER_DISCARD)
         GL.glBeginTransformFeedback(GL.GL_POINTS)
         GL.glDrawArrays(GL.GL_POINTS, 0, n)
@@ -150,7 +150,7 @@ def _lights() -> SceneLights:
 
 def _set_lighting(program, lights: SceneLights, material: FurParams, ambient_light, cam_pos) -> None:
     """The uniforms of fur_lighting_pars_fragment.glsl, as the renderer sets them."""
-    program._bind()
+    program.bind()
     for i in range(lights.count):
         program.set_uniform(f"u_light_vec[{i}]", lights.vec[i])
         program.set_uniform(f"u_light_radiance[{i}]", lights.radiance[i])
