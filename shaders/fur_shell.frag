@@ -117,7 +117,7 @@ void main()
     // path is (L/N) / |n.v| (bounded at grazing angles)
     {
         vec3 vdir = safe_normalize(u_cam_pos - v_world_pos, n);
-        float cv = max(abs(dot(vdir, n)), 0.05);
+        float cv = max(abs(dot(vdir, n)), FUR_VOLUME_MIN_COS);
         alpha = 1.0 - exp2(log2(max(1.0 - alpha, 1e-6)) * (float(FUR_REPORT_LAYERS) / float(u_layers)) / cv);
     }
 #endif

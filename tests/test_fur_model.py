@@ -228,7 +228,8 @@ def test_shader_constants_are_the_python_values():
 # (1e-4 and 1e-6 also serve other purposes in the shaders, so they are not scanned)
 _NUM = r"(?<![\w.\-])"
 _LITERALS = {"FUR_PI": _NUM + r"3\.14159", "FUR_THETA_MAX": _NUM + r"1\.40*\b", "FUR_DISPLAY_GAMMA": _NUM + r"2\.20*\b",
-             "FUR_REPORT_LAYERS": _NUM + r"30(\.0*)?\b", "FUR_NORMALIZE_MIN_LEN2": _NUM + r"1e-24\b"}
+             "FUR_REPORT_LAYERS": _NUM + r"30(\.0*)?\b", "FUR_NORMALIZE_MIN_LEN2": _NUM + r"1e-24\b",
+             "FUR_VOLUME_MIN_COS": _NUM + r"0\.050*\b"}
 
 
 def test_shader_code_has_no_copy_of_a_constant():

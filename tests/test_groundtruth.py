@@ -221,6 +221,24 @@ def test_opacity_corrected_shells_converge_to_volume(fine_sphere):
     assert err(128, False) > 2.0 * corrected[2]
 
 
+def test_opacity_correction_bounds_grazing_paths_as_the_shader_does():
+    # shell.frag floors |n.v| at FUR_VOLUME_MIN_COS; the ground truth's
+    # corrected shells must be those shells, also at grazing angles
+    from types import SimpleNamespace
+
+    from furscene.eval.groundtruth import _corrected
+    from furscene.fur.constants import REPORT_LAYERS, VOLUME_MIN_COS
+
+    N, a = 16, np.array([0.02, 0.02])
+    su = SimpleNamespace(cam_pos=np.array([0.0, 0.0, 100.0]), length=0.2)
+    n_w = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
+    pos = np.array([[0.2, 0.0, 0.0], [0.0, 0.0, 0.2]])   # |n.v| = 0.002 (grazing) and 1 (head-on)
+    got = _corrected(su, a, n_w, pos, N)
+    grazing = volume_alpha(0.02, (0.2 / N) / VOLUME_MIN_COS, 0.2 / REPORT_LAYERS)
+    np.testing.assert_allclose(got, [grazing, volume_alpha(0.02, 0.2 / N, 0.2 / REPORT_LAYERS)], rtol=1e-12)
+    assert got[0] < 0.6     # bounded (0.53): the unbounded path at |n.v| = 0.002 is opaque (1 - 6e-9)
+
+
 def test_supersampling_is_seeded_and_averages(fine_sphere):
     w, h = 32, 24
     scene, node = default_scene(fine_sphere, fur(wind=False), w, h)

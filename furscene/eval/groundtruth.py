@@ -46,7 +46,7 @@ import numpy as np
 
 from ..fur import furmath
 from ..io.imageio import display_from_linear, linear_from_display
-from ..fur.constants import DISPLAY_GAMMA, REPORT_LAYERS
+from ..fur.constants import DISPLAY_GAMMA, REPORT_LAYERS, VOLUME_MIN_COS
 from ..fur.lights import SceneLights
 from ..render.lights import scene_lights
 from ..fur.noise import noise_texture
@@ -62,7 +62,6 @@ _SAMPLES_PER_CHUNK = 1 << 18   # ray samples per vectorised chunk (bounds memory
 _REFINE_ITERATIONS = 6     # Illinois steps per shell crossing: from 64 brackets a ray, exact to 1e-7
 _RESIDUAL_TOL = 1e-4       # of L: a strand solved worse than this is unsolved
 _MAX_UNSOLVED = 1e-3       # fraction of fur samples allowed unsolved before the render fails
-_MIN_COS = 1e-3            # |n.v| floor of the opacity-corrected shells' spacing (L/N)/|n.v|
 _BLOCK_STEPS = 32          # volume steps marched per block before opaque rays are dropped
 _OPAQUE_EPS = 1e-7         # transmittance below which a ray is opaque
 _WEIGHT_EPS = 1e-9         # a sample weighing less than this cannot change a float32 pixel
@@ -415,10 +414,11 @@ def _corrected(su: _Setup, a: np.ndarray, n_w: np.ndarray, pos: np.ndarray, N: i
 
     Neighbouring shells lie ``L / N`` apart along the base normal n0, so a
     ray crosses ``ds = (L / N) / |n0 . v|`` of fur between them (``|n0 . v|``
-    floored at ``_MIN_COS``); the alpha becomes ``volume_alpha(a, ds, L / 30)``.
+    floored at ``VOLUME_MIN_COS``, as in the shader); the alpha becomes
+    ``volume_alpha(a, ds, L / 30)``.
     """
     v = _unit(su.cam_pos - pos, n_w)
-    cos = np.maximum(np.abs(_dot(n_w, v)), _MIN_COS)
+    cos = np.maximum(np.abs(_dot(n_w, v)), VOLUME_MIN_COS)
     return volume_alpha(a, (su.length / N) / cos, su.length / REPORT_LAYERS)
 
 
@@ -605,8 +605,8 @@ def render_sphere_reference(scene, fur_node, width: int, height: int, time: floa
     opacity_correction : bool
         ``mode='report'`` only: give each shell the alpha
         ``volume_alpha(a, (L/N) / |n0 . v|, L/30)`` (n0 the base normal, v
-        towards the camera, ``|n0 . v|`` floored at 1e-3), the shells that
-        converge to ``mode='volume'`` as N grows.
+        towards the camera, ``|n0 . v|`` floored at 0.05 as in the shader),
+        the shells that converge to ``mode='volume'`` as N grows.
 
     Returns
     -------

@@ -12,7 +12,7 @@ from typing import Dict, Union
 from ..io.imageio import DEFAULT_GAMMA
 
 __all__ = ["PI", "THETA_MAX", "THETA_SERIES", "WIND_MIN_TANGENTIAL", "SMOOTHSTEP_HARD_EPS",
-           "NORMALIZE_MIN_LEN2", "REPORT_LAYERS", "DISPLAY_GAMMA", "SHADER_CONSTANTS"]
+           "NORMALIZE_MIN_LEN2", "VOLUME_MIN_COS", "REPORT_LAYERS", "DISPLAY_GAMMA", "SHADER_CONSTANTS"]
 
 PI = math.pi
 """pi (GLSL has no built-in)."""
@@ -32,6 +32,9 @@ SMOOTHSTEP_HARD_EPS = 1e-6
 NORMALIZE_MIN_LEN2 = 1e-24
 """safe_normalize: a squared length at or below this takes the fallback."""
 
+VOLUME_MIN_COS = 0.05
+"""Floor of |n.v| in an opacity-corrected shell's path (L/N) / |n.v|: grazing rays stay bounded."""
+
 REPORT_LAYERS = 30
 """The report's layer count: its spacing L / 30 is the opacity correction's reference slab."""
 
@@ -46,6 +49,7 @@ SHADER_CONSTANTS: Dict[str, Union[int, float]] = {
     "FUR_SMOOTHSTEP_HARD_EPS": SMOOTHSTEP_HARD_EPS,
     "FUR_NORMALIZE_MIN_LEN2": NORMALIZE_MIN_LEN2,
     "FUR_REPORT_LAYERS": REPORT_LAYERS,
+    "FUR_VOLUME_MIN_COS": VOLUME_MIN_COS,
     "FUR_DISPLAY_GAMMA": DISPLAY_GAMMA,
 }
 """GLSL name -> value of every constant the shaders take from here."""
