@@ -13,9 +13,9 @@
 //   POST_EDGES     0: mode 'full'. 1: mode 'edges': pass 1 also dilates the
 //                  edge mark along its axis (second output), pass 2
 //                  finishes the mask and adds the blurred fur under the
-//                  sharp one beyond the outline (fringe(), furscene/post.py)
+//                  sharp one beyond the outline (fringe(), furscene/render/post.py)
 //
-// Weights come from the CPU (furscene.post.gaussian_weights), normalised
+// Weights come from the CPU (furscene.render.post.gaussian_weights), normalised
 // over the 2 u_taps + 1 taps. Each tap is its own texelFetch, not the
 // bilinear two-taps-per-fetch trick: a NaN texel must be seen alone to be
 // left out.

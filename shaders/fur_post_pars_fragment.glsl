@@ -22,7 +22,7 @@ vec4 post_sanitize(vec4 c)
     return post_finite(c) ? c : vec4(0.0);
 }
 
-// Display encoding <-> linear light, as furscene.imageio: max(c, 0)^gamma
+// Display encoding <-> linear light, as furscene.io.imageio: max(c, 0)^gamma
 // on RGB, alpha passed through (max() first keeps pow() defined).
 vec4 post_linear(vec4 c, float gamma)
 {

@@ -219,7 +219,8 @@ def test_shader_constants_are_the_python_values():
             assert np.float32(float(emitted[name])) == np.float32(value), (stage, name, emitted[name], value)
             if re.search(rf"\b{name}\b", text.split("#line 2 0", 1)[1]):
                 used.add(name)
-    assert used == set(constants.SHADER_CONSTANTS), f"defined but used by no shader: {set(constants.SHADER_CONSTANTS) - used}"
+    unused = set(constants.SHADER_CONSTANTS) - used
+    assert not unused, f"defined but used by no shader: {unused}"
     assert constants.DISPLAY_GAMMA == DEFAULT_GAMMA            # the file codec's encoding is the shaders'
     assert constants.THETA_MAX < math.pi / 2                    # a strand never bends into the skin
 

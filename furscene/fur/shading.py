@@ -43,7 +43,7 @@ def fur_shade(n, pos, h, lean_var, *, material, lights: SceneLights, ambient_lig
     material : FurParams
         ``base_color, tip_color, ambient, diffuse, specular, shininess, shadow``.
     lights : SceneLights
-        As :func:`furscene.fur.lights.scene_lights` gives them (the shader's ``u_light_*``).
+        As :func:`furscene.render.lights.scene_lights` gives them (the shader's ``u_light_*``).
     ambient_light, cam_pos : (3,) float
         The scene's ambient light and the camera position (world).
     """

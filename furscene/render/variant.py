@@ -3,7 +3,7 @@
 A define exists only where code changes (a feature on or off, a mode), plus
 the model's fixed constants (:mod:`furscene.fur.constants`, emitted here so
 GLSL and numpy share one number); all continuous values are uniforms
-(:mod:`furscene.render.renderer` sets them). This module builds every
+(the render passes set them). This module builds every
 program's defines (fur, polygon, post), so the program cache key, the
 compiled code and the tests agree on what a switch removes.
 """
@@ -15,8 +15,9 @@ from ..fur.constants import SHADER_CONSTANTS
 from ..fur.lights import MAX_LIGHTS  # most scene lights the fur shades with (the first by name)
 from ..fur.params import FurParams
 
-__all__ = ["shader_defines", "constant_defines", "polygon_defines", "post_defines", "VERTEX_SHADER", "FIN_VERTEX_SHADER", "FRAGMENT_SHADER", "MAX_LIGHTS",
-           "POLYGON_VERTEX_SHADER", "POLYGON_FRAGMENT_SHADER", "MARCH_FRAGMENT_SHADER"]
+__all__ = ["shader_defines", "constant_defines", "polygon_defines", "post_defines", "VERTEX_SHADER",
+           "FIN_VERTEX_SHADER", "FRAGMENT_SHADER", "MAX_LIGHTS", "POLYGON_VERTEX_SHADER",
+           "POLYGON_FRAGMENT_SHADER", "MARCH_FRAGMENT_SHADER"]
 
 
 VERTEX_SHADER = "fur_shell.vert"
