@@ -40,6 +40,7 @@ out vec2 v_uv;
 out vec3 v_obj_pos;
 out float v_h;
 out float v_fade;
+out vec4 v_bend;              // the strand's bend (strand lighting's direction)
 
 void main()
 {
@@ -76,6 +77,7 @@ void main()
 #endif
     v_obj_pos = a_position;
     v_h = h;
+    v_bend = strand_bend(p0, n);
     gl_Position = u_view_proj * vec4(p, 1.0);
     // a fin facing the camera is invisible: collapse it (all four vertices
     // agree) so it is never rasterised

@@ -15,6 +15,11 @@
 uniform float u_frequency;   // f: strand density
 uniform float u_softness;    // hair edge softness (report: 1.4), >= 1
 
+#ifdef FUR_STRANDS
+// the strand pattern (pattern='strands'), beside the report's function
+#include "fur_strands_pars.glsl"
+#endif
+
 struct FurValue {
     float x;       // value / 2, in [0, 1]; the same on every layer
     vec2 grad;     // d x / d(s, t) divided by f: in [-1, 1], zoom independent

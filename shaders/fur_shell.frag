@@ -4,7 +4,9 @@
 //
 // Defines (code that changes): FUR_NOISE, FUR_SOLID (3-D fur, no UVs),
 // FUR_TILT_ANALYTIC or FUR_TILT_DERIVATIVES, FUR_SKIN (opaque layer 0),
-// FUR_AA (analytic anti-aliasing), FUR_FIN (the fins' fragments).
+// FUR_AA (analytic anti-aliasing), FUR_FIN (the fins' fragments),
+// FUR_STRANDS (the strand pattern instead of the report's function: its
+// alpha and strand-shaped normal), FUR_KAJIYA_KAY (strand lighting).
 
 #include "fur_common.glsl"
 #include "fur_function_pars.glsl"
@@ -33,6 +35,10 @@ uniform float u_obj_radius; // object-space bounding radius (solid fur)
 uniform int u_layers;
 uniform float u_length;        // fur length, world
 uniform float u_radius_world;  // bounding radius, world
+#if defined(FUR_STRANDS) || defined(FUR_KAJIYA_KAY)
+uniform mat4 u_model;          // object to world (the strands' object-space normal)
+in vec4 v_bend;                // the strand's tangential wind direction (xyz) and tip angle (w)
+#endif
 
 out vec4 frag_color;
 
@@ -43,6 +49,31 @@ void main()
     vec3 B = safe_normalize(v_binormal, vec3(0.0, 1.0, 0.0));
     float f = u_frequency;
 
+#ifdef FUR_STRANDS
+    // the strand pattern: the hairs' disks at this height, and the normal
+    // of the rounded strand under the fragment
+  #ifdef FUR_SOLID
+    vec3 q = (v_obj_pos - u_obj_center) / max(u_obj_radius, 1e-30);
+    float footprint = u_strand_scale * max(length(dFdx(q)), length(dFdy(q)));
+    vec3 n_obj = safe_normalize(n * mat3(u_model), n);     // transpose(M) n: the object-space normal
+    FurStrand fs = fur_strand_solid(fur_domain_point(q), fur_domain_point(n_obj), v_h, footprint);
+    vec3 side = mat3(u_model) * fur_domain_back(fs.side);
+    side -= n * dot(n, side);
+    side *= length(fs.side) / max(length(side), 1e-30);
+  #else
+    vec2 st = v_uv;
+    float footprint = max(length(dFdx(st) * u_strand_cells), length(dFdy(st) * u_strand_cells));
+    FurStrand fs = fur_strand_uv(st, v_h, footprint);
+    vec3 side = fs.side.x * T + fs.side.y * B;
+  #endif
+  #ifdef FUR_SKIN
+    float alpha = 1.0;
+  #elif defined(FUR_FIN)
+    float alpha = v_h * float(u_layers) < 1.0 ? 0.0 : fs.alpha;
+  #else
+    float alpha = fs.alpha;
+  #endif
+#else  // the report's function
 #ifdef FUR_SOLID
     vec3 q = (v_obj_pos - u_obj_center) / max(u_obj_radius, 1e-30);
   #ifdef FUR_NOISE
@@ -82,6 +113,7 @@ void main()
 #else
     float alpha = fur_alpha(x, v_h);
 #endif
+#endif  // FUR_STRANDS
 
 #ifdef FUR_AA
     // phase change per pixel of the fastest-varying term of the fur function
@@ -131,7 +163,9 @@ void main()
 
     // the normal leans away from the hair's centre (where x peaks)
     float lean_var = 0.0;
-#if defined(FUR_TILT_ANALYTIC) || defined(FUR_TILT_DERIVATIVES)
+#ifdef FUR_STRANDS
+    vec3 nt = safe_normalize(fur_strand_normal(n, side), n);
+#elif defined(FUR_TILT_ANALYTIC) || defined(FUR_TILT_DERIVATIVES)
   #ifdef FUR_AA
     // sub-pixel hairs average out to the surface normal, and their spread
     // of normals (E|grad|^2 = 5/8 for the UV function, 1/6 solid) widens
@@ -147,7 +181,13 @@ void main()
 #else
     vec3 nt = n;
 #endif
+#ifdef FUR_KAJIYA_KAY
+    // the strand's direction at this height: the normal bent by the wind
+    float th = v_bend.w * v_h;
+    vec3 c = fur_shade_hair(nt, safe_normalize(cos(th) * n + sin(th) * v_bend.xyz, n), v_world_pos, v_h);
+#else
     vec3 c = fur_shade(nt, v_world_pos, v_h, lean_var);
+#endif
     // pyrender's display encoding, so fur and plain meshes share a framebuffer
     frag_color = vec4(pow(max(c, vec3(0.0)), vec3(1.0 / FUR_DISPLAY_GAMMA)), alpha);
     frag_color = clamp(frag_color, 0.0, 1.0);

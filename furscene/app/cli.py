@@ -97,6 +97,18 @@ def add_fur_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--aa", dest="aa", action="store_true", default=d.aa,
                    help="analytic anti-aliasing of the fur function, for hairs below a pixel (default off)")
     g.add_argument("--no-aa", dest="aa", action="store_false", help="no anti-aliasing (the default)")
+    # the strand pattern and strand lighting (issue 15)
+    g.add_argument("--pattern", choices=("strands", "report"), default=d.pattern,
+                   help="tapered hairs of random length and thickness (strands), or the report's "
+                        f"|sin(2fs) + sin(ft)| (report) (default {d.pattern})")
+    g.add_argument("--shading", choices=("auto", "blinn-phong", "kajiya-kay"), default=d.shading,
+                   help="the report's Blinn-Phong, strand lighting (Kajiya-Kay, two shifted highlights), "
+                        f"or auto: kajiya-kay for strands (default {d.shading})")
+    g.add_argument("--density", type=_finite, default=d.strand_density,
+                   help="strands: hairs per unit area, in squared bounding radii "
+                        f"(default {d.strand_density:g})")
+    g.add_argument("--thickness", type=_finite, default=d.strand_thickness,
+                   help=f"strands: root radius in hair spacings, at most 0.4 (default {d.strand_thickness:g})")
     g.add_argument("--blur", choices=("none", "full", "edges"), default="none",
                    help="final blur pass: the whole image (the report's), only the fur fringe at the "
                         "outline (edges), or none (default)")
@@ -111,7 +123,8 @@ def params_from_args(args) -> FurParams:
                      tilt_mode=args.tilt_mode, fur_space=args.fur_space, base_color=args.base_color,
                      tip_color=args.tip_color, draw=args.draw, double_sided=args.double_sided,
                      silhouette=args.silhouette, aa=args.aa, opacity=args.opacity,
-                     color_from=args.color_from)
+                     color_from=args.color_from, pattern=args.pattern, shading=args.shading,
+                     strand_density=args.density, strand_thickness=args.thickness)
 
 
 def build_parser() -> argparse.ArgumentParser:

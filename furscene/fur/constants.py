@@ -12,7 +12,8 @@ from typing import Dict, Union
 from ..io.imageio import DEFAULT_GAMMA
 
 __all__ = ["PI", "THETA_MAX", "THETA_SERIES", "WIND_MIN_TANGENTIAL", "SMOOTHSTEP_HARD_EPS",
-           "NORMALIZE_MIN_LEN2", "VOLUME_MIN_COS", "REPORT_LAYERS", "DISPLAY_GAMMA", "SHADER_CONSTANTS"]
+           "NORMALIZE_MIN_LEN2", "VOLUME_MIN_COS", "REPORT_LAYERS", "DISPLAY_GAMMA", "STRAND_JITTER",
+           "SHADER_CONSTANTS"]
 
 PI = math.pi
 """pi (GLSL has no built-in)."""
@@ -41,6 +42,10 @@ REPORT_LAYERS = 30
 DISPLAY_GAMMA = DEFAULT_GAMMA
 """pyrender's display encoding pow(c, 1 / 2.2) (the image files' codec owns the number, one layer down)."""
 
+STRAND_JITTER = 0.35
+"""The strand pattern's root jitter about its cell centre, in cells: small enough that the 2x2 (2x2x2)
+nearest cells hold every hair that can reach a point (a root outside them is >= 0.65 cells away)."""
+
 SHADER_CONSTANTS: Dict[str, Union[int, float]] = {
     "FUR_PI": PI,
     "FUR_THETA_MAX": THETA_MAX,
@@ -51,5 +56,6 @@ SHADER_CONSTANTS: Dict[str, Union[int, float]] = {
     "FUR_REPORT_LAYERS": REPORT_LAYERS,
     "FUR_VOLUME_MIN_COS": VOLUME_MIN_COS,
     "FUR_DISPLAY_GAMMA": DISPLAY_GAMMA,
+    "FUR_STRAND_JITTER": STRAND_JITTER,
 }
 """GLSL name -> value of every constant the shaders take from here."""

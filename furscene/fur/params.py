@@ -119,6 +119,31 @@ class FurParams:
     colours, material factor) where it has one, tinted from root to tip by ``base_color`` and
     ``tip_color`` over the tip's brightest channel; 'params': always ``base_color``/``tip_color``."""
 
+    # -- the strand pattern and strand lighting (issue 15) ----------------
+    pattern: str = "strands"
+    """'strands' (tapered hairs of random length and thickness on a jittered lattice, lit as cylinders) or
+    'report' (the report's |sin(2 f s) + sin(f t)|, exact: with it every other default gives the report's image)."""
+    shading: str = "auto"
+    """'blinn-phong' (the report's), 'kajiya-kay' (strand lighting along the hair direction with Scheuermann's
+    two shifted highlights) or 'auto' (kajiya-kay for strands, blinn-phong for the report's pattern)."""
+    strand_density: float = 1500.0
+    """'strands': hairs per unit area, the area measured in squared bounding radii (a sphere of radius 1 has
+    4 pi density hairs; the hair spacing is 1 / sqrt(density) bounding radii, as the fur length is scaled)."""
+    strand_thickness: float = 0.4
+    """'strands': root radius of the thickest hair, in hair spacings (at most 0.4)."""
+    strand_thickness_variation: float = 0.3
+    """'strands': each hair's root radius is drawn in [1 - variation, 1] times ``strand_thickness``."""
+    strand_length_variation: float = 0.4
+    """'strands': each hair's length is drawn in [1 - variation, 1] times the fur length."""
+    highlight_shift: float = 0.1
+    """'kajiya-kay': primary highlight's shift along the strand (its half vector leans towards the tip)."""
+    highlight2_shift: float = -0.1
+    """'kajiya-kay': secondary highlight's shift (the other way: towards the root)."""
+    specular2: float = 0.5
+    """'kajiya-kay': secondary highlight's factor (tinted by the hair's albedo)."""
+    shininess2: float = 8.0
+    """'kajiya-kay': secondary highlight's exponent, >= 1 (the primary's is ``shininess``)."""
+
     _CHOICES = {
         "tilt_mode": ("analytic", "derivatives"),
         "fur_space": ("auto", "uv", "solid"),
@@ -126,6 +151,8 @@ class FurParams:
         "draw": ("instanced", "layers", "march"),
         "opacity": ("report", "volume"),
         "silhouette": ("none", "fins", "polygon"),
+        "pattern": ("strands", "report"),
+        "shading": ("auto", "blinn-phong", "kajiya-kay"),
     }
     _LIMITS = {
         # name: (low, high, low_inclusive); high is inclusive
@@ -148,6 +175,14 @@ class FurParams:
         "fin_fade": (0.0, 1.0, False),
         "march_min_cos": (0.0, 1.0, False),
         "lod_error": (0.0, 1.0, True),
+        "strand_density": (0.0, 1e8, False),
+        "strand_thickness": (0.0, 0.4, False),   # the lattice search holds hairs up to 0.4 cells
+        "strand_thickness_variation": (0.0, 1.0, True),
+        "strand_length_variation": (0.0, 0.95, True),
+        "highlight_shift": (-1.0, 1.0, True),
+        "highlight2_shift": (-1.0, 1.0, True),
+        "specular2": (0.0, 100.0, True),
+        "shininess2": (1.0, 1e4, True),
     }
 
     def __init__(self, **kwargs: Any) -> None:
@@ -214,6 +249,13 @@ class FurParams:
         values = self.as_dict()
         values.update(changes)
         return FurParams(**values)
+
+    @property
+    def hair_shading(self) -> str:
+        """The resolved shading model: 'blinn-phong' or 'kajiya-kay' ('auto' follows the pattern)."""
+        if self.shading != "auto":
+            return self.shading
+        return "kajiya-kay" if self.pattern == "strands" else "blinn-phong"
 
     def as_dict(self) -> dict:
         """All fields as a plain dict (colours as tuples)."""

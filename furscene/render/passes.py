@@ -18,6 +18,7 @@ from .frame import FrameState, ObjectState, object_state, translation
 from .variant import (FIN_VERTEX_SHADER, FRAGMENT_SHADER, MARCH_FRAGMENT_SHADER, POLYGON_FRAGMENT_SHADER,
                       POLYGON_VERTEX_SHADER, VERTEX_SHADER, asset_switches, polygon_defines, shader_defines)
 from .asset import set_asset_uniforms
+from .pattern import set_pattern_uniforms, uses_coverage, uses_noise
 
 __all__ = ["ShellPass", "MarchPass", "FinPass", "PolygonPass", "set_fur_uniforms", "set_model",
            "set_lighting", "polygon_phase"]
@@ -81,18 +82,19 @@ def set_fur_uniforms(program, frame: FrameState, scene, node, obj: ObjectState, 
     set_("u_radius_world", mesh.radius * obj.scale)
     set_("u_obj_center", np.zeros(3))  # the uploaded positions are centred
     set_("u_obj_radius", mesh.radius)
-    if params.noise:
+    if uses_noise(params):
         GL.glActiveTexture(GL.GL_TEXTURE0)
         GL.glBindTexture(GL.GL_TEXTURE_2D, resources.noise_texture(params.frequency, params.seed))
         set_("u_noise", 0)
         set_("u_noise_jitter", params.noise_jitter)
         set_("u_noise_freq_var", params.noise_frequency_variation)
-    if params.aa:
+    if uses_coverage(params):
         GL.glActiveTexture(GL.GL_TEXTURE1)
         GL.glBindTexture(GL.GL_TEXTURE_2D, resources.coverage_texture(n_layers, params.softness, node.fur_space))
         GL.glActiveTexture(GL.GL_TEXTURE0)
         set_("u_coverage", 1)
     set_asset_uniforms(program, asset_switches(params, mesh), params, mesh, resources)
+    set_pattern_uniforms(program, params)
 
 
 def _blend_over() -> None:

@@ -50,6 +50,26 @@ def post_defines(stage: int, edges: bool, linear: bool, max_taps: int) -> Dict[s
             "POST_LINEAR": int(linear)}
 
 
+def pattern_switches(params: FurParams) -> Dict[str, object]:
+    """The defines of the fur pattern and its lighting. The report's function takes its noise,
+    normal tilt and analytic anti-aliasing; the strand pattern (FUR_STRANDS) has its own jitter,
+    normals from the strand's shape and a footprint filter, so those are compiled out with it.
+    FUR_KAJIYA_KAY selects the strand lighting (:attr:`FurParams.hair_shading`)."""
+    defines: Dict[str, object] = {}
+    if params.pattern == "strands":
+        defines["FUR_STRANDS"] = 1
+    else:
+        if params.noise:
+            defines["FUR_NOISE"] = 1
+        if params.tilt > 0.0:
+            defines["FUR_TILT_ANALYTIC" if params.tilt_mode == "analytic" else "FUR_TILT_DERIVATIVES"] = 1
+        if params.aa:
+            defines["FUR_AA"] = 1
+    if params.hair_shading == "kajiya-kay":
+        defines["FUR_KAJIYA_KAY"] = 1
+    return defines
+
+
 def asset_switches(params: FurParams, mesh) -> Dict[str, object]:
     """The defines a mesh's own look turns on (none for a plain mesh, or ``mesh=None``):
     FUR_HARD_EDGES where vertices at one location have different normals, FUR_COLOR_VERTEX /
@@ -90,14 +110,9 @@ def shader_defines(params: FurParams, fur_space: str, skin: bool, n_lights: int 
     defines: Dict[str, object] = {**constant_defines(), "FUR_N_LIGHTS": _light_count(n_lights)}
     if params.wind:
         defines["FUR_WIND"] = 1
-    if params.noise:
-        defines["FUR_NOISE"] = 1
     if fur_space == "solid":
         defines["FUR_SOLID"] = 1
-    if params.tilt > 0.0:
-        defines["FUR_TILT_ANALYTIC" if params.tilt_mode == "analytic" else "FUR_TILT_DERIVATIVES"] = 1
-    if params.aa:
-        defines["FUR_AA"] = 1
+    defines.update(pattern_switches(params))
     if params.opacity == "volume":
         defines["FUR_VOLUME"] = 1
     if skin and fin:

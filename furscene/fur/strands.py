@@ -1,0 +1,146 @@
+"""The strand pattern in numpy: ``shaders/fur_strands_pars.glsl`` statement for statement.
+
+Hair roots sit one per cell of a jittered lattice whose cell is the hair
+spacing, 1 / sqrt(density) bounding radii; each hair has its own random
+length and thickness (from an integer hash, bit-identical on GPU and CPU)
+and tapers from its root radius to a point at its own length. A shell at
+height h cuts each hair in a disk; the shading normal of a fragment is that
+of the rounded strand at its offset from the hair's axis, so each hair is
+lit as a cylinder. ``tests/test_strands.py`` holds the two implementations
+together through the shells the renderer draws.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .constants import PI, STRAND_JITTER as JITTER
+from .furmath import safe_smoothstep
+
+__all__ = ["JITTER", "MAX_THICKNESS", "hash32", "strand_cells_uv", "strand_uv", "strand_solid", "strand_normal"]
+
+MAX_THICKNESS = 0.4
+"""Largest root radius in cells: the solid lattice's slab (|normal offset| < 1/2) plus this radius stays
+inside 0.65 cells, so no hair is cut by the search."""
+
+_M32 = np.uint64(0xFFFFFFFF)
+
+
+def hash32(x) -> np.ndarray:
+    """Chris Wellons' lowbias32 integer hash of uint32 values (GLSL ``fur_hash``), as uint64 holding 32 bits."""
+    x = np.asarray(x).astype(np.uint64) & _M32
+    x ^= x >> np.uint64(16)
+    x = (x * np.uint64(0x7FEB352D)) & _M32
+    x ^= x >> np.uint64(15)
+    x = (x * np.uint64(0x846CA68B)) & _M32
+    x ^= x >> np.uint64(16)
+    return x
+
+
+def _u32(i) -> np.ndarray:
+    """int cell index -> its uint32 bit pattern (GLSL uint(int))."""
+    return np.asarray(i, np.int64).astype(np.uint64) & _M32
+
+
+def _byte(h, k: int) -> np.ndarray:
+    """Byte k of a hash as a float in [0, 1): exact in float32, as the shader's."""
+    return ((h >> np.uint64(8 * k)) & np.uint64(255)).astype(float) / 256.0
+
+
+def strand_cells_uv(density: float) -> np.ndarray:
+    """Lattice cells per unit of (s, t): whole numbers (the pattern tiles the unit square, no seam at s = 0 = 1).
+
+    The report's (2 f s, f t) aspect: on a sphere of radius 1 one unit of s spans 2 pi, one of t spans pi.
+    """
+    k = math.sqrt(float(density))
+    return np.array([max(1.0, round(2.0 * PI * k)), max(1.0, round(PI * k))])
+
+
+def _hair(h, height, length_var, thickness, thickness_var, softness, footprint, d2):
+    """Alpha and |offset| / radius of one hair with hash h whose axis is sqrt(d2) cells away."""
+    length = 1.0 - length_var * _byte(h, 2)
+    radius = thickness * (1.0 - thickness_var * _byte(h, 3))
+    r = radius * np.clip(1.0 - height / np.maximum(length, 1e-6), 0.0, 1.0)   # tapers to a point at its length
+    d = np.sqrt(d2)
+    e = 0.5 * footprint
+    r_in = r / softness
+    edge = 1.0 - safe_smoothstep(r_in - e, r + e, d)
+    # a hair thinner than the pixel covers part of it only
+    alpha = edge * np.minimum(1.0, (r + r_in) / np.maximum(2.0 * e, 1e-9))
+    u = np.clip(d / np.maximum(r, 1e-9), 0.0, 1.0)
+    return alpha, u
+
+
+def strand_uv(s, t, h, *, density, seed, length_var, thickness, thickness_var, softness, footprint=0.0):
+    """The strand pattern over texture coordinates at normalised height h.
+
+    Returns
+    -------
+    alpha : array
+        Coverage of the shell (the strongest hair).
+    side : (..., 2) array
+        The strand normal's sideways part in (tangent, binormal), |side| <= 1: 0 on a hair's axis.
+    """
+    cells = strand_cells_uv(density)
+    P = np.stack(np.broadcast_arrays(np.asarray(s, float) * cells[0], np.asarray(t, float) * cells[1]), -1)
+    base = np.floor(P - 0.5)
+    best_a = np.zeros(P.shape[:-1])
+    best_side = np.zeros(P.shape)
+    salt = hash32(np.uint64(seed))
+    for ox in (0.0, 1.0):
+        for oy in (0.0, 1.0):
+            c = base + np.array([ox, oy])
+            ci = np.mod(c, cells).astype(np.int64)             # wrap: the pattern tiles the unit square
+            hh = hash32(_u32(ci[..., 0]) ^ hash32(_u32(ci[..., 1]) ^ salt))
+            root = c + 0.5 + JITTER * (2.0 * np.stack([_byte(hh, 0), _byte(hh, 1)], -1) - 1.0)
+            off = P - root
+            a, u = _hair(hh, h, length_var, thickness, thickness_var, softness, footprint,
+                         np.einsum("...i,...i->...", off, off))
+            better = a > best_a
+            d = np.sqrt(np.maximum(np.einsum("...i,...i->...", off, off), 1e-30))[..., None]
+            best_a = np.where(better, a, best_a)
+            best_side = np.where(better[..., None], off / d * u[..., None], best_side)
+    return best_a, best_side
+
+
+def strand_solid(q, n, h, *, density, seed, length_var, thickness, thickness_var, softness, footprint=0.0):
+    """The strand pattern over object-space points q (bounding radii, lattice frame) with unit normals n there.
+
+    A root counts for a surface point when it lies in the slab |n . (root - q)| < 1/2 cell: one slab of a
+    lattice of one root per cell gives one hair per cell area, on any surface, with no seam. Returns alpha and
+    the strand normal's sideways part (..., 3) in the same frame, as :func:`strand_uv`.
+    """
+    k = math.sqrt(float(density))
+    P = np.asarray(q, float) * k
+    n = np.asarray(n, float)
+    base = np.floor(P - 0.5)
+    best_a = np.zeros(P.shape[:-1])
+    best_side = np.zeros(P.shape)
+    salt = hash32(np.uint64(seed))
+    for ox in (0.0, 1.0):
+        for oy in (0.0, 1.0):
+            for oz in (0.0, 1.0):
+                c = base + np.array([ox, oy, oz])
+                ci = c.astype(np.int64)
+                hh = hash32(_u32(ci[..., 0]) ^ hash32(_u32(ci[..., 1]) ^ hash32(_u32(ci[..., 2]) ^ salt)))
+                hz = hash32(hh)
+                root = c + 0.5 + JITTER * (2.0 * np.stack([_byte(hh, 0), _byte(hh, 1), _byte(hz, 0)], -1) - 1.0)
+                off = P - root
+                along = np.einsum("...i,...i->...", off, n)
+                off = off - n * along[..., None]
+                d2 = np.einsum("...i,...i->...", off, off)
+                a, u = _hair(hh, h, length_var, thickness, thickness_var, softness, footprint, d2)
+                a = np.where(np.abs(along) < 0.5, a, 0.0)
+                better = a > best_a
+                d = np.sqrt(np.maximum(d2, 1e-30))[..., None]
+                best_a = np.where(better, a, best_a)
+                best_side = np.where(better[..., None], off / d * u[..., None], best_side)
+    return best_a, best_side
+
+
+def strand_normal(n, side):
+    """The rounded strand's normal: ``n sqrt(1 - |side|^2) + side`` for a unit n and a sideways part |side| <= 1."""
+    side = np.asarray(side, float)
+    s2 = np.clip(np.einsum("...i,...i->...", side, side), 0.0, 1.0)
+    return np.asarray(n, float) * np.sqrt(1.0 - s2)[..., None] + side

@@ -1,0 +1,115 @@
+// fur_strands_pars.glsl: the strand pattern (FUR_STRANDS), beside the
+// report's function. Mirrored statement for statement by furscene.fur.strands.
+//
+// One hair root per cell of a jittered lattice (the cell is the hair
+// spacing, 1 / sqrt(density) bounding radii); each hair has its own random
+// length and thickness from an integer hash (bit-identical in numpy) and
+// tapers from its root radius to a point at its own length. A shell at
+// height h cuts each hair in a disk: its alpha is the strongest hair's
+// coverage there, filtered by the pixel footprint, and the sideways part of
+// the rounded strand's normal (|side| <= 1, 0 on the hair's axis) lights
+// each hair as a cylinder.
+
+// Included by fur_function_pars.glsl (after u_softness, the hair edge softness).
+
+uniform vec2 u_strand_cells;        // lattice cells per unit of (s, t): whole numbers, the pattern tiles
+uniform float u_strand_scale;       // cells per bounding radius, sqrt(density) (solid)
+uniform int u_strand_salt;          // the seed, hashed (its bit pattern)
+uniform float u_strand_length_var;  // per-hair length drawn in [1 - var, 1]
+uniform float u_strand_thickness;   // root radius, in cells (<= 0.4)
+uniform float u_strand_thickness_var;
+
+struct FurStrand {
+    float alpha;
+    vec3 side;     // uv: (tangent, binormal, 0); solid: the lattice frame
+};
+
+// lowbias32 (Chris Wellons)
+uint fur_hash(uint x)
+{
+    x ^= x >> 16;
+    x *= 0x7feb352du;
+    x ^= x >> 15;
+    x *= 0x846ca68bu;
+    x ^= x >> 16;
+    return x;
+}
+
+float fur_byte(uint h, int k)
+{
+    return float((h >> uint(8 * k)) & 255u) / 256.0;
+}
+
+// alpha and |offset| / radius of the hair with hash hh whose axis is sqrt(d2) cells away
+vec2 fur_hair(uint hh, float h, float footprint, float d2)
+{
+    float len = 1.0 - u_strand_length_var * fur_byte(hh, 2);
+    float radius = u_strand_thickness * (1.0 - u_strand_thickness_var * fur_byte(hh, 3));
+    float r = radius * clamp(1.0 - h / max(len, 1e-6), 0.0, 1.0);
+    float d = sqrt(d2);
+    float e = 0.5 * footprint;
+    float r_in = r / u_softness;
+    float edge = 1.0 - safe_smoothstep(r_in - e, r + e, d);
+    float alpha = edge * min(1.0, (r + r_in) / max(2.0 * e, 1e-9));
+    return vec2(alpha, clamp(d / max(r, 1e-9), 0.0, 1.0));
+}
+
+// the pattern over texture coordinates; footprint: the pixel's size in cells
+FurStrand fur_strand_uv(vec2 st, float h, float footprint)
+{
+    vec2 P = st * u_strand_cells;
+    vec2 base = floor(P - 0.5);
+    FurStrand r;
+    r.alpha = 0.0;
+    r.side = vec3(0.0);
+    for (int k = 0; k < 4; ++k) {
+        vec2 c = base + vec2(float(k & 1), float(k >> 1));
+        ivec2 ci = ivec2(mod(c, u_strand_cells));
+        uint hh = fur_hash(uint(ci.x) ^ fur_hash(uint(ci.y) ^ uint(u_strand_salt)));
+        vec2 root = c + 0.5 + FUR_STRAND_JITTER * (2.0 * vec2(fur_byte(hh, 0), fur_byte(hh, 1)) - 1.0);
+        vec2 off = P - root;
+        float d2 = dot(off, off);
+        vec2 au = fur_hair(hh, h, footprint, d2);
+        if (au.x > r.alpha) {
+            r.alpha = au.x;
+            r.side = vec3(off * (inversesqrt(max(d2, 1e-30)) * au.y), 0.0);
+        }
+    }
+    return r;
+}
+
+// the pattern over an object-space point q (bounding radii, the lattice's
+// frame, fur_domain_point) with unit normal n there: a root counts when it
+// lies in the slab |n . (root - q)| < 1/2 cell (one hair per cell area)
+FurStrand fur_strand_solid(vec3 q, vec3 n, float h, float footprint)
+{
+    vec3 P = q * u_strand_scale;
+    vec3 base = floor(P - 0.5);
+    FurStrand r;
+    r.alpha = 0.0;
+    r.side = vec3(0.0);
+    for (int k = 0; k < 8; ++k) {
+        vec3 c = base + vec3(float(k & 1), float((k >> 1) & 1), float(k >> 2));
+        ivec3 ci = ivec3(c);
+        uint hh = fur_hash(uint(ci.x) ^ fur_hash(uint(ci.y) ^ fur_hash(uint(ci.z) ^ uint(u_strand_salt))));
+        uint hz = fur_hash(hh);
+        vec3 root = c + 0.5 + FUR_STRAND_JITTER * (2.0 * vec3(fur_byte(hh, 0), fur_byte(hh, 1), fur_byte(hz, 0)) - 1.0);
+        vec3 off = P - root;
+        float along = dot(off, n);
+        off -= n * along;
+        float d2 = dot(off, off);
+        vec2 au = fur_hair(hh, h, footprint, d2);
+        au.x = abs(along) < 0.5 ? au.x : 0.0;
+        if (au.x > r.alpha) {
+            r.alpha = au.x;
+            r.side = off * (inversesqrt(max(d2, 1e-30)) * au.y);
+        }
+    }
+    return r;
+}
+
+// the rounded strand's normal for unit n and its sideways part (world)
+vec3 fur_strand_normal(vec3 n, vec3 side)
+{
+    return n * sqrt(clamp(1.0 - dot(side, side), 0.0, 1.0)) + side;
+}
