@@ -17,7 +17,9 @@
 // The wind's bend is followed per sample: each height's strand base shifts
 // by the bend's sideways offset there, and the heights sit lower along the
 // normal as the bent strand keeps its length. Defines as fur_shell.frag, plus
-// FUR_VOLUME (opacity corrected for the path length).
+// FUR_VOLUME (opacity corrected for the path length). With FUR_STRANDS each
+// sample takes the strand pattern's alpha and the strand normal's sideways
+// part instead of the report's function and lean.
 
 #include "fur_common.glsl"
 #include "fur_function_pars.glsl"
@@ -46,6 +48,9 @@ uniform int u_layers;
 uniform float u_length;
 uniform float u_radius_world;
 uniform float u_march_min_cos;
+#if defined(FUR_STRANDS)
+uniform mat4 u_model;       // object to world (the strands' object-space normal)
+#endif
 
 out vec4 frag_color;
 
@@ -70,6 +75,10 @@ void main()
   #ifdef FUR_AA
     float aa = fur_aa_weight(a_ * max(length(dFdx(q0)), length(dFdy(q0))));
   #endif
+  #ifdef FUR_STRANDS
+    float footprint = u_strand_scale * max(length(dFdx(q0)), length(dFdy(q0)));
+    vec3 n_lat = fur_domain_point(safe_normalize(n * mat3(u_model), n));   // the object-space normal, turned
+  #endif
 #else
     vec2 st0 = v_uv;
     // world displacement on the surface -> uv, from the screen derivatives
@@ -86,6 +95,9 @@ void main()
     vec2 dst_w = ux * cw.x + uy * cw.y;         // uv per unit of displacement along the wind
   #ifdef FUR_AA
     float aa = fur_aa_weight(max(2.0 * f * length(vec2(ux.x, uy.x)), f * length(vec2(ux.y, uy.y))));
+  #endif
+  #ifdef FUR_STRANDS
+    float footprint = max(length(ux * u_strand_cells), length(uy * u_strand_cells));
   #endif
 #endif
 
@@ -162,15 +174,22 @@ void main()
   #ifdef FUR_WIND
         q += dq_w * (u_length * (side_top - side));   // as the UV case's bend
   #endif
+  #ifdef FUR_STRANDS
+        FurStrand fs = fur_strand_solid(fur_domain_point(q), n_lat, h, footprint);
+        vec3 lean = mat3(u_model) * fur_domain_back(fs.side);
+        lean -= n * dot(n, lean);
+        lean *= length(fs.side) / max(length(lean), 1e-30);
+  #else
         float f_s = f;                          // the local frequency
-  #ifdef FUR_NOISE
+    #ifdef FUR_NOISE
         // the jitter where the ray crosses this height (as the UV case)
         q = noise_jitter_solid(q, n, f, f_s);
-  #endif
+    #endif
         FurValue3 fv = fur_value_solid(q, f_s);
         vec3 gw = u_normal_matrix * fv.grad;
         gw *= length(fv.grad) / max(length(gw), 1e-30);
         vec3 lean = gw - n * dot(n, gw);
+  #endif
 #else
         vec2 drift = dst * lateral;
   #ifdef FUR_WIND
@@ -180,17 +199,26 @@ void main()
         drift += dst_w * (u_length * (side_top - side));
   #endif
         vec2 st = st0 + drift;
+  #ifdef FUR_STRANDS
+        FurStrand fs = fur_strand_uv(st, h, footprint);
+        vec3 lean = fs.side.x * T + fs.side.y * B;
+  #else
         float f_s = f;                          // the local frequency
-  #ifdef FUR_NOISE
+    #ifdef FUR_NOISE
         // the jitter where the ray crosses this height, fetched per sample:
         // it changes within a hair period, so a linearisation about the
         // entry point is not accurate enough (docs/NOTES.md)
         st = noise_jitter_uv(st, f, f_s);
-  #endif
+    #endif
         FurValue fv = fur_value_uv(st, f_s);
         vec3 lean = fv.grad.x * T + fv.grad.y * B;
+  #endif
 #endif
+#ifdef FUR_STRANDS
+        float a = fs.alpha;
+#else
         float a = fur_alpha(fv.x, h);
+#endif
 #ifdef FUR_AA
         a = mix(a, fur_mean_alpha(h, u_layers, rho), aa);
 #endif
@@ -218,8 +246,20 @@ void main()
         float h = h_sum / w_sum;
         float phi = phi_sum / w_sum;
         vec3 n_m = n * cos(phi) + d_dir * sin(phi);
+#ifdef FUR_STRANDS
+        vec3 nt = safe_normalize(fur_strand_normal(n_m, lean - n_m * dot(n_m, lean)), n_m);
+#else
         vec3 nt = safe_normalize(n_m - u_tilt * lean, n_m);
-        color = w_sum * pow(max(fur_shade(nt, v_world_pos + (t_sum / w_sum) * d, h, lean_var), vec3(0.0)), vec3(1.0 / FUR_DISPLAY_GAMMA));
+#endif
+#ifdef FUR_KAJIYA_KAY
+        // the strand's direction at the mean height: the normal bent by the wind
+        float th = v_bend.w * h;
+        vec3 t_hair = safe_normalize(cos(th) * n_m + sin(th) * v_bend.xyz, n_m);
+        vec3 c_lin = fur_shade_hair(nt, t_hair, v_world_pos + (t_sum / w_sum) * d, h);
+#else
+        vec3 c_lin = fur_shade(nt, v_world_pos + (t_sum / w_sum) * d, h, lean_var);
+#endif
+        color = w_sum * pow(max(c_lin, vec3(0.0)), vec3(1.0 / FUR_DISPLAY_GAMMA));
     }
     // premultiplied: the framebuffer (the skin) shows through what is left
     frag_color = clamp(vec4(color, 1.0 - trans), 0.0, 1.0);

@@ -1,4 +1,4 @@
-"""The fur's lighting in numpy: ``fur_shade`` of ``shaders/fur_lighting_pars_fragment.glsl``.
+"""The fur's lighting in numpy: ``fur_shade`` and ``fur_shade_hair`` of ``shaders/fur_lighting_pars_fragment.glsl``.
 
 Statement for statement the GLSL function (ambient + Lambert diffuse with
 pyrender's 1/pi + energy-kept Blinn-Phong, attenuated towards the skin), with
@@ -12,7 +12,7 @@ import numpy as np
 from .constants import NORMALIZE_MIN_LEN2, PI
 from .lights import SceneLights, cone_factor
 
-__all__ = ["safe_normalize", "fur_shade"]
+__all__ = ["safe_normalize", "fur_shade", "fur_shade_hair", "strand_spec"]
 
 
 def safe_normalize(v, fallback):
@@ -73,4 +73,54 @@ def fur_shade(n, pos, h, lean_var, *, material, lights: SceneLights, ambient_lig
         hv = safe_normalize(l + v, n)
         spec = np.where(ndl > 0.0, spec_norm * np.maximum(_dot(n, hv), 0.0)[:, None] ** shininess, 0.0)
         c = c + radiance * (albedo * (m.diffuse / PI) * ndl + m.specular * spec)
+    return c * atten
+
+
+def _light(vec, rad, spot, offset, pos, n):
+    """One light at pos: its radiance (n, 3) and unit direction l (n, 3) (GLSL ``fur_light``)."""
+    point = vec[3] > 0.5
+    l = vec[:3] - pos if point else np.broadcast_to(vec[:3], pos.shape)
+    d2 = np.maximum(_dot(l, l), 1e-30)[:, None]
+    l = safe_normalize(l, n)
+    radiance = rad / d2 if point else np.broadcast_to(rad, pos.shape)
+    return radiance * cone_factor(spot, offset, l)[:, None], l
+
+
+def strand_spec(t, hv, s):
+    """Kajiya-Kay's sin(t, hv)^s, faded where hv points back along the strand (GLSL ``fur_strand_spec``)."""
+    th = _dot(t, hv)
+    x = np.clip((th + 1.0), 0.0, 1.0)
+    return x * x * (3.0 - 2.0 * x) * np.sqrt(np.maximum(1.0 - th * th, 0.0)) ** s
+
+
+def fur_shade_hair(n, t, pos, h, *, material, lights: SceneLights, ambient_light, cam_pos) -> np.ndarray:
+    """Linear colour of strand-lit fur samples, (n, 3): GLSL ``fur_shade_hair`` (Kajiya-Kay, Scheuermann's lobes).
+
+    Parameters
+    ----------
+    n, t : (n, 3) float
+        Unit cylinder normals and unit strand directions (root to tip).
+    pos : (n, 3) float
+    h : (n,) float or float
+    material : FurParams
+        As :func:`fur_shade`, plus ``highlight_shift, highlight2_shift, specular2, shininess2``.
+    """
+    n, t, pos = (np.asarray(a, float) for a in (n, t, pos))
+    count = len(n)
+    h = np.broadcast_to(np.asarray(h, float), (count,))[:, None]
+    m = material
+    base, tip = np.asarray(m.base_color, float), np.asarray(m.tip_color, float)
+    albedo = base * (1.0 - h) + tip * h
+    atten = 1.0 - m.shadow * (1.0 - h)
+    v = safe_normalize(np.asarray(cam_pos, float) - pos, n)
+    t1 = safe_normalize(t - m.highlight_shift * n, t)
+    t2 = safe_normalize(t - m.highlight2_shift * n, t)
+    c = albedo * (m.ambient + np.asarray(ambient_light, float)[:3])
+    for vec, rad, spot, offset in zip(lights.vec, lights.radiance, lights.spot, lights.offset):
+        radiance, l = _light(vec, rad, spot, offset, pos, n)
+        wrap = np.clip(0.75 * _dot(n, l) + 0.25, 0.0, 1.0)[:, None]
+        hv = safe_normalize(l + v, n)
+        spec = (m.specular * strand_spec(t1, hv, m.shininess))[:, None] \
+            + (m.specular2 * strand_spec(t2, hv, m.shininess2))[:, None] * albedo
+        c = c + radiance * wrap * (albedo * (m.diffuse / PI) + spec)
     return c * atten

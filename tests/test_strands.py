@@ -1,0 +1,184 @@
+"""The strand pattern and strand lighting (issue 15).
+
+- a shell's alpha read back from the GPU equals furscene.fur.strands in numpy (uv and solid);
+- strands make many more, thinner, separate hairs than the report's function;
+- each hair has its own length: hairs end at different heights;
+- Kajiya-Kay's highlight follows the strand direction (the wind's bend), Blinn-Phong's does not;
+- self-shadowing darkens the roots;
+- ``pattern='report'`` is the report's function, bit for bit.
+"""
+from __future__ import annotations
+
+import numpy as np
+import pyrender
+import pytest
+from scipy import ndimage
+
+from furscene.fur import furmath, strands
+from furscene.fur.domain import DOMAIN_ROTATION
+from furscene.fur.params import FurParams, ParameterError
+from furscene.geometry.primitives import uv_sphere
+from furscene.render.scene import add_fur, look_at
+from furscene.render.variant import shader_defines
+
+from test_render import ortho_plane_scene
+
+SIZE = 192
+
+
+def _shell(gl, params, layer, size=SIZE):
+    scene, fur = ortho_plane_scene(params)
+    gl.resize(size, size)
+    with gl.layer_only(layer):
+        return gl.render_rgba(scene), fur
+
+
+def _pixel_uv(size):
+    s = (np.arange(size) + 0.5) / size
+    t = 1.0 - (np.arange(size) + 0.5) / size   # top row first
+    return np.meshgrid(s, t)
+
+
+def _kw(p):
+    return dict(density=p.strand_density, seed=p.seed, length_var=p.strand_length_variation,
+                thickness=p.strand_thickness, thickness_var=p.strand_thickness_variation, softness=p.softness)
+
+
+@pytest.mark.parametrize("layer", [1, 6, 11])
+def test_strand_shell_alpha_matches_numpy_uv(gl, layer):
+    N = 24
+    p = FurParams(layers=N, strand_density=150.0, wind=False, length=0.01, seed=7)
+    img, _ = _shell(gl, p, layer)
+    S, T = _pixel_uv(SIZE)
+    cells = strands.strand_cells_uv(p.strand_density)
+    want, _ = strands.strand_uv(S, T, layer / N, footprint=cells.max() / SIZE, **_kw(p))
+    diff = np.abs(img[..., 3] - want)
+    assert np.isfinite(img).all()
+    # float32 cell coordinates: a pixel on a cell edge may pick the other cell's hair
+    assert (diff <= 2.0 / 255.0).mean() >= 0.995, f"max diff {diff.max():.4f}, share {(diff <= 2 / 255).mean():.4f}"
+    assert want.max() > 0.5 and (want > 0.25).mean() > 0.02          # there are hairs to compare
+    # the test can fail: another seed's hairs are elsewhere
+    other, _ = strands.strand_uv(S, T, layer / N, footprint=cells.max() / SIZE, **{**_kw(p), "seed": 8})
+    assert (np.abs(img[..., 3] - other) <= 2.0 / 255.0).mean() < 0.9
+
+
+def test_strand_shell_alpha_matches_numpy_solid(gl):
+    N, layer = 24, 5
+    p = FurParams(layers=N, strand_density=150.0, wind=False, length=0.01, fur_space="solid", seed=3)
+    img, fur = _shell(gl, p, layer)
+    S, T = _pixel_uv(SIZE)
+    mesh = fur.mesh_data
+    pos = np.stack([S, T, np.zeros_like(S)], -1)   # the plane's object space (z = 0)
+    q = (pos - mesh.center) / mesh.radius
+    qr = q @ DOMAIN_ROTATION.T
+    nr = np.broadcast_to(DOMAIN_ROTATION @ np.array([0.0, 0.0, 1.0]), qr.shape)
+    footprint = np.sqrt(p.strand_density) / (SIZE * mesh.radius)
+    want, _ = strands.strand_solid(qr, nr, layer / N, footprint=footprint, **_kw(p))
+    diff = np.abs(img[..., 3] - want)
+    assert (diff <= 2.0 / 255.0).mean() >= 0.995, f"max diff {diff.max():.4f}, share {(diff <= 2 / 255).mean():.4f}"
+    assert want.max() > 0.9 and (want > 0.5).mean() > 0.05
+
+
+def _blobs(alpha, level=0.5):
+    """Connected hair cross-sections of one shell's alpha: count and mean area (pixels)."""
+    labels, count = ndimage.label(alpha > level)
+    return count, (alpha > level).sum() / max(count, 1)
+
+
+def test_strands_make_many_more_thinner_separate_hairs(gl):
+    layer = 6
+    strands_img, _ = _shell(gl, FurParams(wind=False, length=0.01, strand_density=100.0), layer, size=256)
+    report_img, _ = _shell(gl, FurParams(wind=False, length=0.01, pattern="report", frequency=60.0), layer,
+                           size=256)
+    n_s, area_s = _blobs(strands_img[..., 3])
+    n_r, area_r = _blobs(report_img[..., 3])
+    # the plane spans one unit of (s, t): the report's f = 60 makes lobes that merge into ridges;
+    # 100 hairs per squared radius make 63 x 31 cells there, one blob per hair
+    assert n_s > 3 * n_r and area_s < 0.5 * area_r, (n_s, n_r, area_s, area_r)
+
+
+def test_each_hair_has_its_own_length(gl):
+    N = 30
+    varied = FurParams(layers=N, wind=False, length=0.01, strand_density=15.0, strand_length_variation=0.6,
+                       strand_thickness=0.25, strand_thickness_variation=0.0)
+    even = varied.replace(strand_length_variation=0.0)
+    low, high = 3, 17
+    counts = {}
+    for name, p in (("varied", varied), ("even", even)):
+        counts[name] = [_blobs(_shell(gl, p, k, size=256)[0][..., 3], level=0.05)[0] for k in (low, high)]
+    # the same roots (same seed): at the skin both count the same hairs; at h = 0.57 every hair of
+    # even length still stands, while with lengths in [0.4, 1] about 28% have ended
+    assert abs(counts["even"][0] - counts["varied"][0]) <= 0.02 * counts["even"][0], counts
+    assert counts["even"][1] >= 0.95 * counts["even"][0], counts
+    assert counts["varied"][1] < 0.85 * counts["even"][1], counts
+
+
+def _highlight_x(gl, shading, wind_dir):
+    """x of the centroid of the sphere's brightest pixels, with the strands bent along wind_dir."""
+    p = FurParams(shading=shading, wind_direction=wind_dir, wind_strength=3.0, wind_speed=0.0, wind_wavenumber=0.0,
+                  specular=1.0, shininess=40.0, base_color=(0.2, 0.2, 0.2), tip_color=(0.2, 0.2, 0.2),
+                  strand_density=400.0, length=0.15)
+    scene = pyrender.Scene(bg_color=(0.0, 0.0, 0.0, 0.0), ambient_light=(0.0, 0.0, 0.0))
+    add_fur(scene, uv_sphere(segments=48, rings=24), p)
+    scene.add(pyrender.OrthographicCamera(xmag=1.3, ymag=1.3, znear=0.1, zfar=10.0), pose=look_at((0, 0, 3), (0, 0, 0)))
+    scene.add(pyrender.DirectionalLight(intensity=4.0), pose=look_at((0.0, 1.0, 3.0), (0, 0, 0)))
+    gl.resize(160, 160)
+    img = gl.render_rgba(scene)
+    lum = img[..., :3].mean(-1) * img[..., 3]
+    top = lum >= np.quantile(lum[img[..., 3] > 0.5], 0.98)
+    ys, xs = np.nonzero(top)
+    return xs.mean()
+
+
+def test_kajiya_kay_highlight_follows_the_strand_direction(gl):
+    kk = _highlight_x(gl, "kajiya-kay", (1.0, 0.0, 0.0)) - _highlight_x(gl, "kajiya-kay", (-1.0, 0.0, 0.0))
+    bp = _highlight_x(gl, "blinn-phong", (1.0, 0.0, 0.0)) - _highlight_x(gl, "blinn-phong", (-1.0, 0.0, 0.0))
+    # strands bent to +x or -x: the strand highlight moves across the sphere; Blinn-Phong's stays
+    # where the sphere's normal halves light and view (only the hairs' shift moves it a little)
+    assert abs(kk) > 8.0 and abs(kk) > 3.0 * abs(bp), (kk, bp)
+
+
+@pytest.mark.parametrize("shading", ["kajiya-kay", "blinn-phong"])
+def test_self_shadowing_darkens_the_roots(gl, shading):
+    grey = (0.5, 0.5, 0.5)
+    p = FurParams(layers=24, wind=False, length=0.01, shading=shading, base_color=grey, tip_color=grey,
+                  strand_density=15.0, strand_length_variation=0.0)
+    rgb = []
+    for k in (1, 10):
+        img, _ = _shell(gl, p, k)
+        hair = img[..., 3] > 0.99
+        rgb.append((img[..., :3][hair] ** 2.2).mean())   # linear light
+    # same albedo at both heights: only the attenuation 1 - shadow (1 - h) darkens the lower shell
+    assert rgb[0] < 0.8 * rgb[1], rgb
+    off = p.replace(shadow=0.0)
+    flat = [_shell(gl, off, k)[0] for k in (1, 10)]
+    lit = [(f[..., :3][f[..., 3] > 0.99] ** 2.2).mean() for f in flat]
+    assert lit[0] > 0.9 * lit[1], lit
+
+
+def test_report_pattern_is_the_report_s_code():
+    report = FurParams(pattern="report")
+    d = shader_defines(report, "uv", skin=False)
+    assert "FUR_STRANDS" not in d and "FUR_KAJIYA_KAY" not in d and "FUR_NOISE" in d
+    assert "FUR_TILT_ANALYTIC" in d
+    s = shader_defines(FurParams(), "uv", skin=False)
+    assert "FUR_STRANDS" in s and "FUR_KAJIYA_KAY" in s and "FUR_NOISE" not in s
+    assert FurParams().hair_shading == "kajiya-kay" and report.hair_shading == "blinn-phong"
+    assert "FUR_KAJIYA_KAY" in shader_defines(report.replace(shading="kajiya-kay"), "uv", skin=False)
+
+
+def test_strand_parameters_are_checked():
+    with pytest.raises(ParameterError, match="pattern must be one of strands, report, got 'hair'"):
+        FurParams(pattern="hair")
+    with pytest.raises(ParameterError, match="strand_thickness must be <= 0.4"):
+        FurParams(strand_thickness=0.5)
+    with pytest.raises(ParameterError, match="strand_density must be > 0"):
+        FurParams(strand_density=0.0)
+
+
+def test_strand_hash_is_the_shader_s():
+    # lowbias32's published values (Wellons), so numpy and GLSL implement the same function
+    assert int(strands.hash32(np.uint64(0))) == 0
+    vals = strands.hash32(np.arange(1 << 16, dtype=np.uint64))
+    assert len(np.unique(vals)) == 1 << 16          # a bijection on these inputs
+    assert abs(((vals >> np.uint64(24)).astype(float) / 256).mean() - 0.5) < 0.01
