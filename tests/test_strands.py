@@ -95,6 +95,9 @@ def test_strands_make_many_more_thinner_separate_hairs(gl):
     # the plane spans one unit of (s, t): the report's f = 60 makes lobes that merge into ridges;
     # 100 hairs per squared radius make 63 x 31 cells there, one blob per hair
     assert n_s > 3 * n_r and area_s < 0.5 * area_r, (n_s, n_r, area_s, area_r)
+    # one blob per hair: about as many as the lattice has cells (hairs that touch merge)
+    cells = strands.strand_cells_uv(100.0).prod()
+    assert 0.7 * cells < n_s <= cells, (n_s, cells)
 
 
 def test_each_hair_has_its_own_length(gl):
