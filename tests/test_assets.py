@@ -325,8 +325,9 @@ def test_fin_vertices_sit_on_the_mesh_vertices_fin_vertex_ids_names():
     for mesh in (load_mesh(checker_box(subdiv=1)), load_mesh("teapot")):
         vid = fin_vertex_ids(mesh)
         fins = fin_geometry(mesh)
-        np.testing.assert_array_equal(mesh.positions[vid].astype(np.float32), fins.positions)
-        np.testing.assert_array_equal(mesh.uvs[vid].astype(np.float32), fins.uvs)
+        # fin_geometry may keep float32 or float64: compare at float32's precision
+        np.testing.assert_allclose(mesh.positions[vid], fins.positions, rtol=1e-6, atol=1e-6)
+        np.testing.assert_allclose(mesh.uvs[vid], fins.uvs, rtol=1e-6, atol=1e-6)
 
 
 @pytest.mark.parametrize("draw", ["instanced", "march"])
