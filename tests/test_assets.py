@@ -15,6 +15,14 @@ from furscene.io.resources import shader_dir
 from asset_builders import BLUE, RED, checker_box, flat_box, two_part_scene, vertex_colored_sphere
 
 
+@pytest.fixture
+def gl(gl):
+    """The session's renderer, its caches emptied afterwards: these tests build fins and
+    colour textures that later tests (which count what a frame built) must not find."""
+    yield gl
+    gl.resources.delete()
+
+
 # ------------------------------------------------------------ colour extraction
 def test_checker_box_keeps_its_texture_and_uvs(tmp_path):
     path = tmp_path / "checker.glb"
