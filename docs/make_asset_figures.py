@@ -10,7 +10,8 @@ docs/assets/<subject>_<tag>.png (240 x 240); once both tags exist, the
 and removes the two singles (so run "before" again before another "after"). Subjects: a red/blue checker-textured box (glTF), Spot with a
 colour texture on its own atlas (the duck glTF named in the issue is not in
 this checkout: Spot stands in for a textured asset), an axis-aligned box
-with noise (solid fur), a flat-shaded box and a flat-shaded cylinder (a
+with noise (solid fur), an icosphere (solid fur: the axis lattice showed a
+band at its equator), a flat-shaded box and a flat-shaded cylinder (a
 CAD part; the fandisk is not in this checkout).
 """
 from __future__ import annotations
@@ -63,6 +64,8 @@ def subjects(folder: Path):
     yield "spot_textured", _spot_textured(folder)
     box = trimesh.creation.box().subdivide().subdivide().subdivide()
     yield "box_noise", trimesh.Trimesh(box.vertices, box.faces, process=False)
+    ico = trimesh.creation.icosphere(subdivisions=4)
+    yield "icosphere", trimesh.Trimesh(ico.vertices, ico.faces, process=False)
     yield "flat_box", flat_box(subdiv=8)[0]
     yield "cad_part", _flat(trimesh.creation.cylinder(radius=0.6, height=1.0, sections=16))
 
