@@ -19,7 +19,18 @@ in vec3 v_color;
 #ifdef FUR_COLOR_TEXTURE
 uniform sampler2D u_color_texture;
 in vec2 v_color_uv;
+vec3 g_fur_texel = vec3(1.0);
 #endif
+
+// Main's first statement: the texture is sampled here, in uniform control
+// flow, where its implicit derivatives (the mip level) are defined; the
+// march shades inside a branch.
+void fur_color_prefetch()
+{
+#ifdef FUR_COLOR_TEXTURE
+    g_fur_texel = texture(u_color_texture, v_color_uv).rgb;
+#endif
+}
 
 vec3 fur_albedo(float h)
 {
@@ -29,7 +40,7 @@ vec3 fur_albedo(float h)
     asset *= clamp(v_color, 0.0, 1.0);
   #endif
   #ifdef FUR_COLOR_TEXTURE
-    asset *= texture(u_color_texture, v_color_uv).rgb;
+    asset *= g_fur_texel;
   #endif
     return asset * mix(u_tint_root, u_tint_tip, h);
 #else

@@ -38,6 +38,7 @@ out vec4 frag_color;
 
 void main()
 {
+    fur_color_prefetch();   // the asset's texture, in uniform control flow
     vec3 n = safe_normalize(v_normal, vec3(0.0, 0.0, 1.0));
     vec3 T = safe_normalize(v_tangent, vec3(1.0, 0.0, 0.0));
     vec3 B = safe_normalize(v_binormal, vec3(0.0, 1.0, 0.0));
