@@ -53,7 +53,7 @@ def test_numpy2_bounds_fix():
     assert _pyrender.install_numpy2_fixes() is False   # idempotent
     scene, fur = default_scene(uv_sphere(), FurParams(length=0.1))
     # Scene.bounds, centroid and scale work, and include the fur
-    assert np.allclose(scene.centroid, 0.0, atol=1e-6) or np.isfinite(scene.centroid).all()
+    assert np.allclose(scene.centroid, 0.0, atol=1e-6), scene.centroid   # the sphere's centre
     lo, hi = mesh_bounds = _pyrender.mesh_bounds(fur.mesh)
     assert np.allclose(hi, 1.1, atol=1e-6) and np.allclose(lo, -1.1, atol=1e-6)
 
@@ -120,3 +120,159 @@ def test_transparent_order_is_controlled():
         assert order[:2] == [("solid", "plain")] * 2
         assert order[2:4] == [("far", "skin"), ("near", "skin")]
         assert order[4:] == [("far", "shells"), ("glass", "plain"), ("near", "shells")]
+
+
+# ------------------------------------------------------------ private reach
+def test_every_private_attribute_the_seam_uses_exists():
+    """A pyrender release that renames a private the seam touches fails here, by name."""
+    import importlib
+
+    from pyrender.platforms.egl import EGLPlatform
+
+    missing = []
+    for owner, names in _pyrender.PRIVATE_ATTRIBUTES.items():
+        module, _, cls = owner.rpartition(".")
+        try:
+            target = getattr(importlib.import_module(module), cls)
+        except (ImportError, AttributeError):
+            target = importlib.import_module(owner)
+        missing += [f"{owner}.{n}" for n in names if not hasattr(target, n)]
+    instances = {
+        "ShaderProgram": pyrender.shader_program.ShaderProgram(None, None),
+        "ShaderProgramCache": pyrender.shader_program.ShaderProgramCache(),
+        "Renderer": pyrender.Renderer(8, 8),
+        "Mesh": pyrender.Mesh.from_trimesh(trimesh.creation.box()),
+        "OffscreenRenderer": pyrender.OffscreenRenderer.__new__(pyrender.OffscreenRenderer),
+        "EGLPlatform": EGLPlatform(8, 8),
+    }
+    # OffscreenRenderer's constructor makes a context; its attributes are read from __init__'s code
+    init_names = pyrender.OffscreenRenderer.__init__.__code__.co_names
+    for cls, names in _pyrender.PRIVATE_INSTANCE_ATTRIBUTES.items():
+        obj = instances[cls]
+        for n in names:
+            ok = n in init_names if cls == "OffscreenRenderer" else hasattr(obj, n)
+            if not ok:
+                missing.append(f"{cls}().{n}")
+    assert not missing, f"pyrender no longer has: {', '.join(missing)}"
+
+
+def _gl_names(kind: str):
+    """(create, is_name) for probing which GL names of ``kind`` are live."""
+    from OpenGL import GL
+
+    if kind == "shader":
+        return (lambda: GL.glCreateShader(GL.GL_VERTEX_SHADER)), GL.glIsShader, GL.glDeleteShader
+    if kind == "program":
+        return GL.glCreateProgram, GL.glIsProgram, GL.glDeleteProgram
+    return (lambda: GL.glGenVertexArrays(1)), GL.glIsVertexArray, (lambda v: GL.glDeleteVertexArrays(1, [v]))
+
+
+def _live_between(kind, action):
+    """GL names of ``kind`` made by ``action`` that are still live afterwards."""
+    create, is_name, delete = _gl_names(kind)
+    first = create()
+    delete(first)
+    action()
+    last = create()
+    delete(last)
+    return [n for n in range(int(first), int(last)) if is_name(n)]
+
+
+@pytest.mark.parametrize("failure", ["compile", "link"])
+def test_failed_build_leaks_no_shader_program_or_vao(gl, tmp_path, monkeypatch, failure):
+    from furscene.render import glsl
+
+    (tmp_path / "fur_ok.vert").write_text("#version 330 core\nvoid main() { gl_Position = vec4(0.0); }\n")
+    frag = ("#version 330 core\nout vec4 c;\nvoid main() { c = vec4(oops); }\n" if failure == "compile" else
+            # compiles, but has no main(): the link fails
+            "#version 330 core\nout vec4 c;\nvoid helper() { c = vec4(1.0); }\n")
+    (tmp_path / "fur_bad.frag").write_text(frag)
+    monkeypatch.setattr(glsl, "shader_dir", lambda: tmp_path)
+    gl.activate()
+
+    def build():
+        with pytest.raises(_pyrender.ShaderCompileError):
+            gl.program_cache.get_fur_program("fur_ok.vert", "fur_bad.frag", {"LEAK": failure})
+
+    for kind in ("shader", "program", "vao"):
+        assert _live_between(kind, build) == [], f"a failed {failure} leaked a {kind}"
+
+
+# ------------------------------------------------------------ beside pyrender
+def _fur_scene():
+    return default_scene(uv_sphere(segments=16, rings=8), FurParams(layers=4), 48, 36)[0]
+
+
+@pytest.mark.parametrize("how", ["delete", "garbage-collect"])
+def test_pyrender_renderer_ending_leaves_furscene_alive(how):
+    """pyrender's delete() (also its __del__) calls eglTerminate on its display: not ours."""
+    import gc
+
+    from furscene import OffscreenRenderer
+
+    with OffscreenRenderer(48, 36, color_format="rgba32f") as ours:
+        before = ours.render_rgba(_fur_scene())
+        theirs = pyrender.OffscreenRenderer(32, 24)
+        theirs.render(plain_scene())
+        if how == "delete":
+            theirs.delete()
+        else:
+            del theirs
+            gc.collect()
+        after = ours.render_rgba(_fur_scene())
+    assert before[..., 3].max() > 0 and np.array_equal(before, after)
+
+
+def test_dropping_a_furscene_renderer_leaves_other_contexts_alive(gl):
+    """A furscene renderer garbage-collected without delete() ends only its own context."""
+    import gc
+    import weakref
+
+    from furscene import OffscreenRenderer
+
+    theirs = pyrender.OffscreenRenderer(32, 24)
+    expected, _ = theirs.render(plain_scene())
+    gl.resize(48, 36)
+    mine = gl.render_rgba(_fur_scene())
+    for _ in range(2):
+        dropped = OffscreenRenderer(48, 36)
+        dropped.render_rgba(_fur_scene())
+        ref = weakref.ref(dropped)
+        del dropped
+        gc.collect()
+        assert ref() is None
+    again, _ = theirs.render(plain_scene())
+    _pyrender.release_offscreen(theirs)
+    assert np.array_equal(again, expected)
+    assert np.array_equal(gl.render_rgba(_fur_scene()), mine)
+
+
+def test_render_follows_pyrender_s_contract():
+    """(color, depth) like pyrender.OffscreenRenderer.render, on pyrender's own kind of scene."""
+    from pyrender.constants import RenderFlags
+
+    from furscene import OffscreenRenderer
+    from furscene.fur.params import ParameterError
+
+    w, h = 160, 120
+    theirs = pyrender.OffscreenRenderer(w, h)
+    color_p, depth_p = theirs.render(plain_scene())
+    rgba_p, _ = theirs.render(plain_scene(), flags=RenderFlags.RGBA)
+    depth_only_p = theirs.render(plain_scene(), flags=RenderFlags.DEPTH_ONLY)
+    _pyrender.release_offscreen(theirs)
+    with OffscreenRenderer(w, h, msaa=4, color_format="rgba8") as ours:
+        color, depth = ours.render(plain_scene())
+        rgba, _ = ours.render(plain_scene(), flags=RenderFlags.RGBA)
+        depth_only = ours.render(plain_scene(), flags=RenderFlags.DEPTH_ONLY)
+        with pytest.raises(ParameterError, match="SHADOWS_DIRECTIONAL.* not supported"):
+            ours.render(plain_scene(), flags=RenderFlags.SHADOWS_DIRECTIONAL)
+        with pytest.raises(ParameterError, match="SEG not supported"):
+            ours.render(plain_scene(), flags=RenderFlags.SEG)
+    assert color.dtype == np.uint8 and color.shape == (h, w, 3) and rgba.shape == (h, w, 4)
+    assert depth.dtype == np.float32 and depth.shape == (h, w)
+    assert np.array_equal(color, color_p) and np.array_equal(rgba, rgba_p)
+    assert (depth == 0).any() and (depth > 0).any()        # background 0, the objects at their distance
+    assert np.array_equal(depth == 0, depth_p == 0)
+    # the same window depths through the same float32 formula: equal up to float32 rounding
+    np.testing.assert_allclose(depth, depth_p, rtol=1e-6, atol=0)
+    np.testing.assert_allclose(depth_only, depth_only_p, rtol=1e-6, atol=0)

@@ -34,11 +34,31 @@ from pyrender.shader_program import ShaderProgram, ShaderProgramCache
 from .glsl import ShaderSource, assemble
 
 __all__ = [
-    "PYRENDER_VERSION", "ShaderCompileError", "FurProgram", "FurProgramCache",
+    "PYRENDER_VERSION", "PRIVATE_ATTRIBUTES", "PRIVATE_INSTANCE_ATTRIBUTES", "ShaderCompileError", "FurProgram", "FurProgramCache",
     "SceneRenderer", "install_numpy2_fixes", "mesh_bounds", "egl_context", "egl_release", "release_offscreen", "set_points",
 ]
 
 PYRENDER_VERSION = "0.1.45"
+
+PRIVATE_ATTRIBUTES = {
+    # class attributes (methods) of pyrender this module calls or overrides
+    "pyrender.shader_program.ShaderProgram": ("_bind", "_add_to_context", "_remove_from_context"),
+    "pyrender.shader_program.ShaderProgramCache": (),
+    "pyrender.renderer.Renderer": ("_update_context", "_get_camera_matrices", "_get_primitive_program",
+                                   "_bind_lighting", "_bind_and_draw_primitive", "_reset_active_textures"),
+    "pyrender.platforms.egl": ("_get_egl_func",),
+}
+"""Every private name of pyrender this module touches, by owner (tests/test_pyrender_seam.py checks each)."""
+PRIVATE_INSTANCE_ATTRIBUTES = {
+    # attributes pyrender's constructors set, which this module reads or writes
+    "ShaderProgram": ("_program_id", "_vao_id"),
+    "ShaderProgramCache": ("_program_cache",),
+    "Renderer": ("_program_cache",),
+    "Mesh": ("_bounds",),
+    "OffscreenRenderer": ("_platform", "_renderer"),
+    "EGLPlatform": ("_egl_device", "_egl_display", "_egl_context"),
+}
+"""Instance attributes of pyrender's objects this module relies on, by class."""
 if getattr(pyrender, "__version__", PYRENDER_VERSION) != PYRENDER_VERSION:  # pragma: no cover
     warnings.warn(
         f"furscene is tested with pyrender {PYRENDER_VERSION}, found {pyrender.__version__}; "
@@ -267,30 +287,106 @@ class FurProgramCache(ShaderProgramCache):
 
 
 # ---------------------------------------------------------------- contexts
-def egl_context(width: int, height: int):
-    """A current headless EGL context from pyrender's EGL platform."""
-    from pyrender.platforms.egl import EGLPlatform
+# pyrender's EGL contexts live on the display eglGetPlatformDisplayEXT gives
+# for the first EGL device; its delete() (also run by __del__) calls
+# eglTerminate on that display, which ends every context on it. furscene's
+# contexts live on a display of their own (Mesa's surfaceless platform: a
+# distinct EGLDisplay on the same driver), which only furscene terminates,
+# when its last context is gone.
+_EGL_PLATFORM_SURFACELESS_MESA = 0x31DD
+_own_display = None
+_own_contexts = 0
 
-    platform = EGLPlatform(width, height)
+
+def _own_egl_display():
+    """furscene's own EGL display (made once), or None where Mesa's surfaceless platform is missing."""
+    global _own_display
+    if _own_display is None:
+        import ctypes
+
+        from OpenGL import EGL
+        from pyrender.platforms import egl as pyrender_egl
+
+        get = pyrender_egl._get_egl_func("eglGetPlatformDisplayEXT", EGL.EGLDisplay, ctypes.c_int,
+                                         ctypes.c_void_p, ctypes.c_void_p)
+        display = get(_EGL_PLATFORM_SURFACELESS_MESA, None, None) if get is not None else None
+        if display:
+            _own_display = display
+    return _own_display
+
+
+def _fur_egl_platform_class():
+    from pyrender.platforms.egl import EGLDevice, EGLPlatform, get_default_device
+
+    class FurEGLPlatform(EGLPlatform):
+        """pyrender's EGL platform on furscene's display; deleting it ends only its own context."""
+
+        def __init__(self, width: int, height: int) -> None:
+            display = _own_egl_display()
+            # without the surfaceless platform: pyrender's display, shared
+            # (then a pyrender renderer's delete() still ends ours)
+            self._shared_display = display is None
+            super().__init__(width, height, device=get_default_device() if display is None
+                             else EGLDevice(None))
+            if display is not None:
+                self._egl_device.get_display = lambda: display
+
+        def init_context(self) -> None:
+            global _own_contexts
+            super().init_context()
+            if not self._shared_display:
+                _own_contexts += 1
+
+        def delete_context(self) -> None:
+            global _own_contexts, _own_display
+            from OpenGL.EGL import (EGL_NO_CONTEXT, EGL_NO_SURFACE, eglDestroyContext, eglGetCurrentContext,
+                                    eglMakeCurrent, eglTerminate)
+
+            if self._egl_display is None or self._egl_context is None:
+                self._egl_display = None
+                return
+            if eglGetCurrentContext() == self._egl_context:
+                eglMakeCurrent(self._egl_display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT)
+            eglDestroyContext(self._egl_display, self._egl_context)
+            self._egl_context = None
+            if not self._shared_display:
+                _own_contexts -= 1
+                if _own_contexts == 0:
+                    eglTerminate(self._egl_display)
+                    _own_display = None
+            self._egl_display = None
+
+    return FurEGLPlatform
+
+
+_PLATFORM_CLASS = None
+
+
+def egl_context(width: int, height: int):
+    """A current headless EGL context on furscene's own display (see above)."""
+    global _PLATFORM_CLASS
+    if _PLATFORM_CLASS is None:
+        _PLATFORM_CLASS = _fur_egl_platform_class()
+    platform = _PLATFORM_CLASS(width, height)
     platform.init_context()
     platform.make_current()
     return platform
 
 
 def egl_release(platform) -> None:
-    """Destroy a context from :func:`egl_context`, leaving the EGL display up.
+    """Destroy a context from :func:`egl_context` (the display ends with its last context)."""
+    platform.delete_context()
 
-    pyrender's ``delete_context`` also calls ``eglTerminate``, which kills
-    every other context of the process on the same display.
-    """
+
+def _pyrender_egl_release(platform) -> None:
+    """Destroy a pyrender EGL context, leaving pyrender's display up for its other contexts."""
     from OpenGL.EGL import EGL_NO_CONTEXT, EGL_NO_SURFACE, eglDestroyContext, eglMakeCurrent
 
     if platform._egl_context is not None:
         eglMakeCurrent(platform._egl_display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT)
         eglDestroyContext(platform._egl_display, platform._egl_context)
         platform._egl_context = None
-    # the platform's __del__ would call eglTerminate on a display that is
-    # not its own to end
+    # the platform's __del__ would call eglTerminate on the shared display
     platform._egl_display = None
 
 
@@ -305,7 +401,7 @@ def release_offscreen(renderer: "pyrender.OffscreenRenderer") -> None:
     renderer._platform.make_current()
     renderer._renderer.delete()
     if hasattr(renderer._platform, "_egl_display"):
-        egl_release(renderer._platform)
+        _pyrender_egl_release(renderer._platform)
     else:  # pragma: no cover - another platform owns its context alone
         renderer._platform.delete_context()
     renderer._renderer = None

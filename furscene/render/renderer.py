@@ -27,7 +27,6 @@ from OpenGL import GL
 from . import _pyrender
 from ..fur import furmath
 from ..fur.params import ParameterError
-from ..io.imageio import display_from_linear, linear_from_display
 from .frame import FrameState, pixel_radius
 from .passes import FinPass, MarchPass, PolygonPass, ShellPass, polygon_phase, wind_uniforms
 from .post import PostPass, default_radius
@@ -361,69 +360,12 @@ class FurRenderer:
         finally:
             GL.glDepthMask(GL.GL_TRUE)
             GL.glBindVertexArray(0)
-class OffscreenRenderer(FurRenderer):
-    """A :class:`FurRenderer` with its own headless EGL context.
-
-    ``render`` returns the image: (H, W, 4) float32 display-encoded RGBA.
-    """
-
-    def __init__(self, width: int = 640, height: int = 480, msaa: int = 0,
-                 color_format: str = "rgba16f", blur: str = "none", blur_radius: Optional[float] = None,
-                 lod: Optional[LodPolicy] = None):
-        self._platform = _pyrender.egl_context(width, height)
-        try:
-            super().__init__(width, height, msaa=msaa, color_format=color_format, blur=blur,
-                             blur_radius=blur_radius, lod=lod)
-        except BaseException:
-            _pyrender.egl_release(self._platform)
-            self._platform = None
-            raise
-
-    def render_rgba(self, scene, time: float = 0.0, supersample: int = 1) -> np.ndarray:
-        """Render and read back; ``supersample`` K renders K x K larger and box-filters down
-        (in linear light)."""
-        if isinstance(supersample, bool) or not isinstance(supersample, (int, np.integer)) or supersample < 1:
-            raise ParameterError(f"supersample must be an integer >= 1, got {supersample!r}")
-        w, h = self.width, self.height
-        if supersample == 1:
-            self.draw(scene, time)
-            return self.read()
-        check_size(w * supersample, h * supersample)
-        radius = self._blur_radius
-        try:
-            self.resize(w * supersample, h * supersample)
-            # the blur is specified at the output size
-            self._blur_radius = None if radius is None else min(radius * supersample, 32.0)
-            self.draw(scene, time)
-            big = self.read()
-        finally:
-            self._blur_radius = radius
-            self.resize(w, h)
-        return downsample(big, supersample)
-
-    def activate(self) -> None:
-        self._platform.make_current()
-
-    def delete(self) -> None:
-        if getattr(self, "_platform", None) is None:
-            return
-        self._platform.make_current()
-        super().delete()
-        _pyrender.egl_release(self._platform)
-        self._platform = None
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.delete()
 
 
-def downsample(img: np.ndarray, k: int) -> np.ndarray:
-    """Box-filter a display-encoded (kH, kW, 4) image by k, averaging in linear light."""
-    H, W = img.shape[0] // k, img.shape[1] // k
-    lin = linear_from_display(img)
-    lin = lin[:H * k, :W * k].reshape(H, k, W, k, 4).mean(axis=(1, 3))
-    return display_from_linear(lin).astype(np.float32)
+def __getattr__(name):
+    # OffscreenRenderer builds on FurRenderer, in render/offscreen.py; found here too
+    if name in ("OffscreenRenderer", "downsample"):
+        from . import offscreen
 
-
+        return getattr(offscreen, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
