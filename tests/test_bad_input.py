@@ -324,8 +324,9 @@ API_CASES = [
     ("trimesh-over-limit", lambda: load_mesh(trimesh.creation.icosphere(2), max_faces=100), MeshLoadError,
      "has 320 faces, over the limit of 100", "320"),
     ("empty-scene", lambda: load_mesh(trimesh.Scene()), MeshLoadError, "no geometry found", "<Scene>"),
-    ("not-meshdata", lambda: _fur_node(trimesh.creation.box()), ParameterError,
-     "mesh must be a furscene MeshData", "Trimesh"),
+    # (a trimesh.Trimesh is accepted and converted since issue 12)
+    ("not-meshdata", lambda: _fur_node(np.zeros((3, 3))), ParameterError,
+     "mesh must be a furscene MeshData or a trimesh.Trimesh", "ndarray"),
     ("render-time-nan", lambda: _render_api(time=float("nan")), ParameterError,
      "time must be a finite number", "nan"),
     ("image-wrong-shape", lambda: write_image("/tmp/furscene-never-written.png", np.zeros((4, 4, 3))),

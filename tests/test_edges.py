@@ -56,11 +56,12 @@ def test_switched_off_features_build_and_run_nothing(gl):
     gl.resize(64, 48)
     scene, fur = default_scene(uv_sphere(segments=16, rings=8), FurParams(layers=6, silhouette="none"), 64, 48)
     gl.render_rgba(scene)
-    assert not any(kind == "fins" for kind, _ in gl.resources.meshes)        # no fin geometry built
+    fins_key = ("fins", fur.mesh_data.fingerprint())
+    assert fins_key not in gl.resources.meshes        # no fin geometry built for this mesh
     calls = gl.stats.last_frame_draw_calls
     fur.params = fur.params.replace(silhouette="fins")
     gl.render_rgba(scene)
-    assert any(kind == "fins" for kind, _ in gl.resources.meshes)
+    assert fins_key in gl.resources.meshes
     assert gl.stats.last_frame_draw_calls == calls + 1              # one more call: the fins
     fur.params = fur.params.replace(silhouette="polygon")
     gl.render_rgba(scene)
@@ -161,3 +162,31 @@ def test_blur_pass_runs_only_when_on_and_edges_keeps_the_interior(gl):
     assert np.array_equal(edges[inside], sharp[inside])  # the interior stays sharp
     assert np.abs(full[inside] - sharp[inside]).max() > 2e-3   # radius 1 px here: a light touch
     assert np.abs(edges[~inside] - sharp[~inside]).max() > 0.01
+
+
+def test_report_polygon_sits_behind_the_fringe(gl, monkeypatch):
+    """Polygon first, shells "over" it: at every fringe pixel the frame is shells over polygon."""
+    w, h = 160, 120
+    gl.resize(w, h)
+    params = FurParams(layers=12, wind=False, silhouette="polygon", length=0.2)
+    scene, fur = default_scene(uv_sphere(segments=32, rings=16), params, w, h)
+    both = gl.render_rgba(scene)
+    fur.params = params.replace(silhouette="none")
+    shells = gl.render_rgba(scene)                      # skin and shells alone
+    fur.params = params
+    draw = type(gl._shells).draw
+    monkeypatch.setattr(gl._shells, "draw", lambda frame, scene_, node, n, first, count, opaque:
+                        draw(gl._shells, frame, scene_, node, n, first, count, opaque) if opaque else None)
+    polygon = gl.render_rgba(scene)                     # skin and polygon alone
+    monkeypatch.undo()
+    # premultiplied "over" in the (display-encoded) framebuffer, background (0, 0, 0, 0)
+    fringe = (shells[..., 3] > 0.02) & (shells[..., 3] < 0.98) & (polygon[..., 3] > 0.02) & (polygon[..., 3] < 0.98)
+    assert fringe.sum() > 30, fringe.sum()
+
+    def over(top, below):
+        return top + (1.0 - top[..., 3:]) * below
+
+    behind = np.abs(both - over(shells, polygon))[fringe].max()
+    in_front = np.abs(both - over(polygon, shells))[fringe].max()
+    # float32 target: the blend is exact up to rounding
+    assert behind < 1e-4 < in_front, (behind, in_front)

@@ -365,3 +365,148 @@ def test_spot_light_cone_is_pyrender_s(gl, draw):
     np.testing.assert_allclose(spot[centre], point[centre], atol=2e-3)
     assert point[rim].mean() > unlit[rim].mean() + 0.05
     np.testing.assert_allclose(spot[rim], unlit[rim], atol=2e-3)
+
+
+# ------------------------------------------------------------ issue 12: resources, state, lights, nodes
+def test_changing_softness_with_aa_keeps_gl_textures_bounded(gl):
+    """Every new softness uploads a coverage table; the cache keeps a few and deletes the rest."""
+    from OpenGL import GL
+
+    gl.resize(32, 24)
+    scene, fur = default_scene(uv_sphere(segments=12, rings=6), FurParams(layers=4, aa=True, wind=False), 32, 24)
+    gl.render_rgba(scene)
+    first = int(GL.glGenTextures(1))
+    GL.glDeleteTextures([first])
+    for k in range(200):
+        fur.params = fur.params.replace(softness=1.0 + 0.05 * k)
+        gl.render_rgba(scene)
+    last = int(GL.glGenTextures(1))
+    GL.glDeleteTextures([last])
+    live = [t for t in range(first, last) if GL.glIsTexture(t)]
+    cache = gl.resources.coverage
+    # the caches promise at most 16 coverage tables (and 8 noise textures): not one per softness
+    assert len(live) <= 24, f"{len(live)} textures made while changing softness are still alive"
+    assert len(cache) == cache.capacity and cache.evictions >= 200 - cache.capacity
+    assert set(cache.values()) >= {t for t in live}
+
+
+def test_draw_leaves_the_callers_gl_state_as_it_found_it(gl):
+    from OpenGL import GL
+
+    from furscene.render.glstate import snapshot
+
+    gl.resize(48, 36)
+    scene, _ = default_scene(uv_sphere(segments=14, rings=7),
+                             FurParams(layers=6, aa=True, silhouette="fins", wind=False), 48, 36)
+    gl.activate()
+    # a caller's distinctive state
+    tex = GL.glGenTextures(3)
+    vao = GL.glGenVertexArrays(1)
+    GL.glEnable(GL.GL_CULL_FACE)
+    GL.glCullFace(GL.GL_FRONT)
+    GL.glEnable(GL.GL_BLEND)
+    GL.glBlendFuncSeparate(GL.GL_DST_COLOR, GL.GL_ZERO, GL.GL_ONE, GL.GL_ONE)
+    GL.glDisable(GL.GL_DEPTH_TEST)
+    GL.glDepthMask(GL.GL_FALSE)
+    GL.glDepthFunc(GL.GL_GEQUAL)
+    GL.glViewport(3, 5, 17, 11)
+    GL.glClearColor(0.25, 0.5, 0.75, 1.0)
+    for unit, t in enumerate(tex):
+        GL.glActiveTexture(GL.GL_TEXTURE0 + unit)
+        GL.glBindTexture(GL.GL_TEXTURE_2D, t)
+    GL.glActiveTexture(GL.GL_TEXTURE2)
+    program = gl.program_cache.get_fur_program("fur_shell.vert", "fur_shell.frag", {"FUR_N_LIGHTS": 1})
+    program.bind()
+    GL.glBindVertexArray(vao)
+    before = snapshot()
+    try:
+        for blur in ("none", "edges"):
+            gl.blur = blur
+            gl.draw(scene, 0.0)
+            gl.read()
+            after = snapshot()
+            changed = {k: (before[k], after[k]) for k in before if before[k] != after[k]}
+            assert not changed, f"blur={blur}: draw() changed {changed}"
+    finally:
+        gl.blur = "none"
+        GL.glBindVertexArray(0)
+        GL.glUseProgram(0)
+        GL.glDeleteVertexArrays(1, [vao])
+        GL.glDeleteTextures(tex)
+        GL.glActiveTexture(GL.GL_TEXTURE0)
+        GL.glDisable(GL.GL_CULL_FACE)
+        GL.glCullFace(GL.GL_BACK)
+        GL.glDisable(GL.GL_BLEND)
+        GL.glBlendFuncSeparate(GL.GL_ONE, GL.GL_ZERO, GL.GL_ONE, GL.GL_ZERO)
+        GL.glEnable(GL.GL_DEPTH_TEST)
+        GL.glDepthMask(GL.GL_TRUE)
+        GL.glDepthFunc(GL.GL_LESS)
+
+
+def test_lights_past_the_limit_warn_once_per_renderer(gl):
+    from furscene.fur.lights import MAX_LIGHTS
+    from furscene.render.renderer import FurRenderer
+
+    scene, _ = default_scene(uv_sphere(segments=12, rings=6), FurParams(layers=4), 32, 24)
+    for k in range(MAX_LIGHTS + 2):      # 1 + MAX_LIGHTS + 2 lights
+        scene.add(pyrender.PointLight(intensity=0.1), pose=look_at((k, 2.0, 3.0), (0, 0, 0)), name=f"extra{k}")
+    gl.activate()
+    r = FurRenderer(32, 24)
+    try:
+        with pytest.warns(RuntimeWarning, match=f"scene has {MAX_LIGHTS + 3} lights.*first {MAX_LIGHTS}.*3 do not"):
+            r.draw(scene)
+        import warnings
+
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            r.draw(scene)                     # said once per renderer
+    finally:
+        r.delete()
+
+
+def test_fur_node_takes_a_trimesh_and_add_node_behaves_like_add_fur(gl):
+    import trimesh
+
+    from furscene.render.scene import FurNode
+
+    gl.resize(48, 36)
+    ball = trimesh.creation.icosphere(subdivisions=2)
+    params = FurParams(layers=6, draw="layers", wind=False)
+    scene_a, _ = default_scene(uv_sphere(), params, 48, 36)
+    cam = scene_a.main_camera_node
+    light = next(iter(scene_a.light_nodes))
+
+    def scene_with(add):
+        scene = pyrender.Scene(bg_color=(0.0, 0.0, 0.0, 0.0), ambient_light=(0.0, 0.0, 0.0))
+        node = add(scene)
+        scene.add(cam.camera, pose=scene_a.get_pose(cam))
+        scene.add(light.light, pose=scene_a.get_pose(light))
+        return scene, node
+
+    ours, fur_a = scene_with(lambda s: add_fur(s, ball, params, name="ball"))
+    theirs, fur_b = scene_with(lambda s: (s.add_node(n := FurNode.from_trimesh(ball, params, name="ball")), n)[1])
+    assert fur_a.mesh_data.n_vertices == len(ball.vertices)
+    for layers in (6, 3, 9):
+        for node in (fur_a, fur_b):
+            node.params = params.replace(layers=layers)
+        a, b = gl.render_rgba(ours), gl.render_rgba(theirs)
+        assert np.array_equal(a, b), f"{layers} layers: add_node's FurNode renders differently"
+        for scene, node in ((ours, fur_a), (theirs, fur_b)):
+            in_graph = {n for n in scene.nodes if isinstance(n, type(node.layer_nodes[0]))}
+            assert in_graph == set(node.layer_nodes), f"{layers} layers: the scene holds stale layer nodes"
+    theirs.remove_node(fur_b)                # the graph and the children agree
+    assert not any(n.name and n.name.startswith("ball") for n in theirs.nodes)
+
+
+def test_lru_cache_deletes_what_it_evicts_and_keeps_the_recent():
+    from furscene.render.resources import LruCache
+
+    deleted = []
+    cache = LruCache(2, deleted.append)
+    cache.put("a", 1)
+    cache.put("b", 2)
+    assert cache.get("a") == 1            # "a" is now the most recent
+    cache.put("c", 3)
+    assert deleted == [2] and "b" not in cache and cache.get("a") == 1 and cache.get("c") == 3
+    cache.clear()
+    assert sorted(deleted) == [1, 2, 3] and len(cache) == 0

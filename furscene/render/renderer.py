@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import contextlib
 import math
+import warnings
 from dataclasses import dataclass
 from typing import Optional, Protocol, Tuple
 
@@ -26,8 +27,10 @@ from OpenGL import GL
 
 from . import _pyrender
 from ..fur import furmath
+from ..fur.lights import MAX_LIGHTS
 from ..fur.params import ParameterError
 from .frame import FrameState, pixel_radius
+from .glstate import saved_state
 from .passes import FinPass, MarchPass, PolygonPass, ShellPass, polygon_phase, wind_uniforms
 from .post import PostPass, default_radius
 from .resources import FORMATS, Framebuffer, GpuResources, LruCache
@@ -149,6 +152,7 @@ class FurRenderer:
         self._post = PostPass(cache, color_format)
         self.blur = blur
         self.blur_radius = blur_radius
+        self._warned_lights = False
         self.only_layer: Optional[int] = None
         """Diagnostic: draw just this one shell layer of every furry object, no skin."""
         self.renderer_name = GL.glGetString(GL.GL_RENDERER).decode(errors="replace")
@@ -216,9 +220,24 @@ class FurRenderer:
         if scene.main_camera_node is None:
             raise ParameterError("scene has no camera to render from")
         self.activate()
+        for root in (n for n in scene.mesh_nodes if isinstance(n, FurNode)):
+            root.sync(scene)       # a FurNode added with scene.add_node gets its layer nodes in the graph
+        frame = self._frame_state(scene, time)
+        with saved_state():    # the caller's context is left as it was found
+            self._draw_frame(scene, frame)
+
+    def _draw_frame(self, scene, frame: FrameState) -> None:
         fb = self._framebuffer()
         GL.glBindFramebuffer(GL.GL_DRAW_FRAMEBUFFER, fb.draw_fbo)
         GL.glViewport(0, 0, self.width, self.height)
+        # what a caller's context may have changed from GL's defaults, which the frame needs
+        for cap in (GL.GL_SCISSOR_TEST, GL.GL_STENCIL_TEST, GL.GL_RASTERIZER_DISCARD, GL.GL_POLYGON_OFFSET_FILL,
+                    GL.GL_SAMPLE_ALPHA_TO_COVERAGE):
+            GL.glDisable(cap)
+        GL.glColorMask(GL.GL_TRUE, GL.GL_TRUE, GL.GL_TRUE, GL.GL_TRUE)
+        GL.glBlendEquation(GL.GL_FUNC_ADD)
+        GL.glFrontFace(GL.GL_CCW)
+        GL.glPixelStorei(GL.GL_UNPACK_ALIGNMENT, 4)
         GL.glEnable(GL.GL_DEPTH_TEST)
         GL.glDepthMask(GL.GL_TRUE)
         GL.glDepthFunc(GL.GL_LESS)
@@ -231,7 +250,6 @@ class FurRenderer:
             GL.glDisable(GL.GL_MULTISAMPLE)
         fur_roots = [n for n in scene.mesh_nodes if isinstance(n, FurNode)]
         calls_before = self.stats.draw_calls
-        frame = self._frame_state(scene, time)
 
         def draw_fur(scene_, node, V, P, opaque):
             self._draw_object(frame, scene_, node, opaque)
@@ -241,7 +259,6 @@ class FurRenderer:
         if self._blur_mode != "none":
             self._post.apply(fb, self._blur_mode, self.effective_blur_radius(), scene.bg_color)
             self.stats.post_passes += 1
-        GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, 0)
         self.stats.frames += 1
         self.stats.last_frame_draw_calls = self.stats.draw_calls - calls_before
 
@@ -256,8 +273,9 @@ class FurRenderer:
         (N, n_vertices, 3) float32, layer 0 (the skin) first.
         """
         self.activate()
-        positions = self._shells.positions(self._frame_state(scene, time), scene, node, self._framebuffer().fbo)
-        return positions
+        node.sync(scene)
+        with saved_state():
+            return self._shells.positions(self._frame_state(scene, time), scene, node, self._framebuffer().fbo)
 
     def wind_uniforms(self, scene, node: FurNode, time: float) -> Optional[dict]:
         """The wind as the shader gets it (world units), or None without wind."""
@@ -273,7 +291,8 @@ class FurRenderer:
         if self._fb is None:
             raise RuntimeError("nothing rendered yet")
         self.activate()
-        return self._output().read()
+        with saved_state():
+            return self._output().read()
 
     @property
     def color_texture(self) -> int:
@@ -303,7 +322,13 @@ class FurRenderer:
     # -- internals ------------------------------------------------------
     def _frame_state(self, scene, time: float) -> FrameState:
         V, P = self._renderer.camera_matrices(scene)
-        return FrameState.build(scene, V, P, time, self._blur_mode, self.height)
+        frame = FrameState.build(scene, V, P, time, self._blur_mode, self.height)
+        if frame.lights.dropped and not self._warned_lights:
+            self._warned_lights = True
+            warnings.warn(f"scene has {frame.lights.count + frame.lights.dropped} lights; the fur shaders take "
+                          f"the first {MAX_LIGHTS} by name, so {frame.lights.dropped} do not light the fur "
+                          "(plain meshes get them all; said once per renderer)", RuntimeWarning, stacklevel=3)
+        return frame
 
     def _output(self) -> Framebuffer:
         """The framebuffer holding the finished frame (after the blur, if any)."""
@@ -347,16 +372,17 @@ class FurRenderer:
             first, count = 1, (n_layers - 1 if node.length_object > 0.0 else 0)
         if count <= 0 or not in_view(scene, node, frame.V, frame.P):
             return
+        silhouette = params.silhouette if not opaque and self.only_layer is None else "none"
         try:
+            if silhouette == "polygon":
+                # the report's polygon sits behind the fringe: drawn first, the shells blend over it
+                self._polygon.draw(frame, scene, node)
             if not opaque and params.draw == "march" and self.only_layer is None:
                 self._march.draw(frame, scene, node, n_layers)
             else:
                 self._shells.draw(frame, scene, node, n_layers, first, count, opaque)
-            if not opaque and self.only_layer is None:
-                if params.silhouette == "fins":
-                    self._fins.draw(frame, scene, node, n_layers)
-                elif params.silhouette == "polygon":
-                    self._polygon.draw(frame, scene, node)
+            if silhouette == "fins":
+                self._fins.draw(frame, scene, node, n_layers)
         finally:
             GL.glDepthMask(GL.GL_TRUE)
             GL.glBindVertexArray(0)

@@ -50,9 +50,10 @@ class FurNode(pyrender.Node):
 
     Parameters
     ----------
-    mesh : MeshData
+    mesh : MeshData or trimesh.Trimesh
         The base mesh, with normals, tangents and texture coordinates
-        (:func:`furscene.geometry.loading.load_mesh` makes one from anything).
+        (:func:`furscene.geometry.loading.load_mesh` makes one from anything;
+        a ``Trimesh`` is converted with it).
     params : FurParams, optional
         Fur parameters (defaults if omitted).
     name : str, optional
@@ -63,9 +64,7 @@ class FurNode(pyrender.Node):
 
     def __init__(self, mesh: MeshData, params: Optional[FurParams] = None,
                  name: Optional[str] = None, matrix: Optional[np.ndarray] = None):
-        if not isinstance(mesh, MeshData):
-            raise ParameterError(f"mesh must be a furscene MeshData, got {type(mesh).__name__} "
-                                 "(use furscene.load_mesh)")
+        mesh = _mesh_data(mesh)
         params = FurParams() if params is None else params
         if not isinstance(params, FurParams):
             raise ParameterError(f"params must be FurParams, got {type(params).__name__}")
@@ -73,9 +72,20 @@ class FurNode(pyrender.Node):
         self._mesh_data = mesh
         self._params = params
         self._scene_ref = None
+        self._dropped_layers: list = []     # layer nodes removed while no scene was known
         super().__init__(name=name, mesh=self._proxy_mesh(mesh, params),
                          matrix=np.eye(4) if matrix is None else matrix)
         self.children = [FurLayerNode(k, f"{name}/layer{k}") for k in range(params.layers)]
+
+    @classmethod
+    def from_trimesh(cls, mesh, params: Optional[FurParams] = None, name: Optional[str] = None,
+                     matrix: Optional[np.ndarray] = None) -> "FurNode":
+        """A FurNode for a ``trimesh.Trimesh`` (converted by :func:`furscene.load_mesh`)."""
+        import trimesh
+
+        if not isinstance(mesh, trimesh.Trimesh):
+            raise ParameterError(f"mesh must be a trimesh.Trimesh, got {type(mesh).__name__}")
+        return cls(mesh, params, name=name, matrix=matrix)
 
     # -- data -----------------------------------------------------------
     @property
@@ -128,9 +138,30 @@ class FurNode(pyrender.Node):
             for k in range(len(layers), n):
                 scene.add_node(FurLayerNode(k, f"{self.name}/layer{k}"), parent_node=self)
         else:
+            # not known to be in a scene (added with scene.add_node, or not at
+            # all): change the children; sync() brings a scene up to date
             keep = [c for c in self.children if not isinstance(c, FurLayerNode)]
+            self._dropped_layers += layers[n:]
             self.children = keep + layers[:n] + [
                 FurLayerNode(k, f"{self.name}/layer{k}") for k in range(len(layers), n)]
+
+    def sync(self, scene) -> None:
+        """Adopt ``scene`` as this node's scene and bring its graph up to the layer nodes.
+
+        The renderer calls it every frame: a FurNode added the pyrender way
+        (``scene.add_node``) then behaves like one added with :func:`add_fur`.
+        """
+        if self._scene_ref is None or self._scene_ref() is not scene:
+            self._scene_ref = weakref.ref(scene)
+        if self._dropped_layers:
+            for node in self._dropped_layers:
+                if scene.has_node(node):
+                    self.children.append(node)   # pyrender's remove_node takes it from the children
+                    scene.remove_node(node)
+            self._dropped_layers = []
+            for node in self.layer_nodes:
+                if not scene.has_node(node):
+                    scene.add_node(node, parent_node=self)
 
     @staticmethod
     def _proxy_corners(mesh: MeshData, params: FurParams) -> np.ndarray:
@@ -153,7 +184,21 @@ class FurNode(pyrender.Node):
                 f"layers={len(self.layer_nodes)}, fur_space={self.fur_space!r}, params={self._params!r})")
 
 
-def add_fur(scene: pyrender.Scene, mesh: MeshData, params: Optional[FurParams] = None,
+def _mesh_data(mesh) -> MeshData:
+    """``mesh`` as MeshData: converted from a ``trimesh.Trimesh``, refused otherwise."""
+    if isinstance(mesh, MeshData):
+        return mesh
+    import trimesh
+
+    if isinstance(mesh, trimesh.Trimesh):
+        from ..geometry.loading import load_mesh
+
+        return load_mesh(mesh)     # a MeshLoadError names what is wrong with it
+    raise ParameterError(f"mesh must be a furscene MeshData or a trimesh.Trimesh, got {type(mesh).__name__} "
+                         "(use furscene.load_mesh)")
+
+
+def add_fur(scene: pyrender.Scene, mesh, params: Optional[FurParams] = None,
             pose: Optional[np.ndarray] = None, name: Optional[str] = None,
             parent_node: Optional[pyrender.Node] = None) -> FurNode:
     """Add a furry object to a pyrender scene and return its :class:`FurNode`.
@@ -161,9 +206,9 @@ def add_fur(scene: pyrender.Scene, mesh: MeshData, params: Optional[FurParams] =
     Parameters
     ----------
     scene : pyrender.Scene
-    mesh : MeshData
+    mesh : MeshData or trimesh.Trimesh
         From :func:`furscene.load_mesh` (``"sphere"``, ``"teapot"``, a file
-        path or a ``trimesh.Trimesh``).
+        path), or a ``trimesh.Trimesh`` (converted with it).
     params : FurParams, optional
     pose : (4, 4) float, optional
         World pose of the object.
