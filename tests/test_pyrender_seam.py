@@ -41,7 +41,7 @@ def test_plain_scene_renders_exactly_as_pyrender():
     with OffscreenRenderer(w, h, msaa=4, color_format="rgba8") as ours:
         got = ours.render_rgba(plain_scene())
     got8 = np.rint(got[..., :3] * 255.0).astype(np.uint8)
-    _pyrender.release_offscreen(theirs)   # pyrender's own delete would eglTerminate our display
+    _pyrender.release_offscreen(theirs)   # (its own delete() is tested beside ours below)
     assert got8.shape == expected.shape
     assert np.array_equal(got8, expected), f"{(got8 != expected).any(axis=2).sum()} pixels differ"
 

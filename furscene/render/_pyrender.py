@@ -15,9 +15,14 @@ module holds that and every other reach into pyrender's internals:
   whose ``set_uniform`` never swallows errors;
 * :class:`SceneRenderer`: a :class:`pyrender.Renderer` whose forward pass
   draws plain nodes with pyrender's own code, and hands the fur's layer
-  nodes, in an order it controls, to a callback.
+  nodes, in an order it controls, to a callback;
+* :func:`egl_context`: a pyrender EGL platform on an EGL display of
+  furscene's own, which pyrender's ``delete()`` (``eglTerminate``) cannot end;
+  :func:`release_offscreen` frees a pyrender renderer without ending its
+  display's other contexts.
 
-tests/test_pyrender_seam.py tests each of these directly.
+:data:`PRIVATE_ATTRIBUTES` lists every private name used;
+tests/test_pyrender_seam.py checks each exists and tests the rest directly.
 """
 from __future__ import annotations
 
@@ -391,10 +396,10 @@ def _pyrender_egl_release(platform) -> None:
 
 
 def release_offscreen(renderer: "pyrender.OffscreenRenderer") -> None:
-    """Free a pyrender OffscreenRenderer without ending other EGL contexts.
+    """Free a pyrender OffscreenRenderer without ending the other pyrender contexts of its display.
 
     Its own ``delete()`` (also run by ``__del__``) calls ``eglTerminate`` on
-    the display that every EGL context of the process shares.
+    the display all of pyrender's EGL contexts share (furscene's are on their own).
     """
     if getattr(renderer, "_platform", None) is None:
         return

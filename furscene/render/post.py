@@ -23,24 +23,13 @@ adds the blurred coverage to the sharp one, ``P = P_s + w P_b``,
 would pass 1. With an opaque background the coverage is gone from the
 image; there the result is ``s + w (b - background)`` kept between the
 sharp and the blurred pixel. Why not a plain blend: N shells under-cover
-the fringe at grazing angles (the gaps between shells; on the sphere at
-160x120 the 30-layer image's outline sits about a pixel inside the
-converged one), so filling it beats softening it. Measured on the sphere,
-160x120, 30 layers, radius 5, silhouette-band FLIP against 256 layers x
-supersample 4: none 0.44, ``mix(sharp, blurred, w)`` 0.38, "sharp over
-blurred" 0.34, this 0.31 (transparent background); opaque: none 0.38,
-this 0.32. The best radius grows with the image: 5 px at 160x120, about
-10 at 320x240 (band 0.55 -> 0.39). An uncapped add measured lower still (0.17) but draws a bright
-(or dark) ring along the outline, which FLIP does not punish enough: it
-was rejected.
+the fringe at grazing angles (the gaps between shells), so filling it
+beats softening it (measurements in docs/NOTES.md, "render").
 
 Blurring happens in linear light by default (each source tap decoded with
 ``max(c, 0) ** gamma`` as :mod:`furscene.io.imageio` does, the result
 encoded), as the supersampled reference averages; ``linear_light=False``
-blurs the display-encoded values, as the report's 8-bit pass did. Linear
-light measured lower error (sphere, 3 px full blur, whole-image FLIP 0.097
-linear against 0.121 display) and costs about 1.5x the time of the first
-pass (a pow() per tap).
+blurs the display-encoded values, as the report's 8-bit pass did.
 
 Kernel weights are computed here in numpy (:func:`gaussian_weights`) and
 passed as uniform arrays; ``radius`` is 3 sigma with scipy's half-width
@@ -81,9 +70,8 @@ EDGE_SHADER = "fur_post_edges.frag"
 def default_radius(mode: str, height: int) -> float:
     """The blur radius (pixels, 3 sigma) furscene uses when none is given.
 
-    'edges': ``10 sqrt(height / 480)``, the best measured on the sphere,
-    teapot and bunny (5 px at 160x120, 10 px at 640x480, against 256
-    layers, supersampled); 'full' only softens, ``max(1, height / 320)``.
+    'edges': ``10 sqrt(height / 480)`` (the best radius grows with the image;
+    see docs/NOTES.md, "render"); 'full' only softens, ``max(1, height / 320)``.
     """
     if mode == "full":
         return float(min(max(height / 320.0, 1.0), MAX_RADIUS))
