@@ -510,3 +510,40 @@ def test_lru_cache_deletes_what_it_evicts_and_keeps_the_recent():
     assert deleted == [2] and "b" not in cache and cache.get("a") == 1 and cache.get("c") == 3
     cache.clear()
     assert sorted(deleted) == [1, 2, 3] and len(cache) == 0
+
+
+def test_lod_is_a_policy_the_renderer_is_given(gl):
+    """The render layer alone draws every layer; a given policy decides; the public renderer has the curves."""
+    import furscene
+    from furscene.eval.lod import CurvesLod
+    from furscene.fur.params import ParameterError
+    from furscene.render.renderer import FurRenderer
+
+    class Three:
+        def __init__(self):
+            self.asked = []
+
+        def layers(self, radius_px, params, blur, n_layers):
+            self.asked.append((radius_px, blur, n_layers))
+            return 3
+
+    def scene():   # (a pyrender primitive lives in one renderer: a scene each)
+        return default_scene(uv_sphere(segments=12, rings=6), FurParams(layers=16, lod_error=0.05), 32, 24)[0]
+
+    gl.activate()
+    plain, policy = FurRenderer(32, 24), Three()
+    given = FurRenderer(32, 24, lod=policy)
+    try:
+        plain.draw(scene())
+        theirs = scene()
+        given.draw(theirs)
+        given.draw(theirs)
+        assert plain.stats.last_frame_layers == 16 and given.stats.last_frame_layers == 3
+        assert len(policy.asked) == 1 and policy.asked[0][1:] == ("none", 16)   # cached per size step
+        assert 5.0 < policy.asked[0][0] < 30.0                                   # the sphere's radius in pixels
+    finally:
+        plain.delete()
+        given.delete()
+    with pytest.raises(ParameterError, match="lod must have a layers"):
+        FurRenderer(32, 24, lod=3)
+    assert isinstance(gl.lod, CurvesLod) and issubclass(furscene.OffscreenRenderer, FurRenderer)
