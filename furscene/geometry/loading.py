@@ -17,14 +17,13 @@ from __future__ import annotations
 import io
 import json
 import os
-import stat
 import warnings
-from pathlib import Path
 
 import numpy as np
 import trimesh
 
-from . import safety
+from . import ply, safety
+from .sources import BUILTIN_MESHES, check_mesh_file
 from .meshdata import MeshData
 from .primitives import utah_teapot, uv_sphere
 from .tangents import corner_tangents, face_normals, vertex_normals, vertex_tangents
@@ -32,8 +31,6 @@ from .uvgen import generate_uvs, unwrap_seam
 
 __all__ = ["BUILTIN_MESHES", "MeshLoadError", "MeshWarning", "from_trimesh", "load_mesh"]
 
-#: Names :func:`load_mesh` resolves to built-in shapes instead of files.
-BUILTIN_MESHES = ("sphere", "teapot")
 
 
 class MeshLoadError(ValueError):
@@ -292,6 +289,39 @@ def _parse_file(path, suffix):
                         process=False, force=None)
 
 
+def _ply_header(path):
+    """The PLY header of ``path``, or None when it does not parse (trimesh then reports)."""
+    with open(path, "rb") as f:
+        head = f.read(65536)
+    try:
+        return ply.parse_header(head)
+    except ValueError:
+        return None
+
+
+def _from_ply_strips(path, label, limit):
+    """MeshData of a PLY whose faces (some or all) are triangle strips, which trimesh skips."""
+    def check(n_triangles):
+        safety.check_counts(n_triangles, None, limit)
+
+    try:
+        positions, faces, uvs = ply.read_ply(path.read_bytes(), check)
+    except safety.MeshLimitError:
+        raise
+    except ValueError as exc:
+        raise _BadFile(f"not a valid PLY file (triangle strips: {_one_line(exc)})") from None
+    if uvs is not None and (not np.isfinite(uvs).all()
+                            or np.abs(uvs).max(initial=0.0) > safety.MAX_COORDINATE):
+        uvs = None
+    if len(faces) == 0:
+        raise MeshLoadError(f"{label}: holds {len(positions):,} points and no faces (its header declares "
+                            f"{ply.parse_header(path.read_bytes()[:65536]).describe()}, with empty strips)")
+    try:
+        return _build(positions, faces, uvs, path.stem or "mesh")
+    except ValueError as exc:
+        raise MeshLoadError(f"{label}: {_one_line(exc)}") from exc
+
+
 def _parse_error(fmt, exc):
     """One line for an exception raised while parsing a file of format ``fmt``."""
     if isinstance(exc, (safety.ReferenceRefused, FileNotFoundError)):
@@ -359,36 +389,23 @@ def load_mesh(source, *, max_faces=None):
         raise MeshLoadError(
             f"cannot load mesh from {type(source).__name__}: expected 'sphere', 'teapot', "
             "a path, a trimesh.Trimesh or a trimesh.Scene")
-
     try:
-        path = Path(source)
-    except TypeError as exc:  # an os.PathLike returning bytes or garbage
-        raise MeshLoadError(f"cannot load mesh from {source!r}: {_one_line(exc)}") from None
+        path = check_mesh_file(source)
+    except ValueError as exc:
+        raise MeshLoadError(str(exc)) from None
     label = f"cannot read mesh '{path}'"
-    try:
-        st = path.stat()
-    except FileNotFoundError:
-        raise MeshLoadError(f"{label}: file not found") from None
-    except OSError as exc:  # permission, a file used as a folder, a name too long
-        raise MeshLoadError(f"{label}: {_one_line(exc.strerror or exc)}") from None
-    except ValueError as exc:  # an embedded NUL byte
-        raise MeshLoadError(f"cannot read mesh {str(path)!r}: {_one_line(exc)}") from None
-    if stat.S_ISDIR(st.st_mode):
-        raise MeshLoadError(f"{label}: is a directory, not a file")
-    if not stat.S_ISREG(st.st_mode):
-        # a FIFO or device would block or never end
-        raise MeshLoadError(f"{label}: not a regular file")
-    if st.st_size == 0:
-        raise MeshLoadError(f"{label}: file is empty")
     suffix = path.suffix.lower()
-    if suffix not in safety.MESH_SUFFIXES:
-        what = f"unsupported format '{path.suffix}'" if path.suffix else "no file extension"
-        names = ", ".join(safety.MESH_SUFFIXES[:-1]) + " or " + safety.MESH_SUFFIXES[-1]
-        raise MeshLoadError(f"{label}: {what} (use {names})")
     fmt = _FORMAT_NAMES[suffix]
+    header = None
     try:
         safety.check_counts(*safety.estimate_counts(path, suffix), limit)
+        if suffix == ".ply":
+            header = _ply_header(path)
+            if header is not None and header.count("tristrips") > 0:
+                return _from_ply_strips(path, label, limit)
         loaded = _parse_file(path, suffix)
+    except MeshLoadError:
+        raise
     except OSError as exc:
         if isinstance(exc, (safety.ReferenceRefused, FileNotFoundError)) or exc.filename is None:
             raise MeshLoadError(f"{label}: {_parse_error(fmt, exc)}") from exc
@@ -397,6 +414,11 @@ def load_mesh(source, *, max_faces=None):
         raise MeshLoadError(f"{label}: {_one_line(exc)}") from exc
     except Exception as exc:  # trimesh raises anything from any parser
         raise MeshLoadError(f"{label}: {_parse_error(fmt, exc)}") from exc
+    if header is not None and not isinstance(loaded, trimesh.Trimesh) and \
+            isinstance(getattr(loaded, "vertices", None), np.ndarray):   # a point cloud, a path
+        raise MeshLoadError(f"{label}: holds {len(loaded.vertices):,} points and no faces (its header "
+                            f"declares {header.describe()}: a point cloud, or a file truncated "
+                            "before its faces)")
     try:
         return _convert(loaded, path.stem or "mesh", limit, fmt)
     except ValueError as exc:

@@ -16,7 +16,7 @@ from OpenGL import GL
 from ..fur import furmath
 from .frame import FrameState, ObjectState, object_state, translation
 from .variant import (FIN_VERTEX_SHADER, FRAGMENT_SHADER, MARCH_FRAGMENT_SHADER, POLYGON_FRAGMENT_SHADER,
-                      POLYGON_VERTEX_SHADER, VERTEX_SHADER, shader_defines)
+                      POLYGON_VERTEX_SHADER, VERTEX_SHADER, polygon_defines, shader_defines)
 
 __all__ = ["ShellPass", "MarchPass", "FinPass", "PolygonPass", "set_fur_uniforms", "set_model",
            "set_lighting", "polygon_phase"]
@@ -235,7 +235,7 @@ class PolygonPass(_Pass):
         params = node.params
         V, P = frame.V, frame.P
         program = self.program_cache.get_fur_program(
-            POLYGON_VERTEX_SHADER, POLYGON_FRAGMENT_SHADER, {"FUR_N_LIGHTS": frame.lights.count})
+            POLYGON_VERTEX_SHADER, POLYGON_FRAGMENT_SHADER, polygon_defines(frame.lights.count))
         program.bind()
         M = scene.get_pose(node)
         scale = furmath.uniform_scale(M)

@@ -157,8 +157,11 @@ def upload_noise(tex: np.ndarray) -> int:
     tid = GL.glGenTextures(1)
     GL.glBindTexture(GL.GL_TEXTURE_2D, tid)
     size = tex.shape[0]
-    GL.glTexImage2D(GL.GL_TEXTURE_2D, 0, GL.GL_RGBA16F, size, size, 0, GL.GL_RGBA, GL.GL_FLOAT,
-                    np.ascontiguousarray(tex, np.float32))
+    # the RGB noise goes up as RGBA (alpha 1, unused): on llvmpipe a GL_RGB
+    # upload of the same values renders differently (cause not found)
+    rgba = np.ones((size, size, 4), np.float32)
+    rgba[..., :3] = tex
+    GL.glTexImage2D(GL.GL_TEXTURE_2D, 0, GL.GL_RGBA16F, size, size, 0, GL.GL_RGBA, GL.GL_FLOAT, rgba)
     _texture_params(GL.GL_LINEAR, GL.GL_REPEAT)
     GL.glBindTexture(GL.GL_TEXTURE_2D, 0)
     return tid
