@@ -90,7 +90,7 @@ def test_fur_program_uniform_errors_are_not_swallowed(gl):
     gl.activate()
     prog = gl.program_cache.get_fur_program("fur_shell.vert", "fur_shell.frag",
                                             {**constant_defines(), "FUR_N_LIGHTS": 1})
-    prog._bind()
+    prog.bind()
     prog.set_uniform("u_not_there", 1.0)          # compiled out or unused: a documented no-op
     with pytest.raises(ValueError, match="u_view_proj"):
         prog.set_uniform("u_view_proj", np.eye(3))  # wrong size: raises, unlike pyrender's

@@ -415,7 +415,10 @@ def test_draw_leaves_the_callers_gl_state_as_it_found_it(gl):
         GL.glActiveTexture(GL.GL_TEXTURE0 + unit)
         GL.glBindTexture(GL.GL_TEXTURE_2D, t)
     GL.glActiveTexture(GL.GL_TEXTURE2)
-    program = gl.program_cache.get_fur_program("fur_shell.vert", "fur_shell.frag", {"FUR_N_LIGHTS": 1})
+    from furscene.render.variant import VERTEX_SHADER, FRAGMENT_SHADER, shader_defines
+
+    program = gl.program_cache.get_fur_program(VERTEX_SHADER, FRAGMENT_SHADER,
+                                               shader_defines(FurParams(), "uv", skin=False, n_lights=1))
     program.bind()
     GL.glBindVertexArray(vao)
     before = snapshot()
