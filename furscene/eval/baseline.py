@@ -39,7 +39,7 @@ import numpy as np
 from ..fur import furmath
 from ..geometry.meshdata import MeshData
 from ..fur.params import FurParams, ParameterError
-from ..render.naive import LAYER_NAME, NaiveRenderer, layered_scene, release_pyrender_offscreen
+from ..render.naive import LAYER_NAME, NaiveRenderer, layered_scene, release_pyrender_offscreen  # noqa: F401 (re-exported)
 
 __all__ = ["METHOD", "LAYOUTS", "bake_layer_texture", "fur_value_grid", "build_naive_scene",
            "NaiveRenderer", "render_naive", "release_pyrender_offscreen"]
