@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import contextlib
 import math
+import warnings
 from dataclasses import dataclass
 from typing import Optional, Protocol, Tuple
 
@@ -26,9 +27,10 @@ from OpenGL import GL
 
 from . import _pyrender
 from ..fur import furmath
+from ..fur.lights import MAX_LIGHTS
 from ..fur.params import ParameterError
-from ..io.imageio import display_from_linear, linear_from_display
 from .frame import FrameState, pixel_radius
+from .glstate import saved_state
 from .passes import FinPass, MarchPass, PolygonPass, ShellPass, polygon_phase, wind_uniforms
 from .post import PostPass, default_radius
 from .resources import FORMATS, Framebuffer, GpuResources, LruCache
@@ -150,6 +152,7 @@ class FurRenderer:
         self._post = PostPass(cache, color_format)
         self.blur = blur
         self.blur_radius = blur_radius
+        self._warned_lights = False
         self.only_layer: Optional[int] = None
         """Diagnostic: draw just this one shell layer of every furry object, no skin."""
         self.renderer_name = GL.glGetString(GL.GL_RENDERER).decode(errors="replace")
@@ -217,9 +220,24 @@ class FurRenderer:
         if scene.main_camera_node is None:
             raise ParameterError("scene has no camera to render from")
         self.activate()
+        for root in (n for n in scene.mesh_nodes if isinstance(n, FurNode)):
+            root.sync(scene)       # a FurNode added with scene.add_node gets its layer nodes in the graph
+        frame = self._frame_state(scene, time)
+        with saved_state():    # the caller's context is left as it was found
+            self._draw_frame(scene, frame)
+
+    def _draw_frame(self, scene, frame: FrameState) -> None:
         fb = self._framebuffer()
         GL.glBindFramebuffer(GL.GL_DRAW_FRAMEBUFFER, fb.draw_fbo)
         GL.glViewport(0, 0, self.width, self.height)
+        # what a caller's context may have changed from GL's defaults, which the frame needs
+        for cap in (GL.GL_SCISSOR_TEST, GL.GL_STENCIL_TEST, GL.GL_RASTERIZER_DISCARD, GL.GL_POLYGON_OFFSET_FILL,
+                    GL.GL_SAMPLE_ALPHA_TO_COVERAGE):
+            GL.glDisable(cap)
+        GL.glColorMask(GL.GL_TRUE, GL.GL_TRUE, GL.GL_TRUE, GL.GL_TRUE)
+        GL.glBlendEquation(GL.GL_FUNC_ADD)
+        GL.glFrontFace(GL.GL_CCW)
+        GL.glPixelStorei(GL.GL_UNPACK_ALIGNMENT, 4)
         GL.glEnable(GL.GL_DEPTH_TEST)
         GL.glDepthMask(GL.GL_TRUE)
         GL.glDepthFunc(GL.GL_LESS)
@@ -232,7 +250,6 @@ class FurRenderer:
             GL.glDisable(GL.GL_MULTISAMPLE)
         fur_roots = [n for n in scene.mesh_nodes if isinstance(n, FurNode)]
         calls_before = self.stats.draw_calls
-        frame = self._frame_state(scene, time)
 
         def draw_fur(scene_, node, V, P, opaque):
             self._draw_object(frame, scene_, node, opaque)
@@ -242,7 +259,6 @@ class FurRenderer:
         if self._blur_mode != "none":
             self._post.apply(fb, self._blur_mode, self.effective_blur_radius(), scene.bg_color)
             self.stats.post_passes += 1
-        GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, 0)
         self.stats.frames += 1
         self.stats.last_frame_draw_calls = self.stats.draw_calls - calls_before
 
@@ -257,8 +273,9 @@ class FurRenderer:
         (N, n_vertices, 3) float32, layer 0 (the skin) first.
         """
         self.activate()
-        positions = self._shells.positions(self._frame_state(scene, time), scene, node, self._framebuffer().fbo)
-        return positions
+        node.sync(scene)
+        with saved_state():
+            return self._shells.positions(self._frame_state(scene, time), scene, node, self._framebuffer().fbo)
 
     def wind_uniforms(self, scene, node: FurNode, time: float) -> Optional[dict]:
         """The wind as the shader gets it (world units), or None without wind."""
@@ -274,7 +291,8 @@ class FurRenderer:
         if self._fb is None:
             raise RuntimeError("nothing rendered yet")
         self.activate()
-        return self._output().read()
+        with saved_state():
+            return self._output().read()
 
     @property
     def color_texture(self) -> int:
@@ -304,7 +322,13 @@ class FurRenderer:
     # -- internals ------------------------------------------------------
     def _frame_state(self, scene, time: float) -> FrameState:
         V, P = self._renderer.camera_matrices(scene)
-        return FrameState.build(scene, V, P, time, self._blur_mode, self.height)
+        frame = FrameState.build(scene, V, P, time, self._blur_mode, self.height)
+        if frame.lights.dropped and not self._warned_lights:
+            self._warned_lights = True
+            warnings.warn(f"scene has {frame.lights.count + frame.lights.dropped} lights; the fur shaders take "
+                          f"the first {MAX_LIGHTS} by name, so {frame.lights.dropped} do not light the fur "
+                          "(plain meshes get them all; said once per renderer)", RuntimeWarning, stacklevel=3)
+        return frame
 
     def _output(self) -> Framebuffer:
         """The framebuffer holding the finished frame (after the blur, if any)."""
@@ -348,82 +372,26 @@ class FurRenderer:
             first, count = 1, (n_layers - 1 if node.length_object > 0.0 else 0)
         if count <= 0 or not in_view(scene, node, frame.V, frame.P):
             return
+        silhouette = params.silhouette if not opaque and self.only_layer is None else "none"
         try:
+            if silhouette == "polygon":
+                # the report's polygon sits behind the fringe: drawn first, the shells blend over it
+                self._polygon.draw(frame, scene, node)
             if not opaque and params.draw == "march" and self.only_layer is None:
                 self._march.draw(frame, scene, node, n_layers)
             else:
                 self._shells.draw(frame, scene, node, n_layers, first, count, opaque)
-            if not opaque and self.only_layer is None:
-                if params.silhouette == "fins":
-                    self._fins.draw(frame, scene, node, n_layers)
-                elif params.silhouette == "polygon":
-                    self._polygon.draw(frame, scene, node)
+            if silhouette == "fins":
+                self._fins.draw(frame, scene, node, n_layers)
         finally:
             GL.glDepthMask(GL.GL_TRUE)
             GL.glBindVertexArray(0)
-class OffscreenRenderer(FurRenderer):
-    """A :class:`FurRenderer` with its own headless EGL context.
-
-    ``render`` returns the image: (H, W, 4) float32 display-encoded RGBA.
-    """
-
-    def __init__(self, width: int = 640, height: int = 480, msaa: int = 0,
-                 color_format: str = "rgba16f", blur: str = "none", blur_radius: Optional[float] = None,
-                 lod: Optional[LodPolicy] = None):
-        self._platform = _pyrender.egl_context(width, height)
-        try:
-            super().__init__(width, height, msaa=msaa, color_format=color_format, blur=blur,
-                             blur_radius=blur_radius, lod=lod)
-        except BaseException:
-            _pyrender.egl_release(self._platform)
-            self._platform = None
-            raise
-
-    def render_rgba(self, scene, time: float = 0.0, supersample: int = 1) -> np.ndarray:
-        """Render and read back; ``supersample`` K renders K x K larger and box-filters down
-        (in linear light)."""
-        if isinstance(supersample, bool) or not isinstance(supersample, (int, np.integer)) or supersample < 1:
-            raise ParameterError(f"supersample must be an integer >= 1, got {supersample!r}")
-        w, h = self.width, self.height
-        if supersample == 1:
-            self.draw(scene, time)
-            return self.read()
-        check_size(w * supersample, h * supersample)
-        radius = self._blur_radius
-        try:
-            self.resize(w * supersample, h * supersample)
-            # the blur is specified at the output size
-            self._blur_radius = None if radius is None else min(radius * supersample, 32.0)
-            self.draw(scene, time)
-            big = self.read()
-        finally:
-            self._blur_radius = radius
-            self.resize(w, h)
-        return downsample(big, supersample)
-
-    def activate(self) -> None:
-        self._platform.make_current()
-
-    def delete(self) -> None:
-        if getattr(self, "_platform", None) is None:
-            return
-        self._platform.make_current()
-        super().delete()
-        _pyrender.egl_release(self._platform)
-        self._platform = None
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.delete()
 
 
-def downsample(img: np.ndarray, k: int) -> np.ndarray:
-    """Box-filter a display-encoded (kH, kW, 4) image by k, averaging in linear light."""
-    H, W = img.shape[0] // k, img.shape[1] // k
-    lin = linear_from_display(img)
-    lin = lin[:H * k, :W * k].reshape(H, k, W, k, 4).mean(axis=(1, 3))
-    return display_from_linear(lin).astype(np.float32)
+def __getattr__(name):
+    # OffscreenRenderer builds on FurRenderer, in render/offscreen.py; found here too
+    if name in ("OffscreenRenderer", "downsample"):
+        from . import offscreen
 
-
+        return getattr(offscreen, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
