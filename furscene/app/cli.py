@@ -10,11 +10,11 @@ import argparse
 import json
 import math
 import sys
-import time
 from typing import List, Optional, Sequence
 
 from .._version import __version__
-from ..fur.params import FurParams, ParameterError
+from ..fur.params import ParameterError
+from .options import DEFAULT_SIZE, add_background_option, add_fur_options, finite, params_from_args, size
 
 __all__ = ["main", "build_parser"]
 
@@ -28,141 +28,119 @@ class _Parser(argparse.ArgumentParser):
         raise CliError(message)
 
 
-def _size(text: str):
-    try:
-        w, h = text.lower().split("x")
-        w, h = int(w), int(h)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"size must look like 640x480, got {text!r}") from None
-    if w < 1 or h < 1:
-        raise argparse.ArgumentTypeError(f"size must be positive, got {text!r}")
-    return w, h
+_RENDER_EPILOG = """\
+output formats:
+  .png   8-bit RGBA (RGB with --background); .npy float32 linear RGBA
+  .gif   one animated GIF: one palette for all frames, no dithering, at most 50 fps
+  .webp  one animated WebP (keeps the transparent background)
+  .mp4   H.264 video; needs the video extra: pip install 'furscene[video]'
+  other  with --frames K > 1: a %d pattern, one image per frame (e.g. f_%03d.png)
+GIF and MP4 have no partial alpha: without --background they get 0.1,0.12,0.15.
+"""
+
+_VIEW_EPILOG = """\
+in the window: H shows every key (or run 'furscene view --keys'); drag rotates,
+shift-drag or right-drag pans, scroll zooms; V starts and stops recording
+(furscene_view_NNN.gif), S saves a screenshot, Space pauses, Q quits.
+"""
 
 
-def _color(text: str):
-    try:
-        vals = [float(v) for v in text.split(",")]
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"colour must be R,G,B in [0, 1], got {text!r}") from None
-    if len(vals) != 3:
-        raise argparse.ArgumentTypeError(f"colour must be R,G,B in [0, 1], got {text!r}")
-    return tuple(vals)
+class _KeysAction(argparse.Action):
+    """``--keys``: print the viewer's key table and exit (imports the viewer only then)."""
 
+    def __init__(self, option_strings, dest, **kw):
+        super().__init__(option_strings, dest, nargs=0, default=argparse.SUPPRESS, **kw)
 
-def _finite(text: str) -> float:
-    try:
-        v = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if not math.isfinite(v):
-        raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
-    return v
+    def __call__(self, parser, namespace, values, option_string=None):
+        from .viewer import help_text
 
-
-def add_fur_options(p: argparse.ArgumentParser) -> None:
-    """The fur options shared by ``render`` and ``view``."""
-    d = FurParams()
-    g = p.add_argument_group("fur")
-    g.add_argument("--layers", type=int, default=d.layers, help=f"number of shells N (default {d.layers})")
-    g.add_argument("--frequency", type=_finite, default=d.frequency, help=f"strand density f (default {d.frequency:g})")
-    g.add_argument("--length", type=_finite, default=d.length,
-                   help=f"fur length as a fraction of the mesh's bounding radius (default {d.length:g})")
-    g.add_argument("--softness", type=_finite, default=d.softness, help=f"hair edge softness (default {d.softness:g})")
-    g.add_argument("--seed", type=int, default=d.seed, help="noise seed (default 0)")
-    g.add_argument("--no-wind", dest="wind", action="store_false", help="no wind animation")
-    g.add_argument("--wind-strength", type=_finite, default=d.wind_strength,
-                   help=f"tip bend in radians at full gust (default {d.wind_strength:g})")
-    g.add_argument("--no-noise", dest="noise", action="store_false", help="no Perlin noise")
-    g.add_argument("--tilt", type=_finite, default=d.tilt, help=f"normal tilt amount (default {d.tilt:g})")
-    g.add_argument("--tilt-mode", choices=("analytic", "derivatives"), default=d.tilt_mode,
-                   help="normal tilt from the analytic gradient (default) or the report's dFdx/dFdy")
-    g.add_argument("--fur-space", choices=("auto", "uv", "solid"), default=d.fur_space,
-                   help="fur over texture coordinates, 3-D (solid) or auto (default)")
-    g.add_argument("--base-color", type=_color, default=d.base_color, metavar="R,G,B",
-                   help="albedo at the skin, linear, in [0, 1]")
-    g.add_argument("--tip-color", type=_color, default=d.tip_color, metavar="R,G,B",
-                   help="albedo at the tips, linear, in [0, 1]")
-    g.add_argument("--draw", choices=("instanced", "layers", "march"), default=d.draw,
-                   help="shells in one instanced call, one call per layer node, or 'march': one pass "
-                        f"over the outer shell walking all layers (default {d.draw})")
-    g.add_argument("--opacity", choices=("report", "volume"), default=d.opacity,
-                   help="the report's plain shell alpha, or opacity corrected for the path through each "
-                        f"layer so images converge as N grows (default {d.opacity})")
-    g.add_argument("--double-sided", action="store_true", help="draw back faces too (open meshes)")
-    g.add_argument("--silhouette", choices=("none", "fins", "polygon"), default=d.silhouette,
-                   help=f"silhouette fix: fins (any mesh), the report's polygon (sphere), none (default {d.silhouette})")
-    g.add_argument("--aa", dest="aa", action="store_true", default=d.aa,
-                   help="analytic anti-aliasing of the fur function, for hairs below a pixel (default off)")
-    g.add_argument("--no-aa", dest="aa", action="store_false", help="no anti-aliasing (the default)")
-    g.add_argument("--blur", choices=("none", "full", "edges"), default="none",
-                   help="final blur pass: the whole image (the report's), only the fur fringe at the "
-                        "outline (edges), or none (default)")
-    g.add_argument("--blur-radius", type=_finite, default=None, metavar="PX",
-                   help="blur radius in pixels (default: 10 sqrt(height/480) for edges, height/320 for full)")
-
-
-def params_from_args(args) -> FurParams:
-    return FurParams(layers=args.layers, frequency=args.frequency, length=args.length,
-                     softness=args.softness, seed=args.seed, wind=args.wind,
-                     wind_strength=args.wind_strength, noise=args.noise, tilt=args.tilt,
-                     tilt_mode=args.tilt_mode, fur_space=args.fur_space, base_color=args.base_color,
-                     tip_color=args.tip_color, draw=args.draw, double_sided=args.double_sided,
-                     silhouette=args.silhouette, aa=args.aa, opacity=args.opacity)
+        print(help_text())
+        parser.exit(0)
 
 
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="furscene", description="Real-time procedural shell fur for any mesh.")
     p.add_argument("--version", action="version", version=f"furscene {__version__}")
     sub = p.add_subparsers(dest="command", parser_class=_Parser)
-    r = sub.add_parser("render", help="render a furry mesh headless to an image")
+    raw = argparse.RawDescriptionHelpFormatter
+    r = sub.add_parser("render", help="render a furry mesh headless to an image or an animation",
+                       epilog=_RENDER_EPILOG, formatter_class=raw)
     r.add_argument("mesh", help="'sphere', 'teapot', or a mesh file (OBJ, PLY, STL, OFF, GLB/glTF)")
     r.add_argument("-o", "--output", required=True,
-                   help="output .png (8-bit) or .npy (float32 linear RGBA); with --frames, a %%d pattern")
-    r.add_argument("--size", type=_size, default=(640, 480), metavar="WxH", help="image size (default 640x480)")
-    r.add_argument("--time", type=_finite, default=0.0, help="scene time in seconds (default 0)")
-    r.add_argument("--supersample", type=int, default=1, metavar="K", help="render KxK larger and filter down")
+                   help="output file: .png, .npy, or an animation .gif, .webp, .mp4; for several frames "
+                        "as images, a %%d pattern (see below)")
+    r.add_argument("--size", type=size, default=DEFAULT_SIZE, metavar="WxH",
+                   help="image size in pixels (default 640x480)")
+    r.add_argument("--time", type=finite, default=0.0, metavar="SECONDS",
+                   help="scene time of the first frame, seconds (default 0)")
+    r.add_argument("--supersample", type=int, default=1, metavar="K",
+                   help="render KxK larger and filter down (default 1)")
     r.add_argument("--frames", type=int, default=1, metavar="K",
-                   help="render K frames of the wind at 30 frames per second of scene time")
+                   help="render K frames, 1/FPS seconds of scene time apart (default 1)")
+    r.add_argument("--fps", type=finite, default=30.0,
+                   help="frames per second: the scene time step and the animation file's rate, "
+                        "(0, 1000], GIF at most 50 (default 30)")
+    r.add_argument("--turntable", type=finite, nargs="?", const=360.0, default=None, metavar="DEGREES",
+                   help="orbit the camera DEGREES (default 360: once round) about the object's vertical "
+                        "axis over the frames, keeping the framing; the light turns with the camera")
+    r.add_argument("--quiet", action="store_true",
+                   help="no progress bar (it shows on stderr only when stderr is a terminal)")
     r.add_argument("--stats", action="store_true",
                    help="print one JSON line: median and minimum ms per frame, GL renderer")
     r.add_argument("--msaa", type=int, default=0, help="multisample count (default 0: off)")
-    r.add_argument("--background", type=_color, default=None, metavar="R,G,B",
-                   help="opaque background colour (default: transparent)")
-    r.add_argument("--target-error", type=_finite, default=None, metavar="E",
+    add_background_option(r, "default: transparent; 0.1,0.12,0.15 for GIF and MP4")
+    r.add_argument("--target-error", type=finite, default=None, metavar="E",
                    help="pick the fastest calibrated configuration whose predicted FLIP, times the "
                         "calibration's cross-validated margin, stays under E")
-    r.add_argument("--budget-ms", type=_finite, default=None, metavar="T",
+    r.add_argument("--budget-ms", type=finite, default=None, metavar="T",
                    help="pick the lowest-error calibrated configuration predicted to fit in T ms")
     add_fur_options(r)
     b = sub.add_parser("bench", help="measure frame time against error on this machine")
     b.add_argument("--quick", action="store_true", help="a subset that runs in a few minutes")
     b.add_argument("--out", default="bench-out", metavar="DIR", help="output folder (default bench-out)")
     b.add_argument("--tiny", action="store_true", help=argparse.SUPPRESS)
-    v = sub.add_parser("view", help="open an interactive window (pyglet) on a furry mesh")
+    v = sub.add_parser("view", help="open an interactive window (pyglet) on a furry mesh",
+                       epilog=_VIEW_EPILOG, formatter_class=raw)
     v.add_argument("mesh", help="'sphere', 'teapot', or a mesh file (OBJ, PLY, STL, OFF, GLB/glTF)")
-    v.add_argument("--size", type=_size, default=(640, 480), metavar="WxH",
-                   help="window size (default 640x480)")
+    v.add_argument("--keys", action=_KeysAction, help="print the window's keys and exit")
+    v.add_argument("--size", type=size, default=DEFAULT_SIZE, metavar="WxH",
+                   help="window size in pixels (default 640x480)")
+    add_background_option(v, "default: black, shown through the transparent render")
     v.add_argument("--screenshot", metavar="PATH", default=None,
                    help="save the last frame shown (.png or .npy) on exit")
-    v.add_argument("--quit-after", type=_finite, default=None, metavar="SECONDS", help="close after SECONDS")
+    v.add_argument("--record", metavar="PATH", default=None,
+                   help="record what the window shows, at its real frame rate, to PATH (.gif, .webp, .mp4) "
+                        "until it closes")
+    v.add_argument("--quit-after", type=finite, default=None, metavar="SECONDS",
+                   help="close after SECONDS of wall-clock time")
     v.add_argument("--headless", action="store_true", help="no display: pyglet's headless EGL window")
     add_fur_options(v)
     return p
 
 
+def _check_background(bg) -> None:
+    if bg is not None and not all(math.isfinite(c) and 0.0 <= c <= 1.0 for c in bg):
+        raise ParameterError(f"background colour must lie in [0, 1], got {bg!r}")
+
+
 def _render(args) -> int:
-    from ..io.imageio import check_output_path, frame_paths, write_image
+    from ..io.animation import check_animation_path, is_animation_path
+    from ..io.imageio import check_output_path, frame_paths
 
     if args.frames < 1:
         raise ParameterError(f"frames must be >= 1, got {args.frames}")
     if args.supersample < 1:
         raise ParameterError(f"supersample must be an integer >= 1, got {args.supersample}")
-    if args.background is not None and not all(math.isfinite(c) and 0.0 <= c <= 1.0 for c in args.background):
-        raise ParameterError(f"background colour must lie in [0, 1], got {args.background!r}")
+    if not 0.0 < args.fps <= 1000.0:
+        raise ParameterError(f"fps must be in (0, 1000], got {args.fps:g}")
+    _check_background(args.background)
     params = params_from_args(args)
-    paths = frame_paths(args.output, args.frames)
-    for path in paths:
-        check_output_path(path)
+    animated = is_animation_path(args.output)
+    if animated:
+        check_animation_path(args.output, args.fps)
+    else:
+        for path in frame_paths(args.output, args.frames):
+            check_output_path(path)
     width, height = args.size
     from ..render.renderer import check_size
 
@@ -177,19 +155,18 @@ def _render(args) -> int:
         params = choice.params
         print(f"furscene: quality: {choice}", file=sys.stderr)
 
+    from ..render.animate import render_animation
     from ..render.renderer import OffscreenRenderer
     from ..render.scene import default_scene
     bg = (0.0, 0.0, 0.0, 0.0) if args.background is None else (*args.background, 1.0)
     scene, fur = default_scene(mesh, params, width, height, bg_color=bg)
-    times_ms: List[float] = []
     with OffscreenRenderer(width, height, msaa=args.msaa, blur=args.blur,
                            blur_radius=args.blur_radius) as renderer:
-        for k, path in enumerate(paths):
-            t0 = time.perf_counter()
-            img = renderer.render_rgba(scene, time=args.time + k / 30.0, supersample=args.supersample)
-            times_ms.append((time.perf_counter() - t0) * 1e3)
-            write_image(path, img, alpha=args.background is None)
+        result = render_animation(scene, args.output, args.frames, args.fps, turntable=args.turntable,
+                                  start_time=args.time, renderer=renderer, supersample=args.supersample,
+                                  progress=False if args.quiet else None)
         name = renderer.renderer_name
+    times_ms: List[float] = result.frame_ms
     if args.stats:
         warm = times_ms[1:] if len(times_ms) > 1 else times_ms
         warm_sorted = sorted(warm)

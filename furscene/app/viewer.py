@@ -648,7 +648,7 @@ def run_view(args) -> int:
 
         check_output_path(args.screenshot)
     prepare_platform(args.headless)
-    from .cli import params_from_args
+    from .options import params_from_args
 
     viewer = Viewer(args.mesh, params_from_args(args), *args.size, headless=args.headless)
     # the same blur as furscene render's --blur / --blur-radius (radius

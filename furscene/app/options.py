@@ -1,0 +1,121 @@
+"""The command-line options ``furscene render`` and ``furscene view`` share.
+
+Both commands import this module, and it imports neither, so the CLI and the
+viewer never import each other (a contract in ``setup.cfg`` keeps it so).
+"""
+from __future__ import annotations
+
+import argparse
+import math
+
+from ..fur.params import FurParams
+
+__all__ = ["size", "color", "finite", "add_fur_options", "add_background_option", "params_from_args",
+           "DEFAULT_SIZE"]
+
+DEFAULT_SIZE = (640, 480)
+
+
+def size(text: str):
+    """argparse type: ``WxH`` in pixels."""
+    try:
+        w, h = text.lower().split("x")
+        w, h = int(w), int(h)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"size must look like 640x480, got {text!r}") from None
+    if w < 1 or h < 1:
+        raise argparse.ArgumentTypeError(f"size must be positive, got {text!r}")
+    return w, h
+
+
+def color(text: str):
+    """argparse type: ``R,G,B``, three numbers (the range is checked where it is used)."""
+    try:
+        vals = [float(v) for v in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"colour must be R,G,B in [0, 1], got {text!r}") from None
+    if len(vals) != 3:
+        raise argparse.ArgumentTypeError(f"colour must be R,G,B in [0, 1], got {text!r}")
+    return tuple(vals)
+
+
+def finite(text: str) -> float:
+    """argparse type: a finite float."""
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not math.isfinite(v):
+        raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
+    return v
+
+
+def _rgb(c) -> str:
+    return ",".join(f"{v:g}" for v in c)
+
+
+def add_background_option(p: argparse.ArgumentParser, default_help: str) -> None:
+    p.add_argument("--background", type=color, default=None, metavar="R,G,B",
+                   help=f"opaque background colour, display-encoded R,G,B each in [0, 1] ({default_help})")
+
+
+def add_fur_options(p: argparse.ArgumentParser) -> None:
+    """The fur group: every option maps to one :class:`FurParams` field; help gives units and ranges."""
+    d = FurParams()
+    g = p.add_argument_group("fur", "the fur's look; see FurParams for the full model")
+    g.add_argument("--layers", type=int, default=d.layers, metavar="N",
+                   help=f"number of shells, skin included, 1..1024 (default {d.layers})")
+    g.add_argument("--frequency", type=finite, default=d.frequency, metavar="F",
+                   help="strand density: angular frequency of the fur pattern sin(F t) per unit of texture "
+                        "coordinate, i.e. about F/(2 pi) hairs per UV unit (F/pi around the sphere); "
+                        f"> 0 (default {d.frequency:g})")
+    g.add_argument("--length", type=finite, default=d.length, metavar="L",
+                   help="fur length as a fraction of the mesh's bounding radius, 0..100 "
+                        f"(default {d.length:g}: 8%% of the radius)")
+    g.add_argument("--softness", type=finite, default=d.softness, metavar="S",
+                   help="hair edge softness: a hair's alpha ramps from its edge h to S*h, so 1 is a hard "
+                        f"edge and larger is fuzzier; 1..100 (default {d.softness:g})")
+    g.add_argument("--seed", type=int, default=d.seed, help=f"noise seed, 0..2^32-1 (default {d.seed})")
+    g.add_argument("--no-wind", dest="wind", action="store_false", help="no wind animation")
+    g.add_argument("--wind-strength", type=finite, default=d.wind_strength, metavar="RAD",
+                   help="tip bend in radians at full gust, >= 0, saturating below 1.4 "
+                        f"(default {d.wind_strength:g})")
+    g.add_argument("--no-noise", dest="noise", action="store_false", help="no Perlin noise")
+    g.add_argument("--tilt", type=finite, default=d.tilt,
+                   help=f"how far the shading normal leans along the hair, 0..100 (default {d.tilt:g})")
+    g.add_argument("--tilt-mode", choices=("analytic", "derivatives"), default=d.tilt_mode,
+                   help="normal tilt from the analytic gradient (default) or the report's dFdx/dFdy")
+    g.add_argument("--fur-space", choices=("auto", "uv", "solid"), default=d.fur_space,
+                   help="fur over texture coordinates, 3-D (solid) or auto (default): uv where the mesh "
+                        "has its own")
+    g.add_argument("--base-color", type=color, default=d.base_color, metavar="R,G,B",
+                   help=f"albedo at the skin, linear, each in [0, 1] (default {_rgb(d.base_color)})")
+    g.add_argument("--tip-color", type=color, default=d.tip_color, metavar="R,G,B",
+                   help=f"albedo at the tips, linear, each in [0, 1] (default {_rgb(d.tip_color)})")
+    g.add_argument("--draw", choices=("instanced", "layers", "march"), default=d.draw,
+                   help="shells in one instanced call, one call per layer node, or 'march': one pass "
+                        f"over the outer shell walking all layers (default {d.draw})")
+    g.add_argument("--opacity", choices=("report", "volume"), default=d.opacity,
+                   help="the report's plain shell alpha, or opacity corrected for the path through each "
+                        f"layer so images converge as N grows (default {d.opacity})")
+    g.add_argument("--double-sided", action="store_true", help="draw back faces too (open meshes)")
+    g.add_argument("--silhouette", choices=("none", "fins", "polygon"), default=d.silhouette,
+                   help=f"silhouette fix: fins (any mesh), the report's polygon (sphere), none (default {d.silhouette})")
+    g.add_argument("--aa", dest="aa", action="store_true", default=d.aa,
+                   help="analytic anti-aliasing of the fur function, for hairs below a pixel (default off)")
+    g.add_argument("--no-aa", dest="aa", action="store_false", help="no anti-aliasing (the default)")
+    g.add_argument("--blur", choices=("none", "full", "edges"), default="none",
+                   help="final blur pass: the whole image (the report's), only the fur fringe at the "
+                        "outline (edges), or none (default)")
+    g.add_argument("--blur-radius", type=finite, default=None, metavar="PX",
+                   help="blur radius in pixels (default: 10 sqrt(height/480) for edges, height/320 for full)")
+
+
+def params_from_args(args) -> FurParams:
+    """The :class:`FurParams` the fur group's options describe (validated there)."""
+    return FurParams(layers=args.layers, frequency=args.frequency, length=args.length,
+                     softness=args.softness, seed=args.seed, wind=args.wind,
+                     wind_strength=args.wind_strength, noise=args.noise, tilt=args.tilt,
+                     tilt_mode=args.tilt_mode, fur_space=args.fur_space, base_color=args.base_color,
+                     tip_color=args.tip_color, draw=args.draw, double_sided=args.double_sided,
+                     silhouette=args.silhouette, aa=args.aa, opacity=args.opacity)
