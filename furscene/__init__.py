@@ -8,6 +8,7 @@ Headless use::
     with furscene.OffscreenRenderer(640, 480) as r:
         image = r.render_rgba(scene, time=0.0)          # (480, 640, 4) float32
     furscene.write_image("teapot.png", image)
+    furscene.render_animation(scene, "teapot.gif", frames=60, fps=30, turntable=360)
 
 Importing furscene does not import OpenGL: the GL platform is chosen (EGL
 for headless rendering, see :mod:`furscene.render._gl_platform`) when the first
@@ -18,13 +19,13 @@ from .fur.params import FurParams, ParameterError
 
 __all__ = ["__version__", "FurParams", "ParameterError", "load_mesh", "MeshData", "MeshLoadError",
            "FurNode", "add_fur", "default_scene", "FurRenderer", "OffscreenRenderer",
-           "write_image", "read_image"]
+           "write_image", "read_image", "render_animation"]
 
 _LAZY = {
     "load_mesh": "geometry.loading", "MeshLoadError": "geometry.loading", "MeshData": "geometry.meshdata",
     "FurNode": "render.scene", "add_fur": "render.scene", "default_scene": "render.scene",
     "FurRenderer": "render.renderer", "OffscreenRenderer": "render.renderer",
-    "write_image": "io.imageio", "read_image": "io.imageio",
+    "write_image": "io.imageio", "read_image": "io.imageio", "render_animation": "render.animate",
 }
 
 

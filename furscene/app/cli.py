@@ -46,13 +46,13 @@ shift-drag or right-drag pans, scroll zooms; V starts and stops recording
 
 
 class _KeysAction(argparse.Action):
-    """``--keys``: print the viewer's key table and exit (imports the viewer only then)."""
+    """``--keys``: print the viewer's key table and exit."""
 
     def __init__(self, option_strings, dest, **kw):
         super().__init__(option_strings, dest, nargs=0, default=argparse.SUPPRESS, **kw)
 
     def __call__(self, parser, namespace, values, option_string=None):
-        from .viewer import help_text
+        from .keys import help_text
 
         print(help_text())
         parser.exit(0)

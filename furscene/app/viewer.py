@@ -18,26 +18,23 @@ on-screen help is generated from it, so adding a key is one line there.
 """
 from __future__ import annotations
 
-import dataclasses
 import math
 import os
 import statistics
 import sys
 import time as _time
 from collections import deque
-from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Optional, Tuple
+from typing import Callable, Optional, Sequence, Tuple
 
 import numpy as np
 
 from ..fur.params import FurParams, ParameterError
+from .keys import COLOR_PRESETS, KEY_BINDINGS, MOUSE_HELP, KeyBinding, help_text
 from .trackball import Trackball
 
 __all__ = ["Viewer", "KeyBinding", "KEY_BINDINGS", "MOUSE_HELP", "COLOR_PRESETS", "help_text",
            "prepare_platform", "run_view"]
-
-_FIELDS = frozenset(f.name for f in dataclasses.fields(FurParams))
 
 
 # ---------------------------------------------------------------- platform
@@ -97,130 +94,23 @@ def prepare_platform(headless: bool = False):
     return pyglet
 
 
-# ---------------------------------------------------------------- controls
-@dataclass(frozen=True)
-class KeyBinding:
-    """One key of the viewer.
-
-    Attributes
-    ----------
-    key : str
-        pyglet key symbol name (``pyglet.window.key.symbol_string``), e.g. ``"UP"``.
-    label : str
-        The key as the help shows it.
-    description : str
-        What it does, for the help.
-    action : callable
-        ``action(viewer)``.
-    params : tuple of str
-        The :class:`FurParams` fields it changes (checked to exist).
-    """
-
-    key: str
-    label: str
-    description: str
-    action: Callable[["Viewer"], None]
-    params: Tuple[str, ...] = ()
-
-    def __post_init__(self):
-        missing = [p for p in self.params if p not in _FIELDS]
-        if missing:
-            raise ParameterError(f"key {self.label} is bound to unknown fur parameter {missing[0]!r}")
-
-
-COLOR_PRESETS = (
-    # name, base colour (skin), tip colour; linear RGB
-    ("grey", (0.32, 0.32, 0.32), (0.78, 0.78, 0.78)),  # the report's; FurParams' default
-    ("fox", (0.30, 0.09, 0.02), (0.90, 0.52, 0.22)),
-    ("arctic", (0.55, 0.58, 0.62), (0.96, 0.97, 0.99)),
-    ("black", (0.02, 0.02, 0.025), (0.22, 0.20, 0.19)),
-    ("golden", (0.28, 0.16, 0.05), (0.95, 0.80, 0.45)),
-)
-"""Colour presets cycled by ``C``: (name, base_color, tip_color)."""
-
-
-def _add(name: str, delta: float, lo: float, hi: float):
-    def action(v: "Viewer") -> None:
-        value = getattr(v.params, name) + delta
-        v.set_params(**{name: type(delta)(min(max(value, lo), hi))})
-    return action, (name,)
-
-
-def _scale(name: str, factor: float, lo: float, hi: float):
-    def action(v: "Viewer") -> None:
-        v.set_params(**{name: min(max(getattr(v.params, name) * factor, lo), hi)})
-    return action, (name,)
-
-
-def _toggle(name: str):
-    def action(v: "Viewer") -> None:
-        v.set_params(**{name: not getattr(v.params, name)})
-    return action, (name,)
-
-
-def _cycle(name: str, choices: Tuple[str, ...]):
-    for c in choices:  # fail at import on a choice FurParams does not take
-        FurParams(**{name: c})
-
-    def action(v: "Viewer") -> None:
-        current = getattr(v.params, name)
-        k = choices.index(current) + 1 if current in choices else 0
-        v.set_params(**{name: choices[k % len(choices)]})
-    return action, (name,)
-
-
-def _next_colors(v: "Viewer") -> None:
-    v.next_color_preset()
-
-
-# Ranges are what stays usable on a software renderer, inside FurParams' limits.
-KEY_BINDINGS: Tuple[KeyBinding, ...] = (
-    KeyBinding("UP", "Up", "more layers (+2)", *_add("layers", 2, 1, 256)),
-    KeyBinding("DOWN", "Down", "fewer layers (-2)", *_add("layers", -2, 1, 256)),
-    KeyBinding("RIGHT", "Right", "higher frequency (x1.1)", *_scale("frequency", 1.1, 5.0, 5000.0)),
-    KeyBinding("LEFT", "Left", "lower frequency (/1.1)", *_scale("frequency", 1 / 1.1, 5.0, 5000.0)),
-    KeyBinding("BRACKETRIGHT", "]", "longer fur (x1.15)", *_scale("length", 1.15, 0.005, 1.0)),
-    KeyBinding("BRACKETLEFT", "[", "shorter fur (/1.15)", *_scale("length", 1 / 1.15, 0.005, 1.0)),
-    KeyBinding("W", "W", "wind on/off", *_toggle("wind")),
-    KeyBinding("PERIOD", ".", "stronger wind (+0.1 rad)", *_add("wind_strength", 0.1, 0.0, 3.0)),
-    KeyBinding("COMMA", ",", "weaker wind (-0.1 rad)", *_add("wind_strength", -0.1, 0.0, 3.0)),
-    KeyBinding("N", "N", "noise on/off", *_toggle("noise")),
-    KeyBinding("F", "F", "silhouette: none / fins / polygon",
-               *_cycle("silhouette", ("none", "fins", "polygon"))),
-    KeyBinding("A", "A", "anti-aliasing on/off", *_toggle("aa")),
-    KeyBinding("B", "B", "blur: off / full / edges", lambda v: v.cycle_blur()),
-    KeyBinding("C", "C", "next colour preset", _next_colors, ("base_color", "tip_color")),
-    KeyBinding("R", "R", "reset view", lambda v: v.reset_view()),
-    KeyBinding("S", "S", "screenshot to PNG", lambda v: v.screenshot()),
-    KeyBinding("SPACE", "Space", "pause / resume time", lambda v: v.toggle_pause()),
-    KeyBinding("H", "H", "help on/off", lambda v: v.toggle_help()),
-    KeyBinding("Q", "Q", "quit", lambda v: v.close()),
-    KeyBinding("ESCAPE", "Esc", "quit", lambda v: v.close()),
-    # a new fur switch is one line: KeyBinding("X", "X", "feature on/off", *_toggle("feature")),
-)
-"""Every key of the viewer; the on-screen help lists them in this order."""
-
-MOUSE_HELP = (
-    ("drag", "rotate (trackball about the object)"),
-    ("shift-drag / right-drag", "pan"),
-    ("scroll", "zoom"),
-)
-"""The mouse controls, as the help lists them."""
-
-def help_text() -> str:
-    """The on-screen help: every key of :data:`KEY_BINDINGS` and every mouse control."""
-    rows = [(b.label, b.description) for b in KEY_BINDINGS] + list(MOUSE_HELP)
-    pad = max(len(k) for k, _ in rows)
-    return "\n".join(["furscene view: controls"] + [f"{k.ljust(pad)}  {d}" for k, d in rows])
-
-
 FRAME_WINDOW = 30
 """Frames the on-screen frame time and fps are the median of."""
+
+RECORD_FPS = 30.0
+"""Frame rate of an MP4 recording (GIF and WebP keep each frame's own time)."""
 
 BLUR_CYCLE = (None, "full", "edges")
 """What ``B`` cycles through: no post pass, then :class:`furscene.render.post.BlurPass` modes."""
 BLUR_RADIUS = None
 """Blur radius of the viewer's blur pass, pixels (3 sigma); None: :func:`furscene.render.post.default_radius`."""
+
+
+def _check_background(bg) -> Tuple[float, float, float]:
+    bg = tuple(float(c) for c in bg)
+    if len(bg) != 3 or not all(math.isfinite(c) and 0.0 <= c <= 1.0 for c in bg):
+        raise ParameterError(f"background colour must be R,G,B each in [0, 1], got {bg!r}")
+    return bg
 
 
 # ---------------------------------------------------------------- viewer
@@ -241,7 +131,9 @@ class Viewer:
     visible : bool
         Show the window (False still renders).
     screenshot_dir : path
-        Where the ``S`` key saves ``furscene_view_NNN.png``.
+        Where the ``S`` key saves ``furscene_view_NNN.png`` and ``V`` records ``furscene_view_NNN.gif``.
+    background : (r, g, b), optional
+        Opaque display-encoded background; default transparent (black in the window).
 
     Attributes
     ----------
@@ -255,8 +147,10 @@ class Viewer:
 
     def __init__(self, mesh="teapot", params: Optional[FurParams] = None, width: int = 640,
                  height: int = 480, *, headless: bool = False, msaa: int = 0, visible: bool = True,
-                 screenshot_dir=".", caption: Optional[str] = None):
+                 screenshot_dir=".", caption: Optional[str] = None,
+                 background: Optional[Sequence[float]] = None):
         params = FurParams() if params is None else params
+        bg = (0.0, 0.0, 0.0, 0.0) if background is None else (*_check_background(background), 1.0)
         if not isinstance(params, FurParams):
             raise ParameterError(f"params must be FurParams, got {type(params).__name__}")
         pyglet = prepare_platform(headless)
@@ -280,7 +174,7 @@ class Viewer:
         self._GL = GL
         fbw, fbh = self._framebuffer_size()
         self.mesh = mesh
-        self.scene, self.fur = default_scene(mesh, params, fbw, fbh)
+        self.scene, self.fur = default_scene(mesh, params, fbw, fbh, bg_color=bg)
         self.camera_node = self.scene.main_camera_node
         self.camera = self.camera_node.camera
         self.renderer = FurRenderer(fbw, fbh, msaa=msaa)
@@ -304,6 +198,8 @@ class Viewer:
         self._preset = next((i for i, (_, b, t) in enumerate(COLOR_PRESETS)
                              if b == params.base_color and t == params.tip_color), -1)
         self._closed = False
+        self._recorder = None
+        self.recording_path: Optional[str] = None
         self._keys = {b.key: b for b in KEY_BINDINGS}
         self._make_overlay()
         self.window.push_handlers(self)
@@ -401,7 +297,8 @@ class Viewer:
         self.renderer.draw(self.scene, time=self.time)
         GL.glFinish()
         self.frame_times_ms.append((_time.perf_counter() - t0) * 1e3)
-        self._stamps.append(_time.perf_counter())
+        stamp = _time.perf_counter()
+        self._stamps.append(stamp)
         src = self.renderer.framebuffer
         if self.post_pass is not None:  # POST PASS HOOK (blur): see the docstring
             target = self._post_framebuffer()
@@ -410,6 +307,8 @@ class Viewer:
             self.post_pass(self.renderer, target)
             src = target.id
         self._blit(src)
+        if self._recorder is not None:  # the frame without the overlay, as a screenshot
+            self._recorder.frame(self.shown_image(), stamp)
         self._draw_overlay()
 
     def on_draw(self):
@@ -448,22 +347,65 @@ class Viewer:
         write_image(path, self.shown_image(), alpha=True)
         return str(path)
 
+    def _next_free(self, ext: str) -> Path:
+        k = 1
+        while (self.screenshot_dir / f"furscene_view_{k:03d}.{ext}").exists():
+            k += 1
+        return self.screenshot_dir / f"furscene_view_{k:03d}.{ext}"
+
     def screenshot(self) -> str:
         """Save the last frame shown as the next free ``furscene_view_NNN.png``."""
-        k = 1
-        while (self.screenshot_dir / f"furscene_view_{k:03d}.png").exists():
-            k += 1
-        path = self.save_image(self.screenshot_dir / f"furscene_view_{k:03d}.png")
+        path = self.save_image(self._next_free("png"))
         print(f"furscene view: saved {path}")
         self._message = (f"saved {path}", _time.perf_counter() + 3.0)
         return path
 
+    # -- recording ----------------------------------------------------------
+    @property
+    def recording(self) -> bool:
+        return self._recorder is not None
+
+    def start_recording(self, path=None) -> str:
+        """Record each frame shown from now on (no overlay; real frame times) to ``path``
+        (.gif, .webp, .mp4; default the next free ``furscene_view_NNN.gif``)."""
+        from ..io.animation import AnimationWriter, TimedRecorder
+
+        self.stop_recording()
+        path = self._next_free("gif") if path is None else path
+        self._recorder = TimedRecorder(AnimationWriter(path, RECORD_FPS))
+        self.recording_path = str(path)
+        self._message = (f"recording {path}", _time.perf_counter() + 2.0)
+        return str(path)
+
+    def stop_recording(self) -> Optional[str]:
+        """Write the recording (the last frame lasts until now); returns its path, None if none."""
+        rec, self._recorder = self._recorder, None
+        if rec is None:
+            return None
+        path = str(rec.stop(_time.perf_counter()))
+        print(f"furscene view: recorded {rec.writer.frames} frames to {path}")
+        self._message = (f"saved {path}", _time.perf_counter() + 3.0)
+        return path
+
+    def toggle_recording(self) -> None:
+        if self._recorder is None:
+            self.start_recording()
+        else:
+            self.stop_recording()
+
     # -- run and close -----------------------------------------------------
     def run(self, quit_after: Optional[float] = None) -> None:
-        """Enter pyglet's event loop; with ``quit_after``, close after that many seconds."""
+        """Enter pyglet's event loop; with ``quit_after``, close after that many seconds.
+        Interrupted (Ctrl-C), a recording is dropped: no partial file."""
         if quit_after is not None:
             self._pyglet.clock.schedule_once(lambda dt: self.close(), quit_after)
-        self._pyglet.app.run()
+        try:
+            self._pyglet.app.run()
+        except BaseException:
+            if self._recorder is not None:
+                self._recorder.abort()
+                self._recorder = None
+            raise
 
     def close(self) -> None:
         """Save :attr:`exit_screenshot` if set, free the GL objects, close the window."""
@@ -472,6 +414,7 @@ class Viewer:
         self.window.switch_to()
         if self.exit_screenshot:
             self.save_image(self.exit_screenshot)
+        self.stop_recording()
         self._closed = True
         self._pyglet.clock.unschedule(self.tick)
         if self._post_target is not None:
@@ -511,6 +454,8 @@ class Viewer:
 
     def on_resize(self, width, height):
         fbw, fbh = self._framebuffer_size()
+        if self._recorder is not None and (fbw, fbh) != (self.renderer.width, self.renderer.height):
+            self.stop_recording()  # one file holds one frame size
         self.renderer.resize(fbw, fbh)
         self.camera.aspectRatio = fbw / fbh
         self.trackball.resize(max(width, 1), max(height, 1))
@@ -647,21 +592,33 @@ def run_view(args) -> int:
         from ..io.imageio import check_output_path
 
         check_output_path(args.screenshot)
+    record = getattr(args, "record", None)
+    if record:
+        from ..io.animation import check_animation_path
+
+        check_animation_path(record, RECORD_FPS)
+    background = getattr(args, "background", None)
+    if background is not None:
+        _check_background(background)
     prepare_platform(args.headless)
     from .options import params_from_args
 
-    viewer = Viewer(args.mesh, params_from_args(args), *args.size, headless=args.headless)
+    viewer = Viewer(args.mesh, params_from_args(args), *args.size, headless=args.headless,
+                    background=background)
     # the same blur as furscene render's --blur / --blur-radius (radius
     # height / 24 unless given, as FurRenderer.effective_blur_radius)
     viewer.blur_radius = getattr(args, "blur_radius", None)   # None: furscene render's default
     while viewer.blur_mode != (None if getattr(args, "blur", "none") == "none" else args.blur):
         viewer.cycle_blur()
     viewer.exit_screenshot = args.screenshot
+    if record:
+        viewer.start_recording(record)
     viewer.run(quit_after=quit_after)
     if quit_after is not None:
         print(f"furscene view: {viewer.renderer.stats.frames} frames, frame time "
               f"{viewer.frame_time_ms:.1f} ms (median of the last {len(viewer.frame_times_ms)}; "
               f"min {min(viewer.frame_times_ms, default=math.nan):.1f}), "
               f"{viewer.fps:.1f} fps, {viewer.renderer.renderer_name}"
-              + (f", saved {args.screenshot}" if args.screenshot else ""))
+              + (f", saved {args.screenshot}" if args.screenshot else "")
+              + (f", recorded {record}" if record else ""))
     return 0

@@ -1,0 +1,134 @@
+"""The viewer's controls: the key table, the colour presets and the help they generate.
+
+Apart from the window so the help (``furscene view --keys``) and tests read it
+without opening one; a new key is one line of :data:`KEY_BINDINGS`.
+"""
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import Callable, Tuple
+
+from ..fur.params import FurParams, ParameterError
+
+__all__ = ["KeyBinding", "KEY_BINDINGS", "MOUSE_HELP", "COLOR_PRESETS", "help_text"]
+
+_FIELDS = frozenset(f.name for f in dataclasses.fields(FurParams))
+
+
+# ---------------------------------------------------------------- controls
+@dataclass(frozen=True)
+class KeyBinding:
+    """One key of the viewer.
+
+    Attributes
+    ----------
+    key : str
+        pyglet key symbol name (``pyglet.window.key.symbol_string``), e.g. ``"UP"``.
+    label : str
+        The key as the help shows it.
+    description : str
+        What it does, for the help.
+    action : callable
+        ``action(viewer)``.
+    params : tuple of str
+        The :class:`FurParams` fields it changes (checked to exist).
+    """
+
+    key: str
+    label: str
+    description: str
+    action: Callable[["Viewer"], None]
+    params: Tuple[str, ...] = ()
+
+    def __post_init__(self):
+        missing = [p for p in self.params if p not in _FIELDS]
+        if missing:
+            raise ParameterError(f"key {self.label} is bound to unknown fur parameter {missing[0]!r}")
+
+
+COLOR_PRESETS = (
+    # name, base colour (skin), tip colour; linear RGB
+    ("grey", (0.32, 0.32, 0.32), (0.78, 0.78, 0.78)),  # the report's; FurParams' default
+    ("fox", (0.30, 0.09, 0.02), (0.90, 0.52, 0.22)),
+    ("arctic", (0.55, 0.58, 0.62), (0.96, 0.97, 0.99)),
+    ("black", (0.02, 0.02, 0.025), (0.22, 0.20, 0.19)),
+    ("golden", (0.28, 0.16, 0.05), (0.95, 0.80, 0.45)),
+)
+"""Colour presets cycled by ``C``: (name, base_color, tip_color)."""
+
+
+def _add(name: str, delta: float, lo: float, hi: float):
+    def action(v: "Viewer") -> None:
+        value = getattr(v.params, name) + delta
+        v.set_params(**{name: type(delta)(min(max(value, lo), hi))})
+    return action, (name,)
+
+
+def _scale(name: str, factor: float, lo: float, hi: float):
+    def action(v: "Viewer") -> None:
+        v.set_params(**{name: min(max(getattr(v.params, name) * factor, lo), hi)})
+    return action, (name,)
+
+
+def _toggle(name: str):
+    def action(v: "Viewer") -> None:
+        v.set_params(**{name: not getattr(v.params, name)})
+    return action, (name,)
+
+
+def _cycle(name: str, choices: Tuple[str, ...]):
+    for c in choices:  # fail at import on a choice FurParams does not take
+        FurParams(**{name: c})
+
+    def action(v: "Viewer") -> None:
+        current = getattr(v.params, name)
+        k = choices.index(current) + 1 if current in choices else 0
+        v.set_params(**{name: choices[k % len(choices)]})
+    return action, (name,)
+
+
+def _next_colors(v: "Viewer") -> None:
+    v.next_color_preset()
+
+
+# Ranges are what stays usable on a software renderer, inside FurParams' limits.
+KEY_BINDINGS: Tuple[KeyBinding, ...] = (
+    KeyBinding("UP", "Up", "more layers (+2)", *_add("layers", 2, 1, 256)),
+    KeyBinding("DOWN", "Down", "fewer layers (-2)", *_add("layers", -2, 1, 256)),
+    KeyBinding("RIGHT", "Right", "higher frequency (x1.1)", *_scale("frequency", 1.1, 5.0, 5000.0)),
+    KeyBinding("LEFT", "Left", "lower frequency (/1.1)", *_scale("frequency", 1 / 1.1, 5.0, 5000.0)),
+    KeyBinding("BRACKETRIGHT", "]", "longer fur (x1.15)", *_scale("length", 1.15, 0.005, 1.0)),
+    KeyBinding("BRACKETLEFT", "[", "shorter fur (/1.15)", *_scale("length", 1 / 1.15, 0.005, 1.0)),
+    KeyBinding("W", "W", "wind on/off", *_toggle("wind")),
+    KeyBinding("PERIOD", ".", "stronger wind (+0.1 rad)", *_add("wind_strength", 0.1, 0.0, 3.0)),
+    KeyBinding("COMMA", ",", "weaker wind (-0.1 rad)", *_add("wind_strength", -0.1, 0.0, 3.0)),
+    KeyBinding("N", "N", "noise on/off", *_toggle("noise")),
+    KeyBinding("F", "F", "silhouette: none / fins / polygon",
+               *_cycle("silhouette", ("none", "fins", "polygon"))),
+    KeyBinding("A", "A", "anti-aliasing on/off", *_toggle("aa")),
+    KeyBinding("B", "B", "blur: off / full / edges", lambda v: v.cycle_blur()),
+    KeyBinding("C", "C", "next colour preset", _next_colors, ("base_color", "tip_color")),
+    KeyBinding("R", "R", "reset view", lambda v: v.reset_view()),
+    KeyBinding("S", "S", "screenshot to PNG", lambda v: v.screenshot()),
+    KeyBinding("V", "V", "record on/off (to furscene_view_NNN.gif)", lambda v: v.toggle_recording()),
+    KeyBinding("SPACE", "Space", "pause / resume time", lambda v: v.toggle_pause()),
+    KeyBinding("H", "H", "help on/off", lambda v: v.toggle_help()),
+    KeyBinding("Q", "Q", "quit", lambda v: v.close()),
+    KeyBinding("ESCAPE", "Esc", "quit", lambda v: v.close()),
+    # a new fur switch is one line: KeyBinding("X", "X", "feature on/off", *_toggle("feature")),
+)
+"""Every key of the viewer; the on-screen help lists them in this order."""
+
+MOUSE_HELP = (
+    ("drag", "rotate (trackball about the object)"),
+    ("shift-drag / right-drag", "pan"),
+    ("scroll", "zoom"),
+)
+"""The mouse controls, as the help lists them."""
+
+def help_text() -> str:
+    """The on-screen help: every key of :data:`KEY_BINDINGS` and every mouse control."""
+    rows = [(b.label, b.description) for b in KEY_BINDINGS] + list(MOUSE_HELP)
+    pad = max(len(k) for k, _ in rows)
+    return "\n".join(["furscene view: controls"] + [f"{k.ljust(pad)}  {d}" for k, d in rows])
