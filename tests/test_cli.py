@@ -100,3 +100,15 @@ def test_mesh_file_with_generated_uvs_renders(tmp_path):
     assert main(["render", str(path), "-o", str(tmp_path / "ico.png"), "--size", "64x48", "--layers", "6"]) == 0
     assert path.read_bytes() == before            # the input is never written to
     assert (read_image(tmp_path / "ico.png")[..., 3] > 0.5).mean() > 0.1
+
+
+def test_cli_and_viewer_do_not_import_each_other():
+    """The import-linter contract 'app' (setup.cfg): cli above viewer above options/keys/trackball."""
+    import shutil
+
+    exe = shutil.which("lint-imports")
+    if exe is None:
+        pytest.skip("import-linter is not installed")
+    p = subprocess.run([exe, "--contract", "app", "--no-cache"], cwd=ROOT, capture_output=True, text=True,
+                       timeout=300, env={**os.environ, "PYTHONPATH": str(ROOT)})
+    assert p.returncode == 0 and "1 kept, 0 broken" in p.stdout, p.stdout[-3000:]

@@ -491,12 +491,74 @@ def test_view_headless_needs_no_display(tmp_path):
     (["--headless"], "--headless gets no input events"),
     (["--headless", "--quit-after", "-1"], "quit-after must be"),
     (["--screenshot", "x.jpg"], "unsupported extension"),
+    (["--record", "x.avi"], "unsupported extension '.avi' (use .gif, .webp or .mp4)"),
+    (["--background", "2,0,0"], "background colour must be R,G,B each in [0, 1]"),
 ])
 def test_view_errors_are_one_line(args, message):
     proc = _run(["-m", "furscene.app.cli", "view", "teapot", *args], None, timeout=30)
     assert proc.returncode == 2
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and message in lines[0] and lines[0].startswith("furscene: error:")
+
+
+# ---------------------------------------------------------------- recording
+RECORDER = textwrap.dedent(r'''
+    import json, sys, time
+    from pathlib import Path
+    from furscene.app.viewer import Viewer
+    from furscene.fur.params import FurParams
+
+    out = Path(sys.argv[1])
+    v = Viewer("teapot", FurParams(layers=6), 64, 48, headless=True, screenshot_dir=out,
+               background=(0.2, 0.3, 0.4))
+    from pyglet.window import key  # after the viewer has bound pyglet to EGL
+    v.draw_frame()
+    v.on_key_press(key.V, 0)
+    info = {"recording": v.recording, "path": v.recording_path}
+    stamps = []
+    for gap in (0.05, 0.25, 0.12):
+        v.draw_frame()
+        stamps.append(v._stamps[-1])
+        time.sleep(gap)
+        v.time += 0.3   # the wind moves: frames differ (identical ones are merged by the encoder)
+    stopped = time.perf_counter()  # the recording ends at the key (writing the file comes after)
+    v.on_key_press(key.V, 0)
+    info["stopped"] = not v.recording
+    info["intervals"] = [b - a for a, b in zip(stamps, stamps[1:] + [stopped])]
+    v.close()
+    (out / "info.json").write_text(json.dumps(info))
+''')
+
+
+def test_record_key_writes_what_was_shown_at_the_real_frame_rate(tmp_path):
+    from furscene.io.animation import read_animation
+
+    script = tmp_path / "rec.py"
+    script.write_text(RECORDER)
+    proc = _run([str(script), str(tmp_path)], None)
+    assert proc.returncode == 0, proc.stderr[-4000:]
+    info = json.loads((tmp_path / "info.json").read_text())
+    assert info["recording"] and info["stopped"] and info["path"].endswith("furscene_view_001.gif")
+    frames, durations = read_animation(info["path"])
+    assert len(frames) == 3 and frames[0].shape == (48, 64, 3)
+    assert tuple(frames[0][0, 0]) == (51, 76, 102)     # --background, display-encoded 0.2,0.3,0.4
+    # each frame lasts until the next was shown (GIF: to the 1/100 s, rounded on the running clock)
+    assert np.cumsum(durations) == pytest.approx(np.cumsum(info["intervals"]), abs=0.0051)
+    assert "recorded 3 frames" in proc.stdout
+
+
+def test_view_command_records_until_it_quits(tmp_path):
+    from furscene.io.animation import read_animation
+
+    rec = tmp_path / "v.webp"
+    proc = _run(["-m", "furscene.app.cli", "view", "teapot", "--size", "64x48", "--layers", "6",
+                 "--headless", "--record", str(rec), "--quit-after", "0.6"], None)
+    assert proc.returncode == 0, proc.stderr[-4000:]
+    frames, durations = read_animation(rec)
+    n = int(proc.stdout.split("recorded ")[1].split()[0])
+    # the encoder merges consecutive identical frames (drawn between two clock ticks), so <= n
+    assert 2 <= len(frames) <= n and 0.0 < sum(durations) <= 0.6 + 0.05
+    assert [p.name for p in tmp_path.iterdir()] == ["v.webp"]
 
 
 # ---------------------------------------------------------------- no window code in headless use

@@ -266,11 +266,19 @@ class AnimationWriter:
 
     def _write_gif(self) -> None:
         from PIL import Image
+        from scipy.spatial import cKDTree
 
         palette = self._palette()
+        colours = np.asarray(palette.getpalette()[:3 * len(palette.getcolors())], np.float64).reshape(-1, 3)
+        tree = cKDTree(colours)
         kept, delays = gif_delays(self._durations)
-        images = [Image.fromarray(self._buffered[k]).quantize(palette=palette, dither=Image.Dither.NONE)
-                  for k in kept]
+        images = []
+        for k in kept:  # each pixel to its exactly nearest palette colour (Pillow's lookup is approximate)
+            rgb = self._buffered[k]
+            index = tree.query(rgb.reshape(-1, 3).astype(np.float64))[1].astype(np.uint8)
+            im = Image.fromarray(index.reshape(rgb.shape[:2]), mode="P")
+            im.putpalette(palette.getpalette())
+            images.append(im)
         images[0].save(self._tmp.path, format="GIF", save_all=True, append_images=images[1:],
                        duration=[10 * d for d in delays], loop=0, optimize=False)
 
