@@ -275,7 +275,10 @@ class AnimationWriter:
         images = []
         for k in kept:  # each pixel to its exactly nearest palette colour (Pillow's lookup is approximate)
             rgb = self._buffered[k]
-            index = tree.query(rgb.reshape(-1, 3).astype(np.float64))[1].astype(np.uint8)
+            key = rgb.reshape(-1, 3).astype(np.int32) @ np.array([65536, 256, 1], np.int32)
+            unique, inverse = np.unique(key, return_inverse=True)   # each colour looked up once
+            colour = np.stack([unique >> 16, (unique >> 8) & 255, unique & 255], axis=1).astype(np.float64)
+            index = tree.query(colour)[1].astype(np.uint8)[inverse.ravel()]
             im = Image.fromarray(index.reshape(rgb.shape[:2]), mode="P")
             im.putpalette(palette.getpalette())
             images.append(im)
