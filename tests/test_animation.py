@@ -135,7 +135,7 @@ def test_gif_without_background_gets_the_video_background(tmp_path):
 @pytest.mark.parametrize("args,needle", [
     (["-o", "{dir}/a.gif", "--fps", "60"], "GIF plays at most 50 fps"),
     (["-o", "{dir}/a.gif", "--fps", "0"], "fps must be in (0, 1000]"),
-    (["-o", "{dir}/a.avi", "--frames", "2"], "unsupported extension '.avi' (use .png, .npy, .gif, .webp or .mp4)"),
+    (["-o", "{dir}/a.avi"], "unsupported extension '.avi' (use .png or .npy)"),  # the same text as the API's
     (["-o", "{dir}/a.gif", "--turntable", "nan"], "finite"),
     (["-o", "{dir}/a.gif", "--frames", "0"], "frames must be >= 1"),
 ])

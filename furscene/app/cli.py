@@ -10,7 +10,6 @@ import argparse
 import json
 import math
 import sys
-from pathlib import Path
 from typing import List, Optional, Sequence
 
 from .._version import __version__
@@ -119,9 +118,6 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
-_IMAGE_EXTENSIONS = (".png", ".npy")
-
-
 def _check_background(bg) -> None:
     if bg is not None and not all(math.isfinite(c) and 0.0 <= c <= 1.0 for c in bg):
         raise ParameterError(f"background colour must lie in [0, 1], got {bg!r}")
@@ -140,10 +136,6 @@ def _render(args) -> int:
     _check_background(args.background)
     params = params_from_args(args)
     animated = is_animation_path(args.output)
-    suffix = Path(args.output).suffix
-    if not animated and suffix.lower() not in _IMAGE_EXTENSIONS:  # name every format the command writes
-        what = f"unsupported extension '{suffix}'" if suffix else "missing extension"
-        raise ValueError(f"cannot write '{args.output}': {what} (use .png, .npy, .gif, .webp or .mp4)")
     if animated:
         check_animation_path(args.output, args.fps)
     else:
