@@ -19,9 +19,7 @@ on-screen help is generated from it, so adding a key is one line there.
 from __future__ import annotations
 
 import math
-import os
 import statistics
-import sys
 import time as _time
 from collections import deque
 from pathlib import Path
@@ -32,67 +30,10 @@ import numpy as np
 from ..fur.params import FurParams, ParameterError
 from .keys import COLOR_PRESETS, KEY_BINDINGS, MOUSE_HELP, KeyBinding, help_text
 from .trackball import Trackball
+from .window import Overlay, blit, post_target, prepare_platform, read_float, read_window_rgb
 
 __all__ = ["Viewer", "KeyBinding", "KEY_BINDINGS", "MOUSE_HELP", "COLOR_PRESETS", "help_text",
            "prepare_platform", "run_view"]
-
-
-# ---------------------------------------------------------------- platform
-def prepare_platform(headless: bool = False):
-    """Bind PyOpenGL and pyglet to the window system, before either is imported.
-
-    Parameters
-    ----------
-    headless : bool
-        True: pyglet's headless (EGL) windows and PyOpenGL on EGL, no display
-        needed. False: a real window; under X11 both use GLX.
-
-    Returns
-    -------
-    module
-        ``pyglet``, with ``pyglet.window`` imported.
-
-    Raises
-    ------
-    ParameterError
-        No display for a window, or OpenGL/pyglet already bound to another
-        platform in this process.
-    """
-    gl_loaded = "OpenGL.platform" in sys.modules
-    if gl_loaded:
-        import OpenGL.platform
-
-        is_egl = type(OpenGL.platform.PLATFORM).__name__ == "EGLPlatform"
-        if is_egl != headless:
-            want = "EGL" if headless else "the window system's (GLX)"
-            raise ParameterError(
-                f"the viewer needs PyOpenGL on {want} platform, but OpenGL was already imported "
-                f"with platform {type(OpenGL.platform.PLATFORM).__name__}: run the viewer in a fresh process")
-    if headless:
-        if not gl_loaded:
-            os.environ["PYOPENGL_PLATFORM"] = "egl"
-    else:
-        if sys.platform.startswith("linux") and not os.environ.get("DISPLAY"):
-            raise ParameterError("no display to open a window on: DISPLAY is not set "
-                                 "(run under X or xvfb-run, or use --headless)")
-        if not gl_loaded:
-            # the window's context is GLX: a PYOPENGL_PLATFORM=egl meant for
-            # headless scripts would send every GL call to no context
-            if os.environ.get("PYOPENGL_PLATFORM") == "egl":
-                del os.environ["PYOPENGL_PLATFORM"]
-            os.environ["FURSCENE_HEADLESS"] = "0"  # read by furscene.render._gl_platform
-    import pyglet
-
-    if "pyglet.window" in sys.modules and bool(pyglet.options["headless"]) != headless:
-        raise ParameterError(f"pyglet.window was already imported with headless={pyglet.options['headless']}: "
-                             "run the viewer in a fresh process")
-    pyglet.options["headless"] = headless
-    # the window's own context is the only one; no hidden shadow window
-    pyglet.options["shadow_window"] = False
-    import pyglet.window
-
-    return pyglet
-
 
 FRAME_WINDOW = 30
 """Frames the on-screen frame time and fps are the median of."""
@@ -201,7 +142,7 @@ class Viewer:
         self._recorder = None
         self.recording_path: Optional[str] = None
         self._keys = {b.key: b for b in KEY_BINDINGS}
-        self._make_overlay()
+        self._overlay = Overlay(pyglet, self.window, help_text(), self.status_text())
         self.window.push_handlers(self)
         pyglet.clock.schedule_interval(self.tick, 1.0 / 60.0)
 
@@ -301,15 +242,17 @@ class Viewer:
         self._stamps.append(stamp)
         src = self.renderer.framebuffer
         if self.post_pass is not None:  # POST PASS HOOK (blur): see the docstring
-            target = self._post_framebuffer()
+            self._post_target = post_target(self._pyglet, self._post_target, self.renderer.width,
+                                            self.renderer.height)
+            target = self._post_target[0]
             target.bind()
             GL.glViewport(0, 0, self.renderer.width, self.renderer.height)
             self.post_pass(self.renderer, target)
             src = target.id
-        self._blit(src)
+        blit(GL, src, self._framebuffer_size(), (self.renderer.width, self.renderer.height))
         if self._recorder is not None:  # the frame without the overlay, as a screenshot
             self._recorder.frame(self.shown_image(), stamp)
-        self._draw_overlay()
+        self._overlay.draw(self._GL, self.status_text(), self.show_help)
 
     def on_draw(self):
         if not self._closed:
@@ -322,23 +265,12 @@ class Viewer:
             self.draw_frame()
         if self.post_pass is None or self._post_target is None:
             return self.renderer.read()
-        GL = self._GL
-        fb, w, h = self._post_target[0], self.renderer.width, self.renderer.height
-        GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, fb.id)
-        GL.glPixelStorei(GL.GL_PACK_ALIGNMENT, 1)
-        buf = GL.glReadPixels(0, 0, w, h, GL.GL_RGBA, GL.GL_FLOAT)
-        GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, 0)
-        return np.ascontiguousarray(np.frombuffer(buf, np.float32).reshape(h, w, 4)[::-1])
+        return read_float(self._GL, self._post_target[0].id, self.renderer.width, self.renderer.height)
 
     def read_window(self) -> np.ndarray:
         """What the window's framebuffer holds now, overlay included:
         (H, W, 3) uint8, top row first (read before the buffer swap)."""
-        GL = self._GL
-        w, h = self._framebuffer_size()
-        GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, 0)
-        GL.glPixelStorei(GL.GL_PACK_ALIGNMENT, 1)
-        buf = GL.glReadPixels(0, 0, w, h, GL.GL_RGB, GL.GL_UNSIGNED_BYTE)
-        return np.ascontiguousarray(np.frombuffer(buf, np.uint8).reshape(h, w, 3)[::-1])
+        return read_window_rgb(self._GL, *self._framebuffer_size())
 
     def save_image(self, path) -> str:
         """Write the last frame shown (no overlay) to ``path`` (.png or .npy)."""
@@ -459,7 +391,7 @@ class Viewer:
         self.renderer.resize(fbw, fbh)
         self.camera.aspectRatio = fbw / fbh
         self.trackball.resize(max(width, 1), max(height, 1))
-        self._layout_overlay()
+        self._overlay.layout()
         # None: pyglet's own handler still sets the viewport and text projection
 
     def on_close(self):
@@ -487,52 +419,6 @@ class Viewer:
         if (self.camera.znear, self.camera.zfar) != (near, far):
             self.camera.znear, self.camera.zfar = near, far
 
-    def _post_framebuffer(self):
-        pyglet = self._pyglet
-        w, h = self.renderer.width, self.renderer.height
-        if self._post_target is None or self._post_target[1].width != w or self._post_target[1].height != h:
-            if self._post_target is not None:
-                self._post_target[0].delete()
-            from pyglet.gl import GL_RGBA16F
-
-            tex = pyglet.image.Texture.create(w, h, internalformat=GL_RGBA16F)
-            fb = pyglet.image.Framebuffer()
-            fb.attach_texture(tex)
-            fb.unbind()
-            self._post_target = (fb, tex)
-        return self._post_target[0]
-
-    def _blit(self, src: int) -> None:
-        GL = self._GL
-        w, h = self._framebuffer_size()
-        rw, rh = self.renderer.width, self.renderer.height
-        GL.glBindFramebuffer(GL.GL_DRAW_FRAMEBUFFER, 0)
-        GL.glViewport(0, 0, w, h)
-        GL.glClearColor(0.0, 0.0, 0.0, 1.0)
-        GL.glClear(GL.GL_COLOR_BUFFER_BIT | GL.GL_DEPTH_BUFFER_BIT)
-        GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, src)
-        # 1:1, never scaled: a frame of the old size (before on_resize) is
-        # shown unstretched
-        GL.glBlitFramebuffer(0, 0, rw, rh, 0, 0, rw, rh, GL.GL_COLOR_BUFFER_BIT, GL.GL_NEAREST)
-        GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, 0)
-
-    def _make_overlay(self) -> None:
-        pyglet = self._pyglet
-        self._batch = pyglet.graphics.Batch()
-        self._help_batch = pyglet.graphics.Batch()
-        font = {"font_name": ["DejaVu Sans Mono", "Menlo", "Consolas", "Courier New"], "font_size": 10}
-        # wide enough never to wrap: a narrow window clips the lines, the
-        # overlay keeps its three lines
-        self._status = pyglet.text.Label("", x=8, y=0, anchor_y="top", multiline=True, width=4000,
-                                         color=(255, 255, 255, 255), batch=self._batch, **font)
-        self._help_bg = pyglet.shapes.Rectangle(0, 0, 10, 10, color=(0, 0, 0, 190), batch=self._help_batch)
-        self._status.text = self.status_text()
-        # one size smaller: the whole table fits a 640x480 window
-        self._help = pyglet.text.Label(help_text(), x=0, y=0, anchor_y="top", multiline=True, width=4000,
-                                       color=(255, 230, 140, 255), batch=self._help_batch,
-                                       **{**font, "font_size": 9})
-        self._layout_overlay()
-
     def status_text(self) -> str:
         """The on-screen status: frame time, fps and the parameters shown."""
         p = self.params
@@ -547,32 +433,10 @@ class Viewer:
                 f"silhouette {p.silhouette}  aa {on[p.aa]}  blur {self.blur_mode or 'off'}  "
                 f"colours {self.color_preset}")
 
-    def _layout_overlay(self) -> None:
-        w, h = self.window.get_size()
-        self._status.x, self._status.y = 8, h - 6
-        top = h - self.overlay_height  # the box starts below the status lines
-        self._help.x, self._help.y = 16, top - 8
-        self._help_bg.x, self._help_bg.y = 8, max(top - self._help.content_height - 16, 0)
-        self._help_bg.width = min(self._help.content_width + 16, max(w - 16, 1))
-        self._help_bg.height = max(min(self._help.content_height + 16, top), 1)
-
     @property
     def overlay_height(self) -> int:
         """Pixel rows the status lines cover at the top of the window."""
-        return int(self._status.content_height) + 8
-
-    def _draw_overlay(self) -> None:
-        GL = self._GL
-        GL.glDisable(GL.GL_DEPTH_TEST)
-        GL.glDisable(GL.GL_CULL_FACE)
-        GL.glBindVertexArray(0)
-        GL.glUseProgram(0)
-        text = self.status_text()
-        if text != self._status.text:
-            self._status.text = text
-        self._batch.draw()
-        if self.show_help:
-            self._help_batch.draw()
+        return self._overlay.height
 
     def __repr__(self) -> str:
         w, h = self.window.get_size()
