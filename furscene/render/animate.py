@@ -144,7 +144,7 @@ def render_animation(scene, path, frames: int, fps: float = 30.0, *, turntable: 
     axis : 3 floats
         The turntable's axis (world up by default).
     progress : bool, optional
-        A progress bar on stderr; None: only when stderr is a terminal.
+        A progress bar on stderr; None: for several frames, when stderr is a terminal.
     on_frame : callable, optional
         ``on_frame(k, image)`` after frame ``k`` is rendered, before it is written.
 
@@ -188,7 +188,7 @@ def render_animation(scene, path, frames: int, fps: float = 30.0, *, turntable: 
         if animated:
             writer = AnimationWriter(path, fps, alpha=alpha and keeps_alpha(path))
         for k in _progress(range(frames), total=frames, desc=f"furscene {paths[0] if animated else 'frames'}",
-                           enabled=progress):
+                           enabled=False if frames == 1 and progress is None else progress):
             if orbit is not None:
                 orbit.set(turntable * k / frames)
             t = start_time + k / fps
