@@ -87,7 +87,7 @@ def add_fur_options(p: argparse.ArgumentParser) -> None:
                    help="normal tilt from the analytic gradient (default) or the report's dFdx/dFdy")
     g.add_argument("--fur-space", choices=("auto", "uv", "solid"), default=d.fur_space,
                    help="fur over texture coordinates, 3-D (solid) or auto (default): uv where the mesh "
-                        "has its own")
+                        "has its own and they size the hairs evenly")
     g.add_argument("--color-from", choices=("mesh", "params"), default=d.color_from,
                    help="fur colour from the mesh's own material where it has one, tinted by "
                         "--base-color/--tip-color (default), or from those two alone (params)")
