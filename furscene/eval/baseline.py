@@ -44,6 +44,7 @@ from ..render import _pyrender
 from ..fur import furmath
 from ..geometry.meshdata import MeshData
 from ..fur.params import FurParams, ParameterError
+from ..fur.sizes import check_size
 from ..render.scene import default_light_pose, frame_camera
 
 __all__ = ["METHOD", "LAYOUTS", "bake_layer_texture", "fur_value_grid", "build_naive_scene",
@@ -146,9 +147,7 @@ def build_naive_scene(mesh: MeshData, params: FurParams, width: int, height: int
     if isinstance(texture_size, bool) or not isinstance(texture_size, (int, np.integer)) \
             or not 1 <= texture_size <= 8192:
         raise ParameterError(f"texture_size must be an integer in [1, 8192], got {texture_size!r}")
-    for name, v in (("width", width), ("height", height)):
-        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
-            raise ParameterError(f"{name} must be an integer >= 1, got {v!r}")
+    check_size(width, height)
     if layout not in LAYOUTS:
         raise ParameterError(f"layout must be one of {', '.join(LAYOUTS)}, got {layout!r}")
     N = params.layers
@@ -206,9 +205,7 @@ class NaiveRenderer:
     """
 
     def __init__(self, width: int, height: int):
-        for name, v in (("width", width), ("height", height)):
-            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
-                raise ParameterError(f"{name} must be an integer >= 1, got {v!r}")
+        check_size(width, height)
         _gl_platform.require_egl()
         self.width, self.height = int(width), int(height)
         self._r = pyrender.OffscreenRenderer(self.width, self.height)

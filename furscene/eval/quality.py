@@ -63,6 +63,7 @@ import numpy as np
 
 from ..geometry.meshdata import MeshData
 from ..fur.params import FurParams
+from ..fur.sizes import check_size as _check_size
 
 __all__ = ["CURVES_FILE", "FORMAT", "TIME_FEATURES", "Choice", "default_curves", "load_curves",
            "projected_radius_px", "covered_pixels", "is_sphere", "geometry_id", "mesh_factor",
@@ -184,12 +185,6 @@ def geometry_id(mesh: MeshData) -> str:
     h = hashlib.sha1(q.tobytes())
     h.update(np.asarray(mesh.faces, np.int64).tobytes())
     return h.hexdigest()[:16]
-
-
-def _check_size(width, height) -> None:
-    for name, v in (("width", width), ("height", height)):
-        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
-            raise ValueError(f"{name} must be an integer >= 1, got {v!r}")
 
 
 # ------------------------------------------------------------------ time model

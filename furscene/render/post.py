@@ -65,6 +65,7 @@ from . import _gl_platform  # noqa: F401  (EGL before OpenGL loads)
 from OpenGL import GL
 
 from ..io.imageio import DEFAULT_GAMMA
+from ..fur.sizes import check_size as _check_size
 
 __all__ = ["BlurPass", "BLUR_MODES", "MAX_RADIUS", "gaussian_weights", "blur_taps", "edge_profile"]
 
@@ -143,13 +144,6 @@ def edge_profile(taps: int) -> np.ndarray:
         raise ValueError(f"taps must be an integer >= 0, got {taps!r}")
     t = np.arange(taps + 1, dtype=np.float64) / (taps + 1)
     return 1.0 - t * t * (3.0 - 2.0 * t)
-
-
-def _check_size(width, height) -> Tuple[int, int]:
-    for name, v in (("width", width), ("height", height)):
-        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
-            raise ValueError(f"{name} must be an integer >= 1, got {v!r}")
-    return int(width), int(height)
 
 
 def _check_background(background) -> np.ndarray:

@@ -32,6 +32,7 @@ from ..fur.noise import noise_layout, noise_texture
 from ..fur.lights import MAX_LIGHTS, scene_lights
 from .post import BlurPass, default_radius
 from ..fur.params import ParameterError
+from ..fur.sizes import MAX_PIXELS, MAX_SIDE, check_size  # noqa: F401  (MAX_SIDE: importable here as before)
 from .scene import FurNode
 from ..geometry.fins import fin_geometry
 from ..geometry.tangents import vertex_curvature
@@ -40,11 +41,7 @@ from .variant import (FIN_VERTEX_SHADER, FRAGMENT_SHADER, MARCH_FRAGMENT_SHADER,
 
 __all__ = ["FurRenderer", "OffscreenRenderer", "RenderStats", "MAX_PIXELS"]
 
-MAX_PIXELS = 64 * 1024 * 1024
-"""Largest framebuffer (width x height, supersampling included) we allocate."""
 BLUR_CHOICES = ("none", "full", "edges")
-MAX_SIDE = 16384
-"""Largest framebuffer side (llvmpipe's limit)."""
 
 _FORMATS = {
     "rgba8": (GL.GL_RGBA8, GL.GL_UNSIGNED_BYTE),
@@ -243,21 +240,6 @@ def _translation(t) -> np.ndarray:
     T = np.eye(4)
     T[:3, 3] = t
     return T
-
-
-def check_size(width: int, height: int) -> Tuple[int, int]:
-    """Validate a framebuffer size; raises ParameterError naming the limit."""
-    for name, v in (("width", width), ("height", height)):
-        if isinstance(v, bool) or not isinstance(v, (int, np.integer)):
-            raise ParameterError(f"{name} must be an integer, got {v!r}")
-        if v < 1:
-            raise ParameterError(f"{name} must be >= 1, got {v}")
-        if v > MAX_SIDE:
-            raise ParameterError(f"{name} must be <= {MAX_SIDE} (the GL limit), got {v}")
-    if width * height > MAX_PIXELS:
-        raise ParameterError(f"image of {width}x{height} pixels is over the limit of {MAX_PIXELS} pixels "
-                             "(furscene.render.renderer.MAX_PIXELS); render smaller or with less supersampling")
-    return int(width), int(height)
 
 
 class FurRenderer:
