@@ -12,6 +12,7 @@ import json
 import pytest
 
 from furscene.eval import bench
+from furscene.eval.bench.runner import _Progress
 
 from furscene.app import cli
 
@@ -83,7 +84,7 @@ def test_progress_bar_and_table(capsys):
     import io
 
     s = io.StringIO()
-    p = bench._Progress(4, s, width=10)
+    p = _Progress(4, s, width=10)
     p.step("sphere march N=16")
     p.close()
     assert s.getvalue().startswith("\r[##........] 1/4 sphere march N=16")

@@ -1,0 +1,319 @@
+"""What the benchmark measures: :class:`Config` (one row) and :class:`Plan` (the rows, the references' settings).
+
+:func:`plan_quick`, :func:`plan_full` and :func:`plan_tiny` are the plans
+``furscene bench`` runs; :func:`load_mesh` resolves a plan's mesh keys.
+"""
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import List, Optional, Sequence, Tuple
+
+from ...fur.params import FurParams
+from ..reference import REFERENCE_LAYERS, REFERENCE_SUPERSAMPLE
+
+__all__ = ["Config", "Plan", "plan_quick", "plan_full", "plan_tiny", "load_mesh", "BUNNY_PATH", "LAYERS",
+           "NAIVE", "SILHOUETTES", "BLURS", "REFERENCE_LAYERS", "REFERENCE_SUPERSAMPLE"]
+
+
+def _bunny_path() -> Path:
+    if os.environ.get("FURSCENE_SHARED_MESHES"):
+        return Path(os.environ["FURSCENE_SHARED_MESHES"]) / "stanford-bunny.obj"
+    # beside a source checkout (run from it, or imported from it); an
+    # installed package's own location says nothing about the checkout
+    candidates = [Path(__file__).resolve().parents[3], Path.cwd().resolve().parent, Path.cwd().resolve()]
+    paths = [c / "shared" / "meshes" / "stanford-bunny.obj" for c in candidates]
+    return next((p for p in paths if p.is_file()), paths[0])
+
+
+BUNNY_PATH = _bunny_path()
+"""Where the Stanford bunny is looked for: $FURSCENE_SHARED_MESHES, else ../shared/meshes beside the
+checkout or the current folder (absent in a user's clone: its rows are skipped)."""
+LAYERS = (4, 8, 16, 30, 64, 128)
+NAIVE = "naive-pyrender"
+SILHOUETTES = ("none", "fins", "polygon")
+BLURS = ("none", "full", "edges")
+
+
+# ------------------------------------------------------------------ configurations
+@dataclass(frozen=True)
+class Config:
+    """One benchmarked configuration.
+
+    Parameters
+    ----------
+    group : str
+        What the row is for: 'layers', 'options', 'groundtruth', 'naive',
+        'report', 'lod', 'scaling-layers', 'scaling-resolution',
+        'scaling-triangles', 'overhead'.
+    mesh : str
+        'sphere', 'teapot', 'bunny', or 'uv_sphere:SEGMENTS:RINGS'.
+    width, height : int
+    params : FurParams
+    blur : {'none', 'full', 'edges'}
+    blur_radius : float, optional
+        Pixels (3 sigma); None: the renderer's default for the mode and size.
+    naive : bool
+        The naive-pyrender baseline instead of furscene.
+    references : tuple of str
+        'converged' (same opacity), 'converged-both' (both opacity modes),
+        'groundtruth' (the sphere's CPU references); empty: timing only.
+    look_away : bool
+        Turn the camera away from the object (per-frame overhead).
+    frames : int
+        Timed frames after the warm-up frame.
+    """
+
+    group: str
+    mesh: str
+    width: int
+    height: int
+    params: FurParams = field(default_factory=FurParams)
+    blur: str = "none"
+    blur_radius: Optional[float] = None
+    naive: bool = False
+    references: Tuple[str, ...] = ("converged",)
+    look_away: bool = False
+    frames: int = 5
+
+    def __post_init__(self):
+        if self.blur not in BLURS:
+            raise ValueError(f"blur must be one of {', '.join(BLURS)}, got {self.blur!r}")
+        if self.frames < 1:
+            raise ValueError(f"frames must be >= 1, got {self.frames}")
+
+    @property
+    def method(self) -> str:
+        return NAIVE if self.naive else f"furscene-{self.params.draw}"
+
+    @property
+    def options(self) -> dict:
+        """Non-default fur parameters (but layers and draw, which have their columns) and the blur."""
+        default = FurParams()
+        out = {k: v for k, v in self.params.as_dict().items()
+               if k not in ("layers", "draw") and v != getattr(default, k)}
+        # the quality curves key on these: always present
+        out.update(opacity=self.params.opacity, aa=self.params.aa, silhouette=self.params.silhouette,
+                   blur=self.blur)
+        return {k: (list(v) if isinstance(v, tuple) else v) for k, v in out.items()}
+
+    def label(self) -> str:
+        m = "naive" if self.naive else self.params.draw
+        extra = [self.params.opacity]
+        if self.params.silhouette != "none":
+            extra.append(self.params.silhouette)
+        if self.blur != "none":
+            extra.append(f"blur={self.blur}")
+        if not self.params.aa:
+            extra.append("no-aa")
+        return f"{self.mesh} {self.width}x{self.height} {m} N={self.params.layers} {' '.join(extra)}"
+
+
+@dataclass
+class Plan:
+    """What :func:`run` measures.
+
+    ``rows`` are measured against references; ``scaling`` and
+    ``overhead`` are timing only. ``groundtruth_spp`` and
+    ``groundtruth_steps`` are the CPU ground truth's rays per pixel and
+    volume steps.
+    """
+
+    name: str
+    rows: List[Config]
+    scaling: List[Config] = field(default_factory=list)
+    overhead: List[Config] = field(default_factory=list)
+    reference_layers: int = REFERENCE_LAYERS
+    reference_supersample: int = REFERENCE_SUPERSAMPLE
+    convergence: bool = True
+    groundtruth_spp: int = 1
+    groundtruth_steps: int = 256
+    notes: List[str] = field(default_factory=list)
+
+
+def _fp(**kw) -> FurParams:
+    # the plans were calibrated with anti-aliasing on as the base
+    # configuration (the no-aa rows switch it off); FurParams' own default
+    # is off since the 640x480 measurement in docs/edges.json
+    kw.setdefault("aa", True)
+    return FurParams(**kw)
+
+
+def _bunny_note(meshes: Sequence[str]) -> Tuple[List[str], List[str]]:
+    if "bunny" in meshes and not BUNNY_PATH.is_file():
+        return [m for m in meshes if m != "bunny"], [f"bunny skipped: {BUNNY_PATH} not found"]
+    return list(meshes), []
+
+
+def _scaling(size_small, layers_list, sizes, segments, layers_res, layers_tri, size_tri, frames) -> List[Config]:
+    out = []
+    for draw in ("instanced", "march"):
+        for n in layers_list:
+            out.append(Config("scaling-layers", "sphere", *size_small, _fp(layers=n, draw=draw), references=(),
+                              frames=frames))
+        for w, h in sizes:
+            out.append(Config("scaling-resolution", "sphere", w, h, _fp(layers=layers_res, draw=draw),
+                              references=(), frames=frames))
+        for s, r in segments:
+            out.append(Config("scaling-triangles", f"uv_sphere:{s}:{r}", *size_tri,
+                              _fp(layers=layers_tri, draw=draw), references=(), frames=frames))
+    return out
+
+
+def _overhead(layers_list, meshes, frames) -> List[Config]:
+    """Frames with the object off-screen (the renderer culls it: nothing of the fur is drawn) and,
+    to see the cost of drawing it, in view at 16x12 with the 48-triangle sphere (almost no
+    raster work: what remains is Python, driver and vertex submission)."""
+    away = [Config("overhead", mesh, 160, 120, _fp(layers=n, draw=draw), references=(), look_away=True,
+                   frames=frames)
+            for mesh in meshes for draw in ("instanced", "march", "layers") for n in layers_list]
+    tiny = [Config("overhead", "uv_sphere:8:4", 16, 12, _fp(layers=n, draw=draw), references=(), frames=frames)
+            for draw in ("instanced", "march", "layers") for n in layers_list]
+    return away + tiny
+
+
+def _report_rows(size, references) -> List[Config]:
+    """The report's configuration: sphere, 30 layers, wind, noise, a silhouette fix, blur on.
+
+    As the report: no anti-aliasing. Every silhouette fix and blur with 30
+    layers, and the march with 32 and 40 layers (fins, full blur): its time
+    grows slowly with N, so this shows what a few more of its layers buy.
+    """
+    rows = [Config("report", "sphere", *size, _fp(layers=30, draw=draw, silhouette=sil, aa=False), blur=blur,
+                   references=references)
+            for draw in ("instanced", "march") for sil in ("polygon", "fins") for blur in ("full", "edges")]
+    rows += [Config("report", "sphere", *size, _fp(layers=n, draw="march", silhouette="fins", aa=False),
+                    blur="full", references=references) for n in (32, 40)]
+    return rows
+
+
+def plan_quick() -> Plan:
+    """A subset that runs in 1 to 2.5 minutes on 2 llvmpipe cores (70 s at load average 1.4, 133 s at 4-5).
+
+    Error rows at 160x120 (sphere and teapot; the bunny only at N = 16):
+    instanced and march, both opacity modes, N = 4, 8, 16, 30, 64; options
+    one at a time at N = 16 (fins, polygon, full and edge blur, no aa);
+    naive-pyrender at N = 8, 16, 30; the CPU ground truth at 160x120 (volume,
+    and the report's shells at N = 8 and 30); level-of-detail curves at 80x60;
+    the report's configuration timed at 640x480 (its error at 160x120).
+    """
+    S = (160, 120)
+    Ns = (4, 8, 16, 30, 64)
+    meshes, notes = _bunny_note(["sphere", "teapot"])
+    rows: List[Config] = []
+    for mesh in meshes:
+        for draw in ("instanced", "march"):
+            for opacity in ("volume", "report"):
+                for n in Ns:
+                    refs = ("converged", "groundtruth") if mesh == "sphere" else ("converged",)
+                    rows.append(Config("layers", mesh, *S, _fp(layers=n, draw=draw, opacity=opacity),
+                                       references=refs))
+    bmeshes, bnotes = _bunny_note(["bunny"])
+    notes += bnotes
+    for mesh in bmeshes:
+        for draw in ("instanced", "march"):
+            rows.append(Config("layers", mesh, *S, _fp(layers=16, draw=draw, opacity="volume")))
+    for n in (8, 30):
+        rows.append(Config("layers", "sphere", *S, _fp(layers=n, draw="layers", opacity="volume")))
+    for draw in ("instanced", "march"):
+        base = _fp(layers=16, draw=draw, opacity="volume")
+        for p, blur in ((base.replace(silhouette="fins"), "none"), (base.replace(silhouette="polygon"), "none"),
+                        (base, "full"), (base, "edges"), (base.replace(aa=False), "none")):
+            rows.append(Config("options", "sphere", *S, p, blur=blur))
+        rows.append(Config("options", "teapot", *S, base.replace(silhouette="fins")))
+    for n in (8, 16, 30):
+        rows.append(Config("naive", "sphere", *S, _fp(layers=n), naive=True, references=("converged-both",)))
+    for draw in ("instanced", "march"):
+        for n in Ns:
+            rows.append(Config("lod", "sphere", 80, 60, _fp(layers=n, draw=draw, opacity="volume")))
+    rows += [c for c in _report_rows(S, ("converged",)) if c.params.silhouette == "polygon"]
+    rows += [c for c in _report_rows((640, 480), ()) if c.params.silhouette == "polygon" and c.blur == "full"]
+    scaling = _scaling(S, (1, 4, 16, 64, 256), ((320, 240), (640, 480), (1280, 720)),
+                       ((32, 16), (100, 50), (316, 158)), 8, 8, S, frames=3)
+    overhead = _overhead((1, 16, 64, 256), ["uv_sphere:8:4"], frames=5)
+    notes.append("quick: error rows at 160x120; the report's configuration timed at 640x480, its error "
+                 "measured at 160x120; scaling with 3 timed frames")
+    return Plan("quick", rows, scaling, overhead, notes=notes)
+
+
+def plan_full() -> Plan:
+    """The full benchmark (31 minutes on 2 llvmpipe cores at load average 5 falling to 2).
+
+    At 640x480: sphere, teapot and bunny; instanced and march; N = 4, 8, 16,
+    30, 64, 128; both opacity modes with default options; with
+    ``opacity='volume'`` every combination of silhouette (polygon on the
+    sphere only), blur and aa, at every N on the sphere and at N = 8, 30, 64
+    on the teapot and the bunny; draw='layers' on the sphere. The sphere
+    against the CPU ground truth at 320x240 with 2x2 rays per pixel.
+    naive-pyrender at N = 8, 16, 30. Level-of-detail curves at 80x60 and
+    160x120. Scaling: N = 1..256, 320x240..1920x1080, 1e3..1e6 triangles.
+    """
+    M = (640, 480)
+    meshes, notes = _bunny_note(["sphere", "teapot", "bunny"])
+    rows: List[Config] = []
+    for mesh in meshes:
+        for draw in ("instanced", "march"):
+            for opacity in ("volume", "report"):
+                for n in LAYERS:
+                    rows.append(Config("layers", mesh, *M, _fp(layers=n, draw=draw, opacity=opacity)))
+    for n in LAYERS:
+        rows.append(Config("layers", "sphere", *M, _fp(layers=n, draw="layers", opacity="volume")))
+    for mesh in meshes:
+        sils = SILHOUETTES if mesh == "sphere" else ("none", "fins")
+        ns = LAYERS if mesh == "sphere" else (8, 30, 64)
+        for draw in ("instanced", "march"):
+            for n in ns:
+                for sil in sils:
+                    for blur in BLURS:
+                        for aa in (True, False):
+                            if sil == "none" and blur == "none" and aa:
+                                continue  # the 'layers' row
+                            rows.append(Config("options", mesh, *M, _fp(layers=n, draw=draw, opacity="volume",
+                                                                        silhouette=sil, aa=aa), blur=blur))
+    G = (320, 240)
+    for draw in ("instanced", "march"):
+        for opacity in ("volume", "report"):
+            for n in LAYERS:
+                rows.append(Config("groundtruth", "sphere", *G, _fp(layers=n, draw=draw, opacity=opacity),
+                                   references=("converged", "groundtruth")))
+    for n in (8, 16, 30):
+        rows.append(Config("naive", "sphere", *M, _fp(layers=n), naive=True, references=("converged-both",)))
+    for size in ((80, 60), (160, 120)):
+        for draw in ("instanced", "march"):
+            for n in LAYERS:
+                rows.append(Config("lod", "sphere", *size, _fp(layers=n, draw=draw, opacity="volume")))
+    rows += _report_rows(M, ("converged",))
+    scaling = _scaling((640, 480), (1, 2, 4, 8, 16, 32, 64, 128, 256),
+                       ((320, 240), (640, 480), (960, 720), (1280, 960), (1920, 1080)),
+                       ((32, 16), (72, 36), (100, 50), (224, 112), (316, 158), (708, 354), (1000, 501)),
+                       30, 8, (320, 240), frames=5)
+    overhead = _overhead((1, 4, 16, 64, 256), ["uv_sphere:8:4", "sphere"], frames=5)
+    return Plan("full", rows, scaling, overhead, groundtruth_spp=4, notes=notes)
+
+
+def plan_tiny() -> Plan:
+    """Two configurations at 64x48 and cheap references: the smoke test's plan."""
+    S = (64, 48)
+    rows = [Config("layers", "sphere", *S, _fp(layers=4, draw="instanced", opacity="volume"),
+                   references=("converged", "groundtruth")),
+            Config("layers", "sphere", *S, _fp(layers=4, draw="march", opacity="volume"), blur="full")]
+    scaling = [Config("scaling-layers", "sphere", *S, _fp(layers=n, draw="march"), references=(), frames=2)
+               for n in (2, 4)]
+    overhead = [Config("overhead", "uv_sphere:8:4", *S, _fp(layers=n), references=(), look_away=away, frames=2)
+                for away in (True, False) for n in (2, 8)]
+    return Plan("tiny", rows, scaling, overhead, reference_layers=16, reference_supersample=2,
+                groundtruth_steps=32, notes=["tiny: smoke-test plan, references 16 layers x ss2"])
+
+
+
+def load_mesh(key: str):
+    """A plan's mesh by its key: 'sphere', 'teapot', 'bunny' or 'uv_sphere:SEGMENTS:RINGS'."""
+    from ...geometry.loading import load_mesh as _load
+    from ...geometry.primitives import uv_sphere
+
+    if key.startswith("uv_sphere:"):
+        _, s, r = key.split(":")
+        return uv_sphere(1.0, int(s), int(r))
+    return _load(str(BUNNY_PATH) if key == "bunny" else key)
+
