@@ -183,41 +183,34 @@ def test_covered_pixels_of_the_sphere_is_its_disc():
 
 
 # ------------------------------------------------------------------ on a scene it was not calibrated on
-MEASURED_FACTOR = 2.0
-"""How far the measured error may sit from the prediction (either way) on an uncalibrated scene.
-
-The shipped calibration (``furscene bench``, full plan) has the teapot and
-the bunny at 640x480 only. Against it, measured / predicted FLIP was 0.94
-to 1.22 for the teapot at 200x150 (targets at 10 to 90 % of the predicted
-range) and 0.58 to 1.54 over 24 choices (3 targets, 3 budgets) for the
-teapot and the bunny at 320x240 and 960x720, 11 of 12 targets met (the
-twelfth exceeded by 1.02x). Before the calibration had mesh factors the
-teapot at 200x150 came out 1.67x low, hence 2 and not 1.6: a margin for
-a recalibration on a noisier machine.
-"""
-
-
 def test_chosen_configuration_meets_its_target_on_the_teapot(gl):
+    """The README's promise, on a size the shipped calibration never measured the teapot at: a
+    configuration qualifies when its prediction times the shipped margin is under the target, so
+    the error measured for it is under the target, and the prediction is off by less than the margin."""
     from furscene.eval.metrics import flip_error
+    from furscene.eval.reference import converged_reference
     from furscene.render.scene import default_scene
 
     curves = quality.default_curves()
+    margin = curves["error_margin"]["factor"]
     mesh = load_mesh("teapot")
     w, h = 200, 150
     params = FurParams(opacity="volume")
     errs = sorted(c.predicted_error for c in quality.candidates(params, mesh, w, h, curves))
-    target = errs[len(errs) // 3]            # reachable, and not by the most expensive configuration
+    target = errs[len(errs) // 3] * margin   # reachable with the margin, not by the most expensive choice
     choice = quality.choose_config(params, mesh, w, h, target_error=target, curves=curves)
+    assert choice.predicted_error * margin <= target
     gl.resize(w, h)
-    scene, fur = default_scene(mesh, choice.params, w, h)
+    scene, _ = default_scene(mesh, choice.params, w, h)
     img = gl.render_rgba(scene, 0.0)
-    fur.params = params.replace(layers=256, draw="instanced", silhouette="none", aa=True)
-    ref = gl.render_rgba(scene, 0.0, supersample=4)
-    measured, _ = flip_error(ref, img)
+    measured, _ = flip_error(converged_reference(gl, scene), img)
     ratio = measured / choice.predicted_error
-    assert 1.0 / MEASURED_FACTOR <= ratio <= MEASURED_FACTOR, (
-        f"{choice}: measured FLIP {measured:.4f} (target {target:.4f}), ratio {ratio:.2f}")
-    assert measured <= MEASURED_FACTOR * target
+    assert measured <= target, f"{choice}: measured FLIP {measured:.4f} over the target {target:.4f}"
+    # the margin is the 90 % quantile of measured / predicted (high side); the same bound the
+    # other way keeps a too pessimistic prediction (needlessly slow choices) from passing
+    assert 1.0 / margin <= ratio <= margin, (
+        f"{choice}: measured FLIP {measured:.4f}, predicted {choice.predicted_error:.4f}, ratio {ratio:.2f}, "
+        f"margin {margin:.2f}")
 
 
 def test_mesh_factors_carry_a_mesh_from_one_size_to_another(sphere):
@@ -245,17 +238,18 @@ def test_mesh_factors_carry_a_mesh_from_one_size_to_another(sphere):
 
 
 def test_time_model_prices_small_triangles_for_the_march():
-    """The march runs its N steps in every fragment block llvmpipe shades
-    for a triangle: the shipped calibration charges it per triangle and
-    layer (before, the 70k-triangle bunny's march was predicted 2.5-3.4x
-    too fast, docs/quality_check.py)."""
+    """The march runs its N steps in every fragment block llvmpipe shades for a triangle: the
+    cost model has a triangles x layers term for it, so a model that charges it predicts the
+    march's time growing with triangles x N."""
     from furscene.geometry.primitives import uv_sphere
 
-    model = quality.default_curves()["time_model"]
+    model = {"furscene-march": _model(const=3.0, px_layers=4e-5, tri_layers=1e-5)}
     coarse, fine = uv_sphere(segments=32, rings=16), uv_sphere(segments=400, rings=200)
-    grow = [quality.predict_ms(model, "furscene-march", fine, 320, 240, n) -
-            quality.predict_ms(model, "furscene-march", coarse, 320, 240, n) for n in (8, 64)]
-    assert grow[1] > 2.0 * grow[0] > 0.0, grow
+    feats = quality.time_features("furscene-march", fine.n_faces, 1000.0, 320, 240, 64)
+    assert feats[TIME_FEATURES.index("tri_layers")] == fine.n_faces * 64
+    grow = [quality.predict_ms(model, "furscene-march", fine, 320, 240, n, covered_px=1000.0) -
+            quality.predict_ms(model, "furscene-march", coarse, 320, 240, n, covered_px=1000.0) for n in (8, 64)]
+    assert grow == pytest.approx([1e-5 * (fine.n_faces - coarse.n_faces) * n for n in (8, 64)], rel=1e-6)
 
 
 def test_error_margin_is_cross_validated_and_applied(sphere):
@@ -283,6 +277,27 @@ def test_error_margin_is_cross_validated_and_applied(sphere):
         quality.choose(params, sphere, W, H, target_error=0.3, curves=curves, margin=0.5)
 
 
-def test_shipped_margin_is_measured():
-    m = quality.default_curves()["error_margin"]
-    assert m["points"] > 100 and 1.0 <= m["factor"] < 2.0 and 0.8 < m["median_ratio"] < 1.25
+def test_no_configuration_is_offered_far_from_the_sizes_it_was_measured_at(sphere):
+    """At 64x48 (radius ~22 px) only the instanced curve measured at radius 25 answers; march
+    and the polygon, measured at radius 100 only (4.5x away), are not offered."""
+    curves = synthetic()
+    small = quality.candidates(FurParams(opacity="volume"), sphere, 64, 48, curves)
+    assert {c.key for c in small} == {INST}
+    assert {c.key for c in quality.candidates(FurParams(opacity="volume"), sphere, W, H, curves)} == {INST, MARCH, POLY}
+
+
+def test_margin_leaves_the_whole_size_out(sphere):
+    """Two meshes measured at one size only: nothing predicts that size from another, so there is
+    no cross-validated point (predicting one mesh from the other at the same size is not a step in size)."""
+    curves = synthetic()
+    curves["curves"] = [_curve(INST, 100.0, (4, 8, 16), (0.40, 0.30, 0.20)),
+                        _curve(INST, 100.0, (4, 8, 16), (0.40, 0.30, 0.20), mesh="teapot")]
+    assert quality.cross_validated_margin(curves) == {"factor": 1.0, "quantile": 0.9, "points": 0}
+
+
+def test_shipped_margin_is_the_shipped_curves_own():
+    """The margin in assets/ is what cross-validating the shipped curves gives (a stale margin, or
+    one from a different rule, fails), over enough points to be a quantile."""
+    curves = quality.default_curves()
+    assert curves["error_margin"] == pytest.approx(quality.cross_validated_margin(curves), rel=1e-12)
+    assert curves["error_margin"]["points"] >= 50

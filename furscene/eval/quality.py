@@ -77,6 +77,9 @@ FORMAT = 1
 """Version of the calibration document."""
 RADIUS_SIGMA = math.log(2.0)
 """Width (in ln projected radius) of the weights that average curves across sizes."""
+SIZE_RANGE = 2.0
+""":func:`candidates` offers a configuration only within this factor (projected radius) of a size it
+was measured at: the calibration's sizes are this far apart, so that is the step its margin validates."""
 
 TIME_FEATURES = ("const", "pixels", "px", "tris", "px_layers", "tri_layers", "layers",
                  "aa_px_layers", "fins_tris", "fins_px", "polygon_px", "blur_full",
@@ -348,18 +351,22 @@ def cross_validated_margin(curves: dict, quantile: float = 0.9) -> dict:
     """How far measured error runs above the prediction at a size it was not calibrated at.
 
     Each curve (one configuration, mesh and size) is predicted from the
-    others alone (its own mesh's factor kept, its size left out) at every
-    N it measured; the ``quantile`` of measured / predicted over all those
-    points is the margin :func:`choose_config` divides an error target by,
-    so a target is met that often on a scene of another size.
+    curves of the other sizes alone (every mesh's curve at its size left
+    out, its own mesh's factor kept, within :data:`SIZE_RANGE` as
+    :func:`candidates` predicts) at every N it measured; the ``quantile`` of
+    measured / predicted over all those points is the margin
+    :func:`choose_config` divides an error target by, so a target is met
+    that often on a scene of another size.
     """
     ratios = []
     all_curves = curves["curves"]
-    for i, c in enumerate(all_curves):
-        others = dict(curves, curves=[o for j, o in enumerate(all_curves) if j != i])
+    for c in all_curves:
+        others = dict(curves, curves=[o for o in all_curves
+                                      if not math.isclose(o["radius_px"], c["radius_px"], rel_tol=1e-6)])
         f = (curves.get("mesh_factors") or {}).get(c["mesh"], {}).get("factor", 1.0)
         for n, v in zip(c["layers"], c["object_error"]):
-            pred = predict_error(others, c["key"], n, c["radius_px"], object_error=True, factor=f)
+            pred = predict_error(others, c["key"], n, c["radius_px"], object_error=True, factor=f,
+                                 size_range=SIZE_RANGE)
             if pred is not None and pred > 0 and v > 0:
                 ratios.append(v / pred)
     if not ratios:
@@ -441,7 +448,8 @@ def default_curves() -> dict:
 
 
 def predict_error(curves: dict, key: str, layers: int, radius_px: float, coverage: float = 1.0,
-                  object_error: bool = False, factor: float = 1.0) -> Optional[float]:
+                  object_error: bool = False, factor: float = 1.0,
+                  size_range: Optional[float] = None) -> Optional[float]:
     """Predicted mean FLIP of configuration ``key`` at N = ``layers``, or None if never measured.
 
     Parameters
@@ -461,6 +469,9 @@ def predict_error(curves: dict, key: str, layers: int, radius_px: float, coverag
     factor : float
         The new mesh's factor (:func:`mesh_factor`); each curve is first
         divided by its own mesh's factor.
+    size_range : float, optional
+        Use only curves measured within this factor of ``radius_px`` (None if
+        there are none); None: every curve, a far one with a small weight.
     """
     if not radius_px > 0:
         raise ValueError(f"radius_px must be > 0, got {radius_px!r}")
@@ -468,6 +479,8 @@ def predict_error(curves: dict, key: str, layers: int, radius_px: float, coverag
     num = den = 0.0
     for c in curves["curves"]:
         if c["key"] != key or layers not in c["layers"]:
+            continue
+        if size_range is not None and abs(math.log(radius_px / c["radius_px"])) > math.log(size_range) + 1e-9:
             continue
         v = c["object_error"][c["layers"].index(layers)] / factors.get(c["mesh"], {}).get("factor", 1.0)
         w = math.exp(-0.5 * (math.log(radius_px / c["radius_px"]) / RADIUS_SIGMA) ** 2)
@@ -504,8 +517,9 @@ def candidates(params: FurParams, mesh: MeshData, width: int, height: int, curve
 
     The opacity mode is the caller's (it changes what the fur looks like);
     draw, N, anti-aliasing and silhouette vary over what the curves hold;
-    the report's polygon is offered only for a sphere, and
-    ``draw='layers'`` never (the same image as 'instanced', slower).
+    the report's polygon is offered only for a sphere, ``draw='layers'``
+    never (the same image as 'instanced', slower), and a configuration only
+    near a size it was measured at (:data:`SIZE_RANGE`).
     """
     curves = default_curves() if curves is None else _check_curves(curves)
     _check_size(width, height)
@@ -528,7 +542,9 @@ def candidates(params: FurParams, mesh: MeshData, width: int, height: int, curve
             if (c["key"], n) in seen:
                 continue
             seen.add((c["key"], n))
-            err = predict_error(curves, c["key"], n, radius, cov, factor=factor)
+            err = predict_error(curves, c["key"], n, radius, cov, factor=factor, size_range=SIZE_RANGE)
+            if err is None:   # measured only at sizes too far from this one
+                continue
             ms = predict_ms(curves["time_model"], method, mesh, width, height, n, aa == "aa", silhouette,
                             blur, covered_px=px)
             chosen = params.replace(draw=method.split("-", 1)[1], layers=n, aa=aa == "aa",
