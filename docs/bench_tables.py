@@ -21,7 +21,7 @@ def _ok(rows):
 
 def _default(r) -> bool:
     # the 'layers' group is the benchmark's base configuration: no
-    # silhouette fix, no blur, anti-aliasing on (bench._fp)
+    # silhouette fix, no blur, anti-aliasing on (bench.plans._fp)
     o = r["options"]
     return o.get("silhouette") == "none" and o.get("blur") == "none"
 

@@ -2,7 +2,7 @@
 
     python docs/make_edges_figure.py
 
-Writes docs/edges.png: the converged reference (256 layers, 2x2
+Writes docs/edges.png: the converged reference (its recipe, 2x2
 supersampled), then 30 layers with no fix, the report's polygon, fins,
 full blur and edge blur.
 """
@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 
 import furscene
+from furscene.eval.reference import converged_reference
 from furscene.render.scene import default_scene
 
 DOCS = Path(__file__).resolve().parent
@@ -19,10 +20,10 @@ BG = (0.1, 0.12, 0.15, 1.0)
 
 
 def main():
-    r = furscene.OffscreenRenderer(W, H, msaa=0)
-    scene, fur = default_scene(furscene.load_mesh("sphere"), furscene.FurParams(layers=256, wind=False),
+    r = furscene.OffscreenRenderer(W, H, msaa=0, color_format="rgba32f")
+    scene, fur = default_scene(furscene.load_mesh("sphere"), furscene.FurParams(layers=30, wind=False),
                                W, H, bg_color=BG)
-    tiles = [r.render_rgba(scene, supersample=2)]
+    tiles = [converged_reference(r, scene, supersample=2)]   # 2 x 2: the figure is large already
     for sil, blur in (("none", "none"), ("polygon", "none"), ("fins", "none"), ("none", "full"),
                       ("none", "edges")):
         fur.params = furscene.FurParams(layers=30, wind=False, silhouette=sil)

@@ -4,7 +4,7 @@
 
 Writes docs/teapot.png, docs/meshes.png, docs/tilt_modes.png and prints,
 as JSON lines: the error of each normal-tilt mode against its converged
-reference (256 layers, 4x4 supersampling) and the error against N.
+reference (:func:`furscene.eval.reference.converged_reference`) and the error against N.
 """
 import json
 import sys
@@ -15,6 +15,7 @@ import numpy as np
 
 import furscene
 from furscene.eval.metrics import flip_error, rmse
+from furscene.eval.reference import converged_reference
 from furscene.render.scene import default_scene
 
 DOCS = Path(__file__).resolve().parent
@@ -34,8 +35,7 @@ def main():
         img = r.render_rgba(scene)
         # how much the look depends on the pixel size: the same 30 layers, 4x4 supersampled
         same_n = r.render_rgba(scene, supersample=4)
-        fur.params = fur.params.replace(layers=256)
-        ref = r.render_rgba(scene, supersample=4)
+        ref = converged_reference(r, scene)
         print(json.dumps({"figure": "tilt", "mode": mode, "size": f"{W}x{H}", "layers": 30,
                           "flip_vs_supersampled_same_layers": round(flip_error(same_n, img)[0], 4),
                           "flip_vs_converged": round(flip_error(ref, img)[0], 4),
@@ -43,9 +43,9 @@ def main():
         row.append(img)
     furscene.write_image(DOCS / "tilt_modes.png", np.concatenate(row, axis=1), alpha=False)
 
-    # 2. error against N (FLIP against 256 layers, 4x4 supersampled)
-    scene, fur = default_scene(sphere, furscene.FurParams(wind=False, layers=256), W, H, bg_color=BG)
-    ref = r.render_rgba(scene, supersample=4)
+    # 2. error against N (FLIP against the converged reference)
+    scene, fur = default_scene(sphere, furscene.FurParams(wind=False), W, H, bg_color=BG)
+    ref = converged_reference(r, scene)
     for n in (8, 16, 32, 64):
         fur.params = fur.params.replace(layers=n)
         img = r.render_rgba(scene)

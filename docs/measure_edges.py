@@ -3,8 +3,8 @@
     python docs/measure_edges.py [--size 640x480] [--meshes sphere,teapot,bunny] [--out docs/edges.json]
 
 For each mesh, 30 layers: FLIP (whole image and silhouette band: pixels
-within 3 px of the reference's outline) and RMSE against 256 layers, 4x4
-supersampled, and the median frame time (render + glFinish) of each
+within 3 px of the reference's outline) and RMSE against the converged
+reference (:func:`furscene.eval.reference.converged_reference`), and the median frame time (render + glFinish) of each
 combination. Prints one JSON line per row and writes them all to --out.
 """
 import argparse
@@ -19,6 +19,7 @@ import numpy as np
 import furscene
 from furscene.eval.evaluate import errors, silhouette_band
 from furscene.eval.evaluate import timed_frames
+from furscene.eval.reference import converged_reference
 from furscene.render.renderer import OffscreenRenderer
 from furscene.render.scene import default_scene
 
@@ -44,9 +45,11 @@ def main(argv=None):
             continue
         mesh = furscene.load_mesh(src)
         base = furscene.FurParams(wind=False, layers=args.layers)
-        scene, fur = default_scene(mesh, base.replace(layers=256, aa=False), w, h)
+        scene, fur = default_scene(mesh, base, w, h)
         t0 = time.time()
-        ref = r.render_rgba(scene, supersample=4)
+        with OffscreenRenderer(w, h, msaa=0, color_format="rgba32f") as ref_r:
+            ref = converged_reference(ref_r, scene)
+        r.activate()
         band = silhouette_band(ref[..., 3], width=3)
         ref_s = time.time() - t0
         blurs = ("none", "full", "edges") if has_blur else ("none",)

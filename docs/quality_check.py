@@ -6,9 +6,10 @@ For the teapot and the bunny (the bunny from ../shared/meshes, skipped when
 absent) at 320x240 and 960x720 (the curves in assets/ were measured at
 640x480, 160x120 and 80x60), for several error targets and time budgets:
 the configuration :func:`furscene.eval.quality.choose_config` picks is rendered,
-its FLIP measured against that scene's converged reference (256 layers,
-supersample 4, same opacity mode) and its frame time measured (median of 5
-frames, wind animating), beside the predictions. Prints a table and writes
+its FLIP measured against that scene's converged reference
+(:func:`furscene.eval.reference.converged_reference`, same opacity mode) and
+its frame time measured (median of 5 frames, wind animating), beside the
+predictions. Prints a table and writes
 the rows as JSON.
 """
 from __future__ import annotations
@@ -26,6 +27,7 @@ from furscene.eval import quality
 from furscene.eval.metrics import flip_error
 from furscene.fur.params import FurParams
 from furscene.eval.evaluate import timed_frames
+from furscene.eval.reference import converged_reference
 from furscene.render.scene import default_scene
 
 SHARED = Path(__file__).resolve().parents[2] / "shared" / "meshes"
@@ -51,9 +53,11 @@ def main(argv=None) -> int:
         mesh = furscene.load_mesh(source)
         for w, h in sizes:
             r = furscene.OffscreenRenderer(w, h)
-            scene, fur = default_scene(mesh, base.replace(layers=256), w, h)
+            scene, fur = default_scene(mesh, base, w, h)
             t0 = time.perf_counter()
-            ref = r.render_rgba(scene, supersample=4)
+            with furscene.OffscreenRenderer(w, h, msaa=0, color_format="rgba32f") as ref_r:
+                ref = converged_reference(ref_r, scene)
+            r.activate()
             print(f"{name} {w}x{h}: reference in {time.perf_counter() - t0:.0f} s", flush=True)
             asks = [("target_error", e) for e in TARGETS] + [("budget_ms", b) for b in BUDGETS_MS]
             for kind, value in asks:
