@@ -38,7 +38,7 @@ def test_bench_command_writes_json_curves_and_figures(tiny, gl):
             assert data[:8] == b"\x89PNG\r\n\x1a\n"
     doc = json.loads((out / "bench.json").read_text())
     assert "partial" not in doc
-    assert "llvmpipe" in doc["renderer"] or doc["renderer"]
+    assert doc["renderer"] == gl.renderer_name      # the GL renderer the rows were measured on
     assert doc["machine"]["cpu_count"] >= 1 and len(doc["machine"]["load_average_start"]) == 3
     assert [r["method"] for r in doc["rows"]] == ["furscene-instanced", "furscene-march"]
     for r in doc["rows"]:
@@ -78,6 +78,17 @@ def test_bench_curves_are_a_calibration_choose_can_use(tiny, gl):
     choice = quality.choose_config(FurParams(opacity="volume"), uv_sphere(), 64, 48, target_error=1.0,
                                    curves=curves)
     assert choice.params.layers == 4 and choice.params.draw == "instanced"
+
+
+@pytest.mark.parametrize("module, name", [("flip_evaluator", "flip-evaluator"), ("matplotlib", "matplotlib")])
+def test_bench_without_its_extra_names_it(module, name, monkeypatch, tmp_path, capsys):
+    import sys
+
+    monkeypatch.setitem(sys.modules, module, None)     # importing it now raises ImportError
+    assert cli.main(["bench", "--tiny", "--out", str(tmp_path / "b")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err == f"furscene: error: furscene bench needs {name}, not installed: pip install 'furscene[bench]'"
+    assert not (tmp_path / "b").exists()
 
 
 def test_progress_bar_and_table(capsys):

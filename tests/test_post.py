@@ -6,8 +6,8 @@
 - 'edges' equals its numpy model, leaves every object pixel and every pixel
   out of reach of the outline bit-identical, and changes the fringe;
 - a NaN or inf texel never spreads, and nothing comes out non-finite;
-- on a furry sphere, against the converged reference (256 layers,
-  supersample 4), edge blur beats full blur over the whole image and
+- on a furry sphere, against the converged reference
+  (:func:`furscene.eval.reference.converged_reference`), edge blur beats full blur over the whole image and
   lowers the silhouette-band error.
 
 ``python tests/test_post.py`` prints the FLIP table and the frame time of
@@ -359,7 +359,7 @@ def fur_errors(mesh="sphere", w=160, h=120, layers=30, radius=4.0, msaa=0, bg_co
                **fur):
     """FLIP of none / full / edges against the converged reference.
 
-    The reference is the same scene with 256 layers, supersampled 4 x 4.
+    The reference is the same scene's :func:`furscene.eval.reference.converged_reference`.
     msaa 0 by default: the fur is shaded once per pixel either way, and
     the test runs in half the time (msaa 4 measured within 0.003 of it).
 
@@ -370,6 +370,7 @@ def fur_errors(mesh="sphere", w=160, h=120, layers=30, radius=4.0, msaa=0, bg_co
     """
     from furscene.geometry.loading import load_mesh
     from furscene.eval.metrics import flip_error
+    from furscene.eval.reference import converged_reference
     from furscene.fur.params import FurParams
     from furscene.geometry.primitives import uv_sphere
     from furscene.render.renderer import OffscreenRenderer
@@ -378,11 +379,11 @@ def fur_errors(mesh="sphere", w=160, h=120, layers=30, radius=4.0, msaa=0, bg_co
     params = FurParams(**fur)
     mesh = uv_sphere() if mesh == "sphere" else load_mesh(mesh)
     with OffscreenRenderer(w, h, msaa=msaa, color_format="rgba32f") as r:
-        scene, node = default_scene(mesh, params.replace(layers=256), w, h)
-        band = silhouette_band(r.render_rgba(scene, supersample=4))  # the outline needs alpha
+        scene, node = default_scene(mesh, params, w, h)
+        band = silhouette_band(converged_reference(r, scene))  # the outline needs alpha
         if bg_color[3] > 0.0:
             scene.bg_color = np.asarray(bg_color, np.float64)
-        reference = r.render_rgba(scene, supersample=4)
+        reference = converged_reference(r, scene)
         node.params = params.replace(layers=layers)
         images = {"none": r.render_rgba(scene)}
         target = Images(np.zeros((h, w, 4), np.float32))

@@ -184,14 +184,15 @@ def _rebuild_checks(gl):
 
 def test_error_shrinks_with_layers(gl):
     from furscene.eval.metrics import flip_error
+    from furscene.eval.reference import converged_reference
     from furscene.render.renderer import OffscreenRenderer
 
     w, h = 120, 90
     mesh = uv_sphere(segments=32, rings=16)
     base = FurParams(frequency=120.0, length=0.15, wind=False)
     with OffscreenRenderer(w, h, msaa=0, color_format="rgba32f") as ref_r:
-        scene, fur = default_scene(mesh, base.replace(layers=256), w, h, bg_color=(0, 0, 0, 1))
-        reference = ref_r.render_rgba(scene, supersample=4)
+        scene, fur = default_scene(mesh, base, w, h, bg_color=(0, 0, 0, 1))
+        reference = converged_reference(ref_r, scene)
         errors = {}
         for n in (8, 16, 32):
             fur.params = base.replace(layers=n)

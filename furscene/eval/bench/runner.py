@@ -459,9 +459,14 @@ def _json_default(o):
 
 def require_extras() -> None:
     """Raise RuntimeError naming the ``bench`` extra when matplotlib or flip-evaluator is missing."""
-    import importlib.util
+    import importlib
 
-    missing = [m for m in EXTRAS if importlib.util.find_spec(m) is None]
+    missing = []
+    for name in EXTRAS:
+        try:
+            importlib.import_module(name)
+        except ImportError:
+            missing.append(name)
     if missing:
         names = " and ".join(m.replace("_", "-") for m in missing)
         raise RuntimeError(f"furscene bench needs {names}, not installed: pip install 'furscene[bench]'")
