@@ -28,8 +28,7 @@ Two predictions come out of it, for a mesh framed by
   stored as an *object error* ``flip / coverage`` and predicted back as
   ``object_error x coverage`` of the new scene. Two things change the
   object error: how many pixels a hair spans, and the mesh (its outline
-  and its curvature: at 640x480 the teapot's object error is about 1.4
-  and the bunny's about 1.6 times the sphere's, at the same N). So each
+  and its curvature). So each
   calibrated mesh gets a *mesh factor*, the geometric mean ratio of its
   object errors to the sphere's at the same configuration, N and size;
   the curves of all meshes, divided by their factors, are averaged with
@@ -57,13 +56,17 @@ import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Dict, Iterable, List, Optional, Tuple
+from typing import Dict, List, Optional, Tuple
 
 import numpy as np
 
 from ..geometry.meshdata import MeshData
 from ..fur.params import FurParams
 from ..fur.sizes import check_size as _check_size
+# re-exported: the calibration's screen terms and cost model live in their own modules
+from .coverage import covered_pixels, geometry_id, is_sphere, projected_radius_px
+from .timemodel import _BLURS, _FURSCENE_METHODS, TIME_FEATURES, fit_time_model, predict_ms, time_features
+from .timemodel import _row_features  # noqa: F401  (the tests build rows with it)
 
 __all__ = ["CURVES_FILE", "FORMAT", "TIME_FEATURES", "Choice", "default_curves", "load_curves",
            "projected_radius_px", "covered_pixels", "is_sphere", "geometry_id", "mesh_factor",
@@ -80,214 +83,6 @@ RADIUS_SIGMA = math.log(2.0)
 SIZE_RANGE = 2.0
 """:func:`candidates` offers a configuration only within this factor (projected radius) of a size it
 was measured at: the calibration's sizes are this far apart, so that is the step its margin validates."""
-
-TIME_FEATURES = ("const", "pixels", "px", "tris", "px_layers", "tri_layers", "layers",
-                 "aa_px_layers", "fins_tris", "fins_px", "polygon_px", "blur_full",
-                 "blur_edges")
-"""Terms of the cost model, see :func:`time_features`."""
-
-_FURSCENE_METHODS = ("furscene-instanced", "furscene-layers", "furscene-march")
-_BLURS = ("none", "full", "edges")
-
-
-# ------------------------------------------------------------------ geometry
-def _fur_length(length: Optional[float]) -> float:
-    return FurParams().length if length is None else float(length)
-
-
-def projected_radius_px(mesh: MeshData, width: int, height: int, length: Optional[float] = None) -> float:
-    """Radius in pixels of the fur's bounding sphere as the default camera frames it.
-
-    :func:`furscene.render.scene.frame_camera` fits the bounding sphere of radius
-    ``r (1 + length)`` into the smaller field of view, so this depends only
-    on the image size (and the field of view), not on the mesh.
-    """
-    from ..render.scene import frame_camera
-
-    _check_size(width, height)
-    R = mesh.radius * (1.0 + _fur_length(length))
-    camera, pose = frame_camera(mesh.center, R, width, height)
-    dist = float(np.linalg.norm(pose[:3, 3] - mesh.center))
-    half = math.asin(min(R / dist, 1.0))
-    return float(math.tan(half) / math.tan(camera.yfov / 2.0) * height / 2.0)
-
-
-def covered_pixels(mesh: MeshData, width: int, height: int, length: Optional[float] = None,
-                   samples: int = 60000, seed: int = 0) -> float:
-    """Estimated pixels covered by the furry mesh in the default camera, without rendering.
-
-    The outer shell (the mesh pushed out by the fur length) is sampled
-    uniformly by area, projected, and binned into a grid of cells of about
-    ``max(width, height) / 160`` pixels; the marked cells are closed and
-    their holes filled. Deterministic for a given ``seed``.
-
-    Returns
-    -------
-    float
-        Pixels, at most ``width * height``.
-    """
-    from scipy.ndimage import binary_closing, binary_fill_holes
-
-    from ..render.scene import frame_camera
-
-    _check_size(width, height)
-    L = _fur_length(length) * mesh.radius
-    P = mesh.positions + L * mesh.normals
-    tri = P[mesh.faces]
-    area = 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
-    total = float(area.sum())
-    if not total > 0.0:
-        return 0.0
-    rng = np.random.default_rng(seed)
-    pick = rng.choice(len(tri), size=int(samples), p=area / total)
-    u, v = rng.random((2, int(samples)))
-    flip = u + v > 1.0
-    u, v = np.where(flip, 1.0 - u, u), np.where(flip, 1.0 - v, v)
-    t = tri[pick]
-    pts = t[:, 0] + u[:, None] * (t[:, 1] - t[:, 0]) + v[:, None] * (t[:, 2] - t[:, 0])
-    camera, pose = frame_camera(mesh.center, mesh.radius * (1.0 + _fur_length(length)), width, height)
-    clip = np.c_[pts, np.ones(len(pts))] @ np.linalg.inv(pose).T @ np.asarray(
-        camera.get_projection_matrix(width, height)).T
-    ok = clip[:, 3] > 1e-12
-    ndc = clip[ok, :2] / clip[ok, 3:4]
-    x = (ndc[:, 0] + 1.0) * 0.5 * width
-    y = (1.0 - ndc[:, 1]) * 0.5 * height
-    cell = max(1.0, max(width, height) / 160.0)
-    gw, gh = math.ceil(width / cell), math.ceil(height / cell)
-    inside = (x >= 0) & (x < width) & (y >= 0) & (y < height)
-    grid = np.zeros((gh, gw), bool)
-    grid[(y[inside] / cell).astype(int), (x[inside] / cell).astype(int)] = True
-    grid = binary_fill_holes(binary_closing(grid, iterations=2, border_value=0))
-    return float(min(grid.sum() * cell * cell, width * height))
-
-
-def is_sphere(mesh: MeshData, tol: float = 1e-3) -> bool:
-    """Whether the mesh is a tessellated sphere (the report's polygon fits its outline).
-
-    Every vertex lies at the bounding radius from the centre (within
-    ``tol``), and every face's centroid within 10 % of it: a cube's corners
-    pass the first test, not the second.
-    """
-    d = np.linalg.norm(mesh.positions - mesh.center, axis=1)
-    if np.max(np.abs(d - mesh.radius)) > tol * mesh.radius:
-        return False
-    c = np.linalg.norm(mesh.positions[mesh.faces].mean(axis=1) - mesh.center, axis=1)
-    return bool(np.min(c) >= 0.9 * mesh.radius)
-
-
-def geometry_id(mesh: MeshData) -> str:
-    """Hash of the positions (to 1e-5 of the radius) and faces: which calibrated mesh this is.
-
-    Unlike :meth:`MeshData.fingerprint` it ignores normals, tangents and
-    texture coordinates, so a change in how those are computed keeps the
-    calibration's mesh factors matched.
-    """
-    import hashlib
-
-    q = np.round((mesh.positions - mesh.center) / (mesh.radius * 1e-5)).astype(np.int64)
-    h = hashlib.sha1(q.tobytes())
-    h.update(np.asarray(mesh.faces, np.int64).tobytes())
-    return h.hexdigest()[:16]
-
-
-# ------------------------------------------------------------------ time model
-def time_features(method: str, n_faces: int, covered_px: float, width: int, height: int, layers: int,
-                  aa: bool = True, silhouette: str = "none", blur: str = "none") -> np.ndarray:
-    """The cost model's terms for one frame, (len(TIME_FEATURES),) float64.
-
-    ``march`` draws the outer shell once, but its per-fragment loop runs
-    N steps (``px_layers``) in every block of fragments llvmpipe shades
-    for a triangle, however few of them the triangle covers, so small
-    triangles cost it N steps each too (``tri_layers``: without it the
-    march's time on the 70k-triangle bunny was predicted 2.5 to 3.4 times
-    too low); the other methods draw every shell's triangles. The per-layer term ``layers``
-    is the Python and driver work per draw call of ``draw='layers'``.
-    The solid fur function (meshes without UVs) has no term of its own:
-    the bunny is the only solid mesh the benchmark times, so such a term
-    took on the bunny's small-triangle cost and over-predicted a solid
-    sphere 2.1x (measured 107 ms, predicted 228; without it 72).
-    """
-    if method not in _FURSCENE_METHODS:
-        raise ValueError(f"method must be one of {', '.join(_FURSCENE_METHODS)}, got {method!r}")
-    if blur not in _BLURS:
-        raise ValueError(f"blur must be one of {', '.join(_BLURS)}, got {blur!r}")
-    N = float(layers)
-    px, tris, pixels = float(covered_px), float(n_faces), float(width * height)
-    march = method == "furscene-march"
-    f = {
-        "const": 1.0, "pixels": pixels, "px": px, "tris": tris,
-        "px_layers": px * N,
-        "tri_layers": tris * N,
-        "layers": N if method == "furscene-layers" else 0.0,
-        "aa_px_layers": px * N if aa else 0.0,
-        "fins_tris": tris if silhouette == "fins" else 0.0,
-        "fins_px": px if silhouette == "fins" else 0.0,
-        "polygon_px": px if silhouette == "polygon" else 0.0,
-        "blur_full": pixels if blur == "full" else 0.0,
-        "blur_edges": pixels if blur == "edges" else 0.0,
-    }
-    return np.array([f[k] for k in TIME_FEATURES])
-
-
-def _row_features(row: dict) -> np.ndarray:
-    opts = row.get("options", {})
-    return time_features(row["method"], row["faces"], row["covered_px"], row["width"], row["height"],
-                         row["layers"], aa=opts.get("aa", True), silhouette=opts.get("silhouette", "none"),
-                         blur=opts.get("blur", "none"))
-
-
-def fit_time_model(rows: Iterable[dict]) -> Dict[str, dict]:
-    """Fit the cost model per method on timed benchmark rows.
-
-    Non-negative least squares on the relative error (each row divided by
-    its measured median), so fast and slow frames weigh alike; terms that
-    never vary in the rows get weight 0.
-
-    Parameters
-    ----------
-    rows : iterable of dict
-        ``bench.json`` rows with ``method``, ``faces``, ``covered_px``,
-        ``width``, ``height``, ``layers``, ``options`` and ``ms_median``.
-
-    Returns
-    -------
-    dict
-        ``{method: {"features": [...], "coef": [...], "rows": n, "rel_rms": r}}``
-        with ``coef`` in ms per unit of each feature.
-    """
-    from scipy.optimize import nnls
-
-    by_method: Dict[str, List[dict]] = {}
-    for r in rows:
-        if r.get("method") in _FURSCENE_METHODS and r.get("ms_median") and r.get("error") is None:
-            by_method.setdefault(r["method"], []).append(r)
-    out = {}
-    for method, rs in sorted(by_method.items()):
-        A = np.array([_row_features(r) for r in rs])
-        b = np.array([float(r["ms_median"]) for r in rs])
-        scale = np.where(A.max(axis=0) > 0, A.max(axis=0), 1.0)
-        As = A / scale / b[:, None]
-        coef_s, _ = nnls(As, np.ones(len(b)), maxiter=50 * A.shape[1])
-        coef = coef_s / scale
-        rel = (A @ coef) / b - 1.0
-        out[method] = {"features": list(TIME_FEATURES), "coef": [float(c) for c in coef],
-                       "rows": len(rs), "rel_rms": float(np.sqrt(np.mean(rel ** 2)))}
-    return out
-
-
-def predict_ms(model: Dict[str, dict], method: str, mesh: MeshData, width: int, height: int, layers: int,
-               aa: bool = True, silhouette: str = "none", blur: str = "none",
-               covered_px: Optional[float] = None) -> float:
-    """Predicted median frame time (ms) of one configuration from a fitted model."""
-    if method not in model:
-        raise ValueError(f"no time model for method {method!r} in the curves "
-                         f"(have: {', '.join(sorted(model)) or 'none'})")
-    m = model[method]
-    if list(m["features"]) != list(TIME_FEATURES):
-        raise ValueError(f"time model of {method!r} has features {m['features']}, expected {list(TIME_FEATURES)}")
-    px = covered_pixels(mesh, width, height) if covered_px is None else covered_px
-    x = time_features(method, mesh.n_faces, px, width, height, layers, aa, silhouette, blur)
-    return float(x @ np.asarray(m["coef"], float))
 
 
 # ------------------------------------------------------------------ error curves
@@ -621,10 +416,9 @@ def lod_layers(projected_radius_px: float, target_error: float, curves: Optional
     The target is a whole-image mean FLIP, as for :func:`choose`; an
     object's share of it is its object error times the fraction of the
     image it covers, ``fill * pi * r^2 / image_pixels``. The object error
-    itself *grows* as an object shrinks (measured: instanced, volume, N = 30,
-    0.073 at a radius of 222 px, 0.128 at 28 px: sub-pixel hairs), so a
-    per-object target would need more layers for small objects, not fewer;
-    their share of the image's error is what falls.
+    itself *grows* as an object shrinks (sub-pixel hairs; docs/NOTES.md), so
+    a per-object target would need more layers for small objects, not
+    fewer; their share of the image's error is what falls.
 
     Parameters
     ----------

@@ -189,7 +189,7 @@ def _report_rows(size, references) -> List[Config]:
 
 
 def plan_quick() -> Plan:
-    """A subset that runs in 1 to 2.5 minutes on 2 llvmpipe cores (70 s at load average 1.4, 133 s at 4-5).
+    """A subset that runs in a minute or two on 2 llvmpipe cores (timings: docs/NOTES.md, eval).
 
     Error rows at 160x120 (sphere and teapot; the bunny only at N = 16):
     instanced and march, both opacity modes, N = 4, 8, 16, 30, 64; options
@@ -238,7 +238,7 @@ def plan_quick() -> Plan:
 
 
 def plan_full() -> Plan:
-    """The full benchmark (31 minutes on 2 llvmpipe cores at load average 5 falling to 2).
+    """The full benchmark (about half an hour on 2 llvmpipe cores).
 
     At 640x480: sphere, teapot and bunny; instanced and march; N = 4, 8, 16,
     30, 64, 128; both opacity modes with default options; with
