@@ -277,13 +277,18 @@ def test_error_margin_is_cross_validated_and_applied(sphere):
         quality.choose(params, sphere, W, H, target_error=0.3, curves=curves, margin=0.5)
 
 
-def test_no_configuration_is_offered_far_from_the_sizes_it_was_measured_at(sphere):
+def test_no_configuration_is_offered_far_below_the_sizes_it_was_measured_at(sphere):
     """At 64x48 (radius ~22 px) only the instanced curve measured at radius 25 answers; march
-    and the polygon, measured at radius 100 only (4.5x away), are not offered."""
+    and the polygon, measured at radius 100 only (4.5x larger), are not offered. Above the
+    measured sizes every configuration is (a smaller size's curve over-predicts)."""
     curves = synthetic()
-    small = quality.candidates(FurParams(opacity="volume"), sphere, 64, 48, curves)
-    assert {c.key for c in small} == {INST}
-    assert {c.key for c in quality.candidates(FurParams(opacity="volume"), sphere, W, H, curves)} == {INST, MARCH, POLY}
+    volume = FurParams(opacity="volume")
+    assert {c.key for c in quality.candidates(volume, sphere, 64, 48, curves)} == {INST}
+    assert {c.key for c in quality.candidates(volume, sphere, W, H, curves)} == {INST, MARCH, POLY}
+    assert {c.key for c in quality.candidates(volume, sphere, 1280, 960, curves)} == {INST, MARCH, POLY}
+    only_march = dict(curves, curves=[c for c in curves["curves"] if c["key"] == MARCH])
+    with pytest.raises(ValueError, match="at 64x48: they were measured at larger sizes only"):
+        quality.choose(volume, sphere, 64, 48, target_error=0.5, curves=only_march)
 
 
 def test_margin_leaves_the_whole_size_out(sphere):

@@ -81,8 +81,9 @@ FORMAT = 1
 RADIUS_SIGMA = math.log(2.0)
 """Width (in ln projected radius) of the weights that average curves across sizes."""
 SIZE_RANGE = 2.0
-""":func:`candidates` offers a configuration only within this factor (projected radius) of a size it
-was measured at: the calibration's sizes are this far apart, so that is the step its margin validates."""
+""":func:`candidates` offers a configuration at most this factor (projected radius) below a size it was
+measured at: the calibration's sizes are this far apart, the step its margin validates. Larger sizes
+are always offered: the object error falls as the object grows, so a smaller size's curve over-predicts."""
 
 
 # ------------------------------------------------------------------ error curves
@@ -265,8 +266,9 @@ def predict_error(curves: dict, key: str, layers: int, radius_px: float, coverag
         The new mesh's factor (:func:`mesh_factor`); each curve is first
         divided by its own mesh's factor.
     size_range : float, optional
-        Use only curves measured within this factor of ``radius_px`` (None if
-        there are none); None: every curve, a far one with a small weight.
+        Use only curves measured at most this factor above ``radius_px`` (None
+        if there are none; see :data:`SIZE_RANGE`); None: every curve, a far
+        one with a small weight.
     """
     if not radius_px > 0:
         raise ValueError(f"radius_px must be > 0, got {radius_px!r}")
@@ -275,7 +277,7 @@ def predict_error(curves: dict, key: str, layers: int, radius_px: float, coverag
     for c in curves["curves"]:
         if c["key"] != key or layers not in c["layers"]:
             continue
-        if size_range is not None and abs(math.log(radius_px / c["radius_px"])) > math.log(size_range) + 1e-9:
+        if size_range is not None and c["radius_px"] > radius_px * size_range * (1.0 + 1e-9):
             continue
         v = c["object_error"][c["layers"].index(layers)] / factors.get(c["mesh"], {}).get("factor", 1.0)
         w = math.exp(-0.5 * (math.log(radius_px / c["radius_px"]) / RADIUS_SIGMA) ** 2)
@@ -313,8 +315,8 @@ def candidates(params: FurParams, mesh: MeshData, width: int, height: int, curve
     The opacity mode is the caller's (it changes what the fur looks like);
     draw, N, anti-aliasing and silhouette vary over what the curves hold;
     the report's polygon is offered only for a sphere, ``draw='layers'``
-    never (the same image as 'instanced', slower), and a configuration only
-    near a size it was measured at (:data:`SIZE_RANGE`).
+    never (the same image as 'instanced', slower), and a configuration not
+    far below the sizes it was measured at (:data:`SIZE_RANGE`).
     """
     curves = default_curves() if curves is None else _check_curves(curves)
     _check_size(width, height)
@@ -376,11 +378,16 @@ def choose_config(params: FurParams, mesh: MeshData, width: int, height: int,
                                or not math.isfinite(margin) or margin < 1.0):
         raise ValueError(f"margin must be a finite number >= 1, got {margin!r}")
     cands = candidates(params, mesh, width, height, curves, blur)
+    doc = _check_curves(curves) if curves is not None else default_curves()
     if margin is None:
-        margin = float(((curves or default_curves()).get("error_margin") or {}).get("factor", 1.0))
+        margin = float((doc.get("error_margin") or {}).get("factor", 1.0))
     if not cands:
+        measured = any(c["key"].split("/")[1] == params.opacity and c["key"].split("/")[4] == blur
+                       for c in doc["curves"])
+        near = (f" at {width}x{height}: they were measured at larger sizes only (the error grows as the "
+                "object shrinks); render larger or calibrate this size with furscene bench") if measured else ""
         raise ValueError(f"no calibrated configuration for opacity={params.opacity!r} and blur={blur!r} "
-                         "in the quality curves")
+                         f"in the quality curves{near}")
     if budget_ms is not None:
         fits = [c for c in cands if c.predicted_ms <= budget_ms]
         if not fits:
