@@ -117,7 +117,8 @@ def build_parser() -> argparse.ArgumentParser:
     r = sub.add_parser("render", help="render a furry mesh headless to an image")
     r.add_argument("mesh", help="'sphere', 'teapot', or a mesh file (OBJ, PLY, STL, OFF, GLB/glTF)")
     r.add_argument("-o", "--output", required=True,
-                   help="output .png (8-bit) or .npy (float32 linear RGBA); with --frames, a %%d pattern")
+                   help="output .png (8-bit, straight alpha) or .npy (float32 premultiplied linear RGBA); "
+                        "with --frames, a %%d pattern")
     r.add_argument("--size", type=_size, default=(640, 480), metavar="WxH", help="image size (default 640x480)")
     r.add_argument("--time", type=_finite, default=0.0, help="scene time in seconds (default 0)")
     r.add_argument("--supersample", type=int, default=1, metavar="K", help="render KxK larger and filter down")
@@ -177,13 +178,14 @@ def _render(args) -> int:
         params = choice.params
         print(f"furscene: quality: {choice}", file=sys.stderr)
 
+    from ..eval.lod import default_lod
     from ..render.renderer import OffscreenRenderer
     from ..render.scene import default_scene
     bg = (0.0, 0.0, 0.0, 0.0) if args.background is None else (*args.background, 1.0)
     scene, fur = default_scene(mesh, params, width, height, bg_color=bg)
     times_ms: List[float] = []
     with OffscreenRenderer(width, height, msaa=args.msaa, blur=args.blur,
-                           blur_radius=args.blur_radius) as renderer:
+                           blur_radius=args.blur_radius, lod=default_lod()) as renderer:
         for k, path in enumerate(paths):
             t0 = time.perf_counter()
             img = renderer.render_rgba(scene, time=args.time + k / 30.0, supersample=args.supersample)
@@ -212,6 +214,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         args = parser.parse_args(argv)
         if args.command is None:
             raise CliError("missing command (try 'furscene render sphere -o fur.png')")
+        if args.command in ("render", "view"):
+            from ..geometry.sources import check_mesh_source
+            check_mesh_source(args.mesh)  # a missing file reports before the slow imports
         if args.command == "render":
             return _render(args)
         if args.command == "bench":
