@@ -16,7 +16,7 @@ import pyrender
 from pyrender.constants import RenderFlags
 
 from . import _pyrender
-from ..fur.params import ParameterError
+from ..fur.sizes import check_size
 from ..geometry.meshdata import MeshData
 from .scene import default_light_pose, frame_camera
 
@@ -70,9 +70,7 @@ class NaiveRenderer:
     """
 
     def __init__(self, width: int, height: int, method: str = "naive-pyrender"):
-        for name, v in (("width", width), ("height", height)):
-            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
-                raise ParameterError(f"{name} must be an integer >= 1, got {v!r}")
+        check_size(width, height)
         _gl_platform.require_egl()
         self.width, self.height = int(width), int(height)
         self.method = method
