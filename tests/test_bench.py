@@ -124,9 +124,28 @@ def test_quick_plan_is_the_documented_subset():
     report = [r for r in rows if r.group == "report" and (r.width, r.height) == (640, 480)]
     assert report and all(r.params.layers == 30 and r.params.wind and r.params.noise and r.blur != "none"
                           and r.params.silhouette != "none" for r in report)
+    # every row but the strand pattern's is the report's function (what the calibration models)
+    assert all(r.params.pattern == "report" for r in rows if r.group != "strands")
     full = bench.plan_full()
+    for plan_ in (plan, full):
+        strand = [r for r in plan_.rows if r.group == "strands"]
+        assert strand and all(r.params.pattern == "strands" for r in strand)
+        assert {r.params.draw for r in strand} == {"instanced", "march"}
     assert {r.params.layers for r in full.rows if r.group == "layers"} == set(bench.LAYERS)
     assert {(r.width, r.height) for r in full.rows if r.group in ("layers", "options")} == {(640, 480)}
     assert max(r.params.layers for r in full.scaling) == 256
     assert min(r.width * r.height for r in full.scaling) == 320 * 240
     assert max(r.width * r.height for r in full.scaling) == 1920 * 1080
+
+
+def test_each_pattern_has_its_own_converged_reference():
+    from furscene.eval.bench.runner import _Runner as Runner
+    plan = bench.plan_quick()
+    report = next(r for r in plan.rows if r.group == "layers" and r.mesh == "sphere" and r.params.opacity == "volume")
+    strand = next(r for r in plan.rows if r.group == "strands" and (r.width, r.height) == (report.width, report.height)
+                  and r.params.opacity == "volume")
+    runner = Runner.__new__(Runner)   # reference names need the plan only (no GL)
+    runner.plan = plan
+    names = {runner.reference_names(c)[0][0] for c in (report, strand)}
+    assert len(names) == 2, names
+    assert runner.reference_names(strand)[0][1][-1].pattern == "strands"

@@ -114,10 +114,10 @@ def add_fur_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--shading", choices=("auto", "blinn-phong", "kajiya-kay"), default=d.shading,
                    help="the report's Blinn-Phong, strand lighting (Kajiya-Kay, two shifted highlights), "
                         f"or auto: kajiya-kay for strands (default {d.shading})")
-    g.add_argument("--density", type=_finite, default=d.strand_density,
+    g.add_argument("--density", type=finite, default=d.strand_density,
                    help="strands: hairs per unit area, in squared bounding radii "
                         f"(default {d.strand_density:g})")
-    g.add_argument("--thickness", type=_finite, default=d.strand_thickness,
+    g.add_argument("--thickness", type=finite, default=d.strand_thickness,
                    help=f"strands: root radius in hair spacings, at most 0.4 (default {d.strand_thickness:g})")
     g.add_argument("--blur", choices=("none", "full", "edges"), default="none",
                    help="final blur pass: the whole image (the report's), only the fur fringe at the "

@@ -120,6 +120,8 @@ def build_curves(bench: dict) -> dict:
             continue
         if not str(r.get("reference", "")).startswith("converged/"):
             continue
+        if r.get("options", {}).get("pattern", "report") != "report":
+            continue   # the calibration (and the LOD) models the report's function only
         groups.setdefault((_row_key(r), r["mesh"], r["width"], r["height"]), []).append(r)
     curves = []
     geometry = {}

@@ -45,7 +45,7 @@ class Config:
     ----------
     group : str
         What the row is for: 'layers', 'options', 'groundtruth', 'naive',
-        'report', 'lod', 'scaling-layers', 'scaling-resolution',
+        'report', 'lod', 'strands', 'scaling-layers', 'scaling-resolution',
         'scaling-triangles', 'overhead'.
     mesh : str
         'sphere', 'teapot', 'bunny', or 'uv_sphere:SEGMENTS:RINGS'.
@@ -95,7 +95,7 @@ class Config:
                if k not in ("layers", "draw") and v != getattr(default, k)}
         # the quality curves key on these: always present
         out.update(opacity=self.params.opacity, aa=self.params.aa, silhouette=self.params.silhouette,
-                   blur=self.blur)
+                   blur=self.blur, pattern=self.params.pattern)
         return {k: (list(v) if isinstance(v, tuple) else v) for k, v in out.items()}
 
     def label(self) -> str:
@@ -107,6 +107,8 @@ class Config:
             extra.append(f"blur={self.blur}")
         if not self.params.aa:
             extra.append("no-aa")
+        if self.params.pattern != "report":
+            extra.append(self.params.pattern)
         return f"{self.mesh} {self.width}x{self.height} {m} N={self.params.layers} {' '.join(extra)}"
 
 
@@ -137,7 +139,16 @@ def _fp(**kw) -> FurParams:
     # configuration (the no-aa rows switch it off); FurParams' own default
     # is off since the 640x480 measurement in docs/edges.json
     kw.setdefault("aa", True)
+    # and on the report's function (FurParams' default is the strand pattern since issue 15):
+    # the strand pattern has rows of its own, _strand_rows
+    kw.setdefault("pattern", "report")
     return FurParams(**kw)
+
+
+def _strand_rows(meshes, size, layers, opacities=("volume", "report")) -> List[Config]:
+    """The strand pattern's error against its own converged reference, instanced and march."""
+    return [Config("strands", mesh, *size, _fp(layers=n, draw=draw, opacity=opacity, pattern="strands"))
+            for mesh in meshes for draw in ("instanced", "march") for opacity in opacities for n in layers]
 
 
 def _bunny_note(meshes: Sequence[str]) -> Tuple[List[str], List[str]]:
@@ -227,6 +238,7 @@ def plan_quick() -> Plan:
     for draw in ("instanced", "march"):
         for n in Ns:
             rows.append(Config("lod", "sphere", 80, 60, _fp(layers=n, draw=draw, opacity="volume")))
+    rows += _strand_rows(["sphere"], S, Ns, opacities=("volume",))
     rows += [c for c in _report_rows(S, ("converged",)) if c.params.silhouette == "polygon"]
     rows += [c for c in _report_rows((640, 480), ()) if c.params.silhouette == "polygon" and c.blur == "full"]
     scaling = _scaling(S, (1, 4, 16, 64, 256), ((320, 240), (640, 480), (1280, 720)),
@@ -283,6 +295,7 @@ def plan_full() -> Plan:
         for draw in ("instanced", "march"):
             for n in LAYERS:
                 rows.append(Config("lod", "sphere", *size, _fp(layers=n, draw=draw, opacity="volume")))
+    rows += _strand_rows(meshes, M, LAYERS)
     rows += _report_rows(M, ("converged",))
     scaling = _scaling((640, 480), (1, 2, 4, 8, 16, 32, 64, 128, 256),
                        ((320, 240), (640, 480), (960, 720), (1280, 960), (1920, 1080)),

@@ -125,8 +125,9 @@ class _Runner:
                     modes.sort(key=lambda m: m != cfg.params.opacity)
                 for opacity in modes:
                     p = self.reference_params(cfg.params.replace(opacity=opacity))
-                    out.append((f"converged/{cfg.mesh}/{size}/{opacity}", ("converged", cfg.mesh, cfg.width,
-                                                                            cfg.height, p)))
+                    pattern = "" if p.pattern == "report" else f"/{p.pattern}"   # each pattern its own reference
+                    out.append((f"converged/{cfg.mesh}/{size}/{opacity}{pattern}", ("converged", cfg.mesh,
+                                                                                     cfg.width, cfg.height, p)))
             elif kind == "groundtruth":
                 if cfg.mesh != "sphere":
                     raise ValueError(f"the ground truth is for the sphere only, got mesh {cfg.mesh!r}")
