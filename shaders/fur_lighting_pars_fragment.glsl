@@ -32,6 +32,13 @@ uniform float u_specular;      // specular factor
 uniform float u_shininess;     // Blinn-Phong exponent, >= 1
 uniform float u_shadow;        // attenuation at the skin, in [0, 1]
 
+#ifdef FUR_STRANDS
+// the skin's normal under the strand (main sets it before shading): a
+// strand's rounded normal leans up to the tangent plane, but a light below
+// the skin's horizon cannot reach the hairs standing on it
+vec3 fur_skin_normal = vec3(0.0, 0.0, 1.0);
+#endif
+
 #if FUR_N_LIGHTS > 0
 // light i at pos: its radiance there and the unit direction l to it
 vec3 fur_light(int i, vec3 pos, vec3 n, out vec3 l)
@@ -43,6 +50,9 @@ vec3 fur_light(int i, vec3 pos, vec3 n, out vec3 l)
     vec3 radiance = u_light_radiance[i] / (u_light_vec[i].w > 0.5 ? d2 : 1.0);
     float cone = clamp(clamp(dot(u_light_spot[i].xyz, -l), 0.0, 1.0) * u_light_spot[i].w
                        + u_light_spot_offset[i], 0.0, 1.0);
+#ifdef FUR_STRANDS
+    radiance *= smoothstep(0.0, FUR_HAIR_HORIZON, dot(fur_skin_normal, l));
+#endif
     return radiance * (cone * cone);
 }
 #endif

@@ -252,6 +252,9 @@ void main()
 #else
         vec3 nt = safe_normalize(n_m - u_tilt * lean, n_m);
 #endif
+#ifdef FUR_STRANDS
+        fur_skin_normal = n_m;
+#endif
 #ifdef FUR_KAJIYA_KAY
         // the strand's direction at the mean height: the normal bent by the wind
         float th = v_bend.w * h;

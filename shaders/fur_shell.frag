@@ -182,6 +182,9 @@ void main()
 #else
     vec3 nt = n;
 #endif
+#ifdef FUR_STRANDS
+    fur_skin_normal = n;
+#endif
 #ifdef FUR_KAJIYA_KAY
     // the strand's direction at this height: the normal bent by the wind
     float th = v_bend.w * v_h;

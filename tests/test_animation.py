@@ -80,7 +80,10 @@ def test_frame_counts_and_durations(tmp_path, ext):
     if ext == "mp4":
         pytest.importorskip("imageio_ffmpeg", reason="the video extra is not installed")
     out = tmp_path / f"wind.{ext}"
-    assert main(["render", "teapot", *SMALL, "-o", str(out), "--frames", "10", "--fps", "20", "--quiet"]) == 0
+    # the report's pattern: its lobes are pixels wide at 64x48 (the strands are sub-pixel there and
+    # their filtered motion is a fraction of a level: 0.18)
+    assert main(["render", "teapot", *SMALL, "-o", str(out), "--frames", "10", "--fps", "20", "--quiet",
+                 "--pattern", "report"]) == 0
     frames, durations = read_animation(out)
     assert len(frames) == 10
     assert durations == pytest.approx([0.05] * 10)

@@ -343,8 +343,10 @@ def test_fins_and_the_march_take_the_asset_colour_too(gl, draw):
     from furscene.fur.params import FurParams
     mesh = load_mesh(checker_box(subdiv=2))
     gl.resize(160, 160)
-    plain = gl.render_rgba(_head_on_scene(mesh, FurParams(draw=draw)))
-    params = FurParams(draw=draw, silhouette="fins")
+    # the report's pattern: a fin cuts the strands whose roots lie within a hair's radius of its
+    # edge, and this box's edges lie on its UV square's border, between strand cells (no hair)
+    plain = gl.render_rgba(_head_on_scene(mesh, FurParams(draw=draw, pattern="report")))
+    params = FurParams(draw=draw, silhouette="fins", pattern="report")
     img = gl.render_rgba(_head_on_scene(mesh, params))
     assert np.isfinite(img).all()
     for (x, y), want in (((52, 52), "red"), ((108, 52), "blue")):

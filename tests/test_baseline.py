@@ -65,7 +65,7 @@ def test_baked_alpha_is_the_fur_formula():
 def test_naive_render_is_furry_and_leaves_other_contexts_alive(gl):
     mesh = uv_sphere(1.0, 64, 32)
     # two layers (skin and one shell at h = 1/2) and hairs several pixels wide
-    params = FurParams(layers=2, frequency=40.0, length=0.08, noise=False, wind=False, tilt=0.0)
+    params = FurParams(pattern="report", layers=2, frequency=40.0, length=0.08, noise=False, wind=False, tilt=0.0)
     scene = build_naive_scene(mesh, params, W, H, texture_size=256, layout="primitives")
     img = render_naive(scene, W, H)
     assert img.shape == (H, W, 4) and img.dtype == np.float32 and np.isfinite(img).all()

@@ -112,7 +112,7 @@ def test_anti_aliasing_lowers_error_and_flicker():
 
     w, h = 96, 72
     mesh = uv_sphere(segments=32, rings=16)
-    base = FurParams(wind=False, frequency=1200.0, layers=16)
+    base = FurParams(pattern="report", wind=False, frequency=1200.0, layers=16)   # the report's aa
     angles = [0.004 * k for k in range(5)]   # a slow rotation
 
     def series(r, scene, fur, ss):

@@ -71,7 +71,8 @@ def test_furry_check_rejects_a_smooth_mesh(gl):
     from furscene.render.scene import default_scene
 
     gl.resize(160, 120)
-    scene, _ = default_scene(load_mesh("sphere"), FurParams(layers=1, tilt=0.0), 160, 120,
+    # the report's skin untilted (the strand pattern's skin shows its roots' rounded normals)
+    scene, _ = default_scene(load_mesh("sphere"), FurParams(pattern="report", layers=1, tilt=0.0), 160, 120,
                              bg_color=(0.1, 0.12, 0.15, 1.0))
     assert not furry(gl.render_rgba(scene))
     scene, _ = default_scene(load_mesh("sphere"), FurParams(), 160, 120, bg_color=(0.1, 0.12, 0.15, 1.0))

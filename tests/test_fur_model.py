@@ -193,29 +193,31 @@ def test_lighting_glsl_matches_numpy(gl, tmp_path, shininess):
     assert (want.max(axis=1) > 5.0 * want.min(axis=1)).any() and (got.max() > 0.5)
 
 
-@pytest.mark.parametrize("shift", [(0.1, -0.1), (-0.3, 0.25)])
-def test_strand_lighting_glsl_matches_numpy(gl, tmp_path, shift):
+@pytest.mark.parametrize("shading, shift", [("kajiya-kay", (0.1, -0.1)), ("kajiya-kay", (-0.3, 0.25)),
+                                            ("blinn-phong", (0.1, -0.1))])
+def test_strand_lighting_glsl_matches_numpy(gl, tmp_path, shading, shift):
+    """Kajiya-Kay's and (for the strand pattern) Blinn-Phong's shading with the skin's horizon."""
     rng = np.random.default_rng(12)
     count = 4000
-    n = rng.normal(size=(count, 3))
-    n /= np.linalg.norm(n, axis=1, keepdims=True)
-    t = rng.normal(size=(count, 3))
-    t /= np.linalg.norm(t, axis=1, keepdims=True)
+    n, t, skin = (rng.normal(size=(count, 3)) for _ in range(3))
+    n, t, skin = (a / np.linalg.norm(a, axis=1, keepdims=True) for a in (n, t, skin))
     pos = rng.uniform(-1.0, 1.0, size=(count, 3))
     h = rng.uniform(0.0, 1.0, count)
-    n, t, pos, h = (a.astype(np.float32).astype(float) for a in (n, t, pos, h))
+    n, t, skin, pos, h = (a.astype(np.float32).astype(float) for a in (n, t, skin, pos, h))
     material = FurParams(base_color=(0.1, 0.05, 0.02), tip_color=(0.9, 0.7, 0.4), ambient=0.1, diffuse=0.9,
                          specular=0.4, shininess=40.0, shadow=0.6, highlight_shift=shift[0],
                          highlight2_shift=shift[1], specular2=0.7, shininess2=6.0)
     lights, ambient, cam = _lights(), np.array([0.05, 0.04, 0.03]), np.array([0.3, 0.5, 4.0])
-    program = _probe_program(tmp_path, "fur_probe_shade_hair.vert",
-                             {**variant.constant_defines(), "FUR_N_LIGHTS": lights.count, "FUR_KAJIYA_KAY": 1},
-                             ["v_out"])
+    defines = {**variant.constant_defines(), "FUR_N_LIGHTS": lights.count, "FUR_STRANDS": 1}
+    if shading == "kajiya-kay":
+        defines["FUR_KAJIYA_KAY"] = 1
+    program = _probe_program(tmp_path, "fur_probe_shade_hair.vert", defines, ["v_out"])
     _set_lighting(program, lights, material, ambient, cam)
     for name in ("highlight_shift", "highlight2_shift", "specular2", "shininess2"):
         program.set_uniform(f"u_{name}", getattr(material, name))
-    got = _feedback(program, {0: n, 1: pos, 2: np.stack([h, h], axis=1), 3: t}, 3)
-    want = fur_shade_hair(n, t, pos, h, material=material, lights=lights, ambient_light=ambient, cam_pos=cam)
+    got = _feedback(program, {0: n, 1: pos, 2: np.stack([h, np.zeros(count)], axis=1), 3: t, 4: skin}, 3)
+    kw = dict(material=material, lights=lights, ambient_light=ambient, cam_pos=cam, skin=skin)
+    want = fur_shade_hair(n, t, pos, h, **kw) if shading == "kajiya-kay" else fur_shade(n, pos, h, 0.0, **kw)
     assert np.isfinite(got).all()
     # as the Blinn-Phong mirror: pow(x, 40) multiplies x's rounding by 40
     tol = 64.0 * EPS32 * (np.abs(want) + np.abs(want).max())
@@ -224,6 +226,10 @@ def test_strand_lighting_glsl_matches_numpy(gl, tmp_path, shift):
     assert not bad.any(), (f"{int(bad.any(1).sum())} of {count} samples differ; worst: got {got[i]}, "
                            f"numpy {want[i]} (n={n[i]}, t={t[i]}, h={h[i]:.3f})")
     assert (want.max(axis=1) > 5.0 * want.min(axis=1)).any() and (got.max() > 0.5)
+    # the horizon matters here: without it numpy's shading differs
+    no_skin = {**kw, "skin": None}
+    other = fur_shade_hair(n, t, pos, h, **no_skin) if shading == "kajiya-kay" else fur_shade(n, pos, h, 0.0, **no_skin)
+    assert (np.abs(other - want) > tol).any(1).mean() > 0.2
 
 
 # ------------------------------------------------------------ shared constants

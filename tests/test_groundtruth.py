@@ -48,7 +48,7 @@ def fine_sphere() -> MeshData:
 
 def fur(**kw) -> FurParams:
     # the GPU's analytic anti-aliasing approximates the truth; compare without it
-    return FurParams(aa=False, **kw)
+    return FurParams(aa=False, pattern="report", **kw)   # the ground truth is of the report's function
 
 
 # ------------------------------------------------------------------ pieces

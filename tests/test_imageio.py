@@ -318,8 +318,12 @@ def test_transparent_png_over_a_colour_is_the_render_on_that_background(tmp_path
     from furscene.app.cli import main
 
     clear, opaque = tmp_path / "clear.png", tmp_path / "opaque.png"
-    assert main(["render", "sphere", "-o", str(clear), "--size", "160x120"]) == 0
-    assert main(["render", "sphere", "-o", str(opaque), "--size", "160x120",
+    # the report's pattern: the strands' fringe blends many partial layers, and the rgba16f
+    # framebuffer's rounding accumulates over them (mean 0.0035, max 0.010 with strands over
+    # white), which is not the straight-alpha encoding this test is about
+    report = ["--pattern", "report"]
+    assert main(["render", "sphere", "-o", str(clear), "--size", "160x120", *report]) == 0
+    assert main(["render", "sphere", "-o", str(opaque), "--size", "160x120", *report,
                  "--background", ",".join(map(str, bg))]) == 0
     with Image.open(clear) as im:
         rgba = np.asarray(im).astype(np.float64) / 255.0

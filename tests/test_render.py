@@ -1,6 +1,8 @@
 """Rendering invariants, each computed from first principles.
 
 - a shell's alpha read back from the GPU equals the fur formula in numpy;
+  (these tests pin pattern='report': the report's function, its noise, tilt and aa; the strand
+  pattern's own invariants are tests/test_strands.py)
 - the vertex shader's strand geometry equals furmath's and keeps its spacing;
 - zero length renders like the bare skin; same inputs give the same bytes;
 - error against the converged reference shrinks as N grows;
@@ -48,7 +50,7 @@ def ortho_plane_scene(params: FurParams):
 def test_shell_alpha_matches_formula(gl, layer):
     size = 128
     N, f = 24, 60.0
-    params = FurParams(layers=N, frequency=f, noise=False, wind=False, length=0.01, aa=False)
+    params = FurParams(pattern="report", layers=N, frequency=f, noise=False, wind=False, length=0.01, aa=False)
     scene, _ = ortho_plane_scene(params)
     gl.resize(size, size)
     with gl.layer_only(layer):
@@ -139,13 +141,13 @@ def test_features_off_are_compiled_out(gl):
     from furscene.render.glsl import assemble
     from furscene.render.variant import FRAGMENT_SHADER, VERTEX_SHADER, shader_defines
 
-    on = shader_defines(FurParams(), "uv", skin=False)
-    off = shader_defines(FurParams(wind=False, noise=False, tilt=0.0), "uv", skin=False)
+    on = shader_defines(FurParams(pattern="report"), "uv", skin=False)
+    off = shader_defines(FurParams(pattern="report", wind=False, noise=False, tilt=0.0), "uv", skin=False)
     assert {"FUR_WIND", "FUR_NOISE", "FUR_TILT_ANALYTIC"} <= set(on)
     assert not {"FUR_WIND", "FUR_NOISE", "FUR_TILT_ANALYTIC", "FUR_TILT_DERIVATIVES"} & set(off)
     # the compiled programs: the uniforms of a feature that is off do not exist
     gl.resize(32, 24)
-    scene, fur = default_scene(uv_sphere(segments=8, rings=4), FurParams(layers=3), 32, 24)
+    scene, fur = default_scene(uv_sphere(segments=8, rings=4), FurParams(pattern="report", layers=3), 32, 24)
     gl.render_rgba(scene)
     p_on = gl.program_cache.get_fur_program(VERTEX_SHADER, FRAGMENT_SHADER, {**on, "FUR_N_LIGHTS": 1})
     p_off = gl.program_cache.get_fur_program(VERTEX_SHADER, FRAGMENT_SHADER, {**off, "FUR_N_LIGHTS": 1})
@@ -162,7 +164,7 @@ def test_uniform_changes_never_rebuild_and_switches_rebuild_once():
 
 
 def _rebuild_checks(gl):
-    scene, fur = default_scene(uv_sphere(segments=12, rings=6), FurParams(layers=6), 48, 36)
+    scene, fur = default_scene(uv_sphere(segments=12, rings=6), FurParams(pattern="report", layers=6), 48, 36)
     gl.render_rgba(scene)
     compiles, uploads = gl.program_cache.compiles, gl.stats.mesh_uploads
     noise_uploads = gl.stats.noise_uploads
@@ -237,7 +239,7 @@ def test_march_is_faithful_to_the_same_shells(gl, opacity):
 
     w, h = 160, 120
     gl.resize(w, h)
-    scene, fur = default_scene(uv_sphere(), FurParams(layers=30, opacity=opacity), w, h)
+    scene, fur = default_scene(uv_sphere(), FurParams(pattern="report", layers=30, opacity=opacity), w, h)
     shells = gl.render_rgba(scene)
     fur.params = fur.params.replace(draw="march")
     march = gl.render_rgba(scene)
@@ -253,7 +255,7 @@ def test_march_follows_a_strong_wind_s_bend(gl):
 
     w, h = 160, 120
     gl.resize(w, h)
-    scene, fur = default_scene(uv_sphere(), FurParams(layers=30, wind_strength=2.0), w, h)
+    scene, fur = default_scene(uv_sphere(), FurParams(pattern="report", layers=30, wind_strength=2.0), w, h)
     shells = gl.render_rgba(scene, 0.5)
     fur.params = fur.params.replace(draw="march")
     march = gl.render_rgba(scene, 0.5)
@@ -265,7 +267,7 @@ def test_volume_opacity_converges_and_equals_report_at_30_head_on(gl):
 
     gl.resize(96, 72)
     mesh = uv_sphere(segments=32, rings=16)
-    scene, fur = default_scene(mesh, FurParams(wind=False, opacity="volume", layers=128), 96, 72)
+    scene, fur = default_scene(mesh, FurParams(pattern="report", wind=False, opacity="volume", layers=128), 96, 72)
     ref = gl.render_rgba(scene, supersample=2)
     errs = []
     for n in (8, 16, 32, 64):
@@ -276,7 +278,7 @@ def test_volume_opacity_converges_and_equals_report_at_30_head_on(gl):
     # between the normal and the direction to the camera (as the shader
     # takes it, from the camera's position)
     N, k, size = 20, 7, 64
-    params = FurParams(layers=N, frequency=40.0, noise=False, wind=False, length=0.01, aa=False)
+    params = FurParams(pattern="report", layers=N, frequency=40.0, noise=False, wind=False, length=0.01, aa=False)
     gl.resize(size, size)
     plane, fur = ortho_plane_scene(params)
     with gl.layer_only(k):
@@ -374,7 +376,7 @@ def test_changing_softness_with_aa_keeps_gl_textures_bounded(gl):
     from OpenGL import GL
 
     gl.resize(32, 24)
-    scene, fur = default_scene(uv_sphere(segments=12, rings=6), FurParams(layers=4, aa=True, wind=False), 32, 24)
+    scene, fur = default_scene(uv_sphere(segments=12, rings=6), FurParams(pattern="report", layers=4, aa=True, wind=False), 32, 24)
     gl.render_rgba(scene)
     first = int(GL.glGenTextures(1))
     GL.glDeleteTextures([first])

@@ -360,13 +360,22 @@ MESHES = {
 # Parameter sets at the edges, crossed with every mesh.
 PARAMS = {
     "default": (FurParams(), 0.0),
-    "dense-long-hard-windy": (FurParams(layers=64, length=10.0, softness=1.0, frequency=1e5,
+    "report-default": (FurParams(pattern="report"), 0.0),
+    "dense-long-hard-windy": (FurParams(pattern="report", layers=64, length=10.0, softness=1.0, frequency=1e5,
                                         wind_strength=100.0, silhouette="fins"), 1e6),
-    "sparse-flat-soft-solid": (FurParams(layers=3, length=0.0, frequency=1e-3, softness=1.0001,
+    "sparse-flat-soft-solid": (FurParams(pattern="report", layers=3, length=0.0, frequency=1e-3, softness=1.0001,
                                          tilt_mode="derivatives", fur_space="solid",
                                          double_sided=True), 12.5),
-    "per-layer-plain": (FurParams(layers=16, length=1.0, frequency=3000.0, noise=False, wind=False,
-                                  draw="layers", softness=100.0, aa=False, silhouette="polygon"), 0.0),
+    "per-layer-plain": (FurParams(pattern="report", layers=16, length=1.0, frequency=3000.0, noise=False,
+                                  wind=False, draw="layers", softness=100.0, aa=False, silhouette="polygon"), 0.0),
+    # the strand pattern at its limits: the densest lattice, the longest and hardest hairs, every
+    # hair's length and thickness drawn down to nearly nothing, strand lighting in the march
+    "strands-dense-march-solid": (FurParams(layers=64, length=10.0, softness=1.0, strand_density=1e8,
+                                            strand_thickness=0.4, strand_thickness_variation=1.0,
+                                            strand_length_variation=0.95, wind_strength=100.0, draw="march",
+                                            fur_space="solid", silhouette="fins", opacity="volume"), 1e6),
+    "strands-sparse-blinn": (FurParams(layers=3, length=0.0, strand_density=1e-3, strand_thickness=1e-6,
+                                       shading="blinn-phong", double_sided=True, draw="layers"), 12.5),
 }
 
 _MESH_CACHE = {}
@@ -583,7 +592,7 @@ def test_trap_smoothstep_equal_edges_is_a_hard_step(gl, softness):
     1 + 1e-7 is 1 in float32, so the shader sees equal edges there too.
     """
     N, f, layer = 8, 40.0, 4
-    params = FurParams(layers=N, frequency=f, softness=softness, noise=False, wind=False, length=0.01,
+    params = FurParams(pattern="report", layers=N, frequency=f, softness=softness, noise=False, wind=False, length=0.01,
                        aa=False)
     img, S, T = _layer_alpha(gl, params, layer)
     x, _ = furmath.fur_value_uv(S, T, f)
@@ -609,7 +618,7 @@ def test_trap_sin_precision_at_large_frequency(gl, f, per_pixel):
     flip (docs/LIMITS.md). 0.9 at 1e6 leaves room for another GPU's sin.
     """
     N, layer = 10, 3
-    params = FurParams(layers=N, frequency=f, noise=False, wind=False, length=0.01, aa=False)
+    params = FurParams(pattern="report", layers=N, frequency=f, noise=False, wind=False, length=0.01, aa=False)
     img, S, T = _layer_alpha(gl, params, layer, size=96)
     x, _ = furmath.fur_value_uv(S, T, f)
     expected = furmath.fur_alpha(x, layer / N, params.softness)
@@ -627,7 +636,7 @@ def test_trap_sin_precision_with_antialiasing(gl):
     is uniform, and the plane renders the same at f = 1e4, 1e5 and 1e6."""
     images, shells = [], []
     for f in (1e4, 1e5, 1e6):
-        params = FurParams(layers=10, frequency=f, noise=False, wind=False, aa=True)
+        params = FurParams(pattern="report", layers=10, frequency=f, noise=False, wind=False, aa=True)
         shells.append(_layer_alpha(gl, params, 3)[0][..., 3])
         gl.resize(W, W)
         images.append(gl.render_rgba(_ortho_plane(params, W)[0]))
@@ -674,7 +683,7 @@ def test_trap_normalize_zero_interpolated_normal(gl, layers):
     mesh = MeshData(pos, nrm, tan, (pos[:, :2] + 1) / 2, [[0, 1, 2], [0, 2, 3]])
     scene = pyrender.Scene(bg_color=(0.0, 0.0, 0.0, 0.0))
     # aa on (as measured when written): the neighbour bounds assume smooth hair edges
-    add_fur(scene, mesh, FurParams(layers=layers, noise=False, wind=False, double_sided=True, length=0.05,
+    add_fur(scene, mesh, FurParams(pattern="report", layers=layers, noise=False, wind=False, double_sided=True, length=0.05,
                                    aa=True))
     c = 1.0 / 64.0
     scene.add(pyrender.OrthographicCamera(xmag=1.0, ymag=1.0, znear=0.01, zfar=10.0),

@@ -101,7 +101,8 @@ DRIVER = textwrap.dedent(r'''
     from furscene.fur.params import FurParams
 
     out = Path(sys.argv[1])
-    v = Viewer("teapot", FurParams(), 160, 120, screenshot_dir=out)
+    # the report's pattern: the viewer's keys change its frequency, tilt and aa
+    v = Viewer("teapot", FurParams(pattern="report"), 160, 120, screenshot_dir=out)
     import pyglet
     from pyglet.window import key, mouse
     win = v.window
@@ -181,7 +182,7 @@ DRIVER = textwrap.dedent(r'''
     press(key.LEFT); press(key.BRACKETLEFT); press(key.COMMA)
     for _ in range(4):
         press(key.C)  # back to the first preset
-    info["restored"] = v.params == FurParams()
+    info["restored"] = v.params == FurParams(pattern="report")
     frame("restored")
 
     # silhouette mode, anti-aliasing: switches; blur: the post pass, in a pyglet Framebuffer
@@ -334,7 +335,7 @@ def test_window_shows_the_renderers_image(driven):
 
 def test_screenshot_matches_furscene_render(driven, tmp_path):
     out, _, _ = driven
-    ref = _render_png(tmp_path, "ref", "--size", "160x120", "--time", str(TIME))
+    ref = _render_png(tmp_path, "ref", "--size", "160x120", "--time", str(TIME), "--pattern", "report")
     _match(read_image(out / "home.png"), ref)
 
 

@@ -464,6 +464,9 @@ def render_sphere_reference(scene, fur_node, width: int, height: int, time: floa
     seed = _check_int("seed", seed, 0)
     if not isinstance(opacity_correction, (bool, np.bool_)):
         raise ValueError(f"opacity_correction must be True or False, got {opacity_correction!r}")
+    if fur_node.params.pattern != "report":
+        raise ValueError(f"the CPU ground truth models the report's pattern only, got pattern={fur_node.params.pattern!r}"
+                         " (the strand pattern is checked against its converged reference)")
     su = _setup(scene, fur_node, float(time))
     if mode == "volume":
         if layers is not None:

@@ -12,7 +12,7 @@ from typing import Dict, Union
 from ..io.imageio import DEFAULT_GAMMA
 
 __all__ = ["PI", "THETA_MAX", "THETA_SERIES", "WIND_MIN_TANGENTIAL", "SMOOTHSTEP_HARD_EPS",
-           "NORMALIZE_MIN_LEN2", "VOLUME_MIN_COS", "REPORT_LAYERS", "DISPLAY_GAMMA", "STRAND_JITTER",
+           "NORMALIZE_MIN_LEN2", "VOLUME_MIN_COS", "REPORT_LAYERS", "DISPLAY_GAMMA", "STRAND_JITTER", "HAIR_HORIZON",
            "SHADER_CONSTANTS"]
 
 PI = math.pi
@@ -46,6 +46,10 @@ STRAND_JITTER = 0.35
 """The strand pattern's root jitter about its cell centre, in cells: small enough that the 2x2 (2x2x2)
 nearest cells hold every hair that can reach a point (a root outside them is >= 0.65 cells away)."""
 
+HAIR_HORIZON = 0.2
+"""Strands: a light fades in over cos 0 to this above the skin's horizon (a hair's rounded normal must not
+catch a light below the skin it stands on)."""
+
 SHADER_CONSTANTS: Dict[str, Union[int, float]] = {
     "FUR_PI": PI,
     "FUR_THETA_MAX": THETA_MAX,
@@ -57,5 +61,6 @@ SHADER_CONSTANTS: Dict[str, Union[int, float]] = {
     "FUR_VOLUME_MIN_COS": VOLUME_MIN_COS,
     "FUR_DISPLAY_GAMMA": DISPLAY_GAMMA,
     "FUR_STRAND_JITTER": STRAND_JITTER,
+    "FUR_HAIR_HORIZON": HAIR_HORIZON,
 }
 """GLSL name -> value of every constant the shaders take from here."""

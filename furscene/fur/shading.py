@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .constants import NORMALIZE_MIN_LEN2, PI
+from .constants import HAIR_HORIZON, NORMALIZE_MIN_LEN2, PI
 from .lights import SceneLights, cone_factor
 
 __all__ = ["safe_normalize", "fur_shade", "fur_shade_hair", "strand_spec"]
@@ -28,7 +28,8 @@ def _dot(a, b):
     return np.einsum("...i,...i->...", a, b)
 
 
-def fur_shade(n, pos, h, lean_var, *, material, lights: SceneLights, ambient_light, cam_pos) -> np.ndarray:
+def fur_shade(n, pos, h, lean_var, *, material, lights: SceneLights, ambient_light, cam_pos,
+              skin=None) -> np.ndarray:
     """Linear (not display-encoded) colour of fur samples, (n, 3): GLSL ``fur_shade``.
 
     Parameters
@@ -46,6 +47,9 @@ def fur_shade(n, pos, h, lean_var, *, material, lights: SceneLights, ambient_lig
         As :func:`furscene.render.lights.scene_lights` gives them (the shader's ``u_light_*``).
     ambient_light, cam_pos : (3,) float
         The scene's ambient light and the camera position (world).
+    skin : (n, 3) float, optional
+        The strand pattern's skin normals (GLSL ``fur_skin_normal``): lights below the skin's
+        horizon fade out. None for the report's pattern.
     """
     n = np.asarray(n, float)
     pos = np.asarray(pos, float)
@@ -62,13 +66,8 @@ def fur_shade(n, pos, h, lean_var, *, material, lights: SceneLights, ambient_lig
     v = safe_normalize(np.asarray(cam_pos, float) - pos, n)
     c = albedo * (m.ambient + np.asarray(ambient_light, float)[:3])
     for vec, rad, spot, offset in zip(lights.vec, lights.radiance, lights.spot, lights.offset):
-        point = vec[3] > 0.5
-        l = vec[:3] - pos if point else np.broadcast_to(vec[:3], pos.shape)
-        d2 = np.maximum(_dot(l, l), 1e-30)[:, None]
-        l = safe_normalize(l, n)
         # point lights fall off with 1/d^2, as pyrender's do
-        radiance = rad / d2 if point else np.broadcast_to(rad, pos.shape)
-        radiance = radiance * cone_factor(spot, offset, l)[:, None]
+        radiance, l = _light(vec, rad, spot, offset, pos, n, skin)
         ndl = np.maximum(_dot(n, l), 0.0)[:, None]
         hv = safe_normalize(l + v, n)
         spec = np.where(ndl > 0.0, spec_norm * np.maximum(_dot(n, hv), 0.0)[:, None] ** shininess, 0.0)
@@ -76,13 +75,17 @@ def fur_shade(n, pos, h, lean_var, *, material, lights: SceneLights, ambient_lig
     return c * atten
 
 
-def _light(vec, rad, spot, offset, pos, n):
-    """One light at pos: its radiance (n, 3) and unit direction l (n, 3) (GLSL ``fur_light``)."""
+def _light(vec, rad, spot, offset, pos, n, skin=None):
+    """One light at pos: its radiance (n, 3) and unit direction l (n, 3) (GLSL ``fur_light``);
+    with the skin's normals (strands), faded below the skin's horizon."""
     point = vec[3] > 0.5
     l = vec[:3] - pos if point else np.broadcast_to(vec[:3], pos.shape)
     d2 = np.maximum(_dot(l, l), 1e-30)[:, None]
     l = safe_normalize(l, n)
     radiance = rad / d2 if point else np.broadcast_to(rad, pos.shape)
+    if skin is not None:
+        x = np.clip(_dot(np.asarray(skin, float), l) / HAIR_HORIZON, 0.0, 1.0)
+        radiance = radiance * (x * x * (3.0 - 2.0 * x))[:, None]
     return radiance * cone_factor(spot, offset, l)[:, None], l
 
 
@@ -93,7 +96,7 @@ def strand_spec(t, hv, s):
     return x * x * (3.0 - 2.0 * x) * np.sqrt(np.maximum(1.0 - th * th, 0.0)) ** s
 
 
-def fur_shade_hair(n, t, pos, h, *, material, lights: SceneLights, ambient_light, cam_pos) -> np.ndarray:
+def fur_shade_hair(n, t, pos, h, *, material, lights: SceneLights, ambient_light, cam_pos, skin=None) -> np.ndarray:
     """Linear colour of strand-lit fur samples, (n, 3): GLSL ``fur_shade_hair`` (Kajiya-Kay, Scheuermann's lobes).
 
     Parameters
@@ -104,6 +107,9 @@ def fur_shade_hair(n, t, pos, h, *, material, lights: SceneLights, ambient_light
     h : (n,) float or float
     material : FurParams
         As :func:`fur_shade`, plus ``highlight_shift, highlight2_shift, specular2, shininess2``.
+    skin : (n, 3) float, optional
+        The skin's unit normals (the strand pattern, GLSL ``fur_skin_normal``): lights below its
+        horizon fade out.
     """
     n, t, pos = (np.asarray(a, float) for a in (n, t, pos))
     count = len(n)
@@ -117,7 +123,7 @@ def fur_shade_hair(n, t, pos, h, *, material, lights: SceneLights, ambient_light
     t2 = safe_normalize(t - m.highlight2_shift * n, t)
     c = albedo * (m.ambient + np.asarray(ambient_light, float)[:3])
     for vec, rad, spot, offset in zip(lights.vec, lights.radiance, lights.spot, lights.offset):
-        radiance, l = _light(vec, rad, spot, offset, pos, n)
+        radiance, l = _light(vec, rad, spot, offset, pos, n, skin)
         wrap = np.clip(0.75 * _dot(n, l) + 0.25, 0.0, 1.0)[:, None]
         hv = safe_normalize(l + v, n)
         spec = (m.specular * strand_spec(t1, hv, m.shininess))[:, None] \
