@@ -97,8 +97,8 @@ uniform float u_shininess2;        // secondary exponent, >= 1
 float fur_strand_spec(vec3 t, vec3 hv, float s)
 {
     float th = dot(t, hv);
-    float sin_th = sqrt(max(1.0 - th * th, 0.0));
-    return smoothstep(-1.0, 0.0, th) * pow(sin_th, s);
+    // sin^s as (sin^2)^(s/2): no square root
+    return smoothstep(-1.0, 0.0, th) * pow(max(1.0 - th * th, 0.0), 0.5 * s);
 }
 
 vec3 fur_shade_hair(vec3 n, vec3 t, vec3 pos, float h)

@@ -5,8 +5,8 @@
 // spacing, 1 / sqrt(density) bounding radii); each hair has its own random
 // length and thickness from an integer hash (bit-identical in numpy) and
 // tapers from its root radius to a point at its own length. A shell at
-// height h cuts each hair in a disk: its alpha is the strongest hair's
-// coverage there, filtered by the pixel footprint, and the sideways part of
+// height h cuts each hair in a disk: its alpha is the coverage of the hair
+// a point is deepest inside, filtered by the pixel footprint, and the sideways part of
 // the rounded strand's normal (|side| <= 1, 0 on the hair's axis) lights
 // each hair as a cylinder.
 
@@ -24,7 +24,8 @@ struct FurStrand {
     vec3 side;     // uv: (tangent, binormal, 0); solid: the lattice frame
 };
 
-// lowbias32 (Chris Wellons)
+// lowbias32 (Chris Wellons); a cell's integer coordinates enter it through
+// multiplications by large odd constants (one hash per cell)
 uint fur_hash(uint x)
 {
     x ^= x >> 16;
@@ -40,42 +41,51 @@ float fur_byte(uint h, int k)
     return float((h >> uint(8 * k)) & 255u) / 256.0;
 }
 
-// alpha and |offset| / radius of the hair with hash hh whose axis is sqrt(d2) cells away
-vec2 fur_hair(uint hh, float h, float footprint, float d2)
+// the radius at height h of the hair with hash hh: its root radius, tapered
+// to a point at its own length
+float fur_hair_radius(uint hh, float h)
 {
     float len = 1.0 - u_strand_length_var * fur_byte(hh, 2);
     float radius = u_strand_thickness * (1.0 - u_strand_thickness_var * fur_byte(hh, 3));
-    float r = radius * clamp(1.0 - h / max(len, 1e-6), 0.0, 1.0);
-    float d = sqrt(d2);
+    return radius * clamp(1.0 - h / max(len, 1e-6), 0.0, 1.0);
+}
+
+// the hair of radius r whose axis is off away: its coverage, filtered by the
+// pixel footprint (a hair thinner than the pixel covers part of it), and the
+// sideways part of its rounded normal
+FurStrand fur_hair(float r, vec3 off, float footprint)
+{
+    float d = length(off);
     float e = 0.5 * footprint;
     float r_in = r / u_softness;
-    float edge = 1.0 - safe_smoothstep(r_in - e, r + e, d);
-    float alpha = edge * min(1.0, (r + r_in) / max(2.0 * e, 1e-9));
-    return vec2(alpha, clamp(d / max(r, 1e-9), 0.0, 1.0));
+    FurStrand s;
+    s.alpha = (1.0 - safe_smoothstep(r_in - e, r + e, d)) * min(1.0, (r + r_in) / max(2.0 * e, 1e-9));
+    s.side = off * (clamp(d / max(r, 1e-9), 0.0, 1.0) / max(d, 1e-15));
+    return s;
 }
+
+// Of the candidate hairs, the one whose edge a point is deepest inside
+// (smallest d - r) is shaded: where hairs overlap it is the one that covers
+// most, and only it is filtered and shaded (one evaluation per point).
 
 // the pattern over texture coordinates; footprint: the pixel's size in cells
 FurStrand fur_strand_uv(vec2 st, float h, float footprint)
 {
     vec2 P = st * u_strand_cells;
     vec2 base = floor(P - 0.5);
-    FurStrand r;
-    r.alpha = 0.0;
-    r.side = vec3(0.0);
+    float best = 1e30, r_best = 0.0;
+    vec2 off_best = vec2(1.0, 0.0);
     for (int k = 0; k < 4; ++k) {
         vec2 c = base + vec2(float(k & 1), float(k >> 1));
         ivec2 ci = ivec2(mod(c, u_strand_cells));
-        uint hh = fur_hash(uint(ci.x) ^ fur_hash(uint(ci.y) ^ uint(u_strand_salt)));
+        uint hh = fur_hash((uint(ci.x) * 0x8da6b343u) ^ (uint(ci.y) * 0xd8163841u) ^ uint(u_strand_salt));
         vec2 root = c + 0.5 + FUR_STRAND_JITTER * (2.0 * vec2(fur_byte(hh, 0), fur_byte(hh, 1)) - 1.0);
         vec2 off = P - root;
-        float d2 = dot(off, off);
-        vec2 au = fur_hair(hh, h, footprint, d2);
-        if (au.x > r.alpha) {
-            r.alpha = au.x;
-            r.side = vec3(off * (inversesqrt(max(d2, 1e-30)) * au.y), 0.0);
-        }
+        float r = fur_hair_radius(hh, h);
+        float score = length(off) - r;
+        if (score < best) { best = score; r_best = r; off_best = off; }
     }
-    return r;
+    return fur_hair(r_best, vec3(off_best, 0.0), footprint);
 }
 
 // the pattern over an object-space point q (bounding radii, the lattice's
@@ -85,27 +95,23 @@ FurStrand fur_strand_solid(vec3 q, vec3 n, float h, float footprint)
 {
     vec3 P = q * u_strand_scale;
     vec3 base = floor(P - 0.5);
-    FurStrand r;
-    r.alpha = 0.0;
-    r.side = vec3(0.0);
+    float best = 1e30, r_best = 0.0;
+    vec3 off_best = vec3(1.0, 0.0, 0.0);
     for (int k = 0; k < 8; ++k) {
         vec3 c = base + vec3(float(k & 1), float((k >> 1) & 1), float(k >> 2));
         ivec3 ci = ivec3(c);
-        uint hh = fur_hash(uint(ci.x) ^ fur_hash(uint(ci.y) ^ fur_hash(uint(ci.z) ^ uint(u_strand_salt))));
-        uint hz = fur_hash(hh);
-        vec3 root = c + 0.5 + FUR_STRAND_JITTER * (2.0 * vec3(fur_byte(hh, 0), fur_byte(hh, 1), fur_byte(hz, 0)) - 1.0);
+        uint hh = fur_hash((uint(ci.x) * 0x8da6b343u) ^ (uint(ci.y) * 0xd8163841u) ^ (uint(ci.z) * 0xcb1ab31fu)
+                           ^ uint(u_strand_salt));
+        uint hz = hh * 0x9e3779b9u;                 // a fifth random byte: its top byte (fur_byte 3)
+        vec3 root = c + 0.5 + FUR_STRAND_JITTER * (2.0 * vec3(fur_byte(hh, 0), fur_byte(hh, 1), fur_byte(hz, 3)) - 1.0);
         vec3 off = P - root;
         float along = dot(off, n);
         off -= n * along;
-        float d2 = dot(off, off);
-        vec2 au = fur_hair(hh, h, footprint, d2);
-        au.x = abs(along) < 0.5 ? au.x : 0.0;
-        if (au.x > r.alpha) {
-            r.alpha = au.x;
-            r.side = off * (inversesqrt(max(d2, 1e-30)) * au.y);
-        }
+        float r = fur_hair_radius(hh, h);
+        float score = abs(along) < 0.5 ? length(off) - r : 1e30;
+        if (score < best) { best = score; r_best = r; off_best = off; }
     }
-    return r;
+    return fur_hair(r_best, off_best, footprint);
 }
 
 // the rounded strand's normal for unit n and its sideways part (world)

@@ -144,19 +144,19 @@ def test_kajiya_kay_highlight_follows_the_strand_direction(gl):
 @pytest.mark.parametrize("shading", ["kajiya-kay", "blinn-phong"])
 def test_self_shadowing_darkens_the_roots(gl, shading):
     grey = (0.5, 0.5, 0.5)
-    p = FurParams(layers=24, wind=False, length=0.01, shading=shading, base_color=grey, tip_color=grey,
-                  strand_density=15.0, strand_length_variation=0.0)
-    rgb = []
+    N = 24
+    p = FurParams(layers=N, wind=False, length=0.01, shading=shading, base_color=grey, tip_color=grey,
+                  strand_density=15.0, strand_length_variation=0.0, ambient=0.0)
+    ratio = {}
     for k in (1, 10):
-        img, _ = _shell(gl, p, k)
-        hair = img[..., 3] > 0.99
-        rgb.append((img[..., :3][hair] ** 2.2).mean())   # linear light
-    # same albedo at both heights: only the attenuation 1 - shadow (1 - h) darkens the lower shell
-    assert rgb[0] < 0.8 * rgb[1], rgb
-    off = p.replace(shadow=0.0)
-    flat = [_shell(gl, off, k)[0] for k in (1, 10)]
-    lit = [(f[..., :3][f[..., 3] > 0.99] ** 2.2).mean() for f in flat]
-    assert lit[0] > 0.9 * lit[1], lit
+        lit, flat = (_shell(gl, q, k)[0] for q in (p, p.replace(shadow=0.0)))
+        hair = (lit[..., 3] > 0.99) & (flat[..., 3] > 0.99)
+        # linear light, the same pixels: the shadowed over the unshadowed shell
+        ratio[k] = (lit[..., :3][hair] ** 2.2).mean() / (flat[..., :3][hair] ** 2.2).mean()
+    # same albedo at both heights: the attenuation 1 - shadow (1 - h) darkens the lower shell more
+    for k in ratio:
+        assert ratio[k] == pytest.approx(1.0 - p.shadow * (1.0 - k / N), rel=0.03), ratio
+    assert ratio[1] < 0.8 * ratio[10], ratio
 
 
 def test_report_pattern_is_the_report_s_code():

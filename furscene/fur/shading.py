@@ -93,7 +93,7 @@ def strand_spec(t, hv, s):
     """Kajiya-Kay's sin(t, hv)^s, faded where hv points back along the strand (GLSL ``fur_strand_spec``)."""
     th = _dot(t, hv)
     x = np.clip((th + 1.0), 0.0, 1.0)
-    return x * x * (3.0 - 2.0 * x) * np.sqrt(np.maximum(1.0 - th * th, 0.0)) ** s
+    return x * x * (3.0 - 2.0 * x) * np.maximum(1.0 - th * th, 0.0) ** (0.5 * s)
 
 
 def fur_shade_hair(n, t, pos, h, *, material, lights: SceneLights, ambient_light, cam_pos, skin=None) -> np.ndarray:

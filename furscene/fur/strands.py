@@ -43,6 +43,17 @@ def _u32(i) -> np.ndarray:
     return np.asarray(i, np.int64).astype(np.uint64) & _M32
 
 
+_KEYS = (0x8DA6B343, 0xD8163841, 0xCB1AB31F)
+
+
+def _cell_key(*coords) -> np.ndarray:
+    """A cell's integer coordinates folded into one uint32 (GLSL: uint(c) * odd constant, xor'ed)."""
+    key = np.uint64(0)
+    for c, k in zip(coords, _KEYS):
+        key = key ^ ((_u32(c) * np.uint64(k)) & _M32)
+    return key
+
+
 def _byte(h, k: int) -> np.ndarray:
     """Byte k of a hash as a float in [0, 1): exact in float32, as the shader's."""
     return ((h >> np.uint64(8 * k)) & np.uint64(255)).astype(float) / 256.0
@@ -57,19 +68,29 @@ def strand_cells_uv(density: float) -> np.ndarray:
     return np.array([max(1.0, round(2.0 * PI * k)), max(1.0, round(PI * k))])
 
 
-def _hair(h, height, length_var, thickness, thickness_var, softness, footprint, d2):
-    """Alpha and |offset| / radius of one hair with hash h whose axis is sqrt(d2) cells away."""
+def _radius(h, height, length_var, thickness, thickness_var):
+    """Radius at height h of hairs with hashes h (GLSL ``fur_hair_radius``)."""
     length = 1.0 - length_var * _byte(h, 2)
     radius = thickness * (1.0 - thickness_var * _byte(h, 3))
-    r = radius * np.clip(1.0 - height / np.maximum(length, 1e-6), 0.0, 1.0)   # tapers to a point at its length
-    d = np.sqrt(d2)
+    return radius * np.clip(1.0 - height / np.maximum(length, 1e-6), 0.0, 1.0)
+
+
+def _hair(r, off, softness, footprint):
+    """Coverage and the rounded normal's sideways part of hairs of radius r whose axes are off away
+    (GLSL ``fur_hair``)."""
+    d = np.sqrt(np.einsum("...i,...i->...", off, off))
     e = 0.5 * footprint
     r_in = r / softness
-    edge = 1.0 - safe_smoothstep(r_in - e, r + e, d)
-    # a hair thinner than the pixel covers part of it only
-    alpha = edge * np.minimum(1.0, (r + r_in) / np.maximum(2.0 * e, 1e-9))
-    u = np.clip(d / np.maximum(r, 1e-9), 0.0, 1.0)
-    return alpha, u
+    alpha = (1.0 - safe_smoothstep(r_in - e, r + e, d)) * np.minimum(1.0, (r + r_in) / np.maximum(2.0 * e, 1e-9))
+    side = off * (np.clip(d / np.maximum(r, 1e-9), 0.0, 1.0) / np.maximum(d, 1e-15))[..., None]
+    return alpha, side
+
+
+def _pick(best, r_best, off_best, score, r, off):
+    """Keep the candidate a point is deepest inside (smallest d - r; the first on ties, as GLSL's <)."""
+    better = score < best
+    return (np.where(better, score, best), np.where(better, r, r_best),
+            np.where(better[..., None], off, off_best))
 
 
 def strand_uv(s, t, h, *, density, seed, length_var, thickness, thickness_var, softness, footprint=0.0):
@@ -78,30 +99,27 @@ def strand_uv(s, t, h, *, density, seed, length_var, thickness, thickness_var, s
     Returns
     -------
     alpha : array
-        Coverage of the shell (the strongest hair).
+        Coverage of the shell by the hair the point is deepest inside.
     side : (..., 2) array
         The strand normal's sideways part in (tangent, binormal), |side| <= 1: 0 on a hair's axis.
     """
     cells = strand_cells_uv(density)
     P = np.stack(np.broadcast_arrays(np.asarray(s, float) * cells[0], np.asarray(t, float) * cells[1]), -1)
     base = np.floor(P - 0.5)
-    best_a = np.zeros(P.shape[:-1])
-    best_side = np.zeros(P.shape)
+    best, r_best, off_best = np.full(P.shape[:-1], 1e30), np.zeros(P.shape[:-1]), np.zeros(P.shape)
+    off_best[..., 0] = 1.0
     salt = hash32(np.uint64(seed))
-    for ox in (0.0, 1.0):
-        for oy in (0.0, 1.0):
+    for oy in (0.0, 1.0):
+        for ox in (0.0, 1.0):
             c = base + np.array([ox, oy])
             ci = np.mod(c, cells).astype(np.int64)             # wrap: the pattern tiles the unit square
-            hh = hash32(_u32(ci[..., 0]) ^ hash32(_u32(ci[..., 1]) ^ salt))
+            hh = hash32(_cell_key(ci[..., 0], ci[..., 1]) ^ salt)
             root = c + 0.5 + JITTER * (2.0 * np.stack([_byte(hh, 0), _byte(hh, 1)], -1) - 1.0)
             off = P - root
-            a, u = _hair(hh, h, length_var, thickness, thickness_var, softness, footprint,
-                         np.einsum("...i,...i->...", off, off))
-            better = a > best_a
-            d = np.sqrt(np.maximum(np.einsum("...i,...i->...", off, off), 1e-30))[..., None]
-            best_a = np.where(better, a, best_a)
-            best_side = np.where(better[..., None], off / d * u[..., None], best_side)
-    return best_a, best_side
+            r = _radius(hh, h, length_var, thickness, thickness_var)
+            score = np.sqrt(np.einsum("...i,...i->...", off, off)) - r
+            best, r_best, off_best = _pick(best, r_best, off_best, score, r, off)
+    return _hair(r_best, off_best, softness, footprint)
 
 
 def strand_solid(q, n, h, *, density, seed, length_var, thickness, thickness_var, softness, footprint=0.0):
@@ -115,28 +133,24 @@ def strand_solid(q, n, h, *, density, seed, length_var, thickness, thickness_var
     P = np.asarray(q, float) * k
     n = np.asarray(n, float)
     base = np.floor(P - 0.5)
-    best_a = np.zeros(P.shape[:-1])
-    best_side = np.zeros(P.shape)
+    best, r_best, off_best = np.full(P.shape[:-1], 1e30), np.zeros(P.shape[:-1]), np.zeros(P.shape)
+    off_best[..., 0] = 1.0
     salt = hash32(np.uint64(seed))
-    for ox in (0.0, 1.0):
+    for oz in (0.0, 1.0):
         for oy in (0.0, 1.0):
-            for oz in (0.0, 1.0):
+            for ox in (0.0, 1.0):
                 c = base + np.array([ox, oy, oz])
                 ci = c.astype(np.int64)
-                hh = hash32(_u32(ci[..., 0]) ^ hash32(_u32(ci[..., 1]) ^ hash32(_u32(ci[..., 2]) ^ salt)))
-                hz = hash32(hh)
-                root = c + 0.5 + JITTER * (2.0 * np.stack([_byte(hh, 0), _byte(hh, 1), _byte(hz, 0)], -1) - 1.0)
+                hh = hash32(_cell_key(ci[..., 0], ci[..., 1], ci[..., 2]) ^ salt)
+                hz = (hh * np.uint64(0x9E3779B9)) & _M32          # a fifth random byte: its top byte
+                root = c + 0.5 + JITTER * (2.0 * np.stack([_byte(hh, 0), _byte(hh, 1), _byte(hz, 3)], -1) - 1.0)
                 off = P - root
                 along = np.einsum("...i,...i->...", off, n)
                 off = off - n * along[..., None]
-                d2 = np.einsum("...i,...i->...", off, off)
-                a, u = _hair(hh, h, length_var, thickness, thickness_var, softness, footprint, d2)
-                a = np.where(np.abs(along) < 0.5, a, 0.0)
-                better = a > best_a
-                d = np.sqrt(np.maximum(d2, 1e-30))[..., None]
-                best_a = np.where(better, a, best_a)
-                best_side = np.where(better[..., None], off / d * u[..., None], best_side)
-    return best_a, best_side
+                r = _radius(hh, h, length_var, thickness, thickness_var)
+                score = np.where(np.abs(along) < 0.5, np.sqrt(np.einsum("...i,...i->...", off, off)) - r, 1e30)
+                best, r_best, off_best = _pick(best, r_best, off_best, score, r, off)
+    return _hair(r_best, off_best, softness, footprint)
 
 
 def strand_normal(n, side):
