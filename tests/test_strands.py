@@ -18,7 +18,7 @@ from furscene.fur import furmath, strands
 from furscene.fur.domain import DOMAIN_ROTATION
 from furscene.fur.params import FurParams, ParameterError
 from furscene.geometry.primitives import uv_sphere
-from furscene.render.scene import add_fur, look_at
+from furscene.render.scene import add_fur, default_scene, look_at
 from furscene.render.variant import shader_defines
 
 from test_render import ortho_plane_scene
@@ -185,3 +185,24 @@ def test_strand_hash_is_the_shader_s():
     vals = strands.hash32(np.arange(1 << 16, dtype=np.uint64))
     assert len(np.unique(vals)) == 1 << 16          # a bijection on these inputs
     assert abs(((vals >> np.uint64(24)).astype(float) / 256).mean() - 0.5) < 0.01
+
+
+@pytest.mark.parametrize("fur_space", ["uv", "solid"])
+def test_march_draws_the_same_strands(gl, fur_space):
+    """The march against the instanced shells it replaces, strands with the defaults (wind on).
+
+    Measured at 160x120 on the sphere: FLIP 0.095 (uv; 0.105 with Blinn-Phong), against the
+    report's pattern's 0.027: the march shades once per fragment with the hair that shows most,
+    and its lateral drift is an approximation that a hair 2 to 3 pixels wide does not hide."""
+    from furscene.eval.metrics import flip_error
+
+    w, h = 160, 120
+    gl.resize(w, h)
+    scene, fur = default_scene(uv_sphere(), FurParams(layers=30, fur_space=fur_space), w, h)
+    shells = gl.render_rgba(scene)
+    fur.params = fur.params.replace(draw="march")
+    march = gl.render_rgba(scene)
+    assert np.isfinite(march).all()
+    assert flip_error(shells, march)[0] < 0.13
+    # the same coverage: the march composites the same hairs
+    assert abs(march[..., 3].mean() - shells[..., 3].mean()) < 0.02
