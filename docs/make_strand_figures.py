@@ -8,7 +8,7 @@ Writes docs/strands/:
   its default), 240 x 240 each, on the sphere, the teapot and Spot with a colour texture
   on its own atlas (the duck glTF named in the issue is not in this checkout: Spot
   stands in for a textured asset, as in docs/make_asset_figures.py);
-- ``closeup.png``: the sphere's limb seen close, strands with Kajiya-Kay | Blinn-Phong;
+- ``closeup.png``: the sphere's limb cropped from a 960 x 960 render, strands with Kajiya-Kay | Blinn-Phong;
 - ``shading.png``: strands on the sphere under Blinn-Phong | Kajiya-Kay, wind bending them.
 """
 from __future__ import annotations
@@ -25,16 +25,14 @@ sys.path.insert(0, str(ROOT / "docs"))
 from make_asset_figures import _spot_textured  # noqa: E402
 
 import furscene  # noqa: E402
-from furscene.render.scene import default_scene, look_at  # noqa: E402
+from furscene.render.scene import default_scene  # noqa: E402
 
 OUT = ROOT / "docs" / "strands"
 SIZE = 240
 
 
-def _render(renderer, mesh, params, size=(SIZE, SIZE), camera=None, time=0.0) -> np.ndarray:
+def _render(renderer, mesh, params, size=(SIZE, SIZE), time=0.0) -> np.ndarray:
     scene, _ = default_scene(mesh, params, *size, bg_color=(1.0, 1.0, 1.0, 1.0))
-    if camera is not None:
-        scene.set_pose(scene.main_camera_node, look_at(*camera))
     img = renderer.render_rgba(scene, time=time, supersample=2)
     return (np.clip(img[..., :3], 0.0, 1.0) * 255.0 + 0.5).astype(np.uint8)
 
@@ -54,11 +52,13 @@ def main() -> None:
             mesh = furscene.load_mesh(source)
             _save(name, [_render(r, mesh, report), _render(r, mesh, strands)])
     sphere = furscene.load_mesh("sphere")
-    # the limb at the upper right, seen from 1.6 radii away
-    close = dict(size=(320, 240), camera=((0.9, 0.9, 1.6), (0.62, 0.62, 0.0)))
+    # the limb at the upper right of a 960 x 960 render, cropped to 320 x 240
     brown = dict(base_color=(0.12, 0.07, 0.04), tip_color=(0.55, 0.38, 0.22), length=0.12)
-    _save("closeup", [_render(r, sphere, strands.replace(**brown), **close),
-                      _render(r, sphere, strands.replace(shading="blinn-phong", **brown), **close)])
+    big = furscene.OffscreenRenderer(960, 960)
+    crops = [_render(big, sphere, p, size=(960, 960))[150:390, 560:880]
+             for p in (strands.replace(**brown), strands.replace(shading="blinn-phong", **brown))]
+    big.delete()
+    _save("closeup", crops)
     windy = dict(wind_strength=1.2, wind_speed=0.0, wind_wavenumber=0.0, **brown)
     _save("shading", [_render(r, sphere, strands.replace(shading="blinn-phong", **windy)),
                       _render(r, sphere, strands.replace(**windy))])
