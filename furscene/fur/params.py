@@ -122,7 +122,9 @@ class FurParams:
     # -- the strand pattern and strand lighting (issue 15) ----------------
     pattern: str = "strands"
     """'strands' (tapered hairs of random length and thickness on a jittered lattice, lit as cylinders) or
-    'report' (the report's |sin(2 f s) + sin(f t)|, exact: with it every other default gives the report's image)."""
+    'report' (the report's |sin(2 f s) + sin(f t)|, exact: with it every other default gives the report's image).
+    ``frequency``, ``noise``, ``tilt``, ``tilt_mode`` and ``aa`` are the report's function's knobs; the strands
+    take ``strand_*`` instead and always filter their edges by the pixel footprint."""
     shading: str = "auto"
     """'blinn-phong' (the report's), 'kajiya-kay' (strand lighting along the hair direction with Scheuermann's
     two shifted highlights) or 'auto' (kajiya-kay for strands, blinn-phong for the report's pattern)."""
