@@ -32,6 +32,9 @@ uniform mat4 u_view_proj;
 uniform vec3 u_cam_pos;
 uniform float u_fin_fade;                 // |edge normal . view| at which a fin is gone
 
+#if defined(FUR_LENGTH_MAP) || defined(FUR_DENSITY_MAP)
+out vec2 v_fur_map;           // the length and density maps at this vertex
+#endif
 out vec3 v_world_pos;
 out vec3 v_normal;
 out vec3 v_tangent;
@@ -50,11 +53,16 @@ void main()
     t = safe_normalize(t - n * dot(n, t), safe_normalize(cross(n, abs(n.x) < 0.9 ? vec3(1.0, 0.0, 0.0)
                                                                           : vec3(0.0, 1.0, 0.0)), vec3(0.0, 1.0, 0.0)));
     float w = a_tangent.w < 0.0 ? -1.0 : 1.0;
+    vec3 extra = strand_extra(a_position);
+    vec4 bend = strand_bend(p0, n, extra);
 #ifdef FUR_HARD_EDGES
     vec3 m = safe_normalize(u_normal_matrix * a_offset.xyz, n);
-    vec3 p = p0 + a_offset.w * strand_offset(p0, m, h);
+    vec3 p = p0 + a_offset.w * strand_offset(m, h, strand_bend(p0, m, extra));
 #else
-    vec3 p = p0 + strand_offset(p0, n, h);
+    vec3 p = p0 + strand_offset(n, h, bend);
+#endif
+#if defined(FUR_LENGTH_MAP) || defined(FUR_DENSITY_MAP)
+    v_fur_map = vec2(strand_length_fraction(), a_fur_map.y);
 #endif
 
     // the fade uses the edge's midpoint, so all four vertices of a fin agree

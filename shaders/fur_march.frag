@@ -14,7 +14,7 @@
 // shell height where a shell renderer's front face would be, and a ray
 // that passes above a height (near the outline) stops there, as shells do.
 // Drift in the tangent plane maps to uv through the screen derivatives.
-// The wind's bend is followed per sample: each height's strand base shifts
+// The strand's bend (wind, gravity, comb, lag) is followed per sample: each height's strand base shifts
 // by the bend's sideways offset there, and the heights sit lower along the
 // normal as the bent strand keeps its length. Defines as fur_shell.frag, plus
 // FUR_VOLUME (opacity corrected for the path length).
@@ -26,6 +26,9 @@
 #ifdef FUR_NOISE
 #include "fur_noise_pars_fragment.glsl"
 #endif
+#if defined(FUR_LENGTH_MAP) || defined(FUR_DENSITY_MAP)
+#include "fur_maps_pars_fragment.glsl"
+#endif
 
 in vec3 v_world_pos;
 in vec3 v_normal;
@@ -35,7 +38,7 @@ in vec2 v_uv;
 in vec3 v_obj_pos;
 flat in float v_h;          // height of the shell drawn (the outermost)
 in float v_curvature;       // mean curvature at the base, world units
-in vec4 v_bend;             // tangential wind direction (xyz) and tip angle (w)
+in vec4 v_bend;             // the bend's tangential direction (xyz) and tip angle (w)
 
 uniform mat3 u_normal_matrix;
 uniform mat4 u_model_inv;   // world to object
@@ -116,8 +119,8 @@ void main()
     float kappa = v_curvature;
     bool curved = kappa * u_length > 1e-3;
     float Rc = curved ? 1.0 / kappa : 0.0;
-#ifdef FUR_WIND
-    // the wind bends strands at constant length: each shell height sits
+#ifdef FUR_BEND
+    // the bend keeps strands at constant length: each shell height sits
     // lower along the normal and shifted along the wind (bend_offsets);
     // sin and cos of theta h are stepped down one layer per sample by a
     // rotation instead of evaluated
@@ -135,7 +138,7 @@ void main()
     float b = R1 * c_true;
     for (int k = u_layers - 1; k >= 1; --k) {
         float h = float(k) / N;
-#ifdef FUR_WIND
+#ifdef FUR_BEND
         vec2 bend = bend_offsets_sc(theta, h, sk, 1.0 - ck);
         float z = bend.x, side = bend.y;
         float s_next = sk * c_step - ck * s_step;
@@ -159,7 +162,7 @@ void main()
         float lateral = curved ? R1 * atan(t * tan_len, max(R1 - t * c_true, 1e-30)) : t * tan_len;
 #ifdef FUR_SOLID
         vec3 q = q0 + dq * lateral;
-  #ifdef FUR_WIND
+  #ifdef FUR_BEND
         q += dq_w * (u_length * (side_top - side));   // as the UV case's bend
   #endif
         float f_s = f;                          // the local frequency
@@ -173,7 +176,7 @@ void main()
         vec3 lean = gw - n * dot(n, gw);
 #else
         vec2 drift = dst * lateral;
-  #ifdef FUR_WIND
+  #ifdef FUR_BEND
         // the sample at height h lies on a strand bent by the wind: its base
         // is where the outer shell's strand base is, moved by the difference
         // of the two heights' sideways offsets
@@ -197,6 +200,9 @@ void main()
 #ifdef FUR_VOLUME
         // the report's alpha is per reference spacing L/30 along the normal
         a = 1.0 - exp2(log2(max(1.0 - a, 1e-6)) * (float(FUR_REPORT_LAYERS) / N) / cos_v);
+#endif
+#if defined(FUR_LENGTH_MAP) || defined(FUR_DENSITY_MAP)
+        a *= fur_map_coverage(h);               // the length and density maps
 #endif
         float w = trans * a;
         w_sum += w;

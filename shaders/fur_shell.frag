@@ -12,6 +12,9 @@
 #ifdef FUR_NOISE
 #include "fur_noise_pars_fragment.glsl"
 #endif
+#if defined(FUR_LENGTH_MAP) || defined(FUR_DENSITY_MAP)
+#include "fur_maps_pars_fragment.glsl"
+#endif
 
 in vec3 v_world_pos;
 in vec3 v_normal;
@@ -120,6 +123,10 @@ void main()
         float cv = max(abs(dot(vdir, n)), FUR_VOLUME_MIN_COS);
         alpha = 1.0 - exp2(log2(max(1.0 - alpha, 1e-6)) * (float(FUR_REPORT_LAYERS) / float(u_layers)) / cv);
     }
+#endif
+
+#if (defined(FUR_LENGTH_MAP) || defined(FUR_DENSITY_MAP)) && !defined(FUR_SKIN)
+    alpha *= fur_map_coverage(v_h);   // the length and density maps
 #endif
 
 #ifdef FUR_FIN

@@ -31,6 +31,9 @@ uniform mat4 u_view_proj;
 uniform int u_layers;           // N
 uniform int u_layer_first;      // layer of instance 0
 
+#if defined(FUR_LENGTH_MAP) || defined(FUR_DENSITY_MAP)
+out vec2 v_fur_map;           // the length and density maps at this vertex
+#endif
 out vec3 v_world_pos;
 out vec3 v_normal;
 out vec3 v_tangent;
@@ -53,13 +56,18 @@ void main()
                                                           : safe_normalize(cross(n, vec3(0.0, 1.0, 0.0)), vec3(0.0, 0.0, 1.0)));
     float w = a_tangent.w < 0.0 ? -1.0 : 1.0;
 
+    vec3 extra = strand_extra(a_position);
+    vec4 bend = strand_bend(p0, n, extra);
 #ifdef FUR_HARD_EDGES
     vec3 m = safe_normalize(u_normal_matrix * a_offset.xyz, n);
-    vec3 p = p0 + a_offset.w * strand_offset(p0, m, h);
+    vec3 p = p0 + a_offset.w * strand_offset(m, h, strand_bend(p0, m, extra));
 #else
-    vec3 p = p0 + strand_offset(p0, n, h);
+    vec3 p = p0 + strand_offset(n, h, bend);
 #endif
-    v_bend = strand_bend(p0, n);
+#if defined(FUR_LENGTH_MAP) || defined(FUR_DENSITY_MAP)
+    v_fur_map = vec2(strand_length_fraction(), a_fur_map.y);
+#endif
+    v_bend = bend;
 
     v_world_pos = p;
     v_normal = n;

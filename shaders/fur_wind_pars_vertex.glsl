@@ -1,6 +1,13 @@
 // fur_wind_pars_vertex.glsl: where a shell or fin vertex sits on its strand:
-// the wind's bend at the strand's base (the shape of the bend is
+// the bend at the strand's base from the wind, gravity, the comb map and the
+// spring's lag, and the length map's scale (the shape of the bend is
 // fur_strand_pars.glsl; numpy: furscene.fur.strand).
+//
+// Each cause is a bend vector (world; radians of tip angle per unit); their
+// sum's tangential part is the bend: its direction the lean, its length,
+// saturated smoothly below FUR_THETA_MAX, the tip angle. Defines: FUR_BEND
+// (any cause on), FUR_WIND, FUR_GRAVITY, FUR_COMB, FUR_MOTION, FUR_LENGTH_MAP,
+// FUR_DENSITY_MAP.
 
 #include "fur_strand_pars.glsl"
 
@@ -13,40 +20,75 @@ uniform float u_wind_wavenumber; // gust waves per bounding radius along the win
 uniform vec3 u_center;           // object centre, world
 uniform float u_radius;          // bounding radius, world
 #endif
-
-// Tip bend angle theta >= 0 at base point p0 (world) for tangential wind
-// magnitude m in [0, 1]. Saturates smoothly below pi/2 so that no strand
-// ever bends back into the skin, whatever the strength.
-#ifdef FUR_WIND
-float wind_theta(vec3 p0, float m)
-{
-    float along = dot(p0 - u_center, u_wind_dir) / max(u_radius, 1e-30);
-    float gust = 0.5 + 0.5 * sin(u_wind_phase - u_wind_wavenumber * along);
-    return FUR_THETA_MAX * tanh(u_wind_strength * gust * m / FUR_THETA_MAX);
-}
+#ifdef FUR_GRAVITY
+uniform vec3 u_gravity;          // G times world down
+#endif
+#ifdef FUR_COMB
+layout(location = 12) in vec3 a_comb;  // the comb map's bend vector, object axes
+uniform mat3 u_comb_matrix;      // comb strength times the pose's rotation
+#endif
+#ifdef FUR_MOTION
+uniform mat4 u_lag;              // (lagging pose - pose) / L: centred object point -> lag in fur lengths
+#endif
+#if defined(FUR_LENGTH_MAP) || defined(FUR_DENSITY_MAP)
+layout(location = 11) in vec2 a_fur_map;  // x: length fraction in [0, 1], y: density in [0, 1]
 #endif
 
-// The strand's bend at base p0: tangential wind direction (unit, or 0) and
-// tip angle theta (the march needs them per fragment).
-vec4 strand_bend(vec3 p0, vec3 n)
+// The bend vectors of the causes other than the wind at the vertex whose
+// centred object position is q (world).
+vec3 strand_extra(vec3 q)
 {
-#ifdef FUR_WIND
-    vec3 wt = u_wind_dir - n * dot(n, u_wind_dir);
-    float m = length(wt);
-    vec3 w = m > FUR_WIND_MIN_TANGENTIAL ? wt / m : vec3(0.0);
-    return vec4(w, wind_theta(p0, min(m, 1.0)));
+    vec3 e = vec3(0.0);
+#ifdef FUR_GRAVITY
+    e += u_gravity;
+#endif
+#ifdef FUR_COMB
+    e += u_comb_matrix * a_comb;
+#endif
+#ifdef FUR_MOTION
+    e += (u_lag * vec4(q, 1.0)).xyz;
+#endif
+    return e;
+}
+
+// The strand's bend at base p0 with unit normal n and the other causes'
+// bend vector e: tangential direction (unit, or 0) and tip angle theta
+// (the march needs them per fragment).
+vec4 strand_bend(vec3 p0, vec3 n, vec3 e)
+{
+#ifdef FUR_BEND
+    vec3 v = e;
+  #ifdef FUR_WIND
+    float along = dot(p0 - u_center, u_wind_dir) / max(u_radius, 1e-30);
+    float gust = 0.5 + 0.5 * sin(u_wind_phase - u_wind_wavenumber * along);
+    v += u_wind_strength * gust * (u_wind_dir - n * dot(n, u_wind_dir));
+  #endif
+    vec3 vt = v - n * dot(n, v);
+    float m = length(vt);
+    vec3 w = m > FUR_WIND_MIN_TANGENTIAL ? vt / m : vec3(0.0);
+    return vec4(w, FUR_THETA_MAX * tanh(m / FUR_THETA_MAX));
 #else
     return vec4(0.0);
 #endif
 }
 
-vec3 strand_offset(vec3 p0, vec3 n, float h)
+// Offset of the point at height h of the strand with normal n and bend b.
+vec3 strand_offset(vec3 n, float h, vec4 b)
 {
-#ifdef FUR_WIND
-    vec4 bend = strand_bend(p0, n);
-    vec2 along = bend_offsets(bend.w, h);
-    return u_length * (along.x * n + along.y * bend.xyz);
+#ifdef FUR_BEND
+    vec2 along = bend_offsets(b.w, h);
+    return u_length * (along.x * n + along.y * b.xyz);
 #else
     return u_length * h * n;
+#endif
+}
+
+// The length map's fraction of the fur length at this vertex (1 without one).
+float strand_length_fraction()
+{
+#ifdef FUR_LENGTH_MAP
+    return a_fur_map.x;
+#else
+    return 1.0;
 #endif
 }

@@ -25,6 +25,8 @@ class ParameterError(ValueError):
 
 
 Color = Tuple[float, float, float]
+FurMapLike = Any
+"""A map: None, an image path, a vertex attribute name or an array (see :mod:`furscene.fur.maps`)."""
 
 
 @dataclass(frozen=True, init=False)
@@ -119,6 +121,27 @@ class FurParams:
     colours, material factor) where it has one, tinted from root to tip by ``base_color`` and
     ``tip_color`` over the tip's brightest channel; 'params': always ``base_color``/``tip_color``."""
 
+    # -- gravity, maps and secondary motion (issue 15): each off by default, and off costs nothing
+    gravity: float = 0.0
+    """Bend towards world down (-y), radians of tip angle for a horizontal strand before
+    saturation; combines with the wind, comb and lag into one bend. 0: off (compiled out)."""
+    length_map: FurMapLike = None
+    """Length per point as a fraction in [0, 1] of ``length``: an image path (first channel at the
+    mesh's UVs), an array (per vertex, or an image) or a vertex attribute name. None: off."""
+    density_map: FurMapLike = None
+    """Coverage of the hairs per point in [0, 1] (0: bald), given like ``length_map``. None: off."""
+    comb_map: FurMapLike = None
+    """Direction the strands lean towards: an image (a flow map, red/green = 2 c - 1 along the
+    tangent/binormal), an (n, 2) tangent-space or (n, 3) object-space array, or a vertex attribute
+    name. The lean's tip angle is ``comb_strength`` times the direction's length. None: off."""
+    comb_strength: float = 1.0
+    """Tip bend in radians of a unit comb direction, before saturation."""
+    stiffness: float = 0.0
+    """Secondary motion: the spring constant (1/s^2, the squared angular frequency) pulling the
+    fur back to rest when its object moves or turns; the lag bends the strands. 0: off."""
+    damping: float = 0.4
+    """Damping ratio of that spring: below 1 the fur overshoots and swings back, 1 is critical."""
+
     _CHOICES = {
         "tilt_mode": ("analytic", "derivatives"),
         "fur_space": ("auto", "uv", "solid"),
@@ -148,6 +171,10 @@ class FurParams:
         "fin_fade": (0.0, 1.0, False),
         "march_min_cos": (0.0, 1.0, False),
         "lod_error": (0.0, 1.0, True),
+        "gravity": (0.0, 1e4, True),
+        "comb_strength": (0.0, 1e4, True),
+        "stiffness": (0.0, 1e4, True),
+        "damping": (0.0, 10.0, True),
     }
 
     def __init__(self, **kwargs: Any) -> None:
@@ -175,6 +202,9 @@ class FurParams:
             return value
         if kind == "Color":
             return cls._check_color(name, value)
+        if kind == "FurMapLike":
+            from .maps import as_fur_map
+            return as_fur_map(name, value)
         if kind == "int":
             if isinstance(value, bool) or not _is_integral(value):
                 raise ParameterError(f"{name} must be an integer, got {value!r}")

@@ -1,10 +1,17 @@
-"""A strand bent by the wind, in numpy: the same formulas as the shaders.
+"""A strand bent by wind, gravity, combing and lag, in numpy: the same formulas as the shaders.
 
 :func:`bend_offsets` is ``bend_offsets`` of ``shaders/fur_strand_pars.glsl``
 (the shape of the bend, for the shells, fins and march); :func:`strand_bend`
 and :func:`strand_offset` are those of ``shaders/fur_wind_pars_vertex.glsl``.
 furmath and the ground truth place fur with these, the shaders with theirs,
 and ``tests/test_fur_model.py`` holds the two together.
+
+Every cause of bending is a *bend vector* (world, radians of tip angle per
+unit): the wind's gusting tangential direction, gravity's ``G * down``, the
+comb map's direction, the spring's lag. Their sum, projected on the tangent
+plane, gives one bend: its direction is where the strand leans and its
+length, saturated below :data:`~furscene.fur.constants.THETA_MAX`, the tip
+angle. So the causes combine, and every strand keeps its length.
 """
 from __future__ import annotations
 
@@ -12,11 +19,14 @@ import numpy as np
 
 from .constants import THETA_MAX, THETA_SERIES, WIND_MIN_TANGENTIAL
 
-__all__ = ["bend_offsets", "wind_theta", "strand_bend", "strand_offset"]
+__all__ = ["bend_offsets", "wind_theta", "wind_vector", "strand_bend", "strand_offset", "GRAVITY_DOWN"]
+
+GRAVITY_DOWN = np.array([0.0, -1.0, 0.0])
+"""World down (pyrender's world is y-up)."""
 
 
 def bend_offsets(theta, h, derivative: bool = False):
-    """Offsets along the normal and along the wind, in fur lengths, of a strand bent to tip angle theta.
+    """Offsets along the normal and along the bend, in fur lengths, of a strand bent to tip angle theta.
 
     ``sin(theta h) / theta`` and ``(1 - cos(theta h)) / theta`` (their series
     below :data:`~furscene.fur.constants.THETA_SERIES`). With ``derivative``
@@ -35,29 +45,42 @@ def bend_offsets(theta, h, derivative: bool = False):
 
 
 def wind_theta(p0, m, *, center, radius, direction, strength, phase, wavenumber):
-    """Tip bend angle at base points p0 (n, 3) for tangential wind magnitude m (n,)."""
+    """Tip bend angle at base points p0 (n, 3) for tangential wind magnitude m (n,), the wind alone."""
     along = (np.asarray(p0, float) - center) @ direction / max(radius, 1e-30)
     gust = 0.5 + 0.5 * np.sin(phase - wavenumber * along)
     return THETA_MAX * np.tanh(strength * gust * np.asarray(m, float) / THETA_MAX)
 
 
-def strand_bend(p0, n, wind):
-    """The bend at base points p0 with unit normals n (n, 3): tangential wind direction (n, 3) and tip angle (n,).
-
-    ``wind`` as :func:`furscene.fur.furmath.wind_world` gives it.
-    """
+def wind_vector(p0, n, wind):
+    """The wind's bend vector (n, 3) at base points p0 with unit normals n: gusting strength
+    times the wind direction's tangential part; zero with ``wind=None``."""
     n = np.asarray(n, float)
+    if wind is None:
+        return np.zeros_like(n)
     d = np.asarray(wind["direction"], float)
     wt = d[None, :] - n * (n @ d)[:, None]
-    m = np.linalg.norm(wt, axis=1)
-    w = np.where(m[:, None] > WIND_MIN_TANGENTIAL, wt / np.maximum(m, 1e-30)[:, None], 0.0)
-    theta = wind_theta(p0, np.minimum(m, 1.0), center=np.asarray(wind["center"], float),
-                       radius=wind["radius"], direction=d, strength=wind["strength"],
-                       phase=wind["phase"], wavenumber=wind["wavenumber"])
-    return w, theta
+    along = (np.asarray(p0, float) - np.asarray(wind["center"], float)) @ d / max(wind["radius"], 1e-30)
+    gust = 0.5 + 0.5 * np.sin(wind["phase"] - wind["wavenumber"] * along)
+    return (wind["strength"] * gust)[:, None] * wt
 
 
-def strand_offset(p0, n, h, length, wind=None):
+def strand_bend(p0, n, wind=None, bend=None):
+    """The bend at base points p0 with unit normals n (n, 3): unit tangential direction (n, 3), tip angle (n,).
+
+    ``wind`` as :func:`furscene.fur.furmath.wind_world` gives it (None: no
+    wind); ``bend`` the other causes' bend vectors, (3,) or (n, 3), world.
+    """
+    n = np.asarray(n, float)
+    v = wind_vector(p0, n, wind)
+    if bend is not None:
+        v = v + np.asarray(bend, float)
+    vt = v - n * np.sum(n * v, axis=1)[:, None]
+    m = np.linalg.norm(vt, axis=1)
+    w = np.where(m[:, None] > WIND_MIN_TANGENTIAL, vt / np.maximum(m, 1e-30)[:, None], 0.0)
+    return w, THETA_MAX * np.tanh(m / THETA_MAX)
+
+
+def strand_offset(p0, n, h, length, wind=None, bend=None):
     """Offset of the shell point at height h from its base point, (n, 3).
 
     Parameters
@@ -66,15 +89,18 @@ def strand_offset(p0, n, h, length, wind=None):
         Base points and unit normals (world).
     h : float
         Normalised height in [0, 1].
-    length : float
-        Fur length L (world).
+    length : float or (n,) float
+        Fur length L (world); per point where a length map scales it.
     wind : dict, optional
         ``center, radius, direction (unit), strength, phase, wavenumber``;
-        None means no wind (straight strands along n).
+        None means no wind.
+    bend : (3,) or (n, 3) float, optional
+        The other bend vectors (gravity, comb, lag), world; None: none.
     """
     n = np.asarray(n, float)
-    if wind is None:
+    length = np.asarray(length, float).reshape(-1, 1) if np.ndim(length) else float(length)
+    if wind is None and bend is None:
         return length * h * n
-    w, theta = strand_bend(np.asarray(p0, float), n, wind)
+    w, theta = strand_bend(np.asarray(p0, float), n, wind, bend)
     along_n, along_w = bend_offsets(theta, h)
     return length * (along_n[:, None] * n + along_w[:, None] * w)

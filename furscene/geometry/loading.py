@@ -76,7 +76,7 @@ def _texture_uvs(mesh):
     return uv
 
 
-def _build(positions, faces, uvs, name, colors=None):
+def _build(positions, faces, uvs, name, colors=None, attributes=None):
     """Clean arrays and compute frames; `uvs` None means generate them;
     `colors` (a :class:`furscene.geometry.colors.MeshColors` or None) rides along.
 
@@ -123,6 +123,8 @@ def _build(positions, faces, uvs, name, colors=None):
         uvs = np.asarray(uvs, dtype=np.float64)[used]
     if colors is not None:
         colors = colors.select(used)
+    if attributes:
+        attributes = {k: v[used] for k, v in attributes.items()}
 
     normals = vertex_normals(positions, faces)
     extent = float(np.linalg.norm(positions - 0.5 * (positions.min(axis=0) + positions.max(axis=0)),
@@ -139,7 +141,8 @@ def _build(positions, faces, uvs, name, colors=None):
     else:
         tangents = vertex_tangents(positions, normals, uvs, faces)
         source = "mesh"
-    mesh = MeshData(positions, normals, tangents, uvs, faces, name=name, uv_source=source)
+    mesh = MeshData(positions, normals, tangents, uvs, faces, name=name, uv_source=source,
+                    attributes=attributes or None)
     return mesh if colors is None else colors.attach(mesh)
 
 
@@ -178,7 +181,18 @@ def from_trimesh(mesh, name="mesh"):
     if not isinstance(mesh, trimesh.Trimesh):
         raise ValueError(f"expected a trimesh.Trimesh, got {type(mesh).__name__}")
     uvs = _texture_uvs(mesh)
-    return _build(mesh.vertices, mesh.faces, uvs, name, _mesh_colors([(mesh, uvs)]))
+    return _build(mesh.vertices, mesh.faces, uvs, name, _mesh_colors([(mesh, uvs)]), _vertex_attributes(mesh))
+
+
+def _vertex_attributes(mesh):
+    """trimesh's numeric ``vertex_attributes`` with one row per vertex (for fur maps), or None."""
+    n = len(mesh.vertices)
+    out = {}
+    for key, value in getattr(mesh, "vertex_attributes", {}).items():
+        arr = np.asarray(value)
+        if arr.dtype.kind in "fiu" and arr.ndim in (1, 2) and arr.shape[0] == n and np.isfinite(arr).all():
+            out[str(key)] = arr.astype(np.float64)
+    return out or None
 
 
 def _mesh_colors(geoms_uvs):

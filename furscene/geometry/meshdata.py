@@ -8,7 +8,8 @@ from __future__ import annotations
 import hashlib
 from dataclasses import dataclass
 from functools import cached_property
-from typing import Optional
+from types import MappingProxyType
+from typing import Mapping, Optional
 
 import numpy as np
 
@@ -72,6 +73,9 @@ class MeshData:
     color_uvs : (n, 2) array_like of float, optional
         Where ``texture`` is sampled (the mesh's own UVs, or their place in a
         packed atlas); given exactly when ``texture`` is.
+    attributes : mapping of str to (n,) or (n, k) array_like of float, optional
+        Named per-vertex values (trimesh's ``vertex_attributes``), e.g. for
+        fur maps (:mod:`furscene.fur.maps`); stored read-only.
 
     Raises
     ------
@@ -91,6 +95,7 @@ class MeshData:
     colors: Optional[np.ndarray] = None
     texture: Optional[np.ndarray] = None
     color_uvs: Optional[np.ndarray] = None
+    attributes: Optional[Mapping[str, np.ndarray]] = None
 
     def __post_init__(self):
         positions = _as_array("positions", self.positions, np.float64, 3)
@@ -152,6 +157,22 @@ class MeshData:
             arr.setflags(write=False)
             object.__setattr__(self, fname, arr)
         self._check_colors(n)
+        self._check_attributes(n)
+
+    def _check_attributes(self, n: int) -> None:
+        """Validate and freeze the named per-vertex attributes."""
+        if self.attributes is None:
+            return
+        attrs = {}
+        for key, value in dict(self.attributes).items():
+            arr = np.array(value, dtype=np.float64)
+            if not isinstance(key, str) or arr.ndim not in (1, 2) or arr.shape[0] != n:
+                raise ValueError(f"attributes: {key!r} must be (n,) or (n, k) with n = {n}, got shape {arr.shape}")
+            if not np.isfinite(arr).all():
+                raise ValueError(f"attributes: {key!r} holds non-finite values")
+            arr.setflags(write=False)
+            attrs[key] = arr
+        object.__setattr__(self, "attributes", MappingProxyType(attrs))
 
     def _check_colors(self, n: int) -> None:
         """Validate and freeze the optional colour fields (see the class docstring)."""

@@ -8,7 +8,8 @@ nothing is left behind on the renderer for later code to read.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import Mapping
 
 import numpy as np
 
@@ -38,12 +39,13 @@ class FrameState:
     lights: PackedLights
     blur: str              # the frame's blur mode (LOD curves depend on it)
     height: int            # framebuffer height in pixels (for LOD)
+    lags: Mapping = field(default_factory=dict)  # FurNode -> (4, 4) spring lag matrix (secondary motion)
 
     @classmethod
-    def build(cls, scene, V, P, time: float, blur: str, height: int) -> "FrameState":
+    def build(cls, scene, V, P, time: float, blur: str, height: int, lags=None) -> "FrameState":
         return cls(time=float(time), V=V, P=P, cam_pos=scene.get_pose(scene.main_camera_node)[:3, 3].copy(),
                    ambient=np.asarray(scene.ambient_light, np.float32), lights=pack_lights(scene),
-                   blur=blur, height=int(height))
+                   blur=blur, height=int(height), lags={} if lags is None else lags)
 
 
 @dataclass(frozen=True)

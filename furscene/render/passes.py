@@ -14,6 +14,7 @@ from . import _gl_platform  # noqa: F401  (chooses EGL before OpenGL loads)
 from OpenGL import GL
 
 from ..fur import furmath
+from ..fur.strand import GRAVITY_DOWN
 from .frame import FrameState, ObjectState, object_state, translation
 from .variant import (FIN_VERTEX_SHADER, FRAGMENT_SHADER, MARCH_FRAGMENT_SHADER, POLYGON_FRAGMENT_SHADER,
                       POLYGON_VERTEX_SHADER, VERTEX_SHADER, asset_switches, polygon_defines, shader_defines)
@@ -56,6 +57,18 @@ def wind_uniforms(scene, node, time: float):
     return furmath.wind_world(node.params, scene.get_pose(node), node.mesh_data, time)
 
 
+def set_bend_uniforms(program, frame: FrameState, node, obj: ObjectState) -> None:
+    """Gravity (world down), the comb's rotation to world and the spring's lag, where on."""
+    params, set_ = node.params, program.set_uniform
+    if params.gravity > 0.0:
+        set_("u_gravity", params.gravity * GRAVITY_DOWN)
+    if params.comb_map is not None:
+        set_("u_comb_matrix", params.comb_strength * obj.model[:3, :3] / obj.scale)
+    if params.stiffness > 0.0:
+        lag = frame.lags.get(node)
+        set_("u_lag", np.zeros((4, 4)) if lag is None else lag)
+
+
 def set_fur_uniforms(program, frame: FrameState, scene, node, obj: ObjectState, n_layers: int,
                      resources) -> None:
     """Every uniform (and texture) the shell, march and fin programs share."""
@@ -76,6 +89,7 @@ def set_fur_uniforms(program, frame: FrameState, scene, node, obj: ObjectState, 
         set_("u_wind_wavenumber", wind["wavenumber"])
         set_("u_center", wind["center"] - origin)
         set_("u_radius", wind["radius"])
+    set_bend_uniforms(program, frame, node, obj)
     set_lighting(program, frame, params, origin)
     set_("u_tilt", params.tilt)
     set_("u_radius_world", mesh.radius * obj.scale)
@@ -127,7 +141,7 @@ class ShellPass(_Pass):
 
     def draw(self, frame: FrameState, scene, node, n_layers: int, first: int, count: int, opaque: bool) -> None:
         params = node.params
-        gm = self.resources.mesh(node.mesh_data)
+        gm = self.resources.mesh(node.mesh_data, params=node.params)
         program = self._program(VERTEX_SHADER, FRAGMENT_SHADER, frame, node, skin=opaque)
         program.bind()
         obj = object_state(scene.get_pose(node), node.mesh_data.center)
@@ -155,7 +169,7 @@ class ShellPass(_Pass):
 
     def positions(self, frame: FrameState, scene, node, fbo: int) -> np.ndarray:
         """(N, n_vertices, 3) world positions of every shell vertex, by transform feedback."""
-        gm = self.resources.mesh(node.mesh_data)
+        gm = self.resources.mesh(node.mesh_data, params=node.params)
         n_layers = node.n_layers
         program = self.program_cache.get_fur_program(
             VERTEX_SHADER, FRAGMENT_SHADER,
@@ -196,7 +210,7 @@ class MarchPass(_Pass):
 
     def draw(self, frame: FrameState, scene, node, n_layers: int) -> None:
         params = node.params
-        gm = self.resources.mesh(node.mesh_data)
+        gm = self.resources.mesh(node.mesh_data, params=node.params)
         program = self._program(VERTEX_SHADER, MARCH_FRAGMENT_SHADER, frame, node)
         program.bind()
         obj = object_state(scene.get_pose(node), node.mesh_data.center)
@@ -218,7 +232,7 @@ class FinPass(_Pass):
     """The fins of one object: blended, depth-tested, not written, both sides."""
 
     def draw(self, frame: FrameState, scene, node, n_layers: int) -> None:
-        gm = self.resources.mesh(node.mesh_data, "fins")
+        gm = self.resources.mesh(node.mesh_data, "fins", params=node.params)
         program = self._program(FIN_VERTEX_SHADER, FRAGMENT_SHADER, frame, node, fin=True)
         program.bind()
         obj = object_state(scene.get_pose(node), node.mesh_data.center)

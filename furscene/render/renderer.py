@@ -26,6 +26,7 @@ from OpenGL import GL
 
 from . import _pyrender
 from ..fur import furmath
+from ..fur.dynamics import MotionState, lag_matrix
 from ..fur.params import ParameterError
 from ..io.imageio import display_from_linear, linear_from_display
 from .frame import FrameState, pixel_radius
@@ -150,6 +151,9 @@ class FurRenderer:
         self._post = PostPass(cache, color_format)
         self.blur = blur
         self.blur_radius = blur_radius
+        self.motion = MotionState()
+        """The springs of secondary motion (``motion.reset()`` puts every object's fur at rest)."""
+        self._lags: dict = {}
         self.only_layer: Optional[int] = None
         """Diagnostic: draw just this one shell layer of every furry object, no skin."""
         self.renderer_name = GL.glGetString(GL.GL_RENDERER).decode(errors="replace")
@@ -232,6 +236,7 @@ class FurRenderer:
             GL.glDisable(GL.GL_MULTISAMPLE)
         fur_roots = [n for n in scene.mesh_nodes if isinstance(n, FurNode)]
         calls_before = self.stats.draw_calls
+        self._lags = self._advance_springs(scene, fur_roots, float(time))
         frame = self._frame_state(scene, time)
 
         def draw_fur(scene_, node, V, P, opaque):
@@ -304,7 +309,19 @@ class FurRenderer:
     # -- internals ------------------------------------------------------
     def _frame_state(self, scene, time: float) -> FrameState:
         V, P = self._renderer.camera_matrices(scene)
-        return FrameState.build(scene, V, P, time, self._blur_mode, self.height)
+        return FrameState.build(scene, V, P, time, self._blur_mode, self.height, self._lags)
+
+    def _advance_springs(self, scene, nodes, time: float) -> dict:
+        """Secondary motion: each springy object's lag at ``time`` (the springs advance once per draw)."""
+        lags = {}
+        for node in nodes:
+            p = node.params
+            if p.stiffness > 0.0:
+                pose = scene.get_pose(node)
+                lag = self.motion.lag(node, pose, time, p.stiffness, p.damping)
+                L = node.length_object * furmath.uniform_scale(pose)
+                lags[node] = lag_matrix(lag, node.mesh_data.center, L)
+        return lags
 
     def _output(self) -> Framebuffer:
         """The framebuffer holding the finished frame (after the blur, if any)."""

@@ -16,6 +16,7 @@ from . import _gl_platform  # noqa: F401  (chooses EGL before OpenGL loads)
 from OpenGL import GL
 
 from ..fur import furmath
+from ..fur.maps import map_columns, maps_key
 from ..fur.noise import noise_layout, noise_texture
 from ..fur.params import ParameterError
 from ..geometry.fins import fin_geometry
@@ -128,8 +129,12 @@ class GpuMesh:
         shift = np.where(np.abs(shift) > 1e3, shift, 0.0)
         return uvs - shift
 
+    @staticmethod
+    def _with_maps(columns, locations, maps):
+        return columns + list(maps.values()), locations + list(maps)
+
     @classmethod
-    def for_shells(cls, mesh: MeshData) -> "GpuMesh":
+    def for_shells(cls, mesh: MeshData, maps=None) -> "GpuMesh":
         # the mean curvature lets the one-pass march follow a curved surface
         curvature = vertex_curvature(mesh.positions, mesh.normals, mesh.faces)[:, None]
         # float32 keeps ~7 digits: upload positions relative to the mesh centre
@@ -137,17 +142,20 @@ class GpuMesh:
         columns = [mesh.positions - mesh.center, mesh.normals, mesh.tangents, cls.shell_uvs(mesh.uvs),
                    curvature]
         extra = asset_columns(mesh)  # hard-edge offsets and the asset's colour, where it has them
-        return cls(columns + [c for _, c in extra], mesh.faces, mesh.n_vertices,
-                   list(range(len(columns))) + [loc for loc, _ in extra])
+        cols, locs = cls._with_maps(columns + [c for _, c in extra],
+                                    list(range(len(columns))) + [loc for loc, _ in extra], maps or {})
+        return cls(cols, mesh.faces, mesh.n_vertices, locs)
 
     @classmethod
-    def for_fins(cls, mesh: MeshData) -> "GpuMesh":
+    def for_fins(cls, mesh: MeshData, maps=None) -> "GpuMesh":
         fins = fin_geometry(mesh)
         columns = [fins.positions - mesh.center, fins.normals, fins.tangents, cls.shell_uvs(fins.uvs),
                    fins.fin, fins.midpoint - mesh.center]
         extra = asset_columns(mesh, fin_vertex_ids(mesh)) if mesh.hard_edges or mesh.has_own_color else []
-        return cls(columns + [c for _, c in extra], fins.faces, len(fins.positions),
-                   list(range(len(columns))) + [loc for loc, _ in extra])
+        maps = {k: c[fin_vertex_ids(mesh)] for k, c in (maps or {}).items()}
+        cols, locs = cls._with_maps(columns + [c for _, c in extra],
+                                    list(range(len(columns))) + [loc for loc, _ in extra], maps)
+        return cls(cols, fins.faces, len(fins.positions), locs)
 
     def delete(self) -> None:
         GL.glDeleteVertexArrays(1, [self.vao])
@@ -296,12 +304,14 @@ class GpuResources:
         self.coverage: LruCache[Tuple[int, float, str], int] = LruCache(self.COVERAGE, _delete_texture)
         self.colors: LruCache[str, int] = LruCache(self.COLORS, _delete_texture)
 
-    def mesh(self, mesh: MeshData, kind: str = "shells") -> GpuMesh:
-        key = (kind, mesh.fingerprint())
+    def mesh(self, mesh: MeshData, kind: str = "shells", params=None) -> GpuMesh:
+        """The mesh's VAO, with the attributes of the maps ``params`` turns on (none without)."""
+        on = params is not None and any(m is not None for m in maps_key(params))
+        key = (kind, mesh.fingerprint()) + (maps_key(params) if on else ())
         gm = self.meshes.get(key)
         if gm is None:
             build = GpuMesh.for_fins if kind == "fins" else GpuMesh.for_shells
-            gm = self.meshes.put(key, build(mesh))
+            gm = self.meshes.put(key, build(mesh, map_columns(params, mesh) if on else None))
             self.stats.mesh_uploads += 1
         return gm
 

@@ -67,6 +67,21 @@ def asset_switches(params: FurParams, mesh) -> Dict[str, object]:
     return defines
 
 
+def motion_switches(params: FurParams) -> Dict[str, object]:
+    """The defines of the strand's bend and the maps: FUR_WIND, FUR_GRAVITY, FUR_COMB (a comb map),
+    FUR_MOTION (a spring), FUR_BEND (any of those), FUR_LENGTH_MAP, FUR_DENSITY_MAP; none when off."""
+    on = {"FUR_WIND": params.wind, "FUR_GRAVITY": params.gravity > 0.0,
+          "FUR_COMB": params.comb_map is not None, "FUR_MOTION": params.stiffness > 0.0}
+    defines: Dict[str, object] = {k: 1 for k, v in on.items() if v}
+    if defines:
+        defines["FUR_BEND"] = 1
+    if params.length_map is not None:
+        defines["FUR_LENGTH_MAP"] = 1
+    if params.density_map is not None:
+        defines["FUR_DENSITY_MAP"] = 1
+    return defines
+
+
 def shader_defines(params: FurParams, fur_space: str, skin: bool, n_lights: int = 1,
                    fin: bool = False, mesh=None) -> Dict[str, object]:
     """Defines for one furry object's skin (``skin=True``) or shells.
@@ -88,8 +103,7 @@ def shader_defines(params: FurParams, fur_space: str, skin: bool, n_lights: int 
     if fur_space not in ("uv", "solid"):
         raise ValueError(f"fur_space must be 'uv' or 'solid', got {fur_space!r}")
     defines: Dict[str, object] = {**constant_defines(), "FUR_N_LIGHTS": _light_count(n_lights)}
-    if params.wind:
-        defines["FUR_WIND"] = 1
+    defines.update(motion_switches(params))
     if params.noise:
         defines["FUR_NOISE"] = 1
     if fur_space == "solid":
