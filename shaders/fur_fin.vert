@@ -53,7 +53,7 @@ void main()
     t = safe_normalize(t - n * dot(n, t), safe_normalize(cross(n, abs(n.x) < 0.9 ? vec3(1.0, 0.0, 0.0)
                                                                           : vec3(0.0, 1.0, 0.0)), vec3(0.0, 1.0, 0.0)));
     float w = a_tangent.w < 0.0 ? -1.0 : 1.0;
-    vec3 extra = strand_extra(a_position);
+    vec3 extra = strand_extra(a_position, n);
     vec4 bend = strand_bend(p0, n, extra);
 #ifdef FUR_HARD_EDGES
     vec3 m = safe_normalize(u_normal_matrix * a_offset.xyz, n);

@@ -5,18 +5,23 @@
 
 in vec2 v_fur_map;   // x: length fraction in [0, 1], y: density in [0, 1]
 
-// What is left of the alpha at height h: a strand the length map shortens to
-// a fraction l of the fur length fades out over its last quarter and ends at
-// l; the density map scales the coverage.
-float fur_map_coverage(float h)
-{
-    float c = 1.0;
 #ifdef FUR_LENGTH_MAP
+// The alpha at height h of a strand the length map shortens to a fraction l
+// of the fur length: the full strand's taper squeezed into [0, l], nothing
+// above (the shells stay where they are; l = 1 is the plain alpha).
+float fur_length_alpha(float x, float h)
+{
     float l = v_fur_map.x;
-    c = h < l ? 1.0 - smoothstep(0.75 * l, l, h) : 0.0;
+    return h < l ? fur_alpha(x, h / l) : 0.0;
+}
 #endif
+
+// The density map's share of the coverage (1 without one).
+float fur_map_coverage()
+{
 #ifdef FUR_DENSITY_MAP
-    c *= v_fur_map.y;
+    return v_fur_map.y;
+#else
+    return 1.0;
 #endif
-    return c;
 }

@@ -194,6 +194,9 @@ void main()
         vec3 lean = fv.grad.x * T + fv.grad.y * B;
 #endif
         float a = fur_alpha(fv.x, h);
+#ifdef FUR_LENGTH_MAP
+        a = fur_length_alpha(fv.x, h);          // a strand the length map shortens ends below h
+#endif
 #ifdef FUR_AA
         a = mix(a, fur_mean_alpha(h, u_layers, rho), aa);
 #endif
@@ -202,7 +205,7 @@ void main()
         a = 1.0 - exp2(log2(max(1.0 - a, 1e-6)) * (float(FUR_REPORT_LAYERS) / N) / cos_v);
 #endif
 #if defined(FUR_LENGTH_MAP) || defined(FUR_DENSITY_MAP)
-        a *= fur_map_coverage(h);               // the length and density maps
+        a *= fur_map_coverage();                // the density map
 #endif
         float w = trans * a;
         w_sum += w;

@@ -15,6 +15,9 @@
 #if defined(FUR_LENGTH_MAP) || defined(FUR_DENSITY_MAP)
 #include "fur_maps_pars_fragment.glsl"
 #endif
+#if defined(FUR_CONSERVE) && !defined(FUR_SKIN) && !defined(FUR_FIN)
+#include "fur_conserve_pars_fragment.glsl"
+#endif
 
 in vec3 v_world_pos;
 in vec3 v_normal;
@@ -86,6 +89,13 @@ void main()
     float alpha = fur_alpha(x, v_h);
 #endif
 
+#if defined(FUR_LENGTH_MAP) && !defined(FUR_SKIN)
+  #ifdef FUR_FIN
+    if (v_h * float(u_layers) >= 1.0)
+  #endif
+    alpha = fur_length_alpha(x, v_h);   // a strand the length map shortens ends below v_h
+#endif
+
 #ifdef FUR_AA
     // phase change per pixel of the fastest-varying term of the fur function
   #ifdef FUR_SOLID
@@ -126,7 +136,10 @@ void main()
 #endif
 
 #if (defined(FUR_LENGTH_MAP) || defined(FUR_DENSITY_MAP)) && !defined(FUR_SKIN)
-    alpha *= fur_map_coverage(v_h);   // the length and density maps
+    alpha *= fur_map_coverage();      // the density map
+#endif
+#if defined(FUR_CONSERVE) && !defined(FUR_SKIN) && !defined(FUR_FIN)
+    alpha = fur_conserve_coverage(alpha, v_world_pos, v_straight_pos);   // bent hairs keep their thickness
 #endif
 
 #ifdef FUR_FIN

@@ -34,6 +34,9 @@ uniform int u_layer_first;      // layer of instance 0
 #if defined(FUR_LENGTH_MAP) || defined(FUR_DENSITY_MAP)
 out vec2 v_fur_map;           // the length and density maps at this vertex
 #endif
+#ifdef FUR_CONSERVE
+out vec3 v_straight_pos;      // where the vertex would be unbent (hair coverage is conserved)
+#endif
 out vec3 v_world_pos;
 out vec3 v_normal;
 out vec3 v_tangent;
@@ -56,7 +59,7 @@ void main()
                                                           : safe_normalize(cross(n, vec3(0.0, 1.0, 0.0)), vec3(0.0, 0.0, 1.0)));
     float w = a_tangent.w < 0.0 ? -1.0 : 1.0;
 
-    vec3 extra = strand_extra(a_position);
+    vec3 extra = strand_extra(a_position, n);
     vec4 bend = strand_bend(p0, n, extra);
 #ifdef FUR_HARD_EDGES
     vec3 m = safe_normalize(u_normal_matrix * a_offset.xyz, n);
@@ -66,6 +69,13 @@ void main()
 #endif
 #if defined(FUR_LENGTH_MAP) || defined(FUR_DENSITY_MAP)
     v_fur_map = vec2(strand_length_fraction(), a_fur_map.y);
+#endif
+#ifdef FUR_CONSERVE
+  #ifdef FUR_HARD_EDGES
+    v_straight_pos = p0 + a_offset.w * u_length * h * m;
+  #else
+    v_straight_pos = p0 + u_length * h * n;
+  #endif
 #endif
     v_bend = bend;
 

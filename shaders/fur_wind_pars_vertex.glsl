@@ -21,7 +21,8 @@ uniform vec3 u_center;           // object centre, world
 uniform float u_radius;          // bounding radius, world
 #endif
 #ifdef FUR_GRAVITY
-uniform vec3 u_gravity;          // G times world down
+uniform vec3 u_gravity;          // world down (unit)
+uniform float u_gravity_strength; // G: tip angle of a strand pointing straight up, before saturation
 #endif
 #ifdef FUR_COMB
 layout(location = 12) in vec3 a_comb;  // the comb map's bend vector, object axes
@@ -34,13 +35,25 @@ uniform mat4 u_lag;              // (lagging pose - pose) / L: centred object po
 layout(location = 11) in vec2 a_fur_map;  // x: length fraction in [0, 1], y: density in [0, 1]
 #endif
 
+// Gravity's bend vector at unit normal n: towards down along the surface,
+// G (1 - n.down) / 2: nothing for a hanging strand, G/2 for a level one, G
+// for one pointing up (heavy soft hair falls over and parts at the crown).
+#ifdef FUR_GRAVITY
+vec3 gravity_bend(vec3 n)
+{
+    vec3 t = u_gravity - n * dot(n, u_gravity);
+    float m = length(t);
+    return m > FUR_WIND_MIN_TANGENTIAL ? (u_gravity_strength * 0.5 * (1.0 - dot(n, u_gravity)) / m) * t : vec3(0.0);
+}
+#endif
+
 // The bend vectors of the causes other than the wind at the vertex whose
-// centred object position is q (world).
-vec3 strand_extra(vec3 q)
+// centred object position is q, with unit normal n (world).
+vec3 strand_extra(vec3 q, vec3 n)
 {
     vec3 e = vec3(0.0);
 #ifdef FUR_GRAVITY
-    e += u_gravity;
+    e += gravity_bend(n);
 #endif
 #ifdef FUR_COMB
     e += u_comb_matrix * a_comb;

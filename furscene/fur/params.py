@@ -123,8 +123,9 @@ class FurParams:
 
     # -- gravity, maps and secondary motion (issue 15): each off by default, and off costs nothing
     gravity: float = 0.0
-    """Bend towards world down (-y), radians of tip angle for a horizontal strand before
-    saturation; combines with the wind, comb and lag into one bend. 0: off (compiled out)."""
+    """Bend towards world down (-y): the tip angle, before saturation below 1.4 rad, of a strand
+    pointing straight up (half that for a level strand, none for a hanging one); combines with the
+    wind, comb and lag into one bend. 0: off (compiled out)."""
     length_map: FurMapLike = None
     """Length per point as a fraction in [0, 1] of ``length``: an image path (first channel at the
     mesh's UVs), an array (per vertex, or an image) or a vertex attribute name. None: off."""

@@ -7,7 +7,7 @@ furmath and the ground truth place fur with these, the shaders with theirs,
 and ``tests/test_fur_model.py`` holds the two together.
 
 Every cause of bending is a *bend vector* (world, radians of tip angle per
-unit): the wind's gusting tangential direction, gravity's ``G * down``, the
+unit): the wind's gusting tangential direction, gravity's pull down the surface, the
 comb map's direction, the spring's lag. Their sum, projected on the tangent
 plane, gives one bend: its direction is where the strand leans and its
 length, saturated below :data:`~furscene.fur.constants.THETA_MAX`, the tip
@@ -19,7 +19,7 @@ import numpy as np
 
 from .constants import THETA_MAX, THETA_SERIES, WIND_MIN_TANGENTIAL
 
-__all__ = ["bend_offsets", "wind_theta", "wind_vector", "strand_bend", "strand_offset", "GRAVITY_DOWN"]
+__all__ = ["bend_offsets", "wind_theta", "wind_vector", "strand_bend", "strand_offset", "gravity_vector", "GRAVITY_DOWN"]
 
 GRAVITY_DOWN = np.array([0.0, -1.0, 0.0])
 """World down (pyrender's world is y-up)."""
@@ -62,6 +62,17 @@ def wind_vector(p0, n, wind):
     along = (np.asarray(p0, float) - np.asarray(wind["center"], float)) @ d / max(wind["radius"], 1e-30)
     gust = 0.5 + 0.5 * np.sin(wind["phase"] - wind["wavenumber"] * along)
     return (wind["strength"] * gust)[:, None] * wt
+
+
+def gravity_vector(n, strength, down=GRAVITY_DOWN):
+    """Gravity's bend vector (n, 3) at unit normals n: towards ``down`` along the surface, of length
+    ``strength (1 - n.down) / 2`` (none hanging, half level, all pointing up: soft hair falls over)."""
+    n = np.asarray(n, float)
+    d = np.asarray(down, float)
+    t = d[None, :] - n * (n @ d)[:, None]
+    m = np.linalg.norm(t, axis=1)
+    k = np.where(m > WIND_MIN_TANGENTIAL, strength * 0.5 * (1.0 - n @ d) / np.maximum(m, 1e-30), 0.0)
+    return k[:, None] * t
 
 
 def strand_bend(p0, n, wind=None, bend=None):

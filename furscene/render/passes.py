@@ -61,7 +61,8 @@ def set_bend_uniforms(program, frame: FrameState, node, obj: ObjectState) -> Non
     """Gravity (world down), the comb's rotation to world and the spring's lag, where on."""
     params, set_ = node.params, program.set_uniform
     if params.gravity > 0.0:
-        set_("u_gravity", params.gravity * GRAVITY_DOWN)
+        set_("u_gravity", GRAVITY_DOWN)
+        set_("u_gravity_strength", params.gravity)
     if params.comb_map is not None:
         set_("u_comb_matrix", params.comb_strength * obj.model[:3, :3] / obj.scale)
     if params.stiffness > 0.0:

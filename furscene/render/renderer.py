@@ -265,6 +265,11 @@ class FurRenderer:
         positions = self._shells.positions(self._frame_state(scene, time), scene, node, self._framebuffer().fbo)
         return positions
 
+    def motion_lag(self, node: FurNode) -> Optional[np.ndarray]:
+        """The spring's lag the last draw gave ``node`` ((4, 4): centred object point to its lag in
+        fur lengths, world axes), or None without secondary motion."""
+        return self._lags.get(node)
+
     def wind_uniforms(self, scene, node: FurNode, time: float) -> Optional[dict]:
         """The wind as the shader gets it (world units), or None without wind."""
         return wind_uniforms(scene, node, time)

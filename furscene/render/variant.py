@@ -69,12 +69,14 @@ def asset_switches(params: FurParams, mesh) -> Dict[str, object]:
 
 def motion_switches(params: FurParams) -> Dict[str, object]:
     """The defines of the strand's bend and the maps: FUR_WIND, FUR_GRAVITY, FUR_COMB (a comb map),
-    FUR_MOTION (a spring), FUR_BEND (any of those), FUR_LENGTH_MAP, FUR_DENSITY_MAP; none when off."""
+    FUR_MOTION (a spring), FUR_BEND (any of those), FUR_CONSERVE (any but the wind), FUR_LENGTH_MAP, FUR_DENSITY_MAP; none when off."""
     on = {"FUR_WIND": params.wind, "FUR_GRAVITY": params.gravity > 0.0,
           "FUR_COMB": params.comb_map is not None, "FUR_MOTION": params.stiffness > 0.0}
     defines: Dict[str, object] = {k: 1 for k, v in on.items() if v}
     if defines:
         defines["FUR_BEND"] = 1
+    if on["FUR_GRAVITY"] or on["FUR_COMB"] or on["FUR_MOTION"]:
+        defines["FUR_CONSERVE"] = 1   # hairs bent by these keep their thickness (not the report's wind)
     if params.length_map is not None:
         defines["FUR_LENGTH_MAP"] = 1
     if params.density_map is not None:
