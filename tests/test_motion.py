@@ -326,3 +326,59 @@ def test_secondary_motion_trails_then_settles_and_repeats_exactly(gl):
     gl.motion.reset()
     again = move()[-1]
     assert np.array_equal(again, moving)
+
+
+# ---------------------------------------------------------------- the viewer's object mode
+TURNER = r'''
+import json, sys
+import numpy as np
+from furscene.app.viewer import Viewer
+from furscene.fur.params import FurParams
+
+v = Viewer("sphere", FurParams(layers=6, wind=False, stiffness=150.0), 64, 48, headless=True)
+from pyglet.window import key, mouse  # after the viewer has bound pyglet to EGL
+v.draw_frame()
+cam0, obj0 = v.scene.get_pose(v.camera_node).copy(), v.scene.get_pose(v.fur).copy()
+v.on_key_press(key.O, 0)
+v.on_mouse_drag(40, 24, 8, 0, mouse.LEFT, 0)
+v.time += 1 / 30
+v.draw_frame()
+info = {"turn": v.turn_object, "status": "drag object" in v.status_text(),
+        "cam_same": bool(np.array_equal(v.scene.get_pose(v.camera_node), cam0)),
+        "obj_turned": float(np.abs(v.scene.get_pose(v.fur) - obj0).max()),
+        "orthonormal": float(np.abs(v.scene.get_pose(v.fur)[:3, :3].T @ v.scene.get_pose(v.fur)[:3, :3]
+                                    - np.eye(3)).max()),
+        "lag": float(np.abs(v.renderer.motion_lag(v.fur)).max())}
+v.on_key_press(key.O, 0)
+obj1 = v.scene.get_pose(v.fur).copy()
+v.on_mouse_drag(40, 24, 8, 0, mouse.LEFT, 0)
+v._sync_camera()
+info["orbit_moves_camera"] = not np.array_equal(v.scene.get_pose(v.camera_node), cam0)
+info["orbit_keeps_object"] = bool(np.array_equal(v.scene.get_pose(v.fur), obj1))
+v.on_key_press(key.R, 0)
+info["reset_object"] = bool(np.array_equal(v.scene.get_pose(v.fur), np.eye(4)))
+v.close()
+print(json.dumps(info))
+'''
+
+
+def test_viewer_key_o_turns_the_object_instead_of_the_camera_and_its_fur_lags(tmp_path):
+    import json
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    from furscene.app.keys import help_text
+
+    assert "drag turns the object / orbits the camera" in help_text()
+    root = Path(__file__).resolve().parents[1]
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(root), os.environ.get("PYTHONPATH", "")]))
+    env.pop("DISPLAY", None)
+    proc = subprocess.run([sys.executable, "-c", TURNER], env=env, cwd=root, capture_output=True, text=True,
+                          timeout=120)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    info = json.loads(proc.stdout.strip().splitlines()[-1])
+    assert info["turn"] and info["status"] and info["cam_same"] and info["obj_turned"] > 0.05, info
+    assert info["orthonormal"] < 1e-9 and info["lag"] > 1e-3, info
+    assert info["orbit_moves_camera"] and info["orbit_keeps_object"] and info["reset_object"], info

@@ -77,7 +77,7 @@ def _toggle(name: str):
     return action, (name,)
 
 
-def _cycle(name: str, choices: Tuple[str, ...]):
+def _cycle(name: str, choices: tuple):
     for c in choices:  # fail at import on a choice FurParams does not take
         FurParams(**{name: c})
 
@@ -109,7 +109,10 @@ KEY_BINDINGS: Tuple[KeyBinding, ...] = (
     KeyBinding("A", "A", "anti-aliasing on/off", *_toggle("aa")),
     KeyBinding("B", "B", "blur: off / full / edges", lambda v: v.cycle_blur()),
     KeyBinding("C", "C", "next colour preset", _next_colors, ("base_color", "tip_color")),
-    KeyBinding("R", "R", "reset view", lambda v: v.reset_view()),
+    KeyBinding("O", "O", "drag turns the object / orbits the camera (fur lags with --stiffness)",
+               lambda v: v.toggle_turn_object()),
+    KeyBinding("G", "G", "gravity: off / 1 / 2 / 3", *_cycle("gravity", (0.0, 1.0, 2.0, 3.0))),
+    KeyBinding("R", "R", "reset view (and the object's pose)", lambda v: v.reset_view()),
     KeyBinding("S", "S", "screenshot to PNG", lambda v: v.screenshot()),
     KeyBinding("V", "V", "record on/off (to furscene_view_NNN.gif)", lambda v: v.toggle_recording()),
     KeyBinding("SPACE", "Space", "pause / resume time", lambda v: v.toggle_pause()),

@@ -107,6 +107,24 @@ def add_fur_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--aa", dest="aa", action="store_true", default=d.aa,
                    help="analytic anti-aliasing of the fur function, for hairs below a pixel (default off)")
     g.add_argument("--no-aa", dest="aa", action="store_false", help="no anti-aliasing (the default)")
+    m = p.add_argument_group("gravity, maps and motion", "each off by default (and then costs nothing)")
+    m.add_argument("--gravity", type=finite, default=d.gravity, metavar="G",
+                   help="bend towards world down: tip angle in radians of a strand pointing up, half that "
+                        f"for a level one, saturating below 1.4; >= 0 (default {d.gravity:g}: off)")
+    for name, what in (("length", "fraction of --length per point, [0, 1]"),
+                       ("density", "coverage of the hairs per point, [0, 1] (0: bald)"),
+                       ("comb", "direction the strands lean towards: an image is a flow map "
+                                "(red, green = 2c - 1 along the tangent and binormal)")):
+        m.add_argument(f"--{name}-map", default=None, metavar="IMAGE|ATTRIBUTE",
+                       help=f"{what}: an image sampled at the mesh's UVs (first channel) or the name of a "
+                            "vertex attribute the mesh file carries (default: off)")
+    m.add_argument("--comb-strength", type=finite, default=d.comb_strength, metavar="RAD",
+                   help=f"tip angle of a unit comb direction, >= 0 (default {d.comb_strength:g})")
+    m.add_argument("--stiffness", type=finite, default=d.stiffness, metavar="K",
+                   help="secondary motion: spring constant (1/s^2) pulling lagging fur back when the object "
+                        f"moves or turns; 0..1e4 (default {d.stiffness:g}: off; 100..400 reads as fur)")
+    m.add_argument("--damping", type=finite, default=d.damping, metavar="ZETA",
+                   help=f"damping ratio of that spring, 0..10, 1 = critical (default {d.damping:g})")
     g.add_argument("--blur", choices=("none", "full", "edges"), default="none",
                    help="final blur pass: the whole image (the report's), only the fur fringe at the "
                         "outline (edges), or none (default)")
@@ -122,4 +140,6 @@ def params_from_args(args) -> FurParams:
                      tilt_mode=args.tilt_mode, fur_space=args.fur_space, base_color=args.base_color,
                      tip_color=args.tip_color, draw=args.draw, double_sided=args.double_sided,
                      silhouette=args.silhouette, aa=args.aa, opacity=args.opacity,
-                     color_from=args.color_from)
+                     color_from=args.color_from, gravity=args.gravity, length_map=args.length_map,
+                     density_map=args.density_map, comb_map=args.comb_map, comb_strength=args.comb_strength,
+                     stiffness=args.stiffness, damping=args.damping)

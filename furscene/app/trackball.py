@@ -18,7 +18,7 @@ from typing import Tuple
 
 import numpy as np
 
-__all__ = ["arcball_point", "arcball_rotation", "orbit", "pan", "zoom", "Trackball"]
+__all__ = ["arcball_point", "arcball_rotation", "orbit", "turn_object", "pan", "zoom", "Trackball"]
 
 
 def _check_pose(pose) -> np.ndarray:
@@ -105,6 +105,22 @@ def orbit(pose, target, rotation_view) -> np.ndarray:
     # re-orthonormalise so long drags do not drift
     u, _, vt = np.linalg.svd(out[:3, :3])
     out[:3, :3] = u @ vt
+    return out
+
+
+def turn_object(object_pose, center, camera_pose, rotation_view) -> np.ndarray:
+    """Turn an object about its world point ``center`` so it appears turned by ``rotation_view``
+    (camera space) from the camera at ``camera_pose``: the drag that orbits the camera, applied to
+    the object instead (the camera stays; the object's pose changes, so its fur can lag)."""
+    M = _check_pose(object_pose)
+    C = _check_pose(camera_pose)[:3, :3]
+    c = np.asarray(center, float)
+    R = C @ np.asarray(rotation_view, float) @ C.T
+    out = np.eye(4)
+    out[:3, :3] = R @ M[:3, :3]
+    out[:3, 3] = c + R @ (M[:3, 3] - c)
+    u, _, vt = np.linalg.svd(out[:3, :3] / np.cbrt(abs(np.linalg.det(M[:3, :3]))))
+    out[:3, :3] = (u @ vt) * np.cbrt(abs(np.linalg.det(M[:3, :3])))   # no drift over long drags
     return out
 
 
@@ -205,6 +221,11 @@ class Trackball:
         w, h = self.size
         R = arcball_rotation(arcball_point(x0, y0, w, h), arcball_point(x1, y1, w, h))
         self.pose = orbit(self.pose, self.target, R)
+
+    def drag_rotation(self, x0: float, y0: float, x1: float, y1: float) -> np.ndarray:
+        """The (3, 3) view-space rotation of a drag from window point (x0, y0) to (x1, y1)."""
+        w, h = self.size
+        return arcball_rotation(arcball_point(x0, y0, w, h), arcball_point(x1, y1, w, h))
 
     def pan(self, dx: float, dy: float) -> None:
         """A panning drag by (dx, dy) pixels."""

@@ -125,6 +125,8 @@ class Viewer:
         self._home_clip = (self.camera.znear, self.camera.zfar, params.length)
         self._shown_pose = home.copy()
         self.time = 0.0
+        self.turn_object = False
+        """A drag turns the object instead of orbiting the camera (key O)."""
         self.paused = False
         self.show_help = False
         self.post_pass: Optional[Callable] = None
@@ -172,6 +174,15 @@ class Viewer:
 
     def reset_view(self) -> None:
         self.trackball.reset()
+        self.scene.set_pose(self.fur, np.eye(4))
+
+    def toggle_turn_object(self) -> bool:
+        """Switch what a drag turns: the camera (orbit, the default) or the object (its fur lags
+        with secondary motion, ``FurParams(stiffness=...)``)."""
+        self.turn_object = not self.turn_object
+        self._message = (("drag turns the object" if self.turn_object else "drag orbits the camera"),
+                         _time.perf_counter() + 2.0)
+        return self.turn_object
 
     def toggle_pause(self) -> None:
         self.paused = not self.paused
@@ -377,6 +388,13 @@ class Viewer:
 
         if buttons & (mouse.RIGHT | mouse.MIDDLE) or (buttons & mouse.LEFT and modifiers & key.MOD_SHIFT):
             self.trackball.pan(dx, dy)
+        elif buttons & mouse.LEFT and self.turn_object:
+            from .trackball import turn_object
+
+            R = self.trackball.drag_rotation(x - dx, y - dy, x, y)
+            pose = self.scene.get_pose(self.fur)
+            center = (pose @ np.append(self.mesh.center, 1.0))[:3]
+            self.scene.set_pose(self.fur, turn_object(pose, center, self.scene.get_pose(self.camera_node), R))
         elif buttons & mouse.LEFT:
             self.trackball.rotate(x - dx, y - dy, x, y)
         return True
@@ -432,7 +450,7 @@ class Viewer:
                 f"layers {p.layers}  freq {p.frequency:.0f}  length {p.length:.3f}  wind {wind}  "
                 f"noise {on[p.noise]}\n"
                 f"silhouette {p.silhouette}  aa {on[p.aa]}  blur {self.blur_mode or 'off'}  "
-                f"colours {self.color_preset}")
+                f"colours {self.color_preset}  drag {'object' if self.turn_object else 'camera'}")
 
     @property
     def overlay_height(self) -> int:
