@@ -67,8 +67,9 @@ def build_parser() -> argparse.ArgumentParser:
                        epilog=_RENDER_EPILOG, formatter_class=raw)
     r.add_argument("mesh", help="'sphere', 'teapot', or a mesh file (OBJ, PLY, STL, OFF, GLB/glTF)")
     r.add_argument("-o", "--output", required=True,
-                   help="output file: .png, .npy, or an animation .gif, .webp, .mp4; for several frames "
-                        "as images, a %%d pattern (see below)")
+                   help="output file: .png (8-bit, straight alpha), .npy (float32 premultiplied linear RGBA), "
+                        "or an animation .gif, .webp, .mp4; for several frames as images, a %%d pattern "
+                        "(see below)")
     r.add_argument("--size", type=size, default=DEFAULT_SIZE, metavar="WxH",
                    help="image size in pixels (default 640x480)")
     r.add_argument("--time", type=finite, default=0.0, metavar="SECONDS",
