@@ -14,7 +14,8 @@
 // shell height where a shell renderer's front face would be, and a ray
 // that passes above a height (near the outline) stops there, as shells do.
 // Drift in the tangent plane maps to uv through the screen derivatives.
-// The strand's bend (wind, gravity, comb, lag) is followed per sample: each height's strand base shifts
+// The strand's bend (wind, gravity, comb, lag) is followed per sample:
+// each height's strand base shifts
 // by the bend's sideways offset there, and the heights sit lower along the
 // normal as the bent strand keeps its length. Defines as fur_shell.frag, plus
 // FUR_VOLUME (opacity corrected for the path length).

@@ -286,6 +286,11 @@ def test_pose_spring_is_deterministic_settles_and_restarts_on_a_time_jump():
     assert np.abs(s.advance(M, 3.0, 200.0, 0.4)).max() < 1e-6    # settled
     assert np.abs(s.advance(np.eye(4), 1.0, 200.0, 0.4)).max() == 0.0   # time went back: at rest
     np.testing.assert_allclose(lag_matrix(np.ones((3, 4)), [1.0, 0.0, 0.0], 2.0)[:3, 3], 1.0)
+    # the stiffest, undamped spring stays bounded and finite over a long gap
+    s = PoseSpring(np.eye(4), 0.0)
+    s.advance(M, 1.0 / 30.0, 1e4, 0.0)
+    far = s.advance(M, 1.0 / 30.0 + 9.9, 1e4, 0.0)
+    assert np.isfinite(far).all() and np.abs(far).max() <= 1.0 + 1e-9
 
 
 def test_secondary_motion_trails_then_settles_and_repeats_exactly(gl):
@@ -382,3 +387,30 @@ def test_viewer_key_o_turns_the_object_instead_of_the_camera_and_its_fur_lags(tm
     assert info["turn"] and info["status"] and info["cam_same"] and info["obj_turned"] > 0.05, info
     assert info["orthonormal"] < 1e-9 and info["lag"] > 1e-3, info
     assert info["orbit_moves_camera"] and info["orbit_keeps_object"] and info["reset_object"], info
+
+
+# ---------------------------------------------------------------- the command line
+def test_cli_flags_reach_the_params_and_bad_maps_fail_in_one_line(tmp_path, capsys):
+    from furscene.app import cli
+    from furscene.fur.maps import map_columns
+    from furscene.io.imageio import read_image
+
+    assert map_columns(FurParams(), SPHERE) == {}   # no map: no attribute uploaded
+    args = ["render", "sphere", "--size", "48x36", "--no-wind", "--layers", "8"]
+    assert cli.main(args + ["-o", str(tmp_path / "a.png")]) == 0
+    assert cli.main(args + ["-o", str(tmp_path / "b.png"), "--gravity", "3", "--stiffness", "100"]) == 0
+    a, b = read_image(tmp_path / "a.png"), read_image(tmp_path / "b.png")
+    assert np.abs(a - b).max() > 0.05
+    parser = cli.build_parser()
+    ns = parser.parse_args(args + ["-o", "x.png", "--comb-map", "flow", "--comb-strength", "0.5",
+                                   "--damping", "0.7", "--density-map", "thick"])
+    from furscene.app.options import params_from_args
+    p = params_from_args(ns)
+    assert (p.comb_map.kind, p.comb_map.value, p.comb_strength, p.damping) == ("attribute", "flow", 0.5, 0.7)
+    assert p.density_map.value == "thick"
+    capsys.readouterr()
+    assert cli.main(args + ["-o", str(tmp_path / "c.png"), "--length-map", "fluff"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err == ("furscene: error: length_map: the mesh has no vertex attribute 'fluff' (it has: none) "
+                   "and no such image file"), err
+    assert not (tmp_path / "c.png").exists()
