@@ -29,6 +29,7 @@ from . import _pyrender
 from ..fur import furmath
 from ..fur.lights import MAX_LIGHTS
 from ..fur.params import ParameterError
+from ..fur.sizes import MAX_PIXELS, MAX_SIDE, check_size  # noqa: F401  (MAX_SIDE: importable here as before)
 from .frame import FrameState, pixel_radius
 from .glstate import saved_state
 from .passes import FinPass, MarchPass, PolygonPass, ShellPass, polygon_phase, wind_uniforms
@@ -39,11 +40,7 @@ from .scene import FurNode
 __all__ = ["FurRenderer", "OffscreenRenderer", "RenderStats", "LodPolicy", "MAX_PIXELS", "check_size",
            "polygon_phase", "downsample"]
 
-MAX_PIXELS = 64 * 1024 * 1024
-"""Largest framebuffer (width x height, supersampling included) we allocate."""
 BLUR_CHOICES = ("none", "full", "edges")
-MAX_SIDE = 16384
-"""Largest framebuffer side (llvmpipe's limit)."""
 
 
 @dataclass
@@ -66,21 +63,6 @@ class LodPolicy(Protocol):
     """How many layers an object ``radius_px`` pixels across gets (``params.lod_error`` > 0)."""
 
     def layers(self, radius_px: float, params, blur: str, n_layers: int) -> int: ...
-
-
-def check_size(width: int, height: int) -> Tuple[int, int]:
-    """Validate a framebuffer size; raises ParameterError naming the limit."""
-    for name, v in (("width", width), ("height", height)):
-        if isinstance(v, bool) or not isinstance(v, (int, np.integer)):
-            raise ParameterError(f"{name} must be an integer, got {v!r}")
-        if v < 1:
-            raise ParameterError(f"{name} must be >= 1, got {v}")
-        if v > MAX_SIDE:
-            raise ParameterError(f"{name} must be <= {MAX_SIDE} (the GL limit), got {v}")
-    if width * height > MAX_PIXELS:
-        raise ParameterError(f"image of {width}x{height} pixels is over the limit of {MAX_PIXELS} pixels "
-                             "(furscene.render.renderer.MAX_PIXELS); render smaller or with less supersampling")
-    return int(width), int(height)
 
 
 def in_view(scene, node: FurNode, V, P) -> bool:
