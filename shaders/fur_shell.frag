@@ -14,6 +14,12 @@
 #ifdef FUR_NOISE
 #include "fur_noise_pars_fragment.glsl"
 #endif
+#if defined(FUR_LENGTH_MAP) || defined(FUR_DENSITY_MAP)
+#include "fur_maps_pars_fragment.glsl"
+#endif
+#if defined(FUR_CONSERVE) && !defined(FUR_SKIN) && !defined(FUR_FIN)
+#include "fur_conserve_pars_fragment.glsl"
+#endif
 
 in vec3 v_world_pos;
 in vec3 v_normal;
@@ -53,18 +59,24 @@ void main()
 #ifdef FUR_STRANDS
     // the strand pattern: the hairs' disks at this height, and the normal
     // of the rounded strand under the fragment
+    float h_strand = v_h;
+  #if defined(FUR_LENGTH_MAP) && !defined(FUR_SKIN)
+    // the length map shortens every strand here to a fraction of the fur
+    // length: their tapers squeezed below it, nothing above
+    h_strand = v_h < v_fur_map.x ? v_h / v_fur_map.x : 1.0;
+  #endif
   #ifdef FUR_SOLID
     vec3 q = (v_obj_pos - u_obj_center) / max(u_obj_radius, 1e-30);
     float footprint = u_strand_scale * max(length(dFdx(q)), length(dFdy(q)));
     vec3 n_obj = safe_normalize(n * mat3(u_model), n);     // transpose(M) n: the object-space normal
-    FurStrand fs = fur_strand_solid(fur_domain_point(q), fur_domain_point(n_obj), v_h, footprint);
+    FurStrand fs = fur_strand_solid(fur_domain_point(q), fur_domain_point(n_obj), h_strand, footprint);
     vec3 side = mat3(u_model) * fur_domain_back(fs.side);
     side -= n * dot(n, side);
     side *= length(fs.side) / max(length(side), 1e-30);
   #else
     vec2 st = v_uv;
     float footprint = max(length(dFdx(st) * u_strand_cells), length(dFdy(st) * u_strand_cells));
-    FurStrand fs = fur_strand_uv(st, v_h, footprint);
+    FurStrand fs = fur_strand_uv(st, h_strand, footprint);
     vec3 side = fs.side.x * T + fs.side.y * B;
   #endif
   #ifdef FUR_SKIN
@@ -116,6 +128,13 @@ void main()
 #endif
 #endif  // FUR_STRANDS
 
+#if defined(FUR_LENGTH_MAP) && !defined(FUR_SKIN) && !defined(FUR_STRANDS)
+  #ifdef FUR_FIN
+    if (v_h * float(u_layers) >= 1.0)
+  #endif
+    alpha = fur_length_alpha(x, v_h);   // a strand the length map shortens ends below v_h
+#endif
+
 #ifdef FUR_AA
     // phase change per pixel of the fastest-varying term of the fur function
   #ifdef FUR_SOLID
@@ -153,6 +172,13 @@ void main()
         float cv = max(abs(dot(vdir, n)), FUR_VOLUME_MIN_COS);
         alpha = 1.0 - exp2(log2(max(1.0 - alpha, 1e-6)) * (float(FUR_REPORT_LAYERS) / float(u_layers)) / cv);
     }
+#endif
+
+#if (defined(FUR_LENGTH_MAP) || defined(FUR_DENSITY_MAP)) && !defined(FUR_SKIN)
+    alpha *= fur_map_coverage();      // the density map
+#endif
+#if defined(FUR_CONSERVE) && !defined(FUR_SKIN) && !defined(FUR_FIN)
+    alpha = fur_conserve_coverage(alpha, v_world_pos, v_straight_pos);   // bent hairs keep their thickness
 #endif
 
 #ifdef FUR_FIN

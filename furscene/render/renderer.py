@@ -27,6 +27,7 @@ from OpenGL import GL
 
 from . import _pyrender
 from ..fur import furmath
+from ..fur.dynamics import MotionState, lag_matrix
 from ..fur.lights import MAX_LIGHTS
 from ..fur.params import ParameterError
 from ..fur.sizes import MAX_PIXELS, MAX_SIDE, check_size  # noqa: F401  (MAX_SIDE: importable here as before)
@@ -134,6 +135,9 @@ class FurRenderer:
         self._post = PostPass(cache, color_format)
         self.blur = blur
         self.blur_radius = blur_radius
+        self.motion = MotionState()
+        """The springs of secondary motion (``motion.reset()`` puts every object's fur at rest)."""
+        self._lags: dict = {}
         self._warned_lights = False
         self.only_layer: Optional[int] = None
         """Diagnostic: draw just this one shell layer of every furry object, no skin."""
@@ -202,8 +206,10 @@ class FurRenderer:
         if scene.main_camera_node is None:
             raise ParameterError("scene has no camera to render from")
         self.activate()
-        for root in (n for n in scene.mesh_nodes if isinstance(n, FurNode)):
+        fur_roots = [n for n in scene.mesh_nodes if isinstance(n, FurNode)]
+        for root in fur_roots:
             root.sync(scene)       # a FurNode added with scene.add_node gets its layer nodes in the graph
+        self._lags = self._advance_springs(scene, fur_roots, float(time))
         frame = self._frame_state(scene, time)
         with saved_state():    # the caller's context is left as it was found
             self._draw_frame(scene, frame)
@@ -259,6 +265,11 @@ class FurRenderer:
         with saved_state():
             return self._shells.positions(self._frame_state(scene, time), scene, node, self._framebuffer().fbo)
 
+    def motion_lag(self, node: FurNode) -> Optional[np.ndarray]:
+        """The spring's lag the last draw gave ``node`` ((4, 4): centred object point to its lag in
+        fur lengths, world axes), or None without secondary motion."""
+        return self._lags.get(node)
+
     def wind_uniforms(self, scene, node: FurNode, time: float) -> Optional[dict]:
         """The wind as the shader gets it (world units), or None without wind."""
         return wind_uniforms(scene, node, time)
@@ -304,13 +315,25 @@ class FurRenderer:
     # -- internals ------------------------------------------------------
     def _frame_state(self, scene, time: float) -> FrameState:
         V, P = self._renderer.camera_matrices(scene)
-        frame = FrameState.build(scene, V, P, time, self._blur_mode, self.height)
+        frame = FrameState.build(scene, V, P, time, self._blur_mode, self.height, self._lags)
         if frame.lights.dropped and not self._warned_lights:
             self._warned_lights = True
             warnings.warn(f"scene has {frame.lights.count + frame.lights.dropped} lights; the fur shaders take "
                           f"the first {MAX_LIGHTS} by name, so {frame.lights.dropped} do not light the fur "
                           "(plain meshes get them all; said once per renderer)", RuntimeWarning, stacklevel=3)
         return frame
+
+    def _advance_springs(self, scene, nodes, time: float) -> dict:
+        """Secondary motion: each springy object's lag at ``time`` (the springs advance once per draw)."""
+        lags = {}
+        for node in nodes:
+            p = node.params
+            if p.stiffness > 0.0:
+                pose = scene.get_pose(node)
+                lag = self.motion.lag(node, pose, time, p.stiffness, p.damping)
+                L = node.length_object * furmath.uniform_scale(pose)
+                lags[node] = lag_matrix(lag, node.mesh_data.center, L)
+        return lags
 
     def _output(self) -> Framebuffer:
         """The framebuffer holding the finished frame (after the blur, if any)."""
