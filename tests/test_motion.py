@@ -51,7 +51,9 @@ def centroid(a):
     return float((a * rows).sum() / a.sum()), float((a * cols).sum() / a.sum())
 
 
-BASE = dict(length=0.3, wind=False, layers=16)
+# the report's pattern: the image-level thresholds were measured with its broad hairs (the strands'
+# thin hairs change fewer pixels under the same bend: comb 0.009, lag 0.008 mean difference)
+BASE = dict(length=0.3, wind=False, layers=16, pattern="report")
 
 
 # ---------------------------------------------------------------- switches

@@ -14,7 +14,7 @@ import pyrender
 import pytest
 from scipy import ndimage
 
-from furscene.fur import furmath, strands
+from furscene.fur import strands
 from furscene.fur.domain import DOMAIN_ROTATION
 from furscene.fur.params import FurParams, ParameterError
 from furscene.geometry.primitives import uv_sphere

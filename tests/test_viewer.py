@@ -436,7 +436,7 @@ def test_resize_keeps_image_correct(driven, tmp_path):
     assert info["tall_size"] == [120, 160, 120, 160]
     # at an aspect >= 1 the default framing does not depend on the width, so
     # after the resize the viewer must show exactly what render makes at 200x100
-    ref = _render_png(tmp_path, "wide", "--size", "200x100", "--time", str(TIME))
+    ref = _render_png(tmp_path, "wide", "--size", "200x100", "--time", str(TIME), "--pattern", "report")
     _match(read_image(out / "wide.png"), ref)
     for name in ("wide", "tall"):
         win = a[name + "_window"].astype(np.float64)
@@ -451,9 +451,9 @@ def test_resize_keeps_image_correct(driven, tmp_path):
     from furscene.render.scene import default_scene
 
     mesh = load_mesh("teapot")
-    home_scene, _ = default_scene(mesh, FurParams(), *SIZE)
+    home_scene, _ = default_scene(mesh, FurParams(pattern="report"), *SIZE)
     home = home_scene.main_camera_node
-    scene, _ = default_scene(mesh, FurParams(), 120, 160)
+    scene, _ = default_scene(mesh, FurParams(pattern="report"), 120, 160)
     cam = scene.main_camera_node
     scene.set_pose(cam, home_scene.get_pose(home))
     cam.camera.znear, cam.camera.zfar = home.camera.znear, home.camera.zfar
