@@ -206,3 +206,26 @@ def test_march_draws_the_same_strands(gl, fur_space):
     assert flip_error(shells, march)[0] < 0.13
     # the same coverage: the march composites the same hairs
     assert abs(march[..., 3].mean() - shells[..., 3].mean()) < 0.02
+
+
+@pytest.mark.parametrize("draw", ["instanced", "march"])
+def test_a_length_map_shortens_the_strands(gl, draw):
+    """The length map (issue 15's maps) on the strand pattern: each strand's taper squeezed below its fraction."""
+    from test_render import plane_mesh
+
+    mesh = plane_mesh()
+    frac = np.where(mesh.positions[:, 0] < 0.5, 0.3, 1.0)          # the left half a third as long
+    p = FurParams(layers=24, wind=False, length=0.01, strand_density=40.0, length_map=frac, draw=draw)
+    if draw == "instanced":
+        img, _ = _shell(gl, p, 12)                                  # h = 0.5: above the short strands
+        # the map is per vertex: it blends from 0.3 to 1 over the grid cell x in [0.375, 0.5]
+        left, right = img[:, : 3 * SIZE // 8 - 2, 3], img[:, SIZE // 2 + 2:, 3]
+        assert left.max() < 0.02 and right.mean() > 0.02, (left.max(), right.mean())
+    else:
+        gl.resize(SIZE, SIZE)
+        scene, _ = ortho_plane_scene(p)
+        full, _ = ortho_plane_scene(p.replace(length_map=None))
+        a, b = gl.render_rgba(scene), gl.render_rgba(full)
+        # the short half's hairs are thinner at every height: less of the skin is covered by them
+        diff = np.abs(a - b)[..., :3].sum(-1)
+        assert diff[:, : 3 * SIZE // 8 - 2].mean() > 5.0 * diff[:, SIZE // 2 + 2:].mean() + 1e-3
