@@ -101,7 +101,9 @@ DRIVER = textwrap.dedent(r'''
     from furscene.fur.params import FurParams
 
     out = Path(sys.argv[1])
-    v = Viewer("teapot", FurParams(), 160, 120, screenshot_dir=out)
+    # every frame at full quality: these tests compare frames with furscene render's
+    # (the adaptive path has its own, tests/test_adaptive.py)
+    v = Viewer("teapot", FurParams(), 160, 120, screenshot_dir=out, adaptive=False)
     import pyglet
     from pyglet.window import key, mouse
     win = v.window

@@ -14,6 +14,7 @@ from typing import List, Optional, Sequence
 
 from .._version import __version__
 from ..fur.params import ParameterError
+from .adaptive import DEFAULT_BUDGET_MS
 from .options import DEFAULT_SIZE, add_background_option, add_fur_options, finite, params_from_args, size
 
 __all__ = ["main", "build_parser"]
@@ -115,6 +116,14 @@ def build_parser() -> argparse.ArgumentParser:
     v.add_argument("--quit-after", type=finite, default=None, metavar="SECONDS",
                    help="close after SECONDS of wall-clock time")
     v.add_argument("--headless", action="store_true", help="no display: pyglet's headless EGL window")
+    v.add_argument("--budget-ms", type=finite, default=DEFAULT_BUDGET_MS, metavar="MS",
+                   help="frame time to keep while you drag, zoom or change a parameter: the viewer measures "
+                        "its own frames and lowers render scale and layers (the march, no blur) to fit; full "
+                        f"quality again when the input stops; 1..10000 (default {DEFAULT_BUDGET_MS:.1f}: 24 fps)")
+    v.add_argument("--no-adaptive", dest="adaptive", action="store_false",
+                   help="every frame at full quality, moving or not")
+    v.add_argument("--frame-log", metavar="PATH", default=None,
+                   help="write one tab-separated line per frame (time, ms, quality) to PATH")
     add_fur_options(v)
     return p
 

@@ -28,9 +28,10 @@ from typing import Callable, Optional, Sequence, Tuple
 import numpy as np
 
 from ..fur.params import FurParams, ParameterError
+from .adaptive import DEFAULT_BUDGET_MS, Adaptive, check_budget
 from .keys import COLOR_PRESETS, KEY_BINDINGS, MOUSE_HELP, KeyBinding, help_text
 from .trackball import Trackball
-from .window import Overlay, blit, post_target, prepare_platform, read_float, read_window_rgb
+from .window import Overlay, blit, copy, post_target, prepare_platform, read_float, read_window_rgb
 
 __all__ = ["Viewer", "KeyBinding", "KEY_BINDINGS", "MOUSE_HELP", "COLOR_PRESETS", "help_text",
            "prepare_platform", "run_view"]
@@ -75,6 +76,15 @@ class Viewer:
         Where the ``S`` key saves ``furscene_view_NNN.png`` and ``V`` records ``furscene_view_NNN.gif``.
     background : (r, g, b), optional
         Opaque display-encoded background; default transparent (black in the window).
+    adaptive : bool
+        While the user drags, zooms or changes a parameter, draw cheaper frames (render scale,
+        layers, the march, no blur) chosen from the measured frame times against ``budget_ms``;
+        full quality again :data:`furscene.app.adaptive.SETTLE_S` after the input stops.
+        False: every frame at full quality.
+    budget_ms : float
+        Frame time the moving frames aim at (default 1000/24: 24 fps).
+    frame_log : path, optional
+        Write one tab-separated line per frame (time, work, interval, quality) there.
 
     Attributes
     ----------
@@ -89,8 +99,10 @@ class Viewer:
     def __init__(self, mesh="teapot", params: Optional[FurParams] = None, width: int = 640,
                  height: int = 480, *, headless: bool = False, msaa: int = 0, visible: bool = True,
                  screenshot_dir=".", caption: Optional[str] = None,
-                 background: Optional[Sequence[float]] = None):
+                 background: Optional[Sequence[float]] = None, adaptive: bool = True,
+                 budget_ms: float = DEFAULT_BUDGET_MS, frame_log=None):
         params = FurParams() if params is None else params
+        self.adaptive = Adaptive(check_budget(budget_ms), enabled=adaptive)
         bg = (0.0, 0.0, 0.0, 0.0) if background is None else (*_check_background(background), 1.0)
         if not isinstance(params, FurParams):
             raise ParameterError(f"params must be FurParams, got {type(params).__name__}")
@@ -116,6 +128,10 @@ class Viewer:
         self._GL = GL
         fbw, fbh = self._framebuffer_size()
         self.mesh = mesh
+        self._params = params      # the user's; the fur node gets the rung's (see draw_frame)
+        self._full_size = (fbw, fbh)
+        self._shown: Tuple[int, Tuple[int, int]] = (0, (fbw, fbh))   # (framebuffer, size) last shown
+        self._last_start: Optional[Tuple[float, int]] = None          # (start, level) of the last frame
         self.scene, self.fur = default_scene(mesh, params, fbw, fbh, bg_color=bg)
         self.camera_node = self.scene.main_camera_node
         self.camera = self.camera_node.camera
@@ -143,6 +159,12 @@ class Viewer:
         self._recorder = None
         self.recording_path: Optional[str] = None
         self._keys = {b.key: b for b in KEY_BINDINGS}
+        self._frame_log = None
+        if frame_log is not None:
+            self._frame_log = open(frame_log, "w", buffering=1)
+            self._frame_log.write(f"# furscene view frame log: adaptive {'on' if adaptive else 'off'}, budget "
+                                  f"{self.adaptive.budget_ms:.1f} ms\n# t_s\twork_ms\tinterval_ms\tmoving\t"
+                                  "render_w\trender_h\tquality\n")
         self._overlay = Overlay(pyglet, self.window, help_text(), self.status_text())
         self.window.push_handlers(self)
         pyglet.clock.schedule_interval(self.tick, 1.0 / 60.0)
@@ -150,14 +172,16 @@ class Viewer:
     # -- state --------------------------------------------------------------
     @property
     def params(self) -> FurParams:
-        """The fur parameters shown."""
-        return self.fur.params
+        """The user's fur parameters (full quality draws exactly these)."""
+        return self._params
 
     def set_params(self, **changes) -> FurParams:
         """Change fur parameters (validated); uniforms change at once, switches
-        rebuild their shader once, on the next frame."""
-        self.fur.params = self.fur.params.replace(**changes)
-        return self.fur.params
+        rebuild their shader once, on the next frame. Counts as input (adaptive quality)."""
+        self._params = self._params.replace(**changes)
+        self.fur.params = self.adaptive.quality.params(self._params)
+        self.adaptive.note_input()
+        return self._params
 
     def next_color_preset(self) -> str:
         """Switch to the next of :data:`COLOR_PRESETS`; returns its name."""
@@ -172,6 +196,7 @@ class Viewer:
 
     def reset_view(self) -> None:
         self.trackball.reset()
+        self.adaptive.note_input()
 
     def toggle_pause(self) -> None:
         self.paused = not self.paused
@@ -222,8 +247,11 @@ class Viewer:
         return 1.0 / max(statistics.median(b - a for a, b in zip(s, s[1:])), 1e-9)
 
     # -- frame --------------------------------------------------------------
-    def draw_frame(self) -> None:
+    def draw_frame(self, full: bool = False) -> None:
         """Render the fur at :attr:`time`, show it, draw the overlay (no buffer swap).
+
+        The quality is :attr:`adaptive`'s rung (``full``: full quality regardless): a
+        reduced render scale is stretched to the window with linear filtering.
 
         With a :attr:`post_pass` set (the blur hook), it is called as
         ``post_pass(renderer, target)`` after the fur is rendered: ``target``
@@ -234,15 +262,21 @@ class Viewer:
         """
         GL = self._GL
         self.window.switch_to()
-        self._sync_camera()
         t0 = _time.perf_counter()
+        quality = self.adaptive.begin_frame(full)
+        shown = quality.params(self._params)
+        if shown != self.fur.params:
+            self.fur.params = shown
+        self.renderer.resize(*quality.size(*self._full_size))
+        self._sync_camera()
         self.renderer.draw(self.scene, time=self.time)
         GL.glFinish()
         self.frame_times_ms.append((_time.perf_counter() - t0) * 1e3)
         stamp = _time.perf_counter()
         self._stamps.append(stamp)
         src = self.renderer.framebuffer
-        if self.post_pass is not None:  # POST PASS HOOK (blur): see the docstring
+        # the blur is skipped while moving; another post-pass hook still runs
+        if self.post_pass is not None and (quality.blur or self.post_pass != self._blur_pass):
             self._post_target = post_target(self._pyglet, self._post_target, self.renderer.width,
                                             self.renderer.height)
             target = self._post_target[0]
@@ -250,10 +284,26 @@ class Viewer:
             GL.glViewport(0, 0, self.renderer.width, self.renderer.height)
             self.post_pass(self.renderer, target)
             src = target.id
-        blit(GL, src, self._framebuffer_size(), (self.renderer.width, self.renderer.height))
+        size = (self.renderer.width, self.renderer.height)
+        self._shown = (src, size)
+        blit(GL, src, self._framebuffer_size(), size, self._full_size)
         if self._recorder is not None:  # the frame without the overlay, as a screenshot
             self._recorder.frame(self.shown_image(), stamp)
         self._overlay.draw(self._GL, self.status_text(), self.show_help)
+        self._end_frame(t0, quality)
+
+    def _end_frame(self, t0: float, quality) -> None:
+        """Teach the controller this frame's cost; log it."""
+        level = self.adaptive.level
+        work = (_time.perf_counter() - t0) * 1e3
+        last, self._last_start = self._last_start, (t0, level)
+        interval = (t0 - last[0]) * 1e3 if last is not None and last[1] == level else None
+        moving = self.adaptive.moving
+        self.adaptive.end_frame(work, interval)
+        if self._frame_log is not None:
+            self._frame_log.write(f"{t0:.4f}\t{work:.2f}\t{'' if interval is None else f'{interval:.2f}'}\t"
+                                  f"{int(moving)}\t{self.renderer.width}\t{self.renderer.height}\t"
+                                  f"{quality.label(self._params)}\n")
 
     def on_draw(self):
         if not self._closed:
@@ -264,9 +314,15 @@ class Viewer:
         display-encoded RGBA, top row first."""
         if self.renderer.stats.frames == 0:
             self.draw_frame()
-        if self.post_pass is None or self._post_target is None:
+        src, (w, h) = self._shown
+        fw, fh = self._full_size
+        if (w, h) != (fw, fh):  # a reduced-scale frame, stretched as the window shows it
+            self._upscaled = post_target(self._pyglet, getattr(self, "_upscaled", None), fw, fh)
+            copy(self._GL, src, self._upscaled[0].id, (w, h), (fw, fh))
+            src = self._upscaled[0].id
+        elif src == self.renderer.framebuffer:
             return self.renderer.read()
-        return read_float(self._GL, self._post_target[0].id, self.renderer.width, self.renderer.height)
+        return read_float(self._GL, src, fw, fh)
 
     def read_window(self) -> np.ndarray:
         """What the window's framebuffer holds now, overlay included:
@@ -274,8 +330,12 @@ class Viewer:
         return read_window_rgb(self._GL, *self._framebuffer_size())
 
     def save_image(self, path) -> str:
-        """Write the last frame shown (no overlay) to ``path`` (.png or .npy)."""
+        """Write the last frame shown (no overlay) to ``path`` (.png or .npy); a moving
+        frame is first redrawn at full quality, so a saved image is always full quality."""
         from ..io.imageio import write_image
+
+        if not self.adaptive.quality.full:
+            self.draw_frame(full=True)
 
         write_image(path, self.shown_image(), alpha=True)
         return str(path)
@@ -355,6 +415,10 @@ class Viewer:
             self._post_target = None
         if self._blur is not None:
             self._blur.delete()
+        if getattr(self, "_upscaled", None) is not None:
+            self._upscaled[0].delete()
+        if self._frame_log is not None:
+            self._frame_log.close()
         self.renderer.delete()
         self.window.close()
 
@@ -379,17 +443,20 @@ class Viewer:
             self.trackball.pan(dx, dy)
         elif buttons & mouse.LEFT:
             self.trackball.rotate(x - dx, y - dy, x, y)
+        self.adaptive.note_input()
         return True
 
     def on_mouse_scroll(self, x, y, scroll_x, scroll_y):
         self.trackball.scroll(scroll_y)
+        self.adaptive.note_input()
         return True
 
     def on_resize(self, width, height):
         fbw, fbh = self._framebuffer_size()
-        if self._recorder is not None and (fbw, fbh) != (self.renderer.width, self.renderer.height):
+        if self._recorder is not None and (fbw, fbh) != self._full_size:
             self.stop_recording()  # one file holds one frame size
-        self.renderer.resize(fbw, fbh)
+        self._full_size = (fbw, fbh)
+        self.renderer.resize(*self.adaptive.quality.size(fbw, fbh))
         self.camera.aspectRatio = fbw / fbh
         self.trackball.resize(max(width, 1), max(height, 1))
         self._overlay.layout()
@@ -427,7 +494,8 @@ class Viewer:
         wind = f"on {p.wind_strength:.2f}" if p.wind else "off"
         msg = self._message[0] if _time.perf_counter() < self._message[1] else "H: help"
         on = {True: "on", False: "off"}
-        return (f"{ms:.1f} ms/frame  {fps:.1f} fps  {self.renderer.width}x{self.renderer.height}  "
+        return (f"{self.adaptive.status(p)}\n"
+                f"{ms:.1f} ms/frame  {fps:.1f} fps  {self._full_size[0]}x{self._full_size[1]}  "
                 f"t {self.time:.2f}{' paused' if self.paused else ''}  |  {msg}\n"
                 f"layers {p.layers}  freq {p.frequency:.0f}  length {p.length:.3f}  wind {wind}  "
                 f"noise {on[p.noise]}\n"
@@ -453,6 +521,11 @@ def run_view(args) -> int:
         raise ParameterError(f"quit-after must be a finite number of seconds >= 0, got {quit_after!r}")
     if args.headless and quit_after is None:
         raise ParameterError("--headless gets no input events: give --quit-after SECONDS")
+    budget_ms = check_budget(getattr(args, "budget_ms", DEFAULT_BUDGET_MS))
+    frame_log = getattr(args, "frame_log", None)
+    if frame_log:
+        with open(frame_log, "w"):   # an unwritable path fails now, before the window opens
+            pass
     if args.screenshot:
         from ..io.imageio import check_output_path
 
@@ -469,7 +542,8 @@ def run_view(args) -> int:
     from .options import params_from_args
 
     viewer = Viewer(args.mesh, params_from_args(args), *args.size, headless=args.headless,
-                    background=background)
+                    background=background, adaptive=getattr(args, "adaptive", True), budget_ms=budget_ms,
+                    frame_log=frame_log)
     # the same blur as furscene render's --blur / --blur-radius (radius
     # height / 24 unless given, as FurRenderer.effective_blur_radius)
     viewer.blur_radius = getattr(args, "blur_radius", None)   # None: furscene render's default

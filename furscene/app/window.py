@@ -14,7 +14,7 @@ import numpy as np
 
 from ..fur.params import ParameterError
 
-__all__ = ["prepare_platform", "Overlay", "post_target", "blit", "read_float", "read_window_rgb"]
+__all__ = ["prepare_platform", "Overlay", "post_target", "blit", "copy", "read_float", "read_window_rgb"]
 
 
 def prepare_platform(headless: bool = False):
@@ -133,17 +133,29 @@ def post_target(pyglet, old: Optional[tuple], width: int, height: int) -> tuple:
     return fb, tex
 
 
-def blit(GL, src: int, window_size: Tuple[int, int], image_size: Tuple[int, int]) -> None:
-    """Copy framebuffer ``src`` 1:1 to the window's, over black; never scaled, so a frame of the
-    old size (before on_resize) is shown unstretched."""
+def blit(GL, src: int, window_size: Tuple[int, int], image_size: Tuple[int, int],
+         shown_size: Optional[Tuple[int, int]] = None) -> None:
+    """Copy framebuffer ``src`` to the window's, over black, covering ``shown_size`` pixels
+    (default ``image_size``: 1:1, so a frame of the old size, before on_resize, is shown
+    unstretched). A reduced-scale frame is stretched to its full size with linear filtering."""
     (w, h), (rw, rh) = window_size, image_size
+    sw, sh = image_size if shown_size is None else shown_size
     GL.glBindFramebuffer(GL.GL_DRAW_FRAMEBUFFER, 0)
     GL.glViewport(0, 0, w, h)
     GL.glClearColor(0.0, 0.0, 0.0, 1.0)
     GL.glClear(GL.GL_COLOR_BUFFER_BIT | GL.GL_DEPTH_BUFFER_BIT)
-    GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, src)
-    GL.glBlitFramebuffer(0, 0, rw, rh, 0, 0, rw, rh, GL.GL_COLOR_BUFFER_BIT, GL.GL_NEAREST)
+    copy(GL, src, 0, (rw, rh), (sw, sh))
     GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, 0)
+
+
+def copy(GL, src: int, dst: int, src_size: Tuple[int, int], dst_size: Tuple[int, int]) -> None:
+    """Blit the colour of framebuffer ``src`` into ``dst`` (0: the window), scaled linearly
+    when the sizes differ (the cheap upsample of a reduced-scale frame), 1:1 otherwise."""
+    (rw, rh), (dw, dh) = src_size, dst_size
+    GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, src)
+    GL.glBindFramebuffer(GL.GL_DRAW_FRAMEBUFFER, dst)
+    filt = GL.GL_NEAREST if (rw, rh) == (dw, dh) else GL.GL_LINEAR
+    GL.glBlitFramebuffer(0, 0, rw, rh, 0, 0, dw, dh, GL.GL_COLOR_BUFFER_BIT, filt)
 
 
 def read_float(GL, fb: int, width: int, height: int) -> np.ndarray:

@@ -1,0 +1,202 @@
+"""The viewer's adaptive quality: cheaper frames while the user moves, full quality when still.
+
+No GL here: :class:`Adaptive` decides, from the viewer's own measured frame
+times and the time since the last input, which rung of :data:`LADDER` the
+next frame is drawn at; the viewer applies it (render scale, layers, draw
+path, blur). Nothing comes from a shipped time calibration: what the frames
+cost on this machine, now, is measured as they are drawn.
+"""
+from __future__ import annotations
+
+import math
+import time as _time
+from dataclasses import dataclass
+from fractions import Fraction
+from typing import Callable, Dict, Optional, Tuple
+
+from ..fur.params import FurParams, ParameterError
+
+__all__ = ["Quality", "LADDER", "FULL", "FrameController", "Adaptive", "check_budget",
+           "DEFAULT_BUDGET_MS", "SETTLE_S"]
+
+DEFAULT_BUDGET_MS = 1000.0 / 24.0
+"""Frame budget while the user moves: 24 frames per second."""
+SETTLE_S = 0.25
+"""Seconds without input after which the viewer refines to full quality."""
+UP_FRACTION = 0.6
+"""A rung is stepped up only after frames costing under this fraction of the budget."""
+UP_FRAMES = 3
+"""... that many in a row (hysteresis: one fast frame is not a trend)."""
+MEMORY_S = 2.0
+"""How long a rung measured over budget is not tried again (the load changes)."""
+
+
+@dataclass(frozen=True)
+class Quality:
+    """One rung: render ``scale`` of the window, at most ``max_layers``, the march or not, blur or not.
+
+    ``max_layers`` None and ``march`` False with ``blur`` True is the user's own
+    configuration: exactly what ``furscene render`` draws.
+    """
+
+    scale: float = 1.0
+    max_layers: Optional[int] = None
+    march: bool = False
+    blur: bool = True
+
+    @property
+    def full(self) -> bool:
+        return self == FULL
+
+    def params(self, user: FurParams) -> FurParams:
+        """The fur parameters this rung draws the user's ``user`` with."""
+        if self.full:
+            return user
+        changes = {}
+        if self.max_layers is not None and user.layers > self.max_layers:
+            changes["layers"] = self.max_layers
+        if self.march and user.draw != "march":
+            changes["draw"] = "march"
+        return user.replace(**changes) if changes else user
+
+    def size(self, width: int, height: int) -> Tuple[int, int]:
+        """The render size for a window framebuffer of ``width`` x ``height``."""
+        if self.scale >= 1.0:
+            return width, height
+        return max(1, round(width * self.scale)), max(1, round(height * self.scale))
+
+    def label(self, user: FurParams) -> str:
+        """What the HUD says, e.g. ``1/2 res, 12 layers, march``."""
+        if self.full:
+            return "full quality"
+        p = self.params(user)
+        res = "full res" if self.scale >= 1.0 else f"{Fraction(self.scale).limit_denominator(8)} res"
+        return f"{res}, {p.layers} layers, {p.draw}" + ("" if self.blur else ", no blur")
+
+
+FULL = Quality()
+LADDER: Tuple[Quality, ...] = (
+    FULL,
+    Quality(1.0, 16, True, False),
+    Quality(0.75, 12, True, False),
+    Quality(0.5, 12, True, False),
+    Quality(0.5, 8, True, False),
+    Quality(1 / 3, 8, True, False),
+    Quality(0.25, 6, True, False),
+    Quality(0.25, 4, True, False),
+)
+"""The rungs, dearest first. The march costs a fraction of the shells on the
+teapot at every layer count, and fragments dominate, so the rungs trade
+render scale and layers (docs: measured costs)."""
+
+
+def check_budget(budget_ms) -> float:
+    """Validate a frame budget in milliseconds (one-line error naming the problem)."""
+    if isinstance(budget_ms, bool) or not isinstance(budget_ms, (int, float)) or not math.isfinite(budget_ms) \
+            or not 1.0 <= budget_ms <= 10000.0:
+        raise ParameterError(f"budget-ms must be a frame time in milliseconds in [1, 10000], got {budget_ms!r}")
+    return float(budget_ms)
+
+
+class FrameController:
+    """Chooses the rung of moving frames from their measured times against a budget.
+
+    Steps down (cheaper) when the last frame came slower than the budget (two
+    rungs when over twice it), up after :data:`UP_FRAMES` frames whose work
+    was under :data:`UP_FRACTION` of it, unless the dearer rung was measured
+    over budget in the last :data:`MEMORY_S` seconds.
+    """
+
+    def __init__(self, budget_ms: float = DEFAULT_BUDGET_MS, levels: int = len(LADDER), level: int = 1):
+        self.budget_ms = check_budget(budget_ms)
+        if levels < 2:
+            raise ParameterError(f"a frame controller needs >= 2 levels, got {levels}")
+        self.levels = levels
+        self.level = min(max(int(level), 0), levels - 1)
+        self._fast = 0
+        self._over: Dict[int, float] = {}   # level -> when it was last measured over budget
+
+    def note_full(self, work_ms: float, now: float = 0.0) -> None:
+        """A full-quality (level 0) frame drawn while still took ``work_ms``."""
+        if math.isfinite(work_ms) and work_ms > self.budget_ms:
+            self._over[0] = now
+
+    def observe(self, work_ms: float, interval_ms: Optional[float] = None, now: float = 0.0) -> int:
+        """Record one frame drawn at :attr:`level`: its work (render to blit) and, when the
+        frame before was drawn the same way, the interval between the two. Returns the next level."""
+        slow_ms = max(work_ms, interval_ms if interval_ms is not None and math.isfinite(interval_ms) else 0.0)
+        if not math.isfinite(slow_ms):
+            return self.level
+        if slow_ms > self.budget_ms:
+            self._over[self.level] = now
+            self._fast = 0
+            step = 2 if slow_ms > 2.0 * self.budget_ms else 1
+            self.level = min(self.level + step, self.levels - 1)
+        elif work_ms < UP_FRACTION * self.budget_ms:
+            self._fast += 1
+            dearer = self.level - 1
+            recent = dearer in self._over and now - self._over[dearer] < MEMORY_S
+            if self._fast >= UP_FRAMES and dearer >= 0 and not recent:
+                self.level, self._fast = dearer, 0
+        else:
+            self._fast = 0
+        return self.level
+
+
+class Adaptive:
+    """The viewer's quality state: moving (rung from the controller) or still (full quality).
+
+    ``clock`` gives the seconds input times are compared on (injectable for tests).
+    """
+
+    def __init__(self, budget_ms: float = DEFAULT_BUDGET_MS, enabled: bool = True,
+                 settle_s: float = SETTLE_S, clock: Callable[[], float] = _time.perf_counter):
+        self.enabled = bool(enabled)
+        self.controller = FrameController(budget_ms)
+        self.settle_s = float(settle_s)
+        self.clock = clock
+        self._last_input = -math.inf
+        self._level = 0          # rung of the frame being drawn / last drawn
+
+    @property
+    def budget_ms(self) -> float:
+        return self.controller.budget_ms
+
+    def note_input(self) -> None:
+        """The user dragged, zoomed or changed a parameter: draw cheap frames until they stop."""
+        self._last_input = self.clock()
+
+    @property
+    def moving(self) -> bool:
+        return self.enabled and self.clock() - self._last_input < self.settle_s
+
+    def begin_frame(self, full: bool = False) -> Quality:
+        """The rung for the next frame: the controller's while moving, else (or ``full``) full quality."""
+        self._level = self.controller.level if self.moving and not full else 0
+        return LADDER[self._level]
+
+    def end_frame(self, work_ms: float, interval_ms: Optional[float]) -> None:
+        """The frame begun is drawn: moving frames teach the controller; a still full-quality
+        frame over budget tells it not to try full quality at the next drag's start."""
+        now = self.clock()
+        if self._level != 0 or self.moving:
+            self.controller.observe(work_ms, interval_ms, now)
+        elif self.enabled:
+            self.controller.note_full(work_ms, now)
+
+    @property
+    def level(self) -> int:
+        """Index in :data:`LADDER` of the last frame begun (0: full quality)."""
+        return self._level
+
+    @property
+    def quality(self) -> Quality:
+        """The rung of the last frame begun."""
+        return LADDER[self._level]
+
+    def status(self, user: FurParams) -> str:
+        """The HUD's quality words: ``full quality``, or ``moving: 1/2 res, 12 layers, march``."""
+        q = self.quality
+        if q.full and not (self.enabled and self._level == 0 and self.moving):
+            return "full quality" if self.enabled else "full quality (adaptive off)"
+        return "moving: " + q.label(user)
