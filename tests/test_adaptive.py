@@ -1,0 +1,239 @@
+"""The viewer's adaptive quality: the controller (fake frame times), the rungs, and a viewer
+driven by synthetic events reaching exactly ``furscene render``'s pixels once the input stops.
+
+The viewer runs in a subprocess with pyglet's headless (EGL) window, as in
+tests/test_viewer.py's recording test; its clock for input is injected, so
+"the input stopped" is a step of the fake clock, not a sleep. No timing is
+asserted: the frame rate is a benchmark (``python -m furscene.app.dragbench``).
+"""
+from __future__ import annotations
+
+import json
+import textwrap
+
+import numpy as np
+import pytest
+
+from furscene.app.adaptive import (DEFAULT_BUDGET_MS, FULL, LADDER, MEMORY_S, UP_FRAMES, Adaptive,
+                                   FrameController, Quality, check_budget)
+from furscene.fur.params import FurParams, ParameterError
+
+from test_viewer import _run
+
+
+# ---------------------------------------------------------------- the controller
+def test_controller_steps_down_when_frames_are_slow():
+    c = FrameController(40.0, levels=6, level=1)
+    assert c.observe(45.0, None, now=0.0) == 2          # over budget: one rung cheaper
+    assert c.observe(30.0, 45.0, now=0.1) == 3          # the interval counts: frames came too slowly
+    assert c.observe(100.0, None, now=0.2) == 5         # over twice the budget: two rungs
+    assert c.observe(500.0, None, now=0.3) == 5         # the cheapest rung is the floor
+
+
+def test_controller_steps_up_when_frames_are_fast():
+    c = FrameController(40.0, levels=6, level=4)
+    for k in range(UP_FRAMES - 1):
+        assert c.observe(10.0, 16.7, now=k) == 4        # one fast frame is not a trend
+    assert c.observe(10.0, 16.7, now=UP_FRAMES) == 3
+    c.observe(30.0, 30.0, now=10.0)                     # under budget but not well under: stays,
+    for k in range(UP_FRAMES - 1):                      # and restarts the count
+        c.observe(10.0, None, now=11.0 + k)
+    assert c.level == 3
+    for k in range(10 * UP_FRAMES):
+        c.observe(5.0, None, now=20.0 + k)
+    assert c.level == 0                                 # all the way up to full quality
+
+
+def test_controller_does_not_retry_a_rung_just_measured_over_budget():
+    c = FrameController(40.0, levels=6, level=2)
+    c.observe(50.0, None, now=0.0)                      # rung 2 is too slow: down to 3
+    for k in range(2 * UP_FRAMES):
+        c.observe(10.0, None, now=0.1 + 0.01 * k)       # fast, but rung 2 was over budget just now
+    assert c.level == 3
+    for k in range(UP_FRAMES):
+        c.observe(10.0, None, now=MEMORY_S + 0.5 + k)   # later (the load may have changed): tried again
+    assert c.level == 2
+
+
+def test_still_full_quality_frames_over_budget_keep_moving_frames_off_full_quality():
+    now = [0.0]
+    a = Adaptive(40.0, clock=lambda: now[0])
+    assert a.begin_frame() is FULL
+    a.end_frame(400.0, None)                            # a full frame, still: 10x the budget
+    a.controller.level = 1
+    a.note_input()
+    for k in range(3 * UP_FRAMES):
+        now[0] += 0.01
+        assert a.begin_frame() is LADDER[1]
+        a.end_frame(5.0, 10.0)
+    assert a.controller.level == 1
+
+
+def test_adaptive_is_moving_only_until_the_input_settles():
+    now = [100.0]
+    a = Adaptive(40.0, settle_s=0.25, clock=lambda: now[0])
+    assert not a.moving and a.begin_frame() is FULL and a.status(FurParams()) == "full quality"
+    a.note_input()
+    assert a.moving and not a.begin_frame().full
+    assert a.status(FurParams()).startswith("moving: ")
+    assert a.begin_frame(full=True) is FULL             # a screenshot asks for full quality
+    now[0] += 0.26
+    assert not a.moving and a.begin_frame() is FULL
+    off = Adaptive(40.0, enabled=False, clock=lambda: now[0])
+    off.note_input()
+    assert not off.moving and off.begin_frame() is FULL
+    assert off.status(FurParams()) == "full quality (adaptive off)"
+
+
+def test_rungs_change_only_what_they_say():
+    user = FurParams(layers=30, draw="instanced", silhouette="fins")
+    assert FULL.params(user) is user and FULL.size(640, 480) == (640, 480)
+    q = Quality(0.5, 12, True, False)
+    p = q.params(user)
+    assert (p.layers, p.draw) == (12, "march")
+    assert p.replace(layers=30, draw="instanced") == user        # nothing else changed
+    assert q.size(640, 480) == (320, 240) and Quality(0.25).size(3, 3) == (1, 1)
+    assert q.label(user) == "1/2 res, 12 layers, march, no blur"
+    assert Quality(1 / 3, 8, True, False).label(user).startswith("1/3 res, 8 layers")
+    assert q.params(FurParams(layers=6)).layers == 6             # never more layers than asked for
+    # the ladder goes from full quality down, each rung no dearer than the one before
+    assert LADDER[0] is FULL
+    for a, b in zip(LADDER[1:], LADDER[2:]):
+        assert b.scale <= a.scale and b.max_layers <= a.max_layers and (b.scale, b.max_layers) != (
+            a.scale, a.max_layers)
+
+
+@pytest.mark.parametrize("bad", [0, 0.5, -1.0, float("nan"), float("inf"), 20000.0, True, "40"])
+def test_budget_is_validated(bad):
+    with pytest.raises(ParameterError, match=r"budget-ms must be a frame time in milliseconds in \[1, 10000\]"):
+        check_budget(bad)
+    assert check_budget(DEFAULT_BUDGET_MS) == pytest.approx(1000.0 / 24.0)
+
+
+@pytest.mark.parametrize("value", ["0", "-5", "nan", "1e9"])
+def test_view_budget_error_is_one_line(value):
+    proc = _run(["-m", "furscene.app.cli", "view", "teapot", "--headless", "--quit-after", "0",
+                 "--budget-ms", value], None, timeout=30)
+    assert proc.returncode == 2
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("furscene: error:"), proc.stderr
+    assert "budget-ms" in lines[0] or "finite" in lines[0], lines[0]
+
+
+# ---------------------------------------------------------------- a viewer, synthetic events
+DRIVER = textwrap.dedent(r'''
+    import json, sys
+    from pathlib import Path
+    import numpy as np
+    from furscene.app.viewer import Viewer
+    from furscene.fur.params import FurParams
+
+    out, adaptive = Path(sys.argv[1]), sys.argv[2] == "on"
+    now = [1000.0]
+    # a 1 ms budget: every moving frame is over it, so the controller must step down
+    v = Viewer("teapot", FurParams(layers=16, wind=False), 160, 120, headless=True, adaptive=adaptive,
+               budget_ms=1.0, frame_log=out / "frames.log")
+    v.adaptive.clock = lambda: now[0]
+    from pyglet.window import mouse
+    info = {"frames": []}
+
+    def frame():
+        v.draw_frame()
+        info["frames"].append({"status": v.status_text().splitlines()[0], "size": [v.renderer.width,
+                               v.renderer.height], "layers": v.fur.params.layers, "draw": v.fur.params.draw,
+                               "user_layers": v.params.layers, "shown": list(v.shown_image().shape)})
+
+    v.time = 0.4
+    frame()                                   # still: full quality
+    x = 80
+    for _ in range(6):                        # a drag: each event is input
+        now[0] += 0.03
+        v.on_mouse_drag(x + 5, 60, 5, 0, mouse.LEFT, 0)
+        x += 5
+        frame()
+    now[0] += 0.05
+    v.set_params(frequency=330.0)             # a parameter change is input too
+    frame()
+    moving_shot = out / "moving_shot.png"
+    v.save_image(moving_shot)                 # saved while moving: redrawn at full quality
+    now[0] += 1.0                             # the input stopped
+    frame()
+    final = v.shown_image()
+    cam = v.camera
+    info.update(pose=v.scene.get_pose(v.camera_node).tolist(), znear=cam.znear, zfar=cam.zfar,
+                yfov=cam.yfov, aspect=cam.aspectRatio, time=v.time, frequency=v.params.frequency)
+    np.save(out / "final.npy", final)
+    v.close()
+    (out / "info.json").write_text(json.dumps(info))
+''')
+
+
+def _drive(tmp_path, adaptive: str):
+    script = tmp_path / "drive.py"
+    script.write_text(DRIVER)
+    proc = _run([str(script), str(tmp_path), adaptive], None, timeout=120)
+    assert proc.returncode == 0, proc.stderr[-4000:]
+    return json.loads((tmp_path / "info.json").read_text()), np.load(tmp_path / "final.npy")
+
+
+def _reference(info) -> np.ndarray:
+    """What OffscreenRenderer.render_rgba draws from the viewer's camera, params and time."""
+    from furscene.geometry.loading import load_mesh
+    from furscene.render.renderer import OffscreenRenderer
+    from furscene.render.scene import default_scene
+
+    params = FurParams(layers=16, wind=False, frequency=info["frequency"])
+    scene, _ = default_scene(load_mesh("teapot"), params, 160, 120)
+    node = scene.main_camera_node
+    scene.set_pose(node, np.array(info["pose"]))
+    node.camera.znear, node.camera.zfar = info["znear"], info["zfar"]
+    assert node.camera.yfov == info["yfov"] and node.camera.aspectRatio == info["aspect"]
+    with OffscreenRenderer(160, 120, msaa=0) as r:
+        return r.render_rgba(scene, time=info["time"])
+
+
+def test_adaptive_viewer_moves_cheaply_then_reaches_full_quality(tmp_path):
+    info, final = _drive(tmp_path, "on")
+    frames = info["frames"]
+    assert frames[0]["status"] == "full quality" and frames[0]["size"] == [160, 120]
+    moving = frames[1:-1]
+    assert all(f["status"].startswith("moving: ") for f in moving), [f["status"] for f in moving]
+    # over budget every frame: the controller went down the ladder, to a smaller render
+    assert moving[-1]["size"][0] < 160 and moving[-1]["layers"] < 16 and moving[-1]["draw"] == "march"
+    assert all(f["user_layers"] == 16 for f in frames)            # the user's parameters are kept
+    assert all(f["shown"] == [120, 160, 4] for f in frames)       # shown at the window's size
+    last = frames[-1]
+    assert last["status"] == "full quality" and last["size"] == [160, 120]
+    assert (last["layers"], last["draw"]) == (16, "instanced")
+    ref = _reference(info)
+    # the same renderer, shaders and EGL driver in both processes: the same pixels
+    np.testing.assert_array_equal(final, ref)
+    from furscene.io.imageio import read_image
+
+    shot = read_image(tmp_path / "moving_shot.png")
+    assert shot.shape == (120, 160, 4)
+    log = (tmp_path / "frames.log").read_text().splitlines()
+    assert log[0].startswith("# furscene view frame log: adaptive on, budget 1.0 ms")
+    rows = [line.split("\t") for line in log[2:]]
+    assert len(rows) >= len(frames) and rows[-1][-1] == "full quality"
+    assert any(r[3] == "1" and r[-1] != "full quality" for r in rows)
+
+
+def test_no_adaptive_viewer_always_renders_full_quality(tmp_path):
+    info, final = _drive(tmp_path, "off")
+    for f in info["frames"]:
+        assert f["status"] == "full quality (adaptive off)", f
+        assert f["size"] == [160, 120] and (f["layers"], f["draw"]) == (16, "instanced")
+    np.testing.assert_array_equal(final, _reference(info))
+    log = (tmp_path / "frames.log").read_text().splitlines()
+    assert log[0].startswith("# furscene view frame log: adaptive off")
+    assert all(line.split("\t")[-1] == "full quality" for line in log[2:])
+
+
+def test_view_command_no_adaptive_flag_reaches_the_viewer(tmp_path):
+    log = tmp_path / "f.log"
+    proc = _run(["-m", "furscene.app.cli", "view", "teapot", "--size", "64x48", "--layers", "4", "--no-wind",
+                 "--headless", "--quit-after", "0.3", "--no-adaptive", "--budget-ms", "20",
+                 "--frame-log", str(log)], None, timeout=60)
+    assert proc.returncode == 0, proc.stderr[-4000:]
+    assert log.read_text().startswith("# furscene view frame log: adaptive off, budget 20.0 ms")
