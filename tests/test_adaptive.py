@@ -23,11 +23,15 @@ from test_viewer import _run
 
 # ---------------------------------------------------------------- the controller
 def test_controller_steps_down_when_frames_are_slow():
-    c = FrameController(40.0, levels=6, level=1)
-    assert c.observe(45.0, None, now=0.0) == 2          # over budget: one rung cheaper
-    assert c.observe(30.0, 45.0, now=0.1) == 3          # the interval counts: frames came too slowly
-    assert c.observe(100.0, None, now=0.2) == 5         # over twice the budget: two rungs
-    assert c.observe(500.0, None, now=0.3) == 5         # the cheapest rung is the floor
+    c = FrameController(40.0, levels=7, level=1)
+    assert c.observe(45.0, None, now=0.0) == 1          # one late frame (a shared machine) is not a trend
+    assert c.observe(30.0, 45.0, now=0.1) == 2          # two: one rung cheaper (the interval counts)
+    assert c.observe(45.0, None, now=0.2) == 2
+    assert c.observe(20.0, 25.0, now=0.3) == 2          # in time again: the count restarts
+    assert c.observe(45.0, None, now=0.4) == 2
+    assert c.observe(100.0, None, now=0.5) == 4         # over twice the budget: two rungs, at once
+    c.observe(500.0, None, now=0.6)
+    assert c.observe(500.0, None, now=0.7) == 6         # the cheapest rung is the floor
 
 
 def test_controller_steps_up_when_frames_are_fast():
@@ -46,7 +50,11 @@ def test_controller_steps_up_when_frames_are_fast():
 
 def test_controller_does_not_retry_a_rung_just_measured_over_budget():
     c = FrameController(40.0, levels=6, level=2)
-    c.observe(50.0, None, now=0.0)                      # rung 2 is too slow: down to 3
+    c.observe(90.0, None, now=0.0)                      # rung 2 is too slow: down to 4
+    assert c.level == 4
+    for k in range(UP_FRAMES):
+        c.observe(10.0, None, now=0.05 + 0.01 * k)      # rung 3 was not measured: tried
+    assert c.level == 3
     for k in range(2 * UP_FRAMES):
         c.observe(10.0, None, now=0.1 + 0.01 * k)       # fast, but rung 2 was over budget just now
     assert c.level == 3

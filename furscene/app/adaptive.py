@@ -101,10 +101,11 @@ def check_budget(budget_ms) -> float:
 class FrameController:
     """Chooses the rung of moving frames from their measured times against a budget.
 
-    Steps down (cheaper) when the last frame came slower than the budget (two
-    rungs when over twice it), up after :data:`UP_FRAMES` frames whose work
-    was under :data:`UP_FRACTION` of it, unless the dearer rung was measured
-    over budget in the last :data:`MEMORY_S` seconds.
+    Steps down (cheaper) when two frames in a row at a rung came slower than
+    the budget (one late frame on a shared machine is not a trend), at once
+    and two rungs when one came over twice it; up after :data:`UP_FRAMES`
+    frames whose work was under :data:`UP_FRACTION` of it, unless the dearer
+    rung was measured over budget in the last :data:`MEMORY_S` seconds.
     """
 
     def __init__(self, budget_ms: float = DEFAULT_BUDGET_MS, levels: int = len(LADDER), level: int = 1):
@@ -114,6 +115,7 @@ class FrameController:
         self.levels = levels
         self.level = min(max(int(level), 0), levels - 1)
         self._fast = 0
+        self._slow = 0
         self._over: Dict[int, float] = {}   # level -> when it was last measured over budget
 
     def note_full(self, work_ms: float, now: float = 0.0) -> None:
@@ -128,19 +130,23 @@ class FrameController:
         if not math.isfinite(slow_ms):
             return self.level
         if slow_ms > self.budget_ms:
-            self._over[self.level] = now
-            self._fast = 0
-            step = 2 if slow_ms > 2.0 * self.budget_ms else 1
-            self.level = min(self.level + step, self.levels - 1)
+            self._fast, self._slow = 0, self._slow + 1
+            if slow_ms > 2.0 * self.budget_ms or self._slow >= 2:
+                self._over[self.level] = now
+                self._step(2 if slow_ms > 2.0 * self.budget_ms else 1)
         elif work_ms < UP_FRACTION * self.budget_ms:
-            self._fast += 1
+            self._fast, self._slow = self._fast + 1, 0
             dearer = self.level - 1
             recent = dearer in self._over and now - self._over[dearer] < MEMORY_S
             if self._fast >= UP_FRAMES and dearer >= 0 and not recent:
-                self.level, self._fast = dearer, 0
+                self._step(-1)
         else:
-            self._fast = 0
+            self._fast = self._slow = 0
         return self.level
+
+    def _step(self, by: int) -> None:
+        self.level = min(max(self.level + by, 0), self.levels - 1)
+        self._fast = self._slow = 0
 
 
 class Adaptive:

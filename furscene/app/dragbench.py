@@ -1,0 +1,140 @@
+"""Measure the viewer while a real pointer drags: ``xvfb-run -a python -m furscene.app.dragbench``.
+
+Opens ``furscene view`` (a real window on the display), drives it with
+``xdotool`` (X pointer events, as a mouse makes them: button down, moves,
+button up), and reads the viewer's ``--frame-log``: the interval between
+frames while dragging (median, 90th percentile) and the time from the last
+pointer move to the end of the first full-quality frame after it. Prints one
+JSON line per run and a summary with the medians over the runs.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import List, Optional, Sequence
+
+__all__ = ["main", "summarise"]
+
+
+def _xdo(*args: str) -> str:
+    return subprocess.run(["xdotool", *args], check=True, capture_output=True, text=True).stdout.strip()
+
+
+def _rows(log: Path) -> List[list]:
+    rows = []
+    for line in log.read_text().splitlines():
+        if line.startswith("#") or not line.strip():
+            continue
+        t, work, interval, moving, w, h, quality = line.split("\t")
+        rows.append([float(t), float(work), float(interval) if interval else None, moving == "1",
+                     int(w), int(h), quality])
+    return rows
+
+
+def _percentile(xs: Sequence[float], q: float) -> float:
+    xs = sorted(xs)
+    k = (len(xs) - 1) * q
+    lo, hi = int(k), min(int(k) + 1, len(xs) - 1)
+    return xs[lo] + (xs[hi] - xs[lo]) * (k - lo)
+
+
+def summarise(rows: List[list], t_down: float, t_up: float, warm_s: float = 0.3) -> dict:
+    """Frame intervals while dragging (after ``warm_s``) and the convergence after ``t_up``."""
+    starts = [r for r in rows if t_down + warm_s <= r[0] <= t_up]
+    intervals = [(b[0] - a[0]) * 1e3 for a, b in zip(starts, starts[1:])]
+    after = [r for r in rows if r[0] + r[1] / 1e3 > t_up]
+    converged = next((r for r in after if r[6] == "full quality" and r[0] >= t_up), None)
+    qualities = sorted({r[6] for r in starts})
+    return {
+        "frames_dragging": len(starts),
+        "interval_ms_median": round(statistics.median(intervals), 1) if intervals else None,
+        "interval_ms_p90": round(_percentile(intervals, 0.9), 1) if intervals else None,
+        "fps_median": round(1e3 / statistics.median(intervals), 1) if intervals else None,
+        "converge_s": None if converged is None else round(converged[0] + converged[1] / 1e3 - t_up, 3),
+        "full_frame_ms": None if converged is None else round(converged[1], 1),
+        "qualities_dragging": qualities,
+    }
+
+
+def _one_run(args, adaptive: bool, out: Path, k: int) -> dict:
+    log = out / f"frames_{'on' if adaptive else 'off'}_{k}.log"
+    cmd = [sys.executable, "-m", "furscene", "view", args.mesh, "--size", args.size, "--frame-log", str(log),
+           "--quit-after", "120", *([] if adaptive else ["--no-adaptive"]), *args.extra]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        wid = _xdo("search", "--sync", "--onlyvisible", "--name", "furscene view")
+        wid = wid.split()[0]
+        while len(_rows(log) if log.exists() else []) < 3:   # warm: the programs built, a few frames shown
+            if proc.poll() is not None:
+                raise RuntimeError(f"viewer exited: {proc.stderr.read()[-2000:]}")
+            time.sleep(0.1)
+        geo = dict(line.split("=") for line in _xdo("getwindowgeometry", "--shell", wid).splitlines())
+        x0, y0 = int(geo["X"]) + int(geo["WIDTH"]) // 3, int(geo["Y"]) + int(geo["HEIGHT"]) // 2
+        _xdo("mousemove", str(x0), str(y0))
+        time.sleep(0.5)
+        t_down = time.perf_counter()          # CLOCK_MONOTONIC: the viewer's log uses the same clock
+        moves: List[str] = []
+        for _ in range(args.moves):           # a steady horizontal drag, one event per period
+            moves += ["mousemove_relative", "--", str(args.step), "0", "sleep", f"{args.period:g}"]
+        _xdo("mousedown", "1", *moves)
+        t_up = time.perf_counter()            # the last move was sent (and one period slept)
+        _xdo("mouseup", "1")
+        time.sleep(args.after)
+        _xdo("key", "--window", wid, "q")
+        proc.wait(timeout=30)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    result = summarise(_rows(log), t_down, t_up - args.period)
+    result.update(adaptive=adaptive, run=k, load=os.getloadavg()[0], log=str(log))
+    return result
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    p = argparse.ArgumentParser(prog="python -m furscene.app.dragbench", description=__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--mesh", default="teapot")
+    p.add_argument("--size", default="640x480")
+    p.add_argument("--repeats", type=int, default=3)
+    p.add_argument("--moves", type=int, default=120, help="pointer moves in the drag (default 120)")
+    p.add_argument("--step", type=int, default=4, help="pixels per move (default 4)")
+    p.add_argument("--period", type=float, default=0.016, help="seconds between moves (default 0.016)")
+    p.add_argument("--after", type=float, default=2.0, help="seconds to watch after the button is released")
+    p.add_argument("--out", default=None, help="where the frame logs go (default a temporary folder)")
+    p.add_argument("--only", choices=("adaptive", "no-adaptive"), default=None)
+    p.add_argument("extra", nargs="*", help="more 'furscene view' options, after --")
+    args = p.parse_args(argv)
+    if not os.environ.get("DISPLAY"):
+        p.error("no DISPLAY: run under X or xvfb-run -a")
+    if shutil.which("xdotool") is None:
+        p.error("xdotool is not installed (apt-get install xdotool)")
+    out = Path(args.out or tempfile.mkdtemp(prefix="furscene-drag-"))
+    out.mkdir(parents=True, exist_ok=True)
+    modes = [m for m in (False, True) if args.only is None or args.only == ("adaptive" if m else "no-adaptive")]
+    results = []
+    for k in range(args.repeats):             # interleaved: both modes see the same load
+        for adaptive in modes:
+            r = _one_run(args, adaptive, out, k)
+            print(json.dumps(r), flush=True)
+            results.append(r)
+    for adaptive in modes:
+        rs = [r for r in results if r["adaptive"] == adaptive]
+        med = {key: statistics.median(r[key] for r in rs if r[key] is not None)
+               for key in ("interval_ms_median", "interval_ms_p90", "converge_s", "load")
+               if any(r[key] is not None for r in rs)}
+        print(json.dumps({"summary": "adaptive" if adaptive else "no-adaptive", "runs": len(rs),
+                          **{k: round(v, 3) for k, v in med.items()}}), flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
