@@ -162,7 +162,7 @@ DRIVER = textwrap.dedent(r'''
     now[0] += 0.05
     v.set_params(frequency=330.0)             # a parameter change is input too
     frame()
-    moving_shot = out / "moving_shot.png"
+    moving_shot = out / "moving_shot.npy"
     v.save_image(moving_shot)                 # saved while moving: redrawn at full quality
     now[0] += 1.0                             # the input stopped
     frame()
@@ -170,7 +170,17 @@ DRIVER = textwrap.dedent(r'''
     cam = v.camera
     info.update(pose=v.scene.get_pose(v.camera_node).tolist(), znear=cam.znear, zfar=cam.zfar,
                 yfov=cam.yfov, aspect=cam.aspectRatio, time=v.time, frequency=v.params.frequency)
-    np.save(out / "final.npy", final)
+    np.save(out / "final_raw.npy", final)
+    # the blur: skipped while moving, back at full quality
+    v.cycle_blur()
+    passes = [v._blur.passes]
+    v.on_mouse_scroll(80, 60, 0, 1)          # a zoom is input
+    frame()
+    passes.append(v._blur.passes)
+    now[0] += 1.0
+    frame()
+    passes.append(v._blur.passes)
+    info["blur_passes"] = passes
     v.close()
     (out / "info.json").write_text(json.dumps(info))
 ''')
@@ -181,7 +191,7 @@ def _drive(tmp_path, adaptive: str):
     script.write_text(DRIVER)
     proc = _run([str(script), str(tmp_path), adaptive], None, timeout=120)
     assert proc.returncode == 0, proc.stderr[-4000:]
-    return json.loads((tmp_path / "info.json").read_text()), np.load(tmp_path / "final.npy")
+    return json.loads((tmp_path / "info.json").read_text()), np.load(tmp_path / "final_raw.npy")
 
 
 def _reference(info) -> np.ndarray:
@@ -202,7 +212,7 @@ def _reference(info) -> np.ndarray:
 
 def test_adaptive_viewer_moves_cheaply_then_reaches_full_quality(tmp_path):
     info, final = _drive(tmp_path, "on")
-    frames = info["frames"]
+    *frames, zoomed, refined = info["frames"]
     assert frames[0]["status"] == "full quality" and frames[0]["size"] == [160, 120]
     moving = frames[1:-1]
     assert all(f["status"].startswith("moving: ") for f in moving), [f["status"] for f in moving]
@@ -210,16 +220,22 @@ def test_adaptive_viewer_moves_cheaply_then_reaches_full_quality(tmp_path):
     assert moving[-1]["size"][0] < 160 and moving[-1]["layers"] < 16 and moving[-1]["draw"] == "march"
     assert all(f["user_layers"] == 16 for f in frames)            # the user's parameters are kept
     assert all(f["shown"] == [120, 160, 4] for f in frames)       # shown at the window's size
+    assert zoomed["status"].endswith("no blur") and refined["status"] == "full quality"
+    before, moving_blur, still_blur = info["blur_passes"]
+    assert moving_blur == before and still_blur > moving_blur     # no blur while moving, blur when still
     last = frames[-1]
     assert last["status"] == "full quality" and last["size"] == [160, 120]
     assert (last["layers"], last["draw"]) == (16, "instanced")
     ref = _reference(info)
     # the same renderer, shaders and EGL driver in both processes: the same pixels
     np.testing.assert_array_equal(final, ref)
-    from furscene.io.imageio import read_image
+    # a screenshot taken while moving is redrawn at full quality: the converged image (same
+    # camera, parameters and time)
+    # camera, parameters and time); .npy holds premultiplied linear RGBA: the same conversion
+    from furscene.io.imageio import write_image
 
-    shot = read_image(tmp_path / "moving_shot.png")
-    assert shot.shape == (120, 160, 4)
+    write_image(tmp_path / "final.npy", final)
+    np.testing.assert_array_equal(np.load(tmp_path / "moving_shot.npy"), np.load(tmp_path / "final.npy"))
     log = (tmp_path / "frames.log").read_text().splitlines()
     assert log[0].startswith("# furscene view frame log: adaptive on, budget 1.0 ms")
     rows = [line.split("\t") for line in log[2:]]
@@ -229,6 +245,7 @@ def test_adaptive_viewer_moves_cheaply_then_reaches_full_quality(tmp_path):
 
 def test_no_adaptive_viewer_always_renders_full_quality(tmp_path):
     info, final = _drive(tmp_path, "off")
+    assert info["blur_passes"][1] > info["blur_passes"][0]          # the blur runs on every frame
     for f in info["frames"]:
         assert f["status"] == "full quality (adaptive off)", f
         assert f["size"] == [160, 120] and (f["layers"], f["draw"]) == (16, "instanced")
