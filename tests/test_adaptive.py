@@ -67,14 +67,15 @@ def test_still_full_quality_frames_over_budget_keep_moving_frames_off_full_quali
     now = [0.0]
     a = Adaptive(40.0, clock=lambda: now[0])
     assert a.begin_frame() is FULL
-    a.end_frame(400.0, None)                            # a full frame, still: 10x the budget
+    assert a.end_frame(0.0, 0.4) == (pytest.approx(400.0), None)   # a full frame, still: 10x the budget
     a.controller.level = 1
     a.note_input()
     for k in range(3 * UP_FRAMES):
         now[0] += 0.01
         assert a.begin_frame() is LADDER[1]
-        a.end_frame(5.0, 10.0)
-    assert a.controller.level == 1
+        work, interval = a.end_frame(1.0 + 0.01 * k, 1.005 + 0.01 * k)   # 5 ms each, every 10 ms
+        assert work == pytest.approx(5.0) and (interval is None) == (k == 0)
+    assert a.controller.level == 1                      # fast, but full quality was just too slow
 
 
 def test_adaptive_is_moving_only_until_the_input_settles():

@@ -202,7 +202,7 @@ DRIVER = textwrap.dedent(r'''
     v.blur_radius = 3.0      # a visible full blur at this size (the default, 1 px, only softens)
     press(key.B)
     frame("blur_full", window=True)
-    info["blur"] = [v.blur_mode, type(v._post_target[0]).__name__ if v._post_target else None]
+    info["blur"] = [v.blur_mode, type(v.presenter.post[0]).__name__ if v.presenter.post else None]
     press(key.B)
     frame("blur_edges")
     info["blur_edges"] = v.blur_mode

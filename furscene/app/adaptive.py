@@ -16,7 +16,7 @@ from typing import Callable, Dict, Optional, Tuple
 
 from ..fur.params import FurParams, ParameterError
 
-__all__ = ["Quality", "LADDER", "FULL", "FrameController", "Adaptive", "check_budget",
+__all__ = ["Quality", "LADDER", "FULL", "FrameController", "Adaptive", "FrameLog", "check_budget",
            "DEFAULT_BUDGET_MS", "SETTLE_S"]
 
 DEFAULT_BUDGET_MS = 1000.0 / 24.0
@@ -163,6 +163,7 @@ class Adaptive:
         self.clock = clock
         self._last_input = -math.inf
         self._level = 0          # rung of the frame being drawn / last drawn
+        self._last_start: Optional[Tuple[float, int]] = None   # (start, level) of the last frame
 
     @property
     def budget_ms(self) -> float:
@@ -181,9 +182,18 @@ class Adaptive:
         self._level = self.controller.level if self.moving and not full else 0
         return LADDER[self._level]
 
-    def end_frame(self, work_ms: float, interval_ms: Optional[float]) -> None:
-        """The frame begun is drawn: moving frames teach the controller; a still full-quality
-        frame over budget tells it not to try full quality at the next drag's start."""
+    def end_frame(self, start: float, end: float) -> Tuple[float, Optional[float]]:
+        """The frame begun at ``start`` was shown at ``end`` (perf_counter seconds): moving frames
+        teach the controller; a still full-quality frame over budget tells it not to try full
+        quality at the next drag's start. Returns (work ms, ms since the last frame's start if
+        that one was drawn at the same rung, else None)."""
+        work_ms = (end - start) * 1e3
+        last, self._last_start = self._last_start, (start, self._level)
+        interval_ms = (start - last[0]) * 1e3 if last is not None and last[1] == self._level else None
+        self._observe(work_ms, interval_ms)
+        return work_ms, interval_ms
+
+    def _observe(self, work_ms: float, interval_ms: Optional[float]) -> None:
         now = self.clock()
         if self._level != 0 or self.moving:
             self.controller.observe(work_ms, interval_ms, now)
@@ -206,3 +216,23 @@ class Adaptive:
         if q.full and not (self.enabled and self._level == 0 and self.moving):
             return "full quality" if self.enabled else "full quality (adaptive off)"
         return "moving: " + q.label(user)
+
+
+class FrameLog:
+    """``--frame-log``: one tab-separated line per frame, written as it is drawn (line-buffered)."""
+
+    COLUMNS = ("t_s", "work_ms", "interval_ms", "moving", "render_w", "render_h", "quality")
+
+    def __init__(self, path, adaptive: Adaptive):
+        self._f = open(path, "w", buffering=1)
+        self._f.write(f"# furscene view frame log: adaptive {'on' if adaptive.enabled else 'off'}, budget "
+                      f"{adaptive.budget_ms:.1f} ms\n# " + "\t".join(self.COLUMNS) + "\n")
+
+    def write(self, t0: float, work_ms: float, interval_ms: Optional[float], moving: bool,
+              size: Tuple[int, int], quality: str) -> None:
+        """``t0``: the frame's start, perf_counter seconds (CLOCK_MONOTONIC: comparable across processes)."""
+        interval = "" if interval_ms is None else f"{interval_ms:.2f}"
+        self._f.write(f"{t0:.4f}\t{work_ms:.2f}\t{interval}\t{int(moving)}\t{size[0]}\t{size[1]}\t{quality}\n")
+
+    def close(self) -> None:
+        self._f.close()

@@ -1,4 +1,4 @@
-"""The viewer's controls: the key table, the colour presets and the help they generate.
+"""The viewer's controls: the key table, the colour presets, the help they generate, the status.
 
 Apart from the window so the help (``furscene view --keys``) and tests read it
 without opening one; a new key is one line of :data:`KEY_BINDINGS`.
@@ -11,7 +11,7 @@ from typing import Callable, Tuple
 
 from ..fur.params import FurParams, ParameterError
 
-__all__ = ["KeyBinding", "KEY_BINDINGS", "MOUSE_HELP", "COLOR_PRESETS", "help_text"]
+__all__ = ["KeyBinding", "KEY_BINDINGS", "MOUSE_HELP", "COLOR_PRESETS", "help_text", "status_text"]
 
 _FIELDS = frozenset(f.name for f in dataclasses.fields(FurParams))
 
@@ -132,3 +132,18 @@ def help_text() -> str:
     rows = [(b.label, b.description) for b in KEY_BINDINGS] + list(MOUSE_HELP)
     pad = max(len(k) for k, _ in rows)
     return "\n".join(["furscene view: controls"] + [f"{k.ljust(pad)}  {d}" for k, d in rows])
+
+
+def status_text(v: "Viewer") -> str:
+    """The HUD's status lines: the quality shown, frame time and fps, the parameters."""
+    p = v.params
+    wind = f"on {p.wind_strength:.2f}" if p.wind else "off"
+    on = {True: "on", False: "off"}
+    (w, h), msg = v.full_size, v.capture.message("H: help")
+    return (f"{v.adaptive.status(p)}\n"
+            f"{v.frame_time_ms:.1f} ms/frame  {v.fps:.1f} fps  {w}x{h}  "
+            f"t {v.time:.2f}{' paused' if v.paused else ''}  |  {msg}\n"
+            f"layers {p.layers}  freq {p.frequency:.0f}  length {p.length:.3f}  wind {wind}  "
+            f"noise {on[p.noise]}\n"
+            f"silhouette {p.silhouette}  aa {on[p.aa]}  blur {v.blur_mode or 'off'}  "
+            f"colours {v.color_preset}")

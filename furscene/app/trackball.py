@@ -214,6 +214,18 @@ class Trackball:
         """Zoom in by ``steps`` wheel clicks (negative: out)."""
         self.pose = zoom(self.pose, self.target, steps, min_dist=self.min_dist, max_dist=self.max_dist)
 
+    def clip_planes(self, center, radius: float, length: float,
+                    home: Tuple[float, float, float]) -> Tuple[float, float]:
+        """(near, far) hugging an object of ``radius`` at ``center`` with fur ``length`` (a fraction
+        of it) as frame_camera's do; at the home pose with the home length, ``home`` = (near, far,
+        length) exactly, so the default view matches ``furscene render`` bit for bit."""
+        near, far, home_length = home
+        if np.array_equal(self.pose, self._home[0]) and length == home_length:
+            return near, far
+        d = float(np.linalg.norm(self.pose[:3, 3] - np.asarray(center, float)))
+        r = radius * (1.0 + length)
+        return max(d - 2.0 * r, d * 1e-3), d + 2.0 * r
+
     @property
     def distance(self) -> float:
         """Distance from the camera to the target."""

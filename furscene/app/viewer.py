@@ -22,16 +22,16 @@ import math
 import statistics
 import time as _time
 from collections import deque
-from pathlib import Path
 from typing import Callable, Optional, Sequence, Tuple
 
 import numpy as np
 
 from ..fur.params import FurParams, ParameterError
-from .adaptive import DEFAULT_BUDGET_MS, Adaptive, check_budget
-from .keys import COLOR_PRESETS, KEY_BINDINGS, MOUSE_HELP, KeyBinding, help_text
+from .adaptive import DEFAULT_BUDGET_MS, Adaptive, FrameLog, check_budget
+from .capture import RECORD_FPS, Capture
+from .keys import COLOR_PRESETS, KEY_BINDINGS, MOUSE_HELP, KeyBinding, help_text, status_text
 from .trackball import Trackball
-from .window import Overlay, blit, copy, post_target, prepare_platform, read_float, read_window_rgb
+from .window import Overlay, Presenter, prepare_platform, read_window_rgb
 
 __all__ = ["Viewer", "KeyBinding", "KEY_BINDINGS", "MOUSE_HELP", "COLOR_PRESETS", "help_text",
            "prepare_platform", "run_view"]
@@ -39,8 +39,6 @@ __all__ = ["Viewer", "KeyBinding", "KEY_BINDINGS", "MOUSE_HELP", "COLOR_PRESETS"
 FRAME_WINDOW = 30
 """Frames the on-screen frame time and fps are the median of."""
 
-RECORD_FPS = 30.0
-"""Frame rate of an MP4 recording (GIF and WebP keep each frame's own time)."""
 
 BLUR_CYCLE = (None, "full", "edges")
 """What ``B`` cycles through: no post pass, then :class:`furscene.render.post.BlurPass` modes."""
@@ -130,8 +128,6 @@ class Viewer:
         self.mesh = mesh
         self._params = params      # the user's; the fur node gets the rung's (see draw_frame)
         self._full_size = (fbw, fbh)
-        self._shown: Tuple[int, Tuple[int, int]] = (0, (fbw, fbh))   # (framebuffer, size) last shown
-        self._last_start: Optional[Tuple[float, int]] = None          # (start, level) of the last frame
         self.scene, self.fur = default_scene(mesh, params, fbw, fbh, bg_color=bg)
         self.camera_node = self.scene.main_camera_node
         self.camera = self.camera_node.camera
@@ -144,27 +140,19 @@ class Viewer:
         self.paused = False
         self.show_help = False
         self.post_pass: Optional[Callable] = None
-        self._post_target = None
+        self.presenter = Presenter(pyglet, GL)
         self.blur_mode: Optional[str] = None
         self.blur_radius = BLUR_RADIUS
         self._blur = None
         self.exit_screenshot: Optional[str] = None
-        self.screenshot_dir = Path(screenshot_dir)
+        self.capture = Capture(screenshot_dir)
         self.frame_times_ms: deque = deque(maxlen=FRAME_WINDOW)
         self._stamps: deque = deque(maxlen=FRAME_WINDOW + 1)
-        self._message: Tuple[str, float] = ("", 0.0)
         self._preset = next((i for i, (_, b, t) in enumerate(COLOR_PRESETS)
                              if b == params.base_color and t == params.tip_color), -1)
         self._closed = False
-        self._recorder = None
-        self.recording_path: Optional[str] = None
         self._keys = {b.key: b for b in KEY_BINDINGS}
-        self._frame_log = None
-        if frame_log is not None:
-            self._frame_log = open(frame_log, "w", buffering=1)
-            self._frame_log.write(f"# furscene view frame log: adaptive {'on' if adaptive else 'off'}, budget "
-                                  f"{self.adaptive.budget_ms:.1f} ms\n# t_s\twork_ms\tinterval_ms\tmoving\t"
-                                  "render_w\trender_h\tquality\n")
+        self._frame_log = None if frame_log is None else FrameLog(frame_log, self.adaptive)
         self._overlay = Overlay(pyglet, self.window, help_text(), self.status_text())
         self.window.push_handlers(self)
         pyglet.clock.schedule_interval(self.tick, 1.0 / 60.0)
@@ -211,7 +199,7 @@ class Viewer:
             try:
                 from ..render.post import BlurPass
             except ImportError:  # the viewer does not need the post module to run
-                self._message = ("no blur pass in this furscene", _time.perf_counter() + 3.0)
+                self.capture.say("no blur pass in this furscene")
                 mode = None
             else:
                 self._blur = BlurPass(self.renderer.program_cache)
@@ -277,33 +265,16 @@ class Viewer:
         src = self.renderer.framebuffer
         # the blur is skipped while moving; another post-pass hook still runs
         if self.post_pass is not None and (quality.blur or self.post_pass != self._blur_pass):
-            self._post_target = post_target(self._pyglet, self._post_target, self.renderer.width,
-                                            self.renderer.height)
-            target = self._post_target[0]
-            target.bind()
-            GL.glViewport(0, 0, self.renderer.width, self.renderer.height)
-            self.post_pass(self.renderer, target)
-            src = target.id
+            src = self.presenter.run_post(self.post_pass, self.renderer)
         size = (self.renderer.width, self.renderer.height)
-        self._shown = (src, size)
-        blit(GL, src, self._framebuffer_size(), size, self._full_size)
-        if self._recorder is not None:  # the frame without the overlay, as a screenshot
-            self._recorder.frame(self.shown_image(), stamp)
-        self._overlay.draw(self._GL, self.status_text(), self.show_help)
-        self._end_frame(t0, quality)
-
-    def _end_frame(self, t0: float, quality) -> None:
-        """Teach the controller this frame's cost; log it."""
-        level = self.adaptive.level
-        work = (_time.perf_counter() - t0) * 1e3
-        last, self._last_start = self._last_start, (t0, level)
-        interval = (t0 - last[0]) * 1e3 if last is not None and last[1] == level else None
+        self.presenter.show(src, size, self._full_size, self._framebuffer_size())
+        if self.capture.recording:  # the frame without the overlay, as a screenshot
+            self.capture.frame(self.shown_image(), stamp)
+        self._overlay.draw(GL, self.status_text(), self.show_help)
         moving = self.adaptive.moving
-        self.adaptive.end_frame(work, interval)
+        work, interval = self.adaptive.end_frame(t0, _time.perf_counter())
         if self._frame_log is not None:
-            self._frame_log.write(f"{t0:.4f}\t{work:.2f}\t{'' if interval is None else f'{interval:.2f}'}\t"
-                                  f"{int(moving)}\t{self.renderer.width}\t{self.renderer.height}\t"
-                                  f"{quality.label(self._params)}\n")
+            self._frame_log.write(t0, work, interval, moving, size, quality.label(self._params))
 
     def on_draw(self):
         if not self._closed:
@@ -314,15 +285,7 @@ class Viewer:
         display-encoded RGBA, top row first."""
         if self.renderer.stats.frames == 0:
             self.draw_frame()
-        src, (w, h) = self._shown
-        fw, fh = self._full_size
-        if (w, h) != (fw, fh):  # a reduced-scale frame, stretched as the window shows it
-            self._upscaled = post_target(self._pyglet, getattr(self, "_upscaled", None), fw, fh)
-            copy(self._GL, src, self._upscaled[0].id, (w, h), (fw, fh))
-            src = self._upscaled[0].id
-        elif src == self.renderer.framebuffer:
-            return self.renderer.read()
-        return read_float(self._GL, src, fw, fh)
+        return self.presenter.read(self.renderer)
 
     def read_window(self) -> np.ndarray:
         """What the window's framebuffer holds now, overlay included:
@@ -340,51 +303,33 @@ class Viewer:
         write_image(path, self.shown_image(), alpha=True)
         return str(path)
 
-    def _next_free(self, ext: str) -> Path:
-        k = 1
-        while (self.screenshot_dir / f"furscene_view_{k:03d}.{ext}").exists():
-            k += 1
-        return self.screenshot_dir / f"furscene_view_{k:03d}.{ext}"
-
     def screenshot(self) -> str:
         """Save the last frame shown as the next free ``furscene_view_NNN.png``."""
-        path = self.save_image(self._next_free("png"))
-        print(f"furscene view: saved {path}")
-        self._message = (f"saved {path}", _time.perf_counter() + 3.0)
-        return path
+        return self.capture.saved(self.save_image(self.capture.next_free("png")))
 
-    # -- recording ----------------------------------------------------------
+    # -- recording (the frames shown, at their real times) ---------------------
     @property
     def recording(self) -> bool:
-        return self._recorder is not None
+        return self.capture.recording
+
+    @property
+    def recording_path(self) -> Optional[str]:
+        return self.capture.recording_path
 
     def start_recording(self, path=None) -> str:
         """Record each frame shown from now on (no overlay; real frame times) to ``path``
         (.gif, .webp, .mp4; default the next free ``furscene_view_NNN.gif``)."""
-        from ..io.animation import AnimationWriter, TimedRecorder
-
-        self.stop_recording()
-        path = self._next_free("gif") if path is None else path
-        self._recorder = TimedRecorder(AnimationWriter(path, RECORD_FPS))
-        self.recording_path = str(path)
-        self._message = (f"recording {path}", _time.perf_counter() + 2.0)
-        return str(path)
+        return self.capture.start(path)
 
     def stop_recording(self) -> Optional[str]:
-        """Write the recording (the last frame lasts until now); returns its path, None if none."""
-        rec, self._recorder = self._recorder, None
-        if rec is None:
-            return None
-        path = str(rec.stop(_time.perf_counter()))
-        print(f"furscene view: recorded {rec.writer.frames} frames to {path}")
-        self._message = (f"saved {path}", _time.perf_counter() + 3.0)
-        return path
+        """Write the recording; returns its path, None if none."""
+        return self.capture.stop()
 
     def toggle_recording(self) -> None:
-        if self._recorder is None:
-            self.start_recording()
+        if self.capture.recording:
+            self.capture.stop()
         else:
-            self.stop_recording()
+            self.capture.start()
 
     # -- run and close -----------------------------------------------------
     def run(self, quit_after: Optional[float] = None) -> None:
@@ -395,9 +340,7 @@ class Viewer:
         try:
             self._pyglet.app.run()
         except BaseException:
-            if self._recorder is not None:
-                self._recorder.abort()
-                self._recorder = None
+            self.capture.abort()
             raise
 
     def close(self) -> None:
@@ -410,13 +353,9 @@ class Viewer:
         self.stop_recording()
         self._closed = True
         self._pyglet.clock.unschedule(self.tick)
-        if self._post_target is not None:
-            self._post_target[0].delete()
-            self._post_target = None
+        self.presenter.delete()
         if self._blur is not None:
             self._blur.delete()
-        if getattr(self, "_upscaled", None) is not None:
-            self._upscaled[0].delete()
         if self._frame_log is not None:
             self._frame_log.close()
         self.renderer.delete()
@@ -453,7 +392,7 @@ class Viewer:
 
     def on_resize(self, width, height):
         fbw, fbh = self._framebuffer_size()
-        if self._recorder is not None and (fbw, fbh) != self._full_size:
+        if self.capture.recording and (fbw, fbh) != self._full_size:
             self.stop_recording()  # one file holds one frame size
         self._full_size = (fbw, fbh)
         self.renderer.resize(*self.adaptive.quality.size(fbw, fbh))
@@ -473,34 +412,22 @@ class Viewer:
 
     def _sync_camera(self) -> None:
         pose = self.trackball.pose
-        params = self.params
-        near, far, length = self._home_clip
         if not np.array_equal(pose, self._shown_pose):
             self.scene.set_pose(self.camera_node, pose)
             self._shown_pose = pose.copy()
-        if not (np.array_equal(pose, self.trackball.home_pose) and params.length == length):
-            # clip planes hug the fur as frame_camera's do (kept exactly at home,
-            # so the default view matches `furscene render` bit for bit)
-            d = float(np.linalg.norm(pose[:3, 3] - self.mesh.center))
-            r = self.mesh.radius * (1.0 + params.length)
-            near, far = max(d - 2.0 * r, d * 1e-3), d + 2.0 * r
+        near, far = self.trackball.clip_planes(self.mesh.center, self.mesh.radius, self.params.length,
+                                                self._home_clip)
         if (self.camera.znear, self.camera.zfar) != (near, far):
             self.camera.znear, self.camera.zfar = near, far
 
     def status_text(self) -> str:
-        """The on-screen status: frame time, fps and the parameters shown."""
-        p = self.params
-        ms, fps = self.frame_time_ms, self.fps
-        wind = f"on {p.wind_strength:.2f}" if p.wind else "off"
-        msg = self._message[0] if _time.perf_counter() < self._message[1] else "H: help"
-        on = {True: "on", False: "off"}
-        return (f"{self.adaptive.status(p)}\n"
-                f"{ms:.1f} ms/frame  {fps:.1f} fps  {self._full_size[0]}x{self._full_size[1]}  "
-                f"t {self.time:.2f}{' paused' if self.paused else ''}  |  {msg}\n"
-                f"layers {p.layers}  freq {p.frequency:.0f}  length {p.length:.3f}  wind {wind}  "
-                f"noise {on[p.noise]}\n"
-                f"silhouette {p.silhouette}  aa {on[p.aa]}  blur {self.blur_mode or 'off'}  "
-                f"colours {self.color_preset}")
+        """The on-screen status: the quality shown, frame time, fps and the parameters."""
+        return status_text(self)
+
+    @property
+    def full_size(self) -> Tuple[int, int]:
+        """The window's framebuffer size: what full quality renders and every frame is shown at."""
+        return self._full_size
 
     @property
     def overlay_height(self) -> int:

@@ -14,7 +14,7 @@ import numpy as np
 
 from ..fur.params import ParameterError
 
-__all__ = ["prepare_platform", "Overlay", "post_target", "blit", "copy", "read_float", "read_window_rgb"]
+__all__ = ["prepare_platform", "Overlay", "Presenter", "post_target", "blit", "copy", "read_float", "read_window_rgb"]
 
 
 def prepare_platform(headless: bool = False):
@@ -116,6 +116,49 @@ class Overlay:
         self._batch.draw()
         if show_help:
             self._help_batch.draw()
+
+
+class Presenter:
+    """Puts rendered frames in the window: the post pass's target, the stretch of a
+    reduced-scale frame to the window (linear), and reading back what was shown."""
+
+    def __init__(self, pyglet, GL):
+        self._pyglet, self._GL = pyglet, GL
+        self.post: Optional[tuple] = None        # (framebuffer, texture) the post pass fills
+        self._upscaled: Optional[tuple] = None   # full-size copy of a reduced-scale frame, for read-backs
+        self._shown: Tuple[int, Tuple[int, int], Tuple[int, int]] = (0, (1, 1), (1, 1))
+
+    def run_post(self, hook, renderer) -> int:
+        """Run ``hook(renderer, target)`` into a target of the renderer's size; returns its framebuffer."""
+        self.post = post_target(self._pyglet, self.post, renderer.width, renderer.height)
+        target = self.post[0]
+        target.bind()
+        self._GL.glViewport(0, 0, renderer.width, renderer.height)
+        hook(renderer, target)
+        return target.id
+
+    def show(self, src: int, size: Tuple[int, int], full_size: Tuple[int, int],
+             window_size: Tuple[int, int]) -> None:
+        """Blit framebuffer ``src`` (``size``) to the window, covering ``full_size`` pixels."""
+        self._shown = (src, size, full_size)
+        blit(self._GL, src, window_size, size, full_size)
+
+    def read(self, renderer) -> np.ndarray:
+        """The last frame shown, at its full size: (H, W, 4) float32, top row first."""
+        src, size, (fw, fh) = self._shown
+        if size != (fw, fh):  # stretched as the window shows it
+            self._upscaled = post_target(self._pyglet, self._upscaled, fw, fh)
+            copy(self._GL, src, self._upscaled[0].id, size, (fw, fh))
+            src = self._upscaled[0].id
+        elif src == renderer.framebuffer:
+            return renderer.read()
+        return read_float(self._GL, src, fw, fh)
+
+    def delete(self) -> None:
+        for target in (self.post, self._upscaled):
+            if target is not None:
+                target[0].delete()
+        self.post = self._upscaled = None
 
 
 def post_target(pyglet, old: Optional[tuple], width: int, height: int) -> tuple:
