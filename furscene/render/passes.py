@@ -16,7 +16,8 @@ from OpenGL import GL
 from ..fur import furmath
 from .frame import FrameState, ObjectState, object_state, translation
 from .variant import (FIN_VERTEX_SHADER, FRAGMENT_SHADER, MARCH_FRAGMENT_SHADER, POLYGON_FRAGMENT_SHADER,
-                      POLYGON_VERTEX_SHADER, VERTEX_SHADER, polygon_defines, shader_defines)
+                      POLYGON_VERTEX_SHADER, VERTEX_SHADER, asset_switches, polygon_defines, shader_defines)
+from .asset import set_asset_uniforms
 
 __all__ = ["ShellPass", "MarchPass", "FinPass", "PolygonPass", "set_fur_uniforms", "set_model",
            "set_lighting", "polygon_phase"]
@@ -91,6 +92,7 @@ def set_fur_uniforms(program, frame: FrameState, scene, node, obj: ObjectState, 
         GL.glBindTexture(GL.GL_TEXTURE_2D, resources.coverage_texture(n_layers, params.softness, node.fur_space))
         GL.glActiveTexture(GL.GL_TEXTURE0)
         set_("u_coverage", 1)
+    set_asset_uniforms(program, asset_switches(params, mesh), params, mesh, resources)
 
 
 def _blend_over() -> None:
@@ -117,7 +119,7 @@ class _Pass:
     def _program(self, vertex, fragment, frame: FrameState, node, skin=False, fin=False):
         return self.program_cache.get_fur_program(
             vertex, fragment, shader_defines(node.params, node.fur_space, skin=skin, n_lights=frame.lights.count,
-                                             **({"fin": True} if fin else {})))
+                                             fin=fin, mesh=node.mesh_data))
 
 
 class ShellPass(_Pass):
@@ -157,7 +159,8 @@ class ShellPass(_Pass):
         n_layers = node.n_layers
         program = self.program_cache.get_fur_program(
             VERTEX_SHADER, FRAGMENT_SHADER,
-            shader_defines(node.params, node.fur_space, skin=False, n_lights=frame.lights.count),
+            shader_defines(node.params, node.fur_space, skin=False, n_lights=frame.lights.count,
+                           mesh=node.mesh_data),
             transform_feedback=("v_world_pos",))
         program.bind()
         obj = object_state(scene.get_pose(node), node.mesh_data.center)
