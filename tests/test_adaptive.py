@@ -18,7 +18,7 @@ from furscene.app.adaptive import (DEFAULT_BUDGET_MS, FULL, LADDER, MEMORY_S, UP
                                    FrameController, Quality, check_budget)
 from furscene.fur.params import FurParams, ParameterError
 
-from test_viewer import _run
+from test_viewer import _run, display  # noqa: F401  (the Xvfb fixture)
 
 
 # ---------------------------------------------------------------- the controller
@@ -263,3 +263,36 @@ def test_view_command_no_adaptive_flag_reaches_the_viewer(tmp_path):
                  "--frame-log", str(log)], None, timeout=60)
     assert proc.returncode == 0, proc.stderr[-4000:]
     assert log.read_text().startswith("# furscene view frame log: adaptive off, budget 20.0 ms")
+
+
+# ---------------------------------------------------------------- the drag benchmark
+def test_dragbench_summary_reads_the_frame_log():
+    from furscene.app.dragbench import summarise
+
+    # while dragging: 45 intervals of 20 ms and 5 of 50 ms; then a 300 ms full-quality frame
+    starts = 10.0 + np.concatenate([[0.0], np.cumsum([0.02] * 45 + [0.05] * 5)])
+    rows = [[float(t), 15.0, None, True, 320, 240, "1/2 res, 12 layers, march, no blur"] for t in starts]
+    rows.append([11.25, 300.0, None, False, 640, 480, "full quality"])
+    s = summarise(rows, t_down=9.7, t_up=11.2, warm_s=0.3)
+    assert s["frames_dragging"] == 51
+    assert s["interval_ms_median"] == pytest.approx(20.0)
+    assert s["interval_ms_p90"] == pytest.approx(23.0)   # linear between the 45th and 46th of 50
+    assert s["converge_s"] == pytest.approx(0.35)        # 11.25 + 0.3 - 11.2
+    assert s["qualities_dragging"] == ["1/2 res, 12 layers, march, no blur"]
+    assert summarise(rows[:-1], 9.7, 11.2)["converge_s"] is None
+
+
+def test_real_pointer_drag_moves_cheaply_and_converges(display, tmp_path):
+    # real X pointer events (xdotool) into a real window; no timing asserted, only what was shown
+    import shutil
+
+    if shutil.which("xdotool") is None:
+        pytest.skip("xdotool is not installed (apt-get install xdotool)")
+    proc = _run(["-m", "furscene.app.dragbench", "--repeats", "1", "--only", "adaptive", "--moves", "40",
+                 "--after", "1.5", "--out", str(tmp_path), "--", "--layers", "12", "--no-wind",
+                 "--size", "320x240"], display, timeout=120)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    run = json.loads(proc.stdout.splitlines()[0])
+    assert run["frames_dragging"] >= 3, run
+    assert "full quality" not in run["qualities_dragging"], run
+    assert run["converge_s"] is not None, run             # a full-quality frame came after the drag
