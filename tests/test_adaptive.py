@@ -85,13 +85,44 @@ def test_adaptive_is_moving_only_until_the_input_settles():
     a.note_input()
     assert a.moving and not a.begin_frame().full
     assert a.status(FurParams()).startswith("moving: ")
-    assert a.begin_frame(full=True) is FULL             # a screenshot asks for full quality
+    level = a.controller.level
+    assert a.begin_frame(full=True) is FULL             # a screenshot asks for full quality:
+    a.end_frame(0.0, 0.5)                               # its 500 ms are not a moving frame's
+    assert a.controller.level == level and a.status(FurParams()) == "full quality"
     now[0] += 0.26
     assert not a.moving and a.begin_frame() is FULL
     off = Adaptive(40.0, enabled=False, clock=lambda: now[0])
     off.note_input()
     assert not off.moving and off.begin_frame() is FULL
     assert off.status(FurParams()) == "full quality (adaptive off)"
+
+
+def test_refinement_shows_full_resolution_then_full_quality():
+    now = [0.0]
+    a = Adaptive(40.0, settle_s=0.25, refine_s=0.1, clock=lambda: now[0])
+    a.controller.level = 4
+    user = FurParams()
+    a.note_input()
+    now[0] += 0.05
+    assert a.begin_frame() is LADDER[4] and a.kind == "moving"
+    a.end_frame(0.0, 0.01)
+    now[0] += 0.07                                      # 0.12 s after the input: the preview
+    assert a.begin_frame() is LADDER[1] and a.kind == "refine"
+    assert a.status(user) == "refining: full res, 16 layers, march, no blur"
+    a.end_frame(1.0, 1.2)                               # 200 ms, far over budget: not the controller's
+    assert a.controller.level == 4
+    now[0] += 0.2                                       # 0.32 s: full quality
+    assert a.begin_frame() is FULL and a.kind == "full" and a.status(user) == "full quality"
+    a.end_frame(2.0, 2.3)                               # a full frame: 300 ms
+    # the preview measured at 200 ms, two thirds of a full frame: not drawn again
+    a.note_input()
+    now[0] += 0.12
+    assert a.begin_frame() is LADDER[4] and a.kind == "moving"
+    # moving frames already at full resolution: no preview either
+    a.controller.level = 1
+    a._cost.clear()
+    now[0] += 0.01
+    assert a.begin_frame() is LADDER[1] and a.kind == "moving"
 
 
 def test_rungs_change_only_what_they_say():
@@ -240,8 +271,8 @@ def test_adaptive_viewer_moves_cheaply_then_reaches_full_quality(tmp_path):
     log = (tmp_path / "frames.log").read_text().splitlines()
     assert log[0].startswith("# furscene view frame log: adaptive on, budget 1.0 ms")
     rows = [line.split("\t") for line in log[2:]]
-    assert len(rows) >= len(frames) and rows[-1][-1] == "full quality"
-    assert any(r[3] == "1" and r[-1] != "full quality" for r in rows)
+    assert len(rows) >= len(frames) and rows[-1][3:] == ["full", "160", "120", "full quality"]
+    assert any(r[3] == "moving" and r[-1] != "full quality" for r in rows)
 
 
 def test_no_adaptive_viewer_always_renders_full_quality(tmp_path):
@@ -253,7 +284,7 @@ def test_no_adaptive_viewer_always_renders_full_quality(tmp_path):
     np.testing.assert_array_equal(final, _reference(info))
     log = (tmp_path / "frames.log").read_text().splitlines()
     assert log[0].startswith("# furscene view frame log: adaptive off")
-    assert all(line.split("\t")[-1] == "full quality" for line in log[2:])
+    assert all(line.split("\t")[3] == "full" for line in log[2:])
 
 
 def test_view_command_no_adaptive_flag_reaches_the_viewer(tmp_path):
@@ -271,14 +302,14 @@ def test_dragbench_summary_reads_the_frame_log():
 
     # while dragging: 45 intervals of 20 ms and 5 of 50 ms; then a 300 ms full-quality frame
     starts = 10.0 + np.concatenate([[0.0], np.cumsum([0.02] * 45 + [0.05] * 5)])
-    rows = [[float(t), 15.0, None, True, 320, 240, "1/2 res, 12 layers, march, no blur"] for t in starts]
-    rows.append([11.25, 300.0, None, False, 640, 480, "full quality"])
+    rows = [[float(t), 15.0, None, "moving", 320, 240, "1/2 res, 12 layers, march, no blur"] for t in starts]
+    rows.append([11.25, 300.0, None, "full", 640, 480, "full quality"])
     s = summarise(rows, t_down=9.7, t_up=11.2, warm_s=0.3)
     assert s["frames_dragging"] == 51
     assert s["interval_ms_median"] == pytest.approx(20.0)
     assert s["interval_ms_p90"] == pytest.approx(23.0)   # linear between the 45th and 46th of 50
     assert s["converge_s"] == pytest.approx(0.35)        # 11.25 + 0.3 - 11.2
-    assert s["qualities_dragging"] == ["1/2 res, 12 layers, march, no blur"]
+    assert s["qualities_dragging"] == ["moving: 1/2 res, 12 layers, march, no blur"]
     assert summarise(rows[:-1], 9.7, 11.2)["converge_s"] is None
 
 
@@ -294,5 +325,5 @@ def test_real_pointer_drag_moves_cheaply_and_converges(display, tmp_path):
     assert proc.returncode == 0, proc.stderr[-3000:]
     run = json.loads(proc.stdout.splitlines()[0])
     assert run["frames_dragging"] >= 3, run
-    assert "full quality" not in run["qualities_dragging"], run
+    assert all(q.startswith("moving: ") for q in run["qualities_dragging"]), run
     assert run["converge_s"] is not None, run             # a full-quality frame came after the drag

@@ -17,12 +17,14 @@ from typing import Callable, Dict, Optional, Tuple
 from ..fur.params import FurParams, ParameterError
 
 __all__ = ["Quality", "LADDER", "FULL", "FrameController", "Adaptive", "FrameLog", "check_budget",
-           "DEFAULT_BUDGET_MS", "SETTLE_S"]
+           "DEFAULT_BUDGET_MS", "SETTLE_S", "REFINE_S"]
 
 DEFAULT_BUDGET_MS = 1000.0 / 24.0
 """Frame budget while the user moves: 24 frames per second."""
 SETTLE_S = 0.25
-"""Seconds without input after which the viewer refines to full quality."""
+"""Seconds without input after which the viewer draws full quality."""
+REFINE_S = 0.1
+"""Seconds without input after which it draws at full resolution (the first rung) until then."""
 UP_FRACTION = 0.6
 """A rung is stepped up only after frames costing under this fraction of the budget."""
 UP_FRAMES = 3
@@ -150,20 +152,24 @@ class FrameController:
 
 
 class Adaptive:
-    """The viewer's quality state: moving (rung from the controller) or still (full quality).
+    """The viewer's quality state: moving (the controller's rung), refining, or still (full quality).
 
-    ``clock`` gives the seconds input times are compared on (injectable for tests).
+    After the input stops: :data:`REFINE_S` later, frames at full resolution (the first rung)
+    when the moving ones were coarser; :data:`SETTLE_S` later, full quality. ``clock`` gives
+    the seconds input times are compared on (injectable for tests).
     """
 
     def __init__(self, budget_ms: float = DEFAULT_BUDGET_MS, enabled: bool = True,
-                 settle_s: float = SETTLE_S, clock: Callable[[], float] = _time.perf_counter):
+                 settle_s: float = SETTLE_S, refine_s: float = REFINE_S,
+                 clock: Callable[[], float] = _time.perf_counter):
         self.enabled = bool(enabled)
         self.controller = FrameController(budget_ms)
-        self.settle_s = float(settle_s)
+        self.settle_s, self.refine_s = float(settle_s), float(refine_s)
         self.clock = clock
         self._last_input = -math.inf
-        self._level = 0          # rung of the frame being drawn / last drawn
-        self._last_start: Optional[Tuple[float, int]] = None   # (start, level) of the last frame
+        self._level, self._kind = 0, "full"     # the rung and kind of the frame being drawn / last drawn
+        self._last_start: Optional[Tuple[float, int, str]] = None   # (start, level, kind) of the last frame
+        self._cost: Dict[int, float] = {}       # rung -> work of its last frame, ms
 
     @property
     def budget_ms(self) -> float:
@@ -175,30 +181,42 @@ class Adaptive:
 
     @property
     def moving(self) -> bool:
+        """Input came less than :attr:`settle_s` ago (and adaptive quality is on)."""
         return self.enabled and self.clock() - self._last_input < self.settle_s
 
     def begin_frame(self, full: bool = False) -> Quality:
-        """The rung for the next frame: the controller's while moving, else (or ``full``) full quality."""
-        self._level = self.controller.level if self.moving and not full else 0
+        """The rung for the next frame: the controller's while moving, the full-resolution
+        preview while refining, else (or with ``full``) full quality."""
+        since = self.clock() - self._last_input
+        if full or not self.enabled or since >= self.settle_s:
+            self._kind, self._level = "full", 0
+        elif since >= self.refine_s and self._preview_pays():
+            self._kind, self._level = "refine", 1
+        else:
+            self._kind, self._level = "moving", self.controller.level
         return LADDER[self._level]
+
+    def _preview_pays(self) -> bool:
+        # the moving frames were coarser than the preview, and the preview (when measured)
+        # costs under half a full frame: it must not hold back the full-quality one
+        pre, full = self._cost.get(1), self._cost.get(0)
+        return self.controller.level > 1 and (pre is None or full is None or pre < 0.5 * full)
 
     def end_frame(self, start: float, end: float) -> Tuple[float, Optional[float]]:
         """The frame begun at ``start`` was shown at ``end`` (perf_counter seconds): moving frames
-        teach the controller; a still full-quality frame over budget tells it not to try full
-        quality at the next drag's start. Returns (work ms, ms since the last frame's start if
-        that one was drawn at the same rung, else None)."""
+        teach the controller; a full-quality frame over budget tells it not to try full quality
+        at the next drag's start. Returns (work ms, ms since the last frame's start if that one
+        was drawn the same way, else None)."""
         work_ms = (end - start) * 1e3
-        last, self._last_start = self._last_start, (start, self._level)
-        interval_ms = (start - last[0]) * 1e3 if last is not None and last[1] == self._level else None
-        self._observe(work_ms, interval_ms)
+        last, self._last_start = self._last_start, (start, self._level, self._kind)
+        same = last is not None and last[1:] == (self._level, self._kind)
+        interval_ms = (start - last[0]) * 1e3 if same else None
+        self._cost[self._level] = work_ms
+        if self._kind == "moving":
+            self.controller.observe(work_ms, interval_ms, self.clock())
+        elif self._kind == "full" and self.enabled:
+            self.controller.note_full(work_ms, self.clock())
         return work_ms, interval_ms
-
-    def _observe(self, work_ms: float, interval_ms: Optional[float]) -> None:
-        now = self.clock()
-        if self._level != 0 or self.moving:
-            self.controller.observe(work_ms, interval_ms, now)
-        elif self.enabled:
-            self.controller.note_full(work_ms, now)
 
     @property
     def level(self) -> int:
@@ -206,33 +224,38 @@ class Adaptive:
         return self._level
 
     @property
+    def kind(self) -> str:
+        """What the last frame begun was: 'moving', 'refine' or 'full'."""
+        return self._kind
+
+    @property
     def quality(self) -> Quality:
         """The rung of the last frame begun."""
         return LADDER[self._level]
 
     def status(self, user: FurParams) -> str:
-        """The HUD's quality words: ``full quality``, or ``moving: 1/2 res, 12 layers, march``."""
-        q = self.quality
-        if q.full and not (self.enabled and self._level == 0 and self.moving):
+        """The HUD's quality words: ``full quality``, ``moving: 1/2 res, 12 layers, march``,
+        ``refining: full res, 16 layers, march``."""
+        if self._kind == "full":
             return "full quality" if self.enabled else "full quality (adaptive off)"
-        return "moving: " + q.label(user)
+        return ("moving: " if self._kind == "moving" else "refining: ") + self.quality.label(user)
 
 
 class FrameLog:
     """``--frame-log``: one tab-separated line per frame, written as it is drawn (line-buffered)."""
 
-    COLUMNS = ("t_s", "work_ms", "interval_ms", "moving", "render_w", "render_h", "quality")
+    COLUMNS = ("t_s", "work_ms", "interval_ms", "kind", "render_w", "render_h", "quality")
 
     def __init__(self, path, adaptive: Adaptive):
         self._f = open(path, "w", buffering=1)
         self._f.write(f"# furscene view frame log: adaptive {'on' if adaptive.enabled else 'off'}, budget "
                       f"{adaptive.budget_ms:.1f} ms\n# " + "\t".join(self.COLUMNS) + "\n")
 
-    def write(self, t0: float, work_ms: float, interval_ms: Optional[float], moving: bool,
+    def write(self, t0: float, work_ms: float, interval_ms: Optional[float], kind: str,
               size: Tuple[int, int], quality: str) -> None:
         """``t0``: the frame's start, perf_counter seconds (CLOCK_MONOTONIC: comparable across processes)."""
         interval = "" if interval_ms is None else f"{interval_ms:.2f}"
-        self._f.write(f"{t0:.4f}\t{work_ms:.2f}\t{interval}\t{int(moving)}\t{size[0]}\t{size[1]}\t{quality}\n")
+        self._f.write(f"{t0:.4f}\t{work_ms:.2f}\t{interval}\t{kind}\t{size[0]}\t{size[1]}\t{quality}\n")
 
     def close(self) -> None:
         self._f.close()

@@ -33,8 +33,8 @@ def _rows(log: Path) -> List[list]:
     for line in log.read_text().splitlines():
         if line.startswith("#") or not line.strip():
             continue
-        t, work, interval, moving, w, h, quality = line.split("\t")
-        rows.append([float(t), float(work), float(interval) if interval else None, moving == "1",
+        t, work, interval, kind, w, h, quality = line.split("\t")
+        rows.append([float(t), float(work), float(interval) if interval else None, kind,
                      int(w), int(h), quality])
     return rows
 
@@ -47,12 +47,13 @@ def _percentile(xs: Sequence[float], q: float) -> float:
 
 
 def summarise(rows: List[list], t_down: float, t_up: float, warm_s: float = 0.3) -> dict:
-    """Frame intervals while dragging (after ``warm_s``) and the convergence after ``t_up``."""
+    """Frame intervals while dragging (after ``warm_s``) and the convergence after ``t_up``: the
+    end of the first full-quality frame begun after it."""
     starts = [r for r in rows if t_down + warm_s <= r[0] <= t_up]
     intervals = [(b[0] - a[0]) * 1e3 for a, b in zip(starts, starts[1:])]
     after = [r for r in rows if r[0] + r[1] / 1e3 > t_up]
-    converged = next((r for r in after if r[6] == "full quality" and r[0] >= t_up), None)
-    qualities = sorted({r[6] for r in starts})
+    converged = next((r for r in after if r[3] == "full" and r[0] >= t_up), None)
+    qualities = sorted({f"{r[3]}: {r[6]}" for r in starts})
     return {
         "frames_dragging": len(starts),
         "interval_ms_median": round(statistics.median(intervals), 1) if intervals else None,

@@ -271,10 +271,9 @@ class Viewer:
         if self.capture.recording:  # the frame without the overlay, as a screenshot
             self.capture.frame(self.shown_image(), stamp)
         self._overlay.draw(GL, self.status_text(), self.show_help)
-        moving = self.adaptive.moving
         work, interval = self.adaptive.end_frame(t0, _time.perf_counter())
         if self._frame_log is not None:
-            self._frame_log.write(t0, work, interval, moving, size, quality.label(self._params))
+            self._frame_log.write(t0, work, interval, self.adaptive.kind, size, quality.label(self._params))
 
     def on_draw(self):
         if not self._closed:
@@ -297,7 +296,7 @@ class Viewer:
         frame is first redrawn at full quality, so a saved image is always full quality."""
         from ..io.imageio import write_image
 
-        if not self.adaptive.quality.full:
+        if self.adaptive.kind != "full":
             self.draw_frame(full=True)
 
         write_image(path, self.shown_image(), alpha=True)
