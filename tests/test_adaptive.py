@@ -150,14 +150,19 @@ def test_budget_is_validated(bad):
     assert check_budget(DEFAULT_BUDGET_MS) == pytest.approx(1000.0 / 24.0)
 
 
-@pytest.mark.parametrize("value", ["0", "-5", "nan", "1e9"])
-def test_view_budget_error_is_one_line(value):
-    proc = _run(["-m", "furscene.app.cli", "view", "teapot", "--headless", "--quit-after", "0",
-                 "--budget-ms", value], None, timeout=30)
+@pytest.mark.parametrize("args,message", [
+    (["--budget-ms", "0"], "budget-ms must be a frame time in milliseconds in [1, 10000], got 0.0"),
+    (["--budget-ms", "-5"], "budget-ms must be a frame time in milliseconds in [1, 10000], got -5.0"),
+    (["--budget-ms", "1e9"], "budget-ms must be a frame time in milliseconds in [1, 10000], got 1000000000.0"),
+    (["--budget-ms", "nan"], "argument --budget-ms: expected a finite number, got 'nan'"),
+    (["--frame-log", "/nonexistent-dir/f.log"], "cannot write --frame-log /nonexistent-dir/f.log"),
+])
+def test_view_budget_and_frame_log_errors_are_one_line(args, message):
+    proc = _run(["-m", "furscene.app.cli", "view", "teapot", "--headless", "--quit-after", "0", *args],
+                None, timeout=30)
     assert proc.returncode == 2
     lines = proc.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("furscene: error:"), proc.stderr
-    assert "budget-ms" in lines[0] or "finite" in lines[0], lines[0]
+    assert len(lines) == 1 and lines[0].startswith("furscene: error:") and message in lines[0], proc.stderr
 
 
 # ---------------------------------------------------------------- a viewer, synthetic events

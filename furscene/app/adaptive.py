@@ -87,9 +87,9 @@ LADDER: Tuple[Quality, ...] = (
     Quality(0.25, 6, True, False),
     Quality(0.25, 4, True, False),
 )
-"""The rungs, dearest first. The march costs a fraction of the shells on the
-teapot at every layer count, and fragments dominate, so the rungs trade
-render scale and layers (docs: measured costs)."""
+"""The rungs, dearest first: all draw the march (on llvmpipe cheaper than the
+shells at every layer count), and trade render scale and layers, because the
+fur is bound by fragments x layers."""
 
 
 def check_budget(budget_ms) -> float:

@@ -450,8 +450,10 @@ def run_view(args) -> int:
     budget_ms = check_budget(getattr(args, "budget_ms", DEFAULT_BUDGET_MS))
     frame_log = getattr(args, "frame_log", None)
     if frame_log:
-        with open(frame_log, "w"):   # an unwritable path fails now, before the window opens
-            pass
+        try:   # an unwritable path fails now, before the window opens
+            open(frame_log, "w").close()
+        except OSError as exc:
+            raise ParameterError(f"cannot write --frame-log {frame_log}: {exc.strerror or exc}") from None
     if args.screenshot:
         from ..io.imageio import check_output_path
 
