@@ -251,6 +251,17 @@ DRIVER = textwrap.dedent(r'''
     frame("post", window=True)
     v.post_pass = None
 
+    # adaptive quality, one moving frame: the window shows the reduced-scale frame
+    # stretched, as shown_image reads it back (tests/test_adaptive.py has the rest)
+    v.adaptive.enabled, clock = True, v.adaptive.clock
+    v.adaptive.clock = lambda: 0.0
+    v.adaptive.note_input()
+    v.adaptive.controller.level = 3
+    frame("moving", window=True)
+    info["moving"] = [v.status_text().splitlines()[0], v.renderer.width, v.renderer.height]
+    v.adaptive.enabled, v.adaptive.clock = False, clock
+    frame()
+
     # screenshot key
     press(key.S)
     info["screenshots"] = sorted(p.name for p in out.glob("furscene_view_*.png"))
@@ -422,6 +433,18 @@ def test_post_pass_hook_is_shown(driven):
     win = a["post_window"][info["overlay_rows"]:]
     assert (win == [255, 0, 0]).all(-1).mean() > 0.95
     np.testing.assert_allclose(a["post"], np.broadcast_to([1, 0, 0, 1], a["post"].shape))
+
+
+def test_moving_frame_is_stretched_to_the_window(driven):
+    _, info, a = driven
+    status, w, h = info["moving"]
+    assert status == "moving: 1/2 res, 12 layers, march, no blur" and (w, h) == (80, 60)
+    shown, win = a["moving"], a["moving_window"].astype(np.float64)
+    assert shown.shape == (120, 160, 4)
+    expect = np.round(np.clip(shown[..., :3], 0, 1) * 255)
+    # one step: float16 -> unorm8 rounding, as test_window_shows_the_renderers_image
+    assert np.abs(win - expect)[info["overlay_rows"]:].max() <= 1.0
+    assert _changed(shown, a["home"]) > 1e-3 and (shown[..., 3] > 0.5).mean() > 0.1
 
 
 def test_screenshot_key_saves_png(driven):
