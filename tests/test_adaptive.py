@@ -22,6 +22,12 @@ from test_viewer import _run, display  # noqa: F401  (the Xvfb fixture)
 
 
 # ---------------------------------------------------------------- the controller
+def test_first_drag_starts_mid_ladder():
+    from furscene.app.adaptive import FIRST_LEVEL
+
+    assert FrameController().level == FIRST_LEVEL == 3 and LADDER[FIRST_LEVEL].scale == 0.5
+
+
 def test_controller_steps_down_when_frames_are_slow():
     c = FrameController(40.0, levels=7, level=1)
     assert c.observe(45.0, None, now=0.0) == 1          # one late frame (a shared machine) is not a trend

@@ -29,6 +29,9 @@ UP_FRACTION = 0.6
 """A rung is stepped up only after frames costing under this fraction of the budget."""
 UP_FRAMES = 3
 """... that many in a row (hysteresis: one fast frame is not a trend)."""
+FIRST_LEVEL = 3
+"""The rung of the first drag's first frame, before anything is measured: mid-ladder, so a
+slow machine's first frame is not a full-resolution one and a fast one steps up in a few."""
 MEMORY_S = 2.0
 """How long a rung measured over budget is not tried again (the load changes)."""
 
@@ -110,7 +113,8 @@ class FrameController:
     rung was measured over budget in the last :data:`MEMORY_S` seconds.
     """
 
-    def __init__(self, budget_ms: float = DEFAULT_BUDGET_MS, levels: int = len(LADDER), level: int = 1):
+    def __init__(self, budget_ms: float = DEFAULT_BUDGET_MS, levels: int = len(LADDER),
+                 level: int = FIRST_LEVEL):
         self.budget_ms = check_budget(budget_ms)
         if levels < 2:
             raise ParameterError(f"a frame controller needs >= 2 levels, got {levels}")
