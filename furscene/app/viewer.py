@@ -137,6 +137,8 @@ class Viewer:
         self._home_clip = (self.camera.znear, self.camera.zfar, params.length)
         self._shown_pose = home.copy()
         self.time = 0.0
+        self.turn_object = False
+        """A drag turns the object instead of orbiting the camera (key O)."""
         self.paused = False
         self.show_help = False
         self.post_pass: Optional[Callable] = None
@@ -184,7 +186,15 @@ class Viewer:
 
     def reset_view(self) -> None:
         self.trackball.reset()
+        self.scene.set_pose(self.fur, np.eye(4))
         self.adaptive.note_input()
+
+    def toggle_turn_object(self) -> bool:
+        """Switch what a drag turns: the camera (orbit, the default) or the object (its fur lags
+        with secondary motion, ``FurParams(stiffness=...)``)."""
+        self.turn_object = not self.turn_object
+        self.capture.say("drag turns the object" if self.turn_object else "drag orbits the camera", 2.0)
+        return self.turn_object
 
     def toggle_pause(self) -> None:
         self.paused = not self.paused
@@ -379,6 +389,13 @@ class Viewer:
 
         if buttons & (mouse.RIGHT | mouse.MIDDLE) or (buttons & mouse.LEFT and modifiers & key.MOD_SHIFT):
             self.trackball.pan(dx, dy)
+        elif buttons & mouse.LEFT and self.turn_object:
+            from .trackball import turn_object
+
+            R = self.trackball.drag_rotation(x - dx, y - dy, x, y)
+            pose = self.scene.get_pose(self.fur)
+            center = (pose @ np.append(self.mesh.center, 1.0))[:3]
+            self.scene.set_pose(self.fur, turn_object(pose, center, self.scene.get_pose(self.camera_node), R))
         elif buttons & mouse.LEFT:
             self.trackball.rotate(x - dx, y - dy, x, y)
         self.adaptive.note_input()
