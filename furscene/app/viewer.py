@@ -22,15 +22,16 @@ import math
 import statistics
 import time as _time
 from collections import deque
-from pathlib import Path
 from typing import Callable, Optional, Sequence, Tuple
 
 import numpy as np
 
 from ..fur.params import FurParams, ParameterError
-from .keys import COLOR_PRESETS, KEY_BINDINGS, MOUSE_HELP, KeyBinding, help_text
+from .adaptive import DEFAULT_BUDGET_MS, Adaptive, FrameLog, check_budget
+from .capture import RECORD_FPS, Capture
+from .keys import COLOR_PRESETS, KEY_BINDINGS, MOUSE_HELP, KeyBinding, help_text, status_text
 from .trackball import Trackball
-from .window import Overlay, blit, post_target, prepare_platform, read_float, read_window_rgb
+from .window import Overlay, Presenter, prepare_platform, read_window_rgb
 
 __all__ = ["Viewer", "KeyBinding", "KEY_BINDINGS", "MOUSE_HELP", "COLOR_PRESETS", "help_text",
            "prepare_platform", "run_view"]
@@ -38,8 +39,6 @@ __all__ = ["Viewer", "KeyBinding", "KEY_BINDINGS", "MOUSE_HELP", "COLOR_PRESETS"
 FRAME_WINDOW = 30
 """Frames the on-screen frame time and fps are the median of."""
 
-RECORD_FPS = 30.0
-"""Frame rate of an MP4 recording (GIF and WebP keep each frame's own time)."""
 
 BLUR_CYCLE = (None, "full", "edges")
 """What ``B`` cycles through: no post pass, then :class:`furscene.render.post.BlurPass` modes."""
@@ -75,6 +74,15 @@ class Viewer:
         Where the ``S`` key saves ``furscene_view_NNN.png`` and ``V`` records ``furscene_view_NNN.gif``.
     background : (r, g, b), optional
         Opaque display-encoded background; default transparent (black in the window).
+    adaptive : bool
+        While the user drags, zooms or changes a parameter, draw cheaper frames (render scale,
+        layers, the march, no blur) chosen from the measured frame times against ``budget_ms``;
+        full quality again :data:`furscene.app.adaptive.SETTLE_S` after the input stops.
+        False: every frame at full quality.
+    budget_ms : float
+        Frame time the moving frames aim at (default 1000/24: 24 fps).
+    frame_log : path, optional
+        Write one tab-separated line per frame (time, work, interval, quality) there.
 
     Attributes
     ----------
@@ -89,8 +97,10 @@ class Viewer:
     def __init__(self, mesh="teapot", params: Optional[FurParams] = None, width: int = 640,
                  height: int = 480, *, headless: bool = False, msaa: int = 0, visible: bool = True,
                  screenshot_dir=".", caption: Optional[str] = None,
-                 background: Optional[Sequence[float]] = None):
+                 background: Optional[Sequence[float]] = None, adaptive: bool = True,
+                 budget_ms: float = DEFAULT_BUDGET_MS, frame_log=None):
         params = FurParams() if params is None else params
+        self.adaptive = Adaptive(check_budget(budget_ms), enabled=adaptive)
         bg = (0.0, 0.0, 0.0, 0.0) if background is None else (*_check_background(background), 1.0)
         if not isinstance(params, FurParams):
             raise ParameterError(f"params must be FurParams, got {type(params).__name__}")
@@ -116,6 +126,8 @@ class Viewer:
         self._GL = GL
         fbw, fbh = self._framebuffer_size()
         self.mesh = mesh
+        self._params = params      # the user's; the fur node gets the rung's (see draw_frame)
+        self._full_size = (fbw, fbh)
         self.scene, self.fur = default_scene(mesh, params, fbw, fbh, bg_color=bg)
         self.camera_node = self.scene.main_camera_node
         self.camera = self.camera_node.camera
@@ -130,21 +142,19 @@ class Viewer:
         self.paused = False
         self.show_help = False
         self.post_pass: Optional[Callable] = None
-        self._post_target = None
+        self.presenter = Presenter(pyglet, GL)
         self.blur_mode: Optional[str] = None
         self.blur_radius = BLUR_RADIUS
         self._blur = None
         self.exit_screenshot: Optional[str] = None
-        self.screenshot_dir = Path(screenshot_dir)
+        self.capture = Capture(screenshot_dir)
         self.frame_times_ms: deque = deque(maxlen=FRAME_WINDOW)
         self._stamps: deque = deque(maxlen=FRAME_WINDOW + 1)
-        self._message: Tuple[str, float] = ("", 0.0)
         self._preset = next((i for i, (_, b, t) in enumerate(COLOR_PRESETS)
                              if b == params.base_color and t == params.tip_color), -1)
         self._closed = False
-        self._recorder = None
-        self.recording_path: Optional[str] = None
         self._keys = {b.key: b for b in KEY_BINDINGS}
+        self._frame_log = None if frame_log is None else FrameLog(frame_log, self.adaptive)
         self._overlay = Overlay(pyglet, self.window, help_text(), self.status_text())
         self.window.push_handlers(self)
         pyglet.clock.schedule_interval(self.tick, 1.0 / 60.0)
@@ -152,14 +162,16 @@ class Viewer:
     # -- state --------------------------------------------------------------
     @property
     def params(self) -> FurParams:
-        """The fur parameters shown."""
-        return self.fur.params
+        """The user's fur parameters (full quality draws exactly these)."""
+        return self._params
 
     def set_params(self, **changes) -> FurParams:
         """Change fur parameters (validated); uniforms change at once, switches
-        rebuild their shader once, on the next frame."""
-        self.fur.params = self.fur.params.replace(**changes)
-        return self.fur.params
+        rebuild their shader once, on the next frame. Counts as input (adaptive quality)."""
+        self._params = self._params.replace(**changes)
+        self.fur.params = self.adaptive.quality.params(self._params)
+        self.adaptive.note_input()
+        return self._params
 
     def next_color_preset(self) -> str:
         """Switch to the next of :data:`COLOR_PRESETS`; returns its name."""
@@ -175,13 +187,13 @@ class Viewer:
     def reset_view(self) -> None:
         self.trackball.reset()
         self.scene.set_pose(self.fur, np.eye(4))
+        self.adaptive.note_input()
 
     def toggle_turn_object(self) -> bool:
         """Switch what a drag turns: the camera (orbit, the default) or the object (its fur lags
         with secondary motion, ``FurParams(stiffness=...)``)."""
         self.turn_object = not self.turn_object
-        self._message = (("drag turns the object" if self.turn_object else "drag orbits the camera"),
-                         _time.perf_counter() + 2.0)
+        self.capture.say("drag turns the object" if self.turn_object else "drag orbits the camera", 2.0)
         return self.turn_object
 
     def toggle_pause(self) -> None:
@@ -197,7 +209,7 @@ class Viewer:
             try:
                 from ..render.post import BlurPass
             except ImportError:  # the viewer does not need the post module to run
-                self._message = ("no blur pass in this furscene", _time.perf_counter() + 3.0)
+                self.capture.say("no blur pass in this furscene")
                 mode = None
             else:
                 self._blur = BlurPass(self.renderer.program_cache)
@@ -233,8 +245,11 @@ class Viewer:
         return 1.0 / max(statistics.median(b - a for a, b in zip(s, s[1:])), 1e-9)
 
     # -- frame --------------------------------------------------------------
-    def draw_frame(self) -> None:
+    def draw_frame(self, full: bool = False) -> None:
         """Render the fur at :attr:`time`, show it, draw the overlay (no buffer swap).
+
+        The quality is :attr:`adaptive`'s rung (``full``: full quality regardless): a
+        reduced render scale is stretched to the window with linear filtering.
 
         With a :attr:`post_pass` set (the blur hook), it is called as
         ``post_pass(renderer, target)`` after the fur is rendered: ``target``
@@ -245,26 +260,30 @@ class Viewer:
         """
         GL = self._GL
         self.window.switch_to()
-        self._sync_camera()
         t0 = _time.perf_counter()
+        quality = self.adaptive.begin_frame(full)
+        shown = quality.params(self._params)
+        if shown != self.fur.params:
+            self.fur.params = shown
+        self.renderer.resize(*quality.size(*self._full_size))
+        self._sync_camera()
         self.renderer.draw(self.scene, time=self.time)
         GL.glFinish()
         self.frame_times_ms.append((_time.perf_counter() - t0) * 1e3)
         stamp = _time.perf_counter()
         self._stamps.append(stamp)
         src = self.renderer.framebuffer
-        if self.post_pass is not None:  # POST PASS HOOK (blur): see the docstring
-            self._post_target = post_target(self._pyglet, self._post_target, self.renderer.width,
-                                            self.renderer.height)
-            target = self._post_target[0]
-            target.bind()
-            GL.glViewport(0, 0, self.renderer.width, self.renderer.height)
-            self.post_pass(self.renderer, target)
-            src = target.id
-        blit(GL, src, self._framebuffer_size(), (self.renderer.width, self.renderer.height))
-        if self._recorder is not None:  # the frame without the overlay, as a screenshot
-            self._recorder.frame(self.shown_image(), stamp)
-        self._overlay.draw(self._GL, self.status_text(), self.show_help)
+        # the blur is skipped while moving; another post-pass hook still runs
+        if self.post_pass is not None and (quality.blur or self.post_pass != self._blur_pass):
+            src = self.presenter.run_post(self.post_pass, self.renderer)
+        size = (self.renderer.width, self.renderer.height)
+        self.presenter.show(src, size, self._full_size, self._framebuffer_size())
+        if self.capture.recording:  # the frame without the overlay, as a screenshot
+            self.capture.frame(self.shown_image(), stamp)
+        self._overlay.draw(GL, self.status_text(), self.show_help)
+        work, interval = self.adaptive.end_frame(t0, _time.perf_counter())
+        if self._frame_log is not None:
+            self._frame_log.write(t0, work, interval, self.adaptive.kind, size, quality.label(self._params))
 
     def on_draw(self):
         if not self._closed:
@@ -275,9 +294,7 @@ class Viewer:
         display-encoded RGBA, top row first."""
         if self.renderer.stats.frames == 0:
             self.draw_frame()
-        if self.post_pass is None or self._post_target is None:
-            return self.renderer.read()
-        return read_float(self._GL, self._post_target[0].id, self.renderer.width, self.renderer.height)
+        return self.presenter.read(self.renderer)
 
     def read_window(self) -> np.ndarray:
         """What the window's framebuffer holds now, overlay included:
@@ -285,57 +302,43 @@ class Viewer:
         return read_window_rgb(self._GL, *self._framebuffer_size())
 
     def save_image(self, path) -> str:
-        """Write the last frame shown (no overlay) to ``path`` (.png or .npy)."""
+        """Write the last frame shown (no overlay) to ``path`` (.png or .npy); a moving
+        frame is first redrawn at full quality, so a saved image is always full quality."""
         from ..io.imageio import write_image
+
+        if self.adaptive.kind != "full":
+            self.draw_frame(full=True)
 
         write_image(path, self.shown_image(), alpha=True)
         return str(path)
 
-    def _next_free(self, ext: str) -> Path:
-        k = 1
-        while (self.screenshot_dir / f"furscene_view_{k:03d}.{ext}").exists():
-            k += 1
-        return self.screenshot_dir / f"furscene_view_{k:03d}.{ext}"
-
     def screenshot(self) -> str:
         """Save the last frame shown as the next free ``furscene_view_NNN.png``."""
-        path = self.save_image(self._next_free("png"))
-        print(f"furscene view: saved {path}")
-        self._message = (f"saved {path}", _time.perf_counter() + 3.0)
-        return path
+        return self.capture.saved(self.save_image(self.capture.next_free("png")))
 
-    # -- recording ----------------------------------------------------------
+    # -- recording (the frames shown, at their real times) ---------------------
     @property
     def recording(self) -> bool:
-        return self._recorder is not None
+        return self.capture.recording
+
+    @property
+    def recording_path(self) -> Optional[str]:
+        return self.capture.recording_path
 
     def start_recording(self, path=None) -> str:
         """Record each frame shown from now on (no overlay; real frame times) to ``path``
         (.gif, .webp, .mp4; default the next free ``furscene_view_NNN.gif``)."""
-        from ..io.animation import AnimationWriter, TimedRecorder
-
-        self.stop_recording()
-        path = self._next_free("gif") if path is None else path
-        self._recorder = TimedRecorder(AnimationWriter(path, RECORD_FPS))
-        self.recording_path = str(path)
-        self._message = (f"recording {path}", _time.perf_counter() + 2.0)
-        return str(path)
+        return self.capture.start(path)
 
     def stop_recording(self) -> Optional[str]:
-        """Write the recording (the last frame lasts until now); returns its path, None if none."""
-        rec, self._recorder = self._recorder, None
-        if rec is None:
-            return None
-        path = str(rec.stop(_time.perf_counter()))
-        print(f"furscene view: recorded {rec.writer.frames} frames to {path}")
-        self._message = (f"saved {path}", _time.perf_counter() + 3.0)
-        return path
+        """Write the recording; returns its path, None if none."""
+        return self.capture.stop()
 
     def toggle_recording(self) -> None:
-        if self._recorder is None:
-            self.start_recording()
+        if self.capture.recording:
+            self.capture.stop()
         else:
-            self.stop_recording()
+            self.capture.start()
 
     # -- run and close -----------------------------------------------------
     def run(self, quit_after: Optional[float] = None) -> None:
@@ -346,9 +349,7 @@ class Viewer:
         try:
             self._pyglet.app.run()
         except BaseException:
-            if self._recorder is not None:
-                self._recorder.abort()
-                self._recorder = None
+            self.capture.abort()
             raise
 
     def close(self) -> None:
@@ -361,11 +362,11 @@ class Viewer:
         self.stop_recording()
         self._closed = True
         self._pyglet.clock.unschedule(self.tick)
-        if self._post_target is not None:
-            self._post_target[0].delete()
-            self._post_target = None
+        self.presenter.delete()
         if self._blur is not None:
             self._blur.delete()
+        if self._frame_log is not None:
+            self._frame_log.close()
         self.renderer.delete()
         self.window.close()
 
@@ -397,17 +398,20 @@ class Viewer:
             self.scene.set_pose(self.fur, turn_object(pose, center, self.scene.get_pose(self.camera_node), R))
         elif buttons & mouse.LEFT:
             self.trackball.rotate(x - dx, y - dy, x, y)
+        self.adaptive.note_input()
         return True
 
     def on_mouse_scroll(self, x, y, scroll_x, scroll_y):
         self.trackball.scroll(scroll_y)
+        self.adaptive.note_input()
         return True
 
     def on_resize(self, width, height):
         fbw, fbh = self._framebuffer_size()
-        if self._recorder is not None and (fbw, fbh) != (self.renderer.width, self.renderer.height):
+        if self.capture.recording and (fbw, fbh) != self._full_size:
             self.stop_recording()  # one file holds one frame size
-        self.renderer.resize(fbw, fbh)
+        self._full_size = (fbw, fbh)
+        self.renderer.resize(*self.adaptive.quality.size(fbw, fbh))
         self.camera.aspectRatio = fbw / fbh
         self.trackball.resize(max(width, 1), max(height, 1))
         self._overlay.layout()
@@ -424,33 +428,22 @@ class Viewer:
 
     def _sync_camera(self) -> None:
         pose = self.trackball.pose
-        params = self.params
-        near, far, length = self._home_clip
         if not np.array_equal(pose, self._shown_pose):
             self.scene.set_pose(self.camera_node, pose)
             self._shown_pose = pose.copy()
-        if not (np.array_equal(pose, self.trackball.home_pose) and params.length == length):
-            # clip planes hug the fur as frame_camera's do (kept exactly at home,
-            # so the default view matches `furscene render` bit for bit)
-            d = float(np.linalg.norm(pose[:3, 3] - self.mesh.center))
-            r = self.mesh.radius * (1.0 + params.length)
-            near, far = max(d - 2.0 * r, d * 1e-3), d + 2.0 * r
+        near, far = self.trackball.clip_planes(self.mesh.center, self.mesh.radius, self.params.length,
+                                                self._home_clip)
         if (self.camera.znear, self.camera.zfar) != (near, far):
             self.camera.znear, self.camera.zfar = near, far
 
     def status_text(self) -> str:
-        """The on-screen status: frame time, fps and the parameters shown."""
-        p = self.params
-        ms, fps = self.frame_time_ms, self.fps
-        wind = f"on {p.wind_strength:.2f}" if p.wind else "off"
-        msg = self._message[0] if _time.perf_counter() < self._message[1] else "H: help"
-        on = {True: "on", False: "off"}
-        return (f"{ms:.1f} ms/frame  {fps:.1f} fps  {self.renderer.width}x{self.renderer.height}  "
-                f"t {self.time:.2f}{' paused' if self.paused else ''}  |  {msg}\n"
-                f"layers {p.layers}  freq {p.frequency:.0f}  length {p.length:.3f}  wind {wind}  "
-                f"noise {on[p.noise]}\n"
-                f"silhouette {p.silhouette}  aa {on[p.aa]}  blur {self.blur_mode or 'off'}  "
-                f"colours {self.color_preset}  drag {'object' if self.turn_object else 'camera'}")
+        """The on-screen status: the quality shown, frame time, fps and the parameters."""
+        return status_text(self)
+
+    @property
+    def full_size(self) -> Tuple[int, int]:
+        """The window's framebuffer size: what full quality renders and every frame is shown at."""
+        return self._full_size
 
     @property
     def overlay_height(self) -> int:
@@ -471,6 +464,13 @@ def run_view(args) -> int:
         raise ParameterError(f"quit-after must be a finite number of seconds >= 0, got {quit_after!r}")
     if args.headless and quit_after is None:
         raise ParameterError("--headless gets no input events: give --quit-after SECONDS")
+    budget_ms = check_budget(getattr(args, "budget_ms", DEFAULT_BUDGET_MS))
+    frame_log = getattr(args, "frame_log", None)
+    if frame_log:
+        try:   # an unwritable path fails now, before the window opens
+            open(frame_log, "w").close()
+        except OSError as exc:
+            raise ParameterError(f"cannot write --frame-log {frame_log}: {exc.strerror or exc}") from None
     if args.screenshot:
         from ..io.imageio import check_output_path
 
@@ -487,7 +487,8 @@ def run_view(args) -> int:
     from .options import params_from_args
 
     viewer = Viewer(args.mesh, params_from_args(args), *args.size, headless=args.headless,
-                    background=background)
+                    background=background, adaptive=getattr(args, "adaptive", True), budget_ms=budget_ms,
+                    frame_log=frame_log)
     # the same blur as furscene render's --blur / --blur-radius (radius
     # height / 24 unless given, as FurRenderer.effective_blur_radius)
     viewer.blur_radius = getattr(args, "blur_radius", None)   # None: furscene render's default
