@@ -18,209 +18,40 @@ on-screen help is generated from it, so adding a key is one line there.
 """
 from __future__ import annotations
 
-import dataclasses
 import math
-import os
 import statistics
-import sys
 import time as _time
 from collections import deque
-from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Optional, Tuple
+from typing import Callable, Optional, Sequence, Tuple
 
 import numpy as np
 
 from ..fur.params import FurParams, ParameterError
+from .keys import COLOR_PRESETS, KEY_BINDINGS, MOUSE_HELP, KeyBinding, help_text
 from .trackball import Trackball
+from .window import Overlay, blit, post_target, prepare_platform, read_float, read_window_rgb
 
 __all__ = ["Viewer", "KeyBinding", "KEY_BINDINGS", "MOUSE_HELP", "COLOR_PRESETS", "help_text",
            "prepare_platform", "run_view"]
 
-_FIELDS = frozenset(f.name for f in dataclasses.fields(FurParams))
-
-
-# ---------------------------------------------------------------- platform
-def prepare_platform(headless: bool = False):
-    """Bind PyOpenGL and pyglet to the window system, before either is imported.
-
-    Parameters
-    ----------
-    headless : bool
-        True: pyglet's headless (EGL) windows and PyOpenGL on EGL, no display
-        needed. False: a real window; under X11 both use GLX.
-
-    Returns
-    -------
-    module
-        ``pyglet``, with ``pyglet.window`` imported.
-
-    Raises
-    ------
-    ParameterError
-        No display for a window, or OpenGL/pyglet already bound to another
-        platform in this process.
-    """
-    gl_loaded = "OpenGL.platform" in sys.modules
-    if gl_loaded:
-        import OpenGL.platform
-
-        is_egl = type(OpenGL.platform.PLATFORM).__name__ == "EGLPlatform"
-        if is_egl != headless:
-            want = "EGL" if headless else "the window system's (GLX)"
-            raise ParameterError(
-                f"the viewer needs PyOpenGL on {want} platform, but OpenGL was already imported "
-                f"with platform {type(OpenGL.platform.PLATFORM).__name__}: run the viewer in a fresh process")
-    if headless:
-        if not gl_loaded:
-            os.environ["PYOPENGL_PLATFORM"] = "egl"
-    else:
-        if sys.platform.startswith("linux") and not os.environ.get("DISPLAY"):
-            raise ParameterError("no display to open a window on: DISPLAY is not set "
-                                 "(run under X or xvfb-run, or use --headless)")
-        if not gl_loaded:
-            # the window's context is GLX: a PYOPENGL_PLATFORM=egl meant for
-            # headless scripts would send every GL call to no context
-            if os.environ.get("PYOPENGL_PLATFORM") == "egl":
-                del os.environ["PYOPENGL_PLATFORM"]
-            os.environ["FURSCENE_HEADLESS"] = "0"  # read by furscene.render._gl_platform
-    import pyglet
-
-    if "pyglet.window" in sys.modules and bool(pyglet.options["headless"]) != headless:
-        raise ParameterError(f"pyglet.window was already imported with headless={pyglet.options['headless']}: "
-                             "run the viewer in a fresh process")
-    pyglet.options["headless"] = headless
-    # the window's own context is the only one; no hidden shadow window
-    pyglet.options["shadow_window"] = False
-    import pyglet.window
-
-    return pyglet
-
-
-# ---------------------------------------------------------------- controls
-@dataclass(frozen=True)
-class KeyBinding:
-    """One key of the viewer.
-
-    Attributes
-    ----------
-    key : str
-        pyglet key symbol name (``pyglet.window.key.symbol_string``), e.g. ``"UP"``.
-    label : str
-        The key as the help shows it.
-    description : str
-        What it does, for the help.
-    action : callable
-        ``action(viewer)``.
-    params : tuple of str
-        The :class:`FurParams` fields it changes (checked to exist).
-    """
-
-    key: str
-    label: str
-    description: str
-    action: Callable[["Viewer"], None]
-    params: Tuple[str, ...] = ()
-
-    def __post_init__(self):
-        missing = [p for p in self.params if p not in _FIELDS]
-        if missing:
-            raise ParameterError(f"key {self.label} is bound to unknown fur parameter {missing[0]!r}")
-
-
-COLOR_PRESETS = (
-    # name, base colour (skin), tip colour; linear RGB
-    ("grey", (0.32, 0.32, 0.32), (0.78, 0.78, 0.78)),  # the report's; FurParams' default
-    ("fox", (0.30, 0.09, 0.02), (0.90, 0.52, 0.22)),
-    ("arctic", (0.55, 0.58, 0.62), (0.96, 0.97, 0.99)),
-    ("black", (0.02, 0.02, 0.025), (0.22, 0.20, 0.19)),
-    ("golden", (0.28, 0.16, 0.05), (0.95, 0.80, 0.45)),
-)
-"""Colour presets cycled by ``C``: (name, base_color, tip_color)."""
-
-
-def _add(name: str, delta: float, lo: float, hi: float):
-    def action(v: "Viewer") -> None:
-        value = getattr(v.params, name) + delta
-        v.set_params(**{name: type(delta)(min(max(value, lo), hi))})
-    return action, (name,)
-
-
-def _scale(name: str, factor: float, lo: float, hi: float):
-    def action(v: "Viewer") -> None:
-        v.set_params(**{name: min(max(getattr(v.params, name) * factor, lo), hi)})
-    return action, (name,)
-
-
-def _toggle(name: str):
-    def action(v: "Viewer") -> None:
-        v.set_params(**{name: not getattr(v.params, name)})
-    return action, (name,)
-
-
-def _cycle(name: str, choices: Tuple[str, ...]):
-    for c in choices:  # fail at import on a choice FurParams does not take
-        FurParams(**{name: c})
-
-    def action(v: "Viewer") -> None:
-        current = getattr(v.params, name)
-        k = choices.index(current) + 1 if current in choices else 0
-        v.set_params(**{name: choices[k % len(choices)]})
-    return action, (name,)
-
-
-def _next_colors(v: "Viewer") -> None:
-    v.next_color_preset()
-
-
-# Ranges are what stays usable on a software renderer, inside FurParams' limits.
-KEY_BINDINGS: Tuple[KeyBinding, ...] = (
-    KeyBinding("UP", "Up", "more layers (+2)", *_add("layers", 2, 1, 256)),
-    KeyBinding("DOWN", "Down", "fewer layers (-2)", *_add("layers", -2, 1, 256)),
-    KeyBinding("RIGHT", "Right", "higher frequency (x1.1)", *_scale("frequency", 1.1, 5.0, 5000.0)),
-    KeyBinding("LEFT", "Left", "lower frequency (/1.1)", *_scale("frequency", 1 / 1.1, 5.0, 5000.0)),
-    KeyBinding("BRACKETRIGHT", "]", "longer fur (x1.15)", *_scale("length", 1.15, 0.005, 1.0)),
-    KeyBinding("BRACKETLEFT", "[", "shorter fur (/1.15)", *_scale("length", 1 / 1.15, 0.005, 1.0)),
-    KeyBinding("W", "W", "wind on/off", *_toggle("wind")),
-    KeyBinding("PERIOD", ".", "stronger wind (+0.1 rad)", *_add("wind_strength", 0.1, 0.0, 3.0)),
-    KeyBinding("COMMA", ",", "weaker wind (-0.1 rad)", *_add("wind_strength", -0.1, 0.0, 3.0)),
-    KeyBinding("N", "N", "noise on/off", *_toggle("noise")),
-    KeyBinding("F", "F", "silhouette: none / fins / polygon",
-               *_cycle("silhouette", ("none", "fins", "polygon"))),
-    KeyBinding("A", "A", "anti-aliasing on/off", *_toggle("aa")),
-    KeyBinding("B", "B", "blur: off / full / edges", lambda v: v.cycle_blur()),
-    KeyBinding("C", "C", "next colour preset", _next_colors, ("base_color", "tip_color")),
-    KeyBinding("R", "R", "reset view", lambda v: v.reset_view()),
-    KeyBinding("S", "S", "screenshot to PNG", lambda v: v.screenshot()),
-    KeyBinding("SPACE", "Space", "pause / resume time", lambda v: v.toggle_pause()),
-    KeyBinding("H", "H", "help on/off", lambda v: v.toggle_help()),
-    KeyBinding("Q", "Q", "quit", lambda v: v.close()),
-    KeyBinding("ESCAPE", "Esc", "quit", lambda v: v.close()),
-    # a new fur switch is one line: KeyBinding("X", "X", "feature on/off", *_toggle("feature")),
-)
-"""Every key of the viewer; the on-screen help lists them in this order."""
-
-MOUSE_HELP = (
-    ("drag", "rotate (trackball about the object)"),
-    ("shift-drag / right-drag", "pan"),
-    ("scroll", "zoom"),
-)
-"""The mouse controls, as the help lists them."""
-
-def help_text() -> str:
-    """The on-screen help: every key of :data:`KEY_BINDINGS` and every mouse control."""
-    rows = [(b.label, b.description) for b in KEY_BINDINGS] + list(MOUSE_HELP)
-    pad = max(len(k) for k, _ in rows)
-    return "\n".join(["furscene view: controls"] + [f"{k.ljust(pad)}  {d}" for k, d in rows])
-
-
 FRAME_WINDOW = 30
 """Frames the on-screen frame time and fps are the median of."""
+
+RECORD_FPS = 30.0
+"""Frame rate of an MP4 recording (GIF and WebP keep each frame's own time)."""
 
 BLUR_CYCLE = (None, "full", "edges")
 """What ``B`` cycles through: no post pass, then :class:`furscene.render.post.BlurPass` modes."""
 BLUR_RADIUS = None
 """Blur radius of the viewer's blur pass, pixels (3 sigma); None: :func:`furscene.render.post.default_radius`."""
+
+
+def _check_background(bg) -> Tuple[float, float, float]:
+    bg = tuple(float(c) for c in bg)
+    if len(bg) != 3 or not all(math.isfinite(c) and 0.0 <= c <= 1.0 for c in bg):
+        raise ParameterError(f"background colour must be R,G,B each in [0, 1], got {bg!r}")
+    return bg
 
 
 # ---------------------------------------------------------------- viewer
@@ -241,7 +72,9 @@ class Viewer:
     visible : bool
         Show the window (False still renders).
     screenshot_dir : path
-        Where the ``S`` key saves ``furscene_view_NNN.png``.
+        Where the ``S`` key saves ``furscene_view_NNN.png`` and ``V`` records ``furscene_view_NNN.gif``.
+    background : (r, g, b), optional
+        Opaque display-encoded background; default transparent (black in the window).
 
     Attributes
     ----------
@@ -255,8 +88,10 @@ class Viewer:
 
     def __init__(self, mesh="teapot", params: Optional[FurParams] = None, width: int = 640,
                  height: int = 480, *, headless: bool = False, msaa: int = 0, visible: bool = True,
-                 screenshot_dir=".", caption: Optional[str] = None):
+                 screenshot_dir=".", caption: Optional[str] = None,
+                 background: Optional[Sequence[float]] = None):
         params = FurParams() if params is None else params
+        bg = (0.0, 0.0, 0.0, 0.0) if background is None else (*_check_background(background), 1.0)
         if not isinstance(params, FurParams):
             raise ParameterError(f"params must be FurParams, got {type(params).__name__}")
         pyglet = prepare_platform(headless)
@@ -281,7 +116,7 @@ class Viewer:
         self._GL = GL
         fbw, fbh = self._framebuffer_size()
         self.mesh = mesh
-        self.scene, self.fur = default_scene(mesh, params, fbw, fbh)
+        self.scene, self.fur = default_scene(mesh, params, fbw, fbh, bg_color=bg)
         self.camera_node = self.scene.main_camera_node
         self.camera = self.camera_node.camera
         self.renderer = FurRenderer(fbw, fbh, msaa=msaa, lod=default_lod())
@@ -305,8 +140,10 @@ class Viewer:
         self._preset = next((i for i, (_, b, t) in enumerate(COLOR_PRESETS)
                              if b == params.base_color and t == params.tip_color), -1)
         self._closed = False
+        self._recorder = None
+        self.recording_path: Optional[str] = None
         self._keys = {b.key: b for b in KEY_BINDINGS}
-        self._make_overlay()
+        self._overlay = Overlay(pyglet, self.window, help_text(), self.status_text())
         self.window.push_handlers(self)
         pyglet.clock.schedule_interval(self.tick, 1.0 / 60.0)
 
@@ -402,16 +239,21 @@ class Viewer:
         self.renderer.draw(self.scene, time=self.time)
         GL.glFinish()
         self.frame_times_ms.append((_time.perf_counter() - t0) * 1e3)
-        self._stamps.append(_time.perf_counter())
+        stamp = _time.perf_counter()
+        self._stamps.append(stamp)
         src = self.renderer.framebuffer
         if self.post_pass is not None:  # POST PASS HOOK (blur): see the docstring
-            target = self._post_framebuffer()
+            self._post_target = post_target(self._pyglet, self._post_target, self.renderer.width,
+                                            self.renderer.height)
+            target = self._post_target[0]
             target.bind()
             GL.glViewport(0, 0, self.renderer.width, self.renderer.height)
             self.post_pass(self.renderer, target)
             src = target.id
-        self._blit(src)
-        self._draw_overlay()
+        blit(GL, src, self._framebuffer_size(), (self.renderer.width, self.renderer.height))
+        if self._recorder is not None:  # the frame without the overlay, as a screenshot
+            self._recorder.frame(self.shown_image(), stamp)
+        self._overlay.draw(self._GL, self.status_text(), self.show_help)
 
     def on_draw(self):
         if not self._closed:
@@ -424,23 +266,12 @@ class Viewer:
             self.draw_frame()
         if self.post_pass is None or self._post_target is None:
             return self.renderer.read()
-        GL = self._GL
-        fb, w, h = self._post_target[0], self.renderer.width, self.renderer.height
-        GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, fb.id)
-        GL.glPixelStorei(GL.GL_PACK_ALIGNMENT, 1)
-        buf = GL.glReadPixels(0, 0, w, h, GL.GL_RGBA, GL.GL_FLOAT)
-        GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, 0)
-        return np.ascontiguousarray(np.frombuffer(buf, np.float32).reshape(h, w, 4)[::-1])
+        return read_float(self._GL, self._post_target[0].id, self.renderer.width, self.renderer.height)
 
     def read_window(self) -> np.ndarray:
         """What the window's framebuffer holds now, overlay included:
         (H, W, 3) uint8, top row first (read before the buffer swap)."""
-        GL = self._GL
-        w, h = self._framebuffer_size()
-        GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, 0)
-        GL.glPixelStorei(GL.GL_PACK_ALIGNMENT, 1)
-        buf = GL.glReadPixels(0, 0, w, h, GL.GL_RGB, GL.GL_UNSIGNED_BYTE)
-        return np.ascontiguousarray(np.frombuffer(buf, np.uint8).reshape(h, w, 3)[::-1])
+        return read_window_rgb(self._GL, *self._framebuffer_size())
 
     def save_image(self, path) -> str:
         """Write the last frame shown (no overlay) to ``path`` (.png or .npy)."""
@@ -449,22 +280,65 @@ class Viewer:
         write_image(path, self.shown_image(), alpha=True)
         return str(path)
 
+    def _next_free(self, ext: str) -> Path:
+        k = 1
+        while (self.screenshot_dir / f"furscene_view_{k:03d}.{ext}").exists():
+            k += 1
+        return self.screenshot_dir / f"furscene_view_{k:03d}.{ext}"
+
     def screenshot(self) -> str:
         """Save the last frame shown as the next free ``furscene_view_NNN.png``."""
-        k = 1
-        while (self.screenshot_dir / f"furscene_view_{k:03d}.png").exists():
-            k += 1
-        path = self.save_image(self.screenshot_dir / f"furscene_view_{k:03d}.png")
+        path = self.save_image(self._next_free("png"))
         print(f"furscene view: saved {path}")
         self._message = (f"saved {path}", _time.perf_counter() + 3.0)
         return path
 
+    # -- recording ----------------------------------------------------------
+    @property
+    def recording(self) -> bool:
+        return self._recorder is not None
+
+    def start_recording(self, path=None) -> str:
+        """Record each frame shown from now on (no overlay; real frame times) to ``path``
+        (.gif, .webp, .mp4; default the next free ``furscene_view_NNN.gif``)."""
+        from ..io.animation import AnimationWriter, TimedRecorder
+
+        self.stop_recording()
+        path = self._next_free("gif") if path is None else path
+        self._recorder = TimedRecorder(AnimationWriter(path, RECORD_FPS))
+        self.recording_path = str(path)
+        self._message = (f"recording {path}", _time.perf_counter() + 2.0)
+        return str(path)
+
+    def stop_recording(self) -> Optional[str]:
+        """Write the recording (the last frame lasts until now); returns its path, None if none."""
+        rec, self._recorder = self._recorder, None
+        if rec is None:
+            return None
+        path = str(rec.stop(_time.perf_counter()))
+        print(f"furscene view: recorded {rec.writer.frames} frames to {path}")
+        self._message = (f"saved {path}", _time.perf_counter() + 3.0)
+        return path
+
+    def toggle_recording(self) -> None:
+        if self._recorder is None:
+            self.start_recording()
+        else:
+            self.stop_recording()
+
     # -- run and close -----------------------------------------------------
     def run(self, quit_after: Optional[float] = None) -> None:
-        """Enter pyglet's event loop; with ``quit_after``, close after that many seconds."""
+        """Enter pyglet's event loop; with ``quit_after``, close after that many seconds.
+        Interrupted (Ctrl-C), a recording is dropped: no partial file."""
         if quit_after is not None:
             self._pyglet.clock.schedule_once(lambda dt: self.close(), quit_after)
-        self._pyglet.app.run()
+        try:
+            self._pyglet.app.run()
+        except BaseException:
+            if self._recorder is not None:
+                self._recorder.abort()
+                self._recorder = None
+            raise
 
     def close(self) -> None:
         """Save :attr:`exit_screenshot` if set, free the GL objects, close the window."""
@@ -473,6 +347,7 @@ class Viewer:
         self.window.switch_to()
         if self.exit_screenshot:
             self.save_image(self.exit_screenshot)
+        self.stop_recording()
         self._closed = True
         self._pyglet.clock.unschedule(self.tick)
         if self._post_target is not None:
@@ -512,10 +387,12 @@ class Viewer:
 
     def on_resize(self, width, height):
         fbw, fbh = self._framebuffer_size()
+        if self._recorder is not None and (fbw, fbh) != (self.renderer.width, self.renderer.height):
+            self.stop_recording()  # one file holds one frame size
         self.renderer.resize(fbw, fbh)
         self.camera.aspectRatio = fbw / fbh
         self.trackball.resize(max(width, 1), max(height, 1))
-        self._layout_overlay()
+        self._overlay.layout()
         # None: pyglet's own handler still sets the viewport and text projection
 
     def on_close(self):
@@ -543,52 +420,6 @@ class Viewer:
         if (self.camera.znear, self.camera.zfar) != (near, far):
             self.camera.znear, self.camera.zfar = near, far
 
-    def _post_framebuffer(self):
-        pyglet = self._pyglet
-        w, h = self.renderer.width, self.renderer.height
-        if self._post_target is None or self._post_target[1].width != w or self._post_target[1].height != h:
-            if self._post_target is not None:
-                self._post_target[0].delete()
-            from pyglet.gl import GL_RGBA16F
-
-            tex = pyglet.image.Texture.create(w, h, internalformat=GL_RGBA16F)
-            fb = pyglet.image.Framebuffer()
-            fb.attach_texture(tex)
-            fb.unbind()
-            self._post_target = (fb, tex)
-        return self._post_target[0]
-
-    def _blit(self, src: int) -> None:
-        GL = self._GL
-        w, h = self._framebuffer_size()
-        rw, rh = self.renderer.width, self.renderer.height
-        GL.glBindFramebuffer(GL.GL_DRAW_FRAMEBUFFER, 0)
-        GL.glViewport(0, 0, w, h)
-        GL.glClearColor(0.0, 0.0, 0.0, 1.0)
-        GL.glClear(GL.GL_COLOR_BUFFER_BIT | GL.GL_DEPTH_BUFFER_BIT)
-        GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, src)
-        # 1:1, never scaled: a frame of the old size (before on_resize) is
-        # shown unstretched
-        GL.glBlitFramebuffer(0, 0, rw, rh, 0, 0, rw, rh, GL.GL_COLOR_BUFFER_BIT, GL.GL_NEAREST)
-        GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, 0)
-
-    def _make_overlay(self) -> None:
-        pyglet = self._pyglet
-        self._batch = pyglet.graphics.Batch()
-        self._help_batch = pyglet.graphics.Batch()
-        font = {"font_name": ["DejaVu Sans Mono", "Menlo", "Consolas", "Courier New"], "font_size": 10}
-        # wide enough never to wrap: a narrow window clips the lines, the
-        # overlay keeps its three lines
-        self._status = pyglet.text.Label("", x=8, y=0, anchor_y="top", multiline=True, width=4000,
-                                         color=(255, 255, 255, 255), batch=self._batch, **font)
-        self._help_bg = pyglet.shapes.Rectangle(0, 0, 10, 10, color=(0, 0, 0, 190), batch=self._help_batch)
-        self._status.text = self.status_text()
-        # one size smaller: the whole table fits a 640x480 window
-        self._help = pyglet.text.Label(help_text(), x=0, y=0, anchor_y="top", multiline=True, width=4000,
-                                       color=(255, 230, 140, 255), batch=self._help_batch,
-                                       **{**font, "font_size": 9})
-        self._layout_overlay()
-
     def status_text(self) -> str:
         """The on-screen status: frame time, fps and the parameters shown."""
         p = self.params
@@ -603,32 +434,10 @@ class Viewer:
                 f"silhouette {p.silhouette}  aa {on[p.aa]}  blur {self.blur_mode or 'off'}  "
                 f"colours {self.color_preset}")
 
-    def _layout_overlay(self) -> None:
-        w, h = self.window.get_size()
-        self._status.x, self._status.y = 8, h - 6
-        top = h - self.overlay_height  # the box starts below the status lines
-        self._help.x, self._help.y = 16, top - 8
-        self._help_bg.x, self._help_bg.y = 8, max(top - self._help.content_height - 16, 0)
-        self._help_bg.width = min(self._help.content_width + 16, max(w - 16, 1))
-        self._help_bg.height = max(min(self._help.content_height + 16, top), 1)
-
     @property
     def overlay_height(self) -> int:
         """Pixel rows the status lines cover at the top of the window."""
-        return int(self._status.content_height) + 8
-
-    def _draw_overlay(self) -> None:
-        GL = self._GL
-        GL.glDisable(GL.GL_DEPTH_TEST)
-        GL.glDisable(GL.GL_CULL_FACE)
-        GL.glBindVertexArray(0)
-        GL.glUseProgram(0)
-        text = self.status_text()
-        if text != self._status.text:
-            self._status.text = text
-        self._batch.draw()
-        if self.show_help:
-            self._help_batch.draw()
+        return self._overlay.height
 
     def __repr__(self) -> str:
         w, h = self.window.get_size()
@@ -648,21 +457,33 @@ def run_view(args) -> int:
         from ..io.imageio import check_output_path
 
         check_output_path(args.screenshot)
-    prepare_platform(args.headless)
-    from .cli import params_from_args
+    record = getattr(args, "record", None)
+    if record:
+        from ..io.animation import check_animation_path
 
-    viewer = Viewer(args.mesh, params_from_args(args), *args.size, headless=args.headless)
+        check_animation_path(record, RECORD_FPS)
+    background = getattr(args, "background", None)
+    if background is not None:
+        _check_background(background)
+    prepare_platform(args.headless)
+    from .options import params_from_args
+
+    viewer = Viewer(args.mesh, params_from_args(args), *args.size, headless=args.headless,
+                    background=background)
     # the same blur as furscene render's --blur / --blur-radius (radius
     # height / 24 unless given, as FurRenderer.effective_blur_radius)
     viewer.blur_radius = getattr(args, "blur_radius", None)   # None: furscene render's default
     while viewer.blur_mode != (None if getattr(args, "blur", "none") == "none" else args.blur):
         viewer.cycle_blur()
     viewer.exit_screenshot = args.screenshot
+    if record:
+        viewer.start_recording(record)
     viewer.run(quit_after=quit_after)
     if quit_after is not None:
         print(f"furscene view: {viewer.renderer.stats.frames} frames, frame time "
               f"{viewer.frame_time_ms:.1f} ms (median of the last {len(viewer.frame_times_ms)}; "
               f"min {min(viewer.frame_times_ms, default=math.nan):.1f}), "
               f"{viewer.fps:.1f} fps, {viewer.renderer.renderer_name}"
-              + (f", saved {args.screenshot}" if args.screenshot else ""))
+              + (f", saved {args.screenshot}" if args.screenshot else "")
+              + (f", recorded {record}" if record else ""))
     return 0
