@@ -48,6 +48,10 @@ def test_bench_command_writes_json_curves_and_figures(tiny, gl):
         assert 0.0 < r["flip"] < 1.0 and 0.0 < r["rmse"] < 1.0
         assert r["reference"] == "converged/sphere/64x48/volume"
         assert (r["width"], r["height"], r["layers"]) == (64, 48, 4)
+        # the per-pass breakdown (render.timing): the fur pass is timed, the blur only where it runs
+        bd = r["breakdown"]
+        assert bd["fur"] > 0 and bd["skin"] > 0 and bd["readback"] > 0 and bd["method"] in ("finish", "query")
+        assert (bd["post"] > 0) == (r["options"]["blur"] != "none")
     first, second = doc["rows"]
     assert second["options"]["blur"] == "full" and first["options"]["blur"] == "none"
     # the ground truth is measured for the row that asks for it

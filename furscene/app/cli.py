@@ -167,6 +167,7 @@ def _render(args) -> int:
                                   start_time=args.time, renderer=renderer, supersample=args.supersample,
                                   progress=False if args.quiet else None)
         name = renderer.renderer_name
+        breakdown = _pass_breakdown(renderer, scene, args) if args.stats else None
     times_ms: List[float] = result.frame_ms
     if args.stats:
         warm = times_ms[1:] if len(times_ms) > 1 else times_ms
@@ -179,8 +180,30 @@ def _render(args) -> int:
             "frames": len(times_ms), "first_frame_excluded": len(times_ms) > 1,
             "renderer": name, "width": width, "height": height, "supersample": args.supersample,
             "layers": params.layers, "mesh": mesh.name, "faces": mesh.n_faces,
+            "draw": params.draw, "breakdown": breakdown,
         }))
     return 0
+
+
+def _pass_breakdown(renderer, scene, args) -> dict:
+    """Median ms per pass over the frames again, timed pass by pass (render.timing).
+
+    Run after the timed frames, so their ms are not those of the timing mode
+    (on llvmpipe it finishes the GL after every pass)."""
+    from ..render.timing import median_breakdown
+
+    renderer.pass_timing = "auto"
+    frames = []
+    try:
+        for k in range(max(args.frames, 3)):
+            renderer.render_rgba(scene, time=args.time + k / args.fps, supersample=args.supersample)
+            frames.append(dict(renderer.last_breakdown))
+    finally:
+        method = renderer.pass_timing
+        renderer.pass_timing = None
+    out = median_breakdown(frames[1:] if len(frames) > 1 else frames)
+    out["method"] = method
+    return out
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:

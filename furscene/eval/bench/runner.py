@@ -279,6 +279,7 @@ class _Runner:
                "fps": 1e3 / _median(ms), "draw_calls": r.stats.last_frame_draw_calls}
         if radius is not None:
             out["blur_radius"] = radius
+        out["breakdown"] = self._breakdown(cfg, frame)
         if cfg.group == "overhead":
             out["look_away"] = cfg.look_away
             # the calling thread's CPU time: Python and driver, not llvmpipe's raster threads
@@ -292,6 +293,25 @@ class _Runner:
             r.finish()
             out.update(thread_cpu_ms_median=_median(cpu), submit_ms_median=_median(sub))
         return img, out
+
+    def _breakdown(self, cfg: Config, frame) -> dict:
+        """Median ms per pass (render.timing) over the row's frames again, after its timed ones."""
+        from ...render.timing import median_breakdown
+
+        r = self.r
+        r.pass_timing = "auto"
+        frames = []
+        try:
+            for t in self._times(cfg)[:3]:
+                frame(t)
+                r.read()
+                frames.append(dict(r.last_breakdown))
+        finally:
+            method = r.pass_timing
+            r.pass_timing = None
+        out = median_breakdown(frames)
+        out["method"] = method
+        return out
 
     def _naive(self, cfg: Config, mesh) -> Tuple[np.ndarray, dict]:
         from ..baseline import NaiveRenderer, build_naive_scene
