@@ -79,3 +79,66 @@ def test_median_breakdown():
     assert median_breakdown(frames) == {"fur": 2.0, "cpu": None}
     assert median_breakdown(frames[:2])["fur"] == 2.0
     assert median_breakdown([]) == {}
+
+
+def test_cli_stats_prints_the_breakdown(tmp_path):
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    p = subprocess.run([sys.executable, "-m", "furscene.app.cli", "render", "sphere", "-o", str(tmp_path / "f%d.png"),
+                        "--size", "64x48", "--layers", "6", "--frames", "3", "--stats", "--quiet",
+                        "--preset", "report", "--layers", "6"],
+                       env={**os.environ, "PYTHONPATH": str(root)}, capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr
+    stats = json.loads(p.stdout.strip().splitlines()[-1])
+    bd = stats["breakdown"]
+    assert stats["layers"] == 6 and stats["draw"] == "instanced"
+    assert bd["method"] == "finish" and bd["fur"] > 0 and bd["polygon"] > 0 and bd["post"] > 0
+    assert bd["fins"] == 0 and bd["readback"] > 0 and bd["cpu"] >= 0
+
+
+# -- --preset report ------------------------------------------------------------
+
+def _args(*extra):
+    from furscene.app.cli import parse_args
+
+    return parse_args(["render", "sphere", "-o", "x.png", *extra])
+
+
+def test_preset_report_values():
+    from furscene.app.options import PRESETS, params_from_args
+
+    a = _args("--preset", "report")
+    assert (a.layers, a.opacity, a.wind, a.noise, a.silhouette, a.blur) == (30, "report", True, True, "polygon", "full")
+    # the draw path measured to meet the bound: the march's FLIP against the converged reference is
+    # above 30 instanced shells' for this configuration (docs/NOTES.md, ## speed)
+    assert a.draw == "instanced"
+    assert getattr(a, "pattern", "report") == "report"      # the option arrives with issue 15
+    p = params_from_args(a)
+    assert (p.layers, p.opacity, p.silhouette, p.draw) == (30, "report", "polygon", "instanced")
+    assert set(PRESETS["report"]) >= {"layers", "opacity", "wind", "noise", "silhouette", "blur", "draw", "pattern"}
+
+
+@pytest.mark.parametrize("order", ["after", "before"])
+def test_preset_yields_to_explicit_options(order):
+    flags = ["--layers", "12", "--blur", "none", "--no-wind", "--draw", "march"]
+    a = _args("--preset", "report", *flags) if order == "after" else _args(*flags, "--preset=report")
+    assert (a.layers, a.blur, a.wind, a.draw) == (12, "none", False, "march")
+    assert a.silhouette == "polygon"                         # what was not given stays the preset's
+
+
+def test_no_preset_keeps_the_defaults():
+    a = _args()
+    d = FurParams()
+    assert a.preset is None and (a.layers, a.silhouette, a.blur, a.draw) == (d.layers, d.silhouette, "none", d.draw)
+
+
+def test_unknown_preset_is_one_line_error(capsys):
+    from furscene.app.cli import main
+
+    assert main(["render", "sphere", "-o", "x.png", "--preset", "fast"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err[-1] == "furscene: error: argument --preset: invalid choice: 'fast' (choose from 'report')"

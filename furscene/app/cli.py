@@ -14,9 +14,10 @@ from typing import List, Optional, Sequence
 
 from .._version import __version__
 from ..fur.params import ParameterError
-from .options import DEFAULT_SIZE, add_background_option, add_fur_options, finite, params_from_args, size
+from .options import (DEFAULT_SIZE, add_background_option, add_fur_options, add_preset_option, apply_preset,
+                      finite, params_from_args, preset_named, size)
 
-__all__ = ["main", "build_parser"]
+__all__ = ["main", "build_parser", "parse_args"]
 
 
 class CliError(Exception):
@@ -58,7 +59,8 @@ class _KeysAction(argparse.Action):
         parser.exit(0)
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(preset: Optional[str] = None) -> argparse.ArgumentParser:
+    """The command's parser; ``preset`` (a name in options.PRESETS) sets the render command's defaults."""
     p = _Parser(prog="furscene", description="Real-time procedural shell fur for any mesh.")
     p.add_argument("--version", action="version", version=f"furscene {__version__}")
     sub = p.add_subparsers(dest="command", parser_class=_Parser)
@@ -95,6 +97,8 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--budget-ms", type=finite, default=None, metavar="T",
                    help="pick the lowest-error calibrated configuration predicted to fit in T ms")
     add_fur_options(r)
+    add_preset_option(r)
+    apply_preset(r, preset)
     b = sub.add_parser("bench", help="measure frame time against error on this machine")
     b.add_argument("--quick", action="store_true", help="a subset that runs in a few minutes")
     b.add_argument("--out", default="bench-out", metavar="DIR", help="output folder (default bench-out)")
@@ -206,11 +210,16 @@ def _pass_breakdown(renderer, scene, args) -> dict:
     return out
 
 
+def parse_args(argv: Optional[Sequence[str]] = None) -> argparse.Namespace:
+    """Parse the command line; a ``--preset`` is applied first, as defaults the other options override."""
+    argv = sys.argv[1:] if argv is None else list(argv)
+    return build_parser(preset_named(argv)).parse_args(argv)
+
+
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """Entry point of the ``furscene`` console command; returns the exit code."""
-    parser = build_parser()
     try:
-        args = parser.parse_args(argv)
+        args = parse_args(argv)
         if args.command is None:
             raise CliError("missing command (try 'furscene render sphere -o fur.png')")
         if args.command in ("render", "view"):

@@ -11,7 +11,7 @@ import math
 from ..fur.params import FurParams
 
 __all__ = ["size", "color", "finite", "add_fur_options", "add_background_option", "params_from_args",
-           "DEFAULT_SIZE"]
+           "DEFAULT_SIZE", "PRESETS", "add_preset_option", "preset_named", "apply_preset"]
 
 DEFAULT_SIZE = (640, 480)
 
@@ -48,6 +48,45 @@ def finite(text: str) -> float:
     if not math.isfinite(v):
         raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
     return v
+
+
+PRESETS = {
+    # the report's configuration (issue 11): its fur function ("pattern", where the parser has the
+    # option) and plain shell alpha, 30 layers, wind, noise, the polygon silhouette and the whole-image
+    # blur; the draw path is the fastest measured to meet its error bound (FLIP against the converged
+    # reference no worse than 30 instanced shells'; docs/NOTES.md, issue 11)
+    "report": {"pattern": "report", "opacity": "report", "layers": 30, "wind": True, "noise": True,
+               "silhouette": "polygon", "blur": "full", "draw": "instanced"},
+}
+"""Named sets of option values; any option given on the command line overrides the preset's."""
+
+
+def add_preset_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--preset", choices=tuple(PRESETS), default=None,
+                   help="start from a named configuration; options given beside it override its values "
+                        "(report: " + ", ".join(f"{k}={v}" for k, v in PRESETS["report"].items()) + ")")
+
+
+def preset_named(argv) -> "str | None":
+    """The preset ``argv`` asks for (the last ``--preset NAME``), or None; an unknown name is left to argparse."""
+    name = None
+    argv = list(argv)
+    for i, a in enumerate(argv):
+        if a == "--":
+            break
+        if a == "--preset" and i + 1 < len(argv):
+            name = argv[i + 1]
+        elif a.startswith("--preset="):
+            name = a.split("=", 1)[1]
+    return name if name in PRESETS else None
+
+
+def apply_preset(p: argparse.ArgumentParser, name: "str | None") -> None:
+    """Make preset ``name``'s values ``p``'s defaults, so every option given explicitly wins over them."""
+    if name is None:
+        return
+    known = {a.dest for a in p._actions}
+    p.set_defaults(**{k: v for k, v in PRESETS[name].items() if k in known})
 
 
 def _rgb(c) -> str:
