@@ -88,7 +88,9 @@ def build_parser(preset: Optional[str] = None) -> argparse.ArgumentParser:
     r.add_argument("--quiet", action="store_true",
                    help="no progress bar (it shows on stderr only when stderr is a terminal)")
     r.add_argument("--stats", action="store_true",
-                   help="print one JSON line: median and minimum ms per frame, GL renderer")
+                   help="print one JSON line: median and minimum ms per frame, GL renderer, and the ms "
+                        "of each pass (skin, fur, fins, polygon, post, readback; submit and cpu) timed "
+                        "on as many extra frames")
     r.add_argument("--msaa", type=int, default=0, help="multisample count (default 0: off)")
     add_background_option(r, "default: transparent; 0.1,0.12,0.15 for GIF and MP4")
     r.add_argument("--target-error", type=finite, default=None, metavar="E",
