@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import contextlib
 import math
-import time as _time
 import warnings
 from dataclasses import dataclass
 from typing import Optional, Protocol, Tuple
@@ -37,7 +36,7 @@ from .passes import FinPass, MarchPass, PolygonPass, ShellPass, polygon_phase, w
 from .post import PostPass, default_radius
 from .resources import FORMATS, Framebuffer, GpuResources, LruCache
 from .scene import FurNode
-from .timing import PassTimer, timing_method
+from .timing import FrameTiming
 
 __all__ = ["FurRenderer", "OffscreenRenderer", "RenderStats", "LodPolicy", "MAX_PIXELS", "check_size",
            "polygon_phase", "downsample"]
@@ -140,10 +139,7 @@ class FurRenderer:
         self.only_layer: Optional[int] = None
         """Diagnostic: draw just this one shell layer of every furry object, no skin."""
         self.renderer_name = GL.glGetString(GL.GL_RENDERER).decode(errors="replace")
-        self._timer: Optional[PassTimer] = None
-        self.last_breakdown: Optional[dict] = None
-        self._breakdown_open = False
-        """With :attr:`pass_timing` on: the last frame's ms per pass (see :mod:`furscene.render.timing`)."""
+        self._timing = FrameTiming(self.renderer_name)
 
     # -- public ---------------------------------------------------------
     @contextlib.contextmanager
@@ -159,26 +155,17 @@ class FurRenderer:
     def pass_timing(self) -> Optional[str]:
         """How frames are timed per pass: None (off, the default: no queries, no finishes),
         'query' or 'finish'; set 'auto' to choose by the GL renderer."""
-        return None if self._timer is None else self._timer.method
+        return self._timing.method
 
     @pass_timing.setter
     def pass_timing(self, method: Optional[str]) -> None:
-        if method is not None:
-            try:
-                method = timing_method(self.renderer_name, method)
-            except ValueError as exc:
-                raise ParameterError(str(exc)) from None
-        if self._timer is not None and (method is None or method != self._timer.method):
-            self.activate()
-            self._timer.delete()
-            self._timer = None
-        if method is not None and self._timer is None:
-            self._timer = PassTimer(method)
-        self.last_breakdown = None
+        self.activate()
+        self._timing.set(method)
 
-    def _section(self, name: Optional[str]) -> None:
-        if self._timer is not None:
-            self._timer.switch(name)
+    @property
+    def last_breakdown(self) -> Optional[dict]:
+        """With :attr:`pass_timing` on: the last frame's ms per pass (see :mod:`furscene.render.timing`)."""
+        return self._timing.last
 
     @property
     def blur(self) -> str:
@@ -233,16 +220,13 @@ class FurRenderer:
         if scene.main_camera_node is None:
             raise ParameterError("scene has no camera to render from")
         self.activate()
-        if self._timer is not None:
-            self._timer.begin_frame()
+        self._timing.begin()
         for root in (n for n in scene.mesh_nodes if isinstance(n, FurNode)):
             root.sync(scene)       # a FurNode added with scene.add_node gets its layer nodes in the graph
         frame = self._frame_state(scene, time)
         with saved_state():    # the caller's context is left as it was found
             self._draw_frame(scene, frame)
-        if self._timer is not None:
-            self.last_breakdown = self._timer.end_frame()
-            self._breakdown_open = True
+        self._timing.end()
 
     def _draw_frame(self, scene, frame: FrameState) -> None:
         fb = self._framebuffer()
@@ -260,7 +244,7 @@ class FurRenderer:
         GL.glDepthMask(GL.GL_TRUE)
         GL.glDepthFunc(GL.GL_LESS)
         GL.glDepthRange(0.0, 1.0)
-        self._section("skin")
+        self._timing.section("skin")
         GL.glClearColor(*[float(c) for c in scene.bg_color])
         GL.glClear(GL.GL_COLOR_BUFFER_BIT | GL.GL_DEPTH_BUFFER_BIT)
         if self.msaa > 1:
@@ -276,10 +260,10 @@ class FurRenderer:
         self._renderer.forward(scene, fur_roots, draw_fur)
         fb.resolve()
         if self._blur_mode != "none":
-            self._section("post")
+            self._timing.section("post")
             self._post.apply(fb, self._blur_mode, self.effective_blur_radius(), scene.bg_color)
             self.stats.post_passes += 1
-        self._section(None)
+        self._timing.section(None)
         self.stats.frames += 1
         self.stats.last_frame_draw_calls = self.stats.draw_calls - calls_before
 
@@ -312,20 +296,8 @@ class FurRenderer:
         if self._fb is None:
             raise RuntimeError("nothing rendered yet")
         self.activate()
-        if self._timer is None or not self._breakdown_open:
-            with saved_state():
-                return self._output().read()
-        if self._timer.method == "finish":
-            GL.glFinish()
-        t0 = _time.perf_counter()
         with saved_state():
-            img = self._output().read()
-        ms = (_time.perf_counter() - t0) * 1e3
-        self._breakdown_open = False      # a second read of the same frame is not the frame's
-        b = self.last_breakdown
-        b["readback"] = round(b["readback"] + ms, 3)
-        b["total"] = round(b["total"] + ms, 3)
-        return img
+            return self._timing.read(self._output().read)
 
     @property
     def color_texture(self) -> int:
@@ -345,9 +317,7 @@ class FurRenderer:
     def delete(self) -> None:
         """Free every GL object this renderer made."""
         self.activate()
-        if self._timer is not None:
-            self._timer.delete()
-            self._timer = None
+        self._timing.delete()
         self.resources.delete()
         if self._fb is not None:
             self._fb.delete()
@@ -412,15 +382,15 @@ class FurRenderer:
         try:
             if silhouette == "polygon":
                 # the report's polygon sits behind the fringe: drawn first, the shells blend over it
-                self._section("polygon")
+                self._timing.section("polygon")
                 self._polygon.draw(frame, scene, node)
-            self._section("skin" if opaque else "fur")
+            self._timing.section("skin" if opaque else "fur")
             if not opaque and params.draw == "march" and self.only_layer is None:
                 self._march.draw(frame, scene, node, n_layers)
             else:
                 self._shells.draw(frame, scene, node, n_layers, first, count, opaque)
             if silhouette == "fins":
-                self._section("fins")
+                self._timing.section("fins")
                 self._fins.draw(frame, scene, node, n_layers)
         finally:
             GL.glDepthMask(GL.GL_TRUE)

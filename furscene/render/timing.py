@@ -27,7 +27,9 @@ import numpy as np
 from . import _gl_platform  # noqa: F401  (chooses EGL before OpenGL loads)
 from OpenGL import GL
 
-__all__ = ["PASSES", "PassTimer", "timing_method", "median_breakdown"]
+from ..fur.params import ParameterError
+
+__all__ = ["PASSES", "PassTimer", "FrameTiming", "timing_method", "median_breakdown"]
 
 PASSES = ("skin", "fur", "fins", "polygon", "post", "readback")
 """The frame's sections: opaque geometry (the skins and plain meshes), the
@@ -117,6 +119,66 @@ class PassTimer:
         if ids:
             GL.glDeleteQueries(len(ids), ids)
         self._free, self._queries = [], []
+
+
+class FrameTiming:
+    """A renderer's per-pass timing: off (the default: no timer, no queries, no finishes) or on,
+    with the last frame's breakdown, to which the frame's first read-back is added."""
+
+    def __init__(self, renderer_name: str) -> None:
+        self.renderer_name = renderer_name
+        self.timer: Optional[PassTimer] = None
+        self.last: Optional[Dict[str, Optional[float]]] = None
+        self._open = False                   # the last frame has not been read back yet
+
+    @property
+    def method(self) -> Optional[str]:
+        return None if self.timer is None else self.timer.method
+
+    def set(self, method: Optional[str]) -> None:
+        """Time by ``method`` ('auto', 'query', 'finish') or not at all (None); the GL context is current."""
+        if method is not None:
+            try:
+                method = timing_method(self.renderer_name, method)
+            except ValueError as exc:
+                raise ParameterError(str(exc)) from None
+        if self.timer is not None and method != self.timer.method:
+            self.timer.delete()
+            self.timer = None
+        if method is not None and self.timer is None:
+            self.timer = PassTimer(method)
+        self.last, self._open = None, False
+
+    def begin(self) -> None:
+        if self.timer is not None:
+            self.timer.begin_frame()
+
+    def section(self, name: Optional[str]) -> None:
+        if self.timer is not None:
+            self.timer.switch(name)
+
+    def end(self) -> None:
+        if self.timer is not None:
+            self.last, self._open = self.timer.end_frame(), True
+
+    def read(self, read_back):
+        """``read_back()``, timed as the frame's 'readback' when it is the frame's first."""
+        if self.timer is None or not self._open:
+            return read_back()
+        if self.timer.method == "finish":
+            GL.glFinish()
+        t0 = _time.perf_counter()
+        out = read_back()
+        ms = (_time.perf_counter() - t0) * 1e3
+        self._open = False                   # a second read of the same frame is not the frame's
+        self.last["readback"] = round(self.last["readback"] + ms, 3)
+        self.last["total"] = round(self.last["total"] + ms, 3)
+        return out
+
+    def delete(self) -> None:
+        if self.timer is not None:
+            self.timer.delete()
+            self.timer = None
 
 
 def median_breakdown(frames: List[Dict[str, Optional[float]]]) -> Dict[str, Optional[float]]:
