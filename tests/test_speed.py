@@ -37,7 +37,7 @@ def test_pass_timing_off_by_default(gl):
     gl.resize(96, 72)
     assert gl.pass_timing is None
     gl.render_rgba(_scene(FurParams(layers=8)), 0.0)
-    assert gl.last_breakdown is None and gl._timer is None
+    assert gl.last_breakdown is None and gl._timing.timer is None
 
 
 @pytest.mark.parametrize("silhouette,blur,draw", [("none", "none", "instanced"), ("fins", "full", "instanced"),
@@ -56,7 +56,7 @@ def test_breakdown_times_the_passes_that_run(gl, silhouette, blur, draw):
     finally:
         gl.pass_timing = None
         gl.blur = "none"
-    assert gl.pass_timing is None and gl._timer is None
+    assert gl.pass_timing is None and gl._timing.timer is None
     # timing changes when the work is waited for, never what is drawn
     np.testing.assert_array_equal(plain, timed)
     assert set(PASSES) <= set(bd)
