@@ -143,27 +143,3 @@ def test_unknown_preset_is_one_line_error(capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert err[-1] == "furscene: error: argument --preset: invalid choice: 'fast' (choose from 'report')"
 
-
-# -- the cheaper fur passes -------------------------------------------------------
-
-def test_noise_texture_is_8_bit(gl):
-    """The shells and the march sample the noise from an RGBA8 texture (llvmpipe's fast filtering path),
-    holding the noise to 1/255."""
-    from OpenGL import GL
-
-    from furscene.fur.noise import noise_texture
-    from furscene.render.resources import noise_texels
-
-    tid = gl.resources.noise_texture(300.0, 7)
-    GL.glBindTexture(GL.GL_TEXTURE_2D, tid)
-    try:
-        fmt = GL.glGetTexLevelParameteriv(GL.GL_TEXTURE_2D, 0, GL.GL_TEXTURE_INTERNAL_FORMAT)
-        assert fmt == GL.GL_RGBA8, f"noise texture internal format 0x{int(fmt):x}, not GL_RGBA8"
-        GL.glPixelStorei(GL.GL_PACK_ALIGNMENT, 4)
-        got = np.frombuffer(GL.glGetTexImage(GL.GL_TEXTURE_2D, 0, GL.GL_RGBA, GL.GL_UNSIGNED_BYTE), np.uint8)
-    finally:
-        GL.glBindTexture(GL.GL_TEXTURE_2D, 0)
-    tex = np.asarray(noise_texture(300.0, 7))
-    texels = noise_texels(tex)
-    np.testing.assert_array_equal(got.reshape(texels.shape), texels)
-    assert np.abs(texels[..., :3] / 255.0 - tex).max() <= 0.5 / 255.0 + 1e-7

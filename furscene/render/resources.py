@@ -152,30 +152,16 @@ def _texture_params(filter_, wrap) -> None:
         GL.glTexParameteri(GL.GL_TEXTURE_2D, p, wrap)
 
 
-NOISE_LEVELS = 255
-"""The noise texture holds its values in [0, 1] to 1/255 (RGBA8)."""
-
-
-def noise_texels(tex: np.ndarray) -> np.ndarray:
-    """The (size, size, 4) uint8 texels the noise goes up as: RGB rounded to 1/255, alpha 255 (unused)."""
-    rgba = np.full(tex.shape[:2] + (4,), NOISE_LEVELS, np.uint8)
-    rgba[..., :3] = np.rint(np.clip(tex, 0.0, 1.0) * NOISE_LEVELS).astype(np.uint8)
-    return rgba
-
-
 def upload_noise(tex: np.ndarray) -> int:
-    """A repeating, linearly filtered RGBA8 texture of the noise.
-
-    8 bits, not half floats: llvmpipe filters 8-bit textures by a faster path,
-    at an error against the converged reference no higher (docs/NOTES.md, ## speed).
-    """
+    """A repeating, linearly filtered RGBA16F texture of the noise."""
     tid = GL.glGenTextures(1)
     GL.glBindTexture(GL.GL_TEXTURE_2D, tid)
     size = tex.shape[0]
-    # the RGB noise goes up as RGBA (alpha unused): on llvmpipe a GL_RGB
+    # the RGB noise goes up as RGBA (alpha 1, unused): on llvmpipe a GL_RGB
     # upload of the same values renders differently (cause not found)
-    GL.glTexImage2D(GL.GL_TEXTURE_2D, 0, GL.GL_RGBA8, size, size, 0, GL.GL_RGBA, GL.GL_UNSIGNED_BYTE,
-                    noise_texels(tex))
+    rgba = np.ones((size, size, 4), np.float32)
+    rgba[..., :3] = tex
+    GL.glTexImage2D(GL.GL_TEXTURE_2D, 0, GL.GL_RGBA16F, size, size, 0, GL.GL_RGBA, GL.GL_FLOAT, rgba)
     _texture_params(GL.GL_LINEAR, GL.GL_REPEAT)
     GL.glBindTexture(GL.GL_TEXTURE_2D, 0)
     return tid
