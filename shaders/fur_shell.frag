@@ -12,6 +12,12 @@
 #ifdef FUR_NOISE
 #include "fur_noise_pars_fragment.glsl"
 #endif
+#if defined(FUR_LENGTH_MAP) || defined(FUR_DENSITY_MAP)
+#include "fur_maps_pars_fragment.glsl"
+#endif
+#if defined(FUR_CONSERVE) && !defined(FUR_SKIN) && !defined(FUR_FIN)
+#include "fur_conserve_pars_fragment.glsl"
+#endif
 
 in vec3 v_world_pos;
 in vec3 v_normal;
@@ -38,6 +44,7 @@ out vec4 frag_color;
 
 void main()
 {
+    fur_color_prefetch();   // the asset's texture, in uniform control flow
     vec3 n = safe_normalize(v_normal, vec3(0.0, 0.0, 1.0));
     vec3 T = safe_normalize(v_tangent, vec3(1.0, 0.0, 0.0));
     vec3 B = safe_normalize(v_binormal, vec3(0.0, 1.0, 0.0));
@@ -83,6 +90,13 @@ void main()
     float alpha = fur_alpha(x, v_h);
 #endif
 
+#if defined(FUR_LENGTH_MAP) && !defined(FUR_SKIN)
+  #ifdef FUR_FIN
+    if (v_h * float(u_layers) >= 1.0)
+  #endif
+    alpha = fur_length_alpha(x, v_h);   // a strand the length map shortens ends below v_h
+#endif
+
 #ifdef FUR_AA
     // phase change per pixel of the fastest-varying term of the fur function
   #ifdef FUR_SOLID
@@ -120,6 +134,13 @@ void main()
         float cv = max(abs(dot(vdir, n)), FUR_VOLUME_MIN_COS);
         alpha = 1.0 - exp2(log2(max(1.0 - alpha, 1e-6)) * (float(FUR_REPORT_LAYERS) / float(u_layers)) / cv);
     }
+#endif
+
+#if (defined(FUR_LENGTH_MAP) || defined(FUR_DENSITY_MAP)) && !defined(FUR_SKIN)
+    alpha *= fur_map_coverage();      // the density map
+#endif
+#if defined(FUR_CONSERVE) && !defined(FUR_SKIN) && !defined(FUR_FIN)
+    alpha = fur_conserve_coverage(alpha, v_world_pos, v_straight_pos);   // bent hairs keep their thickness
 #endif
 
 #ifdef FUR_FIN

@@ -14,6 +14,7 @@ from typing import List, Optional, Sequence
 
 from .._version import __version__
 from ..fur.params import ParameterError
+from .adaptive import DEFAULT_BUDGET_MS
 from .options import (DEFAULT_SIZE, add_background_option, add_fur_options, add_preset_option, apply_preset,
                       finite, params_from_args, preset_named, size)
 
@@ -69,8 +70,9 @@ def build_parser(preset: Optional[str] = None) -> argparse.ArgumentParser:
                        epilog=_RENDER_EPILOG, formatter_class=raw)
     r.add_argument("mesh", help="'sphere', 'teapot', or a mesh file (OBJ, PLY, STL, OFF, GLB/glTF)")
     r.add_argument("-o", "--output", required=True,
-                   help="output file: .png, .npy, or an animation .gif, .webp, .mp4; for several frames "
-                        "as images, a %%d pattern (see below)")
+                   help="output file: .png (8-bit, straight alpha), .npy (float32 premultiplied linear RGBA), "
+                        "or an animation .gif, .webp, .mp4; for several frames as images, a %%d pattern "
+                        "(see below)")
     r.add_argument("--size", type=size, default=DEFAULT_SIZE, metavar="WxH",
                    help="image size in pixels (default 640x480)")
     r.add_argument("--time", type=finite, default=0.0, metavar="SECONDS",
@@ -120,6 +122,14 @@ def build_parser(preset: Optional[str] = None) -> argparse.ArgumentParser:
     v.add_argument("--quit-after", type=finite, default=None, metavar="SECONDS",
                    help="close after SECONDS of wall-clock time")
     v.add_argument("--headless", action="store_true", help="no display: pyglet's headless EGL window")
+    v.add_argument("--budget-ms", type=finite, default=DEFAULT_BUDGET_MS, metavar="MS",
+                   help="frame time to keep while you drag, zoom or change a parameter: the viewer measures "
+                        "its own frames and lowers render scale and layers (the march, no blur) to fit; full "
+                        f"quality again when the input stops; 1..10000 (default {DEFAULT_BUDGET_MS:.1f}: 24 fps)")
+    v.add_argument("--no-adaptive", dest="adaptive", action="store_false",
+                   help="every frame at full quality, moving or not")
+    v.add_argument("--frame-log", metavar="PATH", default=None,
+                   help="write one tab-separated line per frame (time, ms, quality) to PATH")
     add_fur_options(v)
     return p
 

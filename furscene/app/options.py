@@ -126,7 +126,10 @@ def add_fur_options(p: argparse.ArgumentParser) -> None:
                    help="normal tilt from the analytic gradient (default) or the report's dFdx/dFdy")
     g.add_argument("--fur-space", choices=("auto", "uv", "solid"), default=d.fur_space,
                    help="fur over texture coordinates, 3-D (solid) or auto (default): uv where the mesh "
-                        "has its own")
+                        "has its own and they size the hairs evenly")
+    g.add_argument("--color-from", choices=("mesh", "params"), default=d.color_from,
+                   help="fur colour from the mesh's own material where it has one, tinted by "
+                        "--base-color/--tip-color (default), or from those two alone (params)")
     g.add_argument("--base-color", type=color, default=d.base_color, metavar="R,G,B",
                    help=f"albedo at the skin, linear, each in [0, 1] (default {_rgb(d.base_color)})")
     g.add_argument("--tip-color", type=color, default=d.tip_color, metavar="R,G,B",
@@ -143,6 +146,24 @@ def add_fur_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--aa", dest="aa", action="store_true", default=d.aa,
                    help="analytic anti-aliasing of the fur function, for hairs below a pixel (default off)")
     g.add_argument("--no-aa", dest="aa", action="store_false", help="no anti-aliasing (the default)")
+    m = p.add_argument_group("gravity, maps and motion", "each off by default (and then costs nothing)")
+    m.add_argument("--gravity", type=finite, default=d.gravity, metavar="G",
+                   help="bend towards world down: tip angle in radians of a strand pointing up, half that "
+                        f"for a level one, saturating below 1.4; >= 0 (default {d.gravity:g}: off)")
+    for name, what in (("length", "fraction of --length per point, [0, 1]"),
+                       ("density", "coverage of the hairs per point, [0, 1] (0: bald)"),
+                       ("comb", "direction the strands lean towards: an image is a flow map "
+                                "(red, green = 2c - 1 along the tangent and binormal)")):
+        m.add_argument(f"--{name}-map", default=None, metavar="IMAGE|ATTRIBUTE",
+                       help=f"{what}: an image sampled at the mesh's UVs (first channel) or the name of a "
+                            "vertex attribute the mesh file carries (default: off)")
+    m.add_argument("--comb-strength", type=finite, default=d.comb_strength, metavar="RAD",
+                   help=f"tip angle of a unit comb direction, >= 0 (default {d.comb_strength:g})")
+    m.add_argument("--stiffness", type=finite, default=d.stiffness, metavar="K",
+                   help="secondary motion: spring constant (1/s^2) pulling lagging fur back when the object "
+                        f"moves or turns; 0..1e4 (default {d.stiffness:g}: off; 100..400 reads as fur)")
+    m.add_argument("--damping", type=finite, default=d.damping, metavar="ZETA",
+                   help=f"damping ratio of that spring, 0..10, 1 = critical (default {d.damping:g})")
     g.add_argument("--blur", choices=("none", "full", "edges"), default="none",
                    help="final blur pass: the whole image (the report's), only the fur fringe at the "
                         "outline (edges), or none (default)")
@@ -157,4 +178,7 @@ def params_from_args(args) -> FurParams:
                      wind_strength=args.wind_strength, noise=args.noise, tilt=args.tilt,
                      tilt_mode=args.tilt_mode, fur_space=args.fur_space, base_color=args.base_color,
                      tip_color=args.tip_color, draw=args.draw, double_sided=args.double_sided,
-                     silhouette=args.silhouette, aa=args.aa, opacity=args.opacity)
+                     silhouette=args.silhouette, aa=args.aa, opacity=args.opacity,
+                     color_from=args.color_from, gravity=args.gravity, length_map=args.length_map,
+                     density_map=args.density_map, comb_map=args.comb_map, comb_strength=args.comb_strength,
+                     stiffness=args.stiffness, damping=args.damping)

@@ -14,7 +14,7 @@ import numpy as np
 
 from ..fur.params import ParameterError
 
-__all__ = ["prepare_platform", "Overlay", "post_target", "blit", "read_float", "read_window_rgb"]
+__all__ = ["prepare_platform", "Overlay", "Presenter", "post_target", "blit", "copy", "read_float", "read_window_rgb"]
 
 
 def prepare_platform(headless: bool = False):
@@ -118,6 +118,49 @@ class Overlay:
             self._help_batch.draw()
 
 
+class Presenter:
+    """Puts rendered frames in the window: the post pass's target, the stretch of a
+    reduced-scale frame to the window (linear), and reading back what was shown."""
+
+    def __init__(self, pyglet, GL):
+        self._pyglet, self._GL = pyglet, GL
+        self.post: Optional[tuple] = None        # (framebuffer, texture) the post pass fills
+        self._upscaled: Optional[tuple] = None   # full-size copy of a reduced-scale frame, for read-backs
+        self._shown: Tuple[int, Tuple[int, int], Tuple[int, int]] = (0, (1, 1), (1, 1))
+
+    def run_post(self, hook, renderer) -> int:
+        """Run ``hook(renderer, target)`` into a target of the renderer's size; returns its framebuffer."""
+        self.post = post_target(self._pyglet, self.post, renderer.width, renderer.height)
+        target = self.post[0]
+        target.bind()
+        self._GL.glViewport(0, 0, renderer.width, renderer.height)
+        hook(renderer, target)
+        return target.id
+
+    def show(self, src: int, size: Tuple[int, int], full_size: Tuple[int, int],
+             window_size: Tuple[int, int]) -> None:
+        """Blit framebuffer ``src`` (``size``) to the window, covering ``full_size`` pixels."""
+        self._shown = (src, size, full_size)
+        blit(self._GL, src, window_size, size, full_size)
+
+    def read(self, renderer) -> np.ndarray:
+        """The last frame shown, at its full size: (H, W, 4) float32, top row first."""
+        src, size, (fw, fh) = self._shown
+        if size != (fw, fh):  # stretched as the window shows it
+            self._upscaled = post_target(self._pyglet, self._upscaled, fw, fh)
+            copy(self._GL, src, self._upscaled[0].id, size, (fw, fh))
+            src = self._upscaled[0].id
+        elif src == renderer.framebuffer:
+            return renderer.read()
+        return read_float(self._GL, src, fw, fh)
+
+    def delete(self) -> None:
+        for target in (self.post, self._upscaled):
+            if target is not None:
+                target[0].delete()
+        self.post = self._upscaled = None
+
+
 def post_target(pyglet, old: Optional[tuple], width: int, height: int) -> tuple:
     """``(framebuffer, texture)``: an RGBA16F pyglet framebuffer of this size (``old`` kept if it fits)."""
     if old is not None and old[1].width == width and old[1].height == height:
@@ -133,17 +176,29 @@ def post_target(pyglet, old: Optional[tuple], width: int, height: int) -> tuple:
     return fb, tex
 
 
-def blit(GL, src: int, window_size: Tuple[int, int], image_size: Tuple[int, int]) -> None:
-    """Copy framebuffer ``src`` 1:1 to the window's, over black; never scaled, so a frame of the
-    old size (before on_resize) is shown unstretched."""
+def blit(GL, src: int, window_size: Tuple[int, int], image_size: Tuple[int, int],
+         shown_size: Optional[Tuple[int, int]] = None) -> None:
+    """Copy framebuffer ``src`` to the window's, over black, covering ``shown_size`` pixels
+    (default ``image_size``: 1:1, so a frame of the old size, before on_resize, is shown
+    unstretched). A reduced-scale frame is stretched to its full size with linear filtering."""
     (w, h), (rw, rh) = window_size, image_size
+    sw, sh = image_size if shown_size is None else shown_size
     GL.glBindFramebuffer(GL.GL_DRAW_FRAMEBUFFER, 0)
     GL.glViewport(0, 0, w, h)
     GL.glClearColor(0.0, 0.0, 0.0, 1.0)
     GL.glClear(GL.GL_COLOR_BUFFER_BIT | GL.GL_DEPTH_BUFFER_BIT)
-    GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, src)
-    GL.glBlitFramebuffer(0, 0, rw, rh, 0, 0, rw, rh, GL.GL_COLOR_BUFFER_BIT, GL.GL_NEAREST)
+    copy(GL, src, 0, (rw, rh), (sw, sh))
     GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, 0)
+
+
+def copy(GL, src: int, dst: int, src_size: Tuple[int, int], dst_size: Tuple[int, int]) -> None:
+    """Blit the colour of framebuffer ``src`` into ``dst`` (0: the window), scaled linearly
+    when the sizes differ (the cheap upsample of a reduced-scale frame), 1:1 otherwise."""
+    (rw, rh), (dw, dh) = src_size, dst_size
+    GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, src)
+    GL.glBindFramebuffer(GL.GL_DRAW_FRAMEBUFFER, dst)
+    filt = GL.GL_NEAREST if (rw, rh) == (dw, dh) else GL.GL_LINEAR
+    GL.glBlitFramebuffer(0, 0, rw, rh, 0, 0, dw, dh, GL.GL_COLOR_BUFFER_BIT, filt)
 
 
 def read_float(GL, fb: int, width: int, height: int) -> np.ndarray:

@@ -25,7 +25,7 @@ from typing import List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .imageio import check_output_path, to_uint8
+from .imageio import check_output_path, straight_from_premultiplied, to_uint8
 
 __all__ = ["ANIMATION_EXTENSIONS", "GIF_MAX_FPS", "PALETTE_SAMPLE", "WEBP_QUALITY", "MP4_CRF",
            "VIDEO_EXTRA_HINT", "is_animation_path", "keeps_alpha", "check_animation_path",
@@ -179,8 +179,10 @@ class AnimationWriter:
         elif size != self.size:
             raise ValueError(f"frame {self.frames} is {size[0]}x{size[1]}, the animation is "
                              f"{self.size[0]}x{self.size[1]}")
-        pixels = to_uint8(np.nan_to_num(x, nan=0.0, posinf=1.0, neginf=0.0))
-        pixels = pixels if self.alpha else pixels[..., :3]
+        x = np.nan_to_num(x, nan=0.0, posinf=1.0, neginf=0.0)
+        # frames are premultiplied (the renderer's blend); a file with alpha
+        # stores straight colour, as write_image's PNGs do
+        pixels = to_uint8(straight_from_premultiplied(x)) if self.alpha else to_uint8(x)[..., :3]
         if self.format == "mp4":
             self._send_video(pixels, duration)
         else:
