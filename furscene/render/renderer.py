@@ -37,6 +37,7 @@ from .passes import FinPass, MarchPass, PolygonPass, ShellPass, polygon_phase, w
 from .post import PostPass, default_radius
 from .resources import FORMATS, Framebuffer, GpuResources, LruCache
 from .scene import FurNode
+from .timing import FrameTiming
 
 __all__ = ["FurRenderer", "OffscreenRenderer", "RenderStats", "LodPolicy", "MAX_PIXELS", "check_size",
            "polygon_phase", "downsample"]
@@ -142,6 +143,7 @@ class FurRenderer:
         self.only_layer: Optional[int] = None
         """Diagnostic: draw just this one shell layer of every furry object, no skin."""
         self.renderer_name = GL.glGetString(GL.GL_RENDERER).decode(errors="replace")
+        self._timing = FrameTiming(self.renderer_name)
 
     # -- public ---------------------------------------------------------
     @contextlib.contextmanager
@@ -152,6 +154,22 @@ class FurRenderer:
             yield self
         finally:
             self.only_layer = previous
+
+    @property
+    def pass_timing(self) -> Optional[str]:
+        """How frames are timed per pass: None (off, the default: no queries, no finishes),
+        'query' or 'finish'; set 'auto' to choose by the GL renderer."""
+        return self._timing.method
+
+    @pass_timing.setter
+    def pass_timing(self, method: Optional[str]) -> None:
+        self.activate()
+        self._timing.set(method)
+
+    @property
+    def last_breakdown(self) -> Optional[dict]:
+        """With :attr:`pass_timing` on: the last frame's ms per pass (see :mod:`furscene.render.timing`)."""
+        return self._timing.last
 
     @property
     def blur(self) -> str:
@@ -206,6 +224,7 @@ class FurRenderer:
         if scene.main_camera_node is None:
             raise ParameterError("scene has no camera to render from")
         self.activate()
+        self._timing.begin()
         fur_roots = [n for n in scene.mesh_nodes if isinstance(n, FurNode)]
         for root in fur_roots:
             root.sync(scene)       # a FurNode added with scene.add_node gets its layer nodes in the graph
@@ -213,6 +232,7 @@ class FurRenderer:
         frame = self._frame_state(scene, time)
         with saved_state():    # the caller's context is left as it was found
             self._draw_frame(scene, frame)
+        self._timing.end()
 
     def _draw_frame(self, scene, frame: FrameState) -> None:
         fb = self._framebuffer()
@@ -230,6 +250,7 @@ class FurRenderer:
         GL.glDepthMask(GL.GL_TRUE)
         GL.glDepthFunc(GL.GL_LESS)
         GL.glDepthRange(0.0, 1.0)
+        self._timing.section("skin")
         GL.glClearColor(*[float(c) for c in scene.bg_color])
         GL.glClear(GL.GL_COLOR_BUFFER_BIT | GL.GL_DEPTH_BUFFER_BIT)
         if self.msaa > 1:
@@ -245,8 +266,10 @@ class FurRenderer:
         self._renderer.forward(scene, fur_roots, draw_fur)
         fb.resolve()
         if self._blur_mode != "none":
+            self._timing.section("post")
             self._post.apply(fb, self._blur_mode, self.effective_blur_radius(), scene.bg_color)
             self.stats.post_passes += 1
+        self._timing.section(None)
         self.stats.frames += 1
         self.stats.last_frame_draw_calls = self.stats.draw_calls - calls_before
 
@@ -285,7 +308,7 @@ class FurRenderer:
             raise RuntimeError("nothing rendered yet")
         self.activate()
         with saved_state():
-            return self._output().read()
+            return self._timing.read(self._output().read)
 
     @property
     def color_texture(self) -> int:
@@ -305,6 +328,7 @@ class FurRenderer:
     def delete(self) -> None:
         """Free every GL object this renderer made."""
         self.activate()
+        self._timing.delete()
         self.resources.delete()
         if self._fb is not None:
             self._fb.delete()
@@ -381,12 +405,15 @@ class FurRenderer:
         try:
             if silhouette == "polygon":
                 # the report's polygon sits behind the fringe: drawn first, the shells blend over it
+                self._timing.section("polygon")
                 self._polygon.draw(frame, scene, node)
+            self._timing.section("skin" if opaque else "fur")
             if not opaque and params.draw == "march" and self.only_layer is None:
                 self._march.draw(frame, scene, node, n_layers)
             else:
                 self._shells.draw(frame, scene, node, n_layers, first, count, opaque)
             if silhouette == "fins":
+                self._timing.section("fins")
                 self._fins.draw(frame, scene, node, n_layers)
         finally:
             GL.glDepthMask(GL.GL_TRUE)
