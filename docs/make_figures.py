@@ -2,7 +2,8 @@
 
     python docs/make_figures.py [--quick]
 
-Writes docs/teapot.png, docs/meshes.png, docs/tilt_modes.png and prints,
+Writes docs/teapot.png, docs/meshes.png (the defaults), docs/tilt_modes.png (the report's
+pattern, where the tilt applies) and prints,
 as JSON lines: the error of each normal-tilt mode against its converged
 reference (:func:`furscene.eval.reference.converged_reference`) and the error against N.
 """
@@ -31,7 +32,7 @@ def main():
     # 1. the tilt modes: the report's dFdx/dFdy against the analytic gradient
     row = []
     for mode in ("derivatives", "analytic"):
-        scene, fur = default_scene(sphere, furscene.FurParams(tilt_mode=mode, wind=False), W, H, bg_color=BG)
+        scene, fur = default_scene(sphere, furscene.FurParams(pattern="report", tilt_mode=mode, wind=False), W, H, bg_color=BG)
         img = r.render_rgba(scene)
         # how much the look depends on the pixel size: the same 30 layers, 4x4 supersampled
         same_n = r.render_rgba(scene, supersample=4)
@@ -43,8 +44,8 @@ def main():
         row.append(img)
     furscene.write_image(DOCS / "tilt_modes.png", np.concatenate(row, axis=1), alpha=False)
 
-    # 2. error against N (FLIP against the converged reference)
-    scene, fur = default_scene(sphere, furscene.FurParams(wind=False), W, H, bg_color=BG)
+    # 2. error against N (FLIP against the converged reference), the report's pattern
+    scene, fur = default_scene(sphere, furscene.FurParams(pattern="report", wind=False), W, H, bg_color=BG)
     ref = converged_reference(r, scene)
     for n in (8, 16, 32, 64):
         fur.params = fur.params.replace(layers=n)
@@ -52,7 +53,7 @@ def main():
         print(json.dumps({"figure": "layers", "layers": n, "flip": round(flip_error(ref, img)[0], 4),
                           "rmse": round(rmse(ref, img), 4)}))
 
-    # 3. the pictures
+    # 3. the pictures: the defaults
     scene, _ = default_scene(furscene.load_mesh("teapot"), furscene.FurParams(), W, H, bg_color=BG)
     furscene.write_image(DOCS / "teapot.png", r.render_rgba(scene), alpha=False)
     shared = DOCS.parents[1] / "shared" / "meshes"

@@ -53,16 +53,36 @@ import numpy as np
 from . import _gl_platform  # noqa: F401  (EGL before OpenGL loads)
 from OpenGL import GL
 
+from ..fur.params import ParameterError
 from ..io.imageio import DEFAULT_GAMMA
 from ..fur.sizes import check_size as _check_size
 from .variant import post_defines
 
-__all__ = ["BlurPass", "PostPass", "BLUR_MODES", "MAX_RADIUS", "gaussian_weights", "blur_taps", "edge_profile"]
+__all__ = ["BlurPass", "PostPass", "BLUR_MODES", "BLUR_CHOICES", "MAX_RADIUS", "check_blur_mode",
+           "check_blur_radius", "gaussian_weights", "blur_taps", "edge_profile"]
 
 BLUR_MODES = ("full", "edges")
 """Modes of :meth:`BlurPass.apply`."""
 MAX_RADIUS = 32
 """Largest blur radius in pixels (the shader's uniform arrays have MAX_RADIUS + 1 entries)."""
+BLUR_CHOICES = ("none", *BLUR_MODES)
+"""A renderer's blur setting: no pass at all, or one of :data:`BLUR_MODES`."""
+
+
+def check_blur_mode(mode) -> str:
+    """``mode`` if it is one of :data:`BLUR_CHOICES`, else a ParameterError naming it."""
+    if mode not in BLUR_CHOICES:
+        raise ParameterError(f"blur must be one of {', '.join(BLUR_CHOICES)}, got {mode!r}")
+    return mode
+
+
+def check_blur_radius(radius) -> Optional[float]:
+    """``radius`` (pixels, 3 sigma) if None or a number in [0, MAX_RADIUS], else a ParameterError."""
+    if radius is not None and (isinstance(radius, bool) or not isinstance(radius, (int, float))
+                               or not math.isfinite(radius) or not 0.0 <= radius <= MAX_RADIUS):
+        raise ParameterError(f"blur_radius must be a number of pixels in [0, {MAX_RADIUS}], got {radius!r}")
+    return radius
+
 
 VERTEX_SHADER = "fur_post_fullscreen.vert"
 BLUR_SHADER = "fur_post_blur.frag"

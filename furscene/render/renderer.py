@@ -27,22 +27,22 @@ from OpenGL import GL
 
 from . import _pyrender
 from ..fur import furmath
-from ..fur.dynamics import MotionState, lag_matrix
+from ..fur.dynamics import MotionState
 from ..fur.lights import MAX_LIGHTS
 from ..fur.params import ParameterError
 from ..fur.sizes import MAX_PIXELS, MAX_SIDE, check_size  # noqa: F401  (MAX_SIDE: importable here as before)
-from .frame import FrameState, pixel_radius
+from .frame import FrameState
 from .glstate import saved_state
 from .passes import FinPass, MarchPass, PolygonPass, ShellPass, polygon_phase, wind_uniforms
-from .post import PostPass, default_radius
-from .resources import FORMATS, Framebuffer, GpuResources, LruCache
+from .post import BLUR_CHOICES, PostPass, check_blur_mode, check_blur_radius, default_radius  # noqa: F401
+from .objects import LodLayers, advance_springs
+from .resources import FORMATS, Framebuffer, GpuResources
 from .scene import FurNode
 from .timing import FrameTiming
 
 __all__ = ["FurRenderer", "OffscreenRenderer", "RenderStats", "LodPolicy", "MAX_PIXELS", "check_size",
            "polygon_phase", "downsample"]
 
-BLUR_CHOICES = ("none", "full", "edges")
 
 
 @dataclass
@@ -95,16 +95,13 @@ class FurRenderer:
     blur_radius : float, optional
         Blur radius (3 sigma) in pixels; default :func:`furscene.render.post.default_radius`.
     msaa : int
-        Multisample count for geometry edges (0 or 1 = off, the default:
-        the fur's hairs are shaded once per pixel either way). pyrender's
-        own offscreen renderer uses 4.
+        Multisample count for geometry edges (0 or 1 = off, the default: hairs are shaded once per
+        pixel either way); pyrender's own offscreen renderer uses 4.
     color_format : {'rgba16f', 'rgba32f', 'rgba8'}
-        Colour target. Floating point keeps 30+ blended layers from
-        banding; 'rgba8' is exactly pyrender's target.
+        Colour target: floating point keeps 30+ blended layers from banding; 'rgba8' is pyrender's.
     lod : LodPolicy, optional
-        Chooses fewer layers for small objects when ``FurParams.lod_error`` > 0;
-        without one every layer is drawn. ``furscene.FurRenderer`` comes with
-        the calibrated policy (:class:`furscene.eval.lod.CurvesLod`).
+        Fewer layers for small objects when ``FurParams.lod_error`` > 0 (without one, every layer);
+        ``furscene.FurRenderer`` comes with the calibrated :class:`furscene.eval.lod.CurvesLod`.
     """
 
     def __init__(self, width: int = 640, height: int = 480, msaa: int = 0,
@@ -122,12 +119,11 @@ class FurRenderer:
             raise ParameterError(f"msaa must be <= {max_samples} (GL_MAX_SAMPLES of this GL), got {msaa}")
         self.msaa = msaa
         self.color_format = color_format
-        self.lod = lod
         self.stats = RenderStats()
         self._renderer = _pyrender.SceneRenderer(self.width, self.height)
         self._fb: Optional[Framebuffer] = None
         self.resources = GpuResources(self.stats)
-        self._lod_cache: LruCache[tuple, int] = LruCache(256, lambda n: None)
+        self._lod = LodLayers(lod)
         cache = self._renderer.program_cache
         self._shells = ShellPass(cache, self.resources, self.stats)
         self._march = MarchPass(cache, self.resources, self.stats)
@@ -172,15 +168,18 @@ class FurRenderer:
         return self._timing.last
 
     @property
+    def lod(self) -> Optional[LodPolicy]:
+        """The level-of-detail policy (None: every layer is drawn)."""
+        return self._lod.policy
+
+    @property
     def blur(self) -> str:
         """The blur pass: 'none' (not run at all), 'full' or 'edges'."""
         return self._blur_mode
 
     @blur.setter
     def blur(self, mode: str) -> None:
-        if mode not in BLUR_CHOICES:
-            raise ParameterError(f"blur must be one of {', '.join(BLUR_CHOICES)}, got {mode!r}")
-        self._blur_mode = mode
+        self._blur_mode = check_blur_mode(mode)
 
     @property
     def blur_radius(self) -> Optional[float]:
@@ -188,10 +187,7 @@ class FurRenderer:
 
     @blur_radius.setter
     def blur_radius(self, radius: Optional[float]) -> None:
-        if radius is not None and (isinstance(radius, bool) or not isinstance(radius, (int, float))
-                                   or not math.isfinite(radius) or not 0.0 <= radius <= 32.0):
-            raise ParameterError(f"blur_radius must be a number of pixels in [0, 32], got {radius!r}")
-        self._blur_radius = radius
+        self._blur_radius = check_blur_radius(radius)
 
     def effective_blur_radius(self) -> float:
         """The blur radius used at the current size, in pixels."""
@@ -228,7 +224,7 @@ class FurRenderer:
         fur_roots = [n for n in scene.mesh_nodes if isinstance(n, FurNode)]
         for root in fur_roots:
             root.sync(scene)       # a FurNode added with scene.add_node gets its layer nodes in the graph
-        self._lags = self._advance_springs(scene, fur_roots, float(time))
+        self._lags = advance_springs(self.motion, scene, fur_roots, float(time))
         frame = self._frame_state(scene, time)
         with saved_state():    # the caller's context is left as it was found
             self._draw_frame(scene, frame)
@@ -274,15 +270,9 @@ class FurRenderer:
         self.stats.last_frame_draw_calls = self.stats.draw_calls - calls_before
 
     def shell_positions(self, scene, node: FurNode, time: float = 0.0) -> np.ndarray:
-        """World positions of every shell vertex as the vertex shader computes them.
-
-        Captured with transform feedback (nothing is drawn), for testing the
-        strand geometry against :func:`furscene.fur.furmath.strand_offset`.
-
-        Returns
-        -------
-        (N, n_vertices, 3) float32, layer 0 (the skin) first.
-        """
+        """World positions of every shell vertex as the vertex shader computes them, (N, n_vertices, 3)
+        float32, the skin first: captured by transform feedback (nothing drawn), to test the strand
+        geometry against :func:`furscene.fur.furmath.strand_offset`."""
         self.activate()
         node.sync(scene)
         with saved_state():
@@ -347,18 +337,6 @@ class FurRenderer:
                           "(plain meshes get them all; said once per renderer)", RuntimeWarning, stacklevel=3)
         return frame
 
-    def _advance_springs(self, scene, nodes, time: float) -> dict:
-        """Secondary motion: each springy object's lag at ``time`` (the springs advance once per draw)."""
-        lags = {}
-        for node in nodes:
-            p = node.params
-            if p.stiffness > 0.0:
-                pose = scene.get_pose(node)
-                lag = self.motion.lag(node, pose, time, p.stiffness, p.damping)
-                L = node.length_object * furmath.uniform_scale(pose)
-                lags[node] = lag_matrix(lag, node.mesh_data.center, L)
-        return lags
-
     def _output(self) -> Framebuffer:
         """The framebuffer holding the finished frame (after the blur, if any)."""
         if self._blur_mode != "none" and self._post.target is not None:
@@ -370,26 +348,11 @@ class FurRenderer:
             self._fb = Framebuffer(self.width, self.height, self.msaa if self.msaa > 1 else 0, self.color_format)
         return self._fb
 
-    def _lod_layers(self, frame: FrameState, scene, node: FurNode, n_layers: int) -> int:
-        """Layers to draw this frame: all, or what the LOD policy gives an object this small."""
-        params = node.params
-        if self.lod is None or params.lod_error <= 0.0 or n_layers <= 2:
-            return n_layers
-        r_px = pixel_radius(frame, scene.get_pose(node), node)
-        # quantised (2^(1/8) steps) and cached: no policy lookups per frame
-        q = int(round(8.0 * math.log2(max(r_px, 1e-3))))
-        key = (q, params.lod_error, params.draw, params.opacity, params.aa, params.silhouette, n_layers,
-               frame.blur)
-        n = self._lod_cache.get(key)
-        if n is None:
-            n = self._lod_cache.put(key, int(self.lod.layers(2.0 ** (q / 8.0), params, frame.blur, n_layers)))
-        return n
-
     def _draw_object(self, frame: FrameState, scene, node: FurNode, opaque: bool) -> None:
         """One furry object's skin (``opaque``) or its fur: shells or march, then fins or polygon."""
         params = node.params
         # no per-layer Python work per frame: the count comes from the params
-        n_layers = self._lod_layers(frame, scene, node, node.n_layers)
+        n_layers = self._lod.layers(frame, scene, node, node.n_layers)
         self.stats.last_frame_layers = n_layers
         if self.only_layer is not None:
             first, count = (self.only_layer, 1) if (not opaque and 0 < self.only_layer < n_layers) else (0, 0)
