@@ -216,13 +216,13 @@ DRIVER = textwrap.dedent(r'''
     np.save(out / "final_raw.npy", final)
     # the blur: skipped while moving, back at full quality
     v.cycle_blur()
-    passes = [v._blur.passes]
+    passes = [v.blur.blur_pass.passes]
     v.on_mouse_scroll(80, 60, 0, 1)          # a zoom is input
     frame()
-    passes.append(v._blur.passes)
+    passes.append(v.blur.blur_pass.passes)
     now[0] += 1.0
     frame()
-    passes.append(v._blur.passes)
+    passes.append(v.blur.blur_pass.passes)
     info["blur_passes"] = passes
     v.close()
     (out / "info.json").write_text(json.dumps(info))

@@ -357,7 +357,7 @@ info = {"turn": v.turn_object, "status": "drag object" in v.status_text(),
 v.on_key_press(key.O, 0)
 obj1 = v.scene.get_pose(v.fur).copy()
 v.on_mouse_drag(40, 24, 8, 0, mouse.LEFT, 0)
-v._sync_camera()
+v.controls.sync_camera()
 info["orbit_moves_camera"] = not np.array_equal(v.scene.get_pose(v.camera_node), cam0)
 info["orbit_keeps_object"] = bool(np.array_equal(v.scene.get_pose(v.fur), obj1))
 v.on_key_press(key.R, 0)

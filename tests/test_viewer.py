@@ -543,7 +543,7 @@ RECORDER = textwrap.dedent(r'''
     stamps = []
     for gap in (0.05, 0.25, 0.12):
         v.draw_frame()
-        stamps.append(v._stamps[-1])
+        stamps.append(v.frame_stats.stamps[-1])
         time.sleep(gap)
         v.time += 0.3   # the wind moves: frames differ (identical ones are merged by the encoder)
     stopped = time.perf_counter()  # the recording ends at the key (writing the file comes after)

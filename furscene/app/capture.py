@@ -1,4 +1,4 @@
-"""What the viewer saves: screenshot and recording file names, the recorder, the HUD's messages.
+"""What the viewer saves: screenshots, their file names, the recorder, the HUD's messages.
 
 No GL here: the viewer hands over the frames it shows (float RGBA arrays)
 and this writes them, so :class:`furscene.app.viewer.Viewer` stays state,
@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import time as _time
 from pathlib import Path
-from typing import Optional, Tuple
+from typing import Callable, Optional, Tuple
 
 __all__ = ["Capture", "RECORD_FPS"]
 
@@ -17,10 +17,15 @@ RECORD_FPS = 30.0
 
 
 class Capture:
-    """Screenshots and recordings into ``folder`` (``furscene_view_NNN.png`` / ``.gif``)."""
+    """Screenshots and recordings into ``folder`` (``furscene_view_NNN.png`` / ``.gif``).
 
-    def __init__(self, folder="."):
+    ``still()`` gives the frame a screenshot saves: (H, W, 4) float32 display-encoded
+    RGBA, top row first, at full quality (the viewer redraws a moving frame first).
+    """
+
+    def __init__(self, folder=".", still: Optional[Callable] = None):
         self.folder = Path(folder)
+        self._still = still
         self._recorder = None
         self.recording_path: Optional[str] = None
         self._message: Tuple[str, float] = ("", 0.0)
@@ -44,6 +49,20 @@ class Capture:
         self.say(f"saved {path}")
         return str(path)
 
+    # -- screenshots --------------------------------------------------------
+    def save_image(self, path) -> str:
+        """Write the frame ``still()`` gives (no overlay) to ``path`` (.png or .npy)."""
+        from ..io.imageio import write_image
+
+        if self._still is None:
+            raise ValueError("this Capture has no frame to save: give Capture(still=...)")
+        write_image(path, self._still(), alpha=True)
+        return str(path)
+
+    def screenshot(self) -> str:
+        """Save the frame as the next free ``furscene_view_NNN.png``, and say so."""
+        return self.saved(self.save_image(self.next_free("png")))
+
     # -- recording ----------------------------------------------------------
     @property
     def recording(self) -> bool:
@@ -65,6 +84,13 @@ class Capture:
         """One frame shown at ``stamp`` (perf_counter seconds); ignored when not recording."""
         if self._recorder is not None:
             self._recorder.frame(image, stamp)
+
+    def toggle(self) -> None:
+        """Start a recording to the next free name, or write the one in progress."""
+        if self.recording:
+            self.stop()
+        else:
+            self.start()
 
     def stop(self) -> Optional[str]:
         """Write the recording (the last frame lasts until now); returns its path, None if none."""

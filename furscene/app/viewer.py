@@ -15,35 +15,52 @@ platform once, at their first import.
 
 Controls are the table :data:`KEY_BINDINGS` (key -> description, action); the
 on-screen help is generated from it, so adding a key is one line there.
+
+The viewer is state and drawing; its parts each do one job and are its
+attributes: :attr:`Viewer.controls` (input), :attr:`Viewer.capture`
+(screenshots, recordings, HUD messages), :attr:`Viewer.blur` (the ``B`` key's
+post pass) and :attr:`Viewer.frame_stats`. The viewer keeps their names
+(``screenshot``, ``fps``, ``on_key_press``...) as its own, forwarded.
 """
 from __future__ import annotations
 
 import math
-import statistics
 import time as _time
-from collections import deque
 from typing import Callable, Optional, Sequence, Tuple
 
 import numpy as np
 
 from ..fur.params import FurParams, ParameterError
 from .adaptive import DEFAULT_BUDGET_MS, Adaptive, FrameLog, check_budget
+from .blur import BLUR_CYCLE, BLUR_RADIUS, BlurControl
 from .capture import RECORD_FPS, Capture
+from .controls import Controls
+from .framestats import FRAME_WINDOW, FrameStats
 from .keys import COLOR_PRESETS, KEY_BINDINGS, MOUSE_HELP, KeyBinding, help_text, status_text
 from .trackball import Trackball
 from .window import Overlay, Presenter, prepare_platform, read_window_rgb
 
 __all__ = ["Viewer", "KeyBinding", "KEY_BINDINGS", "MOUSE_HELP", "COLOR_PRESETS", "help_text",
-           "prepare_platform", "run_view"]
-
-FRAME_WINDOW = 30
-"""Frames the on-screen frame time and fps are the median of."""
+           "prepare_platform", "run_view", "FRAME_WINDOW", "BLUR_CYCLE", "BLUR_RADIUS"]
 
 
-BLUR_CYCLE = (None, "full", "edges")
-"""What ``B`` cycles through: no post pass, then :class:`furscene.render.post.BlurPass` modes."""
-BLUR_RADIUS = None
-"""Blur radius of the viewer's blur pass, pixels (3 sigma); None: :func:`furscene.render.post.default_radius`."""
+class _Part:
+    """A viewer name that is one of its parts': ``fps = _Part("frame_stats", "fps")`` reads
+    ``viewer.frame_stats.fps`` (a method comes bound to the part); ``settable`` also writes it."""
+
+    def __init__(self, part: str, name: str, settable: bool = False):
+        self.part, self.name, self.settable = part, name, settable
+
+    def __set_name__(self, owner, attr: str) -> None:
+        self.__doc__ = f"``self.{self.part}.{self.name}``."
+
+    def __get__(self, viewer, owner=None):
+        return self if viewer is None else getattr(getattr(viewer, self.part), self.name)
+
+    def __set__(self, viewer, value) -> None:
+        if not self.settable:
+            raise AttributeError(f"Viewer.{self.name} is read-only (it is {self.part}.{self.name})")
+        setattr(getattr(viewer, self.part), self.name, value)
 
 
 def _check_background(bg) -> Tuple[float, float, float]:
@@ -92,6 +109,10 @@ class Viewer:
         The post-processing hook (the blur pass goes here), see :meth:`draw_frame`.
     exit_screenshot : str or None
         Where :meth:`close` saves the last frame shown.
+    controls, capture, blur, frame_stats
+        The parts: :class:`~furscene.app.controls.Controls` (input, what a drag turns),
+        :class:`~furscene.app.capture.Capture`, :class:`~furscene.app.blur.BlurControl`,
+        :class:`~furscene.app.framestats.FrameStats`.
     """
 
     def __init__(self, mesh="teapot", params: Optional[FurParams] = None, width: int = 640,
@@ -134,26 +155,17 @@ class Viewer:
         self.renderer = FurRenderer(fbw, fbh, msaa=msaa, lod=default_lod())
         home = self.scene.get_pose(self.camera_node)
         self.trackball = Trackball(home, mesh.center, self.window.get_size(), self.camera.yfov)
-        self._home_clip = (self.camera.znear, self.camera.zfar, params.length)
-        self._shown_pose = home.copy()
         self.time = 0.0
-        self.turn_object = False
-        """A drag turns the object instead of orbiting the camera (key O)."""
         self.paused = False
         self.show_help = False
         self.post_pass: Optional[Callable] = None
         self.presenter = Presenter(pyglet, GL)
-        self.blur_mode: Optional[str] = None
-        self.blur_radius = BLUR_RADIUS
-        self._blur = None
         self.exit_screenshot: Optional[str] = None
-        self.capture = Capture(screenshot_dir)
-        self.frame_times_ms: deque = deque(maxlen=FRAME_WINDOW)
-        self._stamps: deque = deque(maxlen=FRAME_WINDOW + 1)
-        self._preset = next((i for i, (_, b, t) in enumerate(COLOR_PRESETS)
-                             if b == params.base_color and t == params.tip_color), -1)
+        self.capture = Capture(screenshot_dir, still=self._still)
+        self.blur = BlurControl(self.renderer, self.scene, self.capture.say)
+        self.frame_stats = FrameStats(FRAME_WINDOW)
+        self.controls = Controls(self)
         self._closed = False
-        self._keys = {b.key: b for b in KEY_BINDINGS}
         self._frame_log = None if frame_log is None else FrameLog(frame_log, self.adaptive)
         self._overlay = Overlay(pyglet, self.window, help_text(), self.status_text())
         self.window.push_handlers(self)
@@ -173,29 +185,6 @@ class Viewer:
         self.adaptive.note_input()
         return self._params
 
-    def next_color_preset(self) -> str:
-        """Switch to the next of :data:`COLOR_PRESETS`; returns its name."""
-        self._preset = (self._preset + 1) % len(COLOR_PRESETS)
-        name, base, tip = COLOR_PRESETS[self._preset]
-        self.set_params(base_color=base, tip_color=tip)
-        return name
-
-    @property
-    def color_preset(self) -> str:
-        return COLOR_PRESETS[self._preset][0] if self._preset >= 0 else "custom"
-
-    def reset_view(self) -> None:
-        self.trackball.reset()
-        self.scene.set_pose(self.fur, np.eye(4))
-        self.adaptive.note_input()
-
-    def toggle_turn_object(self) -> bool:
-        """Switch what a drag turns: the camera (orbit, the default) or the object (its fur lags
-        with secondary motion, ``FurParams(stiffness=...)``)."""
-        self.turn_object = not self.turn_object
-        self.capture.say("drag turns the object" if self.turn_object else "drag orbits the camera", 2.0)
-        return self.turn_object
-
     def toggle_pause(self) -> None:
         self.paused = not self.paused
 
@@ -204,45 +193,14 @@ class Viewer:
 
     def cycle_blur(self) -> Optional[str]:
         """Next of :data:`BLUR_CYCLE`; the blur runs as the :attr:`post_pass`. Returns the mode."""
-        mode = BLUR_CYCLE[(BLUR_CYCLE.index(self.blur_mode) + 1) % len(BLUR_CYCLE)]
-        if mode is not None and self._blur is None:
-            try:
-                from ..render.post import BlurPass
-            except ImportError:  # the viewer does not need the post module to run
-                self.capture.say("no blur pass in this furscene")
-                mode = None
-            else:
-                self._blur = BlurPass(self.renderer.program_cache)
-        self.blur_mode = mode
-        self.post_pass = None if mode is None else self._blur_pass
+        mode = self.blur.cycle()
+        self.post_pass = None if mode is None else self.blur
         return mode
-
-    def _blur_pass(self, renderer, target) -> None:
-        from ..render.post import default_radius
-
-        # None: the same default as furscene render's, for the mode and size shown
-        radius = self.blur_radius if self.blur_radius is not None else default_radius(self.blur_mode,
-                                                                                       renderer.height)
-        self._blur.apply(renderer.color_texture, renderer.depth_texture, renderer.width, renderer.height,
-                         self.blur_mode, radius, target.id, background=self.scene.bg_color)
 
     def tick(self, dt: float) -> None:
         """The clock's callback: advance :attr:`time` by ``dt`` unless paused."""
         if not self.paused:
             self.time += dt
-
-    @property
-    def frame_time_ms(self) -> float:
-        """Median render + finish time of the last :data:`FRAME_WINDOW` frames (ms; nan before any)."""
-        return statistics.median(self.frame_times_ms) if self.frame_times_ms else math.nan
-
-    @property
-    def fps(self) -> float:
-        """Frames per second, from the median interval between the last frames shown."""
-        if len(self._stamps) < 2:
-            return math.nan
-        s = list(self._stamps)
-        return 1.0 / max(statistics.median(b - a for a, b in zip(s, s[1:])), 1e-9)
 
     # -- frame --------------------------------------------------------------
     def draw_frame(self, full: bool = False) -> None:
@@ -266,15 +224,14 @@ class Viewer:
         if shown != self.fur.params:
             self.fur.params = shown
         self.renderer.resize(*quality.size(*self._full_size))
-        self._sync_camera()
+        self.controls.sync_camera()
         self.renderer.draw(self.scene, time=self.time)
         GL.glFinish()
-        self.frame_times_ms.append((_time.perf_counter() - t0) * 1e3)
         stamp = _time.perf_counter()
-        self._stamps.append(stamp)
+        self.frame_stats.add((stamp - t0) * 1e3, stamp)
         src = self.renderer.framebuffer
         # the blur is skipped while moving; another post-pass hook still runs
-        if self.post_pass is not None and (quality.blur or self.post_pass != self._blur_pass):
+        if self.post_pass is not None and (quality.blur or self.post_pass is not self.blur):
             src = self.presenter.run_post(self.post_pass, self.renderer)
         size = (self.renderer.width, self.renderer.height)
         self.presenter.show(src, size, self._full_size, self._framebuffer_size())
@@ -301,44 +258,39 @@ class Viewer:
         (H, W, 3) uint8, top row first (read before the buffer swap)."""
         return read_window_rgb(self._GL, *self._framebuffer_size())
 
-    def save_image(self, path) -> str:
-        """Write the last frame shown (no overlay) to ``path`` (.png or .npy); a moving
-        frame is first redrawn at full quality, so a saved image is always full quality."""
-        from ..io.imageio import write_image
-
+    def _still(self) -> np.ndarray:
+        """What a screenshot saves: the last frame shown, a moving one first redrawn at full
+        quality, so a saved image is always full quality."""
         if self.adaptive.kind != "full":
             self.draw_frame(full=True)
+        return self.shown_image()
 
-        write_image(path, self.shown_image(), alpha=True)
-        return str(path)
-
-    def screenshot(self) -> str:
-        """Save the last frame shown as the next free ``furscene_view_NNN.png``."""
-        return self.capture.saved(self.save_image(self.capture.next_free("png")))
-
-    # -- recording (the frames shown, at their real times) ---------------------
-    @property
-    def recording(self) -> bool:
-        return self.capture.recording
-
-    @property
-    def recording_path(self) -> Optional[str]:
-        return self.capture.recording_path
-
-    def start_recording(self, path=None) -> str:
-        """Record each frame shown from now on (no overlay; real frame times) to ``path``
-        (.gif, .webp, .mp4; default the next free ``furscene_view_NNN.gif``)."""
-        return self.capture.start(path)
-
-    def stop_recording(self) -> Optional[str]:
-        """Write the recording; returns its path, None if none."""
-        return self.capture.stop()
-
-    def toggle_recording(self) -> None:
-        if self.capture.recording:
-            self.capture.stop()
-        else:
-            self.capture.start()
+    # -- the parts' names on the viewer (the key table, tests and scripts use them) ----
+    # screenshots (to .png or .npy) and recordings (.gif, .webp, .mp4; the frames shown,
+    # no overlay, at their real times): Capture
+    save_image = _Part("capture", "save_image")
+    screenshot = _Part("capture", "screenshot")
+    recording = _Part("capture", "recording")
+    recording_path = _Part("capture", "recording_path")
+    start_recording = _Part("capture", "start")
+    stop_recording = _Part("capture", "stop")
+    toggle_recording = _Part("capture", "toggle")
+    # the blur's mode (set it with cycle_blur) and radius (None: furscene render's default)
+    blur_mode = _Part("blur", "mode")
+    blur_radius = _Part("blur", "radius", settable=True)
+    # the frame time (median ms) and fps the HUD shows, and the times they are the median of
+    frame_time_ms = _Part("frame_stats", "frame_time_ms")
+    fps = _Part("frame_stats", "fps")
+    frame_times_ms = _Part("frame_stats", "times_ms")
+    # input: the colour presets (key C), what a drag turns (key O), reset (key R), pyglet's input events
+    next_color_preset = _Part("controls", "next_color_preset")
+    color_preset = _Part("controls", "color_preset")
+    turn_object = _Part("controls", "turn_object")
+    toggle_turn_object = _Part("controls", "toggle_turn_object")
+    reset_view = _Part("controls", "reset_view")
+    on_key_press = _Part("controls", "on_key_press")
+    on_mouse_drag = _Part("controls", "on_mouse_drag")
+    on_mouse_scroll = _Part("controls", "on_mouse_scroll")
 
     # -- run and close -----------------------------------------------------
     def run(self, quit_after: Optional[float] = None) -> None:
@@ -363,8 +315,7 @@ class Viewer:
         self._closed = True
         self._pyglet.clock.unschedule(self.tick)
         self.presenter.delete()
-        if self._blur is not None:
-            self._blur.delete()
+        self.blur.delete()
         if self._frame_log is not None:
             self._frame_log.close()
         self.renderer.delete()
@@ -374,38 +325,7 @@ class Viewer:
     def closed(self) -> bool:
         return self._closed
 
-    # -- events -------------------------------------------------------------
-    def on_key_press(self, symbol, modifiers):
-        from pyglet.window import key
-
-        binding = self._keys.get(key.symbol_string(symbol))
-        if binding is None:
-            return None
-        binding.action(self)
-        return True  # handled: stops pyglet's default (Escape closes without cleanup)
-
-    def on_mouse_drag(self, x, y, dx, dy, buttons, modifiers):
-        from pyglet.window import key, mouse
-
-        if buttons & (mouse.RIGHT | mouse.MIDDLE) or (buttons & mouse.LEFT and modifiers & key.MOD_SHIFT):
-            self.trackball.pan(dx, dy)
-        elif buttons & mouse.LEFT and self.turn_object:
-            from .trackball import turn_object
-
-            R = self.trackball.drag_rotation(x - dx, y - dy, x, y)
-            pose = self.scene.get_pose(self.fur)
-            center = (pose @ np.append(self.mesh.center, 1.0))[:3]
-            self.scene.set_pose(self.fur, turn_object(pose, center, self.scene.get_pose(self.camera_node), R))
-        elif buttons & mouse.LEFT:
-            self.trackball.rotate(x - dx, y - dy, x, y)
-        self.adaptive.note_input()
-        return True
-
-    def on_mouse_scroll(self, x, y, scroll_x, scroll_y):
-        self.trackball.scroll(scroll_y)
-        self.adaptive.note_input()
-        return True
-
+    # -- window events (input events: controls) -------------------------------
     def on_resize(self, width, height):
         fbw, fbh = self._framebuffer_size()
         if self.capture.recording and (fbw, fbh) != self._full_size:
@@ -425,16 +345,6 @@ class Viewer:
     def _framebuffer_size(self) -> Tuple[int, int]:
         w, h = self.window.get_framebuffer_size()
         return max(int(w), 1), max(int(h), 1)
-
-    def _sync_camera(self) -> None:
-        pose = self.trackball.pose
-        if not np.array_equal(pose, self._shown_pose):
-            self.scene.set_pose(self.camera_node, pose)
-            self._shown_pose = pose.copy()
-        near, far = self.trackball.clip_planes(self.mesh.center, self.mesh.radius, self.params.length,
-                                                self._home_clip)
-        if (self.camera.znear, self.camera.zfar) != (near, far):
-            self.camera.znear, self.camera.zfar = near, far
 
     def status_text(self) -> str:
         """The on-screen status: the quality shown, frame time, fps and the parameters."""

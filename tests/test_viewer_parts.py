@@ -1,0 +1,117 @@
+"""The viewer's parts without a window: the names the viewer forwards, frame statistics,
+screenshots and recordings, the blur's cycle.
+
+The parts (furscene.app.capture, blur, framestats, controls) hold no GL of their
+own, so they are tested here in-process; the window's behaviour through them
+is tests/test_viewer.py's, test_adaptive.py's and test_motion.py's.
+"""
+from __future__ import annotations
+
+import math
+import re
+import time
+
+import numpy as np
+import pytest
+
+from furscene.app.blur import BLUR_CYCLE, BlurControl
+from furscene.app.capture import Capture
+from furscene.app.controls import Controls
+from furscene.app.framestats import FrameStats
+from furscene.app.viewer import Viewer, _Part
+from furscene.io.imageio import read_image
+
+PARTS = {"capture": Capture, "blur": BlurControl, "frame_stats": FrameStats, "controls": Controls}
+
+
+def test_every_forwarded_viewer_name_is_its_parts():
+    forwarded = {name: d for name, d in vars(Viewer).items() if isinstance(d, _Part)}
+    # the names the key table, the tests and run_view call on the viewer
+    for name in ("screenshot", "save_image", "toggle_recording", "start_recording", "stop_recording",
+                 "recording", "recording_path", "blur_mode", "blur_radius", "fps", "frame_time_ms",
+                 "frame_times_ms", "turn_object", "toggle_turn_object", "reset_view", "next_color_preset",
+                 "color_preset", "on_key_press", "on_mouse_drag", "on_mouse_scroll"):
+        assert name in forwarded or callable(getattr(Viewer, name, None)), f"Viewer.{name} is gone"
+    for name, d in forwarded.items():
+        assert d.part in PARTS, f"Viewer.{name} forwards to an unknown part {d.part!r}"
+        cls = PARTS[d.part]
+        # a class attribute (method, property) or one the part's __init__ sets
+        assert hasattr(cls, d.name) or re.search(rf"self\.{d.name}\b\s*[:=]", _source(cls)), \
+            f"Viewer.{name} forwards to {d.part}.{d.name}, which {cls.__name__} does not have"
+
+
+def _source(cls) -> str:
+    import inspect
+
+    return inspect.getsource(cls.__init__)
+
+
+class _Holder:
+    recording = _Part("capture", "recording")
+    blur_radius = _Part("blur", "radius", settable=True)
+
+    def __init__(self, capture, blur):
+        self.capture, self.blur = capture, blur
+
+
+def test_a_forwarded_name_reads_its_part_and_writes_only_when_settable(tmp_path):
+    blur = BlurControl(renderer=None, scene=None, say=lambda text: None)
+    h = _Holder(Capture(tmp_path), blur)
+    assert h.recording is False
+    h.blur_radius = 3.0
+    assert blur.radius == 3.0 and h.blur_radius == 3.0
+    with pytest.raises(AttributeError, match="recording is read-only"):
+        h.recording = True
+
+
+def test_frame_stats_are_the_median_frame_time_and_interval():
+    stats = FrameStats(window=3)
+    assert math.isnan(stats.frame_time_ms) and math.isnan(stats.fps)
+    for work, stamp in ((10.0, 0.0), (30.0, 0.1), (20.0, 0.3), (40.0, 0.35)):
+        stats.add(work, stamp)
+    assert list(stats.times_ms) == [30.0, 20.0, 40.0]        # the last 3
+    assert stats.frame_time_ms == 30.0
+    # stamps keep one more than the window: intervals 0.1, 0.2, 0.05 -> median 0.1 s
+    assert stats.fps == pytest.approx(10.0)
+
+
+def test_capture_screenshot_saves_the_still_frame_to_the_next_free_name(tmp_path):
+    frame = np.zeros((6, 8, 4), np.float32)
+    frame[..., 0], frame[..., 3] = 1.0, 1.0
+    calls = []
+    cap = Capture(tmp_path, still=lambda: calls.append(1) or frame)
+    (tmp_path / "furscene_view_001.png").write_bytes(b"taken")
+    path = cap.screenshot()
+    assert path == str(tmp_path / "furscene_view_002.png") and calls == [1]
+    img = read_image(path)
+    assert img.shape[:2] == (6, 8) and np.allclose(img[..., 0], 1.0) and np.allclose(img[..., 1], 0.0)
+    assert cap.message("") == f"saved {path}"
+    with pytest.raises(ValueError, match="no frame to save"):
+        Capture(tmp_path).save_image(tmp_path / "x.png")
+
+
+def test_capture_toggle_starts_and_writes_a_recording(tmp_path):
+    from furscene.io.animation import read_animation
+
+    cap = Capture(tmp_path)
+    cap.toggle()
+    assert cap.recording and cap.recording_path == str(tmp_path / "furscene_view_001.gif")
+    frame = np.full((4, 4, 4), 0.5, np.float32)
+    cap.frame(frame, time.perf_counter())   # the capture's clock: stop() ends the frame now
+    cap.toggle()
+    assert not cap.recording
+    frames, _ = read_animation(tmp_path / "furscene_view_001.gif")
+    assert len(frames) == 1 and frames[0].shape[:2] == (4, 4)
+
+
+def test_blur_cycles_off_full_edges_and_makes_its_pass_once():
+    class _Renderer:
+        program_cache = None   # BlurPass allocates GL only when applied
+
+    blur = BlurControl(_Renderer(), scene=None, say=lambda text: None)
+    modes = [blur.cycle() for _ in range(len(BLUR_CYCLE) + 1)]
+    assert modes == ["full", "edges", None, "full"]
+    first = blur.blur_pass
+    assert first is not None and blur.mode == "full"
+    blur.cycle()
+    assert blur.blur_pass is first
