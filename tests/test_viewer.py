@@ -102,8 +102,9 @@ DRIVER = textwrap.dedent(r'''
 
     out = Path(sys.argv[1])
     # every frame at full quality: these tests compare frames with furscene render's
-    # (the adaptive path has its own, tests/test_adaptive.py)
-    v = Viewer("teapot", FurParams(), 160, 120, screenshot_dir=out, adaptive=False)
+    # (the adaptive path has its own, tests/test_adaptive.py); the report's pattern: the
+    # viewer's keys change its frequency, tilt and aa
+    v = Viewer("teapot", FurParams(pattern="report"), 160, 120, screenshot_dir=out, adaptive=False)
     import pyglet
     from pyglet.window import key, mouse
     win = v.window
@@ -183,7 +184,7 @@ DRIVER = textwrap.dedent(r'''
     press(key.LEFT); press(key.BRACKETLEFT); press(key.COMMA)
     for _ in range(4):
         press(key.C)  # back to the first preset
-    info["restored"] = v.params == FurParams()
+    info["restored"] = v.params == FurParams(pattern="report")
     frame("restored")
 
     # silhouette mode, anti-aliasing: switches; blur: the post pass, in a pyglet Framebuffer
@@ -347,7 +348,7 @@ def test_window_shows_the_renderers_image(driven):
 
 def test_screenshot_matches_furscene_render(driven, tmp_path):
     out, _, _ = driven
-    ref = _render_png(tmp_path, "ref", "--size", "160x120", "--time", str(TIME))
+    ref = _render_png(tmp_path, "ref", "--size", "160x120", "--time", str(TIME), "--pattern", "report")
     _match(read_image(out / "home.png"), ref)
 
 
@@ -460,7 +461,7 @@ def test_resize_keeps_image_correct(driven, tmp_path):
     assert info["tall_size"] == [120, 160, 120, 160]
     # at an aspect >= 1 the default framing does not depend on the width, so
     # after the resize the viewer must show exactly what render makes at 200x100
-    ref = _render_png(tmp_path, "wide", "--size", "200x100", "--time", str(TIME))
+    ref = _render_png(tmp_path, "wide", "--size", "200x100", "--time", str(TIME), "--pattern", "report")
     _match(read_image(out / "wide.png"), ref)
     for name in ("wide", "tall"):
         win = a[name + "_window"].astype(np.float64)
@@ -475,9 +476,9 @@ def test_resize_keeps_image_correct(driven, tmp_path):
     from furscene.render.scene import default_scene
 
     mesh = load_mesh("teapot")
-    home_scene, _ = default_scene(mesh, FurParams(), *SIZE)
+    home_scene, _ = default_scene(mesh, FurParams(pattern="report"), *SIZE)
     home = home_scene.main_camera_node
-    scene, _ = default_scene(mesh, FurParams(), 120, 160)
+    scene, _ = default_scene(mesh, FurParams(pattern="report"), 120, 160)
     cam = scene.main_camera_node
     scene.set_pose(cam, home_scene.get_pose(home))
     cam.camera.znear, cam.camera.zfar = home.camera.znear, home.camera.zfar

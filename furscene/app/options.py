@@ -107,6 +107,18 @@ def add_fur_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--aa", dest="aa", action="store_true", default=d.aa,
                    help="analytic anti-aliasing of the fur function, for hairs below a pixel (default off)")
     g.add_argument("--no-aa", dest="aa", action="store_false", help="no anti-aliasing (the default)")
+    # the strand pattern and strand lighting (issue 15)
+    g.add_argument("--pattern", choices=("strands", "report"), default=d.pattern,
+                   help="tapered hairs of random length and thickness (strands), or the report's "
+                        f"|sin(2fs) + sin(ft)| (report) (default {d.pattern})")
+    g.add_argument("--shading", choices=("auto", "blinn-phong", "kajiya-kay"), default=d.shading,
+                   help="the report's Blinn-Phong, strand lighting (Kajiya-Kay, two shifted highlights), "
+                        f"or auto: kajiya-kay for strands (default {d.shading})")
+    g.add_argument("--strand-density", type=finite, default=d.strand_density,
+                   help="strands: hairs per unit area, in squared bounding radii "
+                        f"(default {d.strand_density:g})")
+    g.add_argument("--strand-thickness", type=finite, default=d.strand_thickness,
+                   help=f"strands: root radius in hair spacings, at most 0.4 (default {d.strand_thickness:g})")
     m = p.add_argument_group("gravity, maps and motion", "each off by default (and then costs nothing)")
     m.add_argument("--gravity", type=finite, default=d.gravity, metavar="G",
                    help="bend towards world down: tip angle in radians of a strand pointing up, half that "
@@ -140,6 +152,8 @@ def params_from_args(args) -> FurParams:
                      tilt_mode=args.tilt_mode, fur_space=args.fur_space, base_color=args.base_color,
                      tip_color=args.tip_color, draw=args.draw, double_sided=args.double_sided,
                      silhouette=args.silhouette, aa=args.aa, opacity=args.opacity,
-                     color_from=args.color_from, gravity=args.gravity, length_map=args.length_map,
+                     color_from=args.color_from, pattern=args.pattern, shading=args.shading,
+                     strand_density=args.strand_density, strand_thickness=args.strand_thickness,
+                     gravity=args.gravity, length_map=args.length_map,
                      density_map=args.density_map, comb_map=args.comb_map, comb_strength=args.comb_strength,
                      stiffness=args.stiffness, damping=args.damping)
