@@ -32,6 +32,9 @@ def test_every_forwarded_viewer_name_is_its_parts():
                  "frame_times_ms", "turn_object", "toggle_turn_object", "reset_view", "next_color_preset",
                  "color_preset", "on_key_press", "on_mouse_drag", "on_mouse_scroll"):
         assert name in forwarded or callable(getattr(Viewer, name, None)), f"Viewer.{name} is gone"
+    # plain attributes before the split, set by run_view and scripts: still settable
+    for name in ("blur_radius", "turn_object"):
+        assert forwarded[name].settable, f"Viewer.{name} became read-only"
     for name, d in forwarded.items():
         assert d.part in PARTS, f"Viewer.{name} forwards to an unknown part {d.part!r}"
         cls = PARTS[d.part]
@@ -60,7 +63,7 @@ def test_a_forwarded_name_reads_its_part_and_writes_only_when_settable(tmp_path)
     assert h.recording is False
     h.blur_radius = 3.0
     assert blur.radius == 3.0 and h.blur_radius == 3.0
-    with pytest.raises(AttributeError, match="recording is read-only"):
+    with pytest.raises(AttributeError, match=r"_Holder\.recording is read-only \(it is capture\.recording\)"):
         h.recording = True
 
 

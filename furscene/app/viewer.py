@@ -52,14 +52,15 @@ class _Part:
         self.part, self.name, self.settable = part, name, settable
 
     def __set_name__(self, owner, attr: str) -> None:
-        self.__doc__ = f"``self.{self.part}.{self.name}``."
+        self.attr, self.__doc__ = attr, f"``self.{self.part}.{self.name}``."
 
     def __get__(self, viewer, owner=None):
         return self if viewer is None else getattr(getattr(viewer, self.part), self.name)
 
     def __set__(self, viewer, value) -> None:
         if not self.settable:
-            raise AttributeError(f"Viewer.{self.name} is read-only (it is {self.part}.{self.name})")
+            raise AttributeError(f"{type(viewer).__name__}.{self.attr} is read-only (it is "
+                                 f"{self.part}.{self.name})")
         setattr(getattr(viewer, self.part), self.name, value)
 
 
@@ -285,7 +286,7 @@ class Viewer:
     # input: the colour presets (key C), what a drag turns (key O), reset (key R), pyglet's input events
     next_color_preset = _Part("controls", "next_color_preset")
     color_preset = _Part("controls", "color_preset")
-    turn_object = _Part("controls", "turn_object")
+    turn_object = _Part("controls", "turn_object", settable=True)
     toggle_turn_object = _Part("controls", "toggle_turn_object")
     reset_view = _Part("controls", "reset_view")
     on_key_press = _Part("controls", "on_key_press")
