@@ -281,3 +281,19 @@ def test_example_04_turntable_gif(tmp_path):
     assert proc.returncode == 0, proc.stderr
     frames, durations = read_animation(tmp_path / "t.gif")
     assert len(frames) == 4 and frames[0].shape == (240, 320, 3) and "4 frames" in proc.stdout
+
+
+def test_a_frame_longer_than_a_gif_delay_holds_is_capped(tmp_path):
+    # a viewer recording left still for 20 minutes: the 16-bit GIF delay
+    # (655.35 s) overflowed inside Pillow before the cap
+    from furscene.io.animation import MAX_GIF_DELAY_CS, AnimationWriter, gif_delays
+
+    kept, delays = gif_delays([1200.0, 0.5])
+    assert kept == [0, 1] and delays == [MAX_GIF_DELAY_CS, 50]
+    w = AnimationWriter(tmp_path / "still.gif", 30.0)
+    frame = np.zeros((8, 8, 4), np.float32)
+    frame[..., 3] = 1.0
+    w.append(frame, 1200.0)
+    w.append(frame + np.array([0.5, 0.5, 0.5, 0.0], np.float32), 0.5)
+    w.close()
+    assert (tmp_path / "still.gif").exists()

@@ -82,6 +82,12 @@ def check_animation_path(path, fps: float) -> Path:
     return target
 
 
+MAX_GIF_DELAY_CS = 65535
+"""Longest GIF frame delay, 1/100 s (a 16-bit field)."""
+MAX_WEBP_DELAY_MS = 2 ** 24 - 1
+"""Longest WebP frame duration, ms (a 24-bit field)."""
+
+
 def gif_delays(durations: Sequence[float]) -> Tuple[List[int], List[int]]:
     """GIF frame delays in 1/100 s for frames shown ``durations`` seconds.
 
@@ -97,14 +103,16 @@ def gif_delays(durations: Sequence[float]) -> Tuple[List[int], List[int]]:
             kept.append(k)
             stamps.append(cs)
     end = max(int(round(starts[-1] * 100.0)), stamps[-1] + 2)
-    delays = [b - a for a, b in zip(stamps, stamps[1:] + [end])]
+    # a GIF delay is 16 bits of 1/100 s: a longer frame (a viewer recording left
+    # still for minutes) is shown for the longest delay the format holds
+    delays = [min(b - a, MAX_GIF_DELAY_CS) for a, b in zip(stamps, stamps[1:] + [end])]
     return kept, delays
 
 
 def _ms_delays(durations: Sequence[float]) -> List[int]:
     """Whole-millisecond delays on the running clock (WebP)."""
     ends = np.rint(np.cumsum(durations) * 1000.0).astype(np.int64)
-    return [max(int(d), 1) for d in np.diff(np.concatenate([[0], ends]))]
+    return [min(max(int(d), 1), MAX_WEBP_DELAY_MS) for d in np.diff(np.concatenate([[0], ends]))]
 
 
 class _TempTarget:
