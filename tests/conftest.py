@@ -7,6 +7,10 @@ from pathlib import Path
 import pytest
 
 os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
+# the user's own frame-time calibration (furscene bench --quick) must not change what tests see,
+# nor may a test write into it: an empty cache of the session's own (CLI subprocesses inherit it)
+import tempfile  # noqa: E402
+os.environ["FURSCENE_CACHE_DIR"] = tempfile.mkdtemp(prefix="furscene-test-cache-")
 
 import furscene.render._gl_platform  # noqa: E402,F401  (EGL before OpenGL loads)
 

@@ -149,21 +149,18 @@ def _render(args) -> int:
 
     from ..geometry.loading import load_mesh
     mesh = load_mesh(args.mesh)
-    if args.target_error is not None or args.budget_ms is not None:
-        from ..eval import quality
-        choice = quality.choose_config(params, mesh, width, height, target_error=args.target_error,
-                                       budget_ms=args.budget_ms)
-        params = choice.params
-        print(f"furscene: quality: {choice}", file=sys.stderr)
 
     from ..eval.lod import default_lod
     from ..render.animate import render_animation
     from ..render.renderer import OffscreenRenderer
     from ..render.scene import default_scene
     bg = (0.0, 0.0, 0.0, 0.0) if args.background is None else (*args.background, 1.0)
-    scene, fur = default_scene(mesh, params, width, height, bg_color=bg)
     with OffscreenRenderer(width, height, msaa=args.msaa, blur=args.blur,
                            blur_radius=args.blur_radius, lod=default_lod()) as renderer:
+        if args.target_error is not None or args.budget_ms is not None:
+            # after the renderer: its frame times are priced with the calibration of its own GL renderer
+            params = _choose(params, mesh, width, height, args, renderer)
+        scene, fur = default_scene(mesh, params, width, height, bg_color=bg)
         result = render_animation(scene, args.output, args.frames, args.fps, turntable=args.turntable,
                                   start_time=args.time, renderer=renderer, supersample=args.supersample,
                                   progress=False if args.quiet else None)
@@ -182,6 +179,28 @@ def _render(args) -> int:
             "layers": params.layers, "mesh": mesh.name, "faces": mesh.n_faces,
         }))
     return 0
+
+
+def _choose(params, mesh, width: int, height: int, args, renderer):
+    """``--target-error`` / ``--budget-ms``: the chosen parameters; an uncalibrated renderer warns in one line."""
+    import warnings
+
+    from ..eval import quality
+    from ..eval.calibration import UncalibratedWarning
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", UncalibratedWarning)
+        try:
+            choice = quality.choose_config(params, mesh, width, height, target_error=args.target_error,
+                                           budget_ms=args.budget_ms, renderer=renderer)
+        finally:
+            for w in caught:
+                if issubclass(w.category, UncalibratedWarning):
+                    print(f"furscene: warning: {w.message}", file=sys.stderr)
+                else:
+                    warnings.showwarning(w.message, w.category, w.filename, w.lineno)
+    print(f"furscene: quality: {choice}", file=sys.stderr)
+    return choice.params
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:

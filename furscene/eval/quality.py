@@ -297,28 +297,49 @@ class Choice:
 
     params: FurParams
     blur: str
-    predicted_ms: float
+    predicted_ms: Optional[float]
+    """None when the GL renderer has no time calibration (:mod:`furscene.eval.calibration`)."""
     predicted_error: float
     key: str
 
     def __str__(self) -> str:
         p = self.params
+        ms = "time uncalibrated" if self.predicted_ms is None else f"{self.predicted_ms:.1f} ms"
         return (f"draw={p.draw} layers={p.layers} opacity={p.opacity} aa={'on' if p.aa else 'off'} "
-                f"silhouette={p.silhouette} blur={self.blur}: predicted {self.predicted_ms:.1f} ms, "
+                f"silhouette={p.silhouette} blur={self.blur}: predicted {ms}, "
                 f"FLIP {self.predicted_error:.4f}")
 
 
+def _time_model(curves: Optional[dict], renderer) -> Optional[dict]:
+    """The time model for ``renderer`` (a GL renderer string or a renderer with ``renderer_name``).
+
+    Given curves and no renderer: the curves' own model (the caller's
+    calibration). Otherwise the one recorded for that renderer
+    (:func:`furscene.eval.calibration.time_model_for`), None with a
+    one-time warning when there is none.
+    """
+    from . import calibration
+
+    if renderer is None and curves is not None:
+        return curves["time_model"]
+    name = getattr(renderer, "renderer_name", renderer)
+    return calibration.time_model_for(name, shipped=curves)
+
+
 def candidates(params: FurParams, mesh: MeshData, width: int, height: int, curves: Optional[dict] = None,
-               blur: str = "none") -> List[Choice]:
+               blur: str = "none", renderer=None) -> List[Choice]:
     """Every calibrated configuration for this scene, with predicted time and error.
 
     The opacity mode is the caller's (it changes what the fur looks like);
     draw, N, anti-aliasing and silhouette vary over what the curves hold;
     the report's polygon is offered only for a sphere, ``draw='layers'``
     never (the same image as 'instanced', slower), and a configuration not
-    far below the sizes it was measured at (:data:`SIZE_RANGE`).
+    far below the sizes it was measured at (:data:`SIZE_RANGE`). Times come
+    from :func:`_time_model` for ``renderer``; without one, ``predicted_ms``
+    is None for every candidate.
     """
-    curves = default_curves() if curves is None else _check_curves(curves)
+    time_model = _time_model(None if curves is None else _check_curves(curves), renderer)
+    curves = default_curves() if curves is None else curves
     _check_size(width, height)
     if blur not in _BLURS:
         raise ValueError(f"blur must be one of {', '.join(_BLURS)}, got {blur!r}")
@@ -333,7 +354,7 @@ def candidates(params: FurParams, mesh: MeshData, width: int, height: int, curve
         method, opacity, aa, silhouette, cblur = c["key"].split("/")
         if opacity != params.opacity or cblur != blur or (silhouette == "polygon" and not sphere):
             continue
-        if method not in curves["time_model"] or method == "furscene-layers":
+        if method == "furscene-layers" or (time_model is not None and method not in time_model):
             continue
         for n in c["layers"]:
             if (c["key"], n) in seen:
@@ -342,8 +363,8 @@ def candidates(params: FurParams, mesh: MeshData, width: int, height: int, curve
             err = predict_error(curves, c["key"], n, radius, cov, factor=factor, size_range=SIZE_RANGE)
             if err is None:   # measured only at sizes too far from this one
                 continue
-            ms = predict_ms(curves["time_model"], method, mesh, width, height, n, aa == "aa", silhouette,
-                            blur, covered_px=px)
+            ms = None if time_model is None else predict_ms(
+                time_model, method, mesh, width, height, n, aa == "aa", silhouette, blur, covered_px=px)
             chosen = params.replace(draw=method.split("-", 1)[1], layers=n, aa=aa == "aa",
                                     silhouette=silhouette)
             out.append(Choice(chosen, blur, ms, err, c["key"]))
@@ -352,7 +373,8 @@ def candidates(params: FurParams, mesh: MeshData, width: int, height: int, curve
 
 def choose_config(params: FurParams, mesh: MeshData, width: int, height: int,
                   target_error: Optional[float] = None, budget_ms: Optional[float] = None,
-                  curves: Optional[dict] = None, blur: str = "none", margin: Optional[float] = None) -> Choice:
+                  curves: Optional[dict] = None, blur: str = "none", margin: Optional[float] = None,
+                  renderer=None) -> Choice:
     """The fastest configuration under ``target_error``, or the most accurate within ``budget_ms``.
 
     With both given, the target wins among those within the budget. A
@@ -360,7 +382,10 @@ def choose_config(params: FurParams, mesh: MeshData, width: int, height: int,
     ``margin`` is; ``margin=None`` takes the calibration's cross-validated
     margin (:func:`cross_validated_margin`: measured error at a size left
     out of the calibration stays under the prediction times this in 90 %
-    of the points), 1 trusts the prediction as it is.
+    of the points), 1 trusts the prediction as it is. Times are those
+    recorded for ``renderer`` (a GL renderer string, or a renderer); on a
+    renderer with none, a budget cannot be priced (ValueError) and the
+    target picks the qualifying configuration with the fewest layers.
 
     Raises
     ------
@@ -377,7 +402,8 @@ def choose_config(params: FurParams, mesh: MeshData, width: int, height: int,
     if margin is not None and (isinstance(margin, bool) or not isinstance(margin, (int, float))
                                or not math.isfinite(margin) or margin < 1.0):
         raise ValueError(f"margin must be a finite number >= 1, got {margin!r}")
-    cands = candidates(params, mesh, width, height, curves, blur)
+    cands = candidates(params, mesh, width, height, curves, blur, renderer)
+    timed = all(c.predicted_ms is not None for c in cands)
     doc = _check_curves(curves) if curves is not None else default_curves()
     if margin is None:
         margin = float((doc.get("error_margin") or {}).get("factor", 1.0))
@@ -388,6 +414,11 @@ def choose_config(params: FurParams, mesh: MeshData, width: int, height: int,
                 "object shrinks); render larger or calibrate this size with furscene bench") if measured else ""
         raise ValueError(f"no calibrated configuration for opacity={params.opacity!r} and blur={blur!r} "
                          f"in the quality curves{near}")
+    if budget_ms is not None and not timed:
+        from .calibration import CALIBRATE_COMMAND
+        name = getattr(renderer, "renderer_name", renderer) or "unknown"
+        raise ValueError(f"a time budget needs frame times calibrated for GL renderer {name!r}: "
+                         f"run '{CALIBRATE_COMMAND}' on it first")
     if budget_ms is not None:
         fits = [c for c in cands if c.predicted_ms <= budget_ms]
         if not fits:
@@ -403,15 +434,18 @@ def choose_config(params: FurParams, mesh: MeshData, width: int, height: int,
             raise ValueError(f"no configuration{within} reaches FLIP {target_error:g} at {width}x{height}: "
                              f"the most accurate is predicted at {best.predicted_error:.4f}"
                              + (f" (x {margin:.2f} margin)" if margin > 1.0 else ""))
+        if not timed:  # uncalibrated: fewest layers, the work that grows on every renderer
+            return min(under, key=lambda c: (c.params.layers, c.predicted_error))
         return min(under, key=lambda c: (c.predicted_ms, c.predicted_error))
-    return min(cands, key=lambda c: (c.predicted_error, c.predicted_ms))
+    return min(cands, key=lambda c: (c.predicted_error, c.predicted_ms if timed else c.params.layers))
 
 
 def choose(params: FurParams, mesh: MeshData, width: int, height: int, target_error: Optional[float] = None,
            budget_ms: Optional[float] = None, curves: Optional[dict] = None, blur: str = "none",
-           margin: Optional[float] = None) -> FurParams:
+           margin: Optional[float] = None, renderer=None) -> FurParams:
     """:func:`choose_config`'s parameters (draw, layers, aa and silhouette set; the rest kept)."""
-    return choose_config(params, mesh, width, height, target_error, budget_ms, curves, blur, margin).params
+    return choose_config(params, mesh, width, height, target_error, budget_ms, curves, blur, margin,
+                         renderer).params
 
 
 def lod_layers(projected_radius_px: float, target_error: float, curves: Optional[dict] = None, *,

@@ -486,4 +486,10 @@ def run_bench(args) -> int:
     else:
         plan = plan_quick() if args.quick else plan_full()
     run(plan, args.out)
+    if plan.name != "tiny":
+        from .. import quality
+        from ..calibration import save_calibration
+
+        path = save_calibration(quality.load_curves(Path(args.out) / quality.CURVES_FILE))
+        print(f"furscene: frame-time calibration for this GL renderer saved to {path}", file=sys.stderr)
     return 0
