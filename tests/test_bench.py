@@ -40,15 +40,16 @@ def test_bench_command_writes_json_curves_and_figures(tiny, gl):
     assert "partial" not in doc
     assert doc["renderer"] == gl.renderer_name      # the GL renderer the rows were measured on
     assert doc["machine"]["cpu_count"] >= 1 and len(doc["machine"]["load_average_start"]) == 3
-    assert [r["method"] for r in doc["rows"]] == ["furscene-instanced", "furscene-march"]
-    for r in doc["rows"]:
+    assert [r["method"] for r in doc["rows"]] == ["furscene-instanced", "furscene-march",
+                                                  "naive-pyrender", "naive-pyrender-primitives"]
+    for r in doc["rows"][:2]:
         assert ROW_KEYS <= set(r), ROW_KEYS - set(r)
         assert r["error"] is None
         assert len(r["ms"]) == 5 and r["ms_min"] <= r["ms_median"] and r["ms_min"] > 0
         assert 0.0 < r["flip"] < 1.0 and 0.0 < r["rmse"] < 1.0
         assert r["reference"] == "converged/sphere/64x48/volume"
         assert (r["width"], r["height"], r["layers"]) == (64, 48, 4)
-    first, second = doc["rows"]
+    first, second = doc["rows"][:2]
     assert second["options"]["blur"] == "full" and first["options"]["blur"] == "none"
     # the ground truth is measured for the row that asks for it
     assert set(first["errors"]) == {"converged/sphere/64x48/volume", "groundtruth-volume/sphere/64x48"}
@@ -64,6 +65,21 @@ def test_bench_command_writes_json_curves_and_figures(tiny, gl):
     seen = doc["overhead"]["fits"]["uv_sphere:8:4 in view 64x48"]["furscene-instanced"]
     assert seen["draw_calls"] == [2, 2]   # skin + one instanced call for every shell
     assert "summary" in doc and "64x48" in doc["overhead"]["readback_ms"]
+
+
+def test_bench_has_both_naive_layouts_and_quotes_the_fixed_one(tiny, gl):
+    out, _ = tiny
+    result = json.loads((out / "bench.json").read_text())
+    naive = {r["method"]: r for r in result["rows"] if r["method"].startswith("naive-pyrender")}
+    assert set(naive) == {bench.NAIVE, bench.NAIVE_FIXED}
+    assert naive[bench.NAIVE_FIXED]["layout"] == "primitives" and naive[bench.NAIVE]["layout"] == "nodes"
+    assert all(r["error"] is None and r["flip"] is not None for r in naive.values())
+    # what was built: one node per layer, or one node holding the layers in order
+    assert (naive[bench.NAIVE]["mesh_nodes"], naive[bench.NAIVE_FIXED]["mesh_nodes"]) == (2, 1)
+    quoted = result["summary"]["speedup_vs_naive_primitives"]
+    assert [q["layers"] for q in quoted] == [2]
+    layouts = {e["layout"] for e in result["summary"]["naive"]}
+    assert layouts == {"nodes", "primitives"}
 
 
 def test_bench_curves_are_a_calibration_choose_can_use(tiny, gl):
@@ -121,6 +137,12 @@ def test_quick_plan_is_the_documented_subset():
     assert {r.blur for r in rows} == set(bench.BLURS)
     assert {r.params.aa for r in rows} == {True, False}
     assert sorted({r.params.layers for r in rows if r.naive}) == [8, 16, 30]
+    # both naive layouts at every N, and at the report's size at N = 8 and 30 beside furscene rows with errors
+    naive = {(r.naive_layout, r.params.layers, r.width) for r in rows if r.naive}
+    assert {(lay, n, 160) for lay in ("nodes", "primitives") for n in (8, 16, 30)} <= naive
+    assert {(lay, n, 640) for lay in ("nodes", "primitives") for n in (8, 30)} <= naive
+    assert any(not r.naive and r.width == 640 and r.references for r in rows)
+    assert {r.naive_layout for r in bench.plan_full().rows if r.naive} == {"nodes", "primitives"}
     report = [r for r in rows if r.group == "report" and (r.width, r.height) == (640, 480)]
     assert report and all(r.params.layers == 30 and r.params.wind and r.params.noise and r.blur != "none"
                           and r.params.silhouette != "none" for r in report)

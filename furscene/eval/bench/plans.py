@@ -5,6 +5,7 @@
 """
 from __future__ import annotations
 
+import dataclasses
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -14,7 +15,7 @@ from ...fur.params import FurParams
 from ..reference import REFERENCE_LAYERS, REFERENCE_SUPERSAMPLE
 
 __all__ = ["Config", "Plan", "plan_quick", "plan_full", "plan_tiny", "load_mesh", "BUNNY_PATH", "LAYERS",
-           "NAIVE", "SILHOUETTES", "BLURS", "REFERENCE_LAYERS", "REFERENCE_SUPERSAMPLE"]
+           "NAIVE", "NAIVE_FIXED", "NAIVE_METHODS", "SILHOUETTES", "BLURS", "REFERENCE_LAYERS", "REFERENCE_SUPERSAMPLE"]
 
 
 def _bunny_path() -> Path:
@@ -32,6 +33,10 @@ BUNNY_PATH = _bunny_path()
 checkout or the current folder (absent in a user's clone: its rows are skipped)."""
 LAYERS = (4, 8, 16, 30, 64, 128)
 NAIVE = "naive-pyrender"
+"""The naive baseline, ``layout='nodes'``: one node per layer, drawn in an undefined order."""
+NAIVE_FIXED = "naive-pyrender-primitives"
+"""The naive baseline, ``layout='primitives'``: the layers in one mesh, drawn inside out (the fair one)."""
+NAIVE_METHODS = (NAIVE, NAIVE_FIXED)
 SILHOUETTES = ("none", "fins", "polygon")
 BLURS = ("none", "full", "edges")
 
@@ -44,7 +49,7 @@ class Config:
     Parameters
     ----------
     group : str
-        What the row is for: 'layers', 'options', 'groundtruth', 'naive',
+        What the row is for: 'layers', 'options', 'groundtruth', 'naive', 'naive-compare',
         'report', 'lod', 'scaling-layers', 'scaling-resolution',
         'scaling-triangles', 'overhead'.
     mesh : str
@@ -56,6 +61,8 @@ class Config:
         Pixels (3 sigma); None: the renderer's default for the mode and size.
     naive : bool
         The naive-pyrender baseline instead of furscene.
+    naive_layout : {'nodes', 'primitives'}
+        The baseline's layout (:data:`NAIVE`, :data:`NAIVE_FIXED`).
     references : tuple of str
         'converged' (same opacity), 'converged-both' (both opacity modes),
         'groundtruth' (the sphere's CPU references); empty: timing only.
@@ -73,6 +80,7 @@ class Config:
     blur: str = "none"
     blur_radius: Optional[float] = None
     naive: bool = False
+    naive_layout: str = "nodes"
     references: Tuple[str, ...] = ("converged",)
     look_away: bool = False
     frames: int = 5
@@ -80,12 +88,16 @@ class Config:
     def __post_init__(self):
         if self.blur not in BLURS:
             raise ValueError(f"blur must be one of {', '.join(BLURS)}, got {self.blur!r}")
+        if self.naive_layout not in ("nodes", "primitives"):
+            raise ValueError(f"naive_layout must be 'nodes' or 'primitives', got {self.naive_layout!r}")
         if self.frames < 1:
             raise ValueError(f"frames must be >= 1, got {self.frames}")
 
     @property
     def method(self) -> str:
-        return NAIVE if self.naive else f"furscene-{self.params.draw}"
+        if self.naive:
+            return NAIVE_FIXED if self.naive_layout == "primitives" else NAIVE
+        return f"furscene-{self.params.draw}"
 
     @property
     def options(self) -> dict:
@@ -99,7 +111,7 @@ class Config:
         return {k: (list(v) if isinstance(v, tuple) else v) for k, v in out.items()}
 
     def label(self) -> str:
-        m = "naive" if self.naive else self.params.draw
+        m = (f"naive-{self.naive_layout}" if self.naive else self.params.draw)
         extra = [self.params.opacity]
         if self.params.silhouette != "none":
             extra.append(self.params.silhouette)
@@ -173,6 +185,13 @@ def _overhead(layers_list, meshes, frames) -> List[Config]:
     return away + tiny
 
 
+def _naive_rows(size, layers) -> List[Config]:
+    """The naive baseline in both layouts, against both opacity modes' converged references."""
+    return [Config("naive", "sphere", *size, _fp(layers=n), naive=True, naive_layout=layout,
+                   references=("converged-both",))
+            for n in layers for layout in ("nodes", "primitives")]
+
+
 def _report_rows(size, references) -> List[Config]:
     """The report's configuration: sphere, 30 layers, wind, noise, a silhouette fix, blur on.
 
@@ -194,7 +213,9 @@ def plan_quick() -> Plan:
     Error rows at 160x120 (sphere and teapot; the bunny only at N = 16):
     instanced and march, both opacity modes, N = 4, 8, 16, 30, 64; options
     one at a time at N = 16 (fins, polygon, full and edge blur, no aa);
-    naive-pyrender at N = 8, 16, 30; the CPU ground truth at 160x120 (volume,
+    naive-pyrender in both layouts at N = 8, 16, 30, and at 640x480 at N = 8
+    and 30 beside furscene's rows there (instanced and march, both opacity
+    modes, N = 4, 8, 16, 30: group 'naive-compare'); the CPU ground truth at 160x120 (volume,
     and the report's shells at N = 8 and 30); level-of-detail curves at 80x60;
     the report's configuration timed at 640x480 (its error at 160x120).
     """
@@ -222,8 +243,14 @@ def plan_quick() -> Plan:
                         (base, "full"), (base, "edges"), (base.replace(aa=False), "none")):
             rows.append(Config("options", "sphere", *S, p, blur=blur))
         rows.append(Config("options", "teapot", *S, base.replace(silhouette="fins")))
-    for n in (8, 16, 30):
-        rows.append(Config("naive", "sphere", *S, _fp(layers=n), naive=True, references=("converged-both",)))
+    rows += _naive_rows(S, (8, 16, 30))
+    # at the report's size too: the speed-up a user's quick run shows, against rows of the same size
+    rows += _naive_rows((640, 480), (8, 30))
+    for draw in ("instanced", "march"):
+        for opacity in ("volume", "report"):
+            for n in (4, 8, 16, 30):
+                rows.append(Config("naive-compare", "sphere", 640, 480, _fp(layers=n, draw=draw, opacity=opacity),
+                                   frames=3))
     for draw in ("instanced", "march"):
         for n in Ns:
             rows.append(Config("lod", "sphere", 80, 60, _fp(layers=n, draw=draw, opacity="volume")))
@@ -246,7 +273,7 @@ def plan_full() -> Plan:
     sphere only), blur and aa, at every N on the sphere and at N = 8, 30, 64
     on the teapot and the bunny; draw='layers' on the sphere. The sphere
     against the CPU ground truth at 320x240 with 2x2 rays per pixel.
-    naive-pyrender at N = 8, 16, 30. Level-of-detail curves at 80x60 and
+    naive-pyrender in both layouts at N = 8, 16, 30. Level-of-detail curves at 80x60 and
     160x120. Scaling: N = 1..256, 320x240..1920x1080, 1e3..1e6 triangles.
     """
     M = (640, 480)
@@ -277,8 +304,7 @@ def plan_full() -> Plan:
             for n in LAYERS:
                 rows.append(Config("groundtruth", "sphere", *G, _fp(layers=n, draw=draw, opacity=opacity),
                                    references=("converged", "groundtruth")))
-    for n in (8, 16, 30):
-        rows.append(Config("naive", "sphere", *M, _fp(layers=n), naive=True, references=("converged-both",)))
+    rows += _naive_rows(M, (8, 16, 30))
     for size in ((80, 60), (160, 120)):
         for draw in ("instanced", "march"):
             for n in LAYERS:
@@ -298,6 +324,7 @@ def plan_tiny() -> Plan:
     rows = [Config("layers", "sphere", *S, _fp(layers=4, draw="instanced", opacity="volume"),
                    references=("converged", "groundtruth")),
             Config("layers", "sphere", *S, _fp(layers=4, draw="march", opacity="volume"), blur="full")]
+    rows += [dataclasses.replace(c, frames=2) for c in _naive_rows(S, (2,))]
     scaling = [Config("scaling-layers", "sphere", *S, _fp(layers=n, draw="march"), references=(), frames=2)
                for n in (2, 4)]
     overhead = [Config("overhead", "uv_sphere:8:4", *S, _fp(layers=n), references=(), look_away=away, frames=2)

@@ -7,14 +7,14 @@ from typing import List, Sequence, Tuple
 
 import numpy as np
 
-from .plans import NAIVE
+from .plans import NAIVE, NAIVE_FIXED, NAIVE_METHODS
 from .summary import _default_opts, _ok
 
 __all__ = ["pareto_front", "plot_pareto", "plot_scaling", "plot_convergence"]
 
 
 _COLORS = {"furscene-instanced": "tab:blue", "furscene-march": "tab:orange", "furscene-layers": "tab:green",
-           NAIVE: "tab:red"}
+           NAIVE: "tab:red", NAIVE_FIXED: "tab:brown"}
 
 
 def _plt():
@@ -137,7 +137,7 @@ def plot_convergence(result: dict, path: Path) -> None:
     """
     plt = _plt()
     rows = [r for r in _ok(result["rows"]) if r.get("errors") and r["mesh"] == "sphere"
-            and r["method"] != NAIVE and _default_opts(r)]
+            and r["method"] not in NAIVE_METHODS and _default_opts(r)]
     gt = [r for r in rows if any(k.startswith("groundtruth") for k in r["errors"])]
     sizes = [(r["width"], r["height"]) for r in (gt or rows)]
     size = max(set(sizes), key=sizes.count) if sizes else None

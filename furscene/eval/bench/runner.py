@@ -298,14 +298,15 @@ class _Runner:
         from ..evaluate import time_frames
 
         t0 = _time.perf_counter()
-        scene = build_naive_scene(mesh, cfg.params, cfg.width, cfg.height)
+        scene = build_naive_scene(mesh, cfg.params, cfg.width, cfg.height, layout=cfg.naive_layout)
         build = _time.perf_counter() - t0
         with NaiveRenderer(cfg.width, cfg.height) as nr:
             img = nr.render(scene)
             # pyrender's render reads the image back: it has finished when it returns
             ms = time_frames(lambda t: nr.render(scene), self._times(cfg), lambda: None)
         return img, {"ms": [round(x, 3) for x in ms], "ms_median": _median(ms), "ms_min": float(min(ms)),
-                     "fps": 1e3 / _median(ms), "build_s": build, "draw_calls": cfg.params.layers}
+                     "fps": 1e3 / _median(ms), "build_s": build, "draw_calls": cfg.params.layers,
+                     "layout": cfg.naive_layout, "mesh_nodes": len(scene.mesh_nodes)}
 
     def readback_ms(self, w: int, h: int) -> float:
         from ...render.scene import default_scene

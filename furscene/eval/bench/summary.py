@@ -9,7 +9,7 @@ from typing import Dict, List, Optional, Sequence
 
 import numpy as np
 
-from .plans import NAIVE, load_mesh
+from .plans import NAIVE_FIXED, NAIVE_METHODS, load_mesh
 
 __all__ = ["fill_fur_space", "fit_line", "scaling_fits", "overhead_fits", "summarize", "format_table",
            "format_summary"]
@@ -101,8 +101,8 @@ def summarize(result: dict) -> dict:
          "blur": r["options"]["blur"], "ms_median": r["ms_median"], "fps": r["fps"], "flip": r.get("flip")}
         for r in rep]
     naive = []
-    for nv in (r for r in rows if r["method"] == NAIVE and r.get("errors")):
-        same = [r for r in rows if r["method"] != NAIVE and r["mesh"] == nv["mesh"]
+    for nv in (r for r in rows if r["method"] in NAIVE_METHODS and r.get("errors")):
+        same = [r for r in rows if r["method"] not in NAIVE_METHODS and r["mesh"] == nv["mesh"]
                 and (r["width"], r["height"]) == (nv["width"], nv["height"]) and r.get("errors")]
         best = None
         for r in same:
@@ -113,7 +113,8 @@ def summarize(result: dict) -> dict:
                 best = r
         equal_n = [r for r in same if r["layers"] == nv["layers"] and _default_opts(r)
                    and r["options"]["opacity"] == "report"]
-        entry = {"layers": nv["layers"], "size": f"{nv['width']}x{nv['height']}", "naive_ms": nv["ms_median"],
+        entry = {"method": nv["method"], "layout": "primitives" if nv["method"] == NAIVE_FIXED else "nodes",
+                 "layers": nv["layers"], "size": f"{nv['width']}x{nv['height']}", "naive_ms": nv["ms_median"],
                  "naive_flip": {k: v["flip"] for k, v in nv["errors"].items()}}
         if best is not None:
             entry.update(best_method=best["method"], best_layers=best["layers"], best_options=best["options"],
@@ -122,9 +123,13 @@ def summarize(result: dict) -> dict:
         entry["speedup_equal_layers"] = {r["method"]: nv["ms_median"] / r["ms_median"] for r in equal_n}
         naive.append(entry)
     s["naive"] = naive
+    # the figure to quote: against the fixed layout (the nodes layout's order, and so its error, is undefined)
+    s["speedup_vs_naive_primitives"] = [
+        {"layers": e["layers"], "size": e["size"], "speedup_equal_error": e.get("speedup_equal_error")}
+        for e in naive if e["layout"] == "primitives"]
     thirty = []
     for r in rows:
-        if r["mesh"] == "sphere" and r["layers"] == 30 and r["method"] != NAIVE and _default_opts(r) \
+        if r["mesh"] == "sphere" and r["layers"] == 30 and r["method"] not in NAIVE_METHODS and _default_opts(r) \
                 and r.get("errors"):
             thirty.append({"method": r["method"], "opacity": r["options"]["opacity"],
                            "size": f"{r['width']}x{r['height']}",
@@ -181,7 +186,9 @@ def format_summary(result: dict) -> str:
                      f"{r['silhouette']}, blur {r['blur']}): {r['ms_median']:.1f} ms = {r['fps']:.1f} fps"
                      + (f", FLIP {r['flip']:.4f}" if r.get("flip") is not None else ""))
     for n in s["naive"]:
-        text = f"naive-pyrender N={n['layers']} {n['size']}: {n['naive_ms']:.1f} ms"
+        layout = n.get("layout", "nodes")
+        what = "fixed shell order" if layout == "primitives" else "undefined shell order"
+        text = f"naive-pyrender ({layout}, {what}) N={n['layers']} {n['size']}: {n['naive_ms']:.1f} ms"
         if "best_ms" in n:
             text += (f"; fastest furscene at equal or lower error: {n['best_method']} N={n['best_layers']} "
                      f"({_opts_text(n['best_options'])}) {n['best_ms']:.1f} ms, FLIP {n['best_flip']:.4f} "
@@ -189,6 +196,10 @@ def format_summary(result: dict) -> str:
         if n["speedup_equal_layers"]:
             text += "; same N: " + ", ".join(f"{k} {v:.1f}x" for k, v in n["speedup_equal_layers"].items())
         lines.append(text)
+    quoted = [e for e in s.get("speedup_vs_naive_primitives", []) if e["speedup_equal_error"] is not None]
+    if quoted:
+        lines.append("speed-up at equal or lower error against naive-pyrender's fixed order (primitives): "
+                     + ", ".join(f"N={e['layers']} {e['size']} {e['speedup_equal_error']:.1f}x" for e in quoted))
     for t in s["thirty_shells"]:
         errs = ", ".join(f"{k}: FLIP {v['flip']:.4f}" for k, v in t["errors"].items())
         lines.append(f"30 shells, sphere {t['size']} {t['method']} {t['opacity']}: {errs}")
