@@ -28,6 +28,15 @@ _UV_REL_EPS = 1e-9
 _CANCEL_REL_EPS = 1e-6
 # Rounds of neighbour-to-neighbour propagation for vertices without normals.
 _NEIGHBOUR_ROUNDS = 16
+FACE_CHUNK = 1 << 15
+"""Faces per block of the per-face work, so its float64 temporaries (~750 bytes a face) stay near
+25 MB for any mesh size. The blocks add into the per-vertex sums in face order (``np.add.at``, as
+``np.bincount`` does), so normals and tangents are bit-identical to one block of every face."""
+
+
+def _chunks(m):
+    """Slices of ``range(m)`` of at most :data:`FACE_CHUNK` faces (one empty slice for m = 0)."""
+    return [slice(a, min(a + FACE_CHUNK, m)) for a in range(0, max(m, 1), FACE_CHUNK)]
 
 
 def _check_positions(positions, name="positions"):
@@ -54,6 +63,12 @@ def _check_faces(faces, n):
 
 def _norm(v):
     return np.sqrt(np.einsum("...i,...i->...", v, v))
+
+
+def _add_rows(out, index, values):
+    """``out[index[k]] += values[k]`` in order of k (O(len(index)), unlike a bincount of length n)."""
+    for axis in range(values.shape[1]):
+        np.add.at(out[:, axis], index, values[:, axis])
 
 
 def _scatter_add(index, values, n):
@@ -100,9 +115,12 @@ def face_normals(positions, faces):
     """
     p = _check_positions(positions)
     f = _check_faces(faces, len(p))
-    _, cross, clen, valid = _face_geometry(p, f)
     normals = np.zeros((len(f), 3), dtype=np.float64)
-    normals[valid] = cross[valid] / clen[valid, None]
+    valid = np.zeros(len(f), dtype=bool)
+    for s in _chunks(len(f)):
+        _, cross, clen, ok = _face_geometry(p, f[s])
+        normals[s][ok] = cross[ok] / clen[ok, None]
+        valid[s] = ok
     return normals, valid
 
 
@@ -181,14 +199,17 @@ def vertex_normals(positions, faces):
     p = _check_positions(positions)
     n = len(p)
     f = _check_faces(faces, n)
-    tri, cross, clen, valid = _face_geometry(p, f)
-    fn = np.zeros((len(f), 3), dtype=np.float64)
-    fn[valid] = cross[valid] / clen[valid, None]
-    w = _corner_angles(tri, valid)  # (m, 3)
-
-    idx = f.ravel()
-    acc = _scatter_add(idx, (w[:, :, None] * fn[:, None, :]).reshape(-1, 3), n)
-    wsum = np.bincount(idx, weights=w.ravel(), minlength=n)
+    acc = np.zeros((n, 3), dtype=np.float64)
+    wsum = np.zeros(n, dtype=np.float64)
+    for s in _chunks(len(f)):
+        fs = f[s]
+        tri, cross, clen, valid = _face_geometry(p, fs)
+        fn = np.zeros((len(fs), 3), dtype=np.float64)
+        fn[valid] = cross[valid] / clen[valid, None]
+        w = _corner_angles(tri, valid)  # (m, 3)
+        idx = fs.ravel()
+        _add_rows(acc, idx, (w[:, :, None] * fn[:, None, :]).reshape(-1, 3))
+        np.add.at(wsum, idx, w.ravel())
     alen = _norm(acc)
     good = (wsum > 0) & (alen > _CANCEL_REL_EPS * wsum)
     normals = np.zeros((n, 3), dtype=np.float64)
@@ -291,7 +312,7 @@ def vertex_tangents(positions, normals, uvs, faces):
     uv = np.asarray(uvs, dtype=np.float64)
     if uv.ndim != 2 or uv.shape != (len(p), 2):
         raise ValueError(f"uvs: expected shape ({len(p)}, 2), got {uv.shape}")
-    return corner_tangents(p, normals, uv[f], f)
+    return _tangents(p, normals, f, lambda s: uv[f[s]])
 
 
 def corner_tangents(positions, normals, corner_uvs, faces):
@@ -328,15 +349,40 @@ def corner_tangents(positions, normals, corner_uvs, faces):
         Tangent ``xyz`` and handedness ``w``, as in :func:`vertex_tangents`.
     """
     p = _check_positions(positions)
-    n = len(p)
-    f = _check_faces(faces, n)
-    nrm = _unit_normals(normals)
-    if nrm.shape[0] != n:
-        raise ValueError(f"normals: expected {n} rows (one per position), got {nrm.shape[0]}")
+    f = _check_faces(faces, len(p))
     cuv = np.asarray(corner_uvs, dtype=np.float64)
     if cuv.shape != (len(f), 3, 2):
         raise ValueError(f"corner_uvs: expected shape ({len(f)}, 3, 2), got {cuv.shape}")
+    return _tangents(p, normals, f, lambda s: cuv[s])
 
+
+def _tangents(p, normals, f, corner_uvs):
+    """:func:`corner_tangents` with the corner UVs of faces ``f[s]`` given by ``corner_uvs(s)``, per block."""
+    n = len(p)
+    nrm = _unit_normals(normals)
+    if nrm.shape[0] != n:
+        raise ValueError(f"normals: expected {n} rows (one per position), got {nrm.shape[0]}")
+    acc_t = np.zeros((n, 3), dtype=np.float64)
+    acc_b = np.zeros((n, 3), dtype=np.float64)
+    wsum = np.zeros(n, dtype=np.float64)
+    for s in _chunks(len(f)):
+        _accumulate_tangents(p, nrm, f[s], corner_uvs(s), acc_t, acc_b, wsum)
+
+    t = acc_t - nrm * np.einsum("ij,ij->i", nrm, acc_t)[:, None]
+    tlen = _norm(t)
+    good = (wsum > 0) & (tlen > _CANCEL_REL_EPS * wsum)
+    out_t, _ = orthonormal_frame(nrm)
+    out_t[good] = t[good] / tlen[good, None]
+    out_t -= nrm * np.einsum("ij,ij->i", nrm, out_t)[:, None]
+    out_t /= _norm(out_t)[:, None]
+
+    side = np.einsum("ij,ij->i", np.cross(nrm, out_t), acc_b)
+    w = np.where(good & (side < 0), -1.0, 1.0)
+    return np.concatenate([out_t, w[:, None]], axis=1)
+
+
+def _accumulate_tangents(p, nrm, f, cuv, acc_t, acc_b, wsum):
+    """Add one block of faces' angle-weighted corner tangents and bitangents into the sums."""
     tri, _, _, valid = _face_geometry(p, f)
     e1 = tri[:, 1] - tri[:, 0]
     e2 = tri[:, 2] - tri[:, 0]
@@ -365,27 +411,12 @@ def corner_tangents(positions, normals, corner_uvs, faces):
     nc = nrm[f]  # (m, 3, 3) vertex normal at each corner
     tc = ft[:, None, :] - nc * np.einsum("mki,mi->mk", nc, ft)[:, :, None]
     tclen = _norm(tc)
-    # A face tangent (almost) parallel to the vertex normal says nothing
-    # about the tangent plane there.
     cok = ok[:, None] & (tclen > _CANCEL_REL_EPS * ftlen[:, None])
     wc = np.where(cok, ang, 0.0)
     tc_unit = np.where(cok[:, :, None], tc / np.where(cok, tclen, 1.0)[:, :, None], 0.0)
-    acc_t = _scatter_add(idx, (wc[:, :, None] * tc_unit).reshape(-1, 3), n)
-    acc_b = _scatter_add(idx, (wc[:, :, None] * fb_unit[:, None, :]).reshape(-1, 3), n)
-    wsum = np.bincount(idx, weights=wc.ravel(), minlength=n)
-
-    t = acc_t - nrm * np.einsum("ij,ij->i", nrm, acc_t)[:, None]
-    tlen = _norm(t)
-    good = (wsum > 0) & (tlen > _CANCEL_REL_EPS * wsum)
-    out_t, _ = orthonormal_frame(nrm)
-    out_t[good] = t[good] / tlen[good, None]
-    # Second Gram-Schmidt pass: keeps |n.t| at rounding level.
-    out_t -= nrm * np.einsum("ij,ij->i", nrm, out_t)[:, None]
-    out_t /= _norm(out_t)[:, None]
-
-    side = np.einsum("ij,ij->i", np.cross(nrm, out_t), acc_b)
-    w = np.where(good & (side < 0), -1.0, 1.0)
-    return np.concatenate([out_t, w[:, None]], axis=1)
+    _add_rows(acc_t, idx, (wc[:, :, None] * tc_unit).reshape(-1, 3))
+    _add_rows(acc_b, idx, (wc[:, :, None] * fb_unit[:, None, :]).reshape(-1, 3))
+    np.add.at(wsum, idx, wc.ravel())
 
 
 def vertex_curvature(positions, normals, faces):
@@ -400,17 +431,19 @@ def vertex_curvature(positions, normals, faces):
     p = np.asarray(positions, np.float64)
     nrm = np.asarray(normals, np.float64)
     f = np.asarray(faces, np.int64)
-    i = np.concatenate([f[:, 0], f[:, 1], f[:, 2]])
-    j = np.concatenate([f[:, 1], f[:, 2], f[:, 0]])
-    e = p[j] - p[i]
-    l2 = np.einsum("ij,ij->i", e, e)
-    ok = l2 > 1e-30
-    k = np.zeros_like(l2)
-    k[ok] = np.einsum("ij,ij->i", nrm[j][ok] - nrm[i][ok], e[ok]) / l2[ok]
     total = np.zeros(len(p))
     count = np.zeros(len(p))
-    for a in (i, j):  # each edge counts for both of its ends
-        np.add.at(total, a[ok], k[ok])
-        np.add.at(count, a[ok], 1.0)
+    for s in _chunks(len(f)):
+        fs = f[s]
+        i = np.concatenate([fs[:, 0], fs[:, 1], fs[:, 2]])
+        j = np.concatenate([fs[:, 1], fs[:, 2], fs[:, 0]])
+        e = p[j] - p[i]
+        l2 = np.einsum("ij,ij->i", e, e)
+        ok = l2 > 1e-30
+        i, j, e, l2 = i[ok], j[ok], e[ok], l2[ok]
+        k = np.einsum("ij,ij->i", nrm[j] - nrm[i], e) / l2
+        for a in (i, j):  # each edge counts for both of its ends
+            np.add.at(total, a, k)
+            np.add.at(count, a, 1.0)
     out = np.where(count > 0, total / np.maximum(count, 1.0), 0.0)
     return np.nan_to_num(out, nan=0.0, posinf=0.0, neginf=0.0)
