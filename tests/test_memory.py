@@ -58,3 +58,38 @@ def test_blocks_give_the_same_frames_bit_for_bit(ico6, monkeypatch):
     monkeypatch.setattr(tangents, "FACE_CHUNK", 1000)
     k2 = tangents.vertex_curvature(whole.positions, whole.normals, whole.faces)
     np.testing.assert_allclose(k2, k1, rtol=1e-12, atol=1e-12)
+
+
+def test_layer_batches_cover_every_layer_once():
+    from furscene.render.passes import layer_batches
+
+    assert layer_batches(1, 30, 327_680, limit=1 << 20) == [(1, 3), (4, 3), (7, 3), (10, 3), (13, 3), (16, 3),
+                                                           (19, 3), (22, 3), (25, 3), (28, 3)]
+    assert layer_batches(1, 5, 10) == [(1, 5)]                   # a small mesh: one call
+    assert layer_batches(0, 3, 5_000_000, limit=1000) == [(0, 1), (1, 1), (2, 1)]   # one layer at least
+
+
+def test_dense_shells_are_drawn_in_batches_with_the_same_pixels(gl, monkeypatch):
+    """On llvmpipe a call's binned triangles stay in memory until rasterised: many shells of a dense
+    mesh go in several calls, waiting between them, and the image does not change."""
+    from furscene.fur.params import FurParams
+    from furscene.geometry.primitives import uv_sphere
+    from furscene.render import passes
+    from furscene.render.scene import default_scene
+
+    if not passes._software_gl():
+        pytest.skip("batching is for software GL (llvmpipe, softpipe)")
+    mesh = uv_sphere()
+    scene, _ = default_scene(mesh, FurParams(layers=8), 64, 48)
+    gl.resize(64, 48)
+
+    def frame():
+        gl.draw(scene, 0.0)
+        gl.finish()
+        return gl.read(), gl.stats.last_frame_draw_calls
+
+    whole, calls = frame()
+    monkeypatch.setattr(passes, "MAX_BATCH_TRIANGLES", 3 * mesh.n_faces)   # 3 shells a call
+    batched, batched_calls = frame()
+    assert batched_calls > calls, (calls, batched_calls)   # 8 layers (unless LOD drops some): 3 + 3 + 1 shells
+    assert np.array_equal(whole, batched)

@@ -120,8 +120,29 @@ class _Pass:
                                              **({"fin": True} if fin else {})))
 
 
+MAX_BATCH_TRIANGLES = 1 << 20
+"""Shell triangles per instanced call on a software renderer. llvmpipe bins a whole call's triangles
+before it rasterises them and queues flushed scenes, so a dense mesh's N shells held ~33 bytes per
+triangle per layer (icosphere 7, 30 layers: +300 MB); waiting after each batch bounds that."""
+
+
+def layer_batches(first: int, count: int, n_triangles: int, limit=None):
+    """(first layer, layers) of each call drawing ``count`` shells of ``n_triangles``, at most ``limit``
+    (default :data:`MAX_BATCH_TRIANGLES`) triangles a call (one layer at least)."""
+    limit = MAX_BATCH_TRIANGLES if limit is None else limit
+    step = max(1, int(limit) // max(int(n_triangles), 1))
+    return [(a, min(step, first + count - a)) for a in range(first, first + count, step)]
+
+
+def _software_gl() -> bool:
+    name = GL.glGetString(GL.GL_RENDERER) or b""
+    return b"llvmpipe" in name or b"softpipe" in name
+
+
 class ShellPass(_Pass):
     """The opaque skin (layer 0) and the blended shells, instanced or one call per layer node."""
+
+    _software = None
 
     def draw(self, frame: FrameState, scene, node, n_layers: int, first: int, count: int, opaque: bool) -> None:
         params = node.params
@@ -139,9 +160,15 @@ class ShellPass(_Pass):
         else:
             _blend_over()
         if opaque or params.draw != "layers":
-            program.set_uniform("u_layer_first", first)
-            GL.glDrawElementsInstanced(GL.GL_TRIANGLES, gm.count, GL.GL_UNSIGNED_INT, None, count)
-            self.stats.draw_calls += 1
+            if self._software is None:
+                self._software = _software_gl()
+            batches = layer_batches(first, count, gm.count // 3) if self._software else [(first, count)]
+            for k, (a, n) in enumerate(batches):
+                if k:
+                    GL.glFinish()  # the previous batch rasterised: its binned triangles freed
+                program.set_uniform("u_layer_first", a)
+                GL.glDrawElementsInstanced(GL.GL_TRIANGLES, gm.count, GL.GL_UNSIGNED_INT, None, n)
+                self.stats.draw_calls += 1
             return
         # one call per layer node, from the inside out, each at its pose
         for layer_node in node.layer_nodes[first:first + count]:
