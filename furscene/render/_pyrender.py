@@ -460,7 +460,9 @@ class SceneRenderer(pyrender.Renderer):
         self._update_context(scene, flags)
         V, P = self._get_camera_matrices(scene)
         cam_pos = scene.get_pose(scene.main_camera_node)[:3, 3]
-        fur_meshes = {id(n.mesh) for root in fur_roots for n in root.children if n.mesh is not None}
+        # the fur roots' bounds proxies (never drawn); their layer nodes hold no mesh, and walking
+        # them here was Python work per layer per object every frame
+        fur_meshes = {id(root.mesh) for root in fur_roots}
 
         solid, trans = [], []
         for node in scene.mesh_nodes:
