@@ -82,6 +82,28 @@ def test_bench_has_both_naive_layouts_and_quotes_the_fixed_one(tiny, gl):
     assert layouts == {"nodes", "primitives"}
 
 
+def test_bench_has_scale_and_memory_rows(tiny, gl):
+    out, _ = tiny
+    result = json.loads((out / "bench.json").read_text())
+    scale = [r for r in result["scaling"]["rows"] if r["group"] == "scale-objects"]
+    assert sorted((r["objects"], r["layers"]) for r in scale) == [(1, 2), (1, 4), (3, 2), (3, 4)]
+    for r in scale:
+        assert r["error"] is None and r["draw_thread_cpu_ms_median"] > 0
+        assert r["draw_thread_cpu_ms_per_object"] == pytest.approx(r["draw_thread_cpu_ms_median"] / r["objects"])
+    summary = result["summary"]["scale_objects"]["furscene-instanced"]
+    assert set(summary["cpu_ms_per_layer_per_object"]) == {"1", "3"}
+    # the time model prices one object: the many-object rows stay out of its fit
+    curves = json.loads((out / quality.CURVES_FILE).read_text())
+    n_single = sum(1 for r in result["rows"] + result["scaling"]["rows"]
+                   if r.get("error") is None and r["method"] == "furscene-instanced" and r.get("objects", 1) == 1)
+    assert curves["time_model"]["furscene-instanced"]["rows"] == n_single
+    (mem,) = result["memory"]
+    assert mem["mesh"] == "uv_sphere:8:4" and mem["faces"] == 48, mem
+    p = mem["peak_mb"]
+    assert p["start"] <= p["imports"] <= p["context"] <= p["load"] <= p["draw"] <= p["read"]
+    assert mem["buffer_mb"] > 0
+
+
 def test_bench_curves_are_a_calibration_choose_can_use(tiny, gl):
     out, _ = tiny
     curves = quality.load_curves(out / "quality_curves.json")

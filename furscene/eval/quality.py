@@ -134,8 +134,9 @@ def build_curves(bench: dict) -> dict:
             "flip": [float(r["flip"]) for r in rs],
             "object_error": [float(r["flip"]) / max(cov, 1e-9) for r in rs],
         })
+    # the cost model prices one object: the many-object scale rows have no term for the count
     timed = [r for r in bench.get("rows", []) + bench.get("scaling", {}).get("rows", [])
-             if r.get("error") is None]
+             if r.get("error") is None and r.get("objects", 1) == 1]
     doc = {"format": FORMAT, "renderer": bench.get("renderer"), "machine": bench.get("machine"),
            "time_model": fit_time_model(timed), "mesh_factors": _mesh_factors(curves, geometry),
            "curves": curves}

@@ -70,6 +70,9 @@ class Config:
         Turn the camera away from the object (per-frame overhead).
     frames : int
         Timed frames after the warm-up frame.
+    objects : int
+        Copies of the mesh in one scene (:func:`.scale.multi_object_scene`, the same pixels in all);
+        1: the mesh alone, framed as usual.
     """
 
     group: str
@@ -84,12 +87,15 @@ class Config:
     references: Tuple[str, ...] = ("converged",)
     look_away: bool = False
     frames: int = 5
+    objects: int = 1
 
     def __post_init__(self):
         if self.blur not in BLURS:
             raise ValueError(f"blur must be one of {', '.join(BLURS)}, got {self.blur!r}")
         if self.naive_layout not in ("nodes", "primitives"):
             raise ValueError(f"naive_layout must be 'nodes' or 'primitives', got {self.naive_layout!r}")
+        if self.objects < 1:
+            raise ValueError(f"objects must be >= 1, got {self.objects}")
         if self.frames < 1:
             raise ValueError(f"frames must be >= 1, got {self.frames}")
 
@@ -119,7 +125,8 @@ class Config:
             extra.append(f"blur={self.blur}")
         if not self.params.aa:
             extra.append("no-aa")
-        return f"{self.mesh} {self.width}x{self.height} {m} N={self.params.layers} {' '.join(extra)}"
+        where = f"{self.objects} x {self.mesh}" if self.objects > 1 else self.mesh
+        return f"{where} {self.width}x{self.height} {m} N={self.params.layers} {' '.join(extra)}"
 
 
 @dataclass
@@ -127,7 +134,9 @@ class Plan:
     """What :func:`run` measures.
 
     ``rows`` are measured against references; ``scaling`` and
-    ``overhead`` are timing only. ``groundtruth_spp`` and
+    ``overhead`` are timing only; ``memory`` names the meshes whose peak
+    resident memory is measured, each in its own process, at
+    ``memory_size`` with ``memory_layers`` (:mod:`.memory`). ``groundtruth_spp`` and
     ``groundtruth_steps`` are the CPU ground truth's rays per pixel and
     volume steps.
     """
@@ -136,6 +145,9 @@ class Plan:
     rows: List[Config]
     scaling: List[Config] = field(default_factory=list)
     overhead: List[Config] = field(default_factory=list)
+    memory: List[str] = field(default_factory=list)
+    memory_size: Tuple[int, int] = (640, 480)
+    memory_layers: int = 30
     reference_layers: int = REFERENCE_LAYERS
     reference_supersample: int = REFERENCE_SUPERSAMPLE
     convergence: bool = True
@@ -171,6 +183,17 @@ def _scaling(size_small, layers_list, sizes, segments, layers_res, layers_tri, s
             out.append(Config("scaling-triangles", f"uv_sphere:{s}:{r}", *size_tri,
                               _fp(layers=layers_tri, draw=draw), references=(), frames=frames))
     return out
+
+
+SCALE_MESH = "uv_sphere:16:8"
+"""The small object of the scale rows (224 triangles: the per-object cost, not its vertices)."""
+
+
+def _scale_objects(counts, layers_list, draws, size, frames) -> List[Config]:
+    """Frame time against the number of furry objects covering the same pixels (group 'scale-objects')."""
+    return [Config("scale-objects", SCALE_MESH, *size, _fp(layers=n, draw=draw), references=(), frames=frames,
+                   objects=k)
+            for draw in draws for n in layers_list for k in counts]
 
 
 def _overhead(layers_list, meshes, frames) -> List[Config]:
@@ -258,10 +281,12 @@ def plan_quick() -> Plan:
     rows += [c for c in _report_rows((640, 480), ()) if c.params.silhouette == "polygon" and c.blur == "full"]
     scaling = _scaling(S, (1, 4, 16, 64, 256), ((320, 240), (640, 480), (1280, 720)),
                        ((32, 16), (100, 50), (316, 158)), 8, 8, S, frames=3)
+    scaling += _scale_objects((1, 10, 100), (8, 64), ("instanced",), (640, 480), frames=3)
     overhead = _overhead((1, 16, 64, 256), ["uv_sphere:8:4"], frames=5)
     notes.append("quick: error rows at 160x120; the report's configuration timed at 640x480, its error "
                  "measured at 160x120; scaling with 3 timed frames")
-    return Plan("quick", rows, scaling, overhead, notes=notes)
+    memory = meshes + bmeshes + ["uv_sphere:316:158"]
+    return Plan("quick", rows, scaling, overhead, memory=memory, notes=notes)
 
 
 def plan_full() -> Plan:
@@ -314,8 +339,10 @@ def plan_full() -> Plan:
                        ((320, 240), (640, 480), (960, 720), (1280, 960), (1920, 1080)),
                        ((32, 16), (72, 36), (100, 50), (224, 112), (316, 158), (708, 354), (1000, 501)),
                        30, 8, (320, 240), frames=5)
+    scaling += _scale_objects((1, 10, 100), (8, 30, 64), ("instanced", "march"), (640, 480), frames=5)
     overhead = _overhead((1, 4, 16, 64, 256), ["uv_sphere:8:4", "sphere"], frames=5)
-    return Plan("full", rows, scaling, overhead, groundtruth_spp=4, notes=notes)
+    memory = meshes + ["uv_sphere:316:158", "uv_sphere:1000:501"]
+    return Plan("full", rows, scaling, overhead, memory=memory, groundtruth_spp=4, notes=notes)
 
 
 def plan_tiny() -> Plan:
@@ -327,9 +354,11 @@ def plan_tiny() -> Plan:
     rows += [dataclasses.replace(c, frames=2) for c in _naive_rows(S, (2,))]
     scaling = [Config("scaling-layers", "sphere", *S, _fp(layers=n, draw="march"), references=(), frames=2)
                for n in (2, 4)]
+    scaling += _scale_objects((1, 3), (2, 4), ("instanced",), S, frames=2)
     overhead = [Config("overhead", "uv_sphere:8:4", *S, _fp(layers=n), references=(), look_away=away, frames=2)
                 for away in (True, False) for n in (2, 8)]
-    return Plan("tiny", rows, scaling, overhead, reference_layers=16, reference_supersample=2,
+    return Plan("tiny", rows, scaling, overhead, memory=["uv_sphere:8:4"], memory_size=S, memory_layers=4,
+                reference_layers=16, reference_supersample=2,
                 groundtruth_steps=32, notes=["tiny: smoke-test plan, references 16 layers x ss2"])
 
 

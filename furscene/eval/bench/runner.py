@@ -247,7 +247,11 @@ class _Runner:
     def _furscene(self, cfg: Config, mesh) -> Tuple[np.ndarray, dict]:
         from ...render.scene import default_scene, look_at
 
-        scene, _ = default_scene(mesh, cfg.params, cfg.width, cfg.height)
+        if cfg.group == "scale-objects":
+            from .scale import multi_object_scene
+            scene, _ = multi_object_scene(mesh, cfg.params, cfg.objects, cfg.width, cfg.height)
+        else:
+            scene, _ = default_scene(mesh, cfg.params, cfg.width, cfg.height)
         if cfg.look_away:
             cam = scene.main_camera_node
             eye = scene.get_pose(cam)[:3, 3]
@@ -279,6 +283,17 @@ class _Runner:
                "fps": 1e3 / _median(ms), "draw_calls": r.stats.last_frame_draw_calls}
         if radius is not None:
             out["blur_radius"] = radius
+        if cfg.group == "scale-objects":
+            # the calling thread's CPU time in draw() alone (Python, and the driver's work on this
+            # thread), not in finish(): per object, and at two N, whether Python work grows with N
+            cpu = []
+            for t in self._times(cfg):
+                c0 = _time.thread_time()
+                frame(t)
+                cpu.append((_time.thread_time() - c0) * 1e3)
+                r.finish()
+            out.update(objects=cfg.objects, draw_thread_cpu_ms_median=_median(cpu),
+                       draw_thread_cpu_ms_per_object=_median(cpu) / cfg.objects)
         if cfg.group == "overhead":
             out["look_away"] = cfg.look_away
             # the calling thread's CPU time: Python and driver, not llvmpipe's raster threads
@@ -356,6 +371,8 @@ def run(plan: Plan, out, stream=None, echo: Optional[Callable[[str], None]] = No
                      {method: {"x": [...], "ms": [...], "fit": {"a", "b", "r2"}}}},
          "overhead": {"rows": [...], "fits": {mesh: {method: {"x", "ms",
                       "thread_cpu_ms", "fit", "fit_thread_cpu"}}}, "readback_ms": {...}},
+         "memory": [{"mesh", "faces", "vertices", "buffer_mb",
+                     "peak_mb": {stage: MB}}],
          "summary": {...}}
 
     Parameters
@@ -386,10 +403,10 @@ def run(plan: Plan, out, stream=None, echo: Optional[Callable[[str], None]] = No
             for name, spec in runner.reference_names(cfg):
                 refs_needed[name] = spec
     progress.total = (len(refs_needed) + sum(runner.convergence_tasks(n) for n in refs_needed)
-                      + len(plan.rows) + len(plan.scaling) + len(plan.overhead) + 1)
+                      + len(plan.rows) + len(plan.scaling) + len(plan.overhead) + len(plan.memory) + 1)
     result = {"plan": plan.name, "renderer": runner.renderer_name, "machine": machine, "notes": list(plan.notes),
               "rows": [], "references": runner.refs,
-              "scaling": {"rows": []}, "overhead": {"rows": []}}
+              "scaling": {"rows": []}, "overhead": {"rows": []}, "memory": []}
     try:
         for cfg in plan.rows:
             progress.show(cfg.label())
@@ -406,6 +423,11 @@ def run(plan: Plan, out, stream=None, echo: Optional[Callable[[str], None]] = No
             progress.show(cfg.label() + (" (looking away)" if cfg.look_away else ""))
             result["overhead"]["rows"].append(runner.measure(cfg))
             progress.step(cfg.label())
+        from .memory import measure_memory
+        for key in plan.memory:
+            progress.show(f"memory {key} (own process)")
+            result["memory"].append(measure_memory(key, *plan.memory_size, plan.memory_layers))
+            progress.step(f"memory {key}")
         sizes = sorted({(c.width, c.height) for c in plan.rows + plan.scaling})
         result["overhead"]["readback_ms"] = {f"{w}x{h}": runner.readback_ms(w, h) for w, h in sizes}
         progress.step("read-back")

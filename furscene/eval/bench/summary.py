@@ -11,8 +11,8 @@ import numpy as np
 
 from .plans import NAIVE_FIXED, NAIVE_METHODS, load_mesh
 
-__all__ = ["fill_fur_space", "fit_line", "scaling_fits", "overhead_fits", "summarize", "format_table",
-           "format_summary"]
+__all__ = ["fill_fur_space", "fit_line", "scaling_fits", "overhead_fits", "scale_objects", "summarize",
+           "format_table", "format_summary"]
 
 
 def fill_fur_space(rows: Sequence[dict]) -> None:
@@ -81,6 +81,32 @@ def overhead_fits(rows: List[dict]) -> dict:
     return fits
 
 
+def scale_objects(rows: List[dict]) -> dict:
+    """Frame time and draw() CPU against the object count, and the CPU slope per layer per object.
+
+    ``{method: {"rows": [{objects, layers, ms_median, cpu_ms, cpu_ms_per_object}],
+    "cpu_ms_per_layer_per_object": {objects: slope}}}``; the slope is the least-squares one of the
+    draw() CPU time over N at each count, divided by the count (about 0 when no Python work
+    grows with the layers).
+    """
+    out: Dict[str, dict] = {}
+    for r in _ok(rows):
+        if r.get("group") != "scale-objects":
+            continue
+        out.setdefault(r["method"], {"rows": []})["rows"].append(
+            {"objects": r["objects"], "layers": r["layers"], "ms_median": r["ms_median"],
+             "cpu_ms": r["draw_thread_cpu_ms_median"], "cpu_ms_per_object": r["draw_thread_cpu_ms_per_object"]})
+    for d in out.values():
+        d["rows"].sort(key=lambda e: (e["objects"], e["layers"]))
+        slopes = {}
+        for k in sorted({e["objects"] for e in d["rows"]}):
+            es = [e for e in d["rows"] if e["objects"] == k]
+            if len({e["layers"] for e in es}) >= 2:
+                slopes[str(k)] = fit_line([e["layers"] for e in es], [e["cpu_ms"] for e in es])["b"] / k
+        d["cpu_ms_per_layer_per_object"] = slopes
+    return out
+
+
 def _ok(rows):
     return [r for r in rows if r.get("error") is None]
 
@@ -135,6 +161,7 @@ def summarize(result: dict) -> dict:
                            "size": f"{r['width']}x{r['height']}",
                            "errors": {k: {"flip": v["flip"], "rmse": v["rmse"]} for k, v in r["errors"].items()}})
     s["thirty_shells"] = thirty
+    s["scale_objects"] = scale_objects(result.get("scaling", {}).get("rows", []))
     ov = result.get("overhead", {}).get("fits", {})
     s["overhead_slope_ms_per_layer"] = {f"{mesh}: {m}": d["fit"]["b"] for mesh, by in ov.items()
                                         for m, d in by.items()}
@@ -207,6 +234,22 @@ def format_summary(result: dict) -> str:
         lines.append("per-frame overhead slope (ms per layer): " + ", ".join(
             f"{k} {v:+.4f} (thread CPU {s['overhead_thread_cpu_slope_ms_per_layer'][k]:+.4f})"
             for k, v in s["overhead_slope_ms_per_layer"].items()))
+    for method, d in s.get("scale_objects", {}).items():
+        lines.append(f"{method}, objects covering the same pixels: " + ", ".join(
+            f"{e['objects']} x N={e['layers']} {e['ms_median']:.1f} ms (draw CPU {e['cpu_ms_per_object']:.3f} ms/object)"
+            for e in d["rows"]))
+        if d["cpu_ms_per_layer_per_object"]:
+            lines.append(f"{method}: draw CPU slope per layer per object: " + ", ".join(
+                f"{k} objects {v * 1e3:+.2f} us" for k, v in d["cpu_ms_per_layer_per_object"].items()))
+    for m in result.get("memory", []):
+        if m.get("error"):
+            lines.append(f"memory {m['mesh']}: failed: {m['error']}")
+            continue
+        p = m["peak_mb"]
+        lines.append(f"memory {m['mesh']} ({m['faces']} faces, {m['layers']} layers, own process): peak RSS "
+                     + ", ".join(f"{k} {v:.0f}" for k, v in p.items() if k != "start")
+                     + f" MB; the frame beyond the context {p['read'] - p['context']:.0f} MB, "
+                       f"its GPU buffers {m['buffer_mb']:.1f} MB")
     for name, ref in result["references"].items():
         for k, e in ref.get("convergence", {}).items():
             lines.append(f"reference {name}: {k} FLIP {e['flip']:.4f}, RMSE {e['rmse']:.4f}")
