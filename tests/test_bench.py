@@ -100,7 +100,8 @@ def test_bench_has_scale_and_memory_rows(tiny, gl):
     (mem,) = result["memory"]
     assert mem["mesh"] == "uv_sphere:8:4" and mem["faces"] == 48, mem
     p = mem["peak_mb"]
-    assert p["start"] <= p["imports"] <= p["context"] <= p["load"] <= p["draw"] <= p["read"]
+    # the child's own peak from its start (Linux carries ru_maxrss over exec: it read the test's peak)
+    assert p["start"] < p["imports"] < p["context"] <= p["load"] <= p["draw"] <= p["read"], p
     assert mem["buffer_mb"] > 0
 
 

@@ -1,7 +1,7 @@
 """Peak resident memory of rendering one mesh, at each stage, in a fresh process per mesh.
 
-``ru_maxrss`` only grows within a process, so the benchmark's own rows cannot
-say what one mesh costs; :func:`measure_memory` runs ``python -m
+A process's peak only grows, so the benchmark's own rows cannot say what
+one mesh costs; :func:`measure_memory` runs ``python -m
 furscene.eval.bench.memory MESH W H N`` and reads the child's peak after each
 stage: imports, GL context, ``load_mesh`` (parsing, normals, tangents), the
 first frame (upload and draw) and read-back. ``buffer_mb`` is what the GPU
@@ -24,7 +24,19 @@ SHELL_VERTEX_BYTES = 4 * (3 + 3 + 4 + 2 + 1)
 
 
 def _peak_mb() -> float:
-    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0   # kB on Linux
+    """This process's peak RSS: VmHWM (per address space, so it starts afresh at exec) where /proc has it.
+
+    Linux carries ``ru_maxrss`` across ``execve``: a child started by a big process reports the
+    parent's peak from its first line (the quick bench's 1.1 GB for every mesh).
+    """
+    try:
+        with open("/proc/self/status") as f:
+            for line in f:
+                if line.startswith("VmHWM:"):
+                    return int(line.split()[1]) / 1024.0
+    except OSError:
+        pass
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0   # kB on Linux, bytes on macOS
 
 
 def measure_memory(mesh: str, width: int, height: int, layers: int, timeout: float = 600.0) -> dict:
