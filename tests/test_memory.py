@@ -38,9 +38,9 @@ def test_loading_peak_is_a_small_multiple_of_the_mesh_arrays(ico6, monkeypatch):
     finally:
         tracemalloc.stop()
     ratio = peak / _array_bytes(m)
-    # k = 6: what _build holds at once (float64 positions, int64 faces, the per-corner UVs at
-    # 48 bytes a face, the results and MeshData's own copy of them) measures 4.3x; all faces'
-    # float64 temporaries at once (~540 bytes a face in vertex_normals) measured 14.2x
+    # k = 6: what _build holds at once (float64 positions, int64 faces, the results and MeshData's
+    # own copy of them, one block's temporaries) measures 3.5x, headroom for other numpy versions'
+    # temporaries; all faces' float64 temporaries at once (~540 bytes a face) measured 14.2x
     assert ratio < 6.0, f"load peak {peak / 2**20:.1f} MB is {ratio:.1f}x the mesh's arrays"
 
 
@@ -50,6 +50,12 @@ def test_blocks_give_the_same_frames_bit_for_bit(ico6, monkeypatch):
     blocked = from_trimesh(ico6)
     for name in ("normals", "tangents", "uvs"):
         assert np.array_equal(getattr(whole, name), getattr(blocked, name)), name
+    from furscene.geometry.uvgen import unwrap_seam
+    m = whole
+    by_block = tangents.corner_tangents_by_block(m.positions, m.normals, m.faces,
+                                                 lambda s: unwrap_seam(m.uvs, m.faces[s]))
+    assert np.array_equal(by_block, tangents.corner_tangents(m.positions, m.normals,
+                                                             unwrap_seam(m.uvs, m.faces), m.faces))
     n, _ = tangents.face_normals(whole.positions, whole.faces)
     monkeypatch.setattr(tangents, "FACE_CHUNK", 1 << 20)
     assert np.array_equal(n, tangents.face_normals(whole.positions, whole.faces)[0])

@@ -26,7 +26,7 @@ from . import ply, safety
 from .sources import BUILTIN_MESHES, check_mesh_file
 from .meshdata import MeshData
 from .primitives import utah_teapot, uv_sphere
-from .tangents import corner_tangents, face_normals, vertex_normals, vertex_tangents
+from .tangents import corner_tangents_by_block, face_normals, vertex_normals, vertex_tangents
 from .uvgen import generate_uvs, unwrap_seam
 
 __all__ = ["BUILTIN_MESHES", "MeshLoadError", "MeshWarning", "from_trimesh", "load_mesh"]
@@ -130,7 +130,8 @@ def _build(positions, faces, uvs, name):
         uvs = generate_uvs(positions, normals, faces)
         # Faces across the projection seam see it unwrapped, so the seam
         # does not scramble the tangents of the vertices along it.
-        tangents = corner_tangents(positions, normals, unwrap_seam(uvs, faces), faces)
+        # (per block of faces: the unwrapped UVs of every corner would be 48 bytes a face at once)
+        tangents = corner_tangents_by_block(positions, normals, faces, lambda s: unwrap_seam(uvs, faces[s]))
         source = "generated"
     else:
         tangents = vertex_tangents(positions, normals, uvs, faces)

@@ -15,6 +15,7 @@ __all__ = [
     "vertex_normals",
     "vertex_tangents",
     "corner_tangents",
+    "corner_tangents_by_block",
     "orthonormal_frame",
 ]
 
@@ -354,6 +355,21 @@ def corner_tangents(positions, normals, corner_uvs, faces):
     if cuv.shape != (len(f), 3, 2):
         raise ValueError(f"corner_uvs: expected shape ({len(f)}, 3, 2), got {cuv.shape}")
     return _tangents(p, normals, f, lambda s: cuv[s])
+
+
+def corner_tangents_by_block(positions, normals, faces, corner_uvs):
+    """:func:`corner_tangents` with the corner UVs made per block of faces: ``corner_uvs(s)`` gives the
+    (k, 3, 2) UVs of ``faces[s]``, so the (m, 3, 2) array of every corner is never held at once."""
+    p = _check_positions(positions)
+    f = _check_faces(faces, len(p))
+
+    def block(s):
+        cuv = np.asarray(corner_uvs(s), dtype=np.float64)
+        if cuv.shape != (len(f[s]), 3, 2):
+            raise ValueError(f"corner_uvs: expected shape ({len(f[s])}, 3, 2) for a block, got {cuv.shape}")
+        return cuv
+
+    return _tangents(p, normals, f, block)
 
 
 def _tangents(p, normals, f, corner_uvs):
