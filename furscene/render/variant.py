@@ -50,8 +50,42 @@ def post_defines(stage: int, edges: bool, linear: bool, max_taps: int) -> Dict[s
             "POST_LINEAR": int(linear)}
 
 
+def asset_switches(params: FurParams, mesh) -> Dict[str, object]:
+    """The defines a mesh's own look turns on (none for a plain mesh, or ``mesh=None``):
+    FUR_HARD_EDGES where vertices at one location have different normals, FUR_COLOR_VERTEX /
+    FUR_COLOR_TEXTURE where it has its own colour and ``params.color_from == 'mesh'``."""
+    defines: Dict[str, object] = {}
+    if mesh is None:
+        return defines
+    if mesh.hard_edges:
+        defines["FUR_HARD_EDGES"] = 1
+    if params.color_from == "mesh":
+        if mesh.colors is not None:
+            defines["FUR_COLOR_VERTEX"] = 1
+        if mesh.texture is not None:
+            defines["FUR_COLOR_TEXTURE"] = 1
+    return defines
+
+
+def motion_switches(params: FurParams) -> Dict[str, object]:
+    """The defines of the strand's bend and the maps: FUR_WIND, FUR_GRAVITY, FUR_COMB (a comb map),
+    FUR_MOTION (a spring), FUR_BEND (any of those), FUR_CONSERVE (any but the wind), FUR_LENGTH_MAP, FUR_DENSITY_MAP; none when off."""
+    on = {"FUR_WIND": params.wind, "FUR_GRAVITY": params.gravity > 0.0,
+          "FUR_COMB": params.comb_map is not None, "FUR_MOTION": params.stiffness > 0.0}
+    defines: Dict[str, object] = {k: 1 for k, v in on.items() if v}
+    if defines:
+        defines["FUR_BEND"] = 1
+    if on["FUR_GRAVITY"] or on["FUR_COMB"] or on["FUR_MOTION"]:
+        defines["FUR_CONSERVE"] = 1   # hairs bent by these keep their thickness (not the report's wind)
+    if params.length_map is not None:
+        defines["FUR_LENGTH_MAP"] = 1
+    if params.density_map is not None:
+        defines["FUR_DENSITY_MAP"] = 1
+    return defines
+
+
 def shader_defines(params: FurParams, fur_space: str, skin: bool, n_lights: int = 1,
-                   fin: bool = False) -> Dict[str, object]:
+                   fin: bool = False, mesh=None) -> Dict[str, object]:
     """Defines for one furry object's skin (``skin=True``) or shells.
 
     Parameters
@@ -65,12 +99,13 @@ def shader_defines(params: FurParams, fur_space: str, skin: bool, n_lights: int 
         Number of scene lights (0 to 8): the lighting loop is unrolled for it.
     fin : bool
         The fins' fragments (height varies along the fin; faded by the edge's facing).
+    mesh : MeshData, optional
+        The object's mesh, for its own look (:func:`asset_switches`).
     """
     if fur_space not in ("uv", "solid"):
         raise ValueError(f"fur_space must be 'uv' or 'solid', got {fur_space!r}")
     defines: Dict[str, object] = {**constant_defines(), "FUR_N_LIGHTS": _light_count(n_lights)}
-    if params.wind:
-        defines["FUR_WIND"] = 1
+    defines.update(motion_switches(params))
     if params.noise:
         defines["FUR_NOISE"] = 1
     if fur_space == "solid":
@@ -87,4 +122,5 @@ def shader_defines(params: FurParams, fur_space: str, skin: bool, n_lights: int 
         defines["FUR_SKIN"] = 1
     if fin:
         defines["FUR_FIN"] = 1
+    defines.update(asset_switches(params, mesh))
     return defines
