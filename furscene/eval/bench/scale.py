@@ -30,25 +30,28 @@ def multi_object_scene(mesh: MeshData, params: FurParams, k: int, width: int, he
     scene : pyrender.Scene
     nodes : list of FurNode
     """
-    import pyrender
-
-    from ...render.scene import add_fur, default_light_pose, frame_camera
+    from ...render.scene import add_fur, default_scene, frame_camera
 
     if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or k < 1:
         raise ValueError(f"k must be an integer >= 1, got {k!r}")
     side = math.ceil(math.sqrt(k))
     cell = 2.0 / side
     scale = FILL / math.sqrt(k) / mesh.radius
-    scene = pyrender.Scene(bg_color=(0.0, 0.0, 0.0, 0.0), ambient_light=(0.0, 0.0, 0.0))
-    nodes: List = []
-    for i in range(int(k)):
+
+    def pose(i: int) -> np.ndarray:
         x, y = i % side, i // side
-        pose = np.eye(4)
-        pose[:3, :3] *= scale
-        pose[:3, 3] = np.array([-1.0 + cell * (x + 0.5), 1.0 - cell * (y + 0.5), 0.0]) - scale * mesh.center
-        nodes.append(add_fur(scene, mesh, params, pose=pose, name=f"object{i}"))
-    camera, cam_pose = frame_camera(np.zeros(3), math.sqrt(2.0) * (1.0 + params.length * FILL), width, height)
-    scene.add(camera, pose=cam_pose, name="camera")
-    scene.add(pyrender.DirectionalLight(color=np.ones(3), intensity=light_intensity),
-              pose=default_light_pose(), name="light")
+        m = np.eye(4)
+        m[:3, :3] *= scale
+        m[:3, 3] = np.array([-1.0 + cell * (x + 0.5), 1.0 - cell * (y + 0.5), 0.0]) - scale * mesh.center
+        return m
+
+    # default_scene's light and background; its camera reframed on the grid (no pyrender here: eval)
+    scene, first = default_scene(mesh, params, width, height, light_intensity=light_intensity)
+    scene.set_pose(first, pose(0))
+    nodes: List = [first] + [add_fur(scene, mesh, params, pose=pose(i), name=f"object{i}") for i in range(1, int(k))]
+    framed, cam_pose = frame_camera(np.zeros(3), math.sqrt(2.0) * (1.0 + params.length * FILL), width, height)
+    cam_node = scene.main_camera_node
+    for attr in ("yfov", "aspectRatio", "znear", "zfar"):
+        setattr(cam_node.camera, attr, getattr(framed, attr))
+    scene.set_pose(cam_node, cam_pose)
     return scene, nodes
