@@ -231,7 +231,7 @@ def _report_rows(size, references) -> List[Config]:
 
 
 def plan_quick() -> Plan:
-    """A subset that runs in a minute or two on 2 llvmpipe cores (timings: docs/NOTES.md, eval).
+    """A subset that runs in minutes on 2 llvmpipe cores (timings: docs/NOTES.md, eval).
 
     Error rows at 160x120 (sphere and teapot; the bunny only at N = 16):
     instanced and march, both opacity modes, N = 4, 8, 16, 30, 64; options
