@@ -84,6 +84,20 @@ def test_the_shipped_renderer_keeps_the_shipped_time_model(cache):
     assert not calibration.is_calibrated(FAKE)
 
 
+def test_a_cpu_rasteriser_is_calibrated_for_its_core_count(cache, monkeypatch):
+    """llvmpipe's string is the same on 2 cores and on 64: the shipped times hold only on as many."""
+    shipped = quality.default_curves()
+    assert "llvmpipe" in shipped["renderer"]
+    monkeypatch.setattr(calibration.os, "cpu_count", lambda: shipped["machine"]["cpu_count"] * 8)
+    with pytest.warns(calibration.UncalibratedWarning, match=r"llvmpipe.* on \d+ CPUs"):
+        assert calibration.time_model_for(shipped["renderer"]) is None
+    # a calibration recorded on this many cores is used
+    doc = copy.deepcopy(shipped)
+    doc["machine"] = dict(doc["machine"], cpu_count=calibration.os.cpu_count())
+    calibration.save_calibration(doc)
+    assert calibration.time_model_for(shipped["renderer"]) == doc["time_model"]
+
+
 def test_calibration_files_are_per_renderer_string(cache):
     a = calibration.calibration_path("llvmpipe (LLVM 15.0.6, 256 bits)")
     b = calibration.calibration_path("llvmpipe (LLVM 15.0.6, 128 bits)")

@@ -6,7 +6,9 @@ term), so :func:`time_model_for` returns a time model only when it was
 recorded for the renderer asked about: the user's own
 (``furscene bench --quick`` saves one per renderer in :func:`cache_dir`), else
 the shipped ``assets/quality_curves.json`` when its renderer string is the
-same. Otherwise it warns once, naming the renderer and the command, and
+same. A software rasteriser's string does not name the cores it runs on, so
+for llvmpipe and softpipe the recorded CPU count and ``LP_NUM_THREADS`` must
+match too. Otherwise it warns once, naming the renderer and the command, and
 returns None: callers say the prediction is uncalibrated or measure frames.
 
 The error curves (FLIP against the converged reference) are kept from the
@@ -90,7 +92,22 @@ def load_calibration(renderer: str, directory: Optional[Path] = None) -> Optiona
     except ValueError as exc:
         print(f"furscene: warning: ignoring the calibration {path}: {exc}", file=sys.stderr)
         return None
-    return doc if doc.get("renderer") == renderer else None
+    return doc if _recorded_here(doc, renderer) else None
+
+
+def _software(renderer: str) -> bool:
+    return "llvmpipe" in renderer or "softpipe" in renderer
+
+
+def _recorded_here(doc: dict, renderer: str) -> bool:
+    """Whether ``doc`` was recorded on ``renderer`` (and, for a CPU rasteriser, on as many threads)."""
+    if doc.get("renderer") != renderer:
+        return False
+    if not _software(renderer):
+        return True
+    machine = doc.get("machine") or {}
+    return machine.get("cpu_count") == os.cpu_count() and \
+        machine.get("LP_NUM_THREADS") == os.environ.get("LP_NUM_THREADS")
 
 
 def time_model_for(renderer: Optional[str], shipped: Optional[dict] = None,
@@ -109,13 +126,14 @@ def time_model_for(renderer: Optional[str], shipped: Optional[dict] = None,
         if shipped is None:
             from .quality import default_curves
             shipped = default_curves()
-        if shipped.get("renderer") == renderer and shipped.get("time_model"):
+        if _recorded_here(shipped, renderer) and shipped.get("time_model"):
             return shipped["time_model"]
     if warn:
         name = renderer if renderer is not None else "unknown"
+        where = f" on {os.cpu_count()} CPUs" if renderer is not None and _software(renderer) else ""
         if name not in _warned:
             _warned.add(name)
-            warnings.warn(f"frame times are uncalibrated for GL renderer {name!r}: run "
+            warnings.warn(f"frame times are uncalibrated for GL renderer {name!r}{where}: run "
                           f"'{CALIBRATE_COMMAND}' on it to record them", UncalibratedWarning, stacklevel=3)
     return None
 
