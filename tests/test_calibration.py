@@ -122,3 +122,12 @@ def test_cli_warns_in_one_line(cache, sphere, capsys):
     err = capsys.readouterr().err.splitlines()
     warn = [line for line in err if "warning" in line]
     assert len(warn) == 1 and warn[0].startswith("furscene: warning: ") and FAKE in warn[0], err
+
+
+def test_cli_refuses_a_budget_in_one_line(cache, sphere, capsys):
+    from furscene.app import cli
+
+    args = types.SimpleNamespace(target_error=None, budget_ms=50.0)
+    with pytest.raises(ValueError, match="a time budget needs frame times calibrated for GL renderer"):
+        cli._choose(FurParams(opacity="volume"), sphere, W, H, args, types.SimpleNamespace(renderer_name=FAKE))
+    assert capsys.readouterr().err == ""    # the error is the one line; no warning repeats it

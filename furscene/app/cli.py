@@ -199,15 +199,17 @@ def _choose(params, mesh, width: int, height: int, args, renderer):
 
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", UncalibratedWarning)
+        failed = True
         try:
             choice = quality.choose_config(params, mesh, width, height, target_error=args.target_error,
                                            budget_ms=args.budget_ms, renderer=renderer)
+            failed = False
         finally:
             for w in caught:
-                if issubclass(w.category, UncalibratedWarning):
-                    print(f"furscene: warning: {w.message}", file=sys.stderr)
-                else:
+                if not issubclass(w.category, UncalibratedWarning):
                     warnings.showwarning(w.message, w.category, w.filename, w.lineno)
+                elif not failed:   # a refused budget says it in its own one-line error
+                    print(f"furscene: warning: {w.message}", file=sys.stderr)
     print(f"furscene: quality: {choice}", file=sys.stderr)
     return choice.params
 

@@ -130,7 +130,10 @@ def time_model_for(renderer: Optional[str], shipped: Optional[dict] = None,
             return shipped["time_model"]
     if warn:
         name = renderer if renderer is not None else "unknown"
-        where = f" on {os.cpu_count()} CPUs" if renderer is not None and _software(renderer) else ""
+        where = ""
+        if renderer is not None and _software(renderer):
+            threads = os.environ.get("LP_NUM_THREADS")
+            where = f" on {os.cpu_count()} CPUs" + (f" with LP_NUM_THREADS={threads}" if threads else "")
         if name not in _warned:
             _warned.add(name)
             warnings.warn(f"frame times are uncalibrated for GL renderer {name!r}{where}: run "
