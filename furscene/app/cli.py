@@ -15,9 +15,10 @@ from typing import List, Optional, Sequence
 from .._version import __version__
 from ..fur.params import ParameterError
 from .adaptive import DEFAULT_BUDGET_MS
-from .options import DEFAULT_SIZE, add_background_option, add_fur_options, finite, params_from_args, size
+from .options import (DEFAULT_SIZE, add_background_option, add_fur_options, add_preset_option, apply_preset,
+                      finite, params_from_args, preset_named, size)
 
-__all__ = ["main", "build_parser"]
+__all__ = ["main", "build_parser", "parse_args"]
 
 
 class CliError(Exception):
@@ -59,7 +60,8 @@ class _KeysAction(argparse.Action):
         parser.exit(0)
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(preset: Optional[str] = None) -> argparse.ArgumentParser:
+    """The command's parser; ``preset`` (a name in options.PRESETS) sets the render command's defaults."""
     p = _Parser(prog="furscene", description="Real-time procedural shell fur for any mesh.")
     p.add_argument("--version", action="version", version=f"furscene {__version__}")
     sub = p.add_subparsers(dest="command", parser_class=_Parser)
@@ -88,7 +90,9 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--quiet", action="store_true",
                    help="no progress bar (it shows on stderr only when stderr is a terminal)")
     r.add_argument("--stats", action="store_true",
-                   help="print one JSON line: median and minimum ms per frame, GL renderer")
+                   help="print one JSON line: median and minimum ms per frame, GL renderer, and the ms "
+                        "of each pass (skin, fur, fins, polygon, post, readback; submit and cpu) timed "
+                        "on as many extra frames")
     r.add_argument("--msaa", type=int, default=0, help="multisample count (default 0: off)")
     add_background_option(r, "default: transparent; 0.1,0.12,0.15 for GIF and MP4")
     r.add_argument("--target-error", type=finite, default=None, metavar="E",
@@ -97,6 +101,8 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--budget-ms", type=finite, default=None, metavar="T",
                    help="pick the lowest-error calibrated configuration predicted to fit in T ms")
     add_fur_options(r)
+    add_preset_option(r)
+    apply_preset(r, preset)
     b = sub.add_parser("bench", help="measure frame time against error on this machine")
     b.add_argument("--quick", action="store_true", help="a subset that runs in a few minutes")
     b.add_argument("--out", default="bench-out", metavar="DIR", help="output folder (default bench-out)")
@@ -174,6 +180,7 @@ def _render(args) -> int:
                                   start_time=args.time, renderer=renderer, supersample=args.supersample,
                                   progress=False if args.quiet else None)
         name = renderer.renderer_name
+        breakdown = _pass_breakdown(renderer, scene, args) if args.stats else None
     times_ms: List[float] = result.frame_ms
     if args.stats:
         warm = times_ms[1:] if len(times_ms) > 1 else times_ms
@@ -186,6 +193,7 @@ def _render(args) -> int:
             "frames": len(times_ms), "first_frame_excluded": len(times_ms) > 1,
             "renderer": name, "width": width, "height": height, "supersample": args.supersample,
             "layers": params.layers, "mesh": mesh.name, "faces": mesh.n_faces,
+            "draw": params.draw, "breakdown": breakdown,
         }))
     return 0
 
@@ -214,11 +222,37 @@ def _choose(params, mesh, width: int, height: int, args, renderer):
     return choice.params
 
 
+def _pass_breakdown(renderer, scene, args) -> dict:
+    """Median ms per pass over the frames again, timed pass by pass (render.timing).
+
+    Run after the timed frames, so their ms are not those of the timing mode
+    (on llvmpipe it finishes the GL after every pass)."""
+    from ..render.timing import median_breakdown
+
+    renderer.pass_timing = "auto"
+    frames = []
+    try:
+        for k in range(max(args.frames, 3)):
+            renderer.render_rgba(scene, time=args.time + k / args.fps, supersample=args.supersample)
+            frames.append(dict(renderer.last_breakdown))
+    finally:
+        method = renderer.pass_timing
+        renderer.pass_timing = None
+    out = median_breakdown(frames[1:] if len(frames) > 1 else frames)
+    out["method"] = method
+    return out
+
+
+def parse_args(argv: Optional[Sequence[str]] = None) -> argparse.Namespace:
+    """Parse the command line; a ``--preset`` is applied first, as defaults the other options override."""
+    argv = sys.argv[1:] if argv is None else list(argv)
+    return build_parser(preset_named(argv)).parse_args(argv)
+
+
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """Entry point of the ``furscene`` console command; returns the exit code."""
-    parser = build_parser()
     try:
-        args = parser.parse_args(argv)
+        args = parse_args(argv)
         if args.command is None:
             raise CliError("missing command (try 'furscene render sphere -o fur.png')")
         if args.command in ("render", "view"):

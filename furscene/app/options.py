@@ -11,7 +11,7 @@ import math
 from ..fur.params import FurParams
 
 __all__ = ["size", "color", "finite", "add_fur_options", "add_background_option", "params_from_args",
-           "DEFAULT_SIZE"]
+           "DEFAULT_SIZE", "PRESETS", "add_preset_option", "preset_named", "apply_preset"]
 
 DEFAULT_SIZE = (640, 480)
 
@@ -48,6 +48,45 @@ def finite(text: str) -> float:
     if not math.isfinite(v):
         raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
     return v
+
+
+PRESETS = {
+    # the report's configuration (issue 11): its fur function ("pattern", where the parser has the
+    # option) and plain shell alpha, 30 layers, wind, noise, the polygon silhouette and the whole-image
+    # blur; the draw path is the fastest measured to meet its error bound (FLIP against the converged
+    # reference no worse than 30 instanced shells'; docs/NOTES.md, issue 11)
+    "report": {"pattern": "report", "opacity": "report", "layers": 30, "wind": True, "noise": True,
+               "silhouette": "polygon", "blur": "full", "draw": "instanced"},
+}
+"""Named sets of option values; any option given on the command line overrides the preset's."""
+
+
+def add_preset_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--preset", choices=tuple(PRESETS), default=None,
+                   help="start from a named configuration; options given beside it override its values "
+                        "(report: " + ", ".join(f"{k}={v}" for k, v in PRESETS["report"].items()) + ")")
+
+
+def preset_named(argv) -> "str | None":
+    """The preset ``argv`` asks for (the last ``--preset NAME``), or None; an unknown name is left to argparse."""
+    name = None
+    argv = list(argv)
+    for i, a in enumerate(argv):
+        if a == "--":
+            break
+        if a == "--preset" and i + 1 < len(argv):
+            name = argv[i + 1]
+        elif a.startswith("--preset="):
+            name = a.split("=", 1)[1]
+    return name if name in PRESETS else None
+
+
+def apply_preset(p: argparse.ArgumentParser, name: "str | None") -> None:
+    """Make preset ``name``'s values ``p``'s defaults, so every option given explicitly wins over them."""
+    if name is None:
+        return
+    known = {a.dest for a in p._actions}
+    p.set_defaults(**{k: v for k, v in PRESETS[name].items() if k in known})
 
 
 def _rgb(c) -> str:
@@ -107,6 +146,18 @@ def add_fur_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--aa", dest="aa", action="store_true", default=d.aa,
                    help="analytic anti-aliasing of the fur function, for hairs below a pixel (default off)")
     g.add_argument("--no-aa", dest="aa", action="store_false", help="no anti-aliasing (the default)")
+    # the strand pattern and strand lighting (issue 15)
+    g.add_argument("--pattern", choices=("strands", "report"), default=d.pattern,
+                   help="tapered hairs of random length and thickness (strands), or the report's "
+                        f"|sin(2fs) + sin(ft)| (report) (default {d.pattern})")
+    g.add_argument("--shading", choices=("auto", "blinn-phong", "kajiya-kay"), default=d.shading,
+                   help="the report's Blinn-Phong, strand lighting (Kajiya-Kay, two shifted highlights), "
+                        f"or auto: kajiya-kay for strands (default {d.shading})")
+    g.add_argument("--strand-density", type=finite, default=d.strand_density,
+                   help="strands: hairs per unit area, in squared bounding radii "
+                        f"(default {d.strand_density:g})")
+    g.add_argument("--strand-thickness", type=finite, default=d.strand_thickness,
+                   help=f"strands: root radius in hair spacings, at most 0.4 (default {d.strand_thickness:g})")
     m = p.add_argument_group("gravity, maps and motion", "each off by default (and then costs nothing)")
     m.add_argument("--gravity", type=finite, default=d.gravity, metavar="G",
                    help="bend towards world down: tip angle in radians of a strand pointing up, half that "
@@ -140,6 +191,8 @@ def params_from_args(args) -> FurParams:
                      tilt_mode=args.tilt_mode, fur_space=args.fur_space, base_color=args.base_color,
                      tip_color=args.tip_color, draw=args.draw, double_sided=args.double_sided,
                      silhouette=args.silhouette, aa=args.aa, opacity=args.opacity,
-                     color_from=args.color_from, gravity=args.gravity, length_map=args.length_map,
+                     color_from=args.color_from, pattern=args.pattern, shading=args.shading,
+                     strand_density=args.strand_density, strand_thickness=args.strand_thickness,
+                     gravity=args.gravity, length_map=args.length_map,
                      density_map=args.density_map, comb_map=args.comb_map, comb_strength=args.comb_strength,
                      stiffness=args.stiffness, damping=args.damping)

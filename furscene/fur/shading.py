@@ -1,4 +1,4 @@
-"""The fur's lighting in numpy: ``fur_shade`` of ``shaders/fur_lighting_pars_fragment.glsl``.
+"""The fur's lighting in numpy: ``fur_shade`` and ``fur_shade_hair`` of ``shaders/fur_lighting_pars_fragment.glsl``.
 
 Statement for statement the GLSL function (ambient + Lambert diffuse with
 pyrender's 1/pi + energy-kept Blinn-Phong, attenuated towards the skin), with
@@ -9,10 +9,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from .constants import NORMALIZE_MIN_LEN2, PI
+from .constants import HAIR_HORIZON, NORMALIZE_MIN_LEN2, PI
 from .lights import SceneLights, cone_factor
 
-__all__ = ["safe_normalize", "fur_shade"]
+__all__ = ["safe_normalize", "fur_shade", "fur_shade_hair", "strand_spec"]
 
 
 def safe_normalize(v, fallback):
@@ -28,7 +28,8 @@ def _dot(a, b):
     return np.einsum("...i,...i->...", a, b)
 
 
-def fur_shade(n, pos, h, lean_var, *, material, lights: SceneLights, ambient_light, cam_pos) -> np.ndarray:
+def fur_shade(n, pos, h, lean_var, *, material, lights: SceneLights, ambient_light, cam_pos,
+              skin=None) -> np.ndarray:
     """Linear (not display-encoded) colour of fur samples, (n, 3): GLSL ``fur_shade``.
 
     Parameters
@@ -46,6 +47,9 @@ def fur_shade(n, pos, h, lean_var, *, material, lights: SceneLights, ambient_lig
         As :func:`furscene.render.lights.scene_lights` gives them (the shader's ``u_light_*``).
     ambient_light, cam_pos : (3,) float
         The scene's ambient light and the camera position (world).
+    skin : (n, 3) float, optional
+        The strand pattern's skin normals (GLSL ``fur_skin_normal``): lights below the skin's
+        horizon fade out. None for the report's pattern.
     """
     n = np.asarray(n, float)
     pos = np.asarray(pos, float)
@@ -62,15 +66,67 @@ def fur_shade(n, pos, h, lean_var, *, material, lights: SceneLights, ambient_lig
     v = safe_normalize(np.asarray(cam_pos, float) - pos, n)
     c = albedo * (m.ambient + np.asarray(ambient_light, float)[:3])
     for vec, rad, spot, offset in zip(lights.vec, lights.radiance, lights.spot, lights.offset):
-        point = vec[3] > 0.5
-        l = vec[:3] - pos if point else np.broadcast_to(vec[:3], pos.shape)
-        d2 = np.maximum(_dot(l, l), 1e-30)[:, None]
-        l = safe_normalize(l, n)
         # point lights fall off with 1/d^2, as pyrender's do
-        radiance = rad / d2 if point else np.broadcast_to(rad, pos.shape)
-        radiance = radiance * cone_factor(spot, offset, l)[:, None]
+        radiance, l = _light(vec, rad, spot, offset, pos, n, skin)
         ndl = np.maximum(_dot(n, l), 0.0)[:, None]
         hv = safe_normalize(l + v, n)
         spec = np.where(ndl > 0.0, spec_norm * np.maximum(_dot(n, hv), 0.0)[:, None] ** shininess, 0.0)
         c = c + radiance * (albedo * (m.diffuse / PI) * ndl + m.specular * spec)
+    return c * atten
+
+
+def _light(vec, rad, spot, offset, pos, n, skin=None):
+    """One light at pos: its radiance (n, 3) and unit direction l (n, 3) (GLSL ``fur_light``);
+    with the skin's normals (strands), faded below the skin's horizon."""
+    point = vec[3] > 0.5
+    l = vec[:3] - pos if point else np.broadcast_to(vec[:3], pos.shape)
+    d2 = np.maximum(_dot(l, l), 1e-30)[:, None]
+    l = safe_normalize(l, n)
+    radiance = rad / d2 if point else np.broadcast_to(rad, pos.shape)
+    if skin is not None:
+        x = np.clip(_dot(np.asarray(skin, float), l) / HAIR_HORIZON, 0.0, 1.0)
+        radiance = radiance * (x * x * (3.0 - 2.0 * x))[:, None]
+    return radiance * cone_factor(spot, offset, l)[:, None], l
+
+
+def strand_spec(t, hv, s):
+    """Kajiya-Kay's sin(t, hv)^s, faded where hv points back along the strand (GLSL ``fur_strand_spec``)."""
+    th = _dot(t, hv)
+    x = np.clip((th + 1.0), 0.0, 1.0)
+    return x * x * (3.0 - 2.0 * x) * np.maximum(1.0 - th * th, 0.0) ** (0.5 * s)
+
+
+def fur_shade_hair(n, t, pos, h, *, material, lights: SceneLights, ambient_light, cam_pos, skin=None) -> np.ndarray:
+    """Linear colour of strand-lit fur samples, (n, 3): GLSL ``fur_shade_hair`` (Kajiya-Kay, Scheuermann's lobes).
+
+    Parameters
+    ----------
+    n, t : (n, 3) float
+        Unit cylinder normals and unit strand directions (root to tip).
+    pos : (n, 3) float
+    h : (n,) float or float
+    material : FurParams
+        As :func:`fur_shade`, plus ``highlight_shift, highlight2_shift, specular2, shininess2``.
+    skin : (n, 3) float, optional
+        The skin's unit normals (the strand pattern, GLSL ``fur_skin_normal``): lights below its
+        horizon fade out.
+    """
+    n, t, pos = (np.asarray(a, float) for a in (n, t, pos))
+    count = len(n)
+    h = np.broadcast_to(np.asarray(h, float), (count,))[:, None]
+    m = material
+    base, tip = np.asarray(m.base_color, float), np.asarray(m.tip_color, float)
+    albedo = base * (1.0 - h) + tip * h
+    atten = 1.0 - m.shadow * (1.0 - h)
+    v = safe_normalize(np.asarray(cam_pos, float) - pos, n)
+    t1 = safe_normalize(t - m.highlight_shift * n, t)
+    t2 = safe_normalize(t - m.highlight2_shift * n, t)
+    c = albedo * (m.ambient + np.asarray(ambient_light, float)[:3])
+    for vec, rad, spot, offset in zip(lights.vec, lights.radiance, lights.spot, lights.offset):
+        radiance, l = _light(vec, rad, spot, offset, pos, n, skin)
+        wrap = np.clip(0.75 * _dot(n, l) + 0.25, 0.0, 1.0)[:, None]
+        hv = safe_normalize(l + v, n)
+        spec = (m.specular * strand_spec(t1, hv, m.shininess))[:, None] \
+            + (m.specular2 * strand_spec(t2, hv, m.shininess2))[:, None] * albedo
+        c = c + radiance * wrap * (albedo * (m.diffuse / PI) + spec)
     return c * atten

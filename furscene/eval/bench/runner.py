@@ -125,8 +125,9 @@ class _Runner:
                     modes.sort(key=lambda m: m != cfg.params.opacity)
                 for opacity in modes:
                     p = self.reference_params(cfg.params.replace(opacity=opacity))
-                    out.append((f"converged/{cfg.mesh}/{size}/{opacity}", ("converged", cfg.mesh, cfg.width,
-                                                                            cfg.height, p)))
+                    pattern = "" if p.pattern == "report" else f"/{p.pattern}"   # each pattern its own reference
+                    out.append((f"converged/{cfg.mesh}/{size}/{opacity}{pattern}", ("converged", cfg.mesh,
+                                                                                     cfg.width, cfg.height, p)))
             elif kind == "groundtruth":
                 if cfg.mesh != "sphere":
                     raise ValueError(f"the ground truth is for the sphere only, got mesh {cfg.mesh!r}")
@@ -283,6 +284,7 @@ class _Runner:
                "fps": 1e3 / _median(ms), "draw_calls": r.stats.last_frame_draw_calls}
         if radius is not None:
             out["blur_radius"] = radius
+        out["breakdown"] = self._breakdown(cfg, frame)
         if cfg.group == "scale-objects":
             # the calling thread's CPU time in draw() alone (Python, and the driver's work on this
             # thread), not in finish(): per object, and at two N, whether Python work grows with N
@@ -307,6 +309,25 @@ class _Runner:
             r.finish()
             out.update(thread_cpu_ms_median=_median(cpu), submit_ms_median=_median(sub))
         return img, out
+
+    def _breakdown(self, cfg: Config, frame) -> dict:
+        """Median ms per pass (render.timing) over the row's frames again, after its timed ones."""
+        from ...render.timing import median_breakdown
+
+        r = self.r
+        r.pass_timing = "auto"
+        frames = []
+        try:
+            for t in self._times(cfg)[:3]:
+                frame(t)
+                r.read()
+                frames.append(dict(r.last_breakdown))
+        finally:
+            method = r.pass_timing
+            r.pass_timing = None
+        out = median_breakdown(frames)
+        out["method"] = method
+        return out
 
     def _naive(self, cfg: Config, mesh) -> Tuple[np.ndarray, dict]:
         from ..baseline import NaiveRenderer, build_naive_scene
