@@ -40,8 +40,9 @@ def test_bench_command_writes_json_curves_and_figures(tiny, gl):
     assert "partial" not in doc
     assert doc["renderer"] == gl.renderer_name      # the GL renderer the rows were measured on
     assert doc["machine"]["cpu_count"] >= 1 and len(doc["machine"]["load_average_start"]) == 3
-    assert [r["method"] for r in doc["rows"]] == ["furscene-instanced", "furscene-march"]
-    for r in doc["rows"]:
+    assert [r["method"] for r in doc["rows"]] == ["furscene-instanced", "furscene-march",
+                                                  "naive-pyrender", "naive-pyrender-primitives"]
+    for r in doc["rows"][:2]:
         assert ROW_KEYS <= set(r), ROW_KEYS - set(r)
         assert r["error"] is None
         assert len(r["ms"]) == 5 and r["ms_min"] <= r["ms_median"] and r["ms_min"] > 0
@@ -52,7 +53,7 @@ def test_bench_command_writes_json_curves_and_figures(tiny, gl):
         bd = r["breakdown"]
         assert bd["fur"] > 0 and bd["skin"] > 0 and bd["readback"] > 0 and bd["method"] in ("finish", "query")
         assert (bd["post"] > 0) == (r["options"]["blur"] != "none")
-    first, second = doc["rows"]
+    first, second = doc["rows"][:2]
     assert second["options"]["blur"] == "full" and first["options"]["blur"] == "none"
     # the ground truth is measured for the row that asks for it
     assert set(first["errors"]) == {"converged/sphere/64x48/volume", "groundtruth-volume/sphere/64x48"}
@@ -68,6 +69,44 @@ def test_bench_command_writes_json_curves_and_figures(tiny, gl):
     seen = doc["overhead"]["fits"]["uv_sphere:8:4 in view 64x48"]["furscene-instanced"]
     assert seen["draw_calls"] == [2, 2]   # skin + one instanced call for every shell
     assert "summary" in doc and "64x48" in doc["overhead"]["readback_ms"]
+
+
+def test_bench_has_both_naive_layouts_and_quotes_the_fixed_one(tiny, gl):
+    out, _ = tiny
+    result = json.loads((out / "bench.json").read_text())
+    naive = {r["method"]: r for r in result["rows"] if r["method"].startswith("naive-pyrender")}
+    assert set(naive) == {bench.NAIVE, bench.NAIVE_FIXED}
+    assert naive[bench.NAIVE_FIXED]["layout"] == "primitives" and naive[bench.NAIVE]["layout"] == "nodes"
+    assert all(r["error"] is None and r["flip"] is not None for r in naive.values())
+    # what was built: one node per layer, or one node holding the layers in order
+    assert (naive[bench.NAIVE]["mesh_nodes"], naive[bench.NAIVE_FIXED]["mesh_nodes"]) == (2, 1)
+    quoted = result["summary"]["speedup_vs_naive_primitives"]
+    assert [q["layers"] for q in quoted] == [2]
+    layouts = {e["layout"] for e in result["summary"]["naive"]}
+    assert layouts == {"nodes", "primitives"}
+
+
+def test_bench_has_scale_and_memory_rows(tiny, gl):
+    out, _ = tiny
+    result = json.loads((out / "bench.json").read_text())
+    scale = [r for r in result["scaling"]["rows"] if r["group"] == "scale-objects"]
+    assert sorted((r["objects"], r["layers"]) for r in scale) == [(1, 2), (1, 4), (3, 2), (3, 4)]
+    for r in scale:
+        assert r["error"] is None and r["draw_thread_cpu_ms_median"] > 0
+        assert r["draw_thread_cpu_ms_per_object"] == pytest.approx(r["draw_thread_cpu_ms_median"] / r["objects"])
+    summary = result["summary"]["scale_objects"]["furscene-instanced"]
+    assert set(summary["cpu_ms_per_layer_per_object"]) == {"1", "3"}
+    # the time model prices one object: the many-object rows stay out of its fit
+    curves = json.loads((out / quality.CURVES_FILE).read_text())
+    n_single = sum(1 for r in result["rows"] + result["scaling"]["rows"]
+                   if r.get("error") is None and r["method"] == "furscene-instanced" and r.get("objects", 1) == 1)
+    assert curves["time_model"]["furscene-instanced"]["rows"] == n_single
+    (mem,) = result["memory"]
+    assert mem["mesh"] == "uv_sphere:8:4" and mem["faces"] == 48, mem
+    p = mem["peak_mb"]
+    # the child's own peak from its start (Linux carries ru_maxrss over exec: it read the test's peak)
+    assert p["start"] < p["imports"] < p["context"] <= p["load"] <= p["draw"] <= p["read"], p
+    assert mem["buffer_mb"] > 0
 
 
 def test_bench_curves_are_a_calibration_choose_can_use(tiny, gl):
@@ -125,6 +164,12 @@ def test_quick_plan_is_the_documented_subset():
     assert {r.blur for r in rows} == set(bench.BLURS)
     assert {r.params.aa for r in rows} == {True, False}
     assert sorted({r.params.layers for r in rows if r.naive}) == [8, 16, 30]
+    # both naive layouts at every N, and at the report's size at N = 8 and 30 beside furscene rows with errors
+    naive = {(r.naive_layout, r.params.layers, r.width) for r in rows if r.naive}
+    assert {(lay, n, 160) for lay in ("nodes", "primitives") for n in (8, 16, 30)} <= naive
+    assert {(lay, n, 640) for lay in ("nodes", "primitives") for n in (8, 30)} <= naive
+    assert any(not r.naive and r.width == 640 and r.references for r in rows)
+    assert {r.naive_layout for r in bench.plan_full().rows if r.naive} == {"nodes", "primitives"}
     report = [r for r in rows if r.group == "report" and (r.width, r.height) == (640, 480)]
     assert report and all(r.params.layers == 30 and r.params.wind and r.params.noise and r.blur != "none"
                           and r.params.silhouette != "none" for r in report)

@@ -5,6 +5,7 @@
 """
 from __future__ import annotations
 
+import dataclasses
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -14,7 +15,7 @@ from ...fur.params import FurParams
 from ..reference import REFERENCE_LAYERS, REFERENCE_SUPERSAMPLE
 
 __all__ = ["Config", "Plan", "plan_quick", "plan_full", "plan_tiny", "load_mesh", "BUNNY_PATH", "LAYERS",
-           "NAIVE", "SILHOUETTES", "BLURS", "REFERENCE_LAYERS", "REFERENCE_SUPERSAMPLE"]
+           "NAIVE", "NAIVE_FIXED", "NAIVE_METHODS", "SILHOUETTES", "BLURS", "REFERENCE_LAYERS", "REFERENCE_SUPERSAMPLE"]
 
 
 def _bunny_path() -> Path:
@@ -32,6 +33,10 @@ BUNNY_PATH = _bunny_path()
 checkout or the current folder (absent in a user's clone: its rows are skipped)."""
 LAYERS = (4, 8, 16, 30, 64, 128)
 NAIVE = "naive-pyrender"
+"""The naive baseline, ``layout='nodes'``: one node per layer, drawn in an undefined order."""
+NAIVE_FIXED = "naive-pyrender-primitives"
+"""The naive baseline, ``layout='primitives'``: the layers in one mesh, drawn inside out (the fair one)."""
+NAIVE_METHODS = (NAIVE, NAIVE_FIXED)
 SILHOUETTES = ("none", "fins", "polygon")
 BLURS = ("none", "full", "edges")
 
@@ -44,7 +49,7 @@ class Config:
     Parameters
     ----------
     group : str
-        What the row is for: 'layers', 'options', 'groundtruth', 'naive',
+        What the row is for: 'layers', 'options', 'groundtruth', 'naive', 'naive-compare',
         'report', 'lod', 'strands', 'scaling-layers', 'scaling-resolution',
         'scaling-triangles', 'overhead'.
     mesh : str
@@ -56,6 +61,8 @@ class Config:
         Pixels (3 sigma); None: the renderer's default for the mode and size.
     naive : bool
         The naive-pyrender baseline instead of furscene.
+    naive_layout : {'nodes', 'primitives'}
+        The baseline's layout (:data:`NAIVE`, :data:`NAIVE_FIXED`).
     references : tuple of str
         'converged' (same opacity), 'converged-both' (both opacity modes),
         'groundtruth' (the sphere's CPU references); empty: timing only.
@@ -63,6 +70,9 @@ class Config:
         Turn the camera away from the object (per-frame overhead).
     frames : int
         Timed frames after the warm-up frame.
+    objects : int
+        Copies of the mesh in one scene (:func:`.scale.multi_object_scene`, the same pixels in all);
+        1: the mesh alone, framed as usual.
     """
 
     group: str
@@ -73,19 +83,27 @@ class Config:
     blur: str = "none"
     blur_radius: Optional[float] = None
     naive: bool = False
+    naive_layout: str = "nodes"
     references: Tuple[str, ...] = ("converged",)
     look_away: bool = False
     frames: int = 5
+    objects: int = 1
 
     def __post_init__(self):
         if self.blur not in BLURS:
             raise ValueError(f"blur must be one of {', '.join(BLURS)}, got {self.blur!r}")
+        if self.naive_layout not in ("nodes", "primitives"):
+            raise ValueError(f"naive_layout must be 'nodes' or 'primitives', got {self.naive_layout!r}")
+        if self.objects < 1:
+            raise ValueError(f"objects must be >= 1, got {self.objects}")
         if self.frames < 1:
             raise ValueError(f"frames must be >= 1, got {self.frames}")
 
     @property
     def method(self) -> str:
-        return NAIVE if self.naive else f"furscene-{self.params.draw}"
+        if self.naive:
+            return NAIVE_FIXED if self.naive_layout == "primitives" else NAIVE
+        return f"furscene-{self.params.draw}"
 
     @property
     def options(self) -> dict:
@@ -99,7 +117,7 @@ class Config:
         return {k: (list(v) if isinstance(v, tuple) else v) for k, v in out.items()}
 
     def label(self) -> str:
-        m = "naive" if self.naive else self.params.draw
+        m = (f"naive-{self.naive_layout}" if self.naive else self.params.draw)
         extra = [self.params.opacity]
         if self.params.silhouette != "none":
             extra.append(self.params.silhouette)
@@ -109,7 +127,8 @@ class Config:
             extra.append("no-aa")
         if self.params.pattern != "report":
             extra.append(self.params.pattern)
-        return f"{self.mesh} {self.width}x{self.height} {m} N={self.params.layers} {' '.join(extra)}"
+        where = f"{self.objects} x {self.mesh}" if self.objects > 1 else self.mesh
+        return f"{where} {self.width}x{self.height} {m} N={self.params.layers} {' '.join(extra)}"
 
 
 @dataclass
@@ -117,7 +136,9 @@ class Plan:
     """What :func:`run` measures.
 
     ``rows`` are measured against references; ``scaling`` and
-    ``overhead`` are timing only. ``groundtruth_spp`` and
+    ``overhead`` are timing only; ``memory`` names the meshes whose peak
+    resident memory is measured, each in its own process, at
+    ``memory_size`` with ``memory_layers`` (:mod:`.memory`). ``groundtruth_spp`` and
     ``groundtruth_steps`` are the CPU ground truth's rays per pixel and
     volume steps.
     """
@@ -126,6 +147,9 @@ class Plan:
     rows: List[Config]
     scaling: List[Config] = field(default_factory=list)
     overhead: List[Config] = field(default_factory=list)
+    memory: List[str] = field(default_factory=list)
+    memory_size: Tuple[int, int] = (640, 480)
+    memory_layers: int = 30
     reference_layers: int = REFERENCE_LAYERS
     reference_supersample: int = REFERENCE_SUPERSAMPLE
     convergence: bool = True
@@ -172,6 +196,17 @@ def _scaling(size_small, layers_list, sizes, segments, layers_res, layers_tri, s
     return out
 
 
+SCALE_MESH = "uv_sphere:16:8"
+"""The small object of the scale rows (224 triangles: the per-object cost, not its vertices)."""
+
+
+def _scale_objects(counts, layers_list, draws, size, frames) -> List[Config]:
+    """Frame time against the number of furry objects covering the same pixels (group 'scale-objects')."""
+    return [Config("scale-objects", SCALE_MESH, *size, _fp(layers=n, draw=draw), references=(), frames=frames,
+                   objects=k)
+            for draw in draws for n in layers_list for k in counts]
+
+
 def _overhead(layers_list, meshes, frames) -> List[Config]:
     """Frames with the object off-screen (the renderer culls it: nothing of the fur is drawn) and,
     to see the cost of drawing it, in view at 16x12 with the 48-triangle sphere (almost no
@@ -182,6 +217,13 @@ def _overhead(layers_list, meshes, frames) -> List[Config]:
     tiny = [Config("overhead", "uv_sphere:8:4", 16, 12, _fp(layers=n, draw=draw), references=(), frames=frames)
             for draw in ("instanced", "march", "layers") for n in layers_list]
     return away + tiny
+
+
+def _naive_rows(size, layers) -> List[Config]:
+    """The naive baseline in both layouts, against both opacity modes' converged references."""
+    return [Config("naive", "sphere", *size, _fp(layers=n), naive=True, naive_layout=layout,
+                   references=("converged-both",))
+            for n in layers for layout in ("nodes", "primitives")]
 
 
 def _report_rows(size, references) -> List[Config]:
@@ -200,12 +242,14 @@ def _report_rows(size, references) -> List[Config]:
 
 
 def plan_quick() -> Plan:
-    """A subset that runs in a minute or two on 2 llvmpipe cores (timings: docs/NOTES.md, eval).
+    """A subset that runs in minutes on 2 llvmpipe cores (timings: docs/NOTES.md, eval).
 
     Error rows at 160x120 (sphere and teapot; the bunny only at N = 16):
     instanced and march, both opacity modes, N = 4, 8, 16, 30, 64; options
     one at a time at N = 16 (fins, polygon, full and edge blur, no aa);
-    naive-pyrender at N = 8, 16, 30; the CPU ground truth at 160x120 (volume,
+    naive-pyrender in both layouts at N = 8, 16, 30, and at 640x480 at N = 8
+    and 30 beside furscene's rows there (instanced and march, both opacity
+    modes, N = 4, 8, 16, 30: group 'naive-compare'); the CPU ground truth at 160x120 (volume,
     and the report's shells at N = 8 and 30); level-of-detail curves at 80x60;
     the report's configuration timed at 640x480 (its error at 160x120).
     """
@@ -233,8 +277,14 @@ def plan_quick() -> Plan:
                         (base, "full"), (base, "edges"), (base.replace(aa=False), "none")):
             rows.append(Config("options", "sphere", *S, p, blur=blur))
         rows.append(Config("options", "teapot", *S, base.replace(silhouette="fins")))
-    for n in (8, 16, 30):
-        rows.append(Config("naive", "sphere", *S, _fp(layers=n), naive=True, references=("converged-both",)))
+    rows += _naive_rows(S, (8, 16, 30))
+    # at the report's size too: the speed-up a user's quick run shows, against rows of the same size
+    rows += _naive_rows((640, 480), (8, 30))
+    for draw in ("instanced", "march"):
+        for opacity in ("volume", "report"):
+            for n in (4, 8, 16, 30):
+                rows.append(Config("naive-compare", "sphere", 640, 480, _fp(layers=n, draw=draw, opacity=opacity),
+                                   frames=3))
     for draw in ("instanced", "march"):
         for n in Ns:
             rows.append(Config("lod", "sphere", 80, 60, _fp(layers=n, draw=draw, opacity="volume")))
@@ -243,10 +293,12 @@ def plan_quick() -> Plan:
     rows += [c for c in _report_rows((640, 480), ()) if c.params.silhouette == "polygon" and c.blur == "full"]
     scaling = _scaling(S, (1, 4, 16, 64, 256), ((320, 240), (640, 480), (1280, 720)),
                        ((32, 16), (100, 50), (316, 158)), 8, 8, S, frames=3)
+    scaling += _scale_objects((1, 10, 100), (8, 64), ("instanced",), (640, 480), frames=3)
     overhead = _overhead((1, 16, 64, 256), ["uv_sphere:8:4"], frames=5)
     notes.append("quick: error rows at 160x120; the report's configuration timed at 640x480, its error "
                  "measured at 160x120; scaling with 3 timed frames")
-    return Plan("quick", rows, scaling, overhead, notes=notes)
+    memory = meshes + bmeshes + ["uv_sphere:316:158"]
+    return Plan("quick", rows, scaling, overhead, memory=memory, notes=notes)
 
 
 def plan_full() -> Plan:
@@ -258,7 +310,7 @@ def plan_full() -> Plan:
     sphere only), blur and aa, at every N on the sphere and at N = 8, 30, 64
     on the teapot and the bunny; draw='layers' on the sphere. The sphere
     against the CPU ground truth at 320x240 with 2x2 rays per pixel.
-    naive-pyrender at N = 8, 16, 30. Level-of-detail curves at 80x60 and
+    naive-pyrender in both layouts at N = 8, 16, 30. Level-of-detail curves at 80x60 and
     160x120. Scaling: N = 1..256, 320x240..1920x1080, 1e3..1e6 triangles.
     """
     M = (640, 480)
@@ -289,8 +341,7 @@ def plan_full() -> Plan:
             for n in LAYERS:
                 rows.append(Config("groundtruth", "sphere", *G, _fp(layers=n, draw=draw, opacity=opacity),
                                    references=("converged", "groundtruth")))
-    for n in (8, 16, 30):
-        rows.append(Config("naive", "sphere", *M, _fp(layers=n), naive=True, references=("converged-both",)))
+    rows += _naive_rows(M, (8, 16, 30))
     for size in ((80, 60), (160, 120)):
         for draw in ("instanced", "march"):
             for n in LAYERS:
@@ -301,8 +352,10 @@ def plan_full() -> Plan:
                        ((320, 240), (640, 480), (960, 720), (1280, 960), (1920, 1080)),
                        ((32, 16), (72, 36), (100, 50), (224, 112), (316, 158), (708, 354), (1000, 501)),
                        30, 8, (320, 240), frames=5)
+    scaling += _scale_objects((1, 10, 100), (8, 30, 64), ("instanced", "march"), (640, 480), frames=5)
     overhead = _overhead((1, 4, 16, 64, 256), ["uv_sphere:8:4", "sphere"], frames=5)
-    return Plan("full", rows, scaling, overhead, groundtruth_spp=4, notes=notes)
+    memory = meshes + ["uv_sphere:316:158", "uv_sphere:1000:501"]
+    return Plan("full", rows, scaling, overhead, memory=memory, groundtruth_spp=4, notes=notes)
 
 
 def plan_tiny() -> Plan:
@@ -311,11 +364,14 @@ def plan_tiny() -> Plan:
     rows = [Config("layers", "sphere", *S, _fp(layers=4, draw="instanced", opacity="volume"),
                    references=("converged", "groundtruth")),
             Config("layers", "sphere", *S, _fp(layers=4, draw="march", opacity="volume"), blur="full")]
+    rows += [dataclasses.replace(c, frames=2) for c in _naive_rows(S, (2,))]
     scaling = [Config("scaling-layers", "sphere", *S, _fp(layers=n, draw="march"), references=(), frames=2)
                for n in (2, 4)]
+    scaling += _scale_objects((1, 3), (2, 4), ("instanced",), S, frames=2)
     overhead = [Config("overhead", "uv_sphere:8:4", *S, _fp(layers=n), references=(), look_away=away, frames=2)
                 for away in (True, False) for n in (2, 8)]
-    return Plan("tiny", rows, scaling, overhead, reference_layers=16, reference_supersample=2,
+    return Plan("tiny", rows, scaling, overhead, memory=["uv_sphere:8:4"], memory_size=S, memory_layers=4,
+                reference_layers=16, reference_supersample=2,
                 groundtruth_steps=32, notes=["tiny: smoke-test plan, references 16 layers x ss2"])
 
 

@@ -9,10 +9,10 @@ from typing import Dict, List, Optional, Sequence
 
 import numpy as np
 
-from .plans import NAIVE, load_mesh
+from .plans import NAIVE_FIXED, NAIVE_METHODS, load_mesh
 
-__all__ = ["fill_fur_space", "fit_line", "scaling_fits", "overhead_fits", "summarize", "format_table",
-           "format_summary"]
+__all__ = ["fill_fur_space", "fit_line", "scaling_fits", "overhead_fits", "scale_objects", "summarize",
+           "format_table", "format_summary"]
 
 
 def fill_fur_space(rows: Sequence[dict]) -> None:
@@ -81,6 +81,32 @@ def overhead_fits(rows: List[dict]) -> dict:
     return fits
 
 
+def scale_objects(rows: List[dict]) -> dict:
+    """Frame time and draw() CPU against the object count, and the CPU slope per layer per object.
+
+    ``{method: {"rows": [{objects, layers, ms_median, cpu_ms, cpu_ms_per_object}],
+    "cpu_ms_per_layer_per_object": {objects: slope}}}``; the slope is the least-squares one of the
+    draw() CPU time over N at each count, divided by the count (about 0 when no Python work
+    grows with the layers).
+    """
+    out: Dict[str, dict] = {}
+    for r in _ok(rows):
+        if r.get("group") != "scale-objects":
+            continue
+        out.setdefault(r["method"], {"rows": []})["rows"].append(
+            {"objects": r["objects"], "layers": r["layers"], "ms_median": r["ms_median"],
+             "cpu_ms": r["draw_thread_cpu_ms_median"], "cpu_ms_per_object": r["draw_thread_cpu_ms_per_object"]})
+    for d in out.values():
+        d["rows"].sort(key=lambda e: (e["objects"], e["layers"]))
+        slopes = {}
+        for k in sorted({e["objects"] for e in d["rows"]}):
+            es = [e for e in d["rows"] if e["objects"] == k]
+            if len({e["layers"] for e in es}) >= 2:
+                slopes[str(k)] = fit_line([e["layers"] for e in es], [e["cpu_ms"] for e in es])["b"] / k
+        d["cpu_ms_per_layer_per_object"] = slopes
+    return out
+
+
 def _ok(rows):
     return [r for r in rows if r.get("error") is None]
 
@@ -101,8 +127,8 @@ def summarize(result: dict) -> dict:
          "blur": r["options"]["blur"], "ms_median": r["ms_median"], "fps": r["fps"], "flip": r.get("flip")}
         for r in rep]
     naive = []
-    for nv in (r for r in rows if r["method"] == NAIVE and r.get("errors")):
-        same = [r for r in rows if r["method"] != NAIVE and r["mesh"] == nv["mesh"]
+    for nv in (r for r in rows if r["method"] in NAIVE_METHODS and r.get("errors")):
+        same = [r for r in rows if r["method"] not in NAIVE_METHODS and r["mesh"] == nv["mesh"]
                 and (r["width"], r["height"]) == (nv["width"], nv["height"]) and r.get("errors")]
         best = None
         for r in same:
@@ -113,7 +139,8 @@ def summarize(result: dict) -> dict:
                 best = r
         equal_n = [r for r in same if r["layers"] == nv["layers"] and _default_opts(r)
                    and r["options"]["opacity"] == "report"]
-        entry = {"layers": nv["layers"], "size": f"{nv['width']}x{nv['height']}", "naive_ms": nv["ms_median"],
+        entry = {"method": nv["method"], "layout": "primitives" if nv["method"] == NAIVE_FIXED else "nodes",
+                 "layers": nv["layers"], "size": f"{nv['width']}x{nv['height']}", "naive_ms": nv["ms_median"],
                  "naive_flip": {k: v["flip"] for k, v in nv["errors"].items()}}
         if best is not None:
             entry.update(best_method=best["method"], best_layers=best["layers"], best_options=best["options"],
@@ -122,14 +149,19 @@ def summarize(result: dict) -> dict:
         entry["speedup_equal_layers"] = {r["method"]: nv["ms_median"] / r["ms_median"] for r in equal_n}
         naive.append(entry)
     s["naive"] = naive
+    # the figure to quote: against the fixed layout (the nodes layout's order, and so its error, is undefined)
+    s["speedup_vs_naive_primitives"] = [
+        {"layers": e["layers"], "size": e["size"], "speedup_equal_error": e.get("speedup_equal_error")}
+        for e in naive if e["layout"] == "primitives"]
     thirty = []
     for r in rows:
-        if r["mesh"] == "sphere" and r["layers"] == 30 and r["method"] != NAIVE and _default_opts(r) \
+        if r["mesh"] == "sphere" and r["layers"] == 30 and r["method"] not in NAIVE_METHODS and _default_opts(r) \
                 and r.get("errors"):
             thirty.append({"method": r["method"], "opacity": r["options"]["opacity"],
                            "size": f"{r['width']}x{r['height']}",
                            "errors": {k: {"flip": v["flip"], "rmse": v["rmse"]} for k, v in r["errors"].items()}})
     s["thirty_shells"] = thirty
+    s["scale_objects"] = scale_objects(result.get("scaling", {}).get("rows", []))
     ov = result.get("overhead", {}).get("fits", {})
     s["overhead_slope_ms_per_layer"] = {f"{mesh}: {m}": d["fit"]["b"] for mesh, by in ov.items()
                                         for m, d in by.items()}
@@ -181,7 +213,9 @@ def format_summary(result: dict) -> str:
                      f"{r['silhouette']}, blur {r['blur']}): {r['ms_median']:.1f} ms = {r['fps']:.1f} fps"
                      + (f", FLIP {r['flip']:.4f}" if r.get("flip") is not None else ""))
     for n in s["naive"]:
-        text = f"naive-pyrender N={n['layers']} {n['size']}: {n['naive_ms']:.1f} ms"
+        layout = n.get("layout", "nodes")
+        what = "fixed shell order" if layout == "primitives" else "undefined shell order"
+        text = f"naive-pyrender ({layout}, {what}) N={n['layers']} {n['size']}: {n['naive_ms']:.1f} ms"
         if "best_ms" in n:
             text += (f"; fastest furscene at equal or lower error: {n['best_method']} N={n['best_layers']} "
                      f"({_opts_text(n['best_options'])}) {n['best_ms']:.1f} ms, FLIP {n['best_flip']:.4f} "
@@ -189,6 +223,10 @@ def format_summary(result: dict) -> str:
         if n["speedup_equal_layers"]:
             text += "; same N: " + ", ".join(f"{k} {v:.1f}x" for k, v in n["speedup_equal_layers"].items())
         lines.append(text)
+    quoted = [e for e in s.get("speedup_vs_naive_primitives", []) if e["speedup_equal_error"] is not None]
+    if quoted:
+        lines.append("speed-up at equal or lower error against naive-pyrender's fixed order (primitives): "
+                     + ", ".join(f"N={e['layers']} {e['size']} {e['speedup_equal_error']:.1f}x" for e in quoted))
     for t in s["thirty_shells"]:
         errs = ", ".join(f"{k}: FLIP {v['flip']:.4f}" for k, v in t["errors"].items())
         lines.append(f"30 shells, sphere {t['size']} {t['method']} {t['opacity']}: {errs}")
@@ -196,6 +234,22 @@ def format_summary(result: dict) -> str:
         lines.append("per-frame overhead slope (ms per layer): " + ", ".join(
             f"{k} {v:+.4f} (thread CPU {s['overhead_thread_cpu_slope_ms_per_layer'][k]:+.4f})"
             for k, v in s["overhead_slope_ms_per_layer"].items()))
+    for method, d in s.get("scale_objects", {}).items():
+        lines.append(f"{method}, objects covering the same pixels: " + ", ".join(
+            f"{e['objects']} x N={e['layers']} {e['ms_median']:.1f} ms (draw CPU {e['cpu_ms_per_object']:.3f} ms/object)"
+            for e in d["rows"]))
+        if d["cpu_ms_per_layer_per_object"]:
+            lines.append(f"{method}: draw CPU slope per layer per object: " + ", ".join(
+                f"{k} objects {v * 1e3:+.2f} us" for k, v in d["cpu_ms_per_layer_per_object"].items()))
+    for m in result.get("memory", []):
+        if m.get("error"):
+            lines.append(f"memory {m['mesh']}: failed: {m['error']}")
+            continue
+        p = m["peak_mb"]
+        lines.append(f"memory {m['mesh']} ({m['faces']} faces, {m['layers']} layers, own process): peak RSS "
+                     + ", ".join(f"{k} {v:.0f}" for k, v in p.items() if k != "start")
+                     + f" MB; the frame beyond the context {p['read'] - p['context']:.0f} MB, "
+                       f"its GPU buffers {m['buffer_mb']:.1f} MB")
     for name, ref in result["references"].items():
         for k, e in ref.get("convergence", {}).items():
             lines.append(f"reference {name}: {k} FLIP {e['flip']:.4f}, RMSE {e['rmse']:.4f}")
