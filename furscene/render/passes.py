@@ -138,6 +138,19 @@ class _Pass:
             vertex, fragment, shader_defines(node.params, node.fur_space, skin=skin, n_lights=frame.lights.count,
                                              fin=fin, mesh=node.mesh_data))
 
+    def _begin(self, fragment, frame: FrameState, scene, node, n_layers: int, skin: bool = False):
+        """Bind the shell vertex stage with ``fragment``, the object's uniforms and mesh; fill, cull.
+        Returns the program, the GPU mesh and the object's state."""
+        gm = self.resources.mesh(node.mesh_data, params=node.params)
+        program = self._program(VERTEX_SHADER, fragment, frame, node, skin=skin)
+        program.bind()
+        obj = object_state(scene.get_pose(node), node.mesh_data.center)
+        set_fur_uniforms(program, frame, scene, node, obj, n_layers, self.resources)
+        GL.glBindVertexArray(gm.vao)
+        GL.glPolygonMode(GL.GL_FRONT_AND_BACK, GL.GL_FILL)
+        _cull(node.params.double_sided)
+        return program, gm, obj
+
 
 MAX_BATCH_TRIANGLES = 1 << 20
 """Shell triangles per instanced call on a software renderer. llvmpipe bins a whole call's triangles
@@ -165,14 +178,7 @@ class ShellPass(_Pass):
 
     def draw(self, frame: FrameState, scene, node, n_layers: int, first: int, count: int, opaque: bool) -> None:
         params = node.params
-        gm = self.resources.mesh(node.mesh_data, params=node.params)
-        program = self._program(VERTEX_SHADER, FRAGMENT_SHADER, frame, node, skin=opaque)
-        program.bind()
-        obj = object_state(scene.get_pose(node), node.mesh_data.center)
-        set_fur_uniforms(program, frame, scene, node, obj, n_layers, self.resources)
-        GL.glBindVertexArray(gm.vao)
-        GL.glPolygonMode(GL.GL_FRONT_AND_BACK, GL.GL_FILL)
-        _cull(params.double_sided)
+        program, gm, obj = self._begin(FRAGMENT_SHADER, frame, scene, node, n_layers, skin=opaque)
         if opaque:
             GL.glDisable(GL.GL_BLEND)
             GL.glDepthMask(GL.GL_TRUE)
@@ -240,14 +246,7 @@ class MarchPass(_Pass):
 
     def draw(self, frame: FrameState, scene, node, n_layers: int) -> None:
         params = node.params
-        gm = self.resources.mesh(node.mesh_data, params=node.params)
-        program = self._program(VERTEX_SHADER, MARCH_FRAGMENT_SHADER, frame, node)
-        program.bind()
-        obj = object_state(scene.get_pose(node), node.mesh_data.center)
-        set_fur_uniforms(program, frame, scene, node, obj, n_layers, self.resources)
-        GL.glBindVertexArray(gm.vao)
-        GL.glPolygonMode(GL.GL_FRONT_AND_BACK, GL.GL_FILL)
-        _cull(params.double_sided)
+        program, gm, obj = self._begin(MARCH_FRAGMENT_SHADER, frame, scene, node, n_layers)
         _blend_over()
         program.set_uniform("u_layer_first", n_layers - 1)
         program.set_uniform("u_model_inv", np.linalg.inv(obj.model))
