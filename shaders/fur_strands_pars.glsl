@@ -9,6 +9,15 @@
 // a point is deepest inside, filtered by the pixel footprint, and the sideways part of
 // the rounded strand's normal (|side| <= 1, 0 on the hair's axis) lights
 // each hair as a cylinder.
+//
+// Clumping (u_strand_clumping > 0): the hairs of each block of
+// FUR_STRAND_CLUMP_CELLS^2 (^3) cells lean towards the block's jittered centre C,
+// their axis at height h at mix(root, C, w), w = clumping h^2. The search
+// runs at the point mapped back to the roots' plane, P + (P - C) w / (1 - w)
+// (C of P's own block, sideways only): the hairs of that block near P are
+// the ones near the mapped point, and their radius there, r / (1 - w), never
+// exceeds the root radius (w <= h^2 while r tapers with 1 - h). At 0 the
+// pattern is the unclumped one, bit for bit.
 
 // Included by fur_function_pars.glsl (after u_softness, the hair edge softness).
 
@@ -18,6 +27,7 @@ uniform int u_strand_salt;          // the seed, hashed (its bit pattern)
 uniform float u_strand_length_var;  // per-hair length drawn in [1 - var, 1]
 uniform float u_strand_thickness;   // root radius, in cells (<= 0.4)
 uniform float u_strand_thickness_var;
+uniform float u_strand_clumping;    // [0, 1]: how far the tips gather towards their clump's centre
 
 struct FurStrand {
     float alpha;
@@ -64,6 +74,43 @@ FurStrand fur_hair(float r, vec3 off, float footprint)
     return s;
 }
 
+// the clump's pull at height h: the share of the way to the clump centre
+float fur_clump_weight(float h)
+{
+    return u_strand_clumping * h * h;
+}
+
+// the centre of the clump holding cell c (whole numbers) along one axis of
+// n cells per tile (n <= 0: no wrap), jittered by byte j of the clump's hash
+float fur_clump_axis(float c, float n, uint hb, int j)
+{
+    float k = float(FUR_STRAND_CLUMP_CELLS);
+    float ci = n > 0.0 ? mod(c, n) : c;
+    float start = k * floor(ci / k);
+    float width = n > 0.0 ? min(k, n - start) : k;
+    return c - ci + start + 0.5 * width + 0.25 * (width - 1.0) * (2.0 * fur_byte(hb, j) - 1.0);
+}
+
+uint fur_clump_hash(vec3 c, vec3 n)
+{
+    float k = float(FUR_STRAND_CLUMP_CELLS);
+    ivec3 b = ivec3(floor(vec3(n.x > 0.0 ? mod(c.x, n.x) : c.x, n.y > 0.0 ? mod(c.y, n.y) : c.y, c.z) / k));
+    return fur_hash((uint(b.x) * 0x8da6b343u) ^ (uint(b.y) * 0xd8163841u) ^ (uint(b.z) * 0xcb1ab31fu)
+                    ^ uint(u_strand_salt) ^ 0x5bd1e995u);
+}
+
+vec2 fur_clump_uv(vec2 c)
+{
+    uint hb = fur_clump_hash(vec3(c, 0.0), vec3(u_strand_cells, 0.0));
+    return vec2(fur_clump_axis(c.x, u_strand_cells.x, hb, 0), fur_clump_axis(c.y, u_strand_cells.y, hb, 1));
+}
+
+vec3 fur_clump_solid(vec3 c)
+{
+    uint hb = fur_clump_hash(c, vec3(0.0));
+    return vec3(fur_clump_axis(c.x, 0.0, hb, 0), fur_clump_axis(c.y, 0.0, hb, 1), fur_clump_axis(c.z, 0.0, hb, 2));
+}
+
 // Of the candidate hairs, the one whose edge a point is deepest inside
 // (smallest d - r) is shaded: where hairs overlap it is the one that covers
 // most, and only it is filtered and shaded (one evaluation per point).
@@ -72,7 +119,8 @@ FurStrand fur_hair(float r, vec3 off, float footprint)
 FurStrand fur_strand_uv(vec2 st, float h, float footprint)
 {
     vec2 P = st * u_strand_cells;
-    vec2 base = floor(P - 0.5);
+    float w = fur_clump_weight(h);
+    vec2 base = floor(P + (P - fur_clump_uv(floor(P))) * (w / max(1.0 - w, 1e-6)) - 0.5);
     float best = 1e30, r_best = 0.0;
     vec2 off_best = vec2(1.0, 0.0);
     for (int k = 0; k < 4; ++k) {
@@ -80,7 +128,7 @@ FurStrand fur_strand_uv(vec2 st, float h, float footprint)
         ivec2 ci = ivec2(mod(c, u_strand_cells));
         uint hh = fur_hash((uint(ci.x) * 0x8da6b343u) ^ (uint(ci.y) * 0xd8163841u) ^ uint(u_strand_salt));
         vec2 root = c + 0.5 + FUR_STRAND_JITTER * (2.0 * vec2(fur_byte(hh, 0), fur_byte(hh, 1)) - 1.0);
-        vec2 off = P - root;
+        vec2 off = P - (root + w * (fur_clump_uv(c) - root));
         float r = fur_hair_radius(hh, h);
         float score = length(off) - r;
         if (score < best) { best = score; r_best = r; off_best = off; }
@@ -94,7 +142,9 @@ FurStrand fur_strand_uv(vec2 st, float h, float footprint)
 FurStrand fur_strand_solid(vec3 q, vec3 n, float h, float footprint)
 {
     vec3 P = q * u_strand_scale;
-    vec3 base = floor(P - 0.5);
+    float w = fur_clump_weight(h);
+    vec3 to_c = P - fur_clump_solid(floor(P));
+    vec3 base = floor(P + (to_c - n * dot(to_c, n)) * (w / max(1.0 - w, 1e-6)) - 0.5);
     float best = 1e30, r_best = 0.0;
     vec3 off_best = vec3(1.0, 0.0, 0.0);
     for (int k = 0; k < 8; ++k) {
@@ -105,8 +155,9 @@ FurStrand fur_strand_solid(vec3 q, vec3 n, float h, float footprint)
         uint hz = hh * 0x9e3779b9u;                 // a fifth random byte: its top byte (fur_byte 3)
         vec3 root = c + 0.5 + FUR_STRAND_JITTER * (2.0 * vec3(fur_byte(hh, 0), fur_byte(hh, 1), fur_byte(hz, 3)) - 1.0);
         vec3 off = P - root;
-        float along = dot(off, n);
-        off -= n * along;
+        float along = dot(off, n);                  // the root's slab: where the hair stands
+        off -= w * (fur_clump_solid(c) - root);     // from its axis, leaning to the clump
+        off -= n * dot(off, n);
         float r = fur_hair_radius(hh, h);
         float score = abs(along) < 0.5 ? length(off) - r : 1e30;
         if (score < best) { best = score; r_best = r; off_best = off; }

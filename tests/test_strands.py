@@ -5,7 +5,8 @@
 - each hair has its own length: hairs end at different heights;
 - Kajiya-Kay's highlight follows the strand direction (the wind's bend), Blinn-Phong's does not;
 - self-shadowing darkens the roots;
-- ``pattern='report'`` is the report's function, bit for bit.
+- ``pattern='report'`` is the report's function, bit for bit;
+- clumping gathers the hairs into fewer, larger blobs high up, on GPU as in numpy.
 """
 from __future__ import annotations
 
@@ -41,13 +42,14 @@ def _pixel_uv(size):
 
 def _kw(p):
     return dict(density=p.strand_density, seed=p.seed, length_var=p.strand_length_variation,
-                thickness=p.strand_thickness, thickness_var=p.strand_thickness_variation, softness=p.softness)
+                thickness=p.strand_thickness, thickness_var=p.strand_thickness_variation, softness=p.softness,
+                clumping=p.clumping)
 
 
-@pytest.mark.parametrize("layer", [1, 6, 11])
-def test_strand_shell_alpha_matches_numpy_uv(gl, layer):
+@pytest.mark.parametrize("layer,clumping", [(1, 0.0), (6, 0.0), (11, 0.0), (6, 0.7), (9, 1.0)])
+def test_strand_shell_alpha_matches_numpy_uv(gl, layer, clumping):
     N = 24
-    p = FurParams(layers=N, strand_density=150.0, wind=False, length=0.01, seed=7)
+    p = FurParams(layers=N, strand_density=150.0, wind=False, length=0.01, seed=7, clumping=clumping)
     img, _ = _shell(gl, p, layer)
     S, T = _pixel_uv(SIZE)
     cells = strands.strand_cells_uv(p.strand_density)
@@ -62,9 +64,11 @@ def test_strand_shell_alpha_matches_numpy_uv(gl, layer):
     assert (np.abs(img[..., 3] - other) <= 2.0 / 255.0).mean() < 0.9
 
 
-def test_strand_shell_alpha_matches_numpy_solid(gl):
-    N, layer = 24, 5
-    p = FurParams(layers=N, strand_density=150.0, wind=False, length=0.01, fur_space="solid", seed=3)
+@pytest.mark.parametrize("layer,clumping", [(5, 0.0), (8, 0.8)])
+def test_strand_shell_alpha_matches_numpy_solid(gl, layer, clumping):
+    N = 24
+    p = FurParams(layers=N, strand_density=150.0, wind=False, length=0.01, fur_space="solid", seed=3,
+                  clumping=clumping)
     img, fur = _shell(gl, p, layer)
     S, T = _pixel_uv(SIZE)
     mesh = fur.mesh_data
@@ -77,6 +81,9 @@ def test_strand_shell_alpha_matches_numpy_solid(gl):
     diff = np.abs(img[..., 3] - want)
     assert (diff <= 2.0 / 255.0).mean() >= 0.995, f"max diff {diff.max():.4f}, share {(diff <= 2 / 255).mean():.4f}"
     assert want.max() > 0.9 and (want > 0.5).mean() > 0.05
+    if clumping:      # the test can fail: the clumped hairs are elsewhere than the unclumped ones
+        flat, _ = strands.strand_solid(qr, nr, layer / N, footprint=footprint, **{**_kw(p), "clumping": 0.0})
+        assert (np.abs(img[..., 3] - flat) <= 2.0 / 255.0).mean() < 0.9
 
 
 def _blobs(alpha, level=0.5):
@@ -114,6 +121,34 @@ def test_each_hair_has_its_own_length(gl):
     assert abs(counts["even"][0] - counts["varied"][0]) <= 0.02 * counts["even"][0], counts
     assert counts["even"][1] >= 0.95 * counts["even"][0], counts
     assert counts["varied"][1] < 0.85 * counts["even"][1], counts
+
+
+@pytest.mark.parametrize("fur_space,density", [("uv", 100.0), ("solid", 1000.0)])
+def test_clumping_gathers_the_hairs_into_fewer_larger_blobs(gl, fur_space, density):
+    """Clumps as blobs: a high shell's hairs, with gaps under 2 pixels (half a hair spacing here) closed."""
+    N, layer = 24, 18                                   # h = 0.75: the top shells, where the pull is strongest
+    p = FurParams(layers=N, wind=False, length=0.01, strand_density=density, fur_space=fur_space)
+    blobs, cover = {}, {}
+    for c in (0.0, 0.7):
+        alpha = _shell(gl, p.replace(clumping=c), layer, size=256)[0][..., 3]
+        hair = ndimage.binary_dilation(alpha > 0.05, iterations=2)
+        n = ndimage.label(hair)[1]
+        blobs[c], cover[c] = (n, hair.sum() / n), alpha.mean()
+    (n_off, area_off), (n_on, area_on) = blobs[0.0], blobs[0.7]
+    # 3 x 3 hairs lean towards each clump's centre (39% of the way at h = 0.75): about a third fewer,
+    # a third larger blobs (measured on both lattices, seeds 0 and 5)
+    assert n_on < 0.8 * n_off and area_on > 1.15 * area_off, blobs
+    # the hairs move, they do not thin: the same coverage (measured within 5%)
+    assert abs(cover[0.7] - cover[0.0]) < 0.08 * cover[0.0], cover
+
+
+def test_clumping_off_is_the_unclumped_pattern_bit_for_bit():
+    S, T = _pixel_uv(64)
+    kw = _kw(FurParams(strand_density=150.0))
+    a0, s0 = strands.strand_uv(S, T, 0.6, **kw)
+    a1, s1 = strands.strand_uv(S, T, 0.6, **{**kw, "clumping": 0.5})
+    b0, _ = strands.strand_uv(S, T, 0.6, **{**kw, "clumping": 0.0})
+    assert np.array_equal(a0, b0) and not np.allclose(a0, a1)
 
 
 def _highlight_x(gl, shading, wind_dir):
@@ -177,6 +212,8 @@ def test_strand_parameters_are_checked():
         FurParams(strand_thickness=0.5)
     with pytest.raises(ParameterError, match="strand_density must be > 0"):
         FurParams(strand_density=0.0)
+    with pytest.raises(ParameterError, match="clumping must be <= 1"):
+        FurParams(clumping=1.5)
 
 
 def test_strand_hash_is_the_shader_s():

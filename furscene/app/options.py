@@ -158,6 +158,9 @@ def add_fur_options(p: argparse.ArgumentParser) -> None:
                         f"(default {d.strand_density:g})")
     g.add_argument("--strand-thickness", type=finite, default=d.strand_thickness,
                    help=f"strands: root radius in hair spacings, at most 0.4 (default {d.strand_thickness:g})")
+    g.add_argument("--clumping", type=finite, default=d.clumping, metavar="C",
+                   help="strands: 0..1, how far the hairs' tips gather into clumps of 3 x 3 hairs "
+                        f"(default {d.clumping:g}: off)")
     m = p.add_argument_group("gravity, maps and motion", "each off by default (and then costs nothing)")
     m.add_argument("--gravity", type=finite, default=d.gravity, metavar="G",
                    help="bend towards world down: tip angle in radians of a strand pointing up, half that "
@@ -193,6 +196,7 @@ def params_from_args(args) -> FurParams:
                      silhouette=args.silhouette, aa=args.aa, opacity=args.opacity,
                      color_from=args.color_from, pattern=args.pattern, shading=args.shading,
                      strand_density=args.strand_density, strand_thickness=args.strand_thickness,
+                     clumping=args.clumping,
                      gravity=args.gravity, length_map=args.length_map,
                      density_map=args.density_map, comb_map=args.comb_map, comb_strength=args.comb_strength,
                      stiffness=args.stiffness, damping=args.damping)

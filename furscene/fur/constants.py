@@ -12,7 +12,7 @@ from typing import Dict, Union
 from ..io.imageio import DEFAULT_GAMMA
 
 __all__ = ["PI", "THETA_MAX", "THETA_SERIES", "WIND_MIN_TANGENTIAL", "SMOOTHSTEP_HARD_EPS",
-           "NORMALIZE_MIN_LEN2", "VOLUME_MIN_COS", "REPORT_LAYERS", "DISPLAY_GAMMA", "STRAND_JITTER", "HAIR_HORIZON",
+           "NORMALIZE_MIN_LEN2", "VOLUME_MIN_COS", "REPORT_LAYERS", "DISPLAY_GAMMA", "STRAND_JITTER", "STRAND_CLUMP_CELLS", "HAIR_HORIZON",
            "SHADER_CONSTANTS"]
 
 PI = math.pi
@@ -46,6 +46,9 @@ STRAND_JITTER = 0.35
 """The strand pattern's root jitter about its cell centre, in cells: small enough that the 2x2 (2x2x2)
 nearest cells hold every hair that can reach a point (a root outside them is >= 0.65 cells away)."""
 
+STRAND_CLUMP_CELLS = 3
+"""Strand clumping: the hairs of each block of 3 x 3 (x 3) lattice cells gather into one clump."""
+
 HAIR_HORIZON = 0.2
 """Strands: a light fades in over cos 0 to this above the skin's horizon (a hair's rounded normal must not
 catch a light below the skin it stands on)."""
@@ -62,5 +65,6 @@ SHADER_CONSTANTS: Dict[str, Union[int, float]] = {
     "FUR_DISPLAY_GAMMA": DISPLAY_GAMMA,
     "FUR_STRAND_JITTER": STRAND_JITTER,
     "FUR_HAIR_HORIZON": HAIR_HORIZON,
+    "FUR_STRAND_CLUMP_CELLS": STRAND_CLUMP_CELLS,
 }
 """GLSL name -> value of every constant the shaders take from here."""

@@ -139,6 +139,9 @@ class FurParams:
     """'strands': each hair's root radius is drawn in [1 - variation, 1] times ``strand_thickness``."""
     strand_length_variation: float = 0.4
     """'strands': each hair's length is drawn in [1 - variation, 1] times the fur length."""
+    clumping: float = 0.0
+    """'strands': 0 (off) to 1: the hairs of each 3 x 3 block of hair spacings lean towards the block's
+    centre, their axis at height h a share clumping h^2 of the way there (tips meet at 1)."""
     highlight_shift: float = 0.1
     """'kajiya-kay': primary highlight's shift along the strand (its half vector leans towards the tip)."""
     highlight2_shift: float = -0.1
@@ -204,6 +207,7 @@ class FurParams:
         "strand_thickness": (0.0, 0.4, False),   # the lattice search holds hairs up to 0.4 cells
         "strand_thickness_variation": (0.0, 1.0, True),
         "strand_length_variation": (0.0, 0.95, True),
+        "clumping": (0.0, 1.0, True),
         "highlight_shift": (-1.0, 1.0, True),
         "highlight2_shift": (-1.0, 1.0, True),
         "specular2": (0.0, 100.0, True),

@@ -6,7 +6,8 @@ length and thickness (from an integer hash, bit-identical on GPU and CPU)
 and tapers from its root radius to a point at its own length. A shell at
 height h cuts each hair in a disk; the shading normal of a fragment is that
 of the rounded strand at its offset from the hair's axis, so each hair is
-lit as a cylinder. ``tests/test_strands.py`` holds the two implementations
+lit as a cylinder. With clumping, the hairs of each block of
+``STRAND_CLUMP_CELLS`` cells lean towards the block's jittered centre, more the higher up. ``tests/test_strands.py`` holds the two implementations
 together through the shells the renderer draws.
 """
 from __future__ import annotations
@@ -15,7 +16,7 @@ import math
 
 import numpy as np
 
-from .constants import PI, STRAND_JITTER as JITTER
+from .constants import PI, STRAND_CLUMP_CELLS, STRAND_JITTER as JITTER
 from .furmath import safe_smoothstep
 
 __all__ = ["JITTER", "MAX_THICKNESS", "hash32", "strand_cells_uv", "strand_uv", "strand_solid", "strand_normal"]
@@ -86,6 +87,34 @@ def _hair(r, off, softness, footprint):
     return alpha, side
 
 
+def _clump_weight(h, clumping):
+    """The clump's pull at height h: the share of the way from the root to the clump centre."""
+    return clumping * np.asarray(h, float) ** 2
+
+
+def _clump_axis(c, n, hb, j):
+    """Centre of the clump holding cells c along one axis of n cells per tile (None: no wrap)."""
+    k = float(STRAND_CLUMP_CELLS)
+    ci = np.mod(c, n) if n is not None else c
+    start = k * np.floor(ci / k)
+    width = np.minimum(k, n - start) if n is not None else k
+    return c - ci + start + 0.5 * width + 0.25 * (width - 1.0) * (2.0 * _byte(hb, j) - 1.0)
+
+
+def _clump_hash(c, n, salt):
+    """A clump's hash from a cell c (..., 2 or 3) in it (GLSL ``fur_clump_hash``); n: cells per tile or None."""
+    k = float(STRAND_CLUMP_CELLS)
+    ci = [np.mod(c[..., i], n[i]) if n is not None else c[..., i] for i in range(c.shape[-1])]
+    b = [np.floor(x / k).astype(np.int64) for x in ci]
+    return hash32(_cell_key(*b) ^ salt ^ np.uint64(0x5BD1E995))
+
+
+def _clump_centre(c, n, salt):
+    """The centre of the clump holding cells c (GLSL ``fur_clump_uv`` with n, ``fur_clump_solid`` without)."""
+    hb = _clump_hash(c, n, salt)
+    return np.stack([_clump_axis(c[..., i], None if n is None else n[i], hb, i) for i in range(c.shape[-1])], -1)
+
+
 def _pick(best, r_best, off_best, score, r, off):
     """Keep the candidate a point is deepest inside (smallest d - r; the first on ties, as GLSL's <)."""
     better = score < best
@@ -93,7 +122,8 @@ def _pick(best, r_best, off_best, score, r, off):
             np.where(better[..., None], off, off_best))
 
 
-def strand_uv(s, t, h, *, density, seed, length_var, thickness, thickness_var, softness, footprint=0.0):
+def strand_uv(s, t, h, *, density, seed, length_var, thickness, thickness_var, softness, footprint=0.0,
+              clumping=0.0):
     """The strand pattern over texture coordinates at normalised height h.
 
     Returns
@@ -105,24 +135,27 @@ def strand_uv(s, t, h, *, density, seed, length_var, thickness, thickness_var, s
     """
     cells = strand_cells_uv(density)
     P = np.stack(np.broadcast_arrays(np.asarray(s, float) * cells[0], np.asarray(t, float) * cells[1]), -1)
-    base = np.floor(P - 0.5)
+    salt = hash32(np.uint64(seed))
+    w = np.broadcast_to(_clump_weight(h, clumping), P.shape[:-1])[..., None]
+    # the search at the point mapped back to the roots' plane (see the GLSL's header)
+    base = np.floor(P + (P - _clump_centre(np.floor(P), cells, salt)) * (w / np.maximum(1.0 - w, 1e-6)) - 0.5)
     best, r_best, off_best = np.full(P.shape[:-1], 1e30), np.zeros(P.shape[:-1]), np.zeros(P.shape)
     off_best[..., 0] = 1.0
-    salt = hash32(np.uint64(seed))
     for oy in (0.0, 1.0):
         for ox in (0.0, 1.0):
             c = base + np.array([ox, oy])
             ci = np.mod(c, cells).astype(np.int64)             # wrap: the pattern tiles the unit square
             hh = hash32(_cell_key(ci[..., 0], ci[..., 1]) ^ salt)
             root = c + 0.5 + JITTER * (2.0 * np.stack([_byte(hh, 0), _byte(hh, 1)], -1) - 1.0)
-            off = P - root
+            off = P - (root + w * (_clump_centre(c, cells, salt) - root))
             r = _radius(hh, h, length_var, thickness, thickness_var)
             score = np.sqrt(np.einsum("...i,...i->...", off, off)) - r
             best, r_best, off_best = _pick(best, r_best, off_best, score, r, off)
     return _hair(r_best, off_best, softness, footprint)
 
 
-def strand_solid(q, n, h, *, density, seed, length_var, thickness, thickness_var, softness, footprint=0.0):
+def strand_solid(q, n, h, *, density, seed, length_var, thickness, thickness_var, softness, footprint=0.0,
+                 clumping=0.0):
     """The strand pattern over object-space points q (bounding radii, lattice frame) with unit normals n there.
 
     A root counts for a surface point when it lies in the slab |n . (root - q)| < 1/2 cell: one slab of a
@@ -132,10 +165,13 @@ def strand_solid(q, n, h, *, density, seed, length_var, thickness, thickness_var
     k = math.sqrt(float(density))
     P = np.asarray(q, float) * k
     n = np.asarray(n, float)
-    base = np.floor(P - 0.5)
+    salt = hash32(np.uint64(seed))
+    w = np.broadcast_to(_clump_weight(h, clumping), P.shape[:-1])[..., None]
+    to_c = P - _clump_centre(np.floor(P), None, salt)
+    to_c = to_c - n * np.einsum("...i,...i->...", to_c, n)[..., None]
+    base = np.floor(P + to_c * (w / np.maximum(1.0 - w, 1e-6)) - 0.5)
     best, r_best, off_best = np.full(P.shape[:-1], 1e30), np.zeros(P.shape[:-1]), np.zeros(P.shape)
     off_best[..., 0] = 1.0
-    salt = hash32(np.uint64(seed))
     for oz in (0.0, 1.0):
         for oy in (0.0, 1.0):
             for ox in (0.0, 1.0):
@@ -145,8 +181,9 @@ def strand_solid(q, n, h, *, density, seed, length_var, thickness, thickness_var
                 hz = (hh * np.uint64(0x9E3779B9)) & _M32          # a fifth random byte: its top byte
                 root = c + 0.5 + JITTER * (2.0 * np.stack([_byte(hh, 0), _byte(hh, 1), _byte(hz, 3)], -1) - 1.0)
                 off = P - root
-                along = np.einsum("...i,...i->...", off, n)
-                off = off - n * along[..., None]
+                along = np.einsum("...i,...i->...", off, n)       # the root's slab: where the hair stands
+                off = off - w * (_clump_centre(c, None, salt) - root)   # from its axis, leaning to the clump
+                off = off - n * np.einsum("...i,...i->...", off, n)[..., None]
                 r = _radius(hh, h, length_var, thickness, thickness_var)
                 score = np.where(np.abs(along) < 0.5, np.sqrt(np.einsum("...i,...i->...", off, off)) - r, 1e30)
                 best, r_best, off_best = _pick(best, r_best, off_best, score, r, off)

@@ -34,6 +34,7 @@ def set_pattern_uniforms(program, params) -> None:
         set_("u_strand_length_var", params.strand_length_variation)
         set_("u_strand_thickness", params.strand_thickness)
         set_("u_strand_thickness_var", params.strand_thickness_variation)
+        set_("u_strand_clumping", params.clumping)
     if params.hair_shading == "kajiya-kay":
         set_("u_highlight_shift", params.highlight_shift)
         set_("u_highlight2_shift", params.highlight2_shift)
