@@ -37,6 +37,7 @@ _NOTES = {
                 "equal edges to `smoothstep`, which GLSL leaves undefined.",
     "wind_strength": "The tip bend saturates smoothly, so no strength bends a strand into the skin.",
     "seed": "",
+    "clumping": "Strands only. 0 is the unclumped pattern bit for bit; at 1 a clump's tips meet at its centre.",
 }
 
 
