@@ -16,8 +16,9 @@
 // runs at the point mapped back to the roots' plane, P + (P - C) w / (1 - w)
 // (C of P's own block, sideways only): the hairs of that block near P are
 // the ones near the mapped point, and their radius there, r / (1 - w), never
-// exceeds the root radius (w <= h^2 while r tapers with 1 - h). At 0 the
-// pattern is the unclumped one, bit for bit.
+// exceeds the root radius (w <= h^2 while r tapers with 1 - h). Compiled in
+// only with FUR_STRAND_CLUMP (clumping > 0): llvmpipe runs both sides of a
+// branch, so an off switch on the uniform still paid for the clumps' hashes.
 
 // Included by fur_function_pars.glsl (after u_softness, the hair edge softness).
 
@@ -120,7 +121,11 @@ FurStrand fur_strand_uv(vec2 st, float h, float footprint)
 {
     vec2 P = st * u_strand_cells;
     float w = fur_clump_weight(h);
-    vec2 base = floor(P + (P - fur_clump_uv(floor(P))) * (w / max(1.0 - w, 1e-6)) - 0.5);
+    vec2 Pm = P;                            // the point mapped back to the roots' plane
+#ifdef FUR_STRAND_CLUMP
+    Pm += (P - fur_clump_uv(floor(P))) * (w / max(1.0 - w, 1e-6));
+#endif
+    vec2 base = floor(Pm - 0.5);
     float best = 1e30, r_best = 0.0;
     vec2 off_best = vec2(1.0, 0.0);
     for (int k = 0; k < 4; ++k) {
@@ -128,7 +133,11 @@ FurStrand fur_strand_uv(vec2 st, float h, float footprint)
         ivec2 ci = ivec2(mod(c, u_strand_cells));
         uint hh = fur_hash((uint(ci.x) * 0x8da6b343u) ^ (uint(ci.y) * 0xd8163841u) ^ uint(u_strand_salt));
         vec2 root = c + 0.5 + FUR_STRAND_JITTER * (2.0 * vec2(fur_byte(hh, 0), fur_byte(hh, 1)) - 1.0);
-        vec2 off = P - (root + w * (fur_clump_uv(c) - root));
+        vec2 axis = root;
+#ifdef FUR_STRAND_CLUMP
+        axis += w * (fur_clump_uv(c) - root);
+#endif
+        vec2 off = P - axis;
         float r = fur_hair_radius(hh, h);
         float score = length(off) - r;
         if (score < best) { best = score; r_best = r; off_best = off; }
@@ -143,8 +152,12 @@ FurStrand fur_strand_solid(vec3 q, vec3 n, float h, float footprint)
 {
     vec3 P = q * u_strand_scale;
     float w = fur_clump_weight(h);
+    vec3 Pm = P;                            // the point mapped back to the roots' plane (sideways)
+#ifdef FUR_STRAND_CLUMP
     vec3 to_c = P - fur_clump_solid(floor(P));
-    vec3 base = floor(P + (to_c - n * dot(to_c, n)) * (w / max(1.0 - w, 1e-6)) - 0.5);
+    Pm += (to_c - n * dot(to_c, n)) * (w / max(1.0 - w, 1e-6));
+#endif
+    vec3 base = floor(Pm - 0.5);
     float best = 1e30, r_best = 0.0;
     vec3 off_best = vec3(1.0, 0.0, 0.0);
     for (int k = 0; k < 8; ++k) {
@@ -156,7 +169,9 @@ FurStrand fur_strand_solid(vec3 q, vec3 n, float h, float footprint)
         vec3 root = c + 0.5 + FUR_STRAND_JITTER * (2.0 * vec3(fur_byte(hh, 0), fur_byte(hh, 1), fur_byte(hz, 3)) - 1.0);
         vec3 off = P - root;
         float along = dot(off, n);                  // the root's slab: where the hair stands
+#ifdef FUR_STRAND_CLUMP
         off -= w * (fur_clump_solid(c) - root);     // from its axis, leaning to the clump
+#endif
         off -= n * dot(off, n);
         float r = fur_hair_radius(hh, h);
         float score = abs(along) < 0.5 ? length(off) - r : 1e30;

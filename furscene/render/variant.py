@@ -54,10 +54,13 @@ def pattern_switches(params: FurParams) -> Dict[str, object]:
     """The defines of the fur pattern and its lighting. The report's function takes its noise,
     normal tilt and analytic anti-aliasing; the strand pattern (FUR_STRANDS) has its own jitter,
     normals from the strand's shape and a footprint filter, so those are compiled out with it.
-    FUR_KAJIYA_KAY selects the strand lighting (:attr:`FurParams.hair_shading`)."""
+    FUR_STRAND_CLUMP compiles in clumping (its amount is a uniform), FUR_KAJIYA_KAY selects the strand
+    lighting (:attr:`FurParams.hair_shading`)."""
     defines: Dict[str, object] = {}
     if params.pattern == "strands":
         defines["FUR_STRANDS"] = 1
+        if params.clumping > 0.0:
+            defines["FUR_STRAND_CLUMP"] = 1
     else:
         if params.noise:
             defines["FUR_NOISE"] = 1
