@@ -202,7 +202,8 @@ def test_report_pattern_is_the_report_s_code():
     s = shader_defines(FurParams(), "uv", skin=False)
     assert "FUR_STRANDS" in s and "FUR_KAJIYA_KAY" in s and "FUR_NOISE" not in s
     # clumping off is compiled out (llvmpipe runs both sides of a branch on the uniform)
-    assert "FUR_STRAND_CLUMP" not in s and "FUR_STRAND_CLUMP" in shader_defines(FurParams(clumping=0.3), "uv", skin=False)
+    clumped = shader_defines(FurParams(clumping=0.3), "uv", skin=False)
+    assert "FUR_STRAND_CLUMP" not in s and "FUR_STRAND_CLUMP" in clumped
     assert FurParams().hair_shading == "kajiya-kay" and report.hair_shading == "blinn-phong"
     assert "FUR_KAJIYA_KAY" in shader_defines(report.replace(shading="kajiya-kay"), "uv", skin=False)
 

@@ -7,8 +7,9 @@ and tapers from its root radius to a point at its own length. A shell at
 height h cuts each hair in a disk; the shading normal of a fragment is that
 of the rounded strand at its offset from the hair's axis, so each hair is
 lit as a cylinder. With clumping, the hairs of each block of
-``STRAND_CLUMP_CELLS`` cells lean towards the block's jittered centre, more the higher up. ``tests/test_strands.py`` holds the two implementations
-together through the shells the renderer draws.
+``STRAND_CLUMP_CELLS`` cells lean towards the block's jittered centre, more the
+higher up. ``tests/test_strands.py`` holds the two implementations together
+through the shells the renderer draws.
 """
 from __future__ import annotations
 
