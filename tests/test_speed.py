@@ -116,7 +116,7 @@ def test_preset_report_values():
     # the draw path measured to meet the bound: the march's FLIP against the converged reference is
     # above 30 instanced shells' for this configuration (docs/NOTES.md, ## speed)
     assert a.draw == "instanced"
-    assert getattr(a, "pattern", "report") == "report"      # the option arrives with issue 15
+    assert a.pattern == "report"
     p = params_from_args(a)
     assert (p.layers, p.opacity, p.silhouette, p.draw) == (30, "report", "polygon", "instanced")
     assert set(PRESETS["report"]) >= {"layers", "opacity", "wind", "noise", "silhouette", "blur", "draw", "pattern"}

@@ -51,10 +51,10 @@ def finite(text: str) -> float:
 
 
 PRESETS = {
-    # the report's configuration (issue 11): its fur function ("pattern", where the parser has the
+    # the report's configuration: its fur function ("pattern", where the parser has the
     # option) and plain shell alpha, 30 layers, wind, noise, the polygon silhouette and the whole-image
     # blur; the draw path is the fastest measured to meet its error bound (FLIP against the converged
-    # reference no worse than 30 instanced shells'; docs/NOTES.md, issue 11)
+    # reference no worse than 30 instanced shells'; docs/NOTES.md, speed)
     "report": {"pattern": "report", "opacity": "report", "layers": 30, "wind": True, "noise": True,
                "silhouette": "polygon", "blur": "full", "draw": "instanced"},
 }
@@ -146,7 +146,7 @@ def add_fur_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--aa", dest="aa", action="store_true", default=d.aa,
                    help="analytic anti-aliasing of the fur function, for hairs below a pixel (default off)")
     g.add_argument("--no-aa", dest="aa", action="store_false", help="no anti-aliasing (the default)")
-    # the strand pattern and strand lighting (issue 15)
+    # the strand pattern and strand lighting
     g.add_argument("--pattern", choices=("strands", "report"), default=d.pattern,
                    help="tapered hairs of random length and thickness (strands), or the report's "
                         f"|sin(2fs) + sin(ft)| (report) (default {d.pattern})")

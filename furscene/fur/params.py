@@ -121,7 +121,7 @@ class FurParams:
     colours, material factor) where it has one, tinted from root to tip by ``base_color`` and
     ``tip_color`` over the tip's brightest channel; 'params': always ``base_color``/``tip_color``."""
 
-    # -- the strand pattern and strand lighting (issue 15) ----------------
+    # -- the strand pattern and strand lighting ----------------------------
     pattern: str = "strands"
     """'strands' (tapered hairs of random length and thickness on a jittered lattice, lit as cylinders) or
     'report' (the report's |sin(2 f s) + sin(f t)|, exact: with it every other default gives the report's image).
@@ -150,7 +150,7 @@ class FurParams:
     """'kajiya-kay': secondary highlight's factor (tinted by the hair's albedo)."""
     shininess2: float = 8.0
     """'kajiya-kay': secondary highlight's exponent, >= 1 (the primary's is ``shininess``)."""
-    # -- gravity, maps and secondary motion (issue 15): each off by default, and off costs nothing
+    # -- gravity, maps and secondary motion: each off by default, and off costs nothing
     gravity: float = 0.0
     """Bend towards world down (-y): the tip angle, before saturation below 1.4 rad, of a strand
     pointing straight up (half that for a level strand, none for a hanging one); combines with the

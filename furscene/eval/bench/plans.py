@@ -163,7 +163,7 @@ def _fp(**kw) -> FurParams:
     # configuration (the no-aa rows switch it off); FurParams' own default
     # is off since the 640x480 measurement in docs/edges.json
     kw.setdefault("aa", True)
-    # and on the report's function (FurParams' default is the strand pattern since issue 15):
+    # and on the report's function (FurParams' default is the strand pattern):
     # the strand pattern has rows of its own, _strand_rows
     kw.setdefault("pattern", "report")
     return FurParams(**kw)
