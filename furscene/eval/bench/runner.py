@@ -50,15 +50,20 @@ EXTRAS = ("matplotlib", "flip_evaluator")
 
 
 class _Progress:
-    """``\\r[#####.....] 12/40 label`` on a stream."""
+    """``\\r[#####.....] 12/40 label`` on a stream: the one given, else stderr when it is a terminal
+    (silent into a pipe or a log, where the carriage returns would pile up)."""
 
     def __init__(self, total: int, stream=None, width: int = 30):
         self.total, self.done, self.width = max(int(total), 1), 0, width
-        self.stream = sys.stderr if stream is None else stream
+        if stream is None and getattr(sys.stderr, "isatty", lambda: False)():
+            stream = sys.stderr
+        self.stream = stream
         self.t0 = _time.perf_counter()
         self._last = 0
 
     def show(self, label: str) -> None:
+        if self.stream is None:
+            return
         filled = int(self.width * self.done / self.total)
         text = (f"[{'#' * filled}{'.' * (self.width - filled)}] {self.done}/{self.total} {label}"
                 f"  {_time.perf_counter() - self.t0:.0f}s")
@@ -72,8 +77,9 @@ class _Progress:
         self.show(label)
 
     def close(self) -> None:
-        self.stream.write("\n")
-        self.stream.flush()
+        if self.stream is not None:
+            self.stream.write("\n")
+            self.stream.flush()
 
 
 def _median(xs: Sequence[float]) -> float:
