@@ -227,10 +227,10 @@ class FurRenderer:
         self._lags = advance_springs(self.motion, scene, fur_roots, float(time))
         frame = self._frame_state(scene, time)
         with saved_state():    # the caller's context is left as it was found
-            self._draw_frame(scene, frame)
+            self._draw_frame(scene, frame, fur_roots)
         self._timing.end()
 
-    def _draw_frame(self, scene, frame: FrameState) -> None:
+    def _draw_frame(self, scene, frame: FrameState, fur_roots) -> None:
         fb = self._framebuffer()
         GL.glBindFramebuffer(GL.GL_DRAW_FRAMEBUFFER, fb.draw_fbo)
         GL.glViewport(0, 0, self.width, self.height)
@@ -253,7 +253,6 @@ class FurRenderer:
             GL.glEnable(GL.GL_MULTISAMPLE)
         else:
             GL.glDisable(GL.GL_MULTISAMPLE)
-        fur_roots = [n for n in scene.mesh_nodes if isinstance(n, FurNode)]
         calls_before = self.stats.draw_calls
 
         def draw_fur(scene_, node, V, P, opaque):
