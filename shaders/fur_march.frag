@@ -4,6 +4,9 @@
 // heights (front to back) in the local tangent plane, evaluates the fur
 // function where the ray crosses each height, and composites the hairs it
 // meets over the skin already in the framebuffer (premultiplied "over").
+// Sliced (FurParams.march_slabs > 1): one shell per slab, drawn inside out;
+// each walks the u_march_slab layers from its own height down to the next
+// slab's top and composites over the slabs below.
 // One noise fetch per sample and one lighting evaluation per fragment
 // (with the composite's weighted mean height, depth and normal, and the
 // lean of the hair that shows most), no per-layer geometry, rasterisation
@@ -52,6 +55,7 @@ uniform int u_layers;
 uniform float u_length;
 uniform float u_radius_world;
 uniform float u_march_min_cos;
+uniform int u_march_slab;   // layers this fragment walks, from its own shell's down (>= N - 1: all)
 #if defined(FUR_STRANDS)
 uniform mat4 u_model;       // object to world (the strands' object-space normal)
 #endif
@@ -107,6 +111,10 @@ void main()
 #endif
 
     float N = float(u_layers);
+    // the layers this fragment walks: from its own shell's (the slab's top)
+    // down to the next slab's top, or to layer 1 (the skin is drawn apart)
+    int k_top = int(v_h * N + 0.5);
+    int k_end = max(k_top - max(u_march_slab, 1) + 1, 1);
 #ifdef FUR_AA
     float shift = u_length * sqrt(max(1.0 - cos_v * cos_v, 0.0)) / cos_v;
   #ifdef FUR_SOLID
@@ -141,7 +149,7 @@ void main()
     float theta = v_bend.w;                     // the strand's tip angle
     vec2 bend_top = bend_offsets(theta, v_h);
     float z_top = bend_top.x, side_top = bend_top.y;
-    float h_first = float(u_layers - 1) / N;
+    float h_first = float(k_top) / N;
     float sk = sin(theta * h_first), ck = cos(theta * h_first);
     float s_step = sin(theta / N), c_step = cos(theta / N);
 #else
@@ -150,7 +158,7 @@ void main()
     float R1 = Rc + z_top * u_length;
     float c_true = max(-dot(d, n), 0.0);
     float b = R1 * c_true;
-    for (int k = u_layers - 1; k >= 1; --k) {
+    for (int k = k_top; k >= k_end; --k) {
         float h = float(k) / N;
 #ifdef FUR_STRANDS
         float h_strand = h;

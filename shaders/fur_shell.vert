@@ -1,7 +1,8 @@
 #version 330 core
 // fur_shell.vert: one shell of the fur (or every shell, instanced).
 // Layer k of N (k = 0 is the skin) sits at normalised height h = k / N on
-// its strand; the strand starts at the base mesh vertex.
+// its strand; the strand starts at the base mesh vertex. Instance i draws
+// layer u_layer_first + i * u_layer_stride.
 
 #include "fur_common.glsl"
 #include "fur_wind_pars_vertex.glsl"
@@ -30,6 +31,7 @@ uniform mat3 u_normal_matrix;   // inverse transpose of u_model's 3x3
 uniform mat4 u_view_proj;
 uniform int u_layers;           // N
 uniform int u_layer_first;      // layer of instance 0
+uniform int u_layer_stride;     // layers between instances: 1 (shells), the slab for the sliced march
 
 #if defined(FUR_LENGTH_MAP) || defined(FUR_DENSITY_MAP)
 out vec2 v_fur_map;           // the length and density maps at this vertex
@@ -49,7 +51,7 @@ out vec4 v_bend;              // the strand's tangential wind direction and tip 
 
 void main()
 {
-    int layer = u_layer_first + gl_InstanceID;
+    int layer = u_layer_first + gl_InstanceID * max(u_layer_stride, 1);
     float h = float(layer) / float(max(u_layers, 1));
 
     vec3 p0 = (u_model * vec4(a_position, 1.0)).xyz;

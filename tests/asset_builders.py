@@ -79,3 +79,12 @@ def two_part_scene() -> trimesh.Scene:
         box.visual = trimesh.visual.TextureVisuals(uv=uv, material=mat)
         scene.add_geometry(box, transform=trimesh.transformations.translation_matrix([dx, 0, 0]))
     return scene
+
+
+def bumpy_sphere(subdiv=3, amplitude=0.18, waves=4.0) -> trimesh.Trimesh:
+    """An icosphere with radial bumps and dents (smooth normals, concave parts): a surface the
+    one-slab march's local-sphere model does not follow."""
+    m = trimesh.creation.icosphere(subdivisions=subdiv)
+    v = m.vertices
+    bump = np.sin(waves * v[:, 0]) * np.sin(waves * v[:, 1]) * np.sin(waves * v[:, 2])
+    return trimesh.Trimesh(v * (1.0 + amplitude * bump)[:, None], m.faces, process=False)

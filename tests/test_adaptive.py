@@ -142,6 +142,9 @@ def test_rungs_change_only_what_they_say():
     assert q.label(user) == "1/2 res, 12 layers, march, no blur"
     assert Quality(1 / 3, 8, True, False).label(user).startswith("1/3 res, 8 layers")
     assert q.params(FurParams(layers=6)).layers == 6             # never more layers than asked for
+    # a moving rung marches in one slab, the march's cheapest, whatever the user's slabs
+    assert q.params(FurParams(draw="march", march_slabs=3)).march_slabs == 1
+    assert FULL.params(FurParams(draw="march", march_slabs=3)).march_slabs == 3
     # the ladder goes from full quality down, each rung no dearer than the one before
     assert LADDER[0] is FULL
     for a, b in zip(LADDER[1:], LADDER[2:]):

@@ -62,6 +62,8 @@ class Quality:
             changes["layers"] = self.max_layers
         if self.march and user.draw != "march":
             changes["draw"] = "march"
+        if self.march and user.march_slabs != 1:
+            changes["march_slabs"] = 1              # one slab: the march's cheapest
         return user.replace(**changes) if changes else user
 
     def size(self, width: int, height: int) -> Tuple[int, int]:

@@ -137,6 +137,9 @@ def add_fur_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--draw", choices=("instanced", "layers", "march"), default=d.draw,
                    help="shells in one instanced call, one call per layer node, or 'march': one pass "
                         f"over the outer shell walking all layers (default {d.draw})")
+    g.add_argument("--march-slabs", type=int, default=d.march_slabs, metavar="K",
+                   help="with --draw march: march the layers in K slabs, one shell each (closer to the "
+                        f"surface on bumpy or creased meshes, ~10-15 %% more time a slab; default {d.march_slabs})")
     g.add_argument("--opacity", choices=("report", "volume"), default=d.opacity,
                    help="the report's plain shell alpha, or opacity corrected for the path through each "
                         f"layer so images converge as N grows (default {d.opacity})")
@@ -192,7 +195,8 @@ def params_from_args(args) -> FurParams:
                      softness=args.softness, seed=args.seed, wind=args.wind,
                      wind_strength=args.wind_strength, noise=args.noise, tilt=args.tilt,
                      tilt_mode=args.tilt_mode, fur_space=args.fur_space, base_color=args.base_color,
-                     tip_color=args.tip_color, draw=args.draw, double_sided=args.double_sided,
+                     tip_color=args.tip_color, draw=args.draw, march_slabs=args.march_slabs,
+                     double_sided=args.double_sided,
                      silhouette=args.silhouette, aa=args.aa, opacity=args.opacity,
                      color_from=args.color_from, pattern=args.pattern, shading=args.shading,
                      strand_density=args.strand_density, strand_thickness=args.strand_thickness,

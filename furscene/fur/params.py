@@ -100,6 +100,13 @@ class FurParams:
     at N = 30 seen head-on)."""
     march_min_cos: float = 0.2
     """'march': the smallest |n.v| the tangent-plane march assumes (bounds its parallax)."""
+    march_slabs: int = 1
+    """'march': the layers are marched in this many slabs, each drawn as one shell (the slab's top)
+    whose fragments walk the layers down to the next slab's top, composited over the slabs below.
+    1 marches every layer from the outer shell; more slabs follow the surface more closely where
+    the local-sphere model of one march drifts (creases, bumps, concave parts) and shade once per
+    slab, at about 10 to 15 % more time per extra slab (measured in docs/NOTES.md, march slabs).
+    At most one slab per layer above the skin."""
     silhouette: str = "none"
     """Silhouette fix: 'none', 'fins' (Lengyel et al. 2001: edge quads near the outline, any mesh)
     or 'polygon' (the report's camera-facing polygon through the centre, made for the sphere)."""
@@ -185,6 +192,7 @@ class FurParams:
     _LIMITS = {
         # name: (low, high, low_inclusive); high is inclusive
         "layers": (1, 1024, True),
+        "march_slabs": (1, 1024, True),
         "frequency": (0.0, 1e6, False),
         "length": (0.0, 100.0, True),
         "softness": (1.0, 100.0, True),

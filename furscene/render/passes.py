@@ -241,19 +241,34 @@ class ShellPass(_Pass):
         return out.reshape(n_layers, gm.n_vertices, 3) + obj.origin
 
 
+def march_slabs(n_layers: int, slabs: int):
+    """(first top layer, stride, slab shells, layers per slab) of a march over layers 1 .. N-1 in
+    ``slabs`` slabs: evenly sized, at most one a layer, the top slab's shell the outermost (N-1)."""
+    above = int(n_layers) - 1
+    if above < 1:
+        return max(above, 0), 1, 1, 1
+    per = -(-above // max(1, min(int(slabs), above)))      # ceil: the top slabs are full
+    count = -(-above // per)
+    return above - (count - 1) * per, per, count, per
+
+
 class MarchPass(_Pass):
-    """One pass over the outermost shell whose fragments composite every layer's hairs below."""
+    """The outermost shell (or one shell per slab, inside out) whose fragments composite the layers'
+    hairs below it."""
 
     def draw(self, frame: FrameState, scene, node, n_layers: int) -> None:
         params = node.params
         program, gm, obj = self._begin(MARCH_FRAGMENT_SHADER, frame, scene, node, n_layers)
         _blend_over()
-        program.set_uniform("u_layer_first", n_layers - 1)
+        first, stride, count, per = march_slabs(n_layers, params.march_slabs)
+        program.set_uniform("u_layer_first", first)
+        program.set_uniform("u_layer_stride", stride)
+        program.set_uniform("u_march_slab", per)
         program.set_uniform("u_model_inv", np.linalg.inv(obj.model))
         program.set_uniform("u_march_min_cos", params.march_min_cos)
         # premultiplied, over the skin
         GL.glBlendFuncSeparate(GL.GL_ONE, GL.GL_ONE_MINUS_SRC_ALPHA, GL.GL_ONE, GL.GL_ONE_MINUS_SRC_ALPHA)
-        GL.glDrawElementsInstanced(GL.GL_TRIANGLES, gm.count, GL.GL_UNSIGNED_INT, None, 1)
+        GL.glDrawElementsInstanced(GL.GL_TRIANGLES, gm.count, GL.GL_UNSIGNED_INT, None, count)
         self.stats.draw_calls += 1
 
 

@@ -1,0 +1,102 @@
+"""The sliced march (FurParams.march_slabs): every layer marched exactly once, inside out.
+
+One slab is the march as it was; one slab per layer is the instanced shells
+(each fragment marches only its own layer, at its own point); in between,
+slabs follow a bumpy surface more closely than one march from the outer shell.
+"""
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from furscene import FurParams, load_mesh
+from furscene.fur.params import ParameterError
+from furscene.render.passes import march_slabs
+from furscene.render.scene import default_scene
+
+
+def _walked(n_layers, slabs):
+    """The layers each slab's fragments walk, bottom slab first (as fur_march.frag's loop)."""
+    first, stride, count, per = march_slabs(n_layers, slabs)
+    out = []
+    for i in range(count):
+        top = first + i * stride
+        out.append(list(range(top, max(top - per + 1, 1) - 1, -1)))
+    return out
+
+
+@pytest.mark.parametrize("n_layers", [2, 3, 8, 16, 29, 30, 31, 64])
+@pytest.mark.parametrize("slabs", [1, 2, 3, 4, 7, 29, 100])
+def test_slabs_walk_every_layer_once_top_shell_outermost(n_layers, slabs):
+    walked = _walked(n_layers, slabs)
+    flat = [k for slab in walked for k in slab]
+    assert sorted(flat) == list(range(1, n_layers)), walked
+    assert walked[-1][0] == n_layers - 1                    # the outer shell is the last slab's
+    assert len(walked) <= min(slabs, n_layers - 1)
+    tops = [s[0] for s in walked]
+    assert tops == sorted(tops)                             # drawn inside out: over the slabs below
+    sizes = [len(s) for s in walked]
+    assert all(s == sizes[-1] for s in sizes[1:]) and sizes[0] <= sizes[-1]   # only the bottom one short
+
+
+def test_one_layer_marches_nothing():
+    assert march_slabs(1, 3) == (0, 1, 1, 1)
+
+
+def _render(gl, params, mesh="sphere", w=160, h=120):
+    gl.resize(w, h)
+    scene, _ = default_scene(mesh if not isinstance(mesh, str) else load_mesh(mesh), params, w, h)
+    return gl.render_rgba(scene, 0.0)
+
+
+@pytest.mark.parametrize("mesh", ["sphere", "teapot"])
+def test_one_slab_per_layer_is_the_instanced_shells(gl, mesh):
+    # each fragment then marches only its own layer at its own point: the shells' image
+    shells = _render(gl, FurParams(draw="instanced"), mesh)
+    sliced = _render(gl, FurParams(draw="march", march_slabs=29), mesh)
+    one = _render(gl, FurParams(draw="march"), mesh)
+    d = np.abs(sliced - shells)
+    # float rounding of the march's ray arithmetic (t = 0 at its own shell) and hair edges a
+    # rounding away from a pixel: a layer missed or drawn twice moves the mean by > 1e-3
+    assert d.mean() < 2e-4 and np.percentile(d, 99) < 5e-3, (d.mean(), np.percentile(d, 99))
+    assert np.abs(one - shells).mean() > 20 * d.mean()     # the one-slab march is another image
+
+
+def test_slabs_follow_a_bumpy_surface_more_closely(gl):
+    sys.path.insert(0, str(__import__("pathlib").Path(__file__).parent))
+    from asset_builders import bumpy_sphere
+    from furscene.eval.evaluate import errors
+    from furscene.eval.reference import converged_reference
+    from furscene.geometry.loading import from_trimesh
+
+    mesh = from_trimesh(bumpy_sphere(4, 0.25, 6.0), "bumpy")
+    w, h = 320, 240
+    gl.resize(w, h)
+    scene, _ = default_scene(mesh, FurParams(), w, h)
+    ref = converged_reference(gl, scene, 0.0)
+    flip = {k: errors(ref, _render(gl, FurParams(draw="march", march_slabs=k), mesh, w, h))["flip"]
+            for k in (1, 3)}
+    # measured 0.1003 (one slab) and 0.0967 (three) on llvmpipe
+    assert flip[3] < 0.99 * flip[1], flip
+
+
+@pytest.mark.parametrize("bad", [0, -1, 1.5, True, "3"])
+def test_march_slabs_validated(bad):
+    with pytest.raises(ParameterError, match="march_slabs must be"):
+        FurParams(march_slabs=bad)
+
+
+def test_cli_march_slabs(tmp_path):
+    out = tmp_path / "m.png"
+    ok = subprocess.run([sys.executable, "-m", "furscene", "render", "sphere", "-o", str(out), "--size", "64x48",
+                         "--draw", "march", "--march-slabs", "3"], capture_output=True, text=True)
+    assert ok.returncode == 0, ok.stderr
+    assert out.is_file()
+    bad = subprocess.run([sys.executable, "-m", "furscene", "render", "sphere", "-o", str(tmp_path / "x.png"),
+                          "--march-slabs", "0"], capture_output=True, text=True)
+    assert bad.returncode != 0
+    assert bad.stderr.strip().splitlines() == ["furscene: error: march_slabs must be >= 1, got 0"]
+    assert not (tmp_path / "x.png").exists()
