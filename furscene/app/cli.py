@@ -193,7 +193,7 @@ def _render(args) -> int:
             "frames": len(times_ms), "first_frame_excluded": len(times_ms) > 1,
             "renderer": name, "width": width, "height": height, "supersample": args.supersample,
             "layers": params.layers, "mesh": mesh.name, "faces": mesh.n_faces,
-            "draw": params.draw, "breakdown": breakdown,
+            "draw": params.draw, "march_slabs": params.march_slabs, "breakdown": breakdown,
         }))
     return 0
 

@@ -103,6 +103,9 @@ class Config:
     def method(self) -> str:
         if self.naive:
             return NAIVE_FIXED if self.naive_layout == "primitives" else NAIVE
+        if self.params.draw == "march" and self.params.march_slabs > 1:
+            # its own method: the calibrated march curves and time model stay the one-slab march's
+            return f"furscene-march-s{self.params.march_slabs}"
         return f"furscene-{self.params.draw}"
 
     @property
@@ -118,6 +121,8 @@ class Config:
 
     def label(self) -> str:
         m = (f"naive-{self.naive_layout}" if self.naive else self.params.draw)
+        if not self.naive and self.params.draw == "march" and self.params.march_slabs > 1:
+            m += f"/{self.params.march_slabs} slabs"
         extra = [self.params.opacity]
         if self.params.silhouette != "none":
             extra.append(self.params.silhouette)
@@ -170,9 +175,12 @@ def _fp(**kw) -> FurParams:
 
 
 def _strand_rows(meshes, size, layers, opacities=("volume", "report")) -> List[Config]:
-    """The strand pattern's error against its own converged reference, instanced and march."""
-    return [Config("strands", mesh, *size, _fp(layers=n, draw=draw, opacity=opacity, pattern="strands"))
-            for mesh in meshes for draw in ("instanced", "march") for opacity in opacities for n in layers]
+    """The strand pattern's error against its own converged reference, instanced, march and the
+    march in 3 slabs."""
+    return [Config("strands", mesh, *size, _fp(layers=n, draw=draw, opacity=opacity, pattern="strands",
+                                               march_slabs=slabs))
+            for mesh in meshes for draw, slabs in (("instanced", 1), ("march", 1), ("march", 3))
+            for opacity in opacities for n in layers]
 
 
 def _bunny_note(meshes: Sequence[str]) -> Tuple[List[str], List[str]]:
@@ -230,12 +238,14 @@ def _report_rows(size, references) -> List[Config]:
     """The report's configuration: sphere, 30 layers, wind, noise, a silhouette fix, blur on.
 
     As the report: no anti-aliasing. Every silhouette fix and blur with 30
-    layers, and the march with 32 and 40 layers (fins, full blur): its time
-    grows slowly with N, so this shows what a few more of its layers buy.
+    layers, the march in one and in 4 slabs (``--preset report``'s), and the march with 32 and 40
+    layers (fins, full blur): its time grows slowly with N, so this shows what a few more of its
+    layers buy.
     """
-    rows = [Config("report", "sphere", *size, _fp(layers=30, draw=draw, silhouette=sil, aa=False), blur=blur,
-                   references=references)
-            for draw in ("instanced", "march") for sil in ("polygon", "fins") for blur in ("full", "edges")]
+    rows = [Config("report", "sphere", *size, _fp(layers=30, draw=draw, silhouette=sil, aa=False,
+                                                  march_slabs=slabs), blur=blur, references=references)
+            for draw, slabs in (("instanced", 1), ("march", 1), ("march", 4))
+            for sil in ("polygon", "fins") for blur in ("full", "edges")]
     rows += [Config("report", "sphere", *size, _fp(layers=n, draw="march", silhouette="fins", aa=False),
                     blur="full", references=references) for n in (32, 40)]
     return rows
