@@ -158,6 +158,29 @@ void main()
     float R1 = Rc + z_top * u_length;
     float c_true = max(-dot(d, n), 0.0);
     float b = R1 * c_true;
+#if defined(FUR_MARCH_NOISE_ENDS) && defined(FUR_NOISE) && !defined(FUR_SOLID) && !defined(FUR_STRANDS)
+    // the noise read at the slab's two ends only (its top: this shell's own
+    // point) and interpolated between them by layer: a slab's ray crosses
+    // a few layers, along which the smooth noise hardly bends (docs/NOTES.md)
+    vec4 nz_top = textureLod(u_noise, st0, 0.0);
+    vec4 nz_end;
+    {
+        float h_end = float(k_end) / N;
+  #ifdef FUR_BEND
+        vec2 bend_end = bend_offsets(theta, h_end);
+        float z_end = bend_end.x, side_end = bend_end.y;
+  #else
+        float z_end = h_end, side_end = 0.0, side_top = 0.0;
+  #endif
+        float rk = Rc + z_end * u_length;
+        // a ray passing above the slab's bottom: its closest approach
+        float t_end = curved ? b - sqrt(max(b * b - (R1 * R1 - rk * rk), 0.0))
+                             : (z_top - z_end) * u_length / cos_v;
+        float lat_end = curved ? R1 * atan(t_end * tan_len, max(R1 - t_end * c_true, 1e-30)) : t_end * tan_len;
+        nz_end = textureLod(u_noise, st0 + dst * lat_end + dst_w * (u_length * (side_top - side_end)), 0.0);
+    }
+    float nz_step = k_top > k_end ? 1.0 / float(k_top - k_end) : 0.0;
+#endif
     for (int k = k_top; k >= k_end; --k) {
         float h = float(k) / N;
 #ifdef FUR_STRANDS
@@ -227,7 +250,11 @@ void main()
         // the jitter where the ray crosses this height, fetched per sample:
         // it changes within a hair period, so a linearisation about the
         // entry point is not accurate enough (docs/NOTES.md)
+      #ifdef FUR_MARCH_NOISE_ENDS
+        st = noise_jitter_uv_from(mix(nz_top, nz_end, float(k_top - k) * nz_step), st, f, f_s);
+      #else
         st = noise_jitter_uv(st, f, f_s);
+      #endif
     #endif
         FurValue fv = fur_value_uv(st, f_s);
         vec3 lean = fv.grad.x * T + fv.grad.y * B;

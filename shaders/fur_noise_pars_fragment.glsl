@@ -5,13 +5,18 @@ uniform sampler2D u_noise;
 uniform float u_noise_jitter;     // jitter amplitude, in hair periods
 uniform float u_noise_freq_var;   // relative frequency variation
 
-// Jittered coordinates and local frequency for the UV fur function.
-vec2 noise_jitter_uv(vec2 st, float f, out float f_local)
+// Jittered coordinates and local frequency for the UV fur function, from
+// the noise nz read at st (the march may interpolate it along its ray).
+vec2 noise_jitter_uv_from(vec4 nz, vec2 st, float f, out float f_local)
 {
-    vec4 nz = textureLod(u_noise, st, 0.0);
     f_local = f * (1.0 + u_noise_freq_var * (nz.b - 0.5));
     // one hair period along t is 2 pi / f
     return st + (nz.rg - 0.5) * (u_noise_jitter * 2.0 * FUR_PI / f);
+}
+
+vec2 noise_jitter_uv(vec2 st, float f, out float f_local)
+{
+    return noise_jitter_uv_from(textureLod(u_noise, st, 0.0), st, f, f_local);
 }
 
 // Triplanar jitter of the object-space point for the solid fur function,

@@ -100,3 +100,29 @@ def test_cli_march_slabs(tmp_path):
     assert bad.returncode != 0
     assert bad.stderr.strip().splitlines() == ["furscene: error: march_slabs must be >= 1, got 0"]
     assert not (tmp_path / "x.png").exists()
+
+
+# -- the report pattern's noise read at a slab's two ends --------------------------------
+
+def test_noise_at_slab_ends_only_for_short_slabs_of_the_noisy_report_pattern():
+    from furscene.render.variant import march_switches
+
+    report = FurParams(pattern="report", noise=True, draw="march", march_slabs=4)
+    assert march_switches(report, 30, march_slabs(30, 4)[3]) == {"FUR_MARCH_NOISE_ENDS": 1}   # 8 of 30 layers
+    assert march_switches(report, 30, march_slabs(30, 2)[3]) == {}       # 15 of 30: the noise bends on the way
+    assert march_switches(report, 30, march_slabs(30, 1)[3]) == {}       # the one-slab march
+    assert march_switches(report, 8, march_slabs(8, 4)[3]) == {"FUR_MARCH_NOISE_ENDS": 1}   # 2 of 8 layers
+    assert march_switches(report.replace(noise=False), 30, 8) == {}
+    assert march_switches(report.replace(pattern="strands"), 30, 8) == {}
+
+
+def test_noise_at_slab_ends_keeps_the_per_sample_image(gl, monkeypatch):
+    import furscene.render.passes as passes
+
+    p = FurParams(pattern="report", opacity="report", noise=True, wind=True, draw="march", march_slabs=4)
+    ends = _render(gl, p)
+    monkeypatch.setattr(passes, "march_switches", lambda *a: {})
+    per_sample = _render(gl, p)
+    d = np.abs(ends - per_sample)
+    # measured at 640x480: FLIP 0.0861/0.0863/0.0864 (seeds 0-2) against 0.0860/0.0863/0.0865
+    assert 0.0 < d.mean() < 0.01 and np.percentile(d, 99) < 0.2, (d.mean(), np.percentile(d, 99))

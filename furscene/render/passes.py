@@ -17,7 +17,8 @@ from ..fur import furmath
 from ..fur.strand import GRAVITY_DOWN
 from .frame import FrameState, ObjectState, object_state, translation
 from .variant import (FIN_VERTEX_SHADER, FRAGMENT_SHADER, MARCH_FRAGMENT_SHADER, POLYGON_FRAGMENT_SHADER,
-                      POLYGON_VERTEX_SHADER, VERTEX_SHADER, asset_switches, polygon_defines, shader_defines)
+                      POLYGON_VERTEX_SHADER, VERTEX_SHADER, asset_switches, march_switches, polygon_defines,
+                      shader_defines)
 from .asset import set_asset_uniforms
 from .pattern import set_pattern_uniforms, uses_coverage, uses_noise
 
@@ -133,16 +134,18 @@ class _Pass:
         self.resources = resources
         self.stats = stats
 
-    def _program(self, vertex, fragment, frame: FrameState, node, skin=False, fin=False):
-        return self.program_cache.get_fur_program(
-            vertex, fragment, shader_defines(node.params, node.fur_space, skin=skin, n_lights=frame.lights.count,
-                                             fin=fin, mesh=node.mesh_data))
+    def _program(self, vertex, fragment, frame: FrameState, node, skin=False, fin=False, extra=None):
+        defines = shader_defines(node.params, node.fur_space, skin=skin, n_lights=frame.lights.count,
+                                 fin=fin, mesh=node.mesh_data)
+        if extra:
+            defines.update(extra)
+        return self.program_cache.get_fur_program(vertex, fragment, defines)
 
-    def _begin(self, fragment, frame: FrameState, scene, node, n_layers: int, skin: bool = False):
-        """Bind the shell vertex stage with ``fragment``, the object's uniforms and mesh; fill, cull.
-        Returns the program, the GPU mesh and the object's state."""
+    def _begin(self, fragment, frame: FrameState, scene, node, n_layers: int, skin: bool = False, extra=None):
+        """Bind the shell vertex stage with ``fragment`` (and the ``extra`` defines), the object's
+        uniforms and mesh; fill, cull. Returns the program, the GPU mesh and the object's state."""
         gm = self.resources.mesh(node.mesh_data, params=node.params)
-        program = self._program(VERTEX_SHADER, fragment, frame, node, skin=skin)
+        program = self._program(VERTEX_SHADER, fragment, frame, node, skin=skin, extra=extra)
         program.bind()
         obj = object_state(scene.get_pose(node), node.mesh_data.center)
         set_fur_uniforms(program, frame, scene, node, obj, n_layers, self.resources)
@@ -258,9 +261,10 @@ class MarchPass(_Pass):
 
     def draw(self, frame: FrameState, scene, node, n_layers: int) -> None:
         params = node.params
-        program, gm, obj = self._begin(MARCH_FRAGMENT_SHADER, frame, scene, node, n_layers)
-        _blend_over()
         first, stride, count, per = march_slabs(n_layers, params.march_slabs)
+        program, gm, obj = self._begin(MARCH_FRAGMENT_SHADER, frame, scene, node, n_layers,
+                                       extra=march_switches(params, n_layers, per))
+        _blend_over()
         program.set_uniform("u_layer_first", first)
         program.set_uniform("u_layer_stride", stride)
         program.set_uniform("u_march_slab", per)

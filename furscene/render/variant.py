@@ -17,7 +17,7 @@ from ..fur.params import FurParams
 
 __all__ = ["shader_defines", "constant_defines", "polygon_defines", "post_defines", "VERTEX_SHADER",
            "FIN_VERTEX_SHADER", "FRAGMENT_SHADER", "MAX_LIGHTS", "POLYGON_VERTEX_SHADER",
-           "POLYGON_FRAGMENT_SHADER", "MARCH_FRAGMENT_SHADER"]
+           "POLYGON_FRAGMENT_SHADER", "MARCH_FRAGMENT_SHADER", "march_switches", "MARCH_NOISE_ENDS_MAX_SPAN"]
 
 
 VERTEX_SHADER = "fur_shell.vert"
@@ -105,6 +105,21 @@ def motion_switches(params: FurParams) -> Dict[str, object]:
     if params.density_map is not None:
         defines["FUR_DENSITY_MAP"] = 1
     return defines
+
+
+MARCH_NOISE_ENDS_MAX_SPAN = 0.3
+"""A march slab spanning at most this share of the layers reads the report pattern's noise at its
+two ends and interpolates it by layer (FUR_MARCH_NOISE_ENDS): 0.85x the frame time of --preset
+report (4 slabs of 8 of 30 layers) at its FLIP; slabs of 10 kept it, of 15 did not (docs/NOTES.md,
+march slabs)."""
+
+
+def march_switches(params: FurParams, n_layers: int, per_slab: int) -> Dict[str, object]:
+    """Defines of the march's program whose slabs march ``per_slab`` of ``n_layers`` layers."""
+    if (params.noise and params.pattern == "report" and per_slab < n_layers - 1
+            and per_slab <= MARCH_NOISE_ENDS_MAX_SPAN * n_layers):
+        return {"FUR_MARCH_NOISE_ENDS": 1}
+    return {}
 
 
 def shader_defines(params: FurParams, fur_space: str, skin: bool, n_lights: int = 1,
