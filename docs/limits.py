@@ -33,6 +33,8 @@ _NOTES = {
               "render (one instance per layer).",
     "frequency": "See \"Hair frequency\" below.",
     "length": "In bounding radii. At 0 only the skin is drawn.",
+    "march_slabs": "'march' only; more than the layers above the skin draws one slab per layer (the instanced "
+                   "shells' image). One instanced call whatever the count.",
     "softness": "1 (or anything float32 rounds to 1) gives a hard step: the shaders never pass "
                 "equal edges to `smoothstep`, which GLSL leaves undefined.",
     "wind_strength": "The tip bend saturates smoothly, so no strength bends a strand into the skin.",
