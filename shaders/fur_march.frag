@@ -62,6 +62,19 @@ uniform mat4 u_model;       // object to world (the strands' object-space normal
 
 out vec4 frag_color;
 
+// atan(y / x) for y >= 0 and x > 0 (the angle the ray's point sweeps round
+// the local sphere's centre), within 1.7e-6 rad: an odd polynomial on
+// [0, 1] and pi/2 minus it above. llvmpipe's atan serves every quadrant
+// at about twice the cost (docs/NOTES.md, march slabs).
+float march_angle(float y, float x)
+{
+    float a = min(y, x) / max(max(y, x), 1e-30);
+    float s = a * a;
+    float r = a * (0.99997726 + s * (-0.33262347 + s * (0.19354346 + s * (-0.11643287
+                   + s * (0.05265332 - 0.01172120 * s)))));
+    return y > x ? 0.5 * FUR_PI - r : r;
+}
+
 void main()
 {
     fur_color_prefetch();   // the asset's texture, in uniform control flow
@@ -176,7 +189,7 @@ void main()
         // a ray passing above the slab's bottom: its closest approach
         float t_end = curved ? b - sqrt(max(b * b - (R1 * R1 - rk * rk), 0.0))
                              : (z_top - z_end) * u_length / cos_v;
-        float lat_end = curved ? R1 * atan(t_end * tan_len, max(R1 - t_end * c_true, 1e-30)) : t_end * tan_len;
+        float lat_end = curved ? R1 * march_angle(t_end * tan_len, max(R1 - t_end * c_true, 1e-30)) : t_end * tan_len;
         nz_end = textureLod(u_noise, st0 + dst * lat_end + dst_w * (u_length * (side_top - side_end)), 0.0);
     }
     float nz_step = k_top > k_end ? 1.0 / float(k_top - k_end) : 0.0;
@@ -210,7 +223,7 @@ void main()
         }
         // lateral drift over the surface, measured on the outer shell: the
         // arc the ray's point sweeps around the local sphere's centre
-        float lateral = curved ? R1 * atan(t * tan_len, max(R1 - t * c_true, 1e-30)) : t * tan_len;
+        float lateral = curved ? R1 * march_angle(t * tan_len, max(R1 - t * c_true, 1e-30)) : t * tan_len;
 #ifdef FUR_SOLID
         vec3 q = q0 + dq * lateral;
   #ifdef FUR_BEND
