@@ -10,13 +10,14 @@
 //                  1, keep the intermediate linear, encode in pass 2), as
 //                  the supersampled reference averages; 0: blur the
 //                  display-encoded values as they are (the report's blur)
+//   POST_TAPS      the kernel's half-width: the loops are unrolled for it
 //   POST_EDGES     0: mode 'full'. 1: mode 'edges': pass 1 also dilates the
 //                  edge mark along its axis (second output), pass 2
 //                  finishes the mask and adds the blurred fur under the
 //                  sharp one beyond the outline (fringe(), furscene/render/post.py)
 //
 // Weights come from the CPU (furscene.render.post.gaussian_weights), normalised
-// over the 2 u_taps + 1 taps. Each tap is its own texelFetch, not the
+// over the 2 POST_TAPS + 1 taps. Each tap is its own texelFetch, not the
 // bilinear two-taps-per-fetch trick: a NaN texel must be seen alone to be
 // left out.
 
@@ -24,7 +25,6 @@
 
 uniform sampler2D u_color;   // this axis' input (source or intermediate)
 uniform int u_axis;          // 0: along x, 1: along y
-uniform int u_taps;          // half-width in texels, 0..POST_MAX_TAPS
 uniform float u_weights[POST_MAX_TAPS + 1];  // weight of offsets +-k
 #if POST_LINEAR
 uniform float u_gamma;
@@ -40,6 +40,10 @@ uniform vec4 u_background;   // the clear colour, linear RGB (or as is) + alpha
 #endif
 #endif
 
+#ifndef POST_TAPS
+#error "POST_TAPS missing: build the blur's defines with furscene.render.variant.post_defines"
+#endif
+
 layout(location = 0) out vec4 o_color;
 #if POST_EDGES && POST_PASS == 1
 layout(location = 1) out float o_mask;
@@ -49,7 +53,7 @@ vec4 blur_axis(ivec2 p, ivec2 dir, ivec2 size)
 {
     vec4 acc = vec4(0.0);
     float wsum = 0.0;
-    for (int k = -u_taps; k <= u_taps; ++k) {
+    for (int k = -POST_TAPS; k <= POST_TAPS; ++k) {
         vec4 c = post_fetch(u_color, p + k * dir, size);
         float w = u_weights[abs(k)];
         // a NaN or inf texel is left out and the rest renormalised, so it
@@ -72,7 +76,7 @@ vec4 blur_axis(ivec2 p, ivec2 dir, ivec2 size)
 float dilate_axis(ivec2 p, ivec2 dir, ivec2 size)
 {
     float m = 0.0;
-    for (int k = -u_taps; k <= u_taps; ++k) {
+    for (int k = -POST_TAPS; k <= POST_TAPS; ++k) {
         m = max(m, post_fetch(u_mask, p + k * dir, size).r * u_profile[abs(k)]);
     }
     return m;

@@ -290,10 +290,13 @@ def test_missing_constants_fail_with_a_clear_message(gl):
 
 def test_every_program_takes_its_defines_from_variant():
     # post and polygon defines come from the one module too
-    assert variant.post_defines(2, True, False, 32) == {"POST_MAX_TAPS": 32, "POST_PASS": 2, "POST_EDGES": 1,
-                                                        "POST_LINEAR": 0}
+    assert variant.post_defines(2, True, False, 32, 5) == {"POST_MAX_TAPS": 32, "POST_PASS": 2, "POST_EDGES": 1,
+                                                           "POST_LINEAR": 0, "POST_TAPS": 5}
     with pytest.raises(ValueError, match="post stage must be 1 or 2"):
-        variant.post_defines(3, False, False, 32)
+        variant.post_defines(3, False, False, 32, 5)
+    for bad in (33, -1, 2.0, True):
+        with pytest.raises(ValueError, match="post taps must be an integer"):
+            variant.post_defines(1, False, False, 32, bad)
     assert variant.polygon_defines(20)["FUR_N_LIGHTS"] == 8
     src = "\n".join(p.read_text() for p in (Path(variant.__file__).parent).glob("*.py") if p.name != "variant.py")
     assert '"POST_PASS"' not in src and '{"FUR_N_LIGHTS"' not in src

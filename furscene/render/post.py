@@ -287,10 +287,10 @@ class BlurPass:
             if taps == 0:
                 # one tap of weight 1 in display space: the input unchanged,
                 # a non-finite texel replaced by 0
-                self._blur_draw(self._program(1, linear=False), target_fbo, weights, 0, u_color=color_tex)
+                self._blur_draw(self._program(1, taps, linear=False), target_fbo, weights, 0, u_color=color_tex)
             elif not edges:
-                self._blur_draw(self._program(1), self._tmp[1], weights, 0, u_color=color_tex)
-                self._blur_draw(self._program(2), target_fbo, weights, 1, u_color=self._tmp[0])
+                self._blur_draw(self._program(1, taps), self._tmp[1], weights, 0, u_color=color_tex)
+                self._blur_draw(self._program(2, taps), target_fbo, weights, 1, u_color=self._tmp[0])
             else:
                 self._apply_edges(color_tex, depth_tex, target_fbo, weights, bg)
         finally:
@@ -305,10 +305,12 @@ class BlurPass:
         self._uniform_state.clear()
 
     # -- internals ------------------------------------------------------
-    def _program(self, stage: int, edges: bool = False, linear: Optional[bool] = None):
+    def _program(self, stage: int, taps: int, edges: bool = False, linear: Optional[bool] = None):
+        # the loops unrolled for the kernel's width: 0.85x the post pass of --preset report
+        # (docs/NOTES.md, march slabs); the program cache keeps a program per width in use
         linear = self.linear_light if linear is None else linear
         return self.program_cache.get_fur_program(VERTEX_SHADER, BLUR_SHADER,
-                                                  post_defines(stage, edges, linear, MAX_RADIUS))
+                                                  post_defines(stage, edges, linear, MAX_RADIUS, taps))
 
     def _allocate(self, width: int, height: int, edges: bool) -> None:
         if self.size != (width, height):
@@ -346,7 +348,6 @@ class BlurPass:
         if profile:
             for k, v in enumerate(edge_profile(len(weights) - 1)):
                 program.set_uniform(f"u_profile[{k}]", float(v))
-        program.set_uniform("u_taps", len(weights) - 1)
         program.set_uniform("u_gamma", self.gamma)
         self._uniform_state[id(program)] = key
 
@@ -366,10 +367,10 @@ class BlurPass:
         self._bind_textures(program, {"u_depth": depth_tex})
         self._draw(outline_fbo)
         # along x: blur the colour into the intermediate, dilate the outline into the mask
-        self._blur_draw(self._program(1, edges=True), mrt_fbo, weights, 0, profile=True,
+        self._blur_draw(self._program(1, len(weights) - 1, edges=True), mrt_fbo, weights, 0, profile=True,
                         u_color=color_tex, u_mask=outline_tex)
         # along y: finish the mask, add the blurred fur beyond the outline
-        program = self._program(2, edges=True)
+        program = self._program(2, len(weights) - 1, edges=True)
         bg = background.copy()
         if self.linear_light:
             bg[:3] = np.maximum(bg[:3], 0.0) ** self.gamma

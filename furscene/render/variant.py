@@ -42,12 +42,15 @@ def polygon_defines(n_lights: int = 1) -> Dict[str, object]:
     return {**constant_defines(), "FUR_N_LIGHTS": _light_count(n_lights)}
 
 
-def post_defines(stage: int, edges: bool, linear: bool, max_taps: int) -> Dict[str, object]:
-    """Defines of one blur pass: ``stage`` 1 or 2, mode 'edges' or 'full', linear light, array size."""
+def post_defines(stage: int, edges: bool, linear: bool, max_taps: int, taps: int) -> Dict[str, object]:
+    """Defines of one blur pass: ``stage`` 1 or 2, mode 'edges' or 'full', linear light, array size,
+    and the kernel's half-width ``taps``, which the loops are unrolled for (a program per width)."""
     if stage not in (1, 2):
         raise ValueError(f"post stage must be 1 or 2, got {stage!r}")
+    if isinstance(taps, bool) or not isinstance(taps, int) or not 0 <= taps <= int(max_taps):
+        raise ValueError(f"post taps must be an integer in [0, {max_taps}], got {taps!r}")
     return {"POST_MAX_TAPS": int(max_taps), "POST_PASS": stage, "POST_EDGES": int(edges),
-            "POST_LINEAR": int(linear)}
+            "POST_LINEAR": int(linear), "POST_TAPS": taps}
 
 
 def pattern_switches(params: FurParams) -> Dict[str, object]:
