@@ -66,3 +66,15 @@ def test_no_module_outside_a_room_but_the_face():
     # composition of defaults that sits above every room
     allowed = {"__init__.py", "_version.py", "__main__.py", "api.py"}
     assert top <= allowed, f"modules outside the rooms: {sorted(top - allowed)}"
+
+
+def test_every_package_is_installed():
+    # a subpackage setup.cfg does not list is left out of `pip install .` (the source tree's
+    # tests still import it): `furscene bench` failed with "No module named 'furscene.eval.bench'"
+    import configparser
+
+    cfg = configparser.ConfigParser()
+    cfg.read(ROOT / "setup.cfg")
+    listed = {p.strip() for p in cfg["options"]["packages"].split() if p.strip()}
+    found = {".".join(p.parent.relative_to(ROOT).parts) for p in PACKAGE.rglob("__init__.py")}
+    assert found - listed == set(), f"packages missing from setup.cfg [options] packages: {sorted(found - listed)}"
