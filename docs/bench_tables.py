@@ -109,6 +109,42 @@ def naive_lines(d) -> str:
     return "\n".join(out)
 
 
+def naive_table(d) -> str:
+    """Speed-up against both naive layouts, size by size and N by N (the README's quick-run table)."""
+    by = {}
+    for n in d["summary"]["naive"]:
+        layout = n.get("layout", "primitives" if n.get("method", "").endswith("primitives") else "nodes")
+        by[(n["size"], n["layers"], layout)] = n
+    out = ["| size | N | naive fixed order: ms / FLIP | naive nodes: ms / FLIP | fastest furscene at <= the fixed "
+           "order's FLIP | speed-up (fixed) | (nodes) | skin alone: ms, ceiling (fixed) |",
+           "|---|---:|---:|---:|---|---:|---:|---:|"]
+    keys = sorted({(k[0], k[1]) for k in by}, key=lambda k: (int(k[0].split("x")[0]), k[1]))
+    for size, layers in keys:
+        fixed, nodes = by.get((size, layers, "primitives")), by.get((size, layers, "nodes"))
+
+        def cell(e):
+            if e is None:
+                return ""
+            ref = e.get("best_reference") or next(iter(e["naive_flip"]))
+            return f"{e['naive_ms']:.0f} / {e['naive_flip'][ref]:.3f}"
+
+        best = ""
+        if fixed is not None and "best_ms" in fixed:
+            o = fixed["best_options"]
+            slabs = o.get("march_slabs", 1)
+            method = fixed["best_method"].replace("furscene-", "")
+            best = (f"{method} N={fixed['best_layers']} {o.get('opacity')}{f' {slabs} slabs' if slabs > 1 else ''}, "
+                    f"{fixed['best_ms']:.1f} ms, {fixed['best_flip']:.3f}")
+
+        def ratio(e):
+            return f"{e['speedup_equal_error']:.1f}x" if e is not None and "speedup_equal_error" in e else ""
+        ceiling = (f"{fixed['floor_ms']:.1f} ms, {fixed['speedup_ceiling']:.1f}x"
+                   if fixed is not None and "speedup_ceiling" in fixed else "")
+        out.append(f"| {size} | {layers} | {cell(fixed)} | {cell(nodes)} | {best} | {ratio(fixed)} | {ratio(nodes)} "
+                   f"| {ceiling} |")
+    return "\n".join(out) if keys else ""
+
+
 def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     if len(argv) != 1:
@@ -118,7 +154,7 @@ def main(argv=None) -> int:
         d = json.load(fh)
     parts = [header(d), report_table(d)]
     parts += [mesh_table(d, m) for m in ("sphere", "teapot", "bunny")]
-    parts += [groundtruth_table(d), naive_lines(d)]
+    parts += [groundtruth_table(d), naive_lines(d), naive_table(d)]
     print("\n\n".join(p for p in parts if p))
     return 0
 

@@ -41,7 +41,8 @@ def test_bench_command_writes_json_curves_and_figures(tiny, gl):
     assert doc["renderer"] == gl.renderer_name      # the GL renderer the rows were measured on
     assert doc["machine"]["cpu_count"] >= 1 and len(doc["machine"]["load_average_start"]) == 3
     assert [r["method"] for r in doc["rows"]] == ["furscene-instanced", "furscene-march",
-                                                  "naive-pyrender", "naive-pyrender-primitives"]
+                                                  "naive-pyrender", "naive-pyrender-primitives",
+                                                  "furscene-instanced"]   # the last: the skin alone ('floor')
     for r in doc["rows"][:2]:
         assert ROW_KEYS <= set(r), ROW_KEYS - set(r)
         assert r["error"] is None
@@ -82,6 +83,10 @@ def test_bench_has_both_naive_layouts_and_quotes_the_fixed_one(tiny, gl):
     assert (naive[bench.NAIVE]["mesh_nodes"], naive[bench.NAIVE_FIXED]["mesh_nodes"]) == (2, 1)
     quoted = result["summary"]["speedup_vs_naive_primitives"]
     assert [q["layers"] for q in quoted] == [2]
+    # the skin alone at the same size: the most any fur could gain against the baseline
+    floor = [r for r in result["rows"] if r["group"] == "floor"]
+    assert len(floor) == 1 and floor[0]["layers"] == 1 and floor[0]["method"] == "furscene-instanced"
+    assert quoted[0]["speedup_ceiling"] == pytest.approx(naive[bench.NAIVE_FIXED]["ms_median"] / floor[0]["ms_median"])
     layouts = {e["layout"] for e in result["summary"]["naive"]}
     assert layouts == {"nodes", "primitives"}
 

@@ -51,7 +51,7 @@ class Config:
     group : str
         What the row is for: 'layers', 'options', 'groundtruth', 'naive', 'naive-compare',
         'report', 'lod', 'strands', 'scaling-layers', 'scaling-resolution',
-        'scaling-triangles', 'overhead'.
+        'scaling-triangles', 'overhead', 'floor' (the skin alone: the cheapest frame).
     mesh : str
         'sphere', 'teapot', 'bunny', or 'uv_sphere:SEGMENTS:RINGS'.
     width, height : int
@@ -228,10 +228,13 @@ def _overhead(layers_list, meshes, frames) -> List[Config]:
 
 
 def _naive_rows(size, layers) -> List[Config]:
-    """The naive baseline in both layouts, against both opacity modes' converged references."""
+    """The naive baseline in both layouts, against both opacity modes' converged references, and
+    furscene's cheapest frame at that size (the skin alone, no fur: group 'floor'), which bounds the
+    speed-up any fur could reach against them."""
     return [Config("naive", "sphere", *size, _fp(layers=n), naive=True, naive_layout=layout,
                    references=("converged-both",))
-            for n in layers for layout in ("nodes", "primitives")]
+            for n in layers for layout in ("nodes", "primitives")] + [
+        Config("floor", "sphere", *size, _fp(layers=1), references=())]
 
 
 def _report_rows(size, references) -> List[Config]:

@@ -147,11 +147,16 @@ def summarize(result: dict) -> dict:
                          best_ms=best["ms_median"], best_flip=best["flip"], best_reference=best["reference"],
                          speedup_equal_error=nv["ms_median"] / best["ms_median"])
         entry["speedup_equal_layers"] = {r["method"]: nv["ms_median"] / r["ms_median"] for r in equal_n}
+        floor = [r for r in rows if r["group"] == "floor" and (r["width"], r["height"]) == (nv["width"], nv["height"])]
+        if floor:
+            # no furscene frame is cheaper than the skin alone: the most any fur could gain here
+            entry.update(floor_ms=floor[0]["ms_median"], speedup_ceiling=nv["ms_median"] / floor[0]["ms_median"])
         naive.append(entry)
     s["naive"] = naive
     # the figure to quote: against the fixed layout (the nodes layout's order, and so its error, is undefined)
     s["speedup_vs_naive_primitives"] = [
-        {"layers": e["layers"], "size": e["size"], "speedup_equal_error": e.get("speedup_equal_error")}
+        {"layers": e["layers"], "size": e["size"], "speedup_equal_error": e.get("speedup_equal_error"),
+         "speedup_ceiling": e.get("speedup_ceiling")}
         for e in naive if e["layout"] == "primitives"]
     thirty = []
     for r in rows:
