@@ -327,8 +327,12 @@ void main()
 #else
         vec3 c_lin = fur_shade(nt, v_world_pos + (t_sum / w_sum) * d, h, lean_var);
 #endif
-        color = w_sum * pow(max(c_lin, vec3(0.0)), vec3(1.0 / FUR_DISPLAY_GAMMA));
+        // the straight colour clamped to [0, 1], as every shell's is
+        color = w_sum * clamp(pow(max(c_lin, vec3(0.0)), vec3(1.0 / FUR_DISPLAY_GAMMA)), 0.0, 1.0);
     }
-    // premultiplied: the framebuffer (the skin) shows through what is left
-    frag_color = clamp(vec4(color, 1.0 - trans), 0.0, 1.0);
+    // premultiplied: the framebuffer (the skin, the slabs below) shows
+    // through what is left. A colour above its coverage would make "over"
+    // leave [0, 1] (a bright highlight over the skin, brighter with each slab)
+    float alpha = clamp(1.0 - trans, 0.0, 1.0);
+    frag_color = vec4(min(color, vec3(alpha)), alpha);
 }

@@ -119,10 +119,21 @@ def test_noise_at_slab_ends_only_for_short_slabs_of_the_noisy_report_pattern():
 def test_noise_at_slab_ends_keeps_the_per_sample_image(gl, monkeypatch):
     import furscene.render.passes as passes
 
-    p = FurParams(pattern="report", opacity="report", noise=True, wind=True, draw="march", march_slabs=4)
+    p = FurParams(pattern="report", opacity="report", noise=True, wind=True, draw="march", march_slabs=6)
     ends = _render(gl, p)
     monkeypatch.setattr(passes, "march_switches", lambda *a: {})
     per_sample = _render(gl, p)
     d = np.abs(ends - per_sample)
-    # measured at 640x480: FLIP 0.0861/0.0863/0.0864 (seeds 0-2) against 0.0860/0.0863/0.0865
+    # measured at 640x480 (6 slabs): FLIP 0.0862/0.0864/0.0865 (seeds 0-2) against 0.0861/0.0863/0.0866
     assert 0.0 < d.mean() < 0.01 and np.percentile(d, 99) < 0.2, (d.mean(), np.percentile(d, 99))
+
+
+@pytest.mark.parametrize("slabs", [1, 4])
+def test_a_bright_march_over_the_skin_stays_in_range(gl, slabs):
+    # a highlight past 1 was clamped in colour but not bounded by the march's coverage: premultiplied
+    # "over" then left [0, 1] (1.0018 with one slab, 2.25 with four, at specular 20)
+    gl.resize(64, 48)
+    p = FurParams(pattern="report", draw="march", march_slabs=slabs, specular=20.0, wind_strength=100.0)
+    scene, _ = default_scene(load_mesh("sphere"), p, 64, 48)
+    img = gl.render_rgba(scene, 1e6)
+    assert np.isfinite(img).all() and img.min() >= 0.0 and img.max() <= 1.0, (img.min(), img.max())

@@ -95,7 +95,7 @@ def test_cli_stats_prints_the_breakdown(tmp_path):
     assert p.returncode == 0, p.stderr
     stats = json.loads(p.stdout.strip().splitlines()[-1])
     bd = stats["breakdown"]
-    assert stats["layers"] == 6 and (stats["draw"], stats["march_slabs"]) == ("march", 4)
+    assert stats["layers"] == 6 and (stats["draw"], stats["march_slabs"]) == ("march", 6)
     assert bd["method"] == "finish" and bd["fur"] > 0 and bd["polygon"] > 0 and bd["post"] > 0
     assert bd["fins"] == 0 and bd["readback"] > 0 and bd["cpu"] >= 0
 
@@ -114,12 +114,12 @@ def test_preset_report_values():
     a = _args("--preset", "report")
     assert (a.layers, a.opacity, a.wind, a.noise, a.silhouette, a.blur) == (30, "report", True, True, "polygon", "full")
     # the draw path measured to meet the bound: the one-slab march's FLIP against the converged
-    # reference is above 30 instanced shells' for this configuration, the march in 4 slabs below
-    # it for each of 3 seeds (docs/NOTES.md, ## speed)
-    assert (a.draw, a.march_slabs) == ("march", 4)
+    # reference is above 30 instanced shells' for this configuration, the march in 6 slabs below
+    # it for each of 3 seeds (docs/NOTES.md, march slabs)
+    assert (a.draw, a.march_slabs) == ("march", 6)
     assert a.pattern == "report"
     p = params_from_args(a)
-    assert (p.layers, p.opacity, p.silhouette, p.draw, p.march_slabs) == (30, "report", "polygon", "march", 4)
+    assert (p.layers, p.opacity, p.silhouette, p.draw, p.march_slabs) == (30, "report", "polygon", "march", 6)
     assert set(PRESETS["report"]) >= {"layers", "opacity", "wind", "noise", "silhouette", "blur", "draw", "pattern"}
 
 

@@ -376,6 +376,12 @@ PARAMS = {
                                             fur_space="solid", silhouette="fins", opacity="volume"), 1e6),
     "strands-sparse-blinn": (FurParams(layers=3, length=0.0, strand_density=1e-3, strand_thickness=1e-6,
                                        shading="blinn-phong", double_sided=True, draw="layers"), 12.5),
+    # the sliced march: --preset report's slabs (the noise read at each slab's ends) in a gale, and
+    # more slabs than layers with the longest bent strands
+    "report-sliced-march-gale": (FurParams(pattern="report", opacity="report", layers=30, draw="march", march_slabs=4,
+                                           wind_strength=100.0, frequency=1e5, silhouette="polygon"), 1e6),
+    "strands-sliced-march-long": (FurParams(layers=8, length=10.0, draw="march", march_slabs=1024, gravity=1.0,
+                                            clumping=1.0, fur_space="solid"), 12.5),
 }
 
 _MESH_CACHE = {}

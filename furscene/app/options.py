@@ -56,7 +56,7 @@ PRESETS = {
     # blur; the draw path is the fastest measured to meet its error bound (FLIP against the converged
     # reference no worse than 30 instanced shells'; docs/NOTES.md, speed)
     "report": {"pattern": "report", "opacity": "report", "layers": 30, "wind": True, "noise": True,
-               "silhouette": "polygon", "blur": "full", "draw": "march", "march_slabs": 4},
+               "silhouette": "polygon", "blur": "full", "draw": "march", "march_slabs": 6},
 }
 """Named sets of option values; any option given on the command line overrides the preset's."""
 

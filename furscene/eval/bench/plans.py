@@ -241,13 +241,13 @@ def _report_rows(size, references) -> List[Config]:
     """The report's configuration: sphere, 30 layers, wind, noise, a silhouette fix, blur on.
 
     As the report: no anti-aliasing. Every silhouette fix and blur with 30
-    layers, the march in one and in 4 slabs (``--preset report``'s), and the march with 32 and 40
+    layers, the march in one and in 6 slabs (``--preset report``'s), and the march with 32 and 40
     layers (fins, full blur): its time grows slowly with N, so this shows what a few more of its
     layers buy.
     """
     rows = [Config("report", "sphere", *size, _fp(layers=30, draw=draw, silhouette=sil, aa=False,
                                                   march_slabs=slabs), blur=blur, references=references)
-            for draw, slabs in (("instanced", 1), ("march", 1), ("march", 4))
+            for draw, slabs in (("instanced", 1), ("march", 1), ("march", 6))
             for sil in ("polygon", "fins") for blur in ("full", "edges")]
     rows += [Config("report", "sphere", *size, _fp(layers=n, draw="march", silhouette="fins", aa=False),
                     blur="full", references=references) for n in (32, 40)]
