@@ -77,3 +77,13 @@ def test_furry_check_rejects_a_smooth_mesh(gl):
     assert not furry(gl.render_rgba(scene))
     scene, _ = default_scene(load_mesh("sphere"), FurParams(), 160, 120, bg_color=(0.1, 0.12, 0.15, 1.0))
     assert furry(gl.render_rgba(scene))
+
+
+def test_05_draw_paths(tmp_path):
+    proc = run_example("05_draw_paths.py", tmp_path / "t", cwd=tmp_path)
+    images = {k: read_image(tmp_path / f"t-{k}.png") for k in ("shells", "march", "slabs3")}
+    assert all(img.shape == (480, 640, 4) and furry(img) for img in images.values())
+    assert [line.split()[0] for line in proc.stdout.splitlines()] == ["shells", "march", "slabs3"]
+    # the three paths draw the same fur, not the same pixels
+    assert np.abs(images["march"] - images["slabs3"]).mean() > 1e-3
+    assert np.abs(images["shells"] - images["slabs3"]).mean() < 0.05
