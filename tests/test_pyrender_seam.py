@@ -101,6 +101,35 @@ def test_fur_program_uniform_errors_are_not_swallowed(gl):
     GL.glUseProgram(0)
 
 
+def test_fur_program_skips_values_it_holds_and_forgets_them_when_relinked(gl):
+    from OpenGL import GL
+
+    gl.activate()
+    prog = gl.program_cache.get_fur_program("fur_shell.vert", "fur_shell.frag",
+                                            {**constant_defines(), "FUR_N_LIGHTS": 1})
+    prog.bind()
+    loc = GL.glGetUniformLocation(prog._program_id, "u_frequency")
+
+    def held():
+        out = np.zeros(1, np.float32)
+        GL.glGetUniformfv(prog._program_id, loc, out)
+        return float(out[0])
+
+    for v in (300.0, 120.0, 300.0, 300.0):
+        prog.set_uniform("u_frequency", v)
+        assert held() == v
+    with pytest.raises(ValueError, match="finite"):
+        prog.set_uniform("u_frequency", float("nan"))    # a new value is still checked
+    # a program linked again starts from zeros: what it held before must be sent again
+    prog._remove_from_context()
+    prog._add_to_context()
+    prog.bind()
+    loc = GL.glGetUniformLocation(prog._program_id, "u_frequency")
+    prog.set_uniform("u_frequency", 300.0)
+    assert held() == 300.0
+    GL.glUseProgram(0)
+
+
 def test_transparent_order_is_controlled():
     """Shells come after opaque meshes and interleave with transparent nodes far to near."""
     order = []

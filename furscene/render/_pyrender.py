@@ -151,6 +151,7 @@ class FurProgram(ShaderProgram):
         self.vertex_source = vertex
         self.fragment_source = fragment
         self._uniforms: Dict[str, Tuple[int, int, int]] = {}
+        self._sent: Dict[int, bytes] = {}      # location -> the value last given to the GL (this link's)
         self.transform_feedback: Sequence[str] = ()
 
     def _add_to_context(self) -> None:
@@ -187,6 +188,7 @@ class FurProgram(ShaderProgram):
                 GL.glDeleteShader(sid)
         self._program_id = prog
         self._uniforms = {}
+        self._sent = {}
         count = GL.glGetProgramiv(prog, GL.GL_ACTIVE_UNIFORMS)
         for i in range(count):
             name, size, kind = GL.glGetActiveUniform(prog, i)
@@ -231,11 +233,19 @@ class FurProgram(ShaderProgram):
         return name in self._uniforms
 
     def set_uniform(self, name, value, unsigned=False):
-        """Set an active uniform; a no-op for one the program does not use."""
+        """Set an active uniform; a no-op for one the program does not use, or for the value it
+        already holds (every object and pass of a frame sets the frame's uniforms again; the GL
+        call is most of a uniform's cost)."""
         entry = self._uniforms.get(name)
         if entry is None:
             return
         loc, kind, _ = entry
+        try:
+            sent = np.asarray(value, np.float64).tobytes()
+        except (TypeError, ValueError):
+            sent = None                            # not numbers: refused below
+        if sent is not None and self._sent.get(loc) == sent:
+            return                                 # checked when it was first set
         setter = _UNIFORM_SETTERS.get(kind)
         if setter is None:
             raise TypeError(f"uniform '{name}' has a GL type furscene does not set ({kind})")
@@ -245,6 +255,7 @@ class FurProgram(ShaderProgram):
         if not np.all(np.isfinite(value)):
             raise ValueError(f"uniform '{name}' must be finite, got {value!r}")
         setter(loc, value)
+        self._sent[loc] = sent
 
 
 def _text(value) -> str:

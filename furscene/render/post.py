@@ -234,7 +234,6 @@ class BlurPass:
         self._vao: Optional[int] = None
         self._tmp: Optional[Tuple[int, int]] = None               # (texture, fbo)
         self._edges: Optional[Tuple[int, int, int, int]] = None   # (outline, mask, outline fbo, mrt fbo)
-        self._uniform_state: Dict[int, tuple] = {}                # id(program) -> arrays last set
 
     def __repr__(self) -> str:
         size = "unallocated" if self.size is None else f"{self.size[0]}x{self.size[1]}"
@@ -302,7 +301,6 @@ class BlurPass:
         if self._vao is not None:
             GL.glDeleteVertexArrays(1, [self._vao])
             self._vao = None
-        self._uniform_state.clear()
 
     # -- internals ------------------------------------------------------
     def _program(self, stage: int, taps: int, edges: bool = False, linear: Optional[bool] = None):
@@ -339,17 +337,13 @@ class BlurPass:
         self.size = None
 
     def _set_kernel(self, program, weights: np.ndarray, profile: bool) -> None:
-        # uniforms live in the program: set the arrays only when they change
-        key = (tuple(weights), profile, self.gamma)
-        if self._uniform_state.get(id(program)) == key:
-            return
+        # the program skips values it already holds
         for k, v in enumerate(weights):
             program.set_uniform(f"u_weights[{k}]", float(v))
         if profile:
             for k, v in enumerate(edge_profile(len(weights) - 1)):
                 program.set_uniform(f"u_profile[{k}]", float(v))
         program.set_uniform("u_gamma", self.gamma)
-        self._uniform_state[id(program)] = key
 
     def _blur_draw(self, program, fbo: int, weights: np.ndarray, axis: int, profile: bool = False,
                    **textures: int) -> None:
