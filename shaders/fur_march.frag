@@ -5,7 +5,7 @@
 // function where the ray crosses each height, and composites the hairs it
 // meets over the skin already in the framebuffer (premultiplied "over").
 // Sliced (FurParams.march_slabs > 1): one shell per slab, drawn inside out;
-// each walks the u_march_slab layers from its own height down to the next
+// each walks the u_layer_stride layers from its own height down to the next
 // slab's top and composites over the slabs below.
 // One noise fetch per sample and one lighting evaluation per fragment
 // (with the composite's weighted mean height, depth and normal, and the
@@ -55,7 +55,7 @@ uniform int u_layers;
 uniform float u_length;
 uniform float u_radius_world;
 uniform float u_march_min_cos;
-uniform int u_march_slab;   // layers this fragment walks, from its own shell's down (>= N - 1: all)
+uniform int u_layer_stride; // the slab's layers (the vertex stage's stride): those this fragment walks
 #if defined(FUR_STRANDS)
 uniform mat4 u_model;       // object to world (the strands' object-space normal)
 #endif
@@ -73,6 +73,14 @@ float march_angle(float y, float x)
     float r = a * (0.99997726 + s * (-0.33262347 + s * (0.19354346 + s * (-0.11643287
                    + s * (0.05265332 - 0.01172120 * s)))));
     return y > x ? 0.5 * FUR_PI - r : r;
+}
+
+// The lateral drift over the surface a ray length t below the outer shell
+// (radius R1 round the local sphere's centre; flat: R1 unused), measured on
+// that shell: the arc the ray's point sweeps round the centre.
+float march_lateral(bool curved, float R1, float t, float tan_len, float c_true)
+{
+    return curved ? R1 * march_angle(t * tan_len, max(R1 - t * c_true, 1e-30)) : t * tan_len;
 }
 
 void main()
@@ -127,7 +135,7 @@ void main()
     // the layers this fragment walks: from its own shell's (the slab's top)
     // down to the next slab's top, or to layer 1 (the skin is drawn apart)
     int k_top = int(v_h * N + 0.5);
-    int k_end = max(k_top - max(u_march_slab, 1) + 1, 1);
+    int k_end = max(k_top - max(u_layer_stride, 1) + 1, 1);
 #ifdef FUR_AA
     float shift = u_length * sqrt(max(1.0 - cos_v * cos_v, 0.0)) / cos_v;
   #ifdef FUR_SOLID
@@ -189,7 +197,7 @@ void main()
         // a ray passing above the slab's bottom: its closest approach
         float t_end = curved ? b - sqrt(max(b * b - (R1 * R1 - rk * rk), 0.0))
                              : (z_top - z_end) * u_length / cos_v;
-        float lat_end = curved ? R1 * march_angle(t_end * tan_len, max(R1 - t_end * c_true, 1e-30)) : t_end * tan_len;
+        float lat_end = march_lateral(curved, R1, t_end, tan_len, c_true);
         nz_end = textureLod(u_noise, st0 + dst * lat_end + dst_w * (u_length * (side_top - side_end)), 0.0);
     }
     float nz_step = k_top > k_end ? 1.0 / float(k_top - k_end) : 0.0;
@@ -221,9 +229,7 @@ void main()
         } else {
             t = (z_top - z) * u_length / cos_v; // ray length from the outer shell
         }
-        // lateral drift over the surface, measured on the outer shell: the
-        // arc the ray's point sweeps around the local sphere's centre
-        float lateral = curved ? R1 * march_angle(t * tan_len, max(R1 - t * c_true, 1e-30)) : t * tan_len;
+        float lateral = march_lateral(curved, R1, t, tan_len, c_true);
 #ifdef FUR_SOLID
         vec3 q = q0 + dq * lateral;
   #ifdef FUR_BEND

@@ -148,6 +148,23 @@ def _lights() -> SceneLights:
         offset=np.array([1.0, 1.0, -co * scale]))
 
 
+def _assert_shading_matches(got, want, count, describe) -> np.ndarray:
+    """The GLSL shading ``got`` equals numpy's ``want`` to 64 float32 ulps, and the samples light
+    and shade (``describe(i)`` names the worst sample's inputs). Returns the tolerance."""
+    assert np.isfinite(got).all()
+    # float32 through ~40 operations, and pow(x, s) multiplies x's relative
+    # rounding by s (40 ulps at s = 40): 64 ulps of the value, and a floor of
+    # 64 ulps of the brightest channel for the sums that cancel to ~0
+    tol = 64.0 * EPS32 * (np.abs(want) + np.abs(want).max())
+    bad = np.abs(got - want) > tol
+    i = int(np.argmax(np.abs(got - want).max(axis=1)))
+    assert not bad.any(), (f"{int(bad.any(1).sum())} of {count} samples differ; worst: got {got[i]}, "
+                           f"numpy {want[i]} ({describe(i)})")
+    # the samples cover what the shading does: lit and unlit, highlights, the spot's cone
+    assert (want.max(axis=1) > 5.0 * want.min(axis=1)).any() and (got.max() > 0.5)
+    return tol
+
+
 def _set_lighting(program, lights: SceneLights, material: FurParams, ambient_light, cam_pos) -> None:
     """The uniforms of fur_lighting_pars_fragment.glsl, as the renderer sets them."""
     program.bind()
@@ -180,17 +197,7 @@ def test_lighting_glsl_matches_numpy(gl, tmp_path, shininess):
     _set_lighting(program, lights, material, ambient, cam)
     got = _feedback(program, {0: n, 1: pos, 2: np.stack([h, lean], axis=1)}, 3)
     want = fur_shade(n, pos, h, lean, material=material, lights=lights, ambient_light=ambient, cam_pos=cam)
-    assert np.isfinite(got).all()
-    # float32 through ~40 operations, and pow(x, s) multiplies x's relative
-    # rounding by s (40 ulps at s = 40): 64 ulps of the value, and a floor of
-    # 64 ulps of the brightest channel for the sums that cancel to ~0
-    tol = 64.0 * EPS32 * (np.abs(want) + np.abs(want).max())
-    bad = np.abs(got - want) > tol
-    i = int(np.argmax(np.abs(got - want).max(axis=1)))
-    assert not bad.any(), (f"{int(bad.any(1).sum())} of {count} samples differ; worst: got {got[i]}, "
-                           f"numpy {want[i]} (n={n[i]}, h={h[i]:.3f}, lean_var={lean[i]:.3f})")
-    # the samples cover what the shading does: lit and unlit, highlights, the spot's cone
-    assert (want.max(axis=1) > 5.0 * want.min(axis=1)).any() and (got.max() > 0.5)
+    _assert_shading_matches(got, want, count, lambda i: f"n={n[i]}, h={h[i]:.3f}, lean_var={lean[i]:.3f}")
 
 
 @pytest.mark.parametrize("shading, shift", [("kajiya-kay", (0.1, -0.1)), ("kajiya-kay", (-0.3, 0.25)),
@@ -218,14 +225,7 @@ def test_strand_lighting_glsl_matches_numpy(gl, tmp_path, shading, shift):
     got = _feedback(program, {0: n, 1: pos, 2: np.stack([h, np.zeros(count)], axis=1), 3: t, 4: skin}, 3)
     kw = dict(material=material, lights=lights, ambient_light=ambient, cam_pos=cam, skin=skin)
     want = fur_shade_hair(n, t, pos, h, **kw) if shading == "kajiya-kay" else fur_shade(n, pos, h, 0.0, **kw)
-    assert np.isfinite(got).all()
-    # as the Blinn-Phong mirror: pow(x, 40) multiplies x's rounding by 40
-    tol = 64.0 * EPS32 * (np.abs(want) + np.abs(want).max())
-    bad = np.abs(got - want) > tol
-    i = int(np.argmax(np.abs(got - want).max(axis=1)))
-    assert not bad.any(), (f"{int(bad.any(1).sum())} of {count} samples differ; worst: got {got[i]}, "
-                           f"numpy {want[i]} (n={n[i]}, t={t[i]}, h={h[i]:.3f})")
-    assert (want.max(axis=1) > 5.0 * want.min(axis=1)).any() and (got.max() > 0.5)
+    tol = _assert_shading_matches(got, want, count, lambda i: f"n={n[i]}, t={t[i]}, h={h[i]:.3f}")
     # the horizon matters here: without it numpy's shading differs
     no_skin = {**kw, "skin": None}
     other = fur_shade_hair(n, t, pos, h, **no_skin) if shading == "kajiya-kay" else fur_shade(n, pos, h, 0.0, **no_skin)

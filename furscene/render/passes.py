@@ -246,7 +246,8 @@ class ShellPass(_Pass):
 
 def march_slabs(n_layers: int, slabs: int):
     """(first top layer, stride, slab shells, layers per slab) of a march over layers 1 .. N-1 in
-    ``slabs`` slabs: evenly sized, at most one a layer, the top slab's shell the outermost (N-1)."""
+    ``slabs`` slabs: evenly sized, at most one a layer, the top slab's shell the outermost (N-1).
+    The stride between the slabs' shells is the layers a slab walks: one uniform serves both."""
     above = int(n_layers) - 1
     if above < 1:
         return max(above, 0), 1, 1, 1
@@ -266,8 +267,7 @@ class MarchPass(_Pass):
                                        extra=march_switches(params, n_layers, per))
         _blend_over()
         program.set_uniform("u_layer_first", first)
-        program.set_uniform("u_layer_stride", stride)
-        program.set_uniform("u_march_slab", per)
+        program.set_uniform("u_layer_stride", stride)   # also the layers each slab's fragments walk
         program.set_uniform("u_model_inv", np.linalg.inv(obj.model))
         program.set_uniform("u_march_min_cos", params.march_min_cos)
         # premultiplied, over the skin

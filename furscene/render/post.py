@@ -291,7 +291,7 @@ class BlurPass:
                 self._blur_draw(self._program(1, taps), self._tmp[1], weights, 0, u_color=color_tex)
                 self._blur_draw(self._program(2, taps), target_fbo, weights, 1, u_color=self._tmp[0])
             else:
-                self._apply_edges(color_tex, depth_tex, target_fbo, weights, bg)
+                self._apply_edges(color_tex, depth_tex, target_fbo, weights, taps, bg)
         finally:
             self._restore_state(state)
 
@@ -353,7 +353,7 @@ class BlurPass:
         self._bind_textures(program, textures)
         self._draw(fbo)
 
-    def _apply_edges(self, color_tex: int, depth_tex: int, target_fbo: int, weights: np.ndarray,
+    def _apply_edges(self, color_tex: int, depth_tex: int, target_fbo: int, weights: np.ndarray, taps: int,
                      background: np.ndarray) -> None:
         outline_tex, mask_tex, outline_fbo, mrt_fbo = self._edges
         program = self.program_cache.get_fur_program(VERTEX_SHADER, EDGE_SHADER, {})
@@ -361,10 +361,10 @@ class BlurPass:
         self._bind_textures(program, {"u_depth": depth_tex})
         self._draw(outline_fbo)
         # along x: blur the colour into the intermediate, dilate the outline into the mask
-        self._blur_draw(self._program(1, len(weights) - 1, edges=True), mrt_fbo, weights, 0, profile=True,
+        self._blur_draw(self._program(1, taps, edges=True), mrt_fbo, weights, 0, profile=True,
                         u_color=color_tex, u_mask=outline_tex)
         # along y: finish the mask, add the blurred fur beyond the outline
-        program = self._program(2, len(weights) - 1, edges=True)
+        program = self._program(2, taps, edges=True)
         bg = background.copy()
         if self.linear_light:
             bg[:3] = np.maximum(bg[:3], 0.0) ** self.gamma
