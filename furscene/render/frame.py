@@ -17,7 +17,7 @@ from ..fur import furmath
 from ..fur.params import ParameterError
 from .lights import PackedLights, pack_lights
 
-__all__ = ["FrameState", "ObjectState", "object_state", "translation"]
+__all__ = ["FrameState", "ObjectState", "frustum_planes", "object_state", "translation"]
 
 
 def translation(t) -> np.ndarray:
@@ -40,12 +40,24 @@ class FrameState:
     blur: str              # the frame's blur mode (LOD curves depend on it)
     height: int            # framebuffer height in pixels (for LOD)
     lags: Mapping = field(default_factory=dict)  # FurNode -> (4, 4) spring lag matrix (secondary motion)
+    planes: np.ndarray = None  # (6, 4) the view frustum's planes in camera space, unit normals (frustum_planes)
 
     @classmethod
     def build(cls, scene, V, P, time: float, blur: str, height: int, lags=None) -> "FrameState":
         return cls(time=float(time), V=V, P=P, cam_pos=scene.get_pose(scene.main_camera_node)[:3, 3].copy(),
                    ambient=np.asarray(scene.ambient_light, np.float32), lights=pack_lights(scene),
-                   blur=blur, height=int(height), lags={} if lags is None else lags)
+                   blur=blur, height=int(height), lags={} if lags is None else lags, planes=frustum_planes(P))
+
+
+def frustum_planes(P: np.ndarray) -> np.ndarray:
+    """The six clip planes of projection ``P`` in camera space (Gribb & Hartmann), each scaled to a
+    unit normal (a degenerate plane is left as it is and never culls)."""
+    P = np.asarray(P, np.float64)
+    planes = np.array([P[3] + P[0], P[3] - P[0], P[3] + P[1], P[3] - P[1], P[3] + P[2], P[3] - P[2]])
+    norm = np.linalg.norm(planes[:, :3], axis=1)
+    planes[norm > 0] /= norm[norm > 0, None]
+    planes[norm <= 0] = 0.0
+    return planes
 
 
 @dataclass(frozen=True)

@@ -67,19 +67,13 @@ class LodPolicy(Protocol):
     def layers(self, radius_px: float, params, blur: str, n_layers: int) -> int: ...
 
 
-def in_view(scene, node: FurNode, V, P) -> bool:
-    """Whether the object's fur-padded bounding sphere meets the view frustum."""
+def in_view(scene, node: FurNode, frame: FrameState) -> bool:
+    """Whether the object's fur-padded bounding sphere meets the view frustum (the frame's planes)."""
     M = scene.get_pose(node)
     scale = furmath.uniform_scale(M)
-    center = (V @ M @ np.append(node.mesh_data.center, 1.0))[:3]
+    center = (frame.V @ M @ np.append(node.mesh_data.center, 1.0))[:3]
     radius = (node.mesh_data.radius + node.length_object) * scale * 1.05
-    # the six clip planes of P, in camera space (Gribb & Hartmann)
-    rows = [P[3] + P[0], P[3] - P[0], P[3] + P[1], P[3] - P[1], P[3] + P[2], P[3] - P[2]]
-    for plane in rows:
-        norm = float(np.linalg.norm(plane[:3]))
-        if norm > 0 and (plane[:3] @ center + plane[3]) / norm < -radius:
-            return False
-    return True
+    return not bool(np.any(frame.planes[:, :3] @ center + frame.planes[:, 3] < -radius))
 
 
 class FurRenderer:
@@ -361,7 +355,7 @@ class FurRenderer:
             # layers that cannot contribute are not drawn: with no length
             # every shell coincides with the skin
             first, count = 1, (n_layers - 1 if node.length_object > 0.0 else 0)
-        if count <= 0 or not in_view(scene, node, frame.V, frame.P):
+        if count <= 0 or not in_view(scene, node, frame):
             return
         silhouette = params.silhouette if not opaque and self.only_layer is None else "none"
         try:
