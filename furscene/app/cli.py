@@ -15,6 +15,7 @@ from typing import List, Optional, Sequence
 from .._version import __version__
 from ..fur.params import ParameterError
 from .adaptive import DEFAULT_BUDGET_MS
+from .batch import add_batch_parser
 from .options import (DEFAULT_SIZE, add_background_option, add_fur_options, add_preset_option, apply_preset,
                       finite, params_from_args, preset_named, size)
 
@@ -131,6 +132,7 @@ def build_parser(preset: Optional[str] = None) -> argparse.ArgumentParser:
     v.add_argument("--frame-log", metavar="PATH", default=None,
                    help="write one tab-separated line per frame (time, ms, quality) to PATH")
     add_fur_options(v)
+    add_batch_parser(sub)
     return p
 
 
@@ -266,6 +268,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         if args.command == "view":
             from .viewer import run_view
             return run_view(args)
+        if args.command == "batch":
+            from .batch import run_batch
+            return run_batch(args, build_parser)
         raise CliError(f"unknown command {args.command!r}")
     except (CliError, ValueError) as exc:
         msg = " ".join(str(exc).split()) or type(exc).__name__

@@ -47,6 +47,7 @@ __all__ = [
     "premultiplied_from_straight",
     "write_image",
     "read_image",
+    "write_bytes_atomic",
 ]
 
 DEFAULT_GAMMA = 2.2
@@ -376,6 +377,20 @@ def _atomic_write(target, write):
             pass
         raise
     _fsync_dir(directory)
+
+
+def write_bytes_atomic(path, data):
+    """Write ``data`` (bytes) to ``path`` atomically, as :func:`write_image` writes an image.
+
+    A temporary file beside the target is written, fsynced and renamed onto
+    it; on any failure (KeyboardInterrupt included) the target keeps its
+    old contents and no temporary file is left.
+    """
+    target = Path(_fspath(path))
+    if not isinstance(data, (bytes, bytearray, memoryview)):
+        raise ValueError(f"write_bytes_atomic needs bytes, got {type(data).__name__}")
+    _atomic_write(target, lambda f: f.write(data))
+    return target
 
 
 def write_image(path, rgba_float, alpha=True):

@@ -87,6 +87,12 @@ class OffscreenRenderer(FurRenderer):
         color = np.rint(np.clip(np.nan_to_num(rgba), 0.0, 1.0) * 255.0).astype(np.uint8)
         return (color if flags & RenderFlags.RGBA else np.ascontiguousarray(color[..., :3])), depth
 
+    def read_depth(self, scene) -> np.ndarray:
+        """The depth of the last frame drawn (at this renderer's size), as :meth:`render` returns it:
+        float32 eye distance along ``scene``'s camera axis, 0 at the background."""
+        camera = scene.main_camera_node.camera
+        return linear_depth(self._framebuffer().read_depth(), camera.znear, getattr(camera, "zfar", None))
+
     def render_rgba(self, scene, time: float = 0.0, supersample: int = 1) -> np.ndarray:
         """Render and read back (H, W, 4) float32 display-encoded RGBA; ``supersample`` K renders
         K x K larger and box-filters down (in linear light)."""
