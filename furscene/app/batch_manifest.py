@@ -229,6 +229,7 @@ class ManifestParser:
         check_mesh_source(mesh)
         files = []
         for path in _view_paths(image, views):
+            Path(path).parent.mkdir(parents=True, exist_ok=True)
             check_output_path(path)
             view = {"rgba": path} if "rgba" in outputs else {}
             view.update({kind: _extra(path, kind) for kind in outputs if kind != "rgba"})
@@ -237,13 +238,12 @@ class ManifestParser:
         if key in self._seen:
             raise BatchItemError(f"out {key!r} is also line {self._seen[key]}'s")
         self._seen[key] = line
-        for view in files:
-            for p in view.values():
-                Path(p).parent.mkdir(parents=True, exist_ok=True)
         meta = _mesh_id(item["mesh"], mesh_path)
         record = {"args": {k: v for k, v in sorted(vars(args).items()) if k not in ("output", "mesh")},
                   "mesh": meta, "views": views, "outputs": outputs,
-                  "files": files, "version": __version__}
+                  "files": [{k: Path(p).relative_to(self.out_dir).as_posix() for k, p in view.items()}
+                            for view in files],      # relative: a moved output folder still resumes
+                  "version": __version__}
         digest = hashlib.sha256(json.dumps(record, sort_keys=True, default=list).encode()).hexdigest()[:32]
         return Job(line=line, key=key, mesh=mesh, args=vars(args), views=views, outputs=outputs, files=files,
                    hash=digest, meta=meta)
