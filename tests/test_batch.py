@@ -272,3 +272,13 @@ def test_a_local_cluster_gives_the_local_workers_bytes(local_batch, tmp_path, en
     for f in files:
         assert (other / f).read_bytes() == (out / f).read_bytes(), f
     assert json.loads((other / "batch.json").read_text())["run"]["engine"] == engine
+
+
+def test_the_readme_manifest_is_a_valid_manifest(tmp_path):
+    text = (ROOT / "README.md").read_text()
+    section = text.split("## Batches", 1)[1].split("\n## ", 1)[0]
+    lines = [line.strip() for line in section.splitlines() if line.strip().startswith('{"mesh"')]
+    assert len(lines) >= 2
+    parser = ManifestParser(build_parser, tmp_path / "manifest.jsonl", tmp_path / "renders")
+    jobs = [parser.parse(line, k + 1) for k, line in enumerate(lines)]
+    assert jobs[0].views == 8 and jobs[0].outputs == ["rgba", "depth", "mask", "camera"]

@@ -146,6 +146,15 @@ def _cleanup_temp(job) -> None:
                 pass
 
 
+def _out_of(text: str) -> Optional[str]:
+    """The ``out`` a refused line names, if it names one, for its failure record."""
+    try:
+        out = json.loads(text).get("out")
+    except (ValueError, AttributeError):
+        return None
+    return out if isinstance(out, str) else None
+
+
 def _plan(args, build_parser, state: _State, out_dir: Path):
     parser = ManifestParser(build_parser, Path(args.manifest), out_dir)
     todo, skipped, lines = [], 0, 0
@@ -157,7 +166,7 @@ def _plan(args, build_parser, state: _State, out_dir: Path):
             try:
                 job = parser.parse(text, number)
             except BatchItemError as exc:
-                state.fail(number, None, str(exc))
+                state.fail(number, _out_of(text), str(exc))
                 continue
             if state.done(job.key, job.hash) and all(os.path.exists(p) for p in job.all_files()):
                 skipped += 1
@@ -185,7 +194,7 @@ def run_batch(args, build_parser: Callable[[Optional[str]], argparse.ArgumentPar
     progress = _Progress(len(todo), args.quiet)
     run = {"manifest": str(manifest), "engine": args.engine, "workers": workers, "items": n_items,
            "skipped": skipped, "rendered": 0, "failed": 0, "interrupted": False}
-    stats = {"images": 0, "ms": 0.0, "render_ms": 0.0}
+    stats = {"images": 0, "ms": 0.0, "render_ms": 0.0, "warm_images": 0, "warm_ms": 0.0, "warm_render_ms": 0.0}
     t_engine = time.perf_counter()
     inflight: Dict[object, object] = {}
     engine = None
@@ -214,6 +223,10 @@ def run_batch(args, build_parser: Callable[[Optional[str]], argparse.ArgumentPar
                             stats["images"] += result["images"]
                             stats["ms"] += result["ms"]
                             stats["render_ms"] += result["render_ms"]
+                            if not result["cold"]:
+                                stats["warm_images"] += result["images"]
+                                stats["warm_ms"] += result["ms"]
+                                stats["warm_render_ms"] += result["render_ms"]
                         else:
                             state.fail(job.line, job.key, result["error"])
                         progress.update(result)
@@ -236,12 +249,15 @@ def run_batch(args, build_parser: Callable[[Optional[str]], argparse.ArgumentPar
             except BaseException:  # noqa: BLE001  (a Ctrl-C during the shutdown: the record comes first)
                 pass
         seconds = time.perf_counter() - t_start
-        images = stats["images"]
+        images, warm = stats["images"], stats["warm_images"]
         run.update({
             "failed": state.n_failed, "interrupted": interrupted, "images": images,
             "seconds": round(seconds, 3), "engine_seconds": round(time.perf_counter() - t_engine, 3),
             "job_ms_per_image": round(stats["ms"] / images, 3) if images else None,
             "render_ms_per_image": round(stats["render_ms"] / images, 3) if images else None,
+            # the same without the jobs that started a worker's renderer: the steady cost of an item
+            "warm_job_ms_per_image": round(stats["warm_ms"] / warm, 3) if warm else None,
+            "warm_render_ms_per_image": round(stats["warm_render_ms"] / warm, 3) if warm else None,
             "images_per_s": round(images / seconds, 3) if images else 0.0,
             "ms_per_image": round(seconds * 1e3 / images, 3) if images else None,
         })

@@ -167,14 +167,16 @@ def _render(job: dict, timings: dict) -> int:
 def render_job(job: dict) -> dict:
     """Render ``job`` (a :class:`furscene.app.batch_manifest.Job` as a dict) and write its files.
 
-    Returns ``{"key", "hash", "ok", "error", "images", "render_ms", "ms"}``: ``render_ms`` the
-    renderer's own time for the views (what ``furscene render`` spends on them), ``ms`` the whole job
-    (mesh, scene, views, files).
+    Returns ``{"key", "hash", "line", "ok", "error", "images", "cold", "render_ms", "ms"}``: ``render_ms``
+    the renderer's own time for the views (``render_rgba``), ``ms`` the whole job (mesh, scene, views,
+    files), ``cold`` whether it started this thread's renderer.
     """
     t0 = time.perf_counter()
     timings = {"render_ms": 0.0}
+    # cold: this job starts the thread's renderer (GL context, shaders): its ms are start-up, not per item
+    cold = job["args"]["msaa"] not in _cache().renderers
     out = {"key": job["key"], "hash": job["hash"], "line": job["line"], "ok": False, "error": None,
-           "images": 0}
+           "images": 0, "cold": cold}
     try:
         out["images"] = _render(job, timings)
         out["ok"] = True
