@@ -139,6 +139,46 @@ def ipc_round_trip(its, out_dir: Path):
         return (time.perf_counter() - t0) * 1e3 / len(jobs)
 
 
+def parts(size: str, layers: int):
+    """Where a warm item's time goes, per mesh (medians of 6): the scene, ``render_rgba`` (wall and this
+    process's CPU time) and the PNG; then the renderer's own pass breakdown (its ``submit`` and ``cpu``
+    are the CPU side a GPU would not take away)."""
+    from furscene.eval.lod import default_lod
+    from furscene.fur.params import FurParams
+    from furscene.geometry.loading import load_mesh
+    from furscene.io.imageio import write_image
+    from furscene.render.renderer import OffscreenRenderer
+    from furscene.render.scene import default_scene
+
+    w, h = (int(v) for v in size.split("x"))
+    med = lambda xs: round(sorted(xs)[len(xs) // 2], 2)  # noqa: E731
+    out = {}
+    with tempfile.TemporaryDirectory() as tmp, OffscreenRenderer(w, h, lod=default_lod()) as r:
+        for name in ("sphere", "teapot"):
+            mesh = load_mesh(name)
+            sc, rd, rc, wr, br = [], [], [], [], []
+            for k in range(8):
+                t0 = time.perf_counter()
+                scene, _ = default_scene(mesh, FurParams(layers=layers, seed=k), w, h)
+                t1, c1 = time.perf_counter(), time.process_time()
+                img = r.render_rgba(scene)
+                t2, c2 = time.perf_counter(), time.process_time()
+                write_image(Path(tmp) / "p.png", img)
+                t3 = time.perf_counter()
+                if k >= 2:
+                    sc.append((t1 - t0) * 1e3), rd.append((t2 - t1) * 1e3), rc.append((c2 - c1) * 1e3)
+                    wr.append((t3 - t2) * 1e3)
+            r.pass_timing = "auto"
+            for k in range(4):
+                r.render_rgba(scene)
+                br.append(dict(r.last_breakdown))
+            r.pass_timing = None
+            keys = [k for k, v in br[-1].items() if isinstance(v, (int, float))]
+            out[name] = {"scene_ms": med(sc), "render_rgba_ms": med(rd), "render_rgba_cpu_ms": med(rc),
+                         "write_png_ms": med(wr), "breakdown_ms": {k: med([b[k] for b in br[1:]]) for k in keys}}
+    return out
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--size", default="320x240")
@@ -167,19 +207,22 @@ def main():
                                        + (same["manifest_parse_ms_per_item"] + ipc) / plain, 4),
             "first_run": {"wall_s": round(t_first, 3), **{k: run_first[k] for k in (
                 "images_per_s", "ms_per_image", "render_ms_per_image", "warm_job_ms_per_image",
-                "warm_render_ms_per_image")}},
+                "warm_render_ms_per_image", "warm_cpu_ms_per_image")}},
             "rerun": {"wall_s": round(t_rerun, 3), "skipped": run_rerun["skipped"]},
             "rerun_over_first_run": round(t_rerun / t_first, 4),
         })
         t_two, run_two = batch(manifest, tmp / "two", workers=2)
         res["two_workers"] = {"wall_s": round(t_two, 3), "images_per_s": run_two["images_per_s"],
-                              "ms_per_image": run_two["ms_per_image"]}
+                              "ms_per_image": run_two["ms_per_image"],
+                              "warm_cpu_ms_per_image": run_two["warm_cpu_ms_per_image"]}
+        res["parts"] = parts(a.size, a.layers)
         if a.engines:
             ref = {p.relative_to(tmp / "one"): p.read_bytes() for p in (tmp / "one").glob("*.png")}
             for engine in ("ray", "dask"):
                 t_e, run_e = batch(manifest, tmp / engine, engine=engine, workers=2)
                 same_bytes = sum((tmp / engine / rel).read_bytes() == data for rel, data in ref.items())
                 res[engine] = {"wall_s": round(t_e, 3), "images_per_s": run_e["images_per_s"],
+                               "warm_cpu_ms_per_image": run_e["warm_cpu_ms_per_image"],
                                "identical_pngs": f"{same_bytes}/{len(ref)}"}
     res["uptime_after"] = uptime()
     print(json.dumps(res, indent=1))

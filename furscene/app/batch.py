@@ -194,7 +194,8 @@ def run_batch(args, build_parser: Callable[[Optional[str]], argparse.ArgumentPar
     progress = _Progress(len(todo), args.quiet)
     run = {"manifest": str(manifest), "engine": args.engine, "workers": workers, "items": n_items,
            "skipped": skipped, "rendered": 0, "failed": 0, "interrupted": False}
-    stats = {"images": 0, "ms": 0.0, "render_ms": 0.0, "warm_images": 0, "warm_ms": 0.0, "warm_render_ms": 0.0}
+    stats = {"images": 0, "ms": 0.0, "render_ms": 0.0, "warm_images": 0, "warm_ms": 0.0, "warm_render_ms": 0.0,
+             "warm_cpu_ms": 0.0}
     t_engine = time.perf_counter()
     inflight: Dict[object, object] = {}
     engine = None
@@ -227,6 +228,7 @@ def run_batch(args, build_parser: Callable[[Optional[str]], argparse.ArgumentPar
                                 stats["warm_images"] += result["images"]
                                 stats["warm_ms"] += result["ms"]
                                 stats["warm_render_ms"] += result["render_ms"]
+                                stats["warm_cpu_ms"] += result["cpu_ms"]
                         else:
                             state.fail(job.line, job.key, result["error"])
                         progress.update(result)
@@ -258,6 +260,8 @@ def run_batch(args, build_parser: Callable[[Optional[str]], argparse.ArgumentPar
             # the same without the jobs that started a worker's renderer: the steady cost of an item
             "warm_job_ms_per_image": round(stats["warm_ms"] / warm, 3) if warm else None,
             "warm_render_ms_per_image": round(stats["warm_render_ms"] / warm, 3) if warm else None,
+            # CPU time (all of a worker's threads) per image: what an image costs whatever the load
+            "warm_cpu_ms_per_image": round(stats["warm_cpu_ms"] / warm, 3) if warm else None,
             "images_per_s": round(images / seconds, 3) if images else 0.0,
             "ms_per_image": round(seconds * 1e3 / images, 3) if images else None,
         })

@@ -27,7 +27,7 @@ ENGINES = ("local", "ray", "dask")
 
 def _failed(job: dict, error: str) -> dict:
     return {"key": job["key"], "hash": job["hash"], "line": job["line"], "ok": False, "error": error,
-            "images": 0, "cold": False, "render_ms": 0.0, "ms": 0.0}
+            "images": 0, "cold": False, "render_ms": 0.0, "ms": 0.0, "cpu_ms": 0.0}
 
 
 def _package_root() -> str:

@@ -167,11 +167,12 @@ def _render(job: dict, timings: dict) -> int:
 def render_job(job: dict) -> dict:
     """Render ``job`` (a :class:`furscene.app.batch_manifest.Job` as a dict) and write its files.
 
-    Returns ``{"key", "hash", "line", "ok", "error", "images", "cold", "render_ms", "ms"}``: ``render_ms``
-    the renderer's own time for the views (``render_rgba``), ``ms`` the whole job (mesh, scene, views,
-    files), ``cold`` whether it started this thread's renderer.
+    Returns ``{"key", "hash", "line", "ok", "error", "images", "cold", "render_ms", "ms", "cpu_ms"}``:
+    ``render_ms`` the renderer's own time for the views (``render_rgba``), ``ms`` the whole job (mesh,
+    scene, views, files), ``cpu_ms`` the CPU time the process spent on it (all its threads: with a
+    software GL, the render's too), ``cold`` whether it started this thread's renderer.
     """
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     timings = {"render_ms": 0.0}
     # cold: this job starts the thread's renderer (GL context, shaders): its ms are start-up, not per item
     cold = job["args"]["msaa"] not in _cache().renderers
@@ -184,5 +185,6 @@ def render_job(job: dict) -> dict:
         out["error"] = _one_line(exc)
     out["render_ms"] = timings["render_ms"]
     out["ms"] = (time.perf_counter() - t0) * 1e3
+    out["cpu_ms"] = (time.process_time() - c0) * 1e3    # every thread of this process (llvmpipe's too)
     return out
 
