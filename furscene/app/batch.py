@@ -18,7 +18,7 @@ import sys
 import time
 from dataclasses import asdict
 from pathlib import Path
-from typing import Callable, Dict, List, Optional
+from typing import Callable, Dict, Optional
 
 from ..io.imageio import write_bytes_atomic
 from .batch_manifest import BatchItemError, ManifestParser
