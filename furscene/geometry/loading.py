@@ -17,6 +17,7 @@ from __future__ import annotations
 import io
 import json
 import os
+import struct
 import warnings
 
 import numpy as np
@@ -51,7 +52,7 @@ _FORMAT_NAMES = {".obj": "OBJ", ".ply": "PLY", ".stl": "STL", ".off": "OFF",
                  ".glb": "GLB", ".gltf": "glTF"}
 # Text formats: decoded here, so a file in a legacy encoding loads even
 # without charset-normalizer (trimesh needs it for anything but UTF-8).
-_TEXT_FORMATS = (".obj", ".off", ".gltf")
+_TEXT_FORMATS = (".obj", ".off")   # (a .gltf's JSON is decoded by safety.gltf_json)
 
 
 def _one_line(text):
@@ -296,21 +297,33 @@ def _decode_text(data):
     return data.decode("latin-1")
 
 
-def _parse_file(path, suffix):
+def _gltf_data(path, suffix, info):
+    """The bytes trimesh parses for a glTF: the JSON that was priced, as UTF-8.
+
+    Re-serialising the tree that :func:`safety.price_gltf` priced (with any
+    texture over the limit left out) means trimesh cannot read a different
+    structure, whatever encoding it would have guessed.
+    """
+    text = json.dumps(info.tree, ensure_ascii=False).encode("utf-8")
+    if suffix == ".gltf":
+        return text
+    raw = path.read_bytes()
+    text += b" " * (-len(text) % 4)   # chunks are 4-byte aligned, padded with spaces
+    rest = raw[info.rest:]
+    return (raw[:8] + struct.pack("<III", 20 + len(text) + len(rest), len(text), 0x4E4F534A)
+            + text + rest)
+
+
+def _parse_file(path, suffix, data=None):
     """trimesh's result for a file, reading only through our own handles.
 
-    The file is read once here and handed to trimesh as a stream; every
-    other file trimesh asks for goes through a :class:`safety.FolderResolver`.
+    The file is read once here (or ``data`` is what to parse) and handed to
+    trimesh as a stream; every other file trimesh asks for goes through a
+    :class:`safety.FolderResolver`.
     """
-    data = path.read_bytes()
-    if suffix in _TEXT_FORMATS:
-        text = _decode_text(data)
-        if suffix == ".gltf":
-            try:  # else trimesh falls back to reading 'model.gltf' and reports that
-                json.loads(text)
-            except ValueError as exc:
-                raise _BadFile(f"not valid glTF JSON ({_one_line(exc)})") from None
-        data = text.encode("utf-8")
+    data = path.read_bytes() if data is None else data
+    if suffix in _TEXT_FORMATS and suffix != ".gltf":
+        data = _decode_text(data).encode("utf-8")
     resolver = safety.FolderResolver(path.parent)
     resolver.file_name = path.name
     return trimesh.load(io.BytesIO(data), file_type=suffix[1:], resolver=resolver,
@@ -426,19 +439,27 @@ def load_mesh(source, *, max_faces=None):
     fmt = _FORMAT_NAMES[suffix]
     header = None
     try:
-        safety.check_counts(*safety.estimate_counts(path, suffix), limit)
+        data = None
+        if suffix in (".gltf", ".glb"):
+            # priced from its JSON alone: every accessor and every image, before any buffer is read
+            info = safety.gltf_json(path, suffix)
+            safety.price_gltf(info.tree, limit)
+            safety.drop_large_images(info, path)
+            data = _gltf_data(path, suffix, info)
+        else:
+            safety.check_counts(*safety.estimate_counts(path, suffix), limit)
         if suffix == ".ply":
             header = _ply_header(path)
             if header is not None and header.count("tristrips") > 0:
                 return _from_ply_strips(path, label, limit)
-        loaded = _parse_file(path, suffix)
+        loaded = _parse_file(path, suffix, data)
     except MeshLoadError:
         raise
     except OSError as exc:
         if isinstance(exc, (safety.ReferenceRefused, FileNotFoundError)) or exc.filename is None:
             raise MeshLoadError(f"{label}: {_parse_error(fmt, exc)}") from exc
         raise MeshLoadError(f"{label}: {_one_line(exc.strerror or exc)}") from exc
-    except (safety.MeshLimitError, _BadFile) as exc:
+    except (safety.MeshLimitError, safety.MeshFormatError, _BadFile) as exc:
         raise MeshLoadError(f"{label}: {_one_line(exc)}") from exc
     except Exception as exc:  # trimesh raises anything from any parser
         raise MeshLoadError(f"{label}: {_parse_error(fmt, exc)}") from exc
