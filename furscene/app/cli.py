@@ -74,6 +74,8 @@ def build_parser(preset: Optional[str] = None) -> argparse.ArgumentParser:
                    help="output file: .png (8-bit, straight alpha), .npy (float32 premultiplied linear RGBA), "
                         "or an animation .gif, .webp, .mp4; for several frames as images, a %%d pattern "
                         "(see below)")
+    r.add_argument("--force", action="store_true",
+                   help="replace an output file even if it is read-only (refused otherwise, as cp would)")
     r.add_argument("--size", type=size, default=DEFAULT_SIZE, metavar="WxH",
                    help="image size in pixels (default 640x480)")
     r.add_argument("--time", type=finite, default=0.0, metavar="SECONDS",
@@ -155,10 +157,10 @@ def _render(args) -> int:
     params = params_from_args(args)
     animated = is_animation_path(args.output)
     if animated:
-        check_animation_path(args.output, args.fps)
+        check_animation_path(args.output, args.fps, args.force)
     else:
         for path in frame_paths(args.output, args.frames):
-            check_output_path(path)
+            check_output_path(path, force=args.force)
     width, height = args.size
     from ..render.renderer import check_size
 
@@ -180,7 +182,7 @@ def _render(args) -> int:
         scene, fur = default_scene(mesh, params, width, height, bg_color=bg)
         result = render_animation(scene, args.output, args.frames, args.fps, turntable=args.turntable,
                                   start_time=args.time, renderer=renderer, supersample=args.supersample,
-                                  progress=False if args.quiet else None)
+                                  progress=False if args.quiet else None, force=args.force)
         name = renderer.renderer_name
         breakdown = _pass_breakdown(renderer, scene, args) if args.stats else None
     times_ms: List[float] = result.frame_ms

@@ -32,6 +32,7 @@ import math
 import numbers
 import os
 import re
+import stat
 import tempfile
 from pathlib import Path
 
@@ -78,7 +79,7 @@ def _format_ext_list(allowed):
     return ", ".join(allowed[:-1]) + " or " + allowed[-1]
 
 
-def check_output_path(path, allowed=(".png", ".npy")):
+def check_output_path(path, allowed=(".png", ".npy"), force=False):
     """Validate an output file path before rendering.
 
     Parameters
@@ -88,6 +89,8 @@ def check_output_path(path, allowed=(".png", ".npy")):
     allowed : sequence of str, optional
         Accepted extensions, with the dot; compared case-insensitively.
         Default ``(".png", ".npy")``.
+    force : bool, optional
+        Replace an existing read-only file (as ``cp -f`` would); by default it is refused.
 
     Returns
     -------
@@ -98,7 +101,8 @@ def check_output_path(path, allowed=(".png", ".npy")):
     ------
     ValueError
         If the extension is not in ``allowed``, the parent directory does
-        not exist or is not writable, or ``path`` is an existing directory.
+        not exist or is not writable, ``path`` is an existing directory, or
+        it is an existing read-only file and ``force`` is false.
     """
     text = _fspath(path)
     if isinstance(allowed, str):
@@ -118,16 +122,34 @@ def check_output_path(path, allowed=(".png", ".npy")):
         raise ValueError(f"cannot write '{text}': '{parent}' is not a directory")
     if not os.access(parent, os.W_OK | os.X_OK):
         raise ValueError(f"cannot write '{text}': directory '{parent}' is not writable")
+    if not force and _read_only(p):
+        raise ValueError(f"cannot write '{text}': it is read-only (--force, or force=True, replaces it)")
     return p
+
+
+def _read_only(p):
+    """Whether ``p`` is an existing file its mode or its owner's rights forbid writing to.
+
+    The write bits count even for root (who may write anything), so a file
+    made read-only on purpose is not replaced by accident: the rename that
+    puts a finished file in place would otherwise replace it silently.
+    """
+    try:
+        st = os.stat(p)
+    except OSError:
+        return False
+    return stat.S_ISREG(st.st_mode) and (not st.st_mode & 0o222 or not os.access(p, os.W_OK))
 
 
 def frame_paths(pattern, n, start=0):
     """Output paths for ``n`` frames from a printf-style pattern.
 
-    The pattern holds one integer field -- ``%d``, ``%4d`` or ``%04d``
-    (``%0?\\d*d``) -- that is replaced by the frame number, formatted as
-    printf would.  ``%%`` is a literal percent; any other ``%`` is kept
-    as is.  With ``n == 1`` the field may be omitted.
+    The pattern's file name holds one integer field -- ``%d``, ``%4d`` or
+    ``%04d`` (``%0?\\d*d``) -- that is replaced by the frame number,
+    formatted as printf would.  ``%%`` is a literal percent; any other ``%``
+    is kept as is.  With ``n == 1`` the field may be omitted.  Folders are
+    taken literally: a ``%d`` in a folder name (``results_%d_percent/x.png``)
+    is part of its name.
 
     Parameters
     ----------
@@ -157,12 +179,14 @@ def frame_paths(pattern, n, start=0):
             raise ValueError(f"{name} must be >= {minimum}, got {value}")
     n, start = int(n), int(start)
 
-    pieces = []   # literal str pieces, and None where the field goes
+    cut = max(text.rfind("/"), text.rfind(os.sep)) + 1
+    name = text[cut:]
+    pieces = [text[:cut]]   # literal str pieces, and None where the field goes
     field = None
     n_fields = 0
     pos = 0
-    for m in _FIELD_RE.finditer(text):
-        pieces.append(text[pos:m.start()])
+    for m in _FIELD_RE.finditer(name):
+        pieces.append(name[pos:m.start()])
         if m.group(0) == "%%":
             pieces.append("%")
         else:
@@ -170,7 +194,7 @@ def frame_paths(pattern, n, start=0):
             field = "%" + m.group(1) + "d"
             n_fields += 1
         pos = m.end()
-    pieces.append(text[pos:])
+    pieces.append(name[pos:])
 
     if n_fields > 1:
         raise ValueError(
@@ -356,6 +380,13 @@ def _atomic_write(target, write):
     On any exception (including KeyboardInterrupt) the temp file is removed
     and ``target`` is left untouched.
     """
+    from .interrupt import terminate_as_exit
+
+    with terminate_as_exit():   # SIGTERM removes the temporary file too
+        _atomic_write_now(target, write)
+
+
+def _atomic_write_now(target, write):
     directory = target.parent
     tmp = tempfile.NamedTemporaryFile(
         dir=directory, delete=False,
@@ -393,7 +424,7 @@ def write_bytes_atomic(path, data):
     return target
 
 
-def write_image(path, rgba_float, alpha=True):
+def write_image(path, rgba_float, alpha=True, force=False):
     """Write a render to ``.png`` or ``.npy``, atomically.
 
     Non-finite input values are replaced (NaN -> 0, +inf -> 1, -inf -> 0)
@@ -422,6 +453,8 @@ def write_image(path, rgba_float, alpha=True):
         (``render_rgba``), top row first.
     alpha : bool, optional
         Keep the alpha channel in PNG output.  Default True.
+    force : bool, optional
+        Replace a read-only target (see :func:`check_output_path`).
 
     Returns
     -------
@@ -436,7 +469,7 @@ def write_image(path, rgba_float, alpha=True):
     OSError
         If writing fails; the target is then unchanged.
     """
-    target = check_output_path(path)
+    target = check_output_path(path, force=force)
     x = np.asarray(rgba_float)
     if x.ndim != 3 or x.shape[2] != 4 or x.shape[0] < 1 or x.shape[1] < 1:
         raise ValueError(f"write_image needs an (H, W, 4) RGBA array, got shape {x.shape}")
