@@ -18,6 +18,7 @@ import numpy as np
 from ..fur.params import ParameterError
 from ..io.animation import AnimationWriter, check_animation_path, is_animation_path, keeps_alpha
 from ..io.imageio import check_output_path, frame_paths, write_image
+from ..io.interrupt import terminate_as_exit
 from ..io.progress import progress as _progress
 from .scene import FurNode
 
@@ -116,7 +117,8 @@ def render_animation(scene, path, frames: int, fps: float = 30.0, *, turntable: 
                      start_time: float = 0.0, renderer=None, size: Tuple[int, int] = (640, 480),
                      supersample: int = 1, background: Optional[Sequence[float]] = None,
                      axis=(0.0, 1.0, 0.0), progress: Optional[bool] = None,
-                     on_frame: Optional[Callable[[int, np.ndarray], None]] = None) -> AnimationResult:
+                     on_frame: Optional[Callable[[int, np.ndarray], None]] = None,
+                     force: bool = False) -> AnimationResult:
     """Render ``frames`` frames of ``scene`` at ``fps`` into ``path``.
 
     Parameters
@@ -147,6 +149,8 @@ def render_animation(scene, path, frames: int, fps: float = 30.0, *, turntable: 
         A progress bar on stderr; None: for several frames, when stderr is a terminal.
     on_frame : callable, optional
         ``on_frame(k, image)`` after frame ``k`` is rendered, before it is written.
+    force : bool
+        Replace read-only targets (refused by default, as ``cp`` would).
 
     Returns
     -------
@@ -155,12 +159,12 @@ def render_animation(scene, path, frames: int, fps: float = 30.0, *, turntable: 
     _check(frames, fps, turntable, start_time)
     animated = is_animation_path(path)
     if animated:
-        check_animation_path(path, fps)
+        check_animation_path(path, fps, force)
         paths = [str(path)]
     else:
         paths = frame_paths(path, frames)
         for p in paths:
-            check_output_path(p)
+            check_output_path(p, force=force)
     if background is not None:
         bg = tuple(float(c) for c in background)
         if len(bg) != 3 or not all(math.isfinite(c) and 0.0 <= c <= 1.0 for c in bg):
@@ -181,40 +185,41 @@ def render_animation(scene, path, frames: int, fps: float = 30.0, *, turntable: 
     old_bg = np.array(scene.bg_color, copy=True)
     result = AnimationResult(paths=paths, frames=frames, fps=float(fps))
     writer = None
-    try:
-        if bg is not None:
-            scene.bg_color = bg
-        alpha = float(scene.bg_color[3]) < 1.0
-        if animated:
-            writer = AnimationWriter(path, fps, alpha=alpha and keeps_alpha(path))
-        for k in _progress(range(frames), total=frames, desc=f"furscene {paths[0] if animated else 'frames'}",
-                           enabled=False if frames == 1 and progress is None else progress):
-            if orbit is not None:
-                orbit.set(turntable * k / frames)
-            t = start_time + k / fps
-            t0 = _time.perf_counter()
-            if hasattr(renderer, "render_rgba"):
-                image = renderer.render_rgba(scene, time=t, supersample=supersample)
-            else:
-                renderer.draw(scene, time=t)
-                image = renderer.read()
-            result.frame_ms.append((_time.perf_counter() - t0) * 1e3)
-            if on_frame is not None:
-                on_frame(k, image)
+    with terminate_as_exit():   # SIGTERM unwinds through the cleanup below, as Ctrl-C does
+        try:
+            if bg is not None:
+                scene.bg_color = bg
+            alpha = float(scene.bg_color[3]) < 1.0
+            if animated:
+                writer = AnimationWriter(path, fps, alpha=alpha and keeps_alpha(path), force=force)
+            for k in _progress(range(frames), total=frames, desc=f"furscene {paths[0] if animated else 'frames'}",
+                               enabled=False if frames == 1 and progress is None else progress):
+                if orbit is not None:
+                    orbit.set(turntable * k / frames)
+                t = start_time + k / fps
+                t0 = _time.perf_counter()
+                if hasattr(renderer, "render_rgba"):
+                    image = renderer.render_rgba(scene, time=t, supersample=supersample)
+                else:
+                    renderer.draw(scene, time=t)
+                    image = renderer.read()
+                result.frame_ms.append((_time.perf_counter() - t0) * 1e3)
+                if on_frame is not None:
+                    on_frame(k, image)
+                if writer is not None:
+                    writer.append(image)
+                else:
+                    write_image(paths[k], image, alpha=alpha, force=force)
             if writer is not None:
-                writer.append(image)
-            else:
-                write_image(paths[k], image, alpha=alpha)
-        if writer is not None:
-            writer.close()
-    except BaseException:
-        if writer is not None:
-            writer.abort()
-        raise
-    finally:
-        scene.bg_color = old_bg
-        if orbit is not None:
-            orbit.restore()
-        if own:
-            renderer.delete()
+                writer.close()
+        except BaseException:
+            if writer is not None:
+                writer.abort()
+            raise
+        finally:
+            scene.bg_color = old_bg
+            if orbit is not None:
+                orbit.restore()
+            if own:
+                renderer.delete()
     return result
