@@ -63,13 +63,13 @@ def _ffmpeg():
     return imageio_ffmpeg
 
 
-def check_animation_path(path, fps: float) -> Path:
+def check_animation_path(path, fps: float, force: bool = False) -> Path:
     """Validate an animation's target and frame rate before any frame is rendered.
 
     Raises ValueError naming the problem: the extension, the folder, a rate
     outside (0, 1000] (GIF: (0, 50]), or ``.mp4`` without imageio-ffmpeg.
     """
-    target = check_output_path(path, allowed=ANIMATION_EXTENSIONS)
+    target = check_output_path(path, allowed=ANIMATION_EXTENSIONS, force=force)
     if isinstance(fps, bool) or not isinstance(fps, (int, float, np.integer, np.floating)) \
             or not math.isfinite(fps) or not 0.0 < fps <= 1000.0:
         raise ValueError(f"fps must be a number in (0, 1000], got {fps!r}")
@@ -118,8 +118,9 @@ def _ms_delays(durations: Sequence[float]) -> List[int]:
 class _TempTarget:
     """A temporary file beside ``target``, renamed onto it by :meth:`commit`, removed by :meth:`abort`."""
 
-    def __init__(self, target: Path):
+    def __init__(self, target: Path, force: bool = False):
         self.target = target
+        self.force = force
         fd, name = tempfile.mkstemp(dir=target.parent, prefix="." + target.name[:_MAX_TEMP_STEM] + ".",
                                     suffix=".tmp")
         os.close(fd)
@@ -134,6 +135,7 @@ class _TempTarget:
             os.chmod(self.path, 0o666 & ~mask)
         except OSError:
             pass
+        check_output_path(self.target, allowed=ANIMATION_EXTENSIONS, force=self.force)  # made read-only meanwhile?
         os.replace(self.path, self.target)
         return self.target
 
@@ -144,6 +146,146 @@ class _TempTarget:
             pass
 
 
+class _Spool:
+    """Frames kept in an anonymous temporary file beside the target, not in memory.
+
+    GIF needs every frame before it writes the first (its one palette is
+    chosen from a sample of them), WebP's encoder takes them at the end; a
+    list of arrays held 700 MB for 300 frames at 640x480. The file is
+    unlinked from the start (``O_TMPFILE`` where the system has it), so it
+    goes away with the process however that ends.
+    """
+
+    def __init__(self, folder: Path):
+        self._file = tempfile.TemporaryFile(dir=folder)
+        self.shape: Optional[Tuple[int, ...]] = None
+        self.count = 0
+
+    def append(self, pixels: np.ndarray) -> None:
+        if self.shape is None:
+            self.shape = pixels.shape
+        self._file.write(np.ascontiguousarray(pixels, np.uint8).tobytes())
+        self.count += 1
+
+    def __getitem__(self, k: int) -> np.ndarray:
+        if not 0 <= k < self.count:
+            raise IndexError(k)
+        n = int(np.prod(self.shape))
+        self._file.flush()
+        data = os.pread(self._file.fileno(), n, k * n)
+        return np.frombuffer(data, np.uint8).reshape(self.shape)
+
+    def close(self) -> None:
+        self._file.close()
+
+
+class _SpooledFrames:
+    """Frames ``start..`` of a spool as one multi-frame image for Pillow's WebP writer,
+    which takes ``n_frames`` and ``seek`` from it: one frame is decoded at a time."""
+
+    def __init__(self, spool: _Spool, start: int):
+        from PIL import Image
+
+        self._spool, self._start, self._image = spool, start, Image
+        self.n_frames = spool.count - start
+        self._frame = None
+
+    def seek(self, k: int) -> None:
+        self._frame = self._image.fromarray(self._spool[self._start + k])
+
+    def tell(self) -> int:
+        return 0
+
+    def __getattr__(self, name):
+        return getattr(self._frame, name)
+
+
+class _FfmpegPipe:
+    """ffmpeg encoding raw RGB frames from its stdin to H.264 in ``path``, run here so that its
+    exit status and its error message are seen (imageio-ffmpeg's ``write_frames`` drops both:
+    on a full disk it returned as if the video were whole)."""
+
+    def __init__(self, path: Path, size: Tuple[int, int], fps: float, target: Path):
+        import subprocess
+        import threading
+        from collections import deque
+        from fractions import Fraction
+
+        exe = _ffmpeg().get_ffmpeg_exe()
+        rate = str(Fraction(fps).limit_denominator())
+        self.target = target
+        cmd = [exe, "-y", "-f", "rawvideo", "-vcodec", "rawvideo", "-s", f"{size[0]}x{size[1]}",
+               "-pix_fmt", "rgb24", "-r", rate, "-i", "-", "-an", "-vcodec", "libx264", "-pix_fmt", "yuv420p",
+               "-crf", str(MP4_CRF), "-preset", "medium", "-movflags", "+faststart", "-v", "error",
+               "-f", "mp4", str(path)]
+        self._proc = subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.DEVNULL,
+                                      stderr=subprocess.PIPE, start_new_session=True)
+        self._errors = deque(maxlen=20)
+        self._reader = threading.Thread(target=self._read_errors, daemon=True)
+        self._reader.start()
+
+    def _read_errors(self) -> None:
+        for line in self._proc.stderr:
+            text = line.decode("utf-8", "replace").strip()
+            if text:
+                self._errors.append(text)
+
+    def _failure(self, what: str) -> OSError:
+        self._reader.join(timeout=5.0)
+        said = self._errors[-1] if self._errors else f"exit status {self._proc.returncode}"
+        return OSError(f"cannot write '{self.target}': {what} ({said})")
+
+    def send(self, data: np.ndarray) -> None:
+        try:
+            self._proc.stdin.write(memoryview(data).cast("B"))
+        except (BrokenPipeError, OSError):
+            self._proc.wait()
+            raise self._failure("ffmpeg stopped") from None
+
+    def close(self) -> None:
+        try:
+            self._proc.stdin.close()
+        except OSError:
+            pass
+        if self._proc.wait() != 0:
+            raise self._failure("ffmpeg failed")
+        self._reader.join(timeout=5.0)
+
+    def kill(self) -> None:
+        if self._proc.poll() is None:
+            self._proc.kill()
+        self._proc.wait()
+        try:
+            self._proc.stdin.close()
+        except OSError:
+            pass
+
+
+def _check_written(path: Path, fmt: str, frames: int, target: Path) -> None:
+    """Raise OSError unless ``path`` holds a whole animation (read back): an MP4 with all its
+    ``frames``, a GIF that ends with its trailer, a WebP as long as its RIFF header says."""
+    try:
+        size = path.stat().st_size
+        if size == 0:
+            raise ValueError("it is empty")
+        if fmt == "mp4":
+            found = _ffmpeg().count_frames_and_secs(str(path))[0]
+            if found != frames:
+                raise ValueError(f"it holds {found} of its {frames} frames")
+        else:
+            with open(path, "rb") as f:
+                head = f.read(12)
+                f.seek(-1, os.SEEK_END)
+                last = f.read(1)
+            if fmt == "gif" and (head[:6] not in (b"GIF87a", b"GIF89a") or last != b";"):
+                raise ValueError("it is cut short")
+            if fmt == "webp" and (head[:4] != b"RIFF" or int.from_bytes(head[4:8], "little") + 8 != size):
+                raise ValueError("it is cut short")
+    except Exception as exc:   # whatever the reader raises, the file is unusable
+        raise OSError(f"cannot write '{target}': the file written is not whole, the old one is kept "
+                      f"({' '.join(str(exc).split())[:200] or type(exc).__name__})") from None
+
+
 class AnimationWriter:
     """Frames in, one animated file out: ``append`` each frame, then ``close`` (or ``abort``).
 
@@ -151,8 +293,9 @@ class AnimationWriter:
     KeyboardInterrupt included: the target is then untouched.
     """
 
-    def __init__(self, path, fps: float = 30.0, *, alpha: bool = False):
-        self.target = check_animation_path(path, fps)
+    def __init__(self, path, fps: float = 30.0, *, alpha: bool = False, force: bool = False):
+        self.target = check_animation_path(path, fps, force)
+        self.force = bool(force)
         self.format = self.target.suffix.lower()[1:]
         if alpha and not keeps_alpha(self.target):
             raise ValueError(f"cannot write '{self.target}' with transparency: {self.format.upper()} has no "
@@ -161,13 +304,13 @@ class AnimationWriter:
         self.alpha = bool(alpha)
         self.frames = 0
         self.size: Optional[Tuple[int, int]] = None
-        self._buffered: List[np.ndarray] = []
         self._durations: List[float] = []
-        self._video = None
+        self._video: Optional[_FfmpegPipe] = None
         self._video_frames = 0
         self._clock = 0.0
         self._last: Optional[np.ndarray] = None
-        self._tmp = _TempTarget(self.target)
+        self._tmp = _TempTarget(self.target, self.force)
+        self._spool = None if self.format == "mp4" else _Spool(self.target.parent)
         self._done = False
 
     # -- frames -------------------------------------------------------------
@@ -194,20 +337,14 @@ class AnimationWriter:
         if self.format == "mp4":
             self._send_video(pixels, duration)
         else:
-            self._buffered.append(np.ascontiguousarray(pixels))
+            self._spool.append(pixels)
             self._durations.append(duration)
         self.frames += 1
 
     def _send_video(self, rgb: np.ndarray, duration: float) -> None:
         h, w = rgb.shape[:2]
         if self._video is None:
-            ffmpeg = _ffmpeg()
-            self._video = ffmpeg.write_frames(
-                str(self._tmp.path), (w + w % 2, h + h % 2), pix_fmt_in="rgb24", pix_fmt_out="yuv420p",
-                fps=self.fps, quality=None, macro_block_size=1, ffmpeg_log_level="error",
-                output_params=["-crf", str(MP4_CRF), "-preset", "medium", "-movflags", "+faststart",
-                               "-f", "mp4"])
-            self._video.send(None)
+            self._video = _FfmpegPipe(self._tmp.path, (w + w % 2, h + h % 2), self.fps, self.target)
         if w % 2 or h % 2:
             rgb = np.pad(rgb, ((0, h % 2), (0, w % 2), (0, 0)), mode="edge")
         start, self._clock = self._clock, self._clock + duration
@@ -230,13 +367,18 @@ class AnimationWriter:
             if self.format == "mp4":
                 if self._video_frames == 0:
                     self._video.send(self._last)
+                    self._video_frames = 1
                 self._video.close()
                 self._video = None
+                written = self._video_frames
             elif self.format == "gif":
-                self._write_gif()
+                written = self._write_gif()
             else:
-                self._write_webp()
+                written = self._write_webp()
+            # never rename a broken file over a good one: it must read back whole
+            _check_written(self._tmp.path, self.format, written, self.target)
             self._done = True
+            self._drop_spool()
             return self._tmp.commit()
         except BaseException:
             self.abort()
@@ -245,14 +387,16 @@ class AnimationWriter:
     def abort(self) -> None:
         """Drop everything; the target is left as it was."""
         self._done = True
-        self._buffered.clear()
+        self._drop_spool()
         if self._video is not None:
-            try:
-                self._video.close()
-            except Exception:  # ffmpeg may already be gone (Ctrl-C reaches it too)
-                pass
+            self._video.kill()
             self._video = None
         self._tmp.abort()
+
+    def _drop_spool(self) -> None:
+        if self._spool is not None:
+            self._spool.close()
+            self._spool = None
 
     def __enter__(self):
         return self
@@ -266,42 +410,51 @@ class AnimationWriter:
     def _palette(self):
         from PIL import Image
 
-        n = len(self._buffered)
+        n = self._spool.count
         picks = np.unique(np.linspace(0, n - 1, min(n, PALETTE_SAMPLE)).round().astype(int))
-        h, w = self._buffered[0].shape[:2]
+        h, w = self._spool.shape[:2]
         step = max(1, int(math.sqrt(h * w * len(picks) / 1_000_000)))  # at most ~1 Mpixel sampled
-        sample = np.concatenate([self._buffered[k][::step, ::step] for k in picks], axis=0)
+        sample = np.concatenate([self._spool[k][::step, ::step] for k in picks], axis=0)
         return Image.fromarray(sample).quantize(colors=256, method=Image.Quantize.MEDIANCUT,
                                                 dither=Image.Dither.NONE)
 
-    def _write_gif(self) -> None:
-        from PIL import Image
+    def _write_gif(self) -> int:
+        """Stream the GIF to the temporary file, one frame in memory at a time; returns the frames written."""
+        from PIL import GifImagePlugin, Image
         from scipy.spatial import cKDTree
 
         palette = self._palette()
         colours = np.asarray(palette.getpalette()[:3 * len(palette.getcolors())], np.float64).reshape(-1, 3)
         tree = cKDTree(colours)
+        table = palette.getpalette()
         kept, delays = gif_delays(self._durations)
-        images = []
-        for k in kept:  # each pixel to its exactly nearest palette colour (Pillow's lookup is approximate)
-            rgb = self._buffered[k]
-            key = rgb.reshape(-1, 3).astype(np.int32) @ np.array([65536, 256, 1], np.int32)
-            unique, inverse = np.unique(key, return_inverse=True)   # each colour looked up once
-            colour = np.stack([unique >> 16, (unique >> 8) & 255, unique & 255], axis=1).astype(np.float64)
-            index = tree.query(colour)[1].astype(np.uint8)[inverse.ravel()]
-            im = Image.fromarray(index.reshape(rgb.shape[:2]), mode="P")
-            im.putpalette(palette.getpalette())
-            images.append(im)
-        images[0].save(self._tmp.path, format="GIF", save_all=True, append_images=images[1:],
-                       duration=[10 * d for d in delays], loop=0, optimize=False)
+        with open(self._tmp.path, "wb") as f:
+            for n, (k, delay) in enumerate(zip(kept, delays)):
+                # each pixel to its exactly nearest palette colour (Pillow's lookup is approximate)
+                rgb = self._spool[k]
+                key = rgb.reshape(-1, 3).astype(np.int32) @ np.array([65536, 256, 1], np.int32)
+                unique, inverse = np.unique(key, return_inverse=True)   # each colour looked up once
+                colour = np.stack([unique >> 16, (unique >> 8) & 255, unique & 255], axis=1).astype(np.float64)
+                index = tree.query(colour)[1].astype(np.uint8)[inverse.ravel()]
+                im = Image.fromarray(index.reshape(rgb.shape[:2]), mode="P")
+                im.putpalette(table)
+                if n == 0:   # the header: size, the one global palette, loop for ever
+                    for piece in GifImagePlugin.getheader(im, table, {"loop": 0})[0]:
+                        f.write(piece)
+                for piece in GifImagePlugin.getdata(im, (0, 0), duration=10 * delay, loop=0):
+                    f.write(piece)
+            f.write(b";")
+        return len(kept)
 
-    def _write_webp(self) -> None:
+    def _write_webp(self) -> int:
         from PIL import Image
 
-        images = [Image.fromarray(p) for p in self._buffered]
-        images[0].save(self._tmp.path, format="WEBP", save_all=True, append_images=images[1:],
-                       duration=_ms_delays(self._durations), loop=0, quality=WEBP_QUALITY, method=4,
-                       lossless=False)
+        first = Image.fromarray(self._spool[0])
+        rest = [_SpooledFrames(self._spool, 1)] if self._spool.count > 1 else []
+        first.save(self._tmp.path, format="WEBP", save_all=True, append_images=rest,
+                   duration=_ms_delays(self._durations), loop=0, quality=WEBP_QUALITY, method=4,
+                   lossless=False)
+        return self._spool.count
 
 
 def open_animation(path, fps: float = 30.0, *, alpha: bool = False) -> AnimationWriter:
