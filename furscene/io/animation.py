@@ -334,11 +334,17 @@ class AnimationWriter:
         # frames are premultiplied (the renderer's blend); a file with alpha
         # stores straight colour, as write_image's PNGs do
         pixels = to_uint8(straight_from_premultiplied(x)) if self.alpha else to_uint8(x)[..., :3]
-        if self.format == "mp4":
-            self._send_video(pixels, duration)
-        else:
-            self._spool.append(pixels)
-            self._durations.append(duration)
+        try:
+            if self.format == "mp4":
+                self._send_video(pixels, duration)
+            else:
+                self._spool.append(pixels)
+                self._durations.append(duration)
+        except OSError as exc:   # a full disk, ffmpeg gone: nothing more can be written
+            self.abort()
+            if str(self.target) in str(exc):
+                raise
+            raise OSError(exc.errno, f"cannot write '{self.target}': {exc.strerror or exc}") from exc
         self.frames += 1
 
     def _send_video(self, rgb: np.ndarray, duration: float) -> None:

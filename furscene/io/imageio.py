@@ -383,7 +383,13 @@ def _atomic_write(target, write):
     from .interrupt import terminate_as_exit
 
     with terminate_as_exit():   # SIGTERM removes the temporary file too
-        _atomic_write_now(target, write)
+        try:
+            _atomic_write_now(target, write)
+        except OSError as exc:
+            if exc.strerror is None or exc.filename is not None or str(target) in str(exc):
+                raise
+            # "[Errno 28] No space left on device" says nothing of which file
+            raise OSError(exc.errno, f"cannot write '{target}': {exc.strerror}") from exc
 
 
 def _atomic_write_now(target, write):
