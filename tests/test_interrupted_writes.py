@@ -282,3 +282,30 @@ def test_gif_and_webp_do_not_hold_every_frame_in_memory(tmp_path, fmt):
     frame_mb = 240 * 320 * 3 / 2 ** 20
     per_frame = (_growth(tmp_path, fmt, 240) - _growth(tmp_path, fmt, 40)) / 200
     assert per_frame < 0.6 * frame_mb, f"peak RSS grew {per_frame:.3f} MB a frame ({frame_mb:.3f} MB each)"
+
+
+@pytest.mark.parametrize("name", ["x.png", "x.npy"])
+def test_an_image_writer_that_stops_short_never_replaces_a_good_file(tmp_path, monkeypatch, name):
+    """A write that 'succeeds' but leaves a cut file (a full disk some file systems report late)."""
+    from PIL import Image
+
+    target = tmp_path / name
+    write_image(target, _frame())
+    good = target.read_bytes()
+    if name.endswith("png"):
+        real = Image.Image.save
+
+        def short(self, fp, *a, **k):
+            real(self, fp, *a, **k)
+            fp.truncate(fp.tell() - 20)
+        monkeypatch.setattr(Image.Image, "save", short)
+    else:
+        real = np.save
+
+        def short(f, arr, **k):
+            real(f, arr, **k)
+            f.truncate(f.tell() - 20)
+        monkeypatch.setattr(np, "save", short)
+    with pytest.raises(OSError, match=f"cannot write '{target}': the file written is not whole, the old one is kept"):
+        write_image(target, _frame(3))
+    assert target.read_bytes() == good and _leftovers(tmp_path) == []

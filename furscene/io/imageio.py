@@ -344,6 +344,7 @@ def premultiplied_from_straight(rgba):
 
 
 _F32_MAX = float(np.finfo(np.float32).max)
+_PNG_END = b"\x00\x00\x00\x00IEND\xaeB`\x82"
 
 
 def _new_file_mode():
@@ -374,17 +375,19 @@ def _fsync_dir(directory):
         os.close(fd)
 
 
-def _atomic_write(target, write):
+def _atomic_write(target, write, complete=None):
     """Call ``write(fileobj)`` on a temp file, then rename it onto ``target``.
 
-    On any exception (including KeyboardInterrupt) the temp file is removed
-    and ``target`` is left untouched.
+    ``complete(path)``, if given, reads the temp file back and raises when
+    it is not whole, before the rename. On any exception (including
+    KeyboardInterrupt, and SIGTERM) the temp file is removed and ``target``
+    is left untouched.
     """
     from .interrupt import terminate_as_exit
 
     with terminate_as_exit():   # SIGTERM removes the temporary file too
         try:
-            _atomic_write_now(target, write)
+            _atomic_write_now(target, write, complete)
         except OSError as exc:
             if exc.strerror is None or exc.filename is not None or str(target) in str(exc):
                 raise
@@ -392,7 +395,7 @@ def _atomic_write(target, write):
             raise OSError(exc.errno, f"cannot write '{target}': {exc.strerror}") from exc
 
 
-def _atomic_write_now(target, write):
+def _atomic_write_now(target, write, complete):
     directory = target.parent
     tmp = tempfile.NamedTemporaryFile(
         dir=directory, delete=False,
@@ -406,6 +409,12 @@ def _atomic_write_now(target, write):
                 os.chmod(tmp.name, _new_file_mode())
             except OSError:
                 pass
+        if complete is not None:
+            try:
+                complete(tmp.name)
+            except (OSError, ValueError) as exc:
+                raise OSError(f"cannot write '{target}': the file written is not whole, the old one is kept "
+                              f"({' '.join(str(exc).split()) or type(exc).__name__})") from None
         os.replace(tmp.name, target)
     except BaseException:
         try:
@@ -493,6 +502,15 @@ def write_image(path, rgba_float, alpha=True, force=False):
 
         def write(f):
             image.save(f, format="PNG")
+
+        def complete(name):
+            with open(name, "rb") as f:
+                f.seek(0, os.SEEK_END)
+                if f.tell() < 57:   # signature, IHDR, one IDAT and IEND at the very least
+                    raise ValueError("it is cut short")
+                f.seek(-12, os.SEEK_END)
+                if f.read() != _PNG_END:
+                    raise ValueError("it does not end with its IEND chunk")
     else:
         lin = premultiplied_from_straight(linear_from_display(straight_from_premultiplied(x)))
         # float64 keeps any finite input finite; the cast to float32 must too
@@ -501,7 +519,13 @@ def write_image(path, rgba_float, alpha=True, force=False):
         def write(f):
             np.save(f, linear, allow_pickle=False)
 
-    _atomic_write(target, write)
+        def complete(name):
+            back = np.load(name, mmap_mode="r", allow_pickle=False)   # maps it: reads the header only
+            if back.shape != linear.shape or back.dtype != linear.dtype:
+                raise ValueError(f"it holds {back.dtype} {back.shape}")
+            del back
+
+    _atomic_write(target, write, complete)
     return n_bad
 
 
