@@ -275,3 +275,19 @@ def test_image_size_reads_only_headers():
         assert safety.image_size(buf.getvalue()[:4096]) == (37, 21), fmt
     assert safety.image_size(b"not an image") is None
     assert safety.image_size(_png_header(30000, 30000)) == (30000, 30000)
+
+
+def test_the_cli_renders_without_the_huge_texture_and_says_so(tmp_path):
+    """Exit 0 and an image, with a warning on stderr that names the texture and its size."""
+    (tmp_path / "huge.png").write_bytes(_png_header(30000, 30000))
+    (tmp_path / "m.mtl").write_text("newmtl fur\nKd 1 1 1\nmap_Kd huge.png\n")
+    (tmp_path / "mesh.obj").write_text("mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\n"
+                                       "usemtl fur\nf 1/1 2/2 3/3\n")
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    out = tmp_path / "fur.png"
+    p = subprocess.run([sys.executable, "-m", "furscene", "render", str(tmp_path / "mesh.obj"), "-o", str(out),
+                        "--size", "64x48", "--layers", "4"], env=env, capture_output=True, text=True,
+                       timeout=120, check=False)
+    assert p.returncode == 0 and out.is_file(), p.stderr[-1000:]
+    lines = [line for line in p.stderr.splitlines() if "huge.png" in line]
+    assert len(lines) == 1 and "30000x30000 (900,000,000 pixels)" in lines[0], p.stderr
