@@ -47,7 +47,7 @@ def code_facts() -> dict:
     """Limits and defaults, read from the code (no GL)."""
     from furscene.fur.lights import MAX_LIGHTS
     from furscene.fur.params import FurParams
-    from furscene.geometry import safety, sources
+    from furscene.geometry import gltf_price, safety, sources
 
     d = FurParams()
     ranges = {}
@@ -64,8 +64,8 @@ def code_facts() -> dict:
         "default_max_faces": safety.DEFAULT_MAX_FACES,
         "max_faces_env": safety.MAX_FACES_ENV,
         "vertices_per_face": safety._VERTICES_PER_FACE,
-        "accessor_bytes_per_face": safety.ACCESSOR_BYTES_PER_FACE,
-        "max_gltf_json_bytes": safety.MAX_GLTF_JSON_BYTES,
+        "accessor_bytes_per_face": gltf_price.ACCESSOR_BYTES_PER_FACE,
+        "max_gltf_json_bytes": gltf_price.MAX_GLTF_JSON_BYTES,
         "max_texture_pixels": safety.MAX_TEXTURE_PIXELS,
         "max_texture_total_pixels": safety.MAX_TEXTURE_TOTAL_PIXELS,
         "mesh_suffixes": list(sources.MESH_SUFFIXES),
@@ -281,14 +281,14 @@ def render_page(code: dict, measured: dict) -> str:
         "  up from its header or a streaming count of its lines before it is parsed",
         "  (a triangle strip from each list's length before the list is read), so",
         "  a huge file, or one whose header lies, is refused before it can exhaust memory.",
-        "* **glTF is priced from its JSON** (`furscene.geometry.safety.price_gltf`), before",
+        "* **glTF is priced from its JSON** (`furscene.geometry.gltf_price.price_gltf`), before",
         "  any buffer is read or array allocated. Priced: the faces and vertices of every",
         "  primitive (the face limit above); *every* accessor, used or not, whatever it",
         "  holds (positions, normals, UVs, colours, joints, weights, morph targets, indices,",
         f"  skins, animation keys), each at most {c['vertices_per_face']} elements per allowed face and all together",
         f"  at most {c['accessor_bytes_per_face']} bytes per allowed face "
         f"({c['accessor_bytes_per_face'] * c['default_max_faces'] / 1e6:.0f} MB at the default limit;",
-        "  `furscene.geometry.safety.ACCESSOR_BYTES_PER_FACE`); and every image, sized from",
+        "  `furscene.geometry.gltf_price.ACCESSOR_BYTES_PER_FACE`); and every image, sized from",
         "  its header (below). The JSON itself, a `.gltf` file or a GLB's JSON chunk, may be",
         f"  at most {c['max_gltf_json_bytes'] >> 20} MiB (`MAX_GLTF_JSON_BYTES`): a larger one, or a chunk header that",
         "  claims more, is refused unread. JSON that is not UTF-8 is read as Latin-1, never",

@@ -23,7 +23,7 @@ import numpy as np
 import pytest
 import trimesh
 
-from furscene.geometry import safety
+from furscene.geometry import gltf_price, safety
 from furscene.geometry.loading import MeshLoadError, load_mesh
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -94,8 +94,8 @@ def _bombs():
     t = _gltf({"POSITION": 1}, accessors=[_bufferless(300_000_000)])
     t["buffers"], t["bufferViews"], t["accessors"] = [], [], t["accessors"][1:]
     t["meshes"][0]["primitives"][0]["attributes"] = {"POSITION": 0}
-    out["huge-json-claim.glb"] = (_glb_tree(t, binary=None, claim=safety.MAX_GLTF_JSON_BYTES + 4),
-                                  f"JSON chunk claims {safety.MAX_GLTF_JSON_BYTES + 4:,} bytes")
+    out["huge-json-claim.glb"] = (_glb_tree(t, binary=None, claim=gltf_price.MAX_GLTF_JSON_BYTES + 4),
+                                  f"JSON chunk claims {gltf_price.MAX_GLTF_JSON_BYTES + 4:,} bytes")
     # every kind of vertex attribute, morph target and index accessor, priced before it is allocated
     for name, acc in (("NORMAL", _bufferless(400_000_000)), ("TEXCOORD_0", _bufferless(400_000_000, "VEC2")),
                       ("COLOR_0", _bufferless(300_000_000, "VEC4")),
@@ -170,7 +170,7 @@ def test_memory_bombs_are_refused_by_their_price_under_a_memory_limit(tmp_path):
 def test_a_real_json_chunk_over_the_limit_is_refused_unread(tmp_path, monkeypatch):
     tree = _gltf({"POSITION": 0}, accessors=[])
     data = json.dumps(tree).encode()
-    data += b" " * (safety.MAX_GLTF_JSON_BYTES + 8 - len(data))   # JSON may hold any whitespace
+    data += b" " * (gltf_price.MAX_GLTF_JSON_BYTES + 8 - len(data))   # JSON may hold any whitespace
     (tmp_path / "padded.glb").write_bytes(_glb(data))
 
     def parse(*a, **k):
@@ -178,25 +178,25 @@ def test_a_real_json_chunk_over_the_limit_is_refused_unread(tmp_path, monkeypatc
 
     monkeypatch.setattr(safety.json, "loads", parse)
     monkeypatch.setattr(trimesh, "load", parse)
-    with pytest.raises(MeshLoadError, match=f"claims {safety.MAX_GLTF_JSON_BYTES + 8:,} bytes, over the limit"):
+    with pytest.raises(MeshLoadError, match=f"claims {gltf_price.MAX_GLTF_JSON_BYTES + 8:,} bytes, over the limit"):
         load_mesh(tmp_path / "padded.glb")
 
 
 def test_pricing_is_one_reusable_function_of_the_json():
     """``price_gltf`` needs only the JSON tree (a skin or animation reader can call it too)."""
     tree = _gltf({"POSITION": 0, "NORMAL": 1}, accessors=[_bufferless(3)])
-    price = safety.price_gltf(tree, 10)
+    price = gltf_price.price_gltf(tree, 10)
     assert (price.faces, price.vertices, price.accessor_bytes, price.accessors) == (1, 3, 72, 2)
     tree["skins"] = [{"inverseBindMatrices": 2, "joints": [0]}]
     tree["accessors"].append(_bufferless(41, "MAT4"))
     with pytest.raises(safety.MeshLimitError, match=r"accessor 2 \(inverse bind matrices of skin 0\) declares "
                                                     r"41 elements, over the limit of 40"):
-        safety.price_gltf(tree, 10)
+        gltf_price.price_gltf(tree, 10)
     for bad, words in (({"count": -1}, "count -1"), ({"count": 3.0}, "count 3.0"),
                        ({"componentType": 9}, "componentType 9"), ({"type": "VEC9"}, "type 'VEC9'")):
         tree = _gltf({"POSITION": 0}, accessors=[{**_bufferless(3), **bad}])
         with pytest.raises(safety.MeshFormatError, match=words):
-            safety.price_gltf(tree, 10)
+            gltf_price.price_gltf(tree, 10)
 
 
 def test_a_latin1_gltf_within_the_limits_still_loads(tmp_path):

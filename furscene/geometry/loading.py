@@ -23,7 +23,7 @@ import warnings
 import numpy as np
 import trimesh
 
-from . import ply, safety
+from . import gltf_price, ply, safety
 from .colors import merge_part_colors, part_color
 from .sources import BUILTIN_MESHES, check_mesh_file
 from .meshdata import MeshData
@@ -52,7 +52,7 @@ _FORMAT_NAMES = {".obj": "OBJ", ".ply": "PLY", ".stl": "STL", ".off": "OFF",
                  ".glb": "GLB", ".gltf": "glTF"}
 # Text formats: decoded here, so a file in a legacy encoding loads even
 # without charset-normalizer (trimesh needs it for anything but UTF-8).
-_TEXT_FORMATS = (".obj", ".off")   # (a .gltf's JSON is decoded by safety.gltf_json)
+_TEXT_FORMATS = (".obj", ".off")   # (a .gltf's JSON is decoded by gltf_price.gltf_json)
 
 
 def _one_line(text):
@@ -300,7 +300,7 @@ def _decode_text(data):
 def _gltf_data(path, suffix, info):
     """The bytes trimesh parses for a glTF: the JSON that was priced, as UTF-8.
 
-    Re-serialising the tree that :func:`safety.price_gltf` priced (with any
+    Re-serialising the tree that :func:`gltf_price.price_gltf` priced (with any
     texture over the limit left out) means trimesh cannot read a different
     structure, whatever encoding it would have guessed.
     """
@@ -442,9 +442,9 @@ def load_mesh(source, *, max_faces=None):
         data = None
         if suffix in (".gltf", ".glb"):
             # priced from its JSON alone: every accessor and every image, before any buffer is read
-            info = safety.gltf_json(path, suffix)
-            safety.price_gltf(info.tree, limit)
-            safety.drop_large_images(info, path)
+            info = gltf_price.gltf_json(path, suffix)
+            gltf_price.price_gltf(info.tree, limit)
+            gltf_price.drop_large_images(info, path)
             data = _gltf_data(path, suffix, info)
         else:
             safety.check_counts(*safety.estimate_counts(path, suffix), limit)
