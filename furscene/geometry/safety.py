@@ -352,7 +352,7 @@ class FolderResolver(trimesh.resolvers.Resolver):
         self.requested = []
         self.served = []
         self.refused = []
-        self.texture_pixels = 0
+        self._pixels = [0]   # textures served so far (shared with namespaced resolvers)
         # trimesh's OBJ loader names materials after this
         self.file_name = None
 
@@ -367,14 +367,14 @@ class FolderResolver(trimesh.resolvers.Resolver):
         with open(path, "rb") as f:
             head = f.read(IMAGE_HEAD)
             size = image_size(head)   # a texture is sized from its header before it is read
-            why = texture_too_large(str(name), size, self.texture_pixels)
+            why = texture_too_large(str(name), size, self._pixels[0])
             if why is not None:
                 self.refused.append(why)
                 warnings.warn(f"{self.file_name or self.folder.name}: {why}", TextureTooLargeWarning,
                               stacklevel=2)
                 raise ReferenceRefused(why)
             if size is not None:
-                self.texture_pixels += size[0] * size[1]
+                self._pixels[0] += size[0] * size[1]
             data = head + f.read()
         self.served.append(path)
         return data
@@ -386,7 +386,7 @@ class FolderResolver(trimesh.resolvers.Resolver):
         # a sub-resolver may narrow the folder, never widen it
         sub = FolderResolver(_folder_inside(self.folder, namespace))
         sub.requested, sub.served, sub.refused = self.requested, self.served, self.refused
-        sub.texture_pixels, sub.file_name = self.texture_pixels, self.file_name
+        sub._pixels, sub.file_name = self._pixels, self.file_name
         return sub
 
     def keys(self):
