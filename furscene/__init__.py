@@ -19,12 +19,13 @@ from .fur.params import FurParams, ParameterError
 
 __all__ = ["__version__", "FurParams", "ParameterError", "load_mesh", "MeshData", "MeshLoadError",
            "FurNode", "add_fur", "default_scene", "FurRenderer", "OffscreenRenderer",
-           "write_image", "read_image", "render_animation"]
+           "write_image", "read_image", "render_animation", "load_animated", "AnimatedMesh"]
 
 _LAZY = {
     "load_mesh": "geometry.loading", "MeshLoadError": "geometry.loading", "MeshData": "geometry.meshdata",
     "FurNode": "render.scene", "add_fur": "render.scene", "default_scene": "render.scene",
     "FurRenderer": "api", "OffscreenRenderer": "api",
+    "load_animated": "geometry.gltf_rig", "AnimatedMesh": "geometry.gltf_rig",
     "write_image": "io.imageio", "read_image": "io.imageio", "render_animation": "render.animate",
 }
 

@@ -5,6 +5,7 @@
 // camera (Lengyel et al. 2001): only edges near the silhouette show.
 
 #include "fur_common.glsl"
+#include "fur_pose_pars_vertex.glsl"
 #include "fur_wind_pars_vertex.glsl"
 
 layout(location = 0) in vec3 a_position;
@@ -48,16 +49,28 @@ out vec4 v_bend;              // the strand's bend (strand lighting's direction)
 void main()
 {
     float h = a_fin.x;
+#ifdef FUR_POSED
+    vec3 pose_p = fur_pose_begin(a_position, a_normal);
+    vec3 p0 = (u_model * vec4(pose_p, 1.0)).xyz;
+    vec3 n = safe_normalize(u_normal_matrix * fur_pose_normal(a_normal), vec3(0.0, 0.0, 1.0));
+    vec3 t = mat3(u_model) * fur_pose_direction(a_tangent.xyz);
+    fur_pose_rest_frame(a_normal, a_tangent);
+#else
     vec3 p0 = (u_model * vec4(a_position, 1.0)).xyz;
     vec3 n = safe_normalize(u_normal_matrix * a_normal, vec3(0.0, 0.0, 1.0));
     vec3 t = mat3(u_model) * a_tangent.xyz;
+#endif
     t = safe_normalize(t - n * dot(n, t), safe_normalize(cross(n, abs(n.x) < 0.9 ? vec3(1.0, 0.0, 0.0)
                                                                           : vec3(0.0, 1.0, 0.0)), vec3(0.0, 1.0, 0.0)));
     float w = a_tangent.w < 0.0 ? -1.0 : 1.0;
     vec3 extra = strand_extra(a_position, n);
     vec4 bend = strand_bend(p0, n, extra);
 #ifdef FUR_HARD_EDGES
+  #ifdef FUR_POSED
+    vec3 m = safe_normalize(u_normal_matrix * fur_pose_normal(a_offset.xyz), n);
+  #else
     vec3 m = safe_normalize(u_normal_matrix * a_offset.xyz, n);
+  #endif
     vec3 p = p0 + a_offset.w * strand_offset(m, h, strand_bend(p0, m, extra));
 #else
     vec3 p = p0 + strand_offset(n, h, bend);
@@ -67,8 +80,14 @@ void main()
 #endif
 
     // the fade uses the edge's midpoint, so all four vertices of a fin agree
+#ifdef FUR_POSED
+    // the edge's midpoint moves with this vertex's pose (the two ends' poses differ a little)
+    vec3 en = safe_normalize(u_normal_matrix * fur_pose_normal(a_fin.yzw), n);
+    vec3 mid = (u_model * vec4(pose_p + fur_pose_direction(a_midpoint - a_position), 1.0)).xyz;
+#else
     vec3 en = safe_normalize(u_normal_matrix * a_fin.yzw, n);
     vec3 mid = (u_model * vec4(a_midpoint, 1.0)).xyz;
+#endif
     vec3 view = safe_normalize(u_cam_pos - mid, en);
     v_fade = 1.0 - smoothstep(0.0, max(u_fin_fade, 1e-4), abs(dot(en, view)));
 

@@ -59,6 +59,7 @@ uniform int u_layer_stride; // the slab's layers (the vertex stage's stride): th
 #if defined(FUR_STRANDS)
 uniform mat4 u_model;       // object to world (the strands' object-space normal)
 #endif
+#include "fur_pose_pars_fragment.glsl"
 
 out vec4 frag_color;
 
@@ -99,15 +100,15 @@ void main()
 #ifdef FUR_SOLID
     vec3 q0 = (v_obj_pos - u_obj_center) / max(u_obj_radius, 1e-30);
     // object-space drift per unit of ray length, in bounding radii
-    vec3 dq = mat3(u_model_inv) * d_dir / max(u_obj_radius, 1e-30);   // per unit of lateral drift
-    vec3 dq_w = mat3(u_model_inv) * v_bend.xyz / max(u_obj_radius, 1e-30);   // per unit along the wind
+    vec3 dq = fur_world_to_obj(d_dir, T, B, n) / max(u_obj_radius, 1e-30);   // per unit of lateral drift
+    vec3 dq_w = fur_world_to_obj(v_bend.xyz, T, B, n) / max(u_obj_radius, 1e-30);   // per unit along the wind
     float a_ = f / FUR_PI;
   #ifdef FUR_AA
     float aa = fur_aa_weight(a_ * max(length(dFdx(q0)), length(dFdy(q0))));
   #endif
   #ifdef FUR_STRANDS
     float footprint = u_strand_scale * max(length(dFdx(q0)), length(dFdy(q0)));
-    vec3 n_lat = fur_domain_point(safe_normalize(n * mat3(u_model), n));   // the object-space normal, turned
+    vec3 n_lat = fur_domain_point(fur_obj_normal(n));   // the object-space normal, turned
   #endif
 #else
     vec2 st0 = v_uv;
@@ -237,17 +238,17 @@ void main()
   #endif
   #ifdef FUR_STRANDS
         FurStrand fs = fur_strand_solid(fur_domain_point(q), n_lat, h_strand, footprint);
-        vec3 lean = mat3(u_model) * fur_domain_back(fs.side);
+        vec3 lean = fur_obj_to_world(fur_domain_back(fs.side), T, B, n);
         lean -= n * dot(n, lean);
         lean *= length(fs.side) / max(length(lean), 1e-30);
   #else
         float f_s = f;                          // the local frequency
     #ifdef FUR_NOISE
         // the jitter where the ray crosses this height (as the UV case)
-        q = noise_jitter_solid(q, n, f, f_s);
+        q = noise_jitter_solid(q, fur_rest_normal(n), f, f_s);
     #endif
         FurValue3 fv = fur_value_solid(q, f_s);
-        vec3 gw = u_normal_matrix * fv.grad;
+        vec3 gw = fur_grad_to_world(fv.grad, T, B, n);
         gw *= length(fv.grad) / max(length(gw), 1e-30);
         vec3 lean = gw - n * dot(n, gw);
   #endif

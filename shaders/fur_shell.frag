@@ -45,6 +45,7 @@ uniform float u_radius_world;  // bounding radius, world
 uniform mat4 u_model;          // object to world (the strands' object-space normal)
 in vec4 v_bend;                // the strand's tangential wind direction (xyz) and tip angle (w)
 #endif
+#include "fur_pose_pars_fragment.glsl"
 
 out vec4 frag_color;
 
@@ -68,9 +69,9 @@ void main()
   #ifdef FUR_SOLID
     vec3 q = (v_obj_pos - u_obj_center) / max(u_obj_radius, 1e-30);
     float footprint = u_strand_scale * max(length(dFdx(q)), length(dFdy(q)));
-    vec3 n_obj = safe_normalize(n * mat3(u_model), n);     // transpose(M) n: the object-space normal
+    vec3 n_obj = fur_obj_normal(n);     // transpose(M) n: the object-space normal
     FurStrand fs = fur_strand_solid(fur_domain_point(q), fur_domain_point(n_obj), h_strand, footprint);
-    vec3 side = mat3(u_model) * fur_domain_back(fs.side);
+    vec3 side = fur_obj_to_world(fur_domain_back(fs.side), T, B, n);
     side -= n * dot(n, side);
     side *= length(fs.side) / max(length(side), 1e-30);
   #else
@@ -90,13 +91,13 @@ void main()
 #ifdef FUR_SOLID
     vec3 q = (v_obj_pos - u_obj_center) / max(u_obj_radius, 1e-30);
   #ifdef FUR_NOISE
-    q = noise_jitter_solid(q, n, f, f);
+    q = noise_jitter_solid(q, fur_rest_normal(n), f, f);
   #endif
     FurValue3 fv = fur_value_solid(q, f);
     float x = fv.x;
   #ifdef FUR_TILT_ANALYTIC
     // a gradient maps to world space by the inverse transpose; keep its size
-    vec3 gw = u_normal_matrix * fv.grad;
+    vec3 gw = fur_grad_to_world(fv.grad, T, B, n);
     gw *= length(fv.grad) / max(length(gw), 1e-30);
     vec3 lean = gw - n * dot(n, gw);
   #endif

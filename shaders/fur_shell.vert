@@ -5,6 +5,7 @@
 // layer u_layer_first + i * u_layer_stride.
 
 #include "fur_common.glsl"
+#include "fur_pose_pars_vertex.glsl"
 #include "fur_wind_pars_vertex.glsl"
 
 layout(location = 0) in vec3 a_position;
@@ -54,9 +55,17 @@ void main()
     int layer = u_layer_first + gl_InstanceID * max(u_layer_stride, 1);
     float h = float(layer) / float(max(u_layers, 1));
 
+#ifdef FUR_POSED
+    // the pose moves the surface; a_position stays the rest pose the hairs are placed by
+    vec3 p0 = (u_model * vec4(fur_pose_begin(a_position, a_normal), 1.0)).xyz;
+    vec3 n = safe_normalize(u_normal_matrix * fur_pose_normal(a_normal), vec3(0.0, 0.0, 1.0));
+    vec3 t = mat3(u_model) * fur_pose_direction(a_tangent.xyz);
+    fur_pose_rest_frame(a_normal, a_tangent);
+#else
     vec3 p0 = (u_model * vec4(a_position, 1.0)).xyz;
     vec3 n = safe_normalize(u_normal_matrix * a_normal, vec3(0.0, 0.0, 1.0));
     vec3 t = mat3(u_model) * a_tangent.xyz;
+#endif
     t = safe_normalize(t - n * dot(n, t), abs(n.x) < 0.9 ? safe_normalize(cross(n, vec3(1.0, 0.0, 0.0)), vec3(0.0, 1.0, 0.0))
                                                           : safe_normalize(cross(n, vec3(0.0, 1.0, 0.0)), vec3(0.0, 0.0, 1.0)));
     float w = a_tangent.w < 0.0 ? -1.0 : 1.0;
@@ -64,7 +73,11 @@ void main()
     vec3 extra = strand_extra(a_position, n);
     vec4 bend = strand_bend(p0, n, extra);
 #ifdef FUR_HARD_EDGES
+  #ifdef FUR_POSED
+    vec3 m = safe_normalize(u_normal_matrix * fur_pose_normal(a_offset.xyz), n);
+  #else
     vec3 m = safe_normalize(u_normal_matrix * a_offset.xyz, n);
+  #endif
     vec3 p = p0 + a_offset.w * strand_offset(m, h, strand_bend(p0, m, extra));
 #else
     vec3 p = p0 + strand_offset(n, h, bend);

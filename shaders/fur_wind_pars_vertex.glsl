@@ -28,7 +28,7 @@ uniform float u_gravity_strength; // G: tip angle of a strand pointing straight 
 layout(location = 12) in vec3 a_comb;  // the comb map's bend vector, object axes
 uniform mat3 u_comb_matrix;      // comb strength times the pose's rotation
 #endif
-#ifdef FUR_MOTION
+#if defined(FUR_MOTION) && !defined(FUR_SKINNED)
 uniform mat4 u_lag;              // (lagging pose - pose) / L: centred object point -> lag in fur lengths
 #endif
 #if defined(FUR_LENGTH_MAP) || defined(FUR_DENSITY_MAP)
@@ -58,7 +58,10 @@ vec3 strand_extra(vec3 q, vec3 n)
 #ifdef FUR_COMB
     e += u_comb_matrix * a_comb;
 #endif
-#ifdef FUR_MOTION
+#if defined(FUR_MOTION) && defined(FUR_SKINNED)
+    // each palette entry's spring: the lag follows this vertex's skinned motion
+    e += (fur_skin_blend(3) * vec4(q, 1.0)).xyz;
+#elif defined(FUR_MOTION)
     e += (u_lag * vec4(q, 1.0)).xyz;
 #endif
     return e;

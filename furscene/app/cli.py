@@ -79,7 +79,9 @@ def build_parser(preset: Optional[str] = None) -> argparse.ArgumentParser:
     r.add_argument("--size", type=size, default=DEFAULT_SIZE, metavar="WxH",
                    help="image size in pixels (default 640x480)")
     r.add_argument("--time", type=finite, default=0.0, metavar="SECONDS",
-                   help="scene time of the first frame, seconds (default 0)")
+                   help="scene time of the first frame, seconds (default 0); with --animation, its "
+                        "animation time")
+    add_animation_option(r)
     r.add_argument("--supersample", type=int, default=1, metavar="K",
                    help="render KxK larger and filter down (default 1)")
     r.add_argument("--frames", type=int, default=1, metavar="K",
@@ -114,6 +116,7 @@ def build_parser(preset: Optional[str] = None) -> argparse.ArgumentParser:
                        epilog=_VIEW_EPILOG, formatter_class=raw)
     v.add_argument("mesh", help="'sphere', 'teapot', or a mesh file (OBJ, PLY, STL, OFF, GLB/glTF)")
     v.add_argument("--keys", action=_KeysAction, help="print the window's keys and exit")
+    add_animation_option(v)
     v.add_argument("--size", type=size, default=DEFAULT_SIZE, metavar="WxH",
                    help="window size in pixels (default 640x480)")
     add_background_option(v, "default: black, shown through the transparent render")
@@ -136,6 +139,32 @@ def build_parser(preset: Optional[str] = None) -> argparse.ArgumentParser:
     add_fur_options(v)
     add_batch_parser(sub)
     return p
+
+
+def add_animation_option(p) -> None:
+    p.add_argument("--animation", default=None, metavar="NAME",
+                   help="play the glTF file's animation NAME (or its index) on the skinned mesh; default: "
+                        "the rest pose (a note names the animations the file has)")
+
+
+def load_posable(source, animation):
+    """(AnimatedMesh, animation index or None) for the CLI; a one-line note on stderr names the
+    animations of a file rendered in its rest pose; a missing animation is a ParameterError."""
+    from ..geometry.gltf_rig import load_animated
+
+    animated = load_animated(source)
+    names = animated.animations
+    if animation is None:
+        if names:
+            print(f"furscene: note: {animated.mesh.name} has animations {', '.join(names)}; rendering "
+                  "the rest pose (--animation NAME plays one)", file=sys.stderr)
+        return animated, None
+    if animated.rig is None or not names:
+        raise ParameterError(f"--animation {animation}: {animated.mesh.name} has no animations")
+    try:
+        return animated, animated.rig.animation_index(animation)
+    except ValueError as exc:
+        raise ParameterError(f"--animation: {exc}") from None
 
 
 def _check_background(bg) -> None:
@@ -166,8 +195,8 @@ def _render(args) -> int:
 
     check_size(width * args.supersample, height * args.supersample)
 
-    from ..geometry.loading import load_mesh
-    mesh = load_mesh(args.mesh)
+    animated, animation = load_posable(args.mesh, args.animation)
+    mesh = animated.mesh
 
     from ..eval.lod import default_lod
     from ..render.animate import render_animation
@@ -179,7 +208,9 @@ def _render(args) -> int:
         if args.target_error is not None or args.budget_ms is not None:
             # after the renderer: its frame times are priced with the calibration of its own GL renderer
             params = _choose(params, mesh, width, height, args, renderer)
-        scene, fur = default_scene(mesh, params, width, height, bg_color=bg)
+        scene, fur = default_scene(animated, params, width, height, bg_color=bg)
+        if animation is not None:
+            fur.play(animation)      # scene time is the animation time
         result = render_animation(scene, args.output, args.frames, args.fps, turntable=args.turntable,
                                   start_time=args.time, renderer=renderer, supersample=args.supersample,
                                   progress=False if args.quiet else None, force=args.force)

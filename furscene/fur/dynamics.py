@@ -18,7 +18,7 @@ from typing import Optional
 
 import numpy as np
 
-__all__ = ["PoseSpring", "MotionState", "lag_matrix", "MAX_STEP", "MAX_GAP"]
+__all__ = ["PoseSpring", "MotionState", "lag_matrix", "joint_lags", "MAX_STEP", "MAX_GAP"]
 
 MAX_STEP = 1.0 / 240.0
 """Longest integration substep, seconds (stable and accurate for stiffness up to 1e4)."""
@@ -28,24 +28,27 @@ MAX_GAP = 10.0
 
 
 class PoseSpring:
-    """The lagging pose of one object: state (3, 4) position and velocity, and the last time."""
+    """The lagging pose of one object: state (3, 4) position and velocity, and the last time.
+    A stack of poses (..., 4, 4) gives a stack of independent springs (a skin's joints: the
+    springs are linear, so a skinned vertex's lag is the blend of its joints' lags, the lag of its
+    own skinned motion)."""
 
     def __init__(self, pose: np.ndarray, time: float):
         self.reset(pose, time)
 
     def reset(self, pose, time: float) -> None:
-        self.x = np.array(pose, float)[:3, :4]
-        self.v = np.zeros((3, 4))
+        self.x = np.array(pose, float)[..., :3, :4]
+        self.v = np.zeros_like(self.x)
         self.pose = self.x.copy()
         self.time = float(time)
 
     def advance(self, pose, time: float, stiffness: float, damping: float) -> np.ndarray:
         """Advance to ``time`` where the object has ``pose``; returns the lag, lagging minus current (3, 4)."""
-        target = np.array(pose, float)[:3, :4]
+        target = np.array(pose, float)[..., :3, :4]
         dt = float(time) - self.time
-        if not (0.0 <= dt <= MAX_GAP) or not np.isfinite(self.x).all():
+        if not (0.0 <= dt <= MAX_GAP) or not np.isfinite(self.x).all() or target.shape != self.x.shape:
             self.reset(pose, time)
-            return np.zeros((3, 4))
+            return np.zeros_like(self.x)
         if dt > 0.0:
             n = max(1, math.ceil(dt / MAX_STEP))
             h = dt / n
@@ -59,6 +62,16 @@ class PoseSpring:
         self.pose = target
         self.time = float(time)
         return self.x - target
+
+
+def joint_lags(motion: "MotionState", node, pose, matrices, center, time: float, stiffness: float,
+               damping: float, length_world: float) -> np.ndarray:
+    """(J, 3, 4) spring lags of a skin's palette entries in fur lengths: entry j's rows take a centred
+    rest point q to the lag of where the entry puts it, ``pose @ T(center) @ matrices[j]``."""
+    T = np.eye(4)
+    T[:3, 3] = center
+    world = np.asarray(pose, float) @ T @ np.asarray(matrices, float)
+    return motion.lag(node, world, time, stiffness, damping) / max(float(length_world), 1e-30)
 
 
 def lag_matrix(lag: np.ndarray, center, length_world: float) -> np.ndarray:
@@ -80,8 +93,8 @@ class MotionState:
         """Advance ``node``'s spring to ``time`` at ``pose``; its lag (3, 4), lagging minus current."""
         spring: Optional[PoseSpring] = self._springs.get(node)
         if spring is None:
-            self._springs[node] = PoseSpring(pose, time)
-            return np.zeros((3, 4))
+            self._springs[node] = spring = PoseSpring(pose, time)
+            return np.zeros_like(spring.x)
         return spring.advance(pose, time, stiffness, damping)
 
     def reset(self) -> None:

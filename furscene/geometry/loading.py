@@ -18,6 +18,7 @@ import io
 import json
 import os
 import struct
+import threading
 import warnings
 
 import numpy as np
@@ -31,7 +32,7 @@ from .primitives import utah_teapot, uv_sphere
 from .tangents import corner_tangents_by_block, face_normals, vertex_normals, vertex_tangents
 from .uvgen import generate_uvs, unwrap_seam
 
-__all__ = ["BUILTIN_MESHES", "MeshLoadError", "MeshWarning", "from_trimesh", "load_mesh"]
+__all__ = ["BUILTIN_MESHES", "MeshLoadError", "MeshWarning", "from_trimesh", "load_mesh", "load_mesh_tracked"]
 
 
 
@@ -41,6 +42,11 @@ class MeshLoadError(ValueError):
 
 class MeshWarning(UserWarning):
     """Faces were dropped because their vertices are not finite or out of range."""
+
+
+# While :func:`load_mesh_tracked` runs: the scene parts read and the source vertices kept,
+# so per-vertex data read beside trimesh (a glTF skin) lines up with the MeshData's vertices.
+_TRACK = threading.local()
 
 
 class _BadFile(ValueError):
@@ -117,6 +123,8 @@ def _build(positions, faces, uvs, name, colors=None, attributes=None):
                       f"finite or beyond +-{safety.MAX_COORDINATE:g}", MeshWarning, stacklevel=3)
     used = np.zeros(len(positions), dtype=bool)
     used[faces.ravel()] = True
+    if getattr(_TRACK, "record", None) is not None:
+        _TRACK.record["kept"] = np.flatnonzero(used)
     remap = np.cumsum(used) - 1
     positions = positions[used]
     faces = remap[faces]
@@ -217,6 +225,8 @@ def _scene_parts(scene):
             faces = faces[:, ::-1]  # a mirroring transform flips the winding
         uvs = _texture_uvs(geom)
         parts.append((pos, faces, uvs, part_color(geom, uvs)))
+        if getattr(_TRACK, "record", None) is not None:
+            _TRACK.record.setdefault("parts", []).append((t, np.asarray(geom.vertices, dtype=np.float64)))
     return parts
 
 
@@ -374,6 +384,20 @@ def _parse_error(fmt, exc):
         text = text[:197] + "..."
     return f"not a valid {fmt} file ({type(exc).__name__}: {text})" if text else \
         f"not a valid {fmt} file ({type(exc).__name__})"
+
+
+def load_mesh_tracked(source, *, max_faces=None):
+    """:func:`load_mesh`, and what it kept: ``(mesh, parts, kept)``: the scene parts read as
+    (transform, local vertices) in the order their vertices were concatenated (None for a
+    single mesh), and the indices of the concatenated source vertices the mesh kept."""
+    _TRACK.record = {}
+    try:
+        mesh = load_mesh(source, max_faces=max_faces)
+        record = _TRACK.record
+    finally:
+        _TRACK.record = None
+    kept = record.get("kept")
+    return mesh, record.get("parts"), (np.arange(mesh.n_vertices) if kept is None else kept)
 
 
 def load_mesh(source, *, max_faces=None):

@@ -41,12 +41,14 @@ class FrameState:
     height: int            # framebuffer height in pixels (for LOD)
     lags: Mapping = field(default_factory=dict)  # FurNode -> (4, 4) spring lag matrix (secondary motion)
     planes: np.ndarray = None  # (6, 4) the view frustum's planes in camera space, unit normals (frustum_planes)
+    poses: Mapping = field(default_factory=dict)  # FurNode -> NodePose of the posed objects (skinned, deformed)
 
     @classmethod
-    def build(cls, scene, V, P, time: float, blur: str, height: int, lags=None) -> "FrameState":
+    def build(cls, scene, V, P, time: float, blur: str, height: int, lags=None, poses=None) -> "FrameState":
         return cls(time=float(time), V=V, P=P, cam_pos=scene.get_pose(scene.main_camera_node)[:3, 3].copy(),
                    ambient=np.asarray(scene.ambient_light, np.float32), lights=pack_lights(scene),
-                   blur=blur, height=int(height), lags={} if lags is None else lags, planes=frustum_planes(P))
+                   blur=blur, height=int(height), lags={} if lags is None else lags, planes=frustum_planes(P),
+                   poses={} if poses is None else poses)
 
 
 def frustum_planes(P: np.ndarray) -> np.ndarray:
@@ -90,10 +92,19 @@ def object_state(pose: np.ndarray, center, origin=None) -> ObjectState:
     return ObjectState(Mr, np.linalg.inv(M3).T, np.asarray(origin, float), abs(det) ** (1.0 / 3.0))
 
 
+def bounding_sphere(frame: FrameState, node):
+    """Object-space centre and radius of the object's surface this frame (its pose's, if posed)."""
+    posed = frame.poses.get(node)
+    if posed is not None:
+        return posed.center, posed.radius
+    return node.mesh_data.center, node.mesh_data.radius
+
+
 def pixel_radius(frame: FrameState, pose: np.ndarray, node) -> float:
     """Radius in pixels of the object's fur-padded bounding sphere (for LOD)."""
     scale = furmath.uniform_scale(pose)
-    c = frame.V @ pose @ np.append(node.mesh_data.center, 1.0)
+    center, radius = bounding_sphere(frame, node)
+    c = frame.V @ pose @ np.append(center, 1.0)
     depth = max(-float(c[2]), 1e-12)
-    radius = (node.mesh_data.radius + node.length_object) * scale
+    radius = (radius + node.length_object) * scale
     return radius / depth * abs(float(frame.P[1, 1])) * 0.5 * frame.height

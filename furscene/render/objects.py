@@ -5,11 +5,11 @@ import math
 from typing import Optional, Sequence
 
 from ..fur import furmath
-from ..fur.dynamics import MotionState, lag_matrix
+from ..fur.dynamics import MotionState, joint_lags, lag_matrix
 from .frame import FrameState, pixel_radius
 from .resources import LruCache
 
-__all__ = ["LodLayers", "advance_springs"]
+__all__ = ["LodLayers", "advance_springs", "frame_poses"]
 
 
 class LodLayers:
@@ -37,13 +37,32 @@ class LodLayers:
         return n
 
 
-def advance_springs(motion: MotionState, scene, nodes: Sequence, time: float) -> dict:
-    """Secondary motion: each springy object's lag matrix at ``time`` (the springs advance once per draw)."""
+def advance_springs(motion: MotionState, scene, nodes: Sequence, time: float, poses=None) -> dict:
+    """Secondary motion: each springy object's lag matrix at ``time`` (the springs advance once per draw).
+    A skinned object (in ``poses``) gets a spring per palette entry instead: its (J, 3, 4) lags, also set
+    on its pose."""
     lags = {}
     for node in nodes:
         p = node.params
         if p.stiffness > 0.0:
             pose = scene.get_pose(node)
+            posed = (poses or {}).get(node)
+            if posed is not None and posed.matrices is not None:
+                posed.lags = lags[node] = joint_lags(
+                    motion, node, pose, posed.matrices, node.mesh_data.center, time, p.stiffness, p.damping,
+                    node.length_object * furmath.uniform_scale(pose))[:, :3, :4]
+                continue
             lag = motion.lag(node, pose, time, p.stiffness, p.damping)
             lags[node] = lag_matrix(lag, node.mesh_data.center, node.length_object * furmath.uniform_scale(pose))
     return lags
+
+
+def frame_poses(nodes: Sequence, time: float) -> dict:
+    """The pose of each posed object at scene time ``time`` (played animations, replaced positions)."""
+    poses = {}
+    for node in nodes:
+        if node.posed:
+            pose = node.pose_at(time)
+            if pose is not None:
+                poses[node] = pose
+    return poses

@@ -19,11 +19,18 @@ from .frame import FrameState, ObjectState, object_state, translation
 from .variant import (FIN_VERTEX_SHADER, FRAGMENT_SHADER, MARCH_FRAGMENT_SHADER, POLYGON_FRAGMENT_SHADER,
                       POLYGON_VERTEX_SHADER, VERTEX_SHADER, asset_switches, march_switches, polygon_defines,
                       shader_defines)
-from .asset import set_asset_uniforms
+from .asset import fin_vertex_ids, set_asset_uniforms
+from .posing import bind_pose, pose_switches
 from .pattern import set_pattern_uniforms, uses_coverage, uses_noise
 
 __all__ = ["ShellPass", "MarchPass", "FinPass", "PolygonPass", "set_fur_uniforms", "set_model",
            "set_lighting", "polygon_phase"]
+
+
+def skin_rig(frame: FrameState, node):
+    """The rig whose skin the object's VAO needs this frame (None unless it is skinned now)."""
+    pose = frame.poses.get(node)
+    return node.rig if pose is not None and pose.matrices is not None else None
 
 
 def set_model(program, obj: ObjectState) -> None:
@@ -69,7 +76,8 @@ def set_bend_uniforms(program, frame: FrameState, node, obj: ObjectState) -> Non
         set_("u_comb_matrix", params.comb_strength * obj.model[:3, :3] / obj.scale)
     if params.stiffness > 0.0:
         lag = frame.lags.get(node)
-        set_("u_lag", np.zeros((4, 4)) if lag is None else lag)
+        if lag is None or lag.shape == (4, 4):   # a skinned object's lags are its joints' (posing.py)
+            set_("u_lag", np.zeros((4, 4)) if lag is None else lag)
 
 
 def set_fur_uniforms(program, frame: FrameState, scene, node, obj: ObjectState, n_layers: int,
@@ -137,6 +145,7 @@ class _Pass:
     def _program(self, vertex, fragment, frame: FrameState, node, skin=False, fin=False, extra=None):
         defines = shader_defines(node.params, node.fur_space, skin=skin, n_lights=frame.lights.count,
                                  fin=fin, mesh=node.mesh_data)
+        defines.update(pose_switches(frame.poses.get(node)))
         if extra:
             defines.update(extra)
         return self.program_cache.get_fur_program(vertex, fragment, defines)
@@ -144,12 +153,13 @@ class _Pass:
     def _begin(self, fragment, frame: FrameState, scene, node, n_layers: int, skin: bool = False, extra=None):
         """Bind the shell vertex stage with ``fragment`` (and the ``extra`` defines), the object's
         uniforms and mesh; fill, cull. Returns the program, the GPU mesh and the object's state."""
-        gm = self.resources.mesh(node.mesh_data, params=node.params)
+        gm = self.resources.mesh(node.mesh_data, params=node.params, rig=skin_rig(frame, node))
         program = self._program(VERTEX_SHADER, fragment, frame, node, skin=skin, extra=extra)
         program.bind()
         obj = object_state(scene.get_pose(node), node.mesh_data.center)
         set_fur_uniforms(program, frame, scene, node, obj, n_layers, self.resources)
         GL.glBindVertexArray(gm.vao)
+        bind_pose(program, self.resources, frame.poses.get(node), "shells", gm.n_vertices, None, obj.scale)
         GL.glPolygonMode(GL.GL_FRONT_AND_BACK, GL.GL_FILL)
         _cull(node.params.double_sided)
         return program, gm, obj
@@ -208,13 +218,13 @@ class ShellPass(_Pass):
 
     def positions(self, frame: FrameState, scene, node, fbo: int) -> np.ndarray:
         """(N, n_vertices, 3) world positions of every shell vertex, by transform feedback."""
-        gm = self.resources.mesh(node.mesh_data, params=node.params)
+        gm = self.resources.mesh(node.mesh_data, params=node.params, rig=skin_rig(frame, node))
         n_layers = node.n_layers
-        program = self.program_cache.get_fur_program(
-            VERTEX_SHADER, FRAGMENT_SHADER,
-            shader_defines(node.params, node.fur_space, skin=False, n_lights=frame.lights.count,
-                           mesh=node.mesh_data),
-            transform_feedback=("v_world_pos",))
+        defines = shader_defines(node.params, node.fur_space, skin=False, n_lights=frame.lights.count,
+                                 mesh=node.mesh_data)
+        defines.update(pose_switches(frame.poses.get(node)))
+        program = self.program_cache.get_fur_program(VERTEX_SHADER, FRAGMENT_SHADER, defines,
+                                                     transform_feedback=("v_world_pos",))
         program.bind()
         obj = object_state(scene.get_pose(node), node.mesh_data.center)
         set_fur_uniforms(program, frame, scene, node, obj, n_layers, self.resources)
@@ -226,6 +236,7 @@ class ShellPass(_Pass):
         GL.glBindBufferBase(GL.GL_TRANSFORM_FEEDBACK_BUFFER, 0, buf)
         GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, fbo)
         GL.glBindVertexArray(gm.vao)
+        bind_pose(program, self.resources, frame.poses.get(node), "shells", gm.n_vertices, None, obj.scale)
         GL.glEnable(GL.GL_RASTERIZER_DISCARD)
         try:
             GL.glBeginTransformFeedback(GL.GL_POINTS)
@@ -280,13 +291,17 @@ class FinPass(_Pass):
     """The fins of one object: blended, depth-tested, not written, both sides."""
 
     def draw(self, frame: FrameState, scene, node, n_layers: int) -> None:
-        gm = self.resources.mesh(node.mesh_data, "fins", params=node.params)
+        gm = self.resources.mesh(node.mesh_data, "fins", params=node.params, rig=skin_rig(frame, node))
         program = self._program(FIN_VERTEX_SHADER, FRAGMENT_SHADER, frame, node, fin=True)
         program.bind()
         obj = object_state(scene.get_pose(node), node.mesh_data.center)
         set_fur_uniforms(program, frame, scene, node, obj, n_layers, self.resources)
         program.set_uniform("u_fin_fade", node.params.fin_fade)
         GL.glBindVertexArray(gm.vao)
+        pose = frame.poses.get(node)
+        bind_pose(program, self.resources, pose, "fins", gm.n_vertices,
+                  fin_vertex_ids(node.mesh_data) if pose is not None and pose.positions is not None else None,
+                  obj.scale)
         GL.glDisable(GL.GL_CULL_FACE)
         _blend_over()
         GL.glDrawElements(GL.GL_TRIANGLES, gm.count, GL.GL_UNSIGNED_INT, None)

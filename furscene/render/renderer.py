@@ -31,11 +31,11 @@ from ..fur.dynamics import MotionState
 from ..fur.lights import MAX_LIGHTS
 from ..fur.params import ParameterError
 from ..fur.sizes import MAX_PIXELS, MAX_SIDE, check_size  # noqa: F401  (MAX_SIDE: importable here as before)
-from .frame import FrameState
+from .frame import FrameState, bounding_sphere
 from .glstate import saved_state
 from .passes import FinPass, MarchPass, PolygonPass, ShellPass, polygon_phase, wind_uniforms
 from .post import BLUR_CHOICES, PostPass, check_blur_mode, check_blur_radius, default_radius  # noqa: F401
-from .objects import LodLayers, advance_springs
+from .objects import LodLayers, advance_springs, frame_poses
 from .resources import FORMATS, Framebuffer, GpuResources
 from .scene import FurNode
 from .timing import FrameTiming
@@ -71,8 +71,9 @@ def in_view(scene, node: FurNode, frame: FrameState) -> bool:
     """Whether the object's fur-padded bounding sphere meets the view frustum (the frame's planes)."""
     M = scene.get_pose(node)
     scale = furmath.uniform_scale(M)
-    center = (frame.V @ M @ np.append(node.mesh_data.center, 1.0))[:3]
-    radius = (node.mesh_data.radius + node.length_object) * scale * 1.05
+    obj_center, obj_radius = bounding_sphere(frame, node)
+    center = (frame.V @ M @ np.append(obj_center, 1.0))[:3]
+    radius = (obj_radius + node.length_object) * scale * 1.05
     return not bool(np.any(frame.planes[:, :3] @ center + frame.planes[:, 3] < -radius))
 
 
@@ -218,8 +219,9 @@ class FurRenderer:
         fur_roots = [n for n in scene.mesh_nodes if isinstance(n, FurNode)]
         for root in fur_roots:
             root.sync(scene)       # a FurNode added with scene.add_node gets its layer nodes in the graph
-        self._lags = advance_springs(self.motion, scene, fur_roots, float(time))
-        frame = self._frame_state(scene, time)
+        poses = frame_poses(fur_roots, float(time))
+        self._lags = advance_springs(self.motion, scene, fur_roots, float(time), poses)
+        frame = self._frame_state(scene, time, poses)
         with saved_state():    # the caller's context is left as it was found
             self._draw_frame(scene, frame, fur_roots)
         self._timing.end()
@@ -268,12 +270,17 @@ class FurRenderer:
         geometry against :func:`furscene.fur.furmath.strand_offset`."""
         self.activate()
         node.sync(scene)
+        poses = frame_poses([node], float(time))
+        if node in poses and poses[node].matrices is not None and node in self._lags:
+            poses[node].lags = self._lags[node]     # the last draw's spring lags of the skin's joints
         with saved_state():
-            return self._shells.positions(self._frame_state(scene, time), scene, node, self._framebuffer().fbo)
+            return self._shells.positions(self._frame_state(scene, time, poses), scene, node,
+                                          self._framebuffer().fbo)
 
     def motion_lag(self, node: FurNode) -> Optional[np.ndarray]:
         """The spring's lag the last draw gave ``node`` ((4, 4): centred object point to its lag in
-        fur lengths, world axes), or None without secondary motion."""
+        fur lengths, world axes; skinned: (J, 3, 4), one per palette entry), or None without secondary
+        motion."""
         return self._lags.get(node)
 
     def wind_uniforms(self, scene, node: FurNode, time: float) -> Optional[dict]:
@@ -320,9 +327,9 @@ class FurRenderer:
         self._renderer.delete()
 
     # -- internals ------------------------------------------------------
-    def _frame_state(self, scene, time: float) -> FrameState:
+    def _frame_state(self, scene, time: float, poses=None) -> FrameState:
         V, P = self._renderer.camera_matrices(scene)
-        frame = FrameState.build(scene, V, P, time, self._blur_mode, self.height, self._lags)
+        frame = FrameState.build(scene, V, P, time, self._blur_mode, self.height, self._lags, poses)
         if frame.lights.dropped and not self._warned_lights:
             self._warned_lights = True
             warnings.warn(f"scene has {frame.lights.count + frame.lights.dropped} lights; the fur shaders take "

@@ -23,6 +23,7 @@ from ..geometry.fins import fin_geometry
 from ..geometry.meshdata import MeshData
 from ..geometry.tangents import vertex_curvature
 from .asset import asset_columns, fin_vertex_ids, upload_color_texture
+from .posing import JointTexture, PoseBuffer, rig_columns
 
 __all__ = ["LruCache", "GpuMesh", "Framebuffer", "GpuResources", "FORMATS"]
 
@@ -134,7 +135,7 @@ class GpuMesh:
         return columns + list(maps.values()), locations + list(maps)
 
     @classmethod
-    def for_shells(cls, mesh: MeshData, maps=None) -> "GpuMesh":
+    def for_shells(cls, mesh: MeshData, maps=None, rig=None) -> "GpuMesh":
         # the mean curvature lets the one-pass march follow a curved surface
         curvature = vertex_curvature(mesh.positions, mesh.normals, mesh.faces)[:, None]
         # float32 keeps ~7 digits: upload positions relative to the mesh centre
@@ -142,16 +143,18 @@ class GpuMesh:
         columns = [mesh.positions - mesh.center, mesh.normals, mesh.tangents, cls.shell_uvs(mesh.uvs),
                    curvature]
         extra = asset_columns(mesh)  # hard-edge offsets and the asset's colour, where it has them
+        extra += rig_columns(rig)     # a skinned mesh's palette entries and weights
         cols, locs = cls._with_maps(columns + [c for _, c in extra],
                                     list(range(len(columns))) + [loc for loc, _ in extra], maps or {})
         return cls(cols, mesh.faces, mesh.n_vertices, locs)
 
     @classmethod
-    def for_fins(cls, mesh: MeshData, maps=None) -> "GpuMesh":
+    def for_fins(cls, mesh: MeshData, maps=None, rig=None) -> "GpuMesh":
         fins = fin_geometry(mesh)
         columns = [fins.positions - mesh.center, fins.normals, fins.tangents, cls.shell_uvs(fins.uvs),
                    fins.fin, fins.midpoint - mesh.center]
         extra = asset_columns(mesh, fin_vertex_ids(mesh)) if mesh.hard_edges or mesh.has_own_color else []
+        extra += rig_columns(rig, fin_vertex_ids(mesh)) if rig is not None else []
         maps = {k: c[fin_vertex_ids(mesh)] for k, c in (maps or {}).items()}
         cols, locs = cls._with_maps(columns + [c for _, c in extra],
                                     list(range(len(columns))) + [loc for loc, _ in extra], maps)
@@ -296,6 +299,7 @@ class GpuResources:
     NOISE = 8
     COVERAGE = 16
     COLORS = 8
+    POSES = 32
 
     def __init__(self, stats) -> None:
         self.stats = stats
@@ -303,15 +307,18 @@ class GpuResources:
         self.noise: LruCache[Tuple[int, int, int], int] = LruCache(self.NOISE, _delete_texture)
         self.coverage: LruCache[Tuple[int, float, str], int] = LruCache(self.COVERAGE, _delete_texture)
         self.colors: LruCache[str, int] = LruCache(self.COLORS, _delete_texture)
+        # posed objects' per-frame data, by (object serial, kind)
+        self.poses: LruCache[tuple, object] = LruCache(self.POSES, lambda b: b.delete())
 
-    def mesh(self, mesh: MeshData, kind: str = "shells", params=None) -> GpuMesh:
-        """The mesh's VAO, with the attributes of the maps ``params`` turns on (none without)."""
+    def mesh(self, mesh: MeshData, kind: str = "shells", params=None, rig=None) -> GpuMesh:
+        """The mesh's VAO, with the attributes of the maps ``params`` turns on (none without) and
+        of ``rig``'s skin (a skinned object's; None: none)."""
         on = params is not None and any(m is not None for m in maps_key(params))
-        key = (kind, mesh.fingerprint()) + (maps_key(params) if on else ())
+        key = (kind, mesh.fingerprint()) + (maps_key(params) if on else ()) + ((rig,) if rig is not None else ())
         gm = self.meshes.get(key)
         if gm is None:
             build = GpuMesh.for_fins if kind == "fins" else GpuMesh.for_shells
-            gm = self.meshes.put(key, build(mesh, map_columns(params, mesh) if on else None))
+            gm = self.meshes.put(key, build(mesh, map_columns(params, mesh) if on else None, rig=rig))
             self.stats.mesh_uploads += 1
         return gm
 
@@ -341,6 +348,28 @@ class GpuResources:
             tid = self.colors.put(key, upload_color_texture(mesh.texture))
         return tid
 
+    def pose_buffer(self, serial: int, kind: str, n_vertices: int) -> PoseBuffer:
+        """Object ``serial``'s buffer of posed vertices for its ``kind`` ('shells', 'fins') draws."""
+        key = ("pose", serial, kind)
+        buf = self.poses.get(key)
+        if buf is not None and buf.n_vertices != n_vertices:
+            buf.delete()
+            buf = None
+        if buf is None:
+            buf = self.poses.put(key, PoseBuffer(n_vertices))
+        return buf
+
+    def joint_texture(self, serial: int, n_joints: int) -> JointTexture:
+        """Object ``serial``'s palette texture."""
+        key = ("joints", serial)
+        tex = self.poses.get(key)
+        if tex is not None and tex.n_joints != n_joints:
+            tex.delete()
+            tex = None
+        if tex is None:
+            tex = self.poses.put(key, JointTexture(n_joints))
+        return tex
+
     def texture_count(self) -> int:
         """Live textures held by the caches."""
         return len(self.noise) + len(self.coverage) + len(self.colors)
@@ -350,3 +379,4 @@ class GpuResources:
         self.noise.clear()
         self.coverage.clear()
         self.colors.clear()
+        self.poses.clear()

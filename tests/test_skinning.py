@@ -1,0 +1,300 @@
+"""Skinned and deforming furry meshes: the glTF rig reader, GPU skinning against numpy, the rest-pose
+fur domain, morph targets, secondary motion driven by the skin, replaced positions."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from furscene import FurParams, ParameterError, default_scene, load_animated
+from furscene.geometry.loading import MeshLoadError
+from furscene.geometry.rig import Sampler, quat_slerp, skin_points
+
+from rig_builders import bending_cylinder, cylinder
+
+
+@pytest.fixture(scope="module")
+def cyl(tmp_path_factory):
+    path = bending_cylinder(tmp_path_factory.mktemp("rig") / "cyl.glb", morph=True,
+                            interpolations=("LINEAR", "STEP", "CUBICSPLINE"))
+    return load_animated(path)
+
+
+def _rot_z(a):
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+# ------------------------------------------------------------------ the reader
+def test_reader_lines_up_skin_weights_with_the_loaded_vertices(cyl):
+    mesh, rig = cyl.mesh, cyl.rig
+    assert cyl.animations == ["BendLinear", "BendStep", "BendCubicspline", "Bulge"]
+    assert rig.joints.shape == (mesh.n_vertices, 4)
+    np.testing.assert_allclose(rig.weights.sum(axis=1), 1.0)
+    # the elbow's weight follows each vertex's height as the file gives it
+    s = np.clip((mesh.positions[:, 1] - 0.8) / 0.4, 0.0, 1.0)
+    elbow = np.where(rig.joints == 1, rig.weights, 0.0).sum(axis=1)
+    np.testing.assert_allclose(elbow, s, atol=1e-6)
+    # at rest the skin gives the mesh back
+    p, n = rig.skin(rig.pose(None, 0.0), mesh.positions, mesh.normals)
+    np.testing.assert_allclose(p, mesh.positions, atol=1e-9)
+
+
+def test_samplers_interpolate_linear_slerp_step_and_cubic_spline(cyl):
+    rig, mesh = cyl.rig, cyl.mesh
+    top = int(np.argmax(mesh.positions[:, 1] + 1e-3 * mesh.positions[:, 0]))
+    elbow = np.array([0.0, 1.0, 0.0])
+    for name, t, angle in (("BendLinear", 0.25, math.pi / 8), ("BendStep", 0.75, 0.0),
+                           ("BendStep", 1.0, math.pi / 2),
+                           # Hermite with zero tangents: u -> 3u^2 - 2u^3 of the way, then normalised
+                           ("BendCubicspline", 0.25, None)):
+        p, _ = rig.skin(rig.pose(name, t, loop=False), mesh.positions)
+        if angle is None:
+            u = 3 * 0.25 ** 2 - 2 * 0.25 ** 3
+            q = (1 - u) * np.array([0, 0, 0, 1.0]) + u * np.array([0, 0, math.sin(math.pi / 4), math.cos(math.pi / 4)])
+            angle = 2 * math.atan2(q[2], q[3])
+        want = elbow + _rot_z(angle) @ (mesh.positions[top] - elbow)
+        np.testing.assert_allclose(p[top], want, atol=1e-9, err_msg=f"{name} at {t}")
+    # slerp: constant angular speed, unit length
+    a, b = np.array([0, 0, 0, 1.0]), np.array([0, 0, 1.0, 0])
+    q = quat_slerp(a, b, 1 / 3)
+    assert abs(2 * math.atan2(q[2], q[3]) - math.pi / 3) < 1e-12
+    s = Sampler(np.array([0.0, 2.0]), np.array([[0.0], [4.0]]), "LINEAR")
+    assert s.sample(0.5)[0] == 1.0 and s.sample(-1)[0] == 0.0 and s.sample(9)[0] == 4.0
+
+
+def test_animation_time_loops_over_the_duration(cyl):
+    rig = cyl.rig
+    a = rig.pose("BendLinear", 0.3).matrices
+    np.testing.assert_allclose(rig.pose("BendLinear", 2.3).matrices, a, atol=1e-12)
+    np.testing.assert_allclose(rig.pose(0, 0.3).matrices, a)   # by index too
+
+
+def test_morph_weights_move_the_vertices(cyl):
+    rig, mesh = cyl.rig, cyl.mesh
+    pose = rig.pose("Bulge", 0.5)
+    p, _ = rig.skin(pose, mesh.positions)
+    upper = mesh.positions[:, 1] > 1.5
+    want = 0.5 * 0.25 * np.sign(mesh.positions[:, 0]) * (mesh.positions[:, 1] - 1.0)
+    np.testing.assert_allclose((p - mesh.positions)[upper, 0], want[upper], atol=1e-6)
+    np.testing.assert_allclose(p[mesh.positions[:, 1] < 1.0], mesh.positions[mesh.positions[:, 1] < 1.0])
+
+
+def test_unknown_animation_names_the_ones_there_are(cyl):
+    with pytest.raises(ValueError, match=r"no animation 'Jump' \(the file has 0: BendLinear, 1: BendStep"):
+        cyl.rig.pose("Jump", 0.0)
+
+
+def test_truncated_skin_data_is_one_line_error(tmp_path):
+    path = bending_cylinder(tmp_path / "c.glb")
+    data = bytearray(path.read_bytes())
+    # cut the binary chunk's tail (the inverse bind matrices and keys) but keep the header consistent
+    import struct
+    json_len = struct.unpack("<I", data[12:16])[0]
+    bin_start = 20 + json_len
+    bin_len = struct.unpack("<I", data[bin_start:bin_start + 4])[0]
+    cut = 200
+    data[bin_start:bin_start + 4] = struct.pack("<I", bin_len - cut)
+    data = data[:len(data) - cut]
+    data[8:12] = struct.pack("<I", len(data))
+    path.write_bytes(bytes(data))
+    with pytest.raises(MeshLoadError) as err:
+        load_animated(path)
+    assert "\n" not in str(err.value) and "c.glb" in str(err.value)
+
+
+def test_skin_points_blends_the_matrices():
+    M = np.stack([np.eye(4), np.eye(4)])
+    M[1, :3, 3] = (2.0, 0.0, 0.0)
+    p, n = skin_points(M, np.array([[0, 1]]), np.array([[0.25, 0.75]]), np.zeros((1, 3)),
+                       np.array([[0.0, 1.0, 0.0]]))
+    np.testing.assert_allclose(p, [[1.5, 0.0, 0.0]])
+    np.testing.assert_allclose(n, [[0.0, 1.0, 0.0]])
+
+
+# ------------------------------------------------------------------ the GPU
+def _positions(gl, animated, params, play=None, time=0.0, pose=None):
+    gl.resize(64, 48)
+    scene, fur = default_scene(animated, params, 64, 48)
+    if pose is not None:
+        scene.set_pose(fur, pose)
+    if play is not None:
+        fur.play(play)
+    return gl.shell_positions(scene, fur, time=time).astype(float), fur
+
+
+@pytest.mark.parametrize("name,time", [("BendLinear", 0.6), ("BendCubicspline", 0.9), ("Bulge", 0.7)])
+def test_gpu_skinning_equals_numpy_skinning(gl, cyl, name, time):
+    params = FurParams(layers=4, length=0.2, wind=False)
+    pose = np.eye(4)
+    pose[:3, :3] = _rot_z(0.3) * 1.5
+    pose[:3, 3] = (0.5, -0.2, 0.1)
+    got, fur = _positions(gl, cyl, params, play=name, time=time, pose=pose)
+    # the shells stand on the (hard-edge offset) normals, skinned
+    offsets = cyl.mesh.offset_normals[:, :3] if cyl.mesh.hard_edges else cyl.mesh.normals
+    p, n = cyl.rig.skin(cyl.rig.pose(name, time), cyl.mesh.positions, offsets)
+    want = p @ pose[:3, :3].T + pose[:3, 3]
+    extent = 1.5 * 2 * cyl.mesh.radius
+    assert np.abs(got[0] - want).max() <= 1e-5 * extent
+    d = got[-1] - got[0]
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    nw = n @ pose[:3, :3].T
+    nw /= np.linalg.norm(nw, axis=1, keepdims=True)
+    assert np.abs(d - nw).max() < 1e-3
+
+
+def test_stopped_animation_is_the_rest_mesh(gl, cyl):
+    params = FurParams(layers=3, wind=False)
+    got, fur = _positions(gl, cyl, params, play="BendLinear", time=0.5)
+    fur.stop()
+    assert not fur.posed and fur.animation is None
+
+
+def _render(gl, scene, time=0.0, size=(96, 96)):
+    gl.resize(*size)
+    return gl.render_rgba(scene, time=time)
+
+
+def _scene(mesh_or_animated, params, size=(96, 96)):
+    return default_scene(mesh_or_animated, params, *size)
+
+
+SOLID = dict(fur_space="solid", wind=False, length=0.15, layers=12)
+
+
+def test_fur_stays_on_a_translated_surface(gl, cyl):
+    """Replacing the positions with the rest mesh moved by d draws what moving the node by d draws:
+    the hairs are placed by the rest pose, not by where the surface is now."""
+    params = FurParams(**SOLID)
+    d = np.array([0.13, 0.07, 0.0])
+    scene, fur = _scene(cyl.mesh, params)
+    fur.set_positions(cyl.mesh.positions + d)
+    moved = _render(gl, scene)
+    scene2, fur2 = _scene(cyl.mesh, params)
+    T = np.eye(4)
+    T[:3, 3] = d
+    scene2.set_pose(fur2, T)
+    posed_node = _render(gl, scene2)
+    changed = (np.abs(moved - posed_node).max(axis=2) > 0.02)
+    assert changed.mean() < 0.002, f"{100 * changed.mean():.2f} % of the pixels differ"
+
+
+def test_fur_stays_on_a_rigidly_skinned_surface(gl, tmp_path):
+    """Skinning the whole mesh by a rotation and a translation draws what posing the node so draws
+    (the solid fur's hairs, tilt and noise are placed in the rest frame)."""
+    path = bending_cylinder(tmp_path / "r.glb", interpolations=("LINEAR",), bend=0.0,
+                            node_translation=(0.0, 0.0, 0.0))
+    animated = load_animated(path)
+    params = FurParams(**SOLID, tilt=0.5)
+    scene, fur = _scene(animated, params)
+    # rotate the root joint: a rigid motion of every vertex
+    rig = animated.rig
+    R = np.eye(4)
+    R[:3, :3] = _rot_z(0.4)
+    rest = rig.rest.copy()
+    fur._rig = type(rig)(**{**rig.__dict__, "rest": rest})
+    rest[1, 3:7] = [0.0, 0.0, math.sin(0.2), math.cos(0.2)]
+    fur.play(0)
+    skinned = _render(gl, scene)
+    scene2, fur2 = _scene(animated.mesh, params)
+    scene2.set_pose(fur2, R)
+    posed_node = _render(gl, scene2)
+    changed = (np.abs(skinned - posed_node).max(axis=2) > 0.02)
+    assert changed.mean() < 0.005, f"{100 * changed.mean():.2f} % of the pixels differ"
+
+
+def test_bending_one_part_keeps_the_unmoved_part_pixels(gl, cyl):
+    """Bending the elbow leaves the fur of the part below it as it was (<= 2 % of its pixels), where
+    rebuilding the mesh from the bent positions (what a user had to do before) changes far more."""
+    from furscene.geometry.loading import load_mesh
+    import trimesh
+
+    params = FurParams(**SOLID)
+    size = (128, 128)
+    scene, fur = _scene(cyl, params, size)
+    rest = _render(gl, scene, size=size)
+    fur.play("BendLinear")
+    bent = _render(gl, scene, time=0.99, size=size)
+    # the rows showing the cylinder below y = 0.6 (elbow weights start at 0.8)
+    cam = scene.main_camera_node
+    V = np.linalg.inv(scene.get_pose(cam))
+    P = cam.camera.get_projection_matrix(*size)
+    clip = P @ V @ np.array([0.0, 0.6, 0.0, 1.0])
+    row = int(math.ceil((1 - clip[1] / clip[3]) * 0.5 * size[1]))
+    region = (rest[row:, :, 3] > 0.05) | (bent[row:, :, 3] > 0.05)
+    changed = (np.abs(rest[row:] - bent[row:]).max(axis=2) > 0.02) & region
+    assert region.sum() > 300
+    assert changed.sum() <= 0.02 * region.sum(), f"{100 * changed.sum() / region.sum():.2f} % changed"
+    # the old way: a new mesh of the bent positions (its centre, radius and domain move)
+    p, _ = cyl.rig.skin(cyl.rig.pose("BendLinear", 0.99), cyl.mesh.positions)
+    rebuilt = load_mesh(trimesh.Trimesh(p, cyl.mesh.faces, process=False))
+    scene3, _ = _scene(rebuilt, params, size)
+    scene3.set_pose(scene3.main_camera_node, scene.get_pose(cam))
+    scene3.main_camera_node.camera = cam.camera
+    old = _render(gl, scene3, size=size)
+    changed_old = (np.abs(rest[row:] - old[row:]).max(axis=2) > 0.02) & region
+    assert changed_old.sum() > 5 * max(changed.sum(), 1)
+
+
+def test_lag_follows_the_skinned_velocity(gl, cyl):
+    """With secondary motion, bending the elbow makes the upper part's fur trail while the fur below
+    the elbow (which does not move) stays as it is without motion."""
+    params = FurParams(layers=4, length=0.3, wind=False, stiffness=40.0, damping=0.3)
+    gl.resize(64, 48)
+    scene, fur = default_scene(cyl, params, 64, 48)
+    fur.play("BendLinear")
+    gl.motion.reset()
+    for t in (0.0, 0.1, 0.2, 0.3):
+        gl.render_rgba(scene, time=t)
+    got = gl.shell_positions(scene, fur, time=0.3).astype(float)
+    still = FurParams(layers=4, length=0.3, wind=False)
+    scene2, fur2 = default_scene(cyl, still, 64, 48)
+    fur2.play("BendLinear")
+    ref = gl.shell_positions(scene2, fur2, time=0.3).astype(float)
+    lag = np.linalg.norm(got[-1] - ref[-1], axis=1)
+    y = cyl.mesh.positions[:, 1]
+    L = params.length * cyl.mesh.radius
+    assert lag[y < 0.7].max() < 1e-4 * L         # below the elbow: nothing moves, nothing lags
+    assert lag[y > 1.5].mean() > 0.05 * L        # the bending part trails
+    np.testing.assert_allclose(got[0], ref[0], atol=1e-6)   # the skin itself does not lag
+
+
+# ------------------------------------------------------------------ replaced positions
+def test_replaced_positions_reach_the_gpu(gl, cyl):
+    params = FurParams(layers=3, length=0.2, wind=False)
+    gl.resize(64, 48)
+    scene, fur = default_scene(cyl.mesh, params, 64, 48)
+    rng = np.random.default_rng(3)
+    p = cyl.mesh.positions * 1.2 + rng.normal(0, 0.01, cyl.mesh.positions.shape)
+    fur.set_positions(p)
+    got = gl.shell_positions(scene, fur).astype(float)
+    assert np.abs(got[0] - p).max() <= 1e-5 * 2 * cyl.mesh.radius
+    # normals recomputed from the new positions
+    from furscene.geometry.tangents import vertex_normals
+    d = got[-1] - got[0]
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    # (where the seam splits the normals the shells follow the shared offset direction instead)
+    smooth = np.all(cyl.mesh.offset_normals[:, :3] == cyl.mesh.normals, axis=1)
+    assert smooth.sum() > 300
+    assert np.abs(d - vertex_normals(p, cyl.mesh.faces))[smooth].max() < 1e-3
+    fur.clear_positions()
+    again = gl.shell_positions(scene, fur).astype(float)
+    assert np.abs(again[0] - cyl.mesh.positions).max() <= 1e-5 * 2 * cyl.mesh.radius
+
+
+def test_replaced_positions_refuse_bad_input(cyl):
+    scene, fur = default_scene(cyl.mesh, FurParams(), 64, 48)
+    with pytest.raises(ParameterError, match=r"positions must have shape \(427, 3\)"):
+        fur.set_positions(np.zeros((3, 3)))
+    bad = cyl.mesh.positions.copy()
+    bad[0, 0] = np.nan
+    with pytest.raises(ParameterError, match="finite"):
+        fur.set_positions(bad)
+    with pytest.raises(ParameterError, match="no rig"):
+        fur.play("Walk")
+
+
+def test_cylinder_builder_is_closed():
+    pos, uv, faces = cylinder()
+    assert faces.max() < len(pos) and len(uv) == len(pos)
