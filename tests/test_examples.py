@@ -64,6 +64,22 @@ def test_03_teapot_wind_frames(tmp_path):
     assert np.abs(frames[0] - frames[2]).mean() > 1e-3     # the wind moves the fur
 
 
+def test_06_deforming_mesh(tmp_path):
+    run_example("06_deforming_mesh.py", tmp_path / "d_%02d.png", 4, cwd=tmp_path)
+    frames = [read_image(tmp_path / f"d_{k:02d}.png") for k in range(4)]
+    assert all(furry(f) for f in frames)
+    assert np.abs(frames[0] - frames[2]).mean() > 1e-3     # the surface moves
+
+
+def test_06_deforming_mesh_plays_a_gltf_animation(tmp_path):
+    from rig_builders import bending_cylinder
+
+    glb = bending_cylinder(tmp_path / "c.glb")
+    run_example("06_deforming_mesh.py", tmp_path / "g_%02d.png", 3, glb, "BendLinear", cwd=tmp_path)
+    frames = [read_image(tmp_path / f"g_{k:02d}.png") for k in range(3)]
+    assert np.abs(frames[0] - frames[2]).mean() > 1e-3     # the elbow bends
+
+
 def test_furry_check_rejects_a_smooth_mesh(gl):
     """Control: the check above can fail (a bare, untilted skin is not furry)."""
     from furscene.geometry.loading import load_mesh

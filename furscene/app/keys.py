@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
-from typing import Callable, Tuple
+from typing import Callable, Optional, Tuple
 
 from ..fur.params import FurParams, ParameterError
 
@@ -88,6 +88,23 @@ def _cycle(name: str, choices: tuple):
     return action, (name,)
 
 
+def next_animation(v: "Viewer") -> Optional[str]:
+    """Play the mesh's next animation (after the last: the rest pose); its name, or None."""
+    names = v.fur.animations
+    if not names:
+        v.capture.say("no animations in this mesh")
+        return None
+    current = v.fur.animation
+    k = names.index(current) + 1 if current is not None else 0
+    if k >= len(names):
+        v.fur.stop()
+        v.capture.say("rest pose")
+        return None
+    v.fur.play(k, start=v.time)
+    v.capture.say(f"animation {names[k]}")
+    return names[k]
+
+
 def _next_colors(v: "Viewer") -> None:
     v.next_color_preset()
 
@@ -115,7 +132,8 @@ KEY_BINDINGS: Tuple[KeyBinding, ...] = (
     KeyBinding("R", "R", "reset view (and the object's pose)", lambda v: v.reset_view()),
     KeyBinding("S", "S", "screenshot to PNG", lambda v: v.screenshot()),
     KeyBinding("V", "V", "record on/off (to furscene_view_NNN.gif)", lambda v: v.toggle_recording()),
-    KeyBinding("SPACE", "Space", "pause / resume time", lambda v: v.toggle_pause()),
+    KeyBinding("SPACE", "Space", "pause / resume time (and the animation)", lambda v: v.toggle_pause()),
+    KeyBinding("P", "P", "next glTF animation (after the last: the rest pose)", next_animation),
     KeyBinding("H", "H", "help on/off", lambda v: v.toggle_help()),
     KeyBinding("Q", "Q", "quit", lambda v: v.close()),
     KeyBinding("ESCAPE", "Esc", "quit", lambda v: v.close()),
@@ -149,4 +167,5 @@ def status_text(v: "Viewer") -> str:
             f"layers {p.layers}  freq {p.frequency:.0f}  length {p.length:.3f}  wind {wind}  "
             f"noise {on[p.noise]}\n"
             f"silhouette {p.silhouette}  aa {on[p.aa]}  blur {v.blur_mode or 'off'}  "
-            f"colours {v.color_preset}  drag {'object' if v.turn_object else 'camera'}")
+            f"colours {v.color_preset}  drag {'object' if v.turn_object else 'camera'}"
+            + (f"  animation {v.fur.animation or 'rest pose'}" if v.fur.animations else ""))

@@ -101,6 +101,9 @@ class Viewer:
         Frame time the moving frames aim at (default 1000/24: 24 fps).
     frame_log : path, optional
         Write one tab-separated line per frame (time, work, interval, quality) there.
+    animation : str or int, optional
+        The glTF animation to play (a name or an index); default the file's first, if it has any.
+        P switches to the next (then the rest pose), Space pauses.
 
     Attributes
     ----------
@@ -120,19 +123,21 @@ class Viewer:
                  height: int = 480, *, headless: bool = False, msaa: int = 0, visible: bool = True,
                  screenshot_dir=".", caption: Optional[str] = None,
                  background: Optional[Sequence[float]] = None, adaptive: bool = True,
-                 budget_ms: float = DEFAULT_BUDGET_MS, frame_log=None):
+                 budget_ms: float = DEFAULT_BUDGET_MS, frame_log=None, animation=None):
         params = FurParams() if params is None else params
         self.adaptive = Adaptive(check_budget(budget_ms), enabled=adaptive)
         bg = (0.0, 0.0, 0.0, 0.0) if background is None else (*_check_background(background), 1.0)
         if not isinstance(params, FurParams):
             raise ParameterError(f"params must be FurParams, got {type(params).__name__}")
         pyglet = prepare_platform(headless)
-        from ..geometry.loading import load_mesh
+        from ..geometry.gltf_rig import AnimatedMesh, load_animated
         from ..geometry.meshdata import MeshData
         from ..render.renderer import check_size
 
         check_size(width, height)
-        mesh = mesh if isinstance(mesh, MeshData) else load_mesh(mesh)
+        animated = mesh if isinstance(mesh, AnimatedMesh) else \
+            AnimatedMesh(mesh, None) if isinstance(mesh, MeshData) else load_animated(mesh)
+        mesh = animated.mesh
         self._pyglet = pyglet
         self.window = pyglet.window.Window(width, height, resizable=True, visible=visible,
                                            caption=caption or f"furscene view: {mesh.name}")
@@ -150,7 +155,9 @@ class Viewer:
         self.mesh = mesh
         self._params = params      # the user's; the fur node gets the rung's (see draw_frame)
         self._full_size = (fbw, fbh)
-        self.scene, self.fur = default_scene(mesh, params, fbw, fbh, bg_color=bg)
+        self.scene, self.fur = default_scene(animated, params, fbw, fbh, bg_color=bg)
+        if animated.animations or animation is not None:
+            self.fur.play(0 if animation is None else animation)   # a ParameterError names the ones there are
         self.camera_node = self.scene.main_camera_node
         self.camera = self.camera_node.camera
         self.renderer = FurRenderer(fbw, fbh, msaa=msaa, lod=default_lod())
@@ -399,7 +406,7 @@ def run_view(args) -> int:
 
     viewer = Viewer(args.mesh, params_from_args(args), *args.size, headless=args.headless,
                     background=background, adaptive=getattr(args, "adaptive", True), budget_ms=budget_ms,
-                    frame_log=frame_log)
+                    frame_log=frame_log, animation=getattr(args, "animation", None))
     # the same blur as furscene render's --blur / --blur-radius (radius
     # height / 24 unless given, as FurRenderer.effective_blur_radius)
     viewer.blur_radius = getattr(args, "blur_radius", None)   # None: furscene render's default

@@ -118,7 +118,8 @@ def render_animation(scene, path, frames: int, fps: float = 30.0, *, turntable: 
                      supersample: int = 1, background: Optional[Sequence[float]] = None,
                      axis=(0.0, 1.0, 0.0), progress: Optional[bool] = None,
                      on_frame: Optional[Callable[[int, np.ndarray], None]] = None,
-                     force: bool = False) -> AnimationResult:
+                     force: bool = False,
+                     before_frame: Optional[Callable[[int, float], None]] = None) -> AnimationResult:
     """Render ``frames`` frames of ``scene`` at ``fps`` into ``path``.
 
     Parameters
@@ -151,6 +152,9 @@ def render_animation(scene, path, frames: int, fps: float = 30.0, *, turntable: 
         ``on_frame(k, image)`` after frame ``k`` is rendered, before it is written.
     force : bool
         Replace read-only targets (refused by default, as ``cp`` would).
+    before_frame : callable, optional
+        ``before_frame(k, t)`` before frame ``k`` (scene time ``t``) is rendered: move what the
+        scene time does not (e.g. ``FurNode.set_positions`` of a simulation).
 
     Returns
     -------
@@ -197,6 +201,8 @@ def render_animation(scene, path, frames: int, fps: float = 30.0, *, turntable: 
                 if orbit is not None:
                     orbit.set(turntable * k / frames)
                 t = start_time + k / fps
+                if before_frame is not None:
+                    before_frame(k, t)
                 t0 = _time.perf_counter()
                 if hasattr(renderer, "render_rgba"):
                     image = renderer.render_rgba(scene, time=t, supersample=supersample)

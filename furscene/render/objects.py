@@ -57,12 +57,16 @@ def advance_springs(motion: MotionState, scene, nodes: Sequence, time: float, po
     return lags
 
 
-def frame_poses(nodes: Sequence, time: float) -> dict:
-    """The pose of each posed object at scene time ``time`` (played animations, replaced positions)."""
+def frame_poses(nodes: Sequence, time: float, lags=None) -> dict:
+    """The pose of each posed object at scene time ``time`` (played animations, replaced positions);
+    ``lags``: skinned objects' spring lags to keep (a draw's, for a later read-back)."""
     poses = {}
     for node in nodes:
         if node.posed:
             pose = node.pose_at(time)
             if pose is not None:
                 poses[node] = pose
+                lag = (lags or {}).get(node)
+                if pose.matrices is not None and lag is not None and lag.shape != (4, 4):
+                    pose.lags = lag
     return poses

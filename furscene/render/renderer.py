@@ -270,17 +270,13 @@ class FurRenderer:
         geometry against :func:`furscene.fur.furmath.strand_offset`."""
         self.activate()
         node.sync(scene)
-        poses = frame_poses([node], float(time))
-        if node in poses and poses[node].matrices is not None and node in self._lags:
-            poses[node].lags = self._lags[node]     # the last draw's spring lags of the skin's joints
+        frame = self._frame_state(scene, time, frame_poses([node], float(time), self._lags))  # the draw's lags
         with saved_state():
-            return self._shells.positions(self._frame_state(scene, time, poses), scene, node,
-                                          self._framebuffer().fbo)
+            return self._shells.positions(frame, scene, node, self._framebuffer().fbo)
 
     def motion_lag(self, node: FurNode) -> Optional[np.ndarray]:
-        """The spring's lag the last draw gave ``node`` ((4, 4): centred object point to its lag in
-        fur lengths, world axes; skinned: (J, 3, 4), one per palette entry), or None without secondary
-        motion."""
+        """The spring's lag the last draw gave ``node`` ((4, 4): centred object point to its lag in fur
+        lengths, world axes; skinned: (J, 3, 4), one per palette entry), or None without motion."""
         return self._lags.get(node)
 
     def wind_uniforms(self, scene, node: FurNode, time: float) -> Optional[dict]:

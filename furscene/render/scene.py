@@ -26,7 +26,7 @@ from . import _pyrender  # noqa: F401  (NumPy 2 fix for pyrender.Mesh.bounds)
 from ..geometry.meshdata import MeshData, mesh_fur_space
 from ..fur.params import FurParams, ParameterError
 from ..geometry.safety import MAX_COORDINATE
-from ..geometry.tangents import vertex_normals
+from ..geometry.renormal import Renormal
 
 _SERIALS = itertools.count(1)
 
@@ -116,6 +116,7 @@ class FurNode(pyrender.Node):
         self._normals = None
         self._version = 0
         self._rest_spheres = None
+        self._renormal = None       # recomputes normals of replaced positions
         params = FurParams() if params is None else params
         if not isinstance(params, FurParams):
             raise ParameterError(f"params must be FurParams, got {type(params).__name__}")
@@ -192,7 +193,9 @@ class FurNode(pyrender.Node):
         if not np.isfinite(p).all() or np.abs(p).max() > MAX_COORDINATE:
             raise ParameterError(f"positions must be finite and within +-{MAX_COORDINATE:g}")
         if normals is None:
-            nr = vertex_normals(p, self._mesh_data.faces)
+            if self._renormal is None:
+                self._renormal = Renormal(self._mesh_data.faces, n)
+            nr = self._renormal(p)
         else:
             nr = np.asarray(normals, dtype=np.float64)
             if nr.shape != (n, 3) or not np.isfinite(nr).all():
