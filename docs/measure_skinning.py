@@ -31,25 +31,29 @@ import pyrender  # noqa: E402
 import trimesh   # noqa: E402
 
 iou = {}
-with OffscreenRenderer(W, H) as r:
-    scene, fur = default_scene(fox, FurParams(layers=1, wind=False), W, H)
+IW, IH = 640, 480
+with OffscreenRenderer(IW, IH) as r:
+    scene, fur = default_scene(fox, FurParams(layers=1, wind=False), IW, IH)
     side_camera(scene)
     cam = scene.main_camera_node
-    plain = pyrender.OffscreenRenderer(W, H)
-    for a in rig.animations:
+    plain = pyrender.OffscreenRenderer(IW, IH)
+    for a in [None] + list(rig.animations):   # None: the rest pose, the two renderers' own agreement
         vals = []
-        for u in (0.1, 0.35, 0.6, 0.85):
-            t = u * a.duration
-            fur.play(a.name)
+        for u in ((0.0,) if a is None else (0.1, 0.35, 0.6, 0.85)):
+            t = 0.0 if a is None else u * a.duration
+            if a is None:
+                fur.stop()
+            else:
+                fur.play(a.name)
             ours = r.render_rgba(scene, time=t)[..., 3] > 0.5
-            p, _ = rig.skin(rig.pose(a.name, t), mesh.positions)
+            p, _ = rig.skin(rig.pose(None if a is None else a.name, t), mesh.positions)
             ref_scene = pyrender.Scene()
             ref_scene.add(pyrender.Mesh.from_trimesh(trimesh.Trimesh(p, mesh.faces, process=False)))
             ref_scene.add(cam.camera, pose=scene.get_pose(cam))
             _, depth = plain.render(ref_scene)
             ref = depth > 0
             vals.append(float((ours & ref).sum() / max((ours | ref).sum(), 1)))
-        iou[a.name] = [round(v, 4) for v in vals]
+        iou["rest" if a is None else a.name] = [round(v, 4) for v in vals]
     plain.delete()
 out["silhouette_iou"] = iou
 
@@ -117,8 +121,10 @@ with OffscreenRenderer(640, 480) as r:
                 r.finish()
                 times[name].append((time.perf_counter() - t0) * 1e3)
     med = {k: statistics.median(v) for k, v in times.items()}
-    out["frame_ms_640x480"] = {k: round(v, 2) for k, v in med.items()}
-    out["skinned_over_static"] = round(med["skinned"] / med["static"], 3)
+    out["frame_ms_640x480_median"] = {k: round(v, 2) for k, v in med.items()}
+    out["frame_ms_640x480_min"] = {k: round(min(v), 2) for k, v in times.items()}
+    out["skinned_over_static_median"] = round(med["skinned"] / med["static"], 3)
+    out["skinned_over_static_min"] = round(min(times["skinned"]) / min(times["static"]), 3)
 
 # -- 4. replacing the positions of a 10k-vertex mesh (set_positions, and the upload in the next draw)
 from furscene.geometry.primitives import uv_sphere  # noqa: E402
@@ -142,9 +148,11 @@ with OffscreenRenderer(64, 48) as r:
         r.finish()
         frame_ms.append((time.perf_counter() - t0) * 1e3)
     out["replace_positions"] = {"vertices": sphere.n_vertices,
-                                "set_positions_with_normals_ms": round(statistics.median(set_ms), 3),
-                                "set_positions_normals_recomputed_ms": round(statistics.median(set_n_ms), 3),
-                                "next_frame_64x48_ms": round(statistics.median(frame_ms), 3)}
+                                "set_positions_with_normals_ms_median_min": [round(statistics.median(set_ms), 3),
+                                                                             round(min(set_ms), 3)],
+                                "set_positions_normals_recomputed_ms_median_min": [
+                                    round(statistics.median(set_n_ms), 3), round(min(set_n_ms), 3)],
+                                "next_frame_64x48_ms_median": round(statistics.median(frame_ms), 3)}
 import os  # noqa: E402
 out["load_average"] = [round(x, 2) for x in os.getloadavg()]
 print(json.dumps(out, indent=1))

@@ -298,3 +298,123 @@ def test_replaced_positions_refuse_bad_input(cyl):
 def test_cylinder_builder_is_closed():
     pos, uv, faces = cylinder()
     assert faces.max() < len(pos) and len(uv) == len(pos)
+
+
+# ------------------------------------------------------------------ normals, CLI, viewer
+def test_fast_normals_equal_the_reference(cyl):
+    from furscene.geometry.renormal import Renormal
+    from furscene.geometry.tangents import vertex_normals
+
+    p, _ = cyl.rig.skin(cyl.rig.pose("BendLinear", 0.7), cyl.mesh.positions)
+    got = Renormal(cyl.mesh.faces, cyl.mesh.n_vertices)(p)
+    np.testing.assert_allclose(got, vertex_normals(p, cyl.mesh.faces), atol=1e-12)
+
+
+def _cli(*args):
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    env = {**os.environ, "PYTHONPATH": str(root)}
+    return subprocess.run([sys.executable, "-m", "furscene", *map(str, args)], env=env, capture_output=True,
+                          text=True, timeout=300)
+
+
+def test_cli_plays_an_animation_by_name_or_index(tmp_path):
+    from furscene.io.imageio import read_image
+
+    glb = bending_cylinder(tmp_path / "c.glb")
+    rest = _cli("render", glb, "-o", tmp_path / "rest.png", "--size", "64x64", "--layers", "4")
+    assert rest.returncode == 0, rest.stderr
+    # the rest pose by default, with one line naming the animations
+    assert "has animations BendLinear" in rest.stderr and len(rest.stderr.strip().splitlines()) == 1
+    for which in ("BendLinear", "0"):
+        p = _cli("render", glb, "--animation", which, "--time", "0.9", "-o", tmp_path / f"{which}.png",
+                 "--size", "64x64", "--layers", "4")
+        assert p.returncode == 0, p.stderr
+        assert "note" not in p.stderr
+    a, b, c = (read_image(tmp_path / f) for f in ("rest.png", "BendLinear.png", "0.png"))
+    assert np.abs(a - b).mean() > 1e-3 and np.array_equal(b, c)
+    bad = _cli("render", glb, "--animation", "Jump", "-o", tmp_path / "x.png", "--size", "64x64")
+    assert bad.returncode == 2 and not (tmp_path / "x.png").exists()
+    assert bad.stderr.strip() == ("furscene: error: --animation: no animation 'Jump' "
+                                  "(the file has 0: BendLinear)")
+
+
+def test_cli_animation_frames_differ(tmp_path):
+    from furscene.io.imageio import read_image
+
+    glb = bending_cylinder(tmp_path / "c.glb")
+    p = _cli("render", glb, "--animation", "BendLinear", "--frames", "2", "--fps", "2", "-o",
+             tmp_path / "f_%d.png", "--size", "64x64", "--layers", "4")
+    assert p.returncode == 0, p.stderr
+    assert np.abs(read_image(tmp_path / "f_0.png") - read_image(tmp_path / "f_1.png")).mean() > 1e-3
+
+
+def test_viewer_keys_switch_and_pause_the_animation(tmp_path):
+    import os
+    import subprocess
+    import sys
+    import textwrap
+    from pathlib import Path
+
+    glb = bending_cylinder(tmp_path / "c.glb", morph=True)
+    script = tmp_path / "v.py"
+    script.write_text(textwrap.dedent(f'''
+        import json
+        from furscene.app.viewer import Viewer
+        from furscene.fur.params import FurParams
+        v = Viewer({str(glb)!r}, FurParams(layers=3), 64, 48, headless=True, screenshot_dir={str(tmp_path)!r})
+        from pyglet.window import key
+        seen = [v.fur.animation]
+        for _ in range(3):
+            v.on_key_press(key.P, 0)
+            seen.append(v.fur.animation)
+        v.on_key_press(key.P, 0)
+        v.draw_frame()
+        v.on_key_press(key.SPACE, 0)
+        t = v.time
+        v.tick(0.5)
+        info = {{"seen": seen, "paused_time_kept": v.time == t, "status": v.status_text()}}
+        v.close()
+        print(json.dumps(info))
+    '''))
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1])}
+    p = subprocess.run([sys.executable, str(script)], env=env, capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr[-3000:]
+    import json
+    info = json.loads(p.stdout.strip().splitlines()[-1])
+    assert info["seen"] == ["BendLinear", "Bulge", None, "BendLinear"]
+    assert info["paused_time_kept"] and "animation" in info["status"]
+
+
+def test_fox_skin_silhouette_matches_numpy_skinning(gl):
+    """glTF's fox (../shared): the GPU-skinned skin's silhouette against a static mesh of the numpy
+    skinning, at several times of each animation (docs/measure_skinning.py does it against plain
+    pyrender and 640x480)."""
+    from conftest import shared_mesh
+    import trimesh
+    from furscene.geometry.loading import load_mesh
+    from furscene.render.scene import look_at
+
+    fox = load_animated(shared_mesh("Fox.glb"))
+    assert fox.animations == ["Survey", "Walk", "Run"]
+    size = (240, 180)
+    params = FurParams(layers=1, wind=False)
+    scene, fur = _scene(fox, params, size)
+    eye = fox.mesh.center + 2.6 * fox.mesh.radius * np.array([0.93, 0.23, 0.33])
+    scene.set_pose(scene.main_camera_node, look_at(eye, fox.mesh.center))
+    for a in fox.rig.animations:
+        fur.play(a.name)
+        for u in (0.2, 0.7):
+            t = u * a.duration
+            ours = _render(gl, scene, time=t, size=size)[..., 3] > 0.5
+            p, _ = fox.rig.skin(fox.rig.pose(a.name, t), fox.mesh.positions)
+            ref_scene, _ = _scene(load_mesh(trimesh.Trimesh(p, fox.mesh.faces, process=False)), params, size)
+            ref_scene.set_pose(ref_scene.main_camera_node, scene.get_pose(scene.main_camera_node))
+            ref_scene.main_camera_node.camera = scene.main_camera_node.camera
+            ref = _render(gl, ref_scene, size=size)[..., 3] > 0.5
+            iou = (ours & ref).sum() / (ours | ref).sum()
+            assert iou >= 0.99, f"{a.name} at {t:.2f} s: IoU {iou:.4f}"   # the target is 0.97
