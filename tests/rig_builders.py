@@ -53,10 +53,11 @@ def cylinder_weights(pos):
 
 
 def bending_cylinder(path, morph=False, interpolations=("LINEAR",), bend=math.pi / 2, duration=1.0,
-                     node_translation=(0.0, 0.0, 0.0)):
+                     node_translation=(0.0, 0.0, 0.0), eight=False):
     """Write the test cylinder to ``path`` (.glb); one animation 'Bend<INTERP>' per interpolation
     bends the elbow from 0 to ``bend`` over ``duration`` seconds; with ``morph`` a target 'bulge' and
-    an animation 'Bulge' of its weight from 0 to 1. Returns the path."""
+    an animation 'Bulge' of its weight from 0 to 1; with ``eight`` each weight is split over JOINTS_0
+    and JOINTS_1 (8 influences a vertex, the same skinning). Returns the path."""
     pos, uv, faces = cylinder()
     joints, weights = cylinder_weights(pos)
     blobs, views, accessors = [], [], []
@@ -77,6 +78,10 @@ def bending_cylinder(path, morph=False, interpolations=("LINEAR",), bend=math.pi
 
     a_pos = add(pos, "VEC3", G.FLOAT, G.ARRAY_BUFFER, minmax=True)
     a_uv = add(uv, "VEC2", G.FLOAT, G.ARRAY_BUFFER)
+    if eight:   # root (1 - s) / 2 + (1 - s) / 2, elbow s / 4 + 3 s / 4, in slots 0, 1, 4 and 5
+        w = cylinder_weights(pos)[1]
+        weights = np.stack([w[:, 0] / 2, w[:, 1] / 4, 0 * w[:, 0], 0 * w[:, 0]], 1).astype(np.float32)
+        hi_w = np.stack([3 * w[:, 1] / 4, w[:, 0] / 2, 0 * w[:, 0], 0 * w[:, 0]], 1).astype(np.float32)
     a_j = add(joints, "VEC4", G.UNSIGNED_SHORT, G.ARRAY_BUFFER)
     a_w = add(weights, "VEC4", G.FLOAT, G.ARRAY_BUFFER)
     a_idx = add(faces.ravel(), "SCALAR", G.UNSIGNED_INT, G.ELEMENT_ARRAY_BUFFER)
@@ -88,8 +93,12 @@ def bending_cylinder(path, morph=False, interpolations=("LINEAR",), bend=math.pi
         delta[:, 0] = np.where(pos[:, 1] > 1.0, 0.25 * np.sign(pos[:, 0]) * (pos[:, 1] - 1.0), 0.0)
         targets = [G.Attributes(POSITION=add(delta.astype(np.float32), "VEC3", G.FLOAT, G.ARRAY_BUFFER,
                                              minmax=True))]
-    prim = G.Primitive(attributes=G.Attributes(POSITION=a_pos, TEXCOORD_0=a_uv, JOINTS_0=a_j, WEIGHTS_0=a_w),
-                       indices=a_idx, targets=targets)
+    attrs = G.Attributes(POSITION=a_pos, TEXCOORD_0=a_uv, JOINTS_0=a_j, WEIGHTS_0=a_w)
+    if eight:
+        hi_j = np.tile(np.array([1, 0, 0, 0], np.uint16), (len(pos), 1))
+        attrs.JOINTS_1 = add(hi_j, "VEC4", G.UNSIGNED_SHORT, G.ARRAY_BUFFER)
+        attrs.WEIGHTS_1 = add(hi_w, "VEC4", G.FLOAT, G.ARRAY_BUFFER)
+    prim = G.Primitive(attributes=attrs, indices=a_idx, targets=targets)
     mesh = G.Mesh(primitives=[prim], weights=[0.0] if morph else None)
     nodes = [G.Node(name="cylinder", mesh=0, skin=0, translation=list(node_translation)),
              G.Node(name="root", children=[2]),

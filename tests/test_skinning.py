@@ -144,6 +144,19 @@ def test_gpu_skinning_equals_numpy_skinning(gl, cyl, name, time):
     assert np.abs(d - nw).max() < 1e-3
 
 
+def test_gpu_skinning_takes_eight_joints_a_vertex(gl, tmp_path):
+    eight = load_animated(bending_cylinder(tmp_path / "e.glb", eight=True))
+    assert eight.rig.influences == 8
+    params = FurParams(layers=2, length=0.2, wind=False)
+    got, _ = _positions(gl, eight, params, play=0, time=0.7)
+    p, _ = eight.rig.skin(eight.rig.pose(0, 0.7), eight.mesh.positions)
+    assert np.abs(got[0] - p).max() <= 1e-5 * 2 * eight.mesh.radius
+    # the same skinning as the four-joint file's
+    four = load_animated(bending_cylinder(tmp_path / "f.glb"))
+    q, _ = four.rig.skin(four.rig.pose(0, 0.7), four.mesh.positions)
+    np.testing.assert_allclose(p, q, atol=1e-6)
+
+
 def test_stopped_animation_is_the_rest_mesh(gl, cyl):
     params = FurParams(layers=3, wind=False)
     got, fur = _positions(gl, cyl, params, play="BendLinear", time=0.5)
@@ -418,3 +431,19 @@ def test_fox_skin_silhouette_matches_numpy_skinning(gl):
             ref = _render(gl, ref_scene, size=size)[..., 3] > 0.5
             iou = (ours & ref).sum() / (ours | ref).sum()
             assert iou >= 0.99, f"{a.name} at {t:.2f} s: IoU {iou:.4f}"   # the target is 0.97
+
+
+def test_polygon_and_culling_follow_the_posed_surface(gl, cyl):
+    """The report's polygon and the view-frustum test use the posed surface's bounding sphere: a
+    surface moved out of its rest place is drawn there, polygon and all, and nothing stays behind."""
+    params = FurParams(layers=6, wind=False, silhouette="polygon", length=0.2)
+    size = (96, 96)
+    scene, fur = _scene(cyl.mesh, params, size)
+    rest = _render(gl, scene, size=size)[..., 3] > 0.02
+    fur.set_positions(cyl.mesh.positions + np.array([2.0, 0.0, 0.0]))
+    moved = _render(gl, scene, size=size)[..., 3] > 0.02
+    left = np.nonzero(rest.any(axis=0))[0].min() + 15      # the rest polygon's left part
+    assert rest.sum() > 200 and moved.sum() > 50 and rest[:, :left].any()
+    assert not moved[:, :left].any()                       # nothing of it stayed there
+    fur.set_positions(cyl.mesh.positions + np.array([0.0, 0.0, 50.0]))   # behind the camera
+    assert not (_render(gl, scene, size=size)[..., 3] > 0.02).any()

@@ -15,7 +15,7 @@ from OpenGL import GL
 
 from ..fur import furmath
 from ..fur.strand import GRAVITY_DOWN
-from .frame import FrameState, ObjectState, object_state, translation
+from .frame import FrameState, ObjectState, bounding_sphere, object_state, translation
 from .variant import (FIN_VERTEX_SHADER, FRAGMENT_SHADER, MARCH_FRAGMENT_SHADER, POLYGON_FRAGMENT_SHADER,
                       POLYGON_VERTEX_SHADER, VERTEX_SHADER, asset_switches, march_switches, polygon_defines,
                       shader_defines)
@@ -320,9 +320,10 @@ class PolygonPass(_Pass):
         M = scene.get_pose(node)
         scale = furmath.uniform_scale(M)
         cam = np.linalg.inv(V)
-        radius = node.mesh_data.radius * scale
+        obj_center, obj_radius = bounding_sphere(frame, node)     # a posed object's where it is now
+        radius = obj_radius * scale
         length = node.length_object * scale
-        center = (M @ np.append(node.mesh_data.center, 1.0))[:3]
+        center = (M @ np.append(obj_center, 1.0))[:3]
         # a sphere's outline seen from distance D lies, projected onto the
         # plane through its centre, at R D / sqrt(D^2 - R^2): put the ring there
         D = float(np.linalg.norm(cam[:3, 3] - center))
