@@ -447,3 +447,38 @@ def test_polygon_and_culling_follow_the_posed_surface(gl, cyl):
     assert not moved[:, :left].any()                       # nothing of it stayed there
     fur.set_positions(cyl.mesh.positions + np.array([0.0, 0.0, 50.0]))   # behind the camera
     assert not (_render(gl, scene, size=size)[..., 3] > 0.02).any()
+
+
+@pytest.mark.parametrize("damage,message", [
+    (lambda g: setattr(g.skins[0], "joints", [1, 99]), "a joint is out of range"),
+    (lambda g: setattr(g.accessors[g.skins[0].inverseBindMatrices], "count", 10 ** 9), "over the limit"),
+    (lambda g: setattr(g.accessors[g.skins[0].inverseBindMatrices], "count", 10 ** 4), "reaches past its buffer"),
+    (lambda g: setattr(g.accessors[g.animations[0].samplers[0].input], "count", 10 ** 5), "reaches past"),
+    (lambda g: setattr(g.nodes[2], "children", [1]), "cycle|two parents"),
+])
+def test_hostile_rig_data_is_a_one_line_error(tmp_path, damage, message):
+    """Each accessor is priced by the vertex limit and bounds-checked before it is read."""
+    import pygltflib
+
+    from furscene.geometry.gltf_rig import RigError, build_rig
+    from furscene.geometry.loading import load_mesh_tracked
+
+    path = bending_cylinder(tmp_path / "h.glb")
+    # trimesh reads (and refuses) broken accessors first; the rig's reader checks them again itself
+    mesh, parts, kept = load_mesh_tracked(path)
+    g = pygltflib.GLTF2().load(str(path))
+    damage(g)
+    with pytest.raises(RigError, match=message) as err:
+        build_rig(g, path.parent, mesh, parts, kept, 100_000)
+    assert "\n" not in str(err.value)
+
+
+def test_skin_joint_out_of_range_in_a_file_is_a_one_line_error(tmp_path):
+    import pygltflib
+
+    path = bending_cylinder(tmp_path / "j.glb")
+    g = pygltflib.GLTF2().load(str(path))
+    g.skins[0].joints = [1, 99]
+    g.save_binary(str(path))
+    with pytest.raises(MeshLoadError, match=r"j\.glb': skin 0: a joint is out of range$"):
+        load_animated(path)
