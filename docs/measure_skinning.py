@@ -133,7 +133,7 @@ with OffscreenRenderer(64, 48) as r:
     scene, fur = default_scene(sphere, FurParams(layers=2), 64, 48)
     rng = np.random.default_rng(0)
     base = sphere.positions
-    set_ms, set_n_ms, frame_ms = [], [], []
+    set_ms, set_n_ms, set_n_cpu, frame_ms = [], [], [], []
     r.render_rgba(scene)
     for k in range(20):
         p = base * (1.0 + 0.01 * rng.standard_normal((len(base), 1)))
@@ -141,8 +141,10 @@ with OffscreenRenderer(64, 48) as r:
         fur.set_positions(p, sphere.normals)
         set_ms.append((time.perf_counter() - t0) * 1e3)
         t0 = time.perf_counter()
+        c0 = time.process_time()
         fur.set_positions(p)
         set_n_ms.append((time.perf_counter() - t0) * 1e3)
+        set_n_cpu.append((time.process_time() - c0) * 1e3)   # this process's CPU: less hit by a shared machine
         t0 = time.perf_counter()
         r.draw(scene, time=k / 30.0)
         r.finish()
@@ -152,6 +154,8 @@ with OffscreenRenderer(64, 48) as r:
                                                                              round(min(set_ms), 3)],
                                 "set_positions_normals_recomputed_ms_median_min": [
                                     round(statistics.median(set_n_ms), 3), round(min(set_n_ms), 3)],
+                                "set_positions_normals_recomputed_cpu_ms_median_min": [
+                                    round(statistics.median(set_n_cpu), 3), round(min(set_n_cpu), 3)],
                                 "next_frame_64x48_ms_median": round(statistics.median(frame_ms), 3)}
 import os  # noqa: E402
 out["load_average"] = [round(x, 2) for x in os.getloadavg()]
