@@ -482,3 +482,23 @@ def test_skin_joint_out_of_range_in_a_file_is_a_one_line_error(tmp_path):
     g.save_binary(str(path))
     with pytest.raises(MeshLoadError, match=r"j\.glb': skin 0: a joint is out of range$"):
         load_animated(path)
+
+
+@pytest.mark.parametrize("extra", [
+    dict(draw="march"), dict(draw="layers", fur_space="uv"), dict(silhouette="fins"),
+    dict(pattern="report", noise=True, tilt=0.4, aa=True, fur_space="uv"),
+    dict(pattern="report", tilt_mode="derivatives", tilt=0.4),
+    dict(draw="march", pattern="report", noise=True, fur_space="uv"), dict(gravity=2.0, stiffness=50.0),
+    dict(opacity="volume", fur_space="uv"),
+])
+@pytest.mark.parametrize("how", ["skinned", "morphed", "replaced"])
+def test_every_variant_compiles_and_draws_posed(gl, cyl, extra, how):
+    """Each fur variant with each kind of pose compiles and draws finite, furry pixels."""
+    params = FurParams(layers=6, wind=True, **{"fur_space": "solid", **extra})
+    scene, fur = _scene(cyl, params, (48, 48))
+    if how == "replaced":
+        fur.set_positions(cyl.mesh.positions * 1.1)
+    else:
+        fur.play("BendLinear" if how == "skinned" else "Bulge")
+    img = _render(gl, scene, time=0.4, size=(48, 48))
+    assert np.isfinite(img).all() and (img[..., 3] > 0.1).sum() > 50
