@@ -22,12 +22,22 @@ class Renormal:
         self.faces = np.asarray(faces, np.int64)
         m = len(self.faces)
         self.n = int(n_vertices)
-        self._gather = sparse.csr_matrix((np.ones(3 * m), (self.faces.ravel(), np.arange(3 * m))),
-                                         shape=(self.n, 3 * m))
+        # vertex x face, one entry per corner: its data (the corner's weight) is set per call, in
+        # the matrix's own order (``_order``: which corner each stored entry is)
+        rows = self.faces.ravel()
+        cols = np.repeat(np.arange(m), 3)
+        order = sparse.csr_matrix((np.arange(3 * m, dtype=np.float64) + 1.0, (rows, cols)), shape=(self.n, m))
+        if order.nnz != 3 * m:      # a face naming one vertex twice: entries merged, no fixed order
+            self._weights = None
+        else:
+            self._order = order.data.astype(np.int64) - 1
+            self._weights = order.copy()
 
     def __call__(self, positions: np.ndarray) -> np.ndarray:
         p = np.asarray(positions, np.float64)
         f = self.faces
+        if self._weights is None:
+            return vertex_normals(p, f)
         a, b, c = p[f[:, 0]], p[f[:, 1]], p[f[:, 2]]
         ab, ac, bc = b - a, c - a, c - b
         cross = np.empty_like(ab)
@@ -42,10 +52,12 @@ class Renormal:
                          np.einsum("ij,ij->i", ac, bc)], axis=1)
         w = np.arctan2(clen[:, None], dots)
         w[~good] = 0.0
-        corners = (w * inv[:, None])[:, :, None] * cross[:, None, :]
-        acc = self._gather @ corners.reshape(-1, 3)
+        M = self._weights
+        M.data = (w * inv[:, None]).ravel()[self._order]
+        acc = M @ cross                                  # sum over faces of angle x unit normal
         length = np.sqrt(np.einsum("ij,ij->i", acc, acc))
-        wsum = self._gather @ w.ravel()
+        M.data = w.ravel()[self._order]
+        wsum = M @ np.ones(len(f))
         if not np.all(length > 1e-9 * np.maximum(wsum, 1e-300)):
             return vertex_normals(p, f)   # a vertex without a usable sum: the reference's fallbacks
         return acc / length[:, None]
