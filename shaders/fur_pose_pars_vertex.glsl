@@ -17,6 +17,9 @@
 #ifdef FUR_DEFORMED
 layout(location = 14) in vec3 a_pose_position;
 layout(location = 15) in vec3 a_pose_normal;
+#if defined(FUR_MOTION) && !defined(FUR_SKINNED)
+layout(location = 13) in vec3 a_pose_lag;    // the vertex's spring lag, world, in fur lengths
+#endif
 #endif
 #ifdef FUR_SKINNED
 layout(location = 6) in vec4 a_joints;     // two palette entries a component: a + 4096 b (exact in float32)

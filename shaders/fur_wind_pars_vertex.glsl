@@ -28,7 +28,7 @@ uniform float u_gravity_strength; // G: tip angle of a strand pointing straight 
 layout(location = 12) in vec3 a_comb;  // the comb map's bend vector, object axes
 uniform mat3 u_comb_matrix;      // comb strength times the pose's rotation
 #endif
-#if defined(FUR_MOTION) && !defined(FUR_SKINNED)
+#if defined(FUR_MOTION) && !defined(FUR_SKINNED) && !defined(FUR_DEFORMED)
 uniform mat4 u_lag;              // (lagging pose - pose) / L: centred object point -> lag in fur lengths
 #endif
 #if defined(FUR_LENGTH_MAP) || defined(FUR_DENSITY_MAP)
@@ -61,6 +61,8 @@ vec3 strand_extra(vec3 q, vec3 n)
 #if defined(FUR_MOTION) && defined(FUR_SKINNED)
     // each palette entry's spring: the lag follows this vertex's skinned motion
     e += (fur_skin_blend(3) * vec4(q, 1.0)).xyz;
+#elif defined(FUR_MOTION) && defined(FUR_DEFORMED)
+    e += a_pose_lag;     // replaced positions: each vertex's own spring
 #elif defined(FUR_MOTION)
     e += (u_lag * vec4(q, 1.0)).xyz;
 #endif

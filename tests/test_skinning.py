@@ -502,3 +502,33 @@ def test_every_variant_compiles_and_draws_posed(gl, cyl, extra, how):
         fur.play("BendLinear" if how == "skinned" else "Bulge")
     img = _render(gl, scene, time=0.4, size=(48, 48))
     assert np.isfinite(img).all() and (img[..., 3] > 0.1).sum() > 50
+
+
+def test_lag_follows_replaced_positions_per_vertex(gl, cyl):
+    """Replaced positions get a spring per vertex: where the surface moves the fur trails, where it
+    stays the fur stands as without motion."""
+    params = FurParams(layers=4, length=0.3, wind=False, stiffness=40.0, damping=0.3)
+    gl.resize(64, 48)
+    scene, fur = default_scene(cyl.mesh, params, 64, 48)
+    rest = cyl.mesh.positions
+    upper = rest[:, 1] > 1.0
+
+    def moved(t):
+        p = rest.copy()
+        p[upper, 0] += 0.6 * t
+        return p
+
+    gl.motion.reset()
+    for t in (0.0, 0.1, 0.2, 0.3):
+        fur.set_positions(moved(t))
+        gl.render_rgba(scene, time=t)
+    got = gl.shell_positions(scene, fur, time=0.3).astype(float)
+    scene2, fur2 = default_scene(cyl.mesh, FurParams(layers=4, length=0.3, wind=False), 64, 48)
+    fur2.set_positions(moved(0.3))
+    ref = gl.shell_positions(scene2, fur2, time=0.3).astype(float)
+    lag = np.linalg.norm(got[-1] - ref[-1], axis=1)
+    L = params.length * cyl.mesh.radius
+    assert lag[rest[:, 1] < 0.9].max() < 1e-4 * L
+    assert lag[rest[:, 1] > 1.2].mean() > 0.05 * L
+    # it trails behind the motion (-x)
+    assert np.mean((got[-1] - ref[-1])[rest[:, 1] > 1.2, 0]) < 0

@@ -40,7 +40,7 @@ class LodLayers:
 def advance_springs(motion: MotionState, scene, nodes: Sequence, time: float, poses=None) -> dict:
     """Secondary motion: each springy object's lag matrix at ``time`` (the springs advance once per draw).
     A skinned object (in ``poses``) gets a spring per palette entry instead: its (J, 3, 4) lags, also set
-    on its pose."""
+    on its pose; one with replaced positions a spring per vertex: (n, 3) lags, world, in fur lengths."""
     lags = {}
     for node in nodes:
         p = node.params
@@ -51,6 +51,13 @@ def advance_springs(motion: MotionState, scene, nodes: Sequence, time: float, po
                 posed.lags = lags[node] = joint_lags(
                     motion, node, pose, posed.matrices, node.mesh_data.center, time, p.stiffness, p.damping,
                     node.length_object * furmath.uniform_scale(pose))[:, :3, :4]
+                continue
+            if posed is not None and posed.positions is not None:
+                # replaced positions: a spring per vertex on where it is in the world
+                world = (posed.positions.astype(float) + node.mesh_data.center) @ pose[:3, :3].T + pose[:3, 3]
+                L = node.length_object * furmath.uniform_scale(pose)
+                posed.lags = lags[node] = motion.lag(node, world[:, :, None], time, p.stiffness,
+                                                     p.damping)[:, :, 0] / max(L, 1e-30)
                 continue
             lag = motion.lag(node, pose, time, p.stiffness, p.damping)
             lags[node] = lag_matrix(lag, node.mesh_data.center, node.length_object * furmath.uniform_scale(pose))
@@ -67,6 +74,7 @@ def frame_poses(nodes: Sequence, time: float, lags=None) -> dict:
             if pose is not None:
                 poses[node] = pose
                 lag = (lags or {}).get(node)
-                if pose.matrices is not None and lag is not None and lag.shape != (4, 4):
+                if lag is not None and lag.shape != (4, 4) and (pose.matrices is not None or
+                                                                lag.shape == pose.positions.shape):
                     pose.lags = lag
     return poses

@@ -23,6 +23,7 @@ __all__ = ["bind_pose", "JOINTS_LOCATION", "WEIGHTS_LOCATION", "WEIGHTS_HI_LOCAT
 # attribute locations in fur_pose_pars_vertex.glsl (past every other stage's own)
 JOINTS_LOCATION, WEIGHTS_LOCATION, WEIGHTS_HI_LOCATION = 6, 7, 13
 POSE_POSITION_LOCATION, POSE_NORMAL_LOCATION = 14, 15
+POSE_LAG_LOCATION = 13   # replaced positions' per-vertex spring lag (never with FUR_SKIN8's weights)
 JOINT_TEXTURE_UNIT = 3  # 0 noise, 1 coverage, 2 the asset's colour
 _PACK = 4096            # two palette entries in one float32: a + 4096 b (both below 4096)
 
@@ -61,41 +62,43 @@ def pose_switches(pose) -> Dict[str, object]:
 
 
 class PoseBuffer:
-    """One object's posed positions and normals (centred object coordinates), float32 interleaved."""
+    """One object's posed positions, normals (centred object coordinates) and spring lags (world, fur
+    lengths; zero without), float32 interleaved."""
 
     def __init__(self, n_vertices: int):
         self.n_vertices = int(n_vertices)
         self.vbo = GL.glGenBuffers(1)
         self.version = None
         GL.glBindBuffer(GL.GL_ARRAY_BUFFER, self.vbo)
-        GL.glBufferData(GL.GL_ARRAY_BUFFER, self.n_vertices * 24, None, GL.GL_DYNAMIC_DRAW)
+        GL.glBufferData(GL.GL_ARRAY_BUFFER, self.n_vertices * 36, None, GL.GL_DYNAMIC_DRAW)
         GL.glBindBuffer(GL.GL_ARRAY_BUFFER, 0)
 
-    def update(self, positions: np.ndarray, normals: np.ndarray, version, vertex_ids=None) -> None:
-        if version == self.version:
+    def update(self, positions: np.ndarray, normals: np.ndarray, version, vertex_ids=None, lags=None) -> None:
+        if version == self.version:     # (a NodePose compares by identity)
             return
-        data = np.empty((self.n_vertices, 6), np.float32)
-        if vertex_ids is None:
-            data[:, :3], data[:, 3:] = positions, normals
-        else:
-            data[:, :3], data[:, 3:] = positions[vertex_ids], normals[vertex_ids]
+        data = np.zeros((self.n_vertices, 9), np.float32)
+        pick = (lambda a: a) if vertex_ids is None else (lambda a: a[vertex_ids])
+        data[:, :3], data[:, 3:6] = pick(positions), pick(normals)
+        if lags is not None:
+            data[:, 6:] = pick(lags)
         GL.glBindBuffer(GL.GL_ARRAY_BUFFER, self.vbo)
         GL.glBufferSubData(GL.GL_ARRAY_BUFFER, 0, data.nbytes, data)
         GL.glBindBuffer(GL.GL_ARRAY_BUFFER, 0)
         self.version = version
 
-    def bind(self) -> None:
-        """Point the bound VAO's locations 14 and 15 at this buffer."""
+    def bind(self, lag: bool = True) -> None:
+        """Point the bound VAO's locations 14 and 15 (and 13, with ``lag``) at this buffer."""
         GL.glBindBuffer(GL.GL_ARRAY_BUFFER, self.vbo)
-        for loc, offset in ((POSE_POSITION_LOCATION, 0), (POSE_NORMAL_LOCATION, 12)):
+        places = ((POSE_POSITION_LOCATION, 0), (POSE_NORMAL_LOCATION, 12)) + (((POSE_LAG_LOCATION, 24),) if lag else ())
+        for loc, offset in places:
             GL.glEnableVertexAttribArray(loc)
-            GL.glVertexAttribPointer(loc, 3, GL.GL_FLOAT, GL.GL_FALSE, 24, GL.ctypes.c_void_p(offset))
+            GL.glVertexAttribPointer(loc, 3, GL.GL_FLOAT, GL.GL_FALSE, 36, GL.ctypes.c_void_p(offset))
         GL.glBindBuffer(GL.GL_ARRAY_BUFFER, 0)
 
     @staticmethod
-    def unbind() -> None:
-        """Take locations 14 and 15 off the bound VAO (it is shared by unposed objects of one mesh)."""
-        for loc in (POSE_POSITION_LOCATION, POSE_NORMAL_LOCATION):
+    def unbind(lag: bool = True) -> None:
+        """Take locations 14, 15 (and 13, with ``lag``) off the bound VAO (shared by the mesh's objects)."""
+        for loc in (POSE_POSITION_LOCATION, POSE_NORMAL_LOCATION) + ((POSE_LAG_LOCATION,) if lag else ()):
             GL.glDisableVertexAttribArray(loc)
 
     def delete(self) -> None:
@@ -135,12 +138,15 @@ class JointTexture:
 def bind_pose(program, resources, pose, kind: str, n_vertices: int, vertex_ids, scale: float) -> None:
     """Give the bound program and VAO ``pose`` (None: unposed): the palette texture and the model's
     scale as uniforms, the posed-vertex buffer (``kind`` 'shells' or 'fins', with ``vertex_ids``
-    the mesh vertex of each fin vertex) at locations 14 and 15."""
+    the mesh vertex of each fin vertex) at locations 14 and 15, and 13 (the per-vertex spring lag)
+    unless the VAO is a skin's (whose location 13 holds weights 4-7)."""
+    skinned = pose is not None and pose.matrices is not None
+    if pose is None or pose.positions is None:
+        PoseBuffer.unbind(lag=not skinned)
     if pose is None:
-        PoseBuffer.unbind()
         return
     program.set_uniform("u_pose_scale", float(scale))
-    if pose.matrices is not None:
+    if skinned:
         tex = resources.joint_texture(pose.serial, len(pose.matrices))
         tex.update(pose.matrices, pose.lags, pose)
         GL.glActiveTexture(GL.GL_TEXTURE0 + JOINT_TEXTURE_UNIT)
@@ -149,7 +155,8 @@ def bind_pose(program, resources, pose, kind: str, n_vertices: int, vertex_ids, 
         program.set_uniform("u_joints", JOINT_TEXTURE_UNIT)
     if pose.positions is not None:
         buf = resources.pose_buffer(pose.serial, kind, n_vertices)
-        buf.update(pose.positions, pose.normals, (pose.version, kind), vertex_ids)
-        buf.bind()
-    else:
-        PoseBuffer.unbind()
+        vertex_lags = None if skinned else pose.lags      # a skin's lags are its joints'
+        # lags change every frame: the buffer then goes up once a frame (the pose is the frame's)
+        version = (pose.version, kind) if vertex_lags is None else (pose, kind)
+        buf.update(pose.positions, pose.normals, version, vertex_ids, vertex_lags)
+        buf.bind(lag=not skinned)

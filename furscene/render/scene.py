@@ -51,7 +51,7 @@ class FurLayerNode(pyrender.Node):
         return f"FurLayerNode(layer={self.layer}, name={self.name!r})"
 
 
-@dataclass
+@dataclass(eq=False)
 class NodePose:
     """What moves one furry object's surface in one frame (centred object coordinates: the rest
     mesh's centre at the origin, as its vertices are uploaded).
