@@ -532,3 +532,13 @@ def test_lag_follows_replaced_positions_per_vertex(gl, cyl):
     assert lag[rest[:, 1] > 1.2].mean() > 0.05 * L
     # it trails behind the motion (-x)
     assert np.mean((got[-1] - ref[-1])[rest[:, 1] > 1.2, 0]) < 0
+
+
+def test_a_skin_that_cannot_be_lined_up_warns_and_renders_the_rest_pose(tmp_path, monkeypatch):
+    import furscene.geometry.gltf_rig as gr
+
+    path = bending_cylinder(tmp_path / "u.glb")
+    monkeypatch.setattr(gr, "_match_part", lambda *a: None)   # as if trimesh had split the part its own way
+    with pytest.warns(gr.RigWarning, match=r"u\.glb: a mesh part matches no glTF primitive.*rest pose"):
+        animated = load_animated(path)
+    assert animated.rig is None and animated.mesh.n_vertices > 0

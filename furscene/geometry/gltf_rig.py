@@ -23,7 +23,7 @@ from .loading import MeshLoadError, load_mesh_tracked
 from .meshdata import MeshData
 from .rig import MAX_INFLUENCES, MAX_JOINTS, Animation, Channel, MorphTargets, Rig, Sampler
 
-__all__ = ["AnimatedMesh", "load_animated", "RigError"]
+__all__ = ["AnimatedMesh", "load_animated", "RigError", "RigWarning"]
 
 _COMPONENTS = {5120: np.int8, 5121: np.uint8, 5122: np.int16, 5123: np.uint16, 5125: np.uint32,
                5126: np.float32}
@@ -34,6 +34,14 @@ _TARGET_PATHS = {"translation": 3, "rotation": 4, "scale": 3}
 
 class RigError(ValueError):
     """The file's skin or animation data is malformed or over a limit (one line)."""
+
+
+class RigWarning(UserWarning):
+    """The file's animation data could not be lined up with the mesh: it renders in its rest pose."""
+
+
+class _Unmatched(RigError):
+    """A mesh part trimesh read matches no glTF primitive (furscene's limitation, not the file's)."""
 
 
 @dataclass(frozen=True)
@@ -286,7 +294,7 @@ def build_rig(gltf, folder, mesh: MeshData, parts, kept, limit) -> Optional[Rig]
         rows = slice(start, start + len(local))
         start += len(local)
         if key is None:
-            raise RigError("a mesh part does not match any glTF primitive (cannot line up the skin)")
+            raise _Unmatched("a mesh part matches no glTF primitive, so the skin cannot be lined up with it")
         node_i, prim, T = candidates[key]
         node = gltf.nodes[node_i]
         attrs = prim.attributes
@@ -384,6 +392,10 @@ def load_animated(source, *, max_faces=None) -> AnimatedMesh:
         if gltf is None:
             raise RigError("pygltflib could not parse it")
         rig = build_rig(gltf, path.parent, mesh, parts, kept, safety.max_faces(max_faces))
+    except _Unmatched as exc:
+        import warnings
+        warnings.warn(f"{path.name}: {exc}; it renders in its rest pose", RigWarning, stacklevel=2)
+        return AnimatedMesh(mesh, None)
     except MeshLoadError:
         raise
     except (RigError, safety.MeshLimitError, OSError) as exc:
