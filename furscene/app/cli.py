@@ -7,9 +7,12 @@ and no output file left behind.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import math
+import os
 import sys
+import warnings
 from typing import List, Optional, Sequence
 
 from .._version import __version__
@@ -17,7 +20,7 @@ from ..fur.params import ParameterError
 from .adaptive import DEFAULT_BUDGET_MS
 from .batch import add_batch_parser
 from .options import (DEFAULT_SIZE, add_background_option, add_fur_options, add_preset_option, apply_preset,
-                      finite, params_from_args, preset_named, size)
+                      finite, given_options, params_from_args, preset_named, size, warn_inert_options)
 
 __all__ = ["main", "build_parser", "parse_args"]
 
@@ -64,6 +67,7 @@ class _KeysAction(argparse.Action):
 def build_parser(preset: Optional[str] = None) -> argparse.ArgumentParser:
     """The command's parser; ``preset`` (a name in options.PRESETS) sets the render command's defaults."""
     p = _Parser(prog="furscene", description="Real-time procedural shell fur for any mesh.")
+    p.commands = {}
     p.add_argument("--version", action="version", version=f"furscene {__version__}")
     sub = p.add_subparsers(dest="command", parser_class=_Parser)
     raw = argparse.RawDescriptionHelpFormatter
@@ -98,7 +102,7 @@ def build_parser(preset: Optional[str] = None) -> argparse.ArgumentParser:
                    help="print one JSON line: median and minimum ms per frame, GL renderer, and the ms "
                         "of each pass (skin, fur, fins, polygon, post, readback; submit and cpu) timed "
                         "on as many extra frames")
-    r.add_argument("--msaa", type=int, default=0, help="multisample count (default 0: off)")
+    r.add_argument("--msaa", type=int, default=0, help="multisample count: 0 (off, the default), 2, 4, 8 or 16")
     add_background_option(r, "default: transparent; 0.1,0.12,0.15 for GIF and MP4")
     r.add_argument("--target-error", type=finite, default=None, metavar="E",
                    help="pick the fastest calibrated configuration whose predicted FLIP, times the "
@@ -108,6 +112,7 @@ def build_parser(preset: Optional[str] = None) -> argparse.ArgumentParser:
     add_fur_options(r)
     add_preset_option(r)
     apply_preset(r, preset)
+    p.commands["render"] = r
     b = sub.add_parser("bench", help="measure frame time against error on this machine")
     b.add_argument("--quick", action="store_true", help="a subset that runs in a few minutes")
     b.add_argument("--out", default="bench-out", metavar="DIR", help="output folder (default bench-out)")
@@ -138,6 +143,7 @@ def build_parser(preset: Optional[str] = None) -> argparse.ArgumentParser:
                    help="write one tab-separated line per frame (time, ms, quality) to PATH")
     add_fur_options(v)
     add_batch_parser(sub)
+    p.commands["view"] = v
     return p
 
 
@@ -184,6 +190,7 @@ def _render(args) -> int:
         raise ParameterError(f"fps must be in (0, 1000], got {args.fps:g}")
     _check_background(args.background)
     params = params_from_args(args)
+    warn_inert_options(params, getattr(args, "given", {}))
     animated = is_animation_path(args.output)
     if animated:
         check_animation_path(args.output, args.fps, args.force)
@@ -278,14 +285,54 @@ def _pass_breakdown(renderer, scene, args) -> dict:
     return out
 
 
+_PACKAGE_DIR = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+@contextlib.contextmanager
+def one_line_warnings():
+    """Python warnings as one line each, ``furscene: warning: ...``, never with a source line.
+
+    furscene's own say so at once; another library's (a trimesh or NumPy source line) are held
+    and yields the list of them: :func:`main` prints them after a command that succeeds and drops
+    them when it fails, so a user's mistake gets its one error line alone."""
+    held: List[str] = []
+
+    def show(message, category, filename, lineno, file=None, line=None):
+        text = " ".join(str(message).split()) or category.__name__
+        if os.path.abspath(str(filename)).startswith(_PACKAGE_DIR + os.sep):
+            print(f"furscene: warning: {text}", file=sys.stderr)
+        elif text not in held:
+            held.append(text)
+
+    previous = warnings.showwarning
+    warnings.showwarning = show
+    try:
+        yield held
+    finally:
+        warnings.showwarning = previous
+
+
 def parse_args(argv: Optional[Sequence[str]] = None) -> argparse.Namespace:
     """Parse the command line; a ``--preset`` is applied first, as defaults the other options override."""
     argv = sys.argv[1:] if argv is None else list(argv)
-    return build_parser(preset_named(argv)).parse_args(argv)
+    parser = build_parser(preset_named(argv))
+    args = parser.parse_args(argv)
+    command = parser.commands.get(args.command)
+    args.given = given_options(command, args) if command is not None else {}
+    return args
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """Entry point of the ``furscene`` console command; returns the exit code."""
+    with one_line_warnings() as held:
+        code = _main(argv)
+        if code == 0:
+            for text in held:
+                print(f"furscene: warning: {text}", file=sys.stderr)
+    return code
+
+
+def _main(argv: Optional[Sequence[str]] = None) -> int:
     try:
         args = parse_args(argv)
         if args.command is None:
@@ -310,11 +357,20 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         print(f"furscene: error: {msg}", file=sys.stderr)
         return 2
     except OSError as exc:
-        print(f"furscene: error: {exc}", file=sys.stderr)
+        print(f"furscene: error: {os_error_line(exc)}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("furscene: interrupted", file=sys.stderr)
         return 130
+
+
+def os_error_line(exc: OSError) -> str:
+    """An OSError as a user reads it: ``'PATH': no such file or directory``, no raw ``[Errno N]``."""
+    why = (exc.strerror or " ".join(str(exc).split()) or type(exc).__name__)
+    why = why[:1].lower() + why[1:]
+    if exc.filename is not None:
+        return f"'{exc.filename}': {why}"
+    return why
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..fur.scope import inert
 from .keys import COLOR_PRESETS, KEY_BINDINGS
 from .trackball import turn_object
 
@@ -77,6 +78,11 @@ class Controls:
         if binding is None:
             return None
         binding.action(self.viewer)
+        idle = inert(self.viewer.params, binding.params)
+        if idle:   # a key that cannot act here says so instead of doing nothing
+            name, scope = idle[0]
+            self.viewer.capture.say(f"{binding.label}: {name} does nothing with {scope.now(self.viewer.params)} "
+                                    f"(only with {scope.where})", 3.0)
         return True  # handled: stops pyglet's default (Escape closes without cleanup)
 
     def on_mouse_drag(self, x, y, dx, dy, buttons, modifiers):

@@ -10,6 +10,7 @@ from dataclasses import dataclass
 from typing import Callable, Optional, Tuple
 
 from ..fur.params import FurParams, ParameterError
+from ..fur.scope import scope_note
 
 __all__ = ["KeyBinding", "KEY_BINDINGS", "MOUSE_HELP", "COLOR_PRESETS", "help_text", "status_text"]
 
@@ -150,7 +151,8 @@ MOUSE_HELP = (
 
 def help_text() -> str:
     """The on-screen help: every key of :data:`KEY_BINDINGS` and every mouse control."""
-    rows = [(b.label, b.description) for b in KEY_BINDINGS] + list(MOUSE_HELP)
+    rows = [(b.label, b.description + (scope_note(b.params[0]) if b.params else ""))
+            for b in KEY_BINDINGS] + list(MOUSE_HELP)
     pad = max(len(k) for k, _ in rows)
     return "\n".join(["furscene view: controls"] + [f"{k.ljust(pad)}  {d}" for k, d in rows])
 

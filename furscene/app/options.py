@@ -7,11 +7,14 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 
 from ..fur.params import FurParams
+from ..fur.scope import SCOPES, inert, scope_note
 
 __all__ = ["size", "color", "finite", "add_fur_options", "add_background_option", "params_from_args",
-           "DEFAULT_SIZE", "PRESETS", "add_preset_option", "preset_named", "apply_preset"]
+           "DEFAULT_SIZE", "PRESETS", "add_preset_option", "preset_named", "apply_preset", "given_options",
+           "warn_inert_options"]
 
 DEFAULT_SIZE = (640, 480)
 
@@ -168,13 +171,17 @@ def add_fur_options(p: argparse.ArgumentParser) -> None:
     m.add_argument("--gravity", type=finite, default=d.gravity, metavar="G",
                    help="bend towards world down: tip angle in radians of a strand pointing up, half that "
                         f"for a level one, saturating below 1.4; >= 0 (default {d.gravity:g}: off)")
-    for name, what in (("length", "fraction of --length per point, [0, 1]"),
-                       ("density", "coverage of the hairs per point, [0, 1] (0: bald)"),
-                       ("comb", "direction the strands lean towards: an image is a flow map "
-                                "(red, green = 2c - 1 along the tangent and binormal)")):
+    first = "an image sampled at the mesh's UVs (its first channel)"
+    for name, what, image in (
+            ("length", "fraction of --length per point, [0, 1]", first),
+            ("density", "coverage of the hairs per point, [0, 1] (0: bald)", first),
+            ("comb", "direction the strands lean towards",
+             "an image sampled at the mesh's UVs as a flow map (red, green = 2c - 1 along the tangent and "
+             "binormal; 0.5, 0.5 is no lean)")):
+        attribute = ("a vertex attribute the mesh file carries (2 values a vertex: tangent space, 3: object "
+                     "space)" if name == "comb" else "a vertex attribute the mesh file carries")
         m.add_argument(f"--{name}-map", default=None, metavar="IMAGE|ATTRIBUTE",
-                       help=f"{what}: an image sampled at the mesh's UVs (first channel) or the name of a "
-                            "vertex attribute the mesh file carries (default: off)")
+                       help=f"{what}: {image}, or the name of {attribute} (default: off)")
     m.add_argument("--comb-strength", type=finite, default=d.comb_strength, metavar="RAD",
                    help=f"tip angle of a unit comb direction, >= 0 (default {d.comb_strength:g})")
     m.add_argument("--stiffness", type=finite, default=d.stiffness, metavar="K",
@@ -187,6 +194,40 @@ def add_fur_options(p: argparse.ArgumentParser) -> None:
                         "outline (edges), or none (default)")
     g.add_argument("--blur-radius", type=finite, default=None, metavar="PX",
                    help="blur radius in pixels (default: 10 sqrt(height/480) for edges, height/320 for full)")
+    for action in g._group_actions + m._group_actions:   # each option says where it acts (fur/scope.py)
+        if action.dest in SCOPES and action.help:
+            action.help += scope_note(action.dest)
+
+
+def given_options(parser: argparse.ArgumentParser, args: argparse.Namespace) -> dict:
+    """{dest: option string} of the options of ``parser`` (a command's) whose value is not its
+    default: the ones the user gave (a preset's values are defaults)."""
+    first = {}
+    for action in parser._actions:
+        if action.option_strings and action.dest != argparse.SUPPRESS:
+            first.setdefault(action.dest, action.default)
+    given = {}
+    for action in parser._actions:
+        dest = action.dest
+        if dest not in first or not hasattr(args, dest) or getattr(args, dest) == first[dest]:
+            continue
+        value = getattr(args, dest)
+        # --aa / --no-aa share a destination: name the one whose value it holds
+        if action.const is None or action.const == value:
+            given.setdefault(dest, next((o for o in action.option_strings if o.startswith("--")),
+                                        action.option_strings[0]))
+    return given
+
+
+def warn_inert_options(params: FurParams, given: dict, stream=None) -> list:
+    """One line ``furscene: warning: --X does nothing with ...`` per given option that cannot act
+    with ``params`` (:mod:`furscene.fur.scope`); returns the lines."""
+    stream = sys.stderr if stream is None else stream
+    lines = [f"furscene: warning: {given[name]} does nothing with {scope.now(params)}: it acts only with "
+             f"{scope.where}" for name, scope in inert(params, [d for d in given if d in SCOPES])]
+    for line in lines:
+        print(line, file=stream)
+    return lines
 
 
 def params_from_args(args) -> FurParams:

@@ -402,9 +402,11 @@ def run_view(args) -> int:
     if background is not None:
         _check_background(background)
     prepare_platform(args.headless)
-    from .options import params_from_args
+    from .options import params_from_args, warn_inert_options
 
-    viewer = Viewer(args.mesh, params_from_args(args), *args.size, headless=args.headless,
+    params = params_from_args(args)
+    warn_inert_options(params, getattr(args, "given", {}))
+    viewer = Viewer(args.mesh, params, *args.size, headless=args.headless,
                     background=background, adaptive=getattr(args, "adaptive", True), budget_ms=budget_ms,
                     frame_log=frame_log, animation=getattr(args, "animation", None))
     # the same blur as furscene render's --blur / --blur-radius (radius

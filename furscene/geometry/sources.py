@@ -6,6 +6,7 @@ imports the loaders and the GL stack.
 """
 from __future__ import annotations
 
+import difflib
 import os
 import stat
 from pathlib import Path
@@ -22,6 +23,15 @@ MESH_SUFFIXES = (".obj", ".ply", ".stl", ".off", ".glb", ".gltf")
 
 def _one_line(text) -> str:
     return " ".join(str(text).split())
+
+
+def _builtin_hint(path: Path) -> str:
+    """'; did you mean the built-in 'teapot'?' for a missing bare name close to a built-in one, else ''."""
+    if path.suffix or len(path.parts) != 1:
+        return ""
+    close = difflib.get_close_matches(path.name.lower(), BUILTIN_MESHES, n=1, cutoff=0.6)
+    return f"; did you mean the built-in '{close[0]}'?" if close else \
+        f" (built in: {', '.join(repr(n) for n in BUILTIN_MESHES)})"
 
 
 def check_mesh_file(source) -> Path:
@@ -41,7 +51,7 @@ def check_mesh_file(source) -> Path:
     try:
         st = path.stat()
     except FileNotFoundError:
-        raise ValueError(f"{label}: file not found") from None
+        raise ValueError(f"{label}: file not found{_builtin_hint(path)}") from None
     except OSError as exc:  # permission, a file used as a folder, a name too long
         raise ValueError(f"{label}: {_one_line(exc.strerror or exc)}") from None
     except ValueError as exc:  # an embedded NUL byte

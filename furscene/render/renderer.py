@@ -106,6 +106,9 @@ class FurRenderer:
             raise ParameterError(f"color_format must be one of {', '.join(FORMATS)}, got {color_format!r}")
         if isinstance(msaa, bool) or not isinstance(msaa, int) or msaa < 0 or msaa > 16:
             raise ParameterError(f"msaa must be an integer in [0, 16], got {msaa!r}")
+        if msaa > 1 and msaa & (msaa - 1):
+            # GL takes any count and rounds it up where it likes: 3 is surely a mistake
+            raise ParameterError(f"msaa must be 0 or 1 (off), 2, 4, 8 or 16, got {msaa}")
         if lod is not None and not callable(getattr(lod, "layers", None)):
             raise ParameterError(f"lod must have a layers(radius_px, params, blur, n_layers) method, got {lod!r}")
         self.width, self.height = check_size(width, height)

@@ -50,23 +50,36 @@ EXTRAS = ("matplotlib", "flip_evaluator")
 
 
 class _Progress:
-    """``\\r[#####.....] 12/40 label`` on a stream: the one given, else stderr when it is a terminal
-    (silent into a pipe or a log, where the carriage returns would pile up)."""
+    """``\\r[#####.....] 12/40 label`` on a stream: the one given, else stderr when it is a terminal.
+    Into a pipe or a log (stderr not a terminal, no stream given) one plain line per stage instead,
+    ``furscene bench: 12/40 label (34 s)``, so a long run is never silent and no carriage returns pile up."""
 
     def __init__(self, total: int, stream=None, width: int = 30):
         self.total, self.done, self.width = max(int(total), 1), 0, width
-        if stream is None and getattr(sys.stderr, "isatty", lambda: False)():
-            stream = sys.stderr
+        self.lines = None
+        if stream is None:
+            if getattr(sys.stderr, "isatty", lambda: False)():
+                stream = sys.stderr
+            else:
+                self.lines = sys.stderr
         self.stream = stream
         self.t0 = _time.perf_counter()
         self._last = 0
+        self._said = None
 
     def show(self, label: str) -> None:
+        elapsed = _time.perf_counter() - self.t0
+        if self.lines is not None:
+            if label != self._said:      # a stage's start, once
+                self._said = label
+                self.lines.write(f"furscene bench: {self.done + 1}/{self.total} {label} ({elapsed:.0f} s)\n")
+                self.lines.flush()
+            return
         if self.stream is None:
             return
         filled = int(self.width * self.done / self.total)
         text = (f"[{'#' * filled}{'.' * (self.width - filled)}] {self.done}/{self.total} {label}"
-                f"  {_time.perf_counter() - self.t0:.0f}s")
+                f"  {elapsed:.0f}s")
         pad = max(0, self._last - len(text))
         self._last = len(text)
         self.stream.write("\r" + text + " " * pad)
@@ -74,12 +87,34 @@ class _Progress:
 
     def step(self, label: str) -> None:
         self.done += 1
-        self.show(label)
+        if self.lines is None:
+            self.show(label)
 
     def close(self) -> None:
-        if self.stream is not None:
+        if self.lines is not None:
+            self.lines.write(f"furscene bench: {self.done}/{self.total} done "
+                             f"({_time.perf_counter() - self.t0:.0f} s)\n")
+            self.lines.flush()
+        elif self.stream is not None:
             self.stream.write("\n")
             self.stream.flush()
+
+
+def output_folder(out) -> Path:
+    """``out`` made (with its parents) and writable, or one ValueError line that names why not."""
+    path = Path(out)
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        # the first part of the path that exists and is not a folder, where that is the reason
+        part = next((q for q in [*reversed(path.parents), path] if q.exists() and not q.is_dir()), None)
+        why = f"'{part}' is not a folder" if part is not None else (exc.strerror or str(exc)).lower()
+        raise ValueError(f"cannot make the output folder '{out}': {why}") from None
+    if not path.is_dir():
+        raise ValueError(f"cannot use '{out}' as the output folder: it is a file")
+    if not os.access(path, os.W_OK | os.X_OK):
+        raise ValueError(f"cannot write into the output folder '{out}': permission denied")
+    return path
 
 
 def _median(xs: Sequence[float]) -> float:
@@ -418,8 +453,7 @@ def run(plan: Plan, out, stream=None, echo: Optional[Callable[[str], None]] = No
         The ``bench.json`` content.
     """
     require_extras()
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    out = output_folder(out)
     t_start = _time.perf_counter()
     machine = _machine()
     progress = _Progress(0, stream)
@@ -526,6 +560,7 @@ def require_extras() -> None:
 
 def run_bench(args) -> int:
     """``furscene bench [--quick] [--out DIR]``: the command's body; returns the exit code."""
+    output_folder(args.out)        # a folder that cannot be made says so before the long run
     try:
         require_extras()
     except RuntimeError as exc:
