@@ -147,11 +147,17 @@ def test_progress_bar_and_table(capsys):
     p.step("sphere march N=16")
     p.close()
     assert s.getvalue().startswith("\r[##........] 1/4 sphere march N=16")
-    # with no stream given, only a terminal gets the bar: under pytest stderr is not one
-    quiet = _Progress(4, width=10)
-    quiet.step("sphere march N=16")
-    quiet.close()
-    assert capsys.readouterr().err == ""
+    # with no stream given, only a terminal gets the bar: under pytest stderr is not one, and gets one
+    # plain line as each stage starts (a long run into a log is never silent) and one at the end
+    lines = _Progress(4, width=10)
+    lines.show("sphere march N=16")
+    lines.step("sphere march N=16")
+    lines.show("teapot march N=16")
+    lines.close()
+    err = capsys.readouterr().err.splitlines()
+    assert [e.split(" (")[0] for e in err] == ["furscene bench: 1/4 sphere march N=16",
+                                               "furscene bench: 2/4 teapot march N=16", "furscene bench: 1/4 done"]
+    assert "\r" not in "".join(err)
     row = {"method": "furscene-march", "mesh": "sphere", "width": 64, "height": 48, "layers": 4,
            "options": {"opacity": "volume", "aa": True, "silhouette": "fins", "blur": "none"},
            "ms_median": 3.0, "ms_min": 2.5, "fps": 333.3, "flip": 0.1, "rmse": 0.05, "reference": "r",

@@ -110,8 +110,6 @@ def output_folder(out) -> Path:
         part = next((q for q in [*reversed(path.parents), path] if q.exists() and not q.is_dir()), None)
         why = f"'{part}' is not a folder" if part is not None else (exc.strerror or str(exc)).lower()
         raise ValueError(f"cannot make the output folder '{out}': {why}") from None
-    if not path.is_dir():
-        raise ValueError(f"cannot use '{out}' as the output folder: it is a file")
     if not os.access(path, os.W_OK | os.X_OK):
         raise ValueError(f"cannot write into the output folder '{out}': permission denied")
     return path
@@ -560,12 +558,12 @@ def require_extras() -> None:
 
 def run_bench(args) -> int:
     """``furscene bench [--quick] [--out DIR]``: the command's body; returns the exit code."""
-    output_folder(args.out)        # a folder that cannot be made says so before the long run
     try:
         require_extras()
     except RuntimeError as exc:
         print(f"furscene: error: {exc}", file=sys.stderr)
         return 2
+    output_folder(args.out)        # a folder that cannot be made says so before the long run
     if getattr(args, "tiny", False):
         plan = plan_tiny()
     else:
