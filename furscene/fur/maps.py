@@ -195,6 +195,46 @@ def map_columns(params, mesh, vertex_ids=None) -> Dict[int, np.ndarray]:
     return cols
 
 
-def maps_key(params) -> tuple:
-    """What of ``params`` the map attributes depend on (part of the GPU mesh's cache key)."""
-    return (params.length_map, params.density_map, params.comb_map)
+_FILE_DIGESTS: "Dict[tuple, str]" = {}
+_FILE_DIGESTS_MAX = 64
+
+
+def file_digest(path: str) -> str:
+    """SHA-1 of a file's bytes, read once per (path, inode, size, modification time): an image
+    edited in place gets a new key, an unchanged one costs a ``stat`` (not a read) per call."""
+    from .params import ParameterError
+
+    try:
+        st = os.stat(path)
+    except OSError as exc:
+        raise ParameterError(f"map image {path!r} cannot be read any more: {exc.strerror or exc}") from None
+    stamp = (path, st.st_ino, st.st_size, st.st_mtime_ns)
+    digest = _FILE_DIGESTS.get(stamp)
+    if digest is None:
+        h = hashlib.sha1()
+        with open(path, "rb") as f:
+            for block in iter(lambda: f.read(1 << 20), b""):
+                h.update(block)
+        digest = h.hexdigest()
+        if len(_FILE_DIGESTS) >= _FILE_DIGESTS_MAX:
+            _FILE_DIGESTS.pop(next(iter(_FILE_DIGESTS)))
+        _FILE_DIGESTS[stamp] = digest
+    return digest
+
+
+def map_content_key(fmap: Optional[FurMap], mesh=None):
+    """A map's cache key by content: an array's digest, an image file's bytes' digest, a vertex
+    attribute's values' digest on ``mesh`` (without a mesh, the name alone)."""
+    if fmap is None:
+        return None
+    if fmap.kind == "image":
+        return ("image", fmap.key, file_digest(fmap.value))
+    if fmap.kind == "attribute" and mesh is not None:
+        return ("attribute", fmap.key, mesh.attribute_digest(fmap.value))
+    return (fmap.kind, fmap.key)
+
+
+def maps_key(params, mesh=None) -> tuple:
+    """What the map attributes depend on, by content (part of the GPU mesh's cache key): two meshes
+    whose attributes differ, or an image edited since, get different keys."""
+    return tuple(map_content_key(m, mesh) for m in (params.length_map, params.density_map, params.comb_map))

@@ -287,6 +287,19 @@ class MeshData:
             self.__dict__["_fingerprint"] = cached
         return cached
 
+    def attribute_digest(self, name: str) -> Optional[str]:
+        """Content hash of the vertex attribute ``name`` (None if the mesh has none of that name),
+        computed once per mesh and attribute: part of the cache key of a map read from it (the
+        :meth:`fingerprint` leaves the attributes out)."""
+        memo = self.__dict__.setdefault("_attribute_digests", {})
+        if name not in memo:
+            arr = (self.attributes or {}).get(name)
+            if arr is None:
+                return None
+            arr = np.ascontiguousarray(arr)
+            memo[name] = hashlib.sha1(repr((arr.dtype.str, arr.shape)).encode() + arr.tobytes()).hexdigest()
+        return memo[name]
+
     def __repr__(self) -> str:
         return (f"MeshData(name={self.name!r}, n_vertices={self.n_vertices}, "
                 f"n_faces={self.n_faces}, uv_source={self.uv_source!r}, "

@@ -27,7 +27,8 @@ tests/test_pyrender_seam.py checks each exists and tests the rest directly.
 from __future__ import annotations
 
 import warnings
-from typing import Callable, Dict, List, Sequence, Tuple
+from collections import OrderedDict
+from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 import pyrender
@@ -272,10 +273,20 @@ class FurProgramCache(ShaderProgramCache):
     files, sorted defines), as pyrender keys its own.
     """
 
-    def __init__(self) -> None:
+    CAPACITY = 64
+    """Fur programs kept per cache; the least recently used beyond it is deleted (its GL program and
+    VAO). A variant is a few MB of driver memory: 300 variants held 500 MB more on llvmpipe."""
+
+    def __init__(self, capacity: Optional[int] = None) -> None:
         super().__init__()
+        self.capacity = int(self.CAPACITY if capacity is None else capacity)
+        if self.capacity < 1:
+            raise ValueError(f"program cache capacity must be >= 1, got {self.capacity}")
         self.compiles = 0
         """Number of fur programs built (tests use it to prove reuse)."""
+        self.evictions = 0
+        """Number of fur programs deleted to stay within :attr:`capacity`."""
+        self._fur_keys: "OrderedDict[tuple, None]" = OrderedDict()   # least recently used first
 
     @staticmethod
     def is_fur_stage(name: str | None) -> bool:
@@ -299,7 +310,24 @@ class FurProgramCache(ShaderProgramCache):
             program._add_to_context()
             self.compiles += 1
             self._program_cache[key] = program
+            self._fur_keys[key] = None
+            while len(self._fur_keys) > self.capacity:
+                old, _ = self._fur_keys.popitem(last=False)
+                evicted = self._program_cache.pop(old, None)
+                if evicted is not None:
+                    evicted.delete()            # glDeleteProgram and its VAO, in this (its) context
+                    self.evictions += 1
+        else:
+            self._fur_keys.move_to_end(key)
         return program
+
+    def fur_program_count(self) -> int:
+        """Fur programs held now (at most :attr:`capacity`)."""
+        return len(self._fur_keys)
+
+    def clear(self) -> None:
+        self._fur_keys.clear()
+        super().clear()
 
 
 # ---------------------------------------------------------------- contexts

@@ -327,6 +327,8 @@ class PolygonPass(_Pass):
         # a sphere's outline seen from distance D lies, projected onto the
         # plane through its centre, at R D / sqrt(D^2 - R^2): put the ring there
         D = float(np.linalg.norm(cam[:3, 3] - center))
+        if D <= radius:
+            return      # the camera inside the object's sphere: it has no outline to put a ring on
 
         def outline(r):
             return r * D / math.sqrt(max(D * D - r * r, 1e-12 * D * D))

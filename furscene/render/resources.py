@@ -313,8 +313,9 @@ class GpuResources:
     def mesh(self, mesh: MeshData, kind: str = "shells", params=None, rig=None) -> GpuMesh:
         """The mesh's VAO, with the attributes of the maps ``params`` turns on (none without) and
         of ``rig``'s skin (a skinned object's; None: none)."""
-        on = params is not None and any(m is not None for m in maps_key(params))
-        key = (kind, mesh.fingerprint()) + (maps_key(params) if on else ()) + ((rig,) if rig is not None else ())
+        on = params is not None and any(m is not None for m in (params.length_map, params.density_map,
+                                                                   params.comb_map))
+        key = (kind, mesh.fingerprint()) + (maps_key(params, mesh) if on else ()) + ((rig,) if rig is not None else ())
         gm = self.meshes.get(key)
         if gm is None:
             build = GpuMesh.for_fins if kind == "fins" else GpuMesh.for_shells

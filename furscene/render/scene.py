@@ -426,6 +426,10 @@ LIGHT_DIRECTION = (0.5, 0.9, 0.8)
 """Default direction from the object to the light: upper front right."""
 
 
+NEAR_FRACTION = 0.01
+"""The framing camera's near plane, as a fraction of the framed radius."""
+
+
 def frame_camera(center, radius, width, height, yfov=math.radians(40.0),
                  direction=VIEW_DIRECTION):
     """A camera and pose that frame a bounding sphere.
@@ -441,9 +445,11 @@ def frame_camera(center, radius, width, height, yfov=math.radians(40.0),
     d = np.asarray(direction, float)
     d /= np.linalg.norm(d)
     center = np.asarray(center, float)
-    # a tight near/far range keeps depth precise at any scale
-    camera = pyrender.PerspectiveCamera(yfov=yfov, aspectRatio=aspect,
-                                        znear=max(dist - 2.0 * radius, dist * 1e-3),
+    # near and far scale with the object, so depth is as precise at any scale; the near plane sits
+    # at 1 % of the radius, not just in front of the object, so a camera moved up close to the fur
+    # still sees it (24-bit depth then resolves ~1e-4 radii at the framing distance, far finer
+    # than the layers' spacing)
+    camera = pyrender.PerspectiveCamera(yfov=yfov, aspectRatio=aspect, znear=NEAR_FRACTION * radius,
                                         zfar=dist + 2.0 * radius)
     return camera, look_at(center + dist * d, center)
 
