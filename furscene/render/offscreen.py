@@ -18,6 +18,7 @@ from . import _gl_platform  # noqa: F401  (chooses EGL before OpenGL loads)
 from pyrender.constants import RenderFlags
 
 from . import _pyrender
+from .ownership import Owner
 from ..fur.params import ParameterError
 from ..io.imageio import display_from_linear, linear_from_display
 from .renderer import FurRenderer, LodPolicy, check_size
@@ -61,6 +62,8 @@ class OffscreenRenderer(FurRenderer):
     def __init__(self, width: int = 640, height: int = 480, msaa: int = 0,
                  color_format: str = "rgba16f", blur: str = "none", blur_radius: Optional[float] = None,
                  lod: Optional[LodPolicy] = None):
+        self._platform = None
+        self._owner = Owner("OffscreenRenderer")      # refuses a process forked after its parent rendered
         self._platform = _pyrender.egl_context(width, height)
         try:
             super().__init__(width, height, msaa=msaa, color_format=color_format, blur=blur,
@@ -118,11 +121,16 @@ class OffscreenRenderer(FurRenderer):
     def activate(self) -> None:
         if self._platform is None:
             raise RuntimeError("this OffscreenRenderer was deleted")
+        self._owner.check()       # one line for another thread or a forked process, before EGL is asked
         self._platform.make_current()
 
     def delete(self) -> None:
         if getattr(self, "_platform", None) is None:
             return
+        if not self._owner.in_own_process():
+            self._platform = None     # a forked child's copy: its parent's GL is not ours to free (nor safe)
+            return
+        self._owner.check()
         self._platform.make_current()
         super().delete()
         _pyrender.egl_release(self._platform)
@@ -133,10 +141,16 @@ class OffscreenRenderer(FurRenderer):
         platform = getattr(self, "_platform", None)
         if platform is not None:
             self._platform = None
+            if not self._owner.in_own_process():
+                return                # a forked child's copy: no EGL call (it could hang)
             try:
                 _pyrender.egl_release(platform)
             except Exception:  # pragma: no cover - interpreter shutdown
                 pass
+
+    def __reduce__(self):
+        raise TypeError("an OffscreenRenderer cannot be pickled (its GL context stays in its own process): "
+                        "make one in each worker")
 
     def __enter__(self):
         return self

@@ -36,6 +36,7 @@ from .glstate import saved_state
 from .passes import FinPass, MarchPass, PolygonPass, ShellPass, polygon_phase, wind_uniforms
 from .post import BLUR_CHOICES, PostPass, check_blur_mode, check_blur_radius, default_radius  # noqa: F401
 from .objects import LodLayers, advance_springs, frame_poses
+from .ownership import check_process, note_gl_use
 from .resources import FORMATS, Framebuffer, GpuResources
 from .scene import FurNode
 from .timing import FrameTiming
@@ -112,6 +113,8 @@ class FurRenderer:
         if lod is not None and not callable(getattr(lod, "layers", None)):
             raise ParameterError(f"lod must have a layers(radius_px, params, blur, n_layers) method, got {lod!r}")
         self.width, self.height = check_size(width, height)
+        check_process()            # the caller's context, in a process forked after its parent rendered: refused
+        note_gl_use()
         max_samples = int(GL.glGetIntegerv(GL.GL_MAX_SAMPLES))
         if msaa > max_samples:
             raise ParameterError(f"msaa must be <= {max_samples} (GL_MAX_SAMPLES of this GL), got {msaa}")
