@@ -582,9 +582,77 @@ def test_view_command_records_until_it_quits(tmp_path):
     assert proc.returncode == 0, proc.stderr[-4000:]
     frames, durations = read_animation(rec)
     n = int(proc.stdout.split("recorded ")[1].split()[0])
-    # the encoder merges consecutive identical frames (drawn between two clock ticks), so <= n
-    assert 2 <= len(frames) <= n and 0.0 < sum(durations) <= 0.6 + 0.05
+    # the encoder merges consecutive identical frames (drawn between two clock ticks): the count
+    # said is the file's
+    assert 2 <= len(frames) == n and 0.0 < sum(durations) <= 0.6 + 0.05
     assert [p.name for p in tmp_path.iterdir()] == ["v.webp"]
+
+
+REPEATS = textwrap.dedent(r'''
+    import sys, time
+    from pathlib import Path
+    from furscene.app.viewer import Viewer
+    from furscene.fur.params import FurParams
+
+    out = Path(sys.argv[1])
+    v = Viewer("sphere", FurParams(layers=4), 48, 36, headless=True, screenshot_dir=out)
+    v.start_recording(out / "r.gif")
+    for k in range(6):                   # three pairs of identical frames: the GIF keeps one of each
+        v.draw_frame()
+        time.sleep(0.05)
+        if k % 2:
+            v.time += 0.5                # the wind moves: the next pair differs from this one
+    v.close()
+''')
+
+
+def test_the_recorded_frame_count_said_is_what_the_file_holds(tmp_path):
+    from furscene.io.animation import read_animation
+
+    script = tmp_path / "rep.py"
+    script.write_text(REPEATS)
+    proc = _run([str(script), str(tmp_path)], None)
+    assert proc.returncode == 0, proc.stderr[-4000:]
+    frames, _ = read_animation(tmp_path / "r.gif")
+    line = next(x for x in proc.stdout.splitlines() if "recorded" in x)
+    assert len(frames) == 3, len(frames)
+    assert line.startswith(f"furscene view: recorded 3 frames to ") and "(6 shown" in line, line
+
+
+FRAME_KINDS = textwrap.dedent(r'''
+    import json, sys
+    from furscene.app.viewer import Viewer
+    from furscene.fur.params import FurParams
+
+    v = Viewer("sphere", FurParams(layers=8, wind=False), 64, 48, visible=False)
+    v.draw_frame()                             # no input yet: full quality
+    v.set_params(length=0.1)                   # input: the next frames are moving ones
+    for _ in range(3):
+        v.draw_frame()
+    info = {"kinds": [len(v.frame_stats.moving_ms), len(v.frame_stats.full_ms)],
+            "hud": v.status_text().splitlines()[1]}
+    v.close()
+    print(json.dumps(info))
+''')
+
+
+def test_the_hud_reports_moving_and_full_quality_frame_times_apart(display, tmp_path):
+    script = tmp_path / "kinds.py"
+    script.write_text(FRAME_KINDS)
+    proc = _run([str(script)], display)
+    assert proc.returncode == 0, proc.stderr[-4000:]
+    info = json.loads(proc.stdout.strip().splitlines()[-1])
+    assert info["kinds"] == [3, 1]
+    hud = info["hud"]
+    assert "moving " in hud and "full " in hud and "ms/frame" in hud, hud
+
+
+def test_the_exit_line_names_the_frame_kinds(display):
+    proc = _run(["-m", "furscene.app.cli", "view", "sphere", "--size", "64x48", "--layers", "6", "--no-wind",
+                 "--quit-after", "0.5"], display)
+    assert proc.returncode == 0, proc.stderr[-4000:]
+    line = next(x for x in proc.stdout.splitlines() if "frame time" in x)
+    assert "full " in line and "ms (" in line and "median ms of the last of each kind" in line, line
 
 
 # ---------------------------------------------------------------- no window code in headless use

@@ -78,6 +78,17 @@ def test_frame_stats_are_the_median_frame_time_and_interval():
     assert stats.fps == pytest.approx(10.0)
 
 
+def test_frame_stats_keep_moving_and_full_quality_frames_apart():
+    stats = FrameStats(window=4)
+    assert math.isnan(stats.full_frame_ms) and math.isnan(stats.moving_frame_ms)
+    assert stats.summary() == "no frames"
+    for work, full in ((500.0, True), (20.0, False), (22.0, False), (480.0, True), (24.0, False)):
+        stats.add(work, 0.0, full=full)
+    assert stats.moving_frame_ms == 22.0 and stats.full_frame_ms == 490.0
+    assert stats.summary() == "moving 22.0 ms (3), full 490.0 ms (2)"
+    assert stats.frame_time_ms == 23.0           # the last 4 of all kinds together, as before
+
+
 def test_capture_screenshot_saves_the_still_frame_to_the_next_free_name(tmp_path):
     frame = np.zeros((6, 8, 4), np.float32)
     frame[..., 0], frame[..., 3] = 1.0, 1.0

@@ -98,7 +98,12 @@ class Capture:
         if rec is None:
             return None
         path = str(rec.stop(_time.perf_counter()))
-        print(f"furscene view: recorded {rec.writer.frames} frames to {path}")
+        from ..io.animation import frames_in_file
+
+        held, shown = frames_in_file(path), rec.writer.frames
+        merged = (f" ({shown} shown: the file merges frames that repeat or come under 20 ms apart)"
+                  if held != shown else "")
+        print(f"furscene view: recorded {held} frames to {path}{merged}")
         self.say(f"saved {path}")
         return path
 

@@ -157,6 +157,15 @@ def help_text() -> str:
     return "\n".join(["furscene view: controls"] + [f"{k.ljust(pad)}  {d}" for k, d in rows])
 
 
+def _frame_times(v: "Viewer") -> str:
+    """``moving 20.1  full 456.0 ms/frame``: the reduced and the full-quality frames' median times
+    (a kind not drawn yet is left out)."""
+    stats = v.frame_stats
+    parts = [f"{name} {ms:.1f}" for name, ms in (("moving", stats.moving_frame_ms), ("full", stats.full_frame_ms))
+             if ms == ms]
+    return ("  ".join(parts) or "-") + " ms/frame"
+
+
 def status_text(v: "Viewer") -> str:
     """The HUD's status lines: the quality shown, frame time and fps, the parameters."""
     p = v.params
@@ -164,7 +173,7 @@ def status_text(v: "Viewer") -> str:
     on = {True: "on", False: "off"}
     (w, h), msg = v.full_size, v.capture.message("H: help")
     return (f"{v.adaptive.status(p)}\n"
-            f"{v.frame_time_ms:.1f} ms/frame  {v.fps:.1f} fps  {w}x{h}  "
+            f"{_frame_times(v)}  {v.fps:.1f} fps  {w}x{h}  "
             f"t {v.time:.2f}{' paused' if v.paused else ''}  |  {msg}\n"
             f"layers {p.layers}  freq {p.frequency:.0f}  length {p.length:.3f}  wind {wind}  "
             f"noise {on[p.noise]}\n"

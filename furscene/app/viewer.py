@@ -236,7 +236,7 @@ class Viewer:
         self.renderer.draw(self.scene, time=self.time)
         GL.glFinish()
         stamp = _time.perf_counter()
-        self.frame_stats.add((stamp - t0) * 1e3, stamp)
+        self.frame_stats.add((stamp - t0) * 1e3, stamp, full=self.adaptive.kind == "full")
         src = self.renderer.framebuffer
         # the blur is skipped while moving; another post-pass hook still runs
         if self.post_pass is not None and (quality.blur or self.post_pass is not self.blur):
@@ -420,8 +420,7 @@ def run_view(args) -> int:
     viewer.run(quit_after=quit_after)
     if quit_after is not None:
         print(f"furscene view: {viewer.renderer.stats.frames} frames, frame time "
-              f"{viewer.frame_time_ms:.1f} ms (median of the last {len(viewer.frame_times_ms)}; "
-              f"min {min(viewer.frame_times_ms, default=math.nan):.1f}), "
+              f"{viewer.frame_stats.summary()} (median ms of the last of each kind, how many), "
               f"{viewer.fps:.1f} fps, {viewer.renderer.renderer_name}"
               + (f", saved {args.screenshot}" if args.screenshot else "")
               + (f", recorded {record}" if record else ""))

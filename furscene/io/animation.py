@@ -29,7 +29,7 @@ from .imageio import check_output_path, straight_from_premultiplied, to_uint8
 
 __all__ = ["ANIMATION_EXTENSIONS", "GIF_MAX_FPS", "PALETTE_SAMPLE", "WEBP_QUALITY", "MP4_CRF",
            "VIDEO_EXTRA_HINT", "is_animation_path", "keeps_alpha", "check_animation_path",
-           "AnimationWriter", "open_animation", "TimedRecorder", "read_animation", "gif_delays"]
+           "AnimationWriter", "open_animation", "TimedRecorder", "read_animation", "gif_delays", "frames_in_file"]
 
 ANIMATION_EXTENSIONS = (".gif", ".webp", ".mp4")
 GIF_MAX_FPS = 50.0
@@ -521,3 +521,15 @@ def read_animation(path) -> Tuple[List[np.ndarray], List[float]]:
             frames.append(np.asarray(f.convert(mode)).copy())
             durations.append(f.info.get("duration", 0) / 1000.0)
     return frames, durations
+
+
+def frames_in_file(path) -> int:
+    """How many frames an animated file holds (an encoder merges repeated frames, and a GIF those
+    under 2/100 s apart, so this can be fewer than were appended)."""
+    p = Path(os.fspath(path))
+    if p.suffix.lower() == ".mp4":
+        return int(_ffmpeg().count_frames_and_secs(str(p))[0])
+    from PIL import Image
+
+    with Image.open(p) as im:
+        return int(getattr(im, "n_frames", 1))
