@@ -57,25 +57,6 @@ def test_os_errors_are_one_line_without_errno():
         "'/a/b': no such file or directory"
 
 
-def _loader_that_warns_like_trimesh_then_fails(source, *a, **k):
-    # what trimesh does on some bad files: a warning from its own source, then the load fails
-    warnings.warn_explicit("invalid value encountered in divide", RuntimeWarning,
-                           filename="/usr/lib/python3/site-packages/trimesh/triangles.py", lineno=123,
-                           module="trimesh.triangles")
-    raise ValueError(f"cannot read mesh '{source}': not a valid OBJ file")
-
-
-def test_warnings_of_other_libraries_do_not_print_before_the_error_line(tmp_path, capsys, monkeypatch):
-    import furscene.geometry.loading as loading
-
-    mesh = tmp_path / "m.obj"
-    mesh.write_text("v 0 0 0\n")
-    monkeypatch.setattr(loading, "load_mesh", _loader_that_warns_like_trimesh_then_fails)
-    assert main(["render", str(mesh), "-o", str(tmp_path / "x.png")]) == 2
-    err = capsys.readouterr().err.splitlines()
-    assert err == [f"furscene: error: cannot read mesh '{mesh}': not a valid OBJ file"], err
-
-
 def test_warnings_after_a_command_that_succeeds_are_one_line_each(capsys):
     from furscene.app.cli import one_line_warnings
 

@@ -655,6 +655,37 @@ def test_the_exit_line_names_the_frame_kinds(display):
     assert "full " in line and "ms (" in line and "median ms of the last of each kind" in line, line
 
 
+IDLE_KEYS = textwrap.dedent(r'''
+    import json, sys
+    from furscene.app.viewer import Viewer
+    from furscene.fur.params import FurParams
+
+    said = {}
+    for pattern in ("strands", "report"):
+        v = Viewer("sphere", FurParams(layers=4, pattern=pattern), 48, 36, headless=True)
+        from pyglet.window import key  # after the viewer has bound pyglet to EGL
+        v.draw_frame()
+        for name in ("RIGHT", "A", "N"):
+            v.on_key_press(getattr(key, name), 0)
+            said[f"{pattern} {name}"] = v.capture.message("")
+        v.close()
+    print(json.dumps(said))
+''')
+
+
+def test_a_key_that_cannot_act_on_the_pattern_says_so(tmp_path):
+    script = tmp_path / "idle.py"
+    script.write_text(IDLE_KEYS)
+    proc = _run([str(script)], None)
+    assert proc.returncode == 0, proc.stderr[-4000:]
+    said = json.loads(proc.stdout.strip().splitlines()[-1])
+    assert said["strands RIGHT"] == ("Right: frequency does nothing with --pattern strands --silhouette none "
+                                     "(only with --pattern report or --silhouette polygon)")
+    assert said["strands A"].startswith("A: aa does nothing with --pattern strands")
+    assert said["strands N"].startswith("N: noise does nothing with --pattern strands")
+    assert said["report RIGHT"] == said["report A"] == said["report N"] == ""
+
+
 # ---------------------------------------------------------------- no window code in headless use
 def test_headless_rendering_imports_no_viewer_code(tmp_path):
     # pyrender's own __init__ imports pyrender.viewer, which imports pyglet;
