@@ -54,7 +54,7 @@ def test_os_errors_are_one_line_without_errno():
     from furscene.app.cli import os_error_line
 
     assert os_error_line(FileNotFoundError(2, "No such file or directory", "/a/b")) == \
-        "'/a/b': no such file or directory"
+        "'/a/b': No such file or directory"
 
 
 def test_warnings_after_a_command_that_succeeds_are_one_line_each(capsys):

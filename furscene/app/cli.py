@@ -365,9 +365,8 @@ def _main(argv: Optional[Sequence[str]] = None) -> int:
 
 
 def os_error_line(exc: OSError) -> str:
-    """An OSError as a user reads it: ``'PATH': no such file or directory``, no raw ``[Errno N]``."""
+    """An OSError as a user reads it: ``'PATH': No such file or directory``, no raw ``[Errno N]``."""
     why = (exc.strerror or " ".join(str(exc).split()) or type(exc).__name__)
-    why = why[:1].lower() + why[1:]
     if exc.filename is not None:
         return f"'{exc.filename}': {why}"
     return why

@@ -409,10 +409,9 @@ _PLATFORM_CLASS = None
 def egl_context(width: int, height: int):
     """A current headless EGL context on furscene's own display (see above)."""
     global _PLATFORM_CLASS
-    from .ownership import check_process, note_gl_use
+    from .ownership import claim_gl
 
-    check_process()            # in a child forked after its parent rendered, EGL would hang
-    note_gl_use()
+    claim_gl()                 # in a child forked after its parent rendered, EGL would hang
     if _PLATFORM_CLASS is None:
         _PLATFORM_CLASS = _fur_egl_platform_class()
     platform = _PLATFORM_CLASS(width, height)

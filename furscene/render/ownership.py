@@ -17,7 +17,7 @@ import os
 import threading
 from typing import Optional
 
-__all__ = ["GLOwnershipError", "Owner", "note_gl_use", "check_process", "gl_process"]
+__all__ = ["GLOwnershipError", "Owner", "note_gl_use", "check_process", "claim_gl", "gl_process"]
 
 _gl_pid: Optional[int] = None      # the process that first made or used a GL context in this interpreter
 
@@ -47,12 +47,17 @@ def check_process() -> None:
             "worker processes with the 'spawn' method, e.g. multiprocessing.get_context('spawn').Pool()")
 
 
+def claim_gl() -> None:
+    """About to use the GL here: refused in a process forked after its parent used it, else recorded."""
+    check_process()
+    note_gl_use()
+
+
 class Owner:
     """The process and thread that made a renderer; :meth:`check` refuses any other."""
 
     def __init__(self, what: str = "renderer") -> None:
-        check_process()
-        note_gl_use()
+        claim_gl()
         self.what = what
         self.pid = os.getpid()
         self.thread = threading.get_ident()

@@ -36,7 +36,7 @@ from .glstate import saved_state
 from .passes import FinPass, MarchPass, PolygonPass, ShellPass, polygon_phase, wind_uniforms
 from .post import BLUR_CHOICES, PostPass, check_blur_mode, check_blur_radius, default_radius  # noqa: F401
 from .objects import LodLayers, advance_springs, frame_poses
-from .ownership import check_process, note_gl_use
+from .ownership import claim_gl
 from .resources import FORMATS, Framebuffer, GpuResources
 from .scene import FurNode
 from .timing import FrameTiming
@@ -60,6 +60,16 @@ class RenderStats:
 
     def as_dict(self) -> dict:
         return dict(self.__dict__)
+
+
+def check_msaa(msaa) -> int:
+    """A multisample count: 0 or 1 (off), 2, 4, 8 or 16."""
+    if isinstance(msaa, bool) or not isinstance(msaa, int) or msaa < 0 or msaa > 16:
+        raise ParameterError(f"msaa must be an integer in [0, 16], got {msaa!r}")
+    if msaa > 1 and msaa & (msaa - 1):
+        # GL takes any count and rounds it up where it likes: 3 is surely a mistake
+        raise ParameterError(f"msaa must be 0 or 1 (off), 2, 4, 8 or 16, got {msaa}")
+    return msaa
 
 
 class LodPolicy(Protocol):
@@ -105,16 +115,11 @@ class FurRenderer:
                  lod: Optional[LodPolicy] = None):
         if color_format not in FORMATS:
             raise ParameterError(f"color_format must be one of {', '.join(FORMATS)}, got {color_format!r}")
-        if isinstance(msaa, bool) or not isinstance(msaa, int) or msaa < 0 or msaa > 16:
-            raise ParameterError(f"msaa must be an integer in [0, 16], got {msaa!r}")
-        if msaa > 1 and msaa & (msaa - 1):
-            # GL takes any count and rounds it up where it likes: 3 is surely a mistake
-            raise ParameterError(f"msaa must be 0 or 1 (off), 2, 4, 8 or 16, got {msaa}")
+        check_msaa(msaa)
         if lod is not None and not callable(getattr(lod, "layers", None)):
             raise ParameterError(f"lod must have a layers(radius_px, params, blur, n_layers) method, got {lod!r}")
         self.width, self.height = check_size(width, height)
-        check_process()            # the caller's context, in a process forked after its parent rendered: refused
-        note_gl_use()
+        claim_gl()                 # the caller's context, in a process forked after its parent rendered: refused
         max_samples = int(GL.glGetIntegerv(GL.GL_MAX_SAMPLES))
         if msaa > max_samples:
             raise ParameterError(f"msaa must be <= {max_samples} (GL_MAX_SAMPLES of this GL), got {msaa}")
