@@ -9,7 +9,8 @@ module holds that and every other reach into pyrender's internals:
   patched);
 * :class:`FurProgramCache`: a :class:`pyrender.shader_program.ShaderProgramCache`
   that serves pyrender's own programs unchanged and the fur programs from
-  furscene's shader folder, keyed by (GL context, files, sorted defines);
+  furscene's shader folder, keyed by (GL context, files, sorted defines), at most
+  ``FurProgramCache.CAPACITY`` of them (the least recently used is deleted);
 * :class:`FurProgram`: a :class:`pyrender.shader_program.ShaderProgram` whose
   compile errors raise with the numbered source and the driver log, and
   whose ``set_uniform`` never swallows errors;
