@@ -628,6 +628,7 @@ FRAME_KINDS = textwrap.dedent(r'''
     v.draw_frame()                             # no input yet: full quality
     v.set_params(length=0.1)                   # input: the next frames are moving ones
     for _ in range(3):
+        v.adaptive.note_input()                # still moving, however slow the frames are here
         v.draw_frame()
     info = {"kinds": [len(v.frame_stats.moving_ms), len(v.frame_stats.full_ms)],
             "hud": v.status_text().splitlines()[1]}

@@ -280,14 +280,33 @@ class FurProgramCache(ShaderProgramCache):
 
     def __init__(self, capacity: Optional[int] = None) -> None:
         super().__init__()
-        self.capacity = int(self.CAPACITY if capacity is None else capacity)
-        if self.capacity < 1:
-            raise ValueError(f"program cache capacity must be >= 1, got {self.capacity}")
-        self.compiles = 0
-        """Number of fur programs built (tests use it to prove reuse)."""
+        self._capacity = 0
+        self._fur_keys: "OrderedDict[tuple, None]" = OrderedDict()   # least recently used first
         self.evictions = 0
         """Number of fur programs deleted to stay within :attr:`capacity`."""
-        self._fur_keys: "OrderedDict[tuple, None]" = OrderedDict()   # least recently used first
+        self.capacity = self.CAPACITY if capacity is None else capacity
+        self.compiles = 0
+        """Number of fur programs built (tests use it to prove reuse)."""
+
+    @property
+    def capacity(self) -> int:
+        """Fur programs kept; lowering it deletes the least recently used beyond it now."""
+        return self._capacity
+
+    @capacity.setter
+    def capacity(self, value: int) -> None:
+        if isinstance(value, bool) or int(value) != value or value < 1:
+            raise ValueError(f"program cache capacity must be an integer >= 1, got {value!r}")
+        self._capacity = int(value)
+        self._trim()
+
+    def _trim(self) -> None:
+        while len(self._fur_keys) > self._capacity:
+            old, _ = self._fur_keys.popitem(last=False)
+            evicted = self._program_cache.pop(old, None)
+            if evicted is not None:
+                evicted.delete()            # glDeleteProgram and its VAO, in this (its) context
+                self.evictions += 1
 
     @staticmethod
     def is_fur_stage(name: str | None) -> bool:
@@ -312,12 +331,7 @@ class FurProgramCache(ShaderProgramCache):
             self.compiles += 1
             self._program_cache[key] = program
             self._fur_keys[key] = None
-            while len(self._fur_keys) > self.capacity:
-                old, _ = self._fur_keys.popitem(last=False)
-                evicted = self._program_cache.pop(old, None)
-                if evicted is not None:
-                    evicted.delete()            # glDeleteProgram and its VAO, in this (its) context
-                    self.evictions += 1
+            self._trim()
         else:
             self._fur_keys.move_to_end(key)
         return program

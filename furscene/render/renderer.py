@@ -62,10 +62,14 @@ class RenderStats:
         return dict(self.__dict__)
 
 
-def check_msaa(msaa) -> int:
-    """A multisample count: 0 or 1 (off), 2, 4, 8 or 16."""
+def check_msaa(msaa, max_samples: Optional[int] = None) -> int:
+    """A multisample count: 0 or 1 (off), 2, 4, 8 or 16, and at most ``max_samples`` (the GL's)."""
     if isinstance(msaa, bool) or not isinstance(msaa, int) or msaa < 0 or msaa > 16:
         raise ParameterError(f"msaa must be an integer in [0, 16], got {msaa!r}")
+    if max_samples is None:
+        return msaa
+    if msaa > max_samples:
+        raise ParameterError(f"msaa must be <= {max_samples} (GL_MAX_SAMPLES of this GL), got {msaa}")
     if msaa > 1 and msaa & (msaa - 1):
         # GL takes any count and rounds it up where it likes: 3 is surely a mistake
         raise ParameterError(f"msaa must be 0 or 1 (off), 2, 4, 8 or 16, got {msaa}")
@@ -120,9 +124,7 @@ class FurRenderer:
             raise ParameterError(f"lod must have a layers(radius_px, params, blur, n_layers) method, got {lod!r}")
         self.width, self.height = check_size(width, height)
         claim_gl()                 # the caller's context, in a process forked after its parent rendered: refused
-        max_samples = int(GL.glGetIntegerv(GL.GL_MAX_SAMPLES))
-        if msaa > max_samples:
-            raise ParameterError(f"msaa must be <= {max_samples} (GL_MAX_SAMPLES of this GL), got {msaa}")
+        check_msaa(msaa, int(GL.glGetIntegerv(GL.GL_MAX_SAMPLES)))
         self.msaa = msaa
         self.color_format = color_format
         self.stats = RenderStats()
