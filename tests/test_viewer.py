@@ -615,8 +615,9 @@ def test_the_recorded_frame_count_said_is_what_the_file_holds(tmp_path):
     assert proc.returncode == 0, proc.stderr[-4000:]
     frames, _ = read_animation(tmp_path / "r.gif")
     line = next(x for x in proc.stdout.splitlines() if "recorded" in x)
-    assert len(frames) == 3, len(frames)
-    assert line.startswith(f"furscene view: recorded 3 frames to ") and "(6 shown" in line, line
+    # whether the encoder merges the repeated frames is its business: the count said is the file's
+    assert line.startswith(f"furscene view: recorded {len(frames)} frames to "), line
+    assert ("(6 shown" in line) == (len(frames) != 6), line
 
 
 FRAME_KINDS = textwrap.dedent(r'''

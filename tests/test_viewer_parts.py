@@ -89,6 +89,26 @@ def test_frame_stats_keep_moving_and_full_quality_frames_apart():
     assert stats.frame_time_ms == 23.0           # the last 4 of all kinds together, as before
 
 
+def test_a_recording_says_the_frames_its_file_holds(tmp_path, capsys):
+    import time
+
+    from furscene.io.animation import read_animation
+
+    cap = Capture(tmp_path)
+    cap.start(tmp_path / "r.gif")
+    t0 = time.perf_counter() - 1.0
+    for k, stamp in enumerate((0.0, 0.005, 0.1, 0.105, 0.2, 0.205)):   # pairs 5 ms apart: GIF keeps one
+        frame = np.zeros((6, 8, 4), np.float32)
+        frame[..., 3] = 1.0
+        frame[..., 0] = k / 6
+        cap.frame(frame, t0 + stamp)
+    cap.stop()
+    frames, _ = read_animation(tmp_path / "r.gif")
+    line = capsys.readouterr().out.strip()
+    assert len(frames) == 3
+    assert line.startswith(f"furscene view: recorded 3 frames to {tmp_path / 'r.gif'} (6 shown"), line
+
+
 def test_capture_screenshot_saves_the_still_frame_to_the_next_free_name(tmp_path):
     frame = np.zeros((6, 8, 4), np.float32)
     frame[..., 0], frame[..., 3] = 1.0, 1.0
