@@ -88,3 +88,41 @@ def bumpy_sphere(subdiv=3, amplitude=0.18, waves=4.0) -> trimesh.Trimesh:
     v = m.vertices
     bump = np.sin(waves * v[:, 0]) * np.sin(waves * v[:, 1]) * np.sin(waves * v[:, 2])
     return trimesh.Trimesh(v * (1.0 + amplitude * bump)[:, None], m.faces, process=False)
+
+
+# ---------------------------------------------------------------- stand-ins for published assets
+YELLOW = (240, 200, 30)
+
+
+def duck_like() -> trimesh.Trimesh:
+    """A duck's stand-in: a yellow-textured ellipsoid (an orange band on top), PBR, not metallic."""
+    s = trimesh.creation.icosphere(subdivisions=4)
+    s = trimesh.Trimesh(s.vertices * [1.0, 0.8, 0.7], s.faces, process=False)
+    d = s.vertices / np.linalg.norm(s.vertices, axis=1, keepdims=True)
+    uv = np.stack([0.5 + 0.5 * np.arctan2(d[:, 2], d[:, 0]) / np.pi, 0.5 + 0.5 * d[:, 1]], 1)
+    img = np.zeros((64, 64, 3), np.uint8)
+    img[:] = YELLOW
+    img[:8] = (250, 120, 20)
+    mat = trimesh.visual.material.PBRMaterial(baseColorTexture=Image.fromarray(img), metallicFactor=0.0,
+                                              roughnessFactor=1.0)
+    s.visual = trimesh.visual.TextureVisuals(uv=uv, material=mat)
+    return s
+
+
+def vertex_colored_box(color=(40, 170, 60)) -> trimesh.Trimesh:
+    """A smooth-cornered box in one vertex colour (a CAD-like part coloured per vertex)."""
+    b = trimesh.creation.box(extents=(1.4, 1.0, 1.0)).subdivide().subdivide().subdivide()
+    v = b.vertices / np.abs(b.vertices).max(axis=1, keepdims=True) * np.array([0.7, 0.5, 0.5])
+    b = trimesh.Trimesh(v, b.faces, process=False)
+    b.visual = trimesh.visual.ColorVisuals(b, vertex_colors=np.tile([*color, 255], (len(v), 1)).astype(np.uint8))
+    return b
+
+
+def factor_box(factor=(0.75, 0.12, 0.1)) -> trimesh.Trimesh:
+    """An icosphere with only a PBR base colour factor (linear), no texture, no vertex colour."""
+    s = trimesh.creation.icosphere(subdivisions=3)
+    s = trimesh.Trimesh(s.vertices, s.faces, process=False)
+    mat = trimesh.visual.material.PBRMaterial(baseColorFactor=[*factor, 1.0], metallicFactor=0.0,
+                                              roughnessFactor=1.0)
+    s.visual = trimesh.visual.TextureVisuals(uv=np.zeros((len(s.vertices), 2)), material=mat)
+    return s

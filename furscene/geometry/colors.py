@@ -97,11 +97,13 @@ def _made_up(mat) -> bool:
         return False
 
 
-def part_color(geom, uvs: Optional[np.ndarray]) -> PartColor:
+def part_color(geom, uvs: Optional[np.ndarray], linear_vertex_colors: bool = False) -> PartColor:
     """The colour of one trimesh part; `uvs` are its usable texture coordinates (or None).
 
     Base colour factors (glTF) are linear; vertex colours are taken as
-    display-encoded (what a viewer shows) and decoded with the project's gamma.
+    display-encoded (what a viewer shows of a PLY's) and decoded with the
+    project's gamma, except with ``linear_vertex_colors`` (a glTF's COLOR_0,
+    linear by the format's definition, as pyrender shows them).
     """
     n = len(geom.vertices)
     visual = getattr(geom, "visual", None)
@@ -128,7 +130,8 @@ def part_color(geom, uvs: Optional[np.ndarray]) -> PartColor:
     if isinstance(visual, trimesh.visual.color.ColorVisuals) and visual.kind in ("vertex", "face"):
         vc = np.asarray(visual.vertex_colors)  # face colours: trimesh averages them to vertices
         if vc.shape[0] == n:
-            return PartColor(linear_from_display(_rgb01_rows(vc)), None, None, True)
+            rgb = _rgb01_rows(vc)
+            return PartColor(rgb if linear_vertex_colors else linear_from_display(rgb), None, None, True)
     return PartColor(ones)
 
 

@@ -210,8 +210,9 @@ def _mesh_colors(geoms_uvs):
     return merge_part_colors([part_color(g, uv) for g, uv in geoms_uvs])
 
 
-def _scene_parts(scene):
-    """(positions, faces, uvs-or-None, part colour) of every Trimesh in the scene, in world space."""
+def _scene_parts(scene, linear_colors=False):
+    """(positions, faces, uvs-or-None, part colour) of every Trimesh in the scene, in world space
+    (``linear_colors``: its vertex colours are linear, a glTF's)."""
     parts = []
     for node in scene.graph.nodes_geometry:
         transform, geom_name = scene.graph[node]
@@ -224,14 +225,14 @@ def _scene_parts(scene):
         if np.linalg.det(t[:3, :3]) < 0:
             faces = faces[:, ::-1]  # a mirroring transform flips the winding
         uvs = _texture_uvs(geom)
-        parts.append((pos, faces, uvs, part_color(geom, uvs)))
+        parts.append((pos, faces, uvs, part_color(geom, uvs, linear_colors)))
         if getattr(_TRACK, "record", None) is not None:
             _TRACK.record.setdefault("parts", []).append((t, np.asarray(geom.vertices, dtype=np.float64)))
     return parts
 
 
-def _from_scene(scene, name):
-    parts = _scene_parts(scene)
+def _from_scene(scene, name, linear_colors=False):
+    parts = _scene_parts(scene, linear_colors)
     if not parts:
         raise ValueError("scene has no mesh geometry with faces")
     offsets = np.cumsum([0] + [len(p) for p, _, _, _ in parts])
@@ -279,7 +280,7 @@ def _convert(obj, name, limit, fmt=None):
             raise ValueError(f"no geometry found (empty or truncated file, or not {article} {fmt} file?)")
         # a scene may instance one mesh many times: check before concatenating
         safety.check_counts(*_instanced_counts(obj), limit)
-        return _from_scene(obj, name)
+        return _from_scene(obj, name, linear_colors=fmt in ("GLB", "glTF"))
     if isinstance(obj, trimesh.PointCloud):
         raise ValueError(f"holds {len(obj.vertices)} points and no faces (a point cloud, "
                          "or a file truncated before its faces)")

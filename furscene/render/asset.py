@@ -63,11 +63,12 @@ def upload_color_texture(image: np.ndarray) -> int:
     return tid
 
 
-def set_asset_uniforms(program, switches, params, mesh: MeshData, resources) -> None:
-    """The tint and the colour texture, for the switches that are on (nothing when none is)."""
+def set_asset_uniforms(program, switches, params, mesh: MeshData, resources, n_layers=None) -> None:
+    """The tint (for the ``n_layers`` drawn) and the colour texture, for the switches that are on
+    (nothing when none is)."""
     if "FUR_COLOR_VERTEX" not in switches and "FUR_COLOR_TEXTURE" not in switches:
         return
-    root, tip = tint_colors(params)
+    root, tip = tint_colors(params, n_layers)
     program.set_uniform("u_tint_root", root)
     program.set_uniform("u_tint_tip", tip)
     if "FUR_COLOR_TEXTURE" in switches:

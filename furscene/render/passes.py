@@ -117,7 +117,7 @@ def set_fur_uniforms(program, frame: FrameState, scene, node, obj: ObjectState, 
         GL.glBindTexture(GL.GL_TEXTURE_2D, resources.coverage_texture(n_layers, params.softness, node.fur_space))
         GL.glActiveTexture(GL.GL_TEXTURE0)
         set_("u_coverage", 1)
-    set_asset_uniforms(program, asset_switches(params, mesh), params, mesh, resources)
+    set_asset_uniforms(program, asset_switches(params, mesh), params, mesh, resources, n_layers)
     set_pattern_uniforms(program, params)
 
 

@@ -1,0 +1,89 @@
+"""Fur true to the asset: its mean colour is the plain render's, whatever the tint and the shadowing."""
+from __future__ import annotations
+
+import colorsys
+
+import numpy as np
+import pytest
+
+from asset_builders import duck_like, factor_box, vertex_colored_box
+from furscene import load_mesh
+from furscene.fur.params import FurParams
+
+
+def _scene(add, eye=(0.0, 0.0, 3.2)):
+    import pyrender
+
+    from furscene.render.scene import look_at
+    scene = pyrender.Scene(bg_color=(0.0, 0.0, 0.0, 0.0), ambient_light=(0.0, 0.0, 0.0))
+    add(scene)
+    eye = np.asarray(eye, float)
+    scene.add(pyrender.PerspectiveCamera(yfov=np.radians(30.0), aspectRatio=1.0), pose=look_at(eye, np.zeros(3)))
+    scene.add(pyrender.DirectionalLight(color=np.ones(3), intensity=3.0),
+              pose=look_at(eye + (1.0, 1.5, 0.0), np.zeros(3)))
+    return scene
+
+
+def _mean_rgb(img):
+    """Mean displayed RGB over the object's pixels (alpha over one half)."""
+    return img[img[..., 3] > 0.5, :3].mean(axis=0)
+
+
+def _luminance(rgb):
+    return float(np.dot(rgb, (0.2126, 0.7152, 0.0722)))
+
+
+def _hue_deg(rgb):
+    return 360.0 * colorsys.rgb_to_hsv(*np.clip(rgb, 0.0, 1.0))[0]
+
+
+def _hue_gap(a, b):
+    d = abs(_hue_deg(a) - _hue_deg(b)) % 360.0
+    return min(d, 360.0 - d)
+
+
+def plain_and_furry(gl, tm, params, path, size=160):
+    """Mean displayed colour of pyrender's plain render of trimesh `tm` saved as the GLB `path` and of
+    its fur, under the same lights."""
+    import pyrender
+    import trimesh
+
+    from furscene.render.scene import add_fur
+    tm.export(path)
+    parts = list(trimesh.load(path, process=False).geometry.values())
+    gl.resize(size, size)
+    plain = _mean_rgb(gl.render_rgba(_scene(lambda s: s.add(pyrender.Mesh.from_trimesh(parts)))))
+    mesh = load_mesh(path)
+    furry = _mean_rgb(gl.render_rgba(_scene(lambda s: add_fur(s, mesh, params))))
+    return plain, furry
+
+
+ASSETS = {"textured duck": duck_like, "vertex-coloured box": vertex_colored_box, "factor-only": factor_box}
+
+
+@pytest.mark.parametrize("name", list(ASSETS))
+@pytest.mark.parametrize("params", [{}, {"base_color": (1.0, 1.0, 1.0), "tip_color": (1.0, 1.0, 1.0)},
+                                    {"shadow": 0.0}, {"shadow": 0.85}],
+                         ids=["defaults", "white tints", "no shadow", "deep shadow"])
+def test_fur_keeps_the_assets_mean_colour(gl, tmp_path, name, params):
+    plain, furry = plain_and_furry(gl, ASSETS[name](), FurParams(**params), tmp_path / "asset.glb")
+    ratio = _luminance(furry) / _luminance(plain)
+    # measured before the tint's gain: 0.58 for the duck with the defaults, 0.77 with white tints.
+    # (at shadow 1 the skin is black and the gain needs tips brighter than the display's 1: the
+    # vertex-coloured green box then reaches 0.75, a limit of clamping, not of the gain)
+    assert 0.85 <= ratio <= 1.15, (plain, furry, ratio)
+    if np.ptp(plain) > 0.1:   # a colour with a hue: kept
+        assert _hue_gap(plain, furry) <= 10.0, (plain, furry, _hue_gap(plain, furry))
+
+
+def test_a_root_tint_darker_than_the_tip_keeps_the_mean_and_shows_from_root_to_tip():
+    from furscene.fur.tint import tint_colors
+    from furscene.fur.visible import LUMINANCE, color_gain
+    p = FurParams()
+    root, tip = tint_colors(p)
+    # the params' own root-to-tip ratio is kept, ...
+    np.testing.assert_allclose(root / tip, np.asarray(p.base_color) / np.asarray(p.tip_color))
+    # ... and after the gain there is nothing left to restore
+    assert color_gain(p, root, tip, p.layers) == pytest.approx(1.0)
+    assert float(tip @ LUMINANCE) > 1.0     # the tips brighter than the asset, the roots darker
+    assert float(root @ LUMINANCE) < float(tip @ LUMINANCE)
