@@ -23,12 +23,18 @@ vec3 g_fur_texel = vec3(1.0);
 #endif
 
 // Main's first statement: the texture is sampled here, in uniform control
-// flow, where its implicit derivatives (the mip level) are defined; the
-// march shades inside a branch.
+// flow, where its derivatives are defined; the march shades inside a branch.
+// The mip level follows the footprint's minor axis, not the major one: a
+// shell seen edge-on (a rim, a small part's side) stretches the footprint
+// along the view, and its major axis would pick a level where the part's
+// chart has blended with its atlas neighbours (another part's colour as
+// specks); along the rim the colour only changes as fast as the minor axis.
 void fur_color_prefetch()
 {
 #ifdef FUR_COLOR_TEXTURE
-    g_fur_texel = texture(u_color_texture, v_color_uv).rgb;
+    vec2 size = vec2(textureSize(u_color_texture, 0));
+    float minor = min(length(dFdx(v_color_uv) * size), length(dFdy(v_color_uv) * size));
+    g_fur_texel = textureLod(u_color_texture, v_color_uv, max(log2(max(minor, 1e-8)), 0.0)).rgb;
 #endif
 }
 

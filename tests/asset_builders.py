@@ -126,3 +126,39 @@ def factor_box(factor=(0.75, 0.12, 0.1)) -> trimesh.Trimesh:
                                               roughnessFactor=1.0)
     s.visual = trimesh.visual.TextureVisuals(uv=np.zeros((len(s.vertices), 2)), material=mat)
     return s
+
+
+MAROON = (110, 15, 30)
+
+
+def bottle_like(cap_only=False) -> trimesh.Trimesh:
+    """A small-parts asset: a bottle (cylinder body) with a cap (a thinner cylinder on top) whose
+    texture is one atlas: the cap's chart a small maroon square in a corner, the rest a yellow and
+    olive label (so a texture read that strays out of the cap's chart shows as yellow specks).
+    ``cap_only``: just the cap (centred), with the whole atlas."""
+    size = 512
+    img = np.zeros((size, size, 3), np.uint8)
+    img[:] = (200, 190, 40)
+    img[::16] = (90, 110, 20)                       # olive stripes on the label
+    img[:32, :32] = MAROON                          # the cap's chart: the top-left 1/16 x 1/16
+    parts = []
+    for radius, height, z0, chart in ((0.35, 1.4, -0.7, (0.0, 1.0, 0.0, 1.0)),
+                                      (0.16, 0.3, 0.7, (0.004, 0.059, 0.941, 0.996))):
+        c = trimesh.creation.cylinder(radius=radius, height=height, sections=32)
+        c = trimesh.Trimesh(c.vertices + [0.0, 0.0, z0 + height / 2], c.faces, process=True)
+        v = c.vertices
+        a = (np.arctan2(v[:, 1], v[:, 0]) / (2 * np.pi)) % 1.0
+        w = (v[:, 2] - z0) / height
+        u0, u1, v0, v1 = chart
+        parts.append((c, np.stack([u0 + (u1 - u0) * a, v0 + (v1 - v0) * w], 1)))
+    if cap_only:
+        parts = [(trimesh.Trimesh(parts[1][0].vertices - [0.0, 0.0, 0.85], parts[1][0].faces, process=False),
+                  parts[1][1])]
+    verts = np.concatenate([p.vertices for p, _ in parts])
+    faces = np.concatenate([p.faces + o for (p, _), o in zip(parts, np.cumsum([0] + [len(p.vertices) for p, _ in parts]))])
+    uv = np.concatenate([u for _, u in parts])
+    m = trimesh.Trimesh(verts @ np.array([[1, 0, 0], [0, 0, 1], [0, -1, 0]]).T, faces, process=False)
+    mat = trimesh.visual.material.PBRMaterial(baseColorTexture=Image.fromarray(img), metallicFactor=0.0,
+                                              roughnessFactor=1.0)
+    m.visual = trimesh.visual.TextureVisuals(uv=uv, material=mat)
+    return m

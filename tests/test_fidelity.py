@@ -87,3 +87,26 @@ def test_a_root_tint_darker_than_the_tip_keeps_the_mean_and_shows_from_root_to_t
     assert color_gain(p, root, tip, p.layers) == pytest.approx(1.0)
     assert float(tip @ LUMINANCE) > 1.0     # the tips brighter than the asset, the roots darker
     assert float(root @ LUMINANCE) < float(tip @ LUMINANCE)
+
+
+def _yellow_share(img):
+    """Share of the lit object pixels whose hue is yellow or olive (25 to 100 degrees)."""
+    c = np.clip(img[img[..., 3] > 0.5, :3], 0.0, 1.0)
+    c = c[c.max(axis=1) > 0.08]
+    hue = np.array([360.0 * colorsys.rgb_to_hsv(*x)[0] for x in c])
+    return float(((hue > 25.0) & (hue < 100.0)).mean())
+
+
+@pytest.mark.parametrize("params", [{"shading": "blinn-phong", "wind": False}, {}], ids=["blinn-phong", "defaults"])
+def test_a_small_parts_chart_shows_no_specks_of_its_atlas_neighbours(gl, tmp_path, params):
+    from asset_builders import bottle_like
+    from furscene.render.scene import add_fur
+    path = tmp_path / "cap.glb"
+    bottle_like(cap_only=True).export(path)
+    mesh = load_mesh(path)
+    gl.resize(200, 200)
+    share = [_yellow_share(gl.render_rgba(_scene(lambda s: add_fur(s, mesh, FurParams(**params)), eye)))
+             for eye in ((0.0, 0.3, 1.2), (0.8, 0.8, 0.6), (0.0, 1.2, 0.2))]
+    # the maroon cap's fur is maroon: measured up to 1.6e-3 of its pixels yellow before its mip level followed the
+    # footprint's minor axis (edge-on shells read the atlas where the cap had blended with the label), 3e-4 after
+    assert max(share) < 5e-4, share
