@@ -215,6 +215,13 @@ class MeshData:
         return uv_frequency_spread(self.positions, self.uvs, self.faces)
 
     @cached_property
+    def sphere_like(self) -> bool:
+        """bool : Round and convex (:func:`furscene.geometry.shape.sphere_like`): the report's
+        silhouette polygon fits its outline."""
+        from .shape import sphere_like
+        return sphere_like(self.positions, self.faces)
+
+    @cached_property
     def hard_edges(self) -> bool:
         """bool : Some vertices at one location have different normals (the shells need
         :attr:`offset_normals` to stay closed there)."""

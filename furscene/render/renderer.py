@@ -373,7 +373,7 @@ class FurRenderer:
             first, count = 1, (n_layers - 1 if node.length_object > 0.0 else 0)
         if count <= 0 or not in_view(scene, node, frame):
             return
-        silhouette = params.silhouette if not opaque and self.only_layer is None else "none"
+        silhouette = node.silhouette if not opaque and self.only_layer is None else "none"
         try:
             if silhouette == "polygon":
                 # the report's polygon sits behind the fringe: drawn first, the shells blend over it

@@ -303,6 +303,14 @@ class FurNode(pyrender.Node):
         return mesh_fur_space(self._mesh_data, self._params.fur_space)
 
     @property
+    def silhouette(self) -> str:
+        """The silhouette fix drawn: ``params.silhouette``, except that the report's polygon, made for
+        a sphere's round outline, becomes fins on a mesh that is not sphere-like
+        (:attr:`furscene.geometry.meshdata.MeshData.sphere_like`)."""
+        s = self._params.silhouette
+        return "fins" if s == "polygon" and not self._mesh_data.sphere_like else s
+
+    @property
     def length_object(self) -> float:
         """Fur length in the mesh's own units."""
         return self._params.length * self._mesh_data.radius
