@@ -113,6 +113,8 @@ def build_parser(preset: Optional[str] = None) -> argparse.ArgumentParser:
     add_preset_option(r)
     apply_preset(r, preset)
     p.commands["render"] = r
+    i = sub.add_parser("info", help="what a mesh file holds and what the fur takes from it")
+    i.add_argument("mesh", help="'sphere', 'teapot', or a mesh file (OBJ, PLY, STL, OFF, GLB/glTF)")
     b = sub.add_parser("bench", help="measure frame time against error on this machine")
     b.add_argument("--quick", action="store_true", help="a subset that runs in a few minutes")
     b.add_argument("--out", default="bench-out", metavar="DIR", help="output folder (default bench-out)")
@@ -204,6 +206,8 @@ def _render(args) -> int:
 
     animated, animation = load_posable(args.mesh, args.animation)
     mesh = animated.mesh
+    from .info import warn_dropped
+    warn_dropped(args.mesh, mesh, params)
 
     from ..eval.lod import default_lod
     from ..render.animate import render_animation
@@ -337,11 +341,14 @@ def _main(argv: Optional[Sequence[str]] = None) -> int:
         args = parse_args(argv)
         if args.command is None:
             raise CliError("missing command (try 'furscene render sphere -o fur.png')")
-        if args.command in ("render", "view"):
+        if args.command in ("render", "view", "info"):
             from ..geometry.sources import check_mesh_source
             check_mesh_source(args.mesh)  # a missing file reports before the slow imports
         if args.command == "render":
             return _render(args)
+        if args.command == "info":
+            from .info import run_info
+            return run_info(args)
         if args.command == "bench":
             from ..eval.bench import run_bench
             return run_bench(args)

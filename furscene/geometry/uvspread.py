@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["face_uv_frequency", "uv_frequency_spread", "weighted_cv", "UV_SPREAD_LIMIT"]
+__all__ = ["face_uv_frequency", "uv_frequency_spread", "weighted_cv", "uv_charts", "UV_SPREAD_LIMIT"]
 
 #: Above this spread ``fur_space='auto'`` does not use the mesh's UVs: between the
 #: designed UVs of the built-in sphere and teapot and a texture atlas such as
@@ -79,3 +79,25 @@ def uv_seam_length(positions, uvs, faces) -> float:
     tri = p[f]
     area = 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1).sum()
     return float(length[seam].sum() / np.sqrt(max(area, 1e-300)))
+
+
+def uv_charts(positions, uvs, faces):
+    """(per-face chart index, chart count): faces are in one chart when they share a corner with the
+    same location and the same UV (vertices split only for their normals do not cut a chart)."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    from .offsets import location_groups
+    f = np.asarray(faces, np.int64)
+    uv = np.asarray(uvs, float)
+    tol = 1e-6 * max(float(np.ptp(uv, axis=0).max()) if len(uv) else 0.0, 1e-12)
+    key = np.concatenate([location_groups(positions)[:, None], np.round(uv / tol).astype(np.int64)], axis=1)
+    _, corner = np.unique(key, axis=0, return_inverse=True)
+    corner = corner.reshape(-1)[f]                       # (m, 3) corner ids
+    m, k = len(f), int(corner.max()) + 1 if len(f) else 0
+    rows = np.repeat(np.arange(m), 3)
+    graph = coo_matrix((np.ones(3 * m), (rows, m + corner.ravel())), shape=(m + k, m + k))
+    count, labels = connected_components(graph, directed=False)
+    face_labels = labels[:m]
+    _, face_labels = np.unique(face_labels, return_inverse=True)
+    return face_labels.reshape(-1), int(face_labels.max()) + 1 if m else 0

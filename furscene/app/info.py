@@ -1,0 +1,103 @@
+"""``furscene info MESH``: what the asset holds and what the fur takes from it; and the one-line
+warnings ``render`` prints for what it drops."""
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+from typing import List, Optional
+
+__all__ = ["asset_summary", "info_lines", "dropped_warnings", "run_info"]
+
+
+def asset_summary(source):
+    """The glTF summary (:func:`furscene.io.gltf_summary.gltf_summary`) of a .gltf/.glb source, else None."""
+    if not isinstance(source, (str, Path)) or Path(source).suffix.lower() not in (".gltf", ".glb"):
+        return None
+    from ..io.gltf_summary import gltf_summary
+    try:
+        return gltf_summary(source)
+    except ImportError:
+        raise
+    except Exception:  # the mesh loaded: a part pygltflib cannot read is not worth failing over
+        return None
+
+
+def _colour_source(mesh) -> str:
+    if mesh.texture is not None:
+        return f"texture {mesh.texture.shape[1]}x{mesh.texture.shape[0]}" + \
+            (" times per-vertex factors" if mesh.colors is not None else "")
+    if mesh.colors is not None:
+        return "per-vertex colours / material factors"
+    return "none (the fur's own colours)"
+
+
+def info_lines(source, mesh, params) -> List[str]:
+    """The lines ``furscene info`` prints for ``mesh`` loaded from ``source`` with fur ``params``."""
+    from ..geometry.meshdata import mesh_fur_space
+    from ..geometry.uvspread import uv_charts
+    from ..render.scene import FurNode
+    g = asset_summary(source)
+    name = Path(source).name if isinstance(source, (str, Path)) else str(source)
+    lines = [f"{name}: {mesh.n_faces:,} triangles, {mesh.n_vertices:,} vertices, bounding radius {mesh.radius:.4g}"]
+    if g is not None:
+        lines.append(f"parts: {len(g.parts)}" + "".join(
+            f"\n  {node}: mesh {m}, {k} primitive{'s' if k != 1 else ''}" for node, m, k in g.parts))
+    else:
+        lines.append("parts: 1 (one mesh)")
+    if mesh.uv_source == "mesh":
+        _, charts = uv_charts(mesh.positions, mesh.uvs, mesh.faces)
+        uv = f"UV charts: {charts} (hair size spread {mesh.uv_spread:.3f})"
+    else:
+        uv = "UV charts: none in the file (generated for the frames only)"
+    space = mesh_fur_space(mesh, params.fur_space)
+    lines.append(f"{uv}; fur space: {space} ({params.fur_space})")
+    lines.append(f"base colour the fur takes: {_colour_source(mesh)}"
+                 + ("" if params.color_from == "mesh" else " (not used: color_from=params)"))
+    if g is not None:
+        lines.append(f"materials: {len(g.materials)}" + "".join(
+            f"\n  {m.name}: base colour {m.base_color}, emissive {m.emissive or 'none'}, alpha {m.alpha_mode}"
+            for m in g.materials))
+        lines.append(f"skins: {len(g.skins)}" + "".join(f"\n  {s}: {j} joints" for s, j in g.skins))
+        lines.append(f"animations: {len(g.animations)}" + "".join(
+            f"\n  {a}: {c} channels, {t:.3g} s" for a, c, t in g.animations))
+    lines.append(f"silhouette: {FurNode(mesh, params).silhouette} (asked: {params.silhouette}; "
+                 f"sphere-like: {'yes' if mesh.sphere_like else 'no'})")
+    return lines
+
+
+def dropped_warnings(source, mesh, params) -> List[str]:
+    """One line per thing of the asset that the render leaves out or changes (empty: nothing)."""
+    out = []
+    g = asset_summary(source)
+    name = Path(source).name if isinstance(source, (str, Path)) else "mesh"
+    if g is not None:
+        masked = [m.name for m in g.materials if m.alpha_mode == "MASK"]
+        if masked:
+            out.append(f"{name}: alpha-masked material{'s' if len(masked) > 1 else ''} "
+                       f"{', '.join(masked)}: the cut-outs are not cut, the fur covers them")
+        blended = [m.name for m in g.materials if m.alpha_mode == "BLEND"]
+        if blended:
+            out.append(f"{name}: alpha-blended material{'s' if len(blended) > 1 else ''} "
+                       f"{', '.join(blended)}: drawn opaque")
+        emissive = [m.name for m in g.materials if m.emissive]
+        if emissive:
+            out.append(f"{name}: emissive material{'s' if len(emissive) > 1 else ''} {', '.join(emissive)}: "
+                       "the glow is not drawn")
+    if params.silhouette == "polygon" and not mesh.sphere_like:
+        out.append(f"{name}: the report's silhouette polygon fits only a sphere-like mesh: fins instead")
+    return out
+
+
+def warn_dropped(source, mesh, params, stream=None) -> None:
+    """Print :func:`dropped_warnings` on stderr, each as ``furscene: warning: ...``."""
+    for line in dropped_warnings(source, mesh, params):
+        print(f"furscene: warning: {line}", file=stream or sys.stderr)
+
+
+def run_info(args) -> int:
+    """The ``info`` command: print :func:`info_lines` for ``args.mesh`` with the default fur."""
+    from ..fur.params import FurParams
+    from ..geometry.loading import load_mesh
+    mesh = load_mesh(args.mesh)
+    print("\n".join(info_lines(args.mesh, mesh, FurParams())))
+    return 0
