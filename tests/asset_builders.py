@@ -162,3 +162,37 @@ def bottle_like(cap_only=False) -> trimesh.Trimesh:
                                               roughnessFactor=1.0)
     m.visual = trimesh.visual.TextureVisuals(uv=uv, material=mat)
     return m
+
+
+def sphere_with_rod(rod_radius=0.04, rod_length=1.2):
+    """A body (an icosphere of radius 1) with a thin leg: a capsule of ``rod_radius`` along +x from
+    inside the sphere (fur as long as the body's would bury the leg)."""
+    body = trimesh.creation.icosphere(subdivisions=4)
+    rod = trimesh.creation.capsule(height=rod_length, radius=rod_radius, count=[24, 24])
+    rod.apply_transform(trimesh.transformations.rotation_matrix(np.pi / 2, [0, 1, 0]))
+    rod.apply_translation([0.9 + rod_length / 2, 0.0, 0.0])
+    return trimesh.Trimesh(np.concatenate([body.vertices, rod.vertices]),
+                           np.concatenate([body.faces, rod.faces + len(body.vertices)]), process=False)
+
+
+def character_like(head_uv=1.8, side_divisor=3.0):
+    """A character's stand-in atlas: a body (a box, each side its own chart at the atlas's scale) and
+    a head (a sphere on top) whose chart spans ``head_uv`` units of UV (1.8: about 6 x the body's
+    texel density), two sides ``side_divisor`` x less dense than the others."""
+    body, uv = flat_box(extent=1.0, subdiv=2)
+    uv = uv.copy() * 0.3
+    per_face = len(uv) // 6
+    uv[:2 * per_face] /= side_divisor                  # two sides less dense
+    head = trimesh.creation.uv_sphere(radius=0.3, count=[16, 16])
+    d = head.vertices / 0.3
+    huv = np.stack([0.5 + 0.5 * np.arctan2(d[:, 2], d[:, 0]) / np.pi, 0.5 + 0.5 * d[:, 1]], 1) * head_uv
+    verts = np.concatenate([body.vertices, head.vertices + [0.0, 0.8, 0.0]])
+    faces = np.concatenate([body.faces, head.faces + len(body.vertices)])
+    m = trimesh.Trimesh(verts, faces, process=False)
+    img = np.zeros((64, 64, 3), np.uint8)
+    img[:] = (235, 235, 230)                          # a white character (the issue's turns grey)
+    img[:, ::8] = (200, 60, 50)                       # with red stripes
+    mat = trimesh.visual.material.PBRMaterial(baseColorTexture=Image.fromarray(img), metallicFactor=0.0,
+                                              roughnessFactor=1.0)
+    m.visual = trimesh.visual.TextureVisuals(uv=np.concatenate([uv, huv]), material=mat)
+    return m

@@ -35,6 +35,7 @@ def test_info_lists_the_parts_charts_fur_space_and_materials(tmp_path, capsys):
     assert re.search(r"UV charts: \d+ \(hair size spread [0-9.]+\); fur space: (uv|solid) \(auto\)", out), out
     assert "alpha MASK" in out and "emissive factor (0, 1, 1)" in out and "base colour texture" in out
     assert "skins: 0" in out and "animations: 0" in out
+    assert re.search(r"hair scale: [0-9.]+ \.\. 1 of the fur length", out), out
 
 
 def test_info_lists_a_skinned_files_skins_and_animations(capsys):

@@ -37,9 +37,10 @@ def plane_mesh(n: int = 8) -> MeshData:
 
 
 def ortho_plane_scene(params: FurParams):
-    """The plane seen straight on by an orthographic camera: pixel centres map to uv exactly."""
+    """The plane seen straight on by an orthographic camera: pixel centres map to uv exactly (its UVs
+    as they are, not scaled to the solid fur's hair size: ``chart_scale`` off)."""
     scene = pyrender.Scene(bg_color=(0.0, 0.0, 0.0, 0.0))
-    fur = add_fur(scene, plane_mesh(), params)
+    fur = add_fur(scene, plane_mesh(), params.replace(chart_scale=False))
     cam = pyrender.OrthographicCamera(xmag=0.5, ymag=0.5, znear=0.01, zfar=10.0)
     scene.add(cam, pose=look_at((0.5, 0.5, 2.0), (0.5, 0.5, 0.0)))
     scene.add(pyrender.DirectionalLight(intensity=3.0), pose=look_at((0, 0, 1), (0, 0, 0)))
@@ -283,7 +284,7 @@ def test_volume_opacity_converges_and_equals_report_at_30_head_on(gl):
     plane, fur = ortho_plane_scene(params)
     with gl.layer_only(k):
         report = gl.render_rgba(plane)
-        fur.params = params.replace(opacity="volume")
+        fur.params = fur.params.replace(opacity="volume")   # the plane's params (its UVs as they are)
         volume = gl.render_rgba(plane)
     c = (np.arange(size) + 0.5) / size
     S, T = np.meshgrid(c, 1.0 - c)

@@ -60,6 +60,14 @@ def info_lines(source, mesh, params) -> List[str]:
         lines.append(f"skins: {len(g.skins)}" + "".join(f"\n  {s}: {j} joints" for s, j in g.skins))
         lines.append(f"animations: {len(g.animations)}" + "".join(
             f"\n  {a}: {c} channels, {t:.3g} s" for a, c, t in g.animations))
+    from ..fur.hairscale import hair_scale
+    scale = hair_scale(params, mesh)
+    if not params.local_scale:
+        lines.append("hair scale: off (one fur length)")
+    else:
+        short = float((scale < 1.0).mean())
+        lines.append(f"hair scale: {scale.min():.3g} .. {scale.max():.3g} of the fur length (local thickness; "
+                     f"{100 * short:.0f} % of the vertices shortened)")
     lines.append(f"silhouette: {FurNode(mesh, params).silhouette} (asked: {params.silhouette}; "
                  f"sphere-like: {'yes' if mesh.sphere_like else 'no'})")
     return lines

@@ -123,6 +123,15 @@ class FurParams:
     where fewer layers keep the same density."""
     double_sided: bool = False
     """Draw back faces of skin and shells too (for open meshes seen from inside)."""
+    local_scale: bool = True
+    """Hair no longer than the asset is thick: at each vertex at most the radius of the largest ball
+    inside the mesh there (its local thickness, :mod:`furscene.fur.hairscale`), so legs, ears and
+    small parts get shorter hair than the body; the length map multiplies it. False: one length."""
+    chart_scale: bool = True
+    """'uv' fur: each UV chart's coordinates scaled so that its hairs are as far apart in the world as
+    on every other chart and as the solid fur's, whatever the atlas's texel density (designed UVs such
+    as the sphere's and the teapot's are kept; :func:`furscene.geometry.uvspread.chart_scales`).
+    False: the pattern runs on the mesh's own UVs as they are."""
     color_from: str = "mesh"
     """'mesh': the fur takes the asset's own colour (base colour texture at its UVs, vertex
     colours, material factor) where it has one, tinted from root to tip by ``base_color`` and

@@ -215,6 +215,17 @@ class MeshData:
         return uv_frequency_spread(self.positions, self.uvs, self.faces)
 
     @cached_property
+    def fur_uvs(self) -> np.ndarray:
+        """(n, 2) ndarray : The UVs the fur pattern runs on: :attr:`uvs` with each chart scaled so that
+        its hairs are as far apart in the world as on every other chart, and as the solid fur's
+        (:func:`furscene.geometry.uvspread.chart_scales`); the texture keeps :attr:`color_uvs`."""
+        from .uvspread import chart_scales
+        scale, _ = chart_scales(self.positions, self.uvs, self.faces, self.radius)
+        out = self.uvs * scale[:, None] if np.any(scale != 1.0) else self.uvs
+        out.setflags(write=False)
+        return out
+
+    @cached_property
     def sphere_like(self) -> bool:
         """bool : Round and convex (:func:`furscene.geometry.shape.sphere_like`): the report's
         silhouette polygon fits its outline."""

@@ -12,7 +12,8 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["face_uv_frequency", "uv_frequency_spread", "weighted_cv", "uv_charts", "UV_SPREAD_LIMIT"]
+__all__ = ["face_uv_frequency", "uv_frequency_spread", "weighted_cv", "uv_charts", "chart_scales", "UV_SPREAD_LIMIT",
+           "DESIGN_AREA", "CHART_SCALE_TOLERANCE"]
 
 #: Above this spread ``fur_space='auto'`` does not use the mesh's UVs: between the
 #: designed UVs of the built-in sphere and teapot and a texture atlas such as
@@ -101,3 +102,33 @@ def uv_charts(positions, uvs, faces):
     face_labels = labels[:m]
     _, face_labels = np.unique(face_labels, return_inverse=True)
     return face_labels.reshape(-1), int(face_labels.max()) + 1 if m else 0
+
+
+#: World area, in squared bounding radii, that one unit of UV area is designed to span: a sphere's
+#: (s around, 2 pi radii; t pole to pole, pi radii). Both fur patterns size their hairs for it.
+DESIGN_AREA = 2.0 * np.pi ** 2
+
+#: UVs whose every chart is within this factor of the design's scale are left as they are: the
+#: designed UVs of the built-in sphere (0.80) and teapot keep their tiling across the wrap of s.
+CHART_SCALE_TOLERANCE = 1.28
+
+
+def chart_scales(positions, uvs, faces, radius):
+    """(per-vertex scale, per-chart scale): the factor on each chart's UVs that gives it the design's
+    hairs per world area, ``sqrt(world area / (DESIGN_AREA uv area))`` with the world area in squared
+    ``radius`` (1 for a chart without UV area); all 1 when every chart is within
+    ``CHART_SCALE_TOLERANCE`` of the design."""
+    f = np.asarray(faces, np.int64)
+    labels, count = uv_charts(positions, uvs, faces)
+    area, freq = face_uv_frequency(positions, uvs, faces)
+    uv_area = area * freq ** 2
+    world = np.bincount(labels, area, minlength=count) / float(radius) ** 2
+    uva = np.bincount(labels, uv_area, minlength=count)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        scale = np.where(uva > 0, np.sqrt(world / (DESIGN_AREA * np.where(uva > 0, uva, 1.0))), 1.0)
+    scale = np.where(np.isfinite(scale) & (scale > 0), scale, 1.0)
+    if np.all((scale <= CHART_SCALE_TOLERANCE) & (scale >= 1.0 / CHART_SCALE_TOLERANCE)):
+        scale = np.ones_like(scale)
+    per_vertex = np.ones(len(np.asarray(positions)))
+    per_vertex[f.ravel()] = np.repeat(scale[labels], 3)     # a vertex lies in one chart
+    return per_vertex, scale

@@ -43,7 +43,7 @@ def layered_scene(mesh: MeshData, n_layers: int, length: float, texture: Callabl
         material = pyrender.MetallicRoughnessMaterial(baseColorTexture=tex, alphaMode="BLEND",
                                                       metallicFactor=0.0, roughnessFactor=0.8)
         prims.append(pyrender.Primitive(positions=mesh.positions + (h * length) * mesh.normals,
-                                        normals=mesh.normals, texcoord_0=mesh.uvs, indices=mesh.faces,
+                                        normals=mesh.normals, texcoord_0=mesh.fur_uvs, indices=mesh.faces,
                                         material=material))
     if layout == "nodes":
         for k, prim in enumerate(prims):

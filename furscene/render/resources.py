@@ -16,6 +16,7 @@ from . import _gl_platform  # noqa: F401  (chooses EGL before OpenGL loads)
 from OpenGL import GL
 
 from ..fur import furmath
+from ..fur.hairscale import uses_hair_scale
 from ..fur.maps import map_columns, maps_key
 from ..fur.noise import noise_layout, noise_texture
 from ..fur.params import ParameterError
@@ -135,12 +136,13 @@ class GpuMesh:
         return columns + list(maps.values()), locations + list(maps)
 
     @classmethod
-    def for_shells(cls, mesh: MeshData, maps=None, rig=None) -> "GpuMesh":
+    def for_shells(cls, mesh: MeshData, maps=None, rig=None, chart_scale: bool = True) -> "GpuMesh":
         # the mean curvature lets the one-pass march follow a curved surface
         curvature = vertex_curvature(mesh.positions, mesh.normals, mesh.faces)[:, None]
         # float32 keeps ~7 digits: upload positions relative to the mesh centre
         # (in float64), the model matrix puts the centre back
-        columns = [mesh.positions - mesh.center, mesh.normals, mesh.tangents, cls.shell_uvs(mesh.uvs),
+        columns = [mesh.positions - mesh.center, mesh.normals, mesh.tangents,
+                   cls.shell_uvs(mesh.fur_uvs if chart_scale else mesh.uvs),
                    curvature]
         extra = asset_columns(mesh)  # hard-edge offsets and the asset's colour, where it has them
         extra += rig_columns(rig)     # a skinned mesh's palette entries and weights
@@ -149,9 +151,11 @@ class GpuMesh:
         return cls(cols, mesh.faces, mesh.n_vertices, locs)
 
     @classmethod
-    def for_fins(cls, mesh: MeshData, maps=None, rig=None) -> "GpuMesh":
+    def for_fins(cls, mesh: MeshData, maps=None, rig=None, chart_scale: bool = True) -> "GpuMesh":
         fins = fin_geometry(mesh)
-        columns = [fins.positions - mesh.center, fins.normals, fins.tangents, cls.shell_uvs(fins.uvs),
+        # the fur's UVs at each fin vertex's mesh vertex (the charts scaled as the shells' are)
+        uvs = mesh.fur_uvs[fin_vertex_ids(mesh)] if chart_scale else fins.uvs
+        columns = [fins.positions - mesh.center, fins.normals, fins.tangents, cls.shell_uvs(uvs),
                    fins.fin, fins.midpoint - mesh.center]
         extra = asset_columns(mesh, fin_vertex_ids(mesh)) if mesh.hard_edges or mesh.has_own_color else []
         extra += rig_columns(rig, fin_vertex_ids(mesh)) if rig is not None else []
@@ -311,15 +315,20 @@ class GpuResources:
         self.poses: LruCache[tuple, object] = LruCache(self.POSES, lambda b: b.delete())
 
     def mesh(self, mesh: MeshData, kind: str = "shells", params=None, rig=None) -> GpuMesh:
-        """The mesh's VAO, with the attributes of the maps ``params`` turns on (none without) and
-        of ``rig``'s skin (a skinned object's; None: none)."""
-        on = params is not None and any(m is not None for m in (params.length_map, params.density_map,
-                                                                   params.comb_map))
-        key = (kind, mesh.fingerprint()) + (maps_key(params, mesh) if on else ()) + ((rig,) if rig is not None else ())
+        """The mesh's VAO, with the attributes of the maps ``params`` turns on (none without), of the
+        asset's local hair scale where it shortens any hair, and of ``rig``'s skin (a skinned
+        object's; None: none); its fur UVs with each chart scaled unless ``params.chart_scale`` is off."""
+        scaled = params is not None and uses_hair_scale(params, mesh)
+        on = params is not None and (scaled or any(m is not None for m in (params.length_map, params.density_map,
+                                                                             params.comb_map)))
+        chart_scale = params is None or params.chart_scale
+        key = (kind, mesh.fingerprint(), chart_scale) + (maps_key(params, mesh) if on else ()) + \
+            ((params.length,) if scaled else ()) + ((rig,) if rig is not None else ())
         gm = self.meshes.get(key)
         if gm is None:
             build = GpuMesh.for_fins if kind == "fins" else GpuMesh.for_shells
-            gm = self.meshes.put(key, build(mesh, map_columns(params, mesh) if on else None, rig=rig))
+            gm = self.meshes.put(key, build(mesh, map_columns(params, mesh) if on else None, rig=rig,
+                                            chart_scale=chart_scale))
             self.stats.mesh_uploads += 1
         return gm
 

@@ -13,6 +13,7 @@ from typing import Dict
 
 from ..fur.constants import SHADER_CONSTANTS
 from ..fur.lights import MAX_LIGHTS  # most scene lights the fur shades with (the first by name)
+from ..fur.hairscale import uses_hair_scale
 from ..fur.params import FurParams
 
 __all__ = ["shader_defines", "constant_defines", "polygon_defines", "post_defines", "VERTEX_SHADER",
@@ -159,4 +160,6 @@ def shader_defines(params: FurParams, fur_space: str, skin: bool, n_lights: int 
     if fin:
         defines["FUR_FIN"] = 1
     defines.update(asset_switches(params, mesh))
+    if uses_hair_scale(params, mesh):
+        defines["FUR_LENGTH_MAP"] = 1     # the asset's local hair scale rides on the length attribute
     return defines

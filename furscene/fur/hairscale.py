@@ -1,0 +1,50 @@
+"""Hair scale from the asset: thin parts get hair no longer than they are thick.
+
+One fur length (a fraction of the bounding radius) suits the body of an
+asset, not its legs, ears or a sofa's feet. With ``FurParams.local_scale``
+each vertex's hair is at most ``HAIR_SCALE_RADII`` times the mesh's local
+radius there, the radius of its medial ball
+(:func:`furscene.geometry.thickness.local_radius`, computed once per mesh
+and fur length, its search bounded by the fur length): the scale ``min(1, HAIR_SCALE_RADII r / L)`` multiplies the length
+map's fraction (the maps still multiply it) and reaches the shaders through
+the same per-vertex attribute. A mesh that is everywhere thicker than the
+fur is long (the sphere) gets no attribute and no define: it costs nothing.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["HAIR_SCALE_RADII", "hair_scale", "uses_hair_scale"]
+
+#: The longest hair, in local radii: a leg of radius r gets hair no longer than r.
+HAIR_SCALE_RADII = 1.0
+
+
+def hair_scale(params, mesh) -> np.ndarray:
+    """(n,) factor in (0, 1] on the fur length at each vertex (all 1 with ``local_scale`` off)."""
+    n = mesh.n_vertices
+    length = params.length * mesh.radius
+    if not params.local_scale or length <= 0.0:
+        return np.ones(n)
+    return _memo(mesh, length)[0]
+
+
+def _memo(mesh, length: float):
+    """(scale, some vertex below 1) for ``mesh`` at fur ``length`` (object units), computed once."""
+    memo = mesh.__dict__.setdefault("_hair_scale", {})   # frozen MeshData: a memo per fur length
+    out = memo.get(length)
+    if out is None:
+        from ..geometry.thickness import local_radius
+        # balls up to the fur length decide: a larger one leaves the hair as it is
+        r = local_radius(mesh.positions, mesh.normals, mesh.faces, start=length / HAIR_SCALE_RADII)
+        scale = np.minimum(1.0, HAIR_SCALE_RADII * r / length)
+        scale.setflags(write=False)
+        out = memo[length] = (scale, bool(scale.min() < 1.0))
+    return out
+
+
+def uses_hair_scale(params, mesh) -> bool:
+    """Some vertex of ``mesh`` gets shorter hair than ``params.length`` (False for ``mesh=None``)."""
+    if mesh is None or not params.local_scale or params.length <= 0.0:
+        return False
+    return _memo(mesh, params.length * mesh.radius)[1]

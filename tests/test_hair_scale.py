@@ -1,0 +1,75 @@
+"""Hair scale from the asset: a thin part gets hair no longer than it is thick."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import trimesh
+
+from asset_builders import sphere_with_rod
+from furscene import load_mesh
+from furscene.fur.hairscale import hair_scale, uses_hair_scale
+from furscene.fur.params import FurParams
+from furscene.geometry.thickness import local_radius
+
+
+def test_the_medial_radius_of_a_sphere_and_a_rod_is_their_radius():
+    s = load_mesh(trimesh.creation.icosphere(subdivisions=3, radius=2.0))
+    # (within 7 %: the loader's vertex normals are the faces' mean, a degree or so off radial, and a
+    # near neighbour's depth below the tangent plane moves with the normal: measured 5.7 % at worst)
+    r = local_radius(s.positions, s.normals, s.faces, start=5.0)
+    np.testing.assert_allclose(r, 2.0, rtol=0.07)
+    rod = load_mesh(trimesh.creation.capsule(height=1.0, radius=0.05, count=[32, 32]))
+    r = local_radius(rod.positions, rod.normals, rod.faces, start=1.0)
+    np.testing.assert_allclose(r, 0.05, rtol=0.08)
+    # the search stops at its start: a ball that large is all the question asks
+    assert local_radius(s.positions, s.normals, s.faces, start=0.5).max() == pytest.approx(0.5)
+
+
+def test_a_thin_leg_gets_hair_no_longer_than_its_radius_the_body_its_full_length():
+    mesh = load_mesh(sphere_with_rod(rod_radius=0.04))
+    p = FurParams()
+    L = p.length * mesh.radius
+    assert L > 0.04                                          # the body's fur is longer than the leg is thick
+    scale = hair_scale(p, mesh)
+    on_rod = mesh.positions[:, 0] > 1.1
+    assert (scale[on_rod] * L <= 0.04 * 1.02).all()
+    body = np.linalg.norm(mesh.positions, axis=1) > 0.99
+    assert np.median(scale[body & ~on_rod]) == 1.0
+    assert uses_hair_scale(p, mesh)
+    assert not uses_hair_scale(p.replace(local_scale=False), mesh)
+    assert (hair_scale(p.replace(local_scale=False), mesh) == 1.0).all()
+    # a sphere is thicker everywhere than its fur is long: no attribute, no define, no cost
+    assert not uses_hair_scale(p, load_mesh("sphere"))
+
+
+def _fringe_px(gl, mesh, params, size=200):
+    """The fur's reach beyond the leg's skin, in pixels, across the leg (orthographic side view)."""
+    import pyrender
+
+    from furscene.render.scene import add_fur, look_at
+    scene = pyrender.Scene(bg_color=(0.0, 0.0, 0.0, 0.0), ambient_light=(0.0, 0.0, 0.0))
+    fur = add_fur(scene, mesh, params)
+    scene.add(pyrender.OrthographicCamera(xmag=1.25, ymag=1.25, znear=0.1, zfar=20.0),
+              pose=look_at((0.9, 0.0, 6.0), (0.9, 0.0, 0.0)))
+    scene.add(pyrender.DirectionalLight(intensity=3.0), pose=look_at((0.0, 1.0, 6.0), (0.0, 0.0, 0.0)))
+    gl.resize(size, size)
+    covered = gl.render_rgba(scene)[..., 3] > 0.02
+    fur.params = params.replace(length=0.0)
+    skin = gl.render_rgba(scene)[..., 3] > 0.5
+    cols = slice(int(size * 0.72), int(size * 0.86))          # across the leg, away from the body and its tip
+    def extent(mask, q):   # per column, from the first covered row to the last, its q-th percentile
+        rows = np.arange(mask.shape[0])[:, None]
+        ext = np.where(mask, rows, -1).max(axis=0) - np.where(mask, rows, mask.shape[0]).min(axis=0) + 1
+        return np.percentile(ext, q)
+    # the longest hairs (90th percentile of the columns: a column's hairs rarely stand in the view plane)
+    return 0.5 * (extent(covered[:, cols], 90) - extent(skin[:, cols], 50)), size / 2.5   # px, px per unit
+
+
+def test_the_fringe_around_a_thin_leg_stays_within_its_radius(gl):
+    mesh = load_mesh(sphere_with_rod(rod_radius=0.04))
+    p = FurParams(wind=False)
+    fringe, per_unit = _fringe_px(gl, mesh, p)
+    one_length, _ = _fringe_px(gl, mesh, p.replace(local_scale=False))
+    # the issue's bound: 1.5 x the leg's radius; with one length for the whole asset it is the fur length
+    assert fringe <= 1.5 * 0.04 * per_unit, (fringe, 0.04 * per_unit)
+    assert one_length > 1.5 * 0.04 * per_unit, (one_length, 0.04 * per_unit)
