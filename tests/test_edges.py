@@ -56,12 +56,15 @@ def test_switched_off_features_build_and_run_nothing(gl):
     gl.resize(64, 48)
     scene, fur = default_scene(uv_sphere(segments=16, rings=8), FurParams(layers=6, silhouette="none"), 64, 48)
     gl.render_rgba(scene)
-    fins_key = ("fins", fur.mesh_data.fingerprint())
-    assert fins_key not in gl.resources.meshes        # no fin geometry built for this mesh
+    fp = fur.mesh_data.fingerprint()
+
+    def fins_built():   # the key also holds the chart scale and the maps: any fin mesh of this mesh
+        return any(k[:2] == ("fins", fp) for k in gl.resources.meshes)
+    assert not fins_built()                           # no fin geometry built for this mesh
     calls = gl.stats.last_frame_draw_calls
     fur.params = fur.params.replace(silhouette="fins")
     gl.render_rgba(scene)
-    assert fins_key in gl.resources.meshes
+    assert fins_built()
     assert gl.stats.last_frame_draw_calls == calls + 1              # one more call: the fins
     fur.params = fur.params.replace(silhouette="polygon")
     gl.render_rgba(scene)

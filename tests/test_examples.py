@@ -54,7 +54,10 @@ def test_02_scripted_scene(tmp_path):
     assert img.shape == (480, 640, 4)
     sky = img[5, 320, :3]
     assert np.allclose(sky, img[5, 10, :3], atol=1e-6)    # plain background
-    assert furry(img[100:330, 40:290]) and furry(img[210:360, 370:630])
+    # the sphere, and the teapot's body: its whole box (210:360, 370:630) is mostly floor now that the
+    # handle and spout have shorter hair (the asset's local scale): median detail 0.013 -> 0.0065 there,
+    # while the body measures 0.046 before and after
+    assert furry(img[100:330, 40:290]) and furry(img[230:350, 420:600])
 
 
 def test_03_teapot_wind_frames(tmp_path):
