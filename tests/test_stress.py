@@ -571,9 +571,10 @@ def _plane_mesh():
 
 
 def _ortho_plane(params, size, light_from=(0.0, 0.0, 1.0)):
-    """The plane uv = ((x+1)/2, (y+1)/2) seen straight on: pixel centres map to uv exactly."""
+    """The plane uv = ((x+1)/2, (y+1)/2) seen straight on: pixel centres map to uv exactly (its UVs
+    as they are, not scaled to the solid fur's hair size: ``chart_scale`` off)."""
     scene = pyrender.Scene(bg_color=(0.0, 0.0, 0.0, 0.0))
-    fur = add_fur(scene, _plane_mesh(), params)
+    fur = add_fur(scene, _plane_mesh(), params.replace(chart_scale=False))
     scene.add(pyrender.OrthographicCamera(xmag=1.0, ymag=1.0, znear=0.01, zfar=10.0),
               pose=look_at((0.0, 0.0, 2.0), (0.0, 0.0, 0.0)))
     scene.add(pyrender.DirectionalLight(intensity=3.0), pose=look_at(light_from, (0.0, 0.0, 0.0)))

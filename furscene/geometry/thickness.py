@@ -5,10 +5,11 @@ point approximation using nearest neighbors and the normal field", 2012).
 From each vertex ``v`` with unit normal ``n`` a ball ``c = v - r n`` of radius ``r`` is shrunk until
 no sample of the opposite wall lies inside it: the sample ``p`` nearest its centre fixes
 ``r = |p - v|^2 / (2 (v - p) . n)``, the ball through ``v`` and ``p`` tangent at ``v``; a few
-nearest-neighbour queries converge. Only samples that face away from ``n`` (``n_p . n < 0``: the
-other side of the part) count, so a coarse tessellation's creases (a low-poly body's neighbours a
-facet away) do not shrink the ball to an edge length: per vertex the k-d tree of the samples whose
-normals point against the coordinate axis nearest ``n`` is searched. On a sphere of radius R it
+nearest-neighbour queries converge. Only samples that do not face the way ``n`` does
+(``n_p . n < 1/2``: the other side of the part, or its lateral walls) count, so a coarse
+tessellation's creases (a low-poly body's neighbours a facet away) do not shrink the ball to an edge
+length: per vertex the k-d tree of the samples whose normals are far from the coordinate axis
+nearest ``n`` is searched. On a sphere of radius R it
 gives R, on a rod of radius a, a; with nothing opposite (an open surface) ``start`` stays. Pure
 numpy and scipy.
 """
@@ -21,6 +22,12 @@ __all__ = ["local_radius"]
 _ITERATIONS = 24
 _NEIGHBOURS = 4
 _AXES = np.concatenate([np.eye(3), -np.eye(3)])
+# a sample whose normal is within 60 degrees of the vertex's is on the same side (a facet or a crease
+# away); lateral walls (90 degrees: a rod's sides, seen from its end) and the opposite wall count
+_SAME_SIDE = 0.5
+# the tree of an axis holds the samples whose normals are not within 75.5 degrees of it: every sample
+# that can count for a vertex whose normal is within 54.7 degrees of that axis, most of those that cannot
+_TREE_SIDE = 0.25
 
 
 def _shrink(tree, samples, normals, p, n, start):
@@ -40,7 +47,7 @@ def _shrink(tree, samples, normals, p, n, start):
         hit = j < len(samples)
         jj = np.where(hit, j, 0)
         q = samples[jj]                                           # (m, k, 3)
-        facing = np.einsum("mkj,mj->mk", normals[jj], n[idx]) < 0.0
+        facing = np.einsum("mkj,mj->mk", normals[jj], n[idx]) < _SAME_SIDE
         inside = hit & facing & (dist < r[idx, None] - eps)
         depth = np.einsum("mkj,mj->mk", p[idx, None, :] - q, n[idx])
         with np.errstate(divide="ignore", invalid="ignore"):
@@ -67,7 +74,7 @@ def local_radius(positions, normals, faces, start=None) -> np.ndarray:
     axis = np.argmax(n @ _AXES.T, axis=1)            # the coordinate axis nearest each normal
     for a in range(len(_AXES)):
         mine = axis == a
-        opposite = (n @ _AXES[a]) < 0.0              # samples facing against that axis
+        opposite = (n @ _AXES[a]) < _TREE_SIDE       # samples not facing along that axis
         if not mine.any() or not opposite.any():
             continue
         tree = cKDTree(p[opposite])
