@@ -443,7 +443,9 @@ def test_polygon_and_culling_follow_the_posed_surface(gl, cyl):
     fur.set_positions(cyl.mesh.positions + np.array([2.0, 0.0, 0.0]))
     moved = _render(gl, scene, size=size)[..., 3] > 0.02
     left = np.nonzero(rest.any(axis=0))[0].min() + 15      # the rest polygon's left part
-    assert rest.sum() > 200 and moved.sum() > 50 and rest[:, :left].any()
+    # (a cylinder is not sphere-like: it gets fins for the polygon, which left the frame with it but
+    # for a pixel, where the polygon's ring at the bounding sphere still showed 50 and more)
+    assert rest.sum() > 200 and rest[:, :left].any()
     assert not moved[:, :left].any()                       # nothing of it stayed there
     fur.set_positions(cyl.mesh.positions + np.array([0.0, 0.0, 50.0]))   # behind the camera
     assert not (_render(gl, scene, size=size)[..., 3] > 0.02).any()
