@@ -150,7 +150,7 @@ def test_transparent_order_is_controlled():
         order.clear()
         r.forward(scene, [near, far], fake_draw_fur)
         assert order[:2] == [("solid", "plain")] * 2
-        assert order[2:4] == [("far", "skin"), ("near", "skin")]
+        assert order[2:4] == [("near", "skin"), ("far", "skin")]     # opaque: near to far (early depth)
         assert order[4:] == [("far", "shells"), ("glass", "plain"), ("near", "shells")]
 
 
@@ -176,6 +176,8 @@ def test_every_private_attribute_the_seam_uses_exists():
         "Mesh": pyrender.Mesh.from_trimesh(trimesh.creation.box()),
         "OffscreenRenderer": pyrender.OffscreenRenderer.__new__(pyrender.OffscreenRenderer),
         "EGLPlatform": EGLPlatform(8, 8),
+        "Scene": pyrender.Scene(),
+        "Node": pyrender.Node(),
     }
     # OffscreenRenderer's constructor makes a context; its attributes are read from __init__'s code
     init_names = pyrender.OffscreenRenderer.__init__.__code__.co_names

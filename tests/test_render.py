@@ -328,8 +328,11 @@ def test_level_of_detail_draws_fewer_layers_for_a_small_object(gl):
     far = np.eye(4)
     far[:3, 3] = (0.0, 0.0, -30.0)       # ten times further: a few pixels across
     scene.set_pose(fur, far)
+    scene.main_camera_node.camera.zfar = 100.0   # still in view (past the framing far plane it is culled)
+    calls = gl.stats.draw_calls
     gl.render_rgba(scene)
     small = gl.stats.last_frame_layers
+    assert gl.stats.draw_calls > calls, "the distant object was not drawn"
     assert 2 <= small < near <= 64, (small, near)
     fur.params = params.replace(lod_error=0.0)
     gl.render_rgba(scene)

@@ -213,10 +213,10 @@ DRIVER = textwrap.dedent(r'''
 
     # layers
     press(key.UP)
-    info["layers_up"] = [v.params.layers, len(v.fur.layer_nodes)]
+    info["layers_up"] = [v.params.layers, v.fur.n_layers]
     frame("layers_up")
     press(key.DOWN); press(key.DOWN)
-    info["layers_down"] = [v.params.layers, len(v.fur.layer_nodes)]
+    info["layers_down"] = [v.params.layers, v.fur.n_layers]
     press(key.UP)
 
     # mouse: a drag rotates, R resets, shift-drag and right-drag pan, scroll zooms

@@ -475,7 +475,7 @@ def render_sphere_reference(scene, fur_node, width: int, height: int, time: floa
         if opacity_correction:
             raise ValueError("opacity_correction applies to mode='report' only; the volume needs none")
     else:
-        N = len(fur_node.layer_nodes) if layers is None else _check_int("layers", layers, 1, 1024)
+        N = fur_node.n_layers if layers is None else _check_int("layers", layers, 1, 1024)
         if su.params.double_sided:
             raise ValueError("mode='report' models back-face culled shells; double_sided fur is not supported")
 

@@ -15,8 +15,8 @@ module holds that and every other reach into pyrender's internals:
   compile errors raise with the numbered source and the driver log, and
   whose ``set_uniform`` never swallows errors;
 * :class:`SceneRenderer`: a :class:`pyrender.Renderer` whose forward pass
-  draws plain nodes with pyrender's own code, and hands the fur's layer
-  nodes, in an order it controls, to a callback;
+  draws plain nodes with pyrender's own code, and hands the furry objects,
+  in an order it controls, to a callback;
 * :func:`egl_context`: a pyrender EGL platform on an EGL display of
   furscene's own, which pyrender's ``delete()`` (``eglTerminate``) cannot end;
   :func:`release_offscreen` frees a pyrender renderer without ending its
@@ -43,6 +43,7 @@ from .glsl import ShaderSource, assemble
 __all__ = [
     "PYRENDER_VERSION", "PRIVATE_ATTRIBUTES", "PRIVATE_INSTANCE_ATTRIBUTES", "ShaderCompileError", "FurProgram", "FurProgramCache",
     "SceneRenderer", "install_numpy2_fixes", "mesh_bounds", "egl_context", "egl_release", "release_offscreen", "set_points",
+    "world_pose", "world_poses",
 ]
 
 PYRENDER_VERSION = "0.1.45"
@@ -64,6 +65,8 @@ PRIVATE_INSTANCE_ATTRIBUTES = {
     "Mesh": ("_bounds",),
     "OffscreenRenderer": ("_platform", "_renderer"),
     "EGLPlatform": ("_egl_device", "_egl_display", "_egl_context"),
+    "Scene": ("_path_cache",),
+    "Node": ("_matrix",),
 }
 """Instance attributes of pyrender's objects this module relies on, by class."""
 if getattr(pyrender, "__version__", PYRENDER_VERSION) != PYRENDER_VERSION:  # pragma: no cover
@@ -103,6 +106,31 @@ def install_numpy2_fixes() -> bool:
 
     cls.bounds = _FixedBounds(bounds, doc="(2, 3) float : The axis-aligned bounds of the mesh.")
     return True
+
+
+def world_pose(scene: "pyrender.Scene", node: "pyrender.Node") -> np.ndarray:
+    """``scene.get_pose(node)`` without its per-call overhead (a membership test, an identity
+    matrix, a product per level): from pyrender's own cache of the node's path to the root, which
+    it empties whenever the graph changes (then ``get_pose`` checks the node and fills it again)."""
+    path = scene._path_cache.get(node)
+    if path is None:
+        return scene.get_pose(node)
+    pose = node.matrix                      # a copy
+    for parent in path[1:-1]:
+        pose = parent.matrix @ pose
+    return pose
+
+
+def world_poses(scene: "pyrender.Scene", nodes: Sequence["pyrender.Node"]) -> np.ndarray:
+    """(N, 4, 4) world poses of ``nodes``, as :func:`world_pose` gives them, in one array; a node at
+    the root is read from pyrender's own matrix (its ``_matrix``, once it has been built), no copy."""
+    out = np.empty((len(nodes), 4, 4))
+    cache = scene._path_cache
+    for i, node in enumerate(nodes):
+        path = cache.get(node)
+        m = node._matrix
+        out[i] = m if (m is not None and path is not None and len(path) == 2) else world_pose(scene, node)
+    return out
 
 
 def set_points(mesh: "pyrender.Mesh", positions: np.ndarray) -> None:
@@ -154,7 +182,12 @@ class FurProgram(ShaderProgram):
         self.fragment_source = fragment
         self._uniforms: Dict[str, Tuple[int, int, int]] = {}
         self._sent: Dict[int, bytes] = {}      # location -> the value last given to the GL (this link's)
+        self.material = None
+        """What the caller last set the program's per-material uniforms from (any objects; it compares them
+        by identity to skip setting them again); None after linking."""
         self.transform_feedback: Sequence[str] = ()
+        self.key, self.cache_key = "", None
+        """The program's files and defines as one string (a sortable state key); its cache key."""
 
     def _add_to_context(self) -> None:
         if self._program_id is not None:
@@ -191,6 +224,7 @@ class FurProgram(ShaderProgram):
         self._program_id = prog
         self._uniforms = {}
         self._sent = {}
+        self.material = None
         count = GL.glGetProgramiv(prog, GL.GL_ACTIVE_UNIFORMS)
         for i in range(count):
             name, size, kind = GL.glGetActiveUniform(prog, i)
@@ -287,6 +321,24 @@ class FurProgramCache(ShaderProgramCache):
         self.capacity = self.CAPACITY if capacity is None else capacity
         self.compiles = 0
         """Number of fur programs built (tests use it to prove reuse)."""
+        self._memo: Dict[tuple, tuple] = {}
+
+    MEMO_SIZE = 4096
+
+    def memo(self, key: tuple, anchors: tuple, build: Callable[[], FurProgram]) -> FurProgram:
+        """The program ``build()`` gives, remembered under ``key`` while the ``anchors`` it was built for
+        are the same objects (by identity): a furry object's passes find their program without
+        assembling its defines again each frame. Per GL context, cleared with the cache."""
+        key = (OpenGL.contextdata.getContext(),) + key
+        hit = self._memo.get(key)
+        if hit is not None and all(a is b for a, b in zip(hit[0], anchors)) and hit[1].cache_key in self._fur_keys:
+            self._fur_keys.move_to_end(hit[1].cache_key)     # in use: the LRU keeps it (never an evicted one)
+            return hit[1]
+        program = build()
+        if len(self._memo) >= self.MEMO_SIZE:
+            self._memo = {}                   # bounded: a long run of short-lived objects
+        self._memo[key] = (anchors, program)
+        return program
 
     @property
     def capacity(self) -> int:
@@ -327,6 +379,8 @@ class FurProgramCache(ShaderProgramCache):
             program = FurProgram(assemble(vertex_shader, defines), assemble(fragment_shader, defines),
                                  defines)
             program.transform_feedback = tuple(transform_feedback)
+            program.key = repr(key[2:])      # sortable, the same in every run (state-sorted draws)
+            program.cache_key = key
             program._add_to_context()
             self.compiles += 1
             self._program_cache[key] = program
@@ -342,6 +396,7 @@ class FurProgramCache(ShaderProgramCache):
 
     def clear(self) -> None:
         self._fur_keys.clear()
+        self._memo = {}
         super().clear()
 
 
@@ -477,6 +532,15 @@ def release_offscreen(renderer: "pyrender.OffscreenRenderer") -> None:
 FurCallback = Callable[["pyrender.Scene", "pyrender.Node", np.ndarray, np.ndarray, bool], None]
 
 
+class _MeshesOf:
+    """What pyrender's ``_update_context`` reads of a scene (its meshes and lights), less the meshes of
+    the nodes in ``skip``."""
+
+    def __init__(self, scene, skip) -> None:
+        self.meshes = {n.mesh for n in scene.mesh_nodes.difference(skip)}
+        self.lights = scene.lights
+
+
 class SceneRenderer(pyrender.Renderer):
     """pyrender's renderer with a forward pass whose order we control.
 
@@ -504,26 +568,33 @@ class SceneRenderer(pyrender.Renderer):
         """(V, P): world-to-camera and projection of the scene's main camera."""
         return self._get_camera_matrices(scene)
 
-    def upload(self, scene, flags=RenderFlags.NONE) -> None:
-        """Bring the scene's pyrender meshes and textures into the context."""
-        self._update_context(scene, flags)
+    def upload(self, scene, flags=RenderFlags.NONE, skip=()) -> None:
+        """Bring the scene's pyrender meshes and textures into the context, but for the meshes of the
+        nodes in ``skip`` (the furry objects' bounds proxies: never drawn, so never uploaded, and not
+        walked for textures every frame)."""
+        self._update_context(_MeshesOf(scene, skip), flags)
 
     def forward(self, scene, fur_roots: Sequence["pyrender.Node"], draw_fur: FurCallback,
-                flags=RenderFlags.NONE) -> None:
-        """Draw the scene into the bound framebuffer (already cleared)."""
+                flags=RenderFlags.NONE, drawn=None) -> None:
+        """Draw the scene into the bound framebuffer (already cleared).
+
+        ``fur_roots`` are every furry root (their bounds proxies are never drawn); ``drawn`` the ones to
+        draw as ``(root, camera distance, state)`` (default: every root, at its distance, one state).
+        The opaque skins go grouped by ``state`` (a sortable key of their GL state: program, mesh),
+        near to far within a group (the depth test then spares the hidden ones' fragments); the
+        shells far to near, interleaved with pyrender's transparent nodes."""
         if flags & (RenderFlags.SHADOWS_ALL | RenderFlags.DEPTH_ONLY | RenderFlags.SEG):
             raise ValueError("furscene renders colour only; pyrender's shadow, depth-only and "
                              "segmentation flags are not supported")
-        self._update_context(scene, flags)
+        # the fur roots' bounds proxies: never drawn, never uploaded (their layer nodes hold no
+        # mesh); set operations, so many furry objects cost no Python loop here
+        self.upload(scene, flags, fur_roots)
         V, P = self._get_camera_matrices(scene)
         cam_pos = scene.get_pose(scene.main_camera_node)[:3, 3]
-        # the fur roots' bounds proxies (never drawn); their layer nodes hold no mesh, and walking
-        # them here was Python work per layer per object every frame
-        fur_meshes = {id(root.mesh) for root in fur_roots}
 
         solid, trans = [], []
-        for node in scene.mesh_nodes:
-            if id(node.mesh) in fur_meshes or not node.mesh.is_visible:
+        for node in scene.mesh_nodes.difference(fur_roots):
+            if not node.mesh.is_visible:
                 continue
             (trans if node.mesh.is_transparent else solid).append(node)
 
@@ -535,11 +606,13 @@ class SceneRenderer(pyrender.Renderer):
         def order(node):
             return (-distance(node), node.name or "", id(node))
 
+        if drawn is None:
+            drawn = [(root, distance(root), "") for root in fur_roots]
         for node in sorted(solid, key=order):
             self._draw_plain(scene, node, V, P, cam_pos, flags)
-        for root in sorted(fur_roots, key=order):
+        for root, _, _ in sorted(drawn, key=lambda it: (it[2], it[1], it[0].name or "", id(it[0]))):
             draw_fur(scene, root, V, P, True)
-        items = [(order(n), 0, n) for n in trans] + [(order(r), 1, r) for r in fur_roots]
+        items = [(order(n), 0, n) for n in trans] + [((-d, r.name or "", id(r)), 1, r) for r, d, _ in drawn]
         for _, is_fur, node in sorted(items, key=lambda it: it[0]):
             if is_fur:
                 draw_fur(scene, node, V, P, False)

@@ -15,6 +15,7 @@ import numpy as np
 
 from ..fur import furmath
 from ..fur.params import ParameterError
+from . import _pyrender
 from .lights import PackedLights, pack_lights
 
 __all__ = ["FrameState", "ObjectState", "frustum_planes", "object_state", "translation"]
@@ -42,6 +43,22 @@ class FrameState:
     lags: Mapping = field(default_factory=dict)  # FurNode -> (4, 4) spring lag matrix (secondary motion)
     planes: np.ndarray = None  # (6, 4) the view frustum's planes in camera space, unit normals (frustum_planes)
     poses: Mapping = field(default_factory=dict)  # FurNode -> NodePose of the posed objects (skinned, deformed)
+    world: dict = field(default_factory=dict)    # node -> world pose matrix, each looked up once a frame
+    objects: dict = field(default_factory=dict)  # FurNode -> its ObjectState, built once a frame
+
+    def pose(self, scene, node) -> np.ndarray:
+        """``scene.get_pose(node)``, looked up once this frame (every pass and test of an object reads it)."""
+        pose = self.world.get(node)
+        if pose is None:
+            pose = self.world[node] = _pyrender.world_pose(scene, node)
+        return pose
+
+    def object(self, scene, node) -> "ObjectState":
+        """The furry object's placement, built once this frame for all its passes."""
+        obj = self.objects.get(node)
+        if obj is None:
+            obj = self.objects[node] = object_state(self.pose(scene, node), node.mesh_data.center)
+        return obj
 
     @classmethod
     def build(cls, scene, V, P, time: float, blur: str, height: int, lags=None, poses=None) -> "FrameState":

@@ -1,15 +1,73 @@
-"""Per-object decisions the renderer makes before it draws: the layers an object gets, its springs' lag."""
+"""Per-object decisions the renderer makes before it draws: which objects the camera sees, the layers
+an object gets, its springs' lag."""
 from __future__ import annotations
 
 import math
-from typing import Optional, Sequence
+from typing import List, Optional, Sequence, Tuple
+
+import numpy as np
 
 from ..fur import furmath
 from ..fur.dynamics import MotionState, joint_lags, lag_matrix
+from . import _pyrender
 from .frame import FrameState, pixel_radius
 from .resources import LruCache
 
-__all__ = ["LodLayers", "advance_springs", "frame_poses"]
+__all__ = ["Culler", "LodLayers", "advance_springs", "frame_poses", "visible_objects"]
+
+
+class Culler:
+    """Which furry objects the camera sees, tested for all objects at once.
+
+    An object off screen costs its pose lookup and a share of a few array operations, nothing else
+    (no program, no uniforms, no draw). The objects' bounding spheres (mesh centre, radius padded by
+    the fur) are stacked once and kept while the same objects have the same parameters and meshes.
+    """
+
+    def __init__(self) -> None:
+        self._key: list = []
+        self._local = np.zeros((0, 4))
+        self._reach = np.zeros(0)
+
+    def _spheres(self, nodes: Sequence):
+        key = [(n, n.params, n.mesh_data) for n in nodes]
+        if key != self._key:     # list equality tests identity first: equal params cost nothing
+            self._key = key
+            self._local = np.array([(*n.mesh_data.center, 1.0) for n in nodes]).reshape(-1, 4)
+            self._reach = np.array([n.mesh_data.radius + n.length_object for n in nodes])
+        return self._local, self._reach
+
+    def visible(self, frame: FrameState, scene, nodes: Sequence) -> List[Tuple[object, float, float]]:
+        """``(node, camera distance, pixel radius)`` of each object whose fur-padded bounding sphere
+        meets the view frustum (the frame's planes), in the order given."""
+        if not nodes:
+            return []
+        local, reach = self._spheres(nodes)
+        if frame.poses:           # posed objects (skinned, deformed): their surface's sphere this frame
+            local, reach = local.copy(), reach.copy()
+            for i, n in enumerate(nodes):
+                posed = frame.poses.get(n)
+                if posed is not None:
+                    local[i, :3], reach[i] = posed.center, posed.radius + n.length_object
+        poses = _pyrender.world_poses(scene, nodes)                               # (N, 4, 4)
+        scale = np.abs(np.linalg.det(poses[:, :3, :3])) ** (1.0 / 3.0)
+        world = np.einsum("nij,nj->ni", poses, local)
+        cam = world @ frame.V.T                                                   # camera space
+        radius = reach * scale
+        outside = np.any(cam[:, :3] @ frame.planes[:, :3].T + frame.planes[:, 3] < -1.05 * radius[:, None], axis=1)
+        if outside.all():
+            return []
+        distance = np.linalg.norm(world[:, :3] - frame.cam_pos, axis=1)
+        r_px = radius / np.maximum(-cam[:, 2], 1e-12) * abs(float(frame.P[1, 1])) * 0.5 * frame.height
+        seen = np.flatnonzero(~outside)
+        for i in seen:
+            frame.world[nodes[i]] = poses[i]       # the passes read the pose this frame tested
+        return [(nodes[i], float(distance[i]), float(r_px[i])) for i in seen]
+
+
+def visible_objects(frame: FrameState, scene, nodes: Sequence) -> List[Tuple[object, float, float]]:
+    """``(node, camera distance, pixel radius)`` of the objects in view (:meth:`Culler.visible`)."""
+    return Culler().visible(frame, scene, nodes)
 
 
 class LodLayers:
@@ -23,11 +81,12 @@ class LodLayers:
         self.policy = policy
         self._cache: LruCache[tuple, int] = LruCache(size, lambda n: None)
 
-    def layers(self, frame: FrameState, scene, node, n_layers: int) -> int:
+    def layers(self, frame: FrameState, scene, node, n_layers: int, radius_px: Optional[float] = None) -> int:
+        """``radius_px``: the object's pixel radius where known (:func:`visible_objects`)."""
         params = node.params
         if self.policy is None or params.lod_error <= 0.0 or n_layers <= 2:
             return n_layers
-        r_px = pixel_radius(frame, scene.get_pose(node), node)
+        r_px = pixel_radius(frame, frame.pose(scene, node), node) if radius_px is None else radius_px
         q = int(round(8.0 * math.log2(max(r_px, 1e-3))))
         key = (q, params.lod_error, params.draw, params.opacity, params.aa, params.silhouette, n_layers,
                frame.blur)

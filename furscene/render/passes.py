@@ -38,13 +38,14 @@ def set_model(program, obj: ObjectState) -> None:
     program.set_uniform("u_normal_matrix", obj.normal_matrix)
 
 
-def set_lighting(program, frame: FrameState, params, origin) -> None:
-    """Lights (relative to ``origin``), camera and the fur's material."""
+def set_lights(program, frame: FrameState, origin) -> None:
+    """The frame's lights and camera, relative to ``origin``."""
     set_ = program.set_uniform
     lights = frame.lights
     for i in range(lights.count):
-        v = lights.vec[i].copy()
+        v = lights.vec[i]
         if v[3] > 0.5:  # a point light's position
+            v = v.copy()
             v[:3] -= origin
         set_(f"u_light_vec[{i}]", v)
         set_(f"u_light_radiance[{i}]", lights.radiance[i])
@@ -52,6 +53,11 @@ def set_lighting(program, frame: FrameState, params, origin) -> None:
         set_(f"u_light_spot_offset[{i}]", float(lights.offset[i]))
     set_("u_ambient_light", frame.ambient)
     set_("u_cam_pos", frame.cam_pos - origin)
+
+
+def set_material(program, params) -> None:
+    """The fur's colours and shading constants."""
+    set_ = program.set_uniform
     set_("u_base_color", params.base_color)
     set_("u_tip_color", params.tip_color)
     set_("u_ambient", params.ambient)
@@ -61,9 +67,15 @@ def set_lighting(program, frame: FrameState, params, origin) -> None:
     set_("u_shadow", params.shadow)
 
 
-def wind_uniforms(scene, node, time: float):
+def set_lighting(program, frame: FrameState, params, origin) -> None:
+    """Lights (relative to ``origin``), camera and the fur's material."""
+    set_lights(program, frame, origin)
+    set_material(program, params)
+
+
+def wind_uniforms(scene, node, time: float, pose=None):
     """The wind as the shader gets it (world units), or None without wind."""
-    return furmath.wind_world(node.params, scene.get_pose(node), node.mesh_data, time)
+    return furmath.wind_world(node.params, scene.get_pose(node) if pose is None else pose, node.mesh_data, time)
 
 
 def set_bend_uniforms(program, frame: FrameState, node, obj: ObjectState) -> None:
@@ -82,17 +94,19 @@ def set_bend_uniforms(program, frame: FrameState, node, obj: ObjectState) -> Non
 
 def set_fur_uniforms(program, frame: FrameState, scene, node, obj: ObjectState, n_layers: int,
                      resources) -> None:
-    """Every uniform (and texture) the shell, march and fin programs share."""
+    """Every uniform (and texture) the shell, march and fin programs share.
+
+    What follows the object's placement, the frame's lights and time is set for every object; what
+    follows only its parameters and mesh (colours, pattern, the layer count) only when the program
+    last had other ones (:attr:`FurProgram.material`): objects with equal parameters share them.
+    """
     params, mesh = node.params, node.mesh_data
     origin = obj.origin
     set_model(program, obj)
     set_ = program.set_uniform
     set_("u_view_proj", frame.P @ frame.V @ translation(origin))
-    set_("u_layers", n_layers)
     set_("u_length", node.length_object * obj.scale)
-    set_("u_frequency", params.frequency)
-    set_("u_softness", params.softness)
-    wind = wind_uniforms(scene, node, frame.time)
+    wind = wind_uniforms(scene, node, frame.time, frame.pose(scene, node))
     if wind is not None:
         set_("u_wind_dir", wind["direction"])
         set_("u_wind_strength", wind["strength"])
@@ -101,24 +115,35 @@ def set_fur_uniforms(program, frame: FrameState, scene, node, obj: ObjectState, 
         set_("u_center", wind["center"] - origin)
         set_("u_radius", wind["radius"])
     set_bend_uniforms(program, frame, node, obj)
-    set_lighting(program, frame, params, origin)
-    set_("u_tilt", params.tilt)
+    set_lights(program, frame, origin)
     set_("u_radius_world", mesh.radius * obj.scale)
-    set_("u_obj_center", np.zeros(3))  # the uploaded positions are centred
-    set_("u_obj_radius", mesh.radius)
     if uses_noise(params):
         GL.glActiveTexture(GL.GL_TEXTURE0)
         GL.glBindTexture(GL.GL_TEXTURE_2D, resources.noise_texture(params.frequency, params.seed))
-        set_("u_noise", 0)
-        set_("u_noise_jitter", params.noise_jitter)
-        set_("u_noise_freq_var", params.noise_frequency_variation)
     if uses_coverage(params):
         GL.glActiveTexture(GL.GL_TEXTURE1)
         GL.glBindTexture(GL.GL_TEXTURE_2D, resources.coverage_texture(n_layers, params.softness, node.fur_space))
         GL.glActiveTexture(GL.GL_TEXTURE0)
-        set_("u_coverage", 1)
     set_asset_uniforms(program, asset_switches(params, mesh), params, mesh, resources, n_layers)
+    last = program.material
+    if (last is not None and last[1] is mesh and last[2] == n_layers
+            and (last[0] is params or last[0] == params)):      # equal parameters of another object
+        return
+    set_("u_layers", n_layers)
+    set_("u_frequency", params.frequency)
+    set_("u_softness", params.softness)
+    set_material(program, params)
+    set_("u_tilt", params.tilt)
+    set_("u_obj_center", np.zeros(3))  # the uploaded positions are centred
+    set_("u_obj_radius", mesh.radius)
+    if uses_noise(params):
+        set_("u_noise", 0)
+        set_("u_noise_jitter", params.noise_jitter)
+        set_("u_noise_freq_var", params.noise_frequency_variation)
+    if uses_coverage(params):
+        set_("u_coverage", 1)
     set_pattern_uniforms(program, params)
+    program.material = (params, mesh, n_layers)
 
 
 def _blend_over() -> None:
@@ -143,12 +168,21 @@ class _Pass:
         self.stats = stats
 
     def _program(self, vertex, fragment, frame: FrameState, node, skin=False, fin=False, extra=None):
-        defines = shader_defines(node.params, node.fur_space, skin=skin, n_lights=frame.lights.count,
-                                 fin=fin, mesh=node.mesh_data)
-        defines.update(pose_switches(frame.poses.get(node)))
-        if extra:
-            defines.update(extra)
-        return self.program_cache.get_fur_program(vertex, fragment, defines)
+        """The object's program for this pass: its defines assembled once per (object, parameters, mesh,
+        pose switches)."""
+        switches = pose_switches(frame.poses.get(node))
+
+        def build():
+            defines = shader_defines(node.params, node.fur_space, skin=skin, n_lights=frame.lights.count,
+                                     fin=fin, mesh=node.mesh_data)
+            defines.update(switches)
+            if extra:
+                defines.update(extra)
+            return self.program_cache.get_fur_program(vertex, fragment, defines)
+
+        key = (vertex, fragment, id(node), skin, fin, frame.lights.count,
+               tuple(sorted(extra.items())) if extra else (), tuple(sorted(switches.items())))
+        return self.program_cache.memo(key, (node, node.params, node.mesh_data), build)
 
     def _begin(self, fragment, frame: FrameState, scene, node, n_layers: int, skin: bool = False, extra=None):
         """Bind the shell vertex stage with ``fragment`` (and the ``extra`` defines), the object's
@@ -156,7 +190,7 @@ class _Pass:
         gm = self.resources.mesh(node.mesh_data, params=node.params, rig=skin_rig(frame, node))
         program = self._program(VERTEX_SHADER, fragment, frame, node, skin=skin, extra=extra)
         program.bind()
-        obj = object_state(scene.get_pose(node), node.mesh_data.center)
+        obj = frame.object(scene, node)
         set_fur_uniforms(program, frame, scene, node, obj, n_layers, self.resources)
         GL.glBindVertexArray(gm.vao)
         bind_pose(program, self.resources, frame.poses.get(node), "shells", gm.n_vertices, None, obj.scale)
@@ -188,6 +222,11 @@ class ShellPass(_Pass):
     """The opaque skin (layer 0) and the blended shells, instanced or one call per layer node."""
 
     _software = None
+
+    def state_key(self, frame: FrameState, node) -> tuple:
+        """A sortable key of the skin's GL state (program, mesh): equal keys draw one after another."""
+        program = self._program(VERTEX_SHADER, FRAGMENT_SHADER, frame, node, skin=True)
+        return (program.key, node.mesh_data.fingerprint())
 
     def draw(self, frame: FrameState, scene, node, n_layers: int, first: int, count: int, opaque: bool) -> None:
         params = node.params
@@ -294,7 +333,7 @@ class FinPass(_Pass):
         gm = self.resources.mesh(node.mesh_data, "fins", params=node.params, rig=skin_rig(frame, node))
         program = self._program(FIN_VERTEX_SHADER, FRAGMENT_SHADER, frame, node, fin=True)
         program.bind()
-        obj = object_state(scene.get_pose(node), node.mesh_data.center)
+        obj = frame.object(scene, node)
         set_fur_uniforms(program, frame, scene, node, obj, n_layers, self.resources)
         program.set_uniform("u_fin_fade", node.params.fin_fade)
         GL.glBindVertexArray(gm.vao)
@@ -317,7 +356,7 @@ class PolygonPass(_Pass):
         program = self.program_cache.get_fur_program(
             POLYGON_VERTEX_SHADER, POLYGON_FRAGMENT_SHADER, polygon_defines(frame.lights.count))
         program.bind()
-        M = scene.get_pose(node)
+        M = frame.pose(scene, node)
         scale = furmath.uniform_scale(M)
         cam = np.linalg.inv(V)
         obj_center, obj_radius = bounding_sphere(frame, node)     # a posed object's where it is now

@@ -5,10 +5,13 @@ framebuffer in whatever GL context is current (the viewer's window or an
 offscreen EGL context); :class:`OffscreenRenderer` brings its own headless
 EGL context and returns images as arrays.
 
-Per furry object and frame the work is fixed: one program bind, about thirty
-uniforms, one draw call for the skin and one instanced call for all shells
-(or one per layer node with ``draw='layers'``, kept to measure the
-difference). The passes live in :mod:`furscene.render.passes`, the GPU
+Per furry object and frame the work is fixed, whatever its triangle count:
+one frustum test (all objects' at once: an object off screen costs nothing
+more), one program bind, the uniforms that follow its placement (those that
+follow its parameters only when the program last drew another's), one draw
+call for the skin and one instanced call for all shells (or one per layer
+node with ``draw='layers'``, kept to measure the difference). Geometry is
+uploaded once per mesh, never per frame. The passes live in :mod:`furscene.render.passes`, the GPU
 resources in :mod:`furscene.render.resources`, the per-frame state they are
 given in :mod:`furscene.render.frame`.
 """
@@ -35,7 +38,7 @@ from .frame import FrameState, bounding_sphere
 from .glstate import saved_state
 from .passes import FinPass, MarchPass, PolygonPass, ShellPass, polygon_phase, wind_uniforms
 from .post import BLUR_CHOICES, PostPass, check_blur_mode, check_blur_radius, default_radius  # noqa: F401
-from .objects import LodLayers, advance_springs, frame_poses
+from .objects import Culler, LodLayers, advance_springs, frame_poses
 from .ownership import claim_gl
 from .resources import FORMATS, Framebuffer, GpuResources
 from .scene import FurNode
@@ -143,6 +146,8 @@ class FurRenderer:
         self.motion = MotionState()
         """The springs of secondary motion (``motion.reset()`` puts every object's fur at rest)."""
         self._lags: dict = {}
+        self._layers: dict = {}      # FurNode -> layers drawn this frame (the LOD's choice)
+        self._culler = Culler()
         self._warned_lights = False
         self.only_layer: Optional[int] = None
         """Diagnostic: draw just this one shell layer of every furry object, no skin."""
@@ -239,6 +244,16 @@ class FurRenderer:
             self._draw_frame(scene, frame, fur_roots)
         self._timing.end()
 
+    def _visible(self, scene, frame: FrameState, fur_roots) -> list:
+        """``(root, distance, state)`` of the furry objects in view, each with its layer count (LOD) for
+        this frame; the state groups the skins by program and mesh."""
+        drawn, self._layers = [], {}
+        for node, distance, r_px in self._culler.visible(frame, scene, fur_roots):
+            self._layers[node] = self._lod.layers(frame, scene, node, node.n_layers, r_px)
+            state = self._shells.state_key(frame, node)
+            drawn.append((node, distance, state))
+        return drawn
+
     def _draw_frame(self, scene, frame: FrameState, fur_roots) -> None:
         fb = self._framebuffer()
         GL.glBindFramebuffer(GL.GL_DRAW_FRAMEBUFFER, fb.draw_fbo)
@@ -267,7 +282,7 @@ class FurRenderer:
         def draw_fur(scene_, node, V, P, opaque):
             self._draw_object(frame, scene_, node, opaque)
 
-        self._renderer.forward(scene, fur_roots, draw_fur)
+        self._renderer.forward(scene, fur_roots, draw_fur, drawn=self._visible(scene, frame, fur_roots))
         fb.resolve()
         if self._blur_mode != "none":
             self._timing.section("post")
@@ -360,8 +375,8 @@ class FurRenderer:
     def _draw_object(self, frame: FrameState, scene, node: FurNode, opaque: bool) -> None:
         """One furry object's skin (``opaque``) or its fur: shells or march, then fins or polygon."""
         params = node.params
-        # no per-layer Python work per frame: the count comes from the params
-        n_layers = self._lod.layers(frame, scene, node, node.n_layers)
+        # no per-layer Python work per frame: the count comes from the params (and the LOD)
+        n_layers = self._layers[node]
         self.stats.last_frame_layers = n_layers
         if self.only_layer is not None:
             first, count = (self.only_layer, 1) if (not opaque and 0 < self.only_layer < n_layers) else (0, 0)
@@ -371,7 +386,7 @@ class FurRenderer:
             # layers that cannot contribute are not drawn: with no length
             # every shell coincides with the skin
             first, count = 1, (n_layers - 1 if node.length_object > 0.0 else 0)
-        if count <= 0 or not in_view(scene, node, frame):
+        if count <= 0:
             return
         silhouette = node.silhouette if not opaque and self.only_layer is None else "none"
         try:

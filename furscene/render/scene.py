@@ -2,9 +2,12 @@
 
 A furry object is one parent :class:`FurNode` (it carries the base mesh,
 the fur parameters and an invisible proxy mesh that gives pyrender its
-bounds) with one child :class:`FurLayerNode` per layer: layer 0 is the
-opaque skin, layers 1..N-1 the transparent shells. Plain meshes, lights and
-cameras sit beside it and render exactly as pyrender renders them.
+bounds). With ``draw='layers'`` it has one child :class:`FurLayerNode` per
+layer (layer 0 the opaque skin, layers 1..N-1 the transparent shells), each
+drawn by its own call at its own pose; the other draw paths need no node per
+layer, so the scene graph holds none (a scene of many furry objects stays
+small). Plain meshes, lights and cameras sit beside it and render exactly as
+pyrender renders them.
 
 Nothing here touches GL: the nodes are data, and
 :class:`furscene.render.renderer.FurRenderer` draws them.
@@ -91,7 +94,7 @@ class FurNode(pyrender.Node):
     params : FurParams, optional
         Fur parameters (defaults if omitted).
     name : str, optional
-        Node name; the layer nodes are named ``{name}/layer{k}``.
+        Node name; the layer nodes (``draw='layers'`` only) are named ``{name}/layer{k}``.
     matrix : (4, 4) float, optional
         Local pose.
     rig : furscene.geometry.rig.Rig, optional
@@ -127,7 +130,7 @@ class FurNode(pyrender.Node):
         self._dropped_layers: list = []     # layer nodes removed while no scene was known
         super().__init__(name=name, mesh=self._proxy_mesh(mesh, params),
                          matrix=np.eye(4) if matrix is None else matrix)
-        self.children = [FurLayerNode(k, f"{name}/layer{k}") for k in range(params.layers)]
+        self.children = [FurLayerNode(k, f"{name}/layer{k}") for k in range(self._wanted_layers(params))]
 
     @classmethod
     def from_trimesh(cls, mesh, params: Optional[FurParams] = None, name: Optional[str] = None,
@@ -282,20 +285,25 @@ class FurNode(pyrender.Node):
             raise ParameterError(f"params must be FurParams, got {type(value).__name__}")
         old = self._params
         self._params = value
-        if value.layers != old.layers:
-            self._set_layer_count(value.layers)
+        if self._wanted_layers(value) != self._wanted_layers(old):
+            self._set_layer_count(self._wanted_layers(value))
         if value.length != old.length:
             _pyrender.set_points(self.mesh, self._proxy_corners(self._mesh_data, value))
 
     @property
     def n_layers(self) -> int:
-        """Number of layer nodes (kept equal to ``params.layers``; no walk over the children)."""
+        """Number of layers (``params.layers``; no walk over the children)."""
         return self._params.layers
 
     @property
     def layer_nodes(self) -> Sequence[FurLayerNode]:
-        """The layer nodes, skin first."""
+        """The layer nodes, skin first: ``n_layers`` of them with ``draw='layers'``, none otherwise."""
         return [c for c in self.children if isinstance(c, FurLayerNode)]
+
+    @staticmethod
+    def _wanted_layers(params: FurParams) -> int:
+        """Layer nodes the draw path needs: one per layer for ``draw='layers'`` (a call per node), else none."""
+        return params.layers if params.draw == "layers" else 0
 
     @property
     def fur_space(self) -> str:
