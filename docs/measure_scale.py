@@ -147,7 +147,7 @@ def main(argv=None) -> int:
                    "<= 1.5" if label == "fur" else "floor", pair(r, sa, sb, args.repeats))
         sa, _ = default_scene(sphere, FurParams(), W, H)
         sb, _ = default_scene(bunny, FurParams(), W, H)
-        report(f"sphere -> bunny, no-geometry", "<= 1.5", pair(r, sa, sb, args.repeats, no_geometry))
+        report("sphere -> bunny, no-geometry", "<= 1.5", pair(r, sa, sb, args.repeats, no_geometry))
         with tempfile.TemporaryDirectory() as tmp:
             split, merged = parts_files(tmp)
             t0 = time.perf_counter()
@@ -165,6 +165,9 @@ def main(argv=None) -> int:
                               ("every layer (no LOD)", FurParams())):
             report(f"1 -> 50 furry nodes on screen, 160x120, {label}", "<= 10",
                    pair(r, single_scene(params, W, H), grid_scene(50, params, True, W, H), args.repeats))
+        params = FurParams(opacity="volume", lod_error=0.02)
+        report("1 -> 50 furry nodes on screen, 160x120, no-geometry", "(Python)",
+               pair(r, single_scene(params, W, H), grid_scene(50, params, True, W, H), args.repeats, no_geometry))
         report("empty -> 50 furry nodes off screen, 160x120", "<= 1.1",
                pair(r, grid_scene(0, FurParams(), True, W, H), grid_scene(50, FurParams(), False, W, H),
                     max(args.repeats, 15)))

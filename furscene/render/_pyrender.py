@@ -276,10 +276,13 @@ class FurProgram(ShaderProgram):
         if entry is None:
             return
         loc, kind, _ = entry
-        try:
-            sent = np.asarray(value, np.float64).tobytes()
-        except (TypeError, ValueError):
-            sent = None                            # not numbers: refused below
+        if type(value) is float or type(value) is int:
+            sent = value                           # a plain number is its own key (NaN never matches)
+        else:
+            try:
+                sent = np.asarray(value, np.float64).tobytes()
+            except (TypeError, ValueError):
+                sent = None                        # not numbers: refused below
         if sent is not None and self._sent.get(loc) == sent:
             return                                 # checked when it was first set
         setter = _UNIFORM_SETTERS.get(kind)

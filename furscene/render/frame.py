@@ -45,6 +45,7 @@ class FrameState:
     poses: Mapping = field(default_factory=dict)  # FurNode -> NodePose of the posed objects (skinned, deformed)
     world: dict = field(default_factory=dict)    # node -> world pose matrix, each looked up once a frame
     objects: dict = field(default_factory=dict)  # FurNode -> its ObjectState, built once a frame
+    derived: dict = field(default_factory=dict)  # (what, FurNode) -> a value its passes share this frame
 
     def pose(self, scene, node) -> np.ndarray:
         """``scene.get_pose(node)``, looked up once this frame (every pass and test of an object reads it)."""
@@ -52,6 +53,13 @@ class FrameState:
         if pose is None:
             pose = self.world[node] = _pyrender.world_pose(scene, node)
         return pose
+
+    def shared(self, what: str, node, build):
+        """``build()``, computed once this frame for ``node`` (a value every pass of it needs)."""
+        key = (what, node)
+        if key not in self.derived:
+            self.derived[key] = build()
+        return self.derived[key]
 
     def object(self, scene, node) -> "ObjectState":
         """The furry object's placement, built once this frame for all its passes."""

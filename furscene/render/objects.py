@@ -13,7 +13,7 @@ from . import _pyrender
 from .frame import FrameState, pixel_radius
 from .resources import LruCache
 
-__all__ = ["Culler", "LodLayers", "advance_springs", "frame_poses", "visible_objects"]
+__all__ = ["Culler", "LodLayers", "advance_springs", "drawn_objects", "frame_poses", "visible_objects"]
 
 
 class Culler:
@@ -63,6 +63,16 @@ class Culler:
         for i in seen:
             frame.world[nodes[i]] = poses[i]       # the passes read the pose this frame tested
         return [(nodes[i], float(distance[i]), float(r_px[i])) for i in seen]
+
+
+def drawn_objects(culler: Culler, lod: "LodLayers", state_key, frame: FrameState, scene, roots: Sequence):
+    """The objects in view as ``[(root, distance, state)]`` (``state_key(frame, root)``: sortable, equal
+    for objects drawn with the same GL state) and ``{root: layers}``, each object's LOD asked once."""
+    drawn, layers = [], {}
+    for node, distance, r_px in culler.visible(frame, scene, roots):
+        layers[node] = lod.layers(frame, scene, node, node.n_layers, r_px)
+        drawn.append((node, distance, state_key(frame, node)))
+    return drawn, layers
 
 
 def visible_objects(frame: FrameState, scene, nodes: Sequence) -> List[Tuple[object, float, float]]:

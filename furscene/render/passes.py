@@ -104,9 +104,9 @@ def set_fur_uniforms(program, frame: FrameState, scene, node, obj: ObjectState, 
     origin = obj.origin
     set_model(program, obj)
     set_ = program.set_uniform
-    set_("u_view_proj", frame.P @ frame.V @ translation(origin))
+    set_("u_view_proj", frame.shared("view_proj", node, lambda: frame.P @ frame.V @ translation(origin)))
     set_("u_length", node.length_object * obj.scale)
-    wind = wind_uniforms(scene, node, frame.time, frame.pose(scene, node))
+    wind = frame.shared("wind", node, lambda: wind_uniforms(scene, node, frame.time, frame.pose(scene, node)))
     if wind is not None:
         set_("u_wind_dir", wind["direction"])
         set_("u_wind_strength", wind["strength"])

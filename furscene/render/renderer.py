@@ -11,9 +11,10 @@ more), one program bind, the uniforms that follow its placement (those that
 follow its parameters only when the program last drew another's), one draw
 call for the skin and one instanced call for all shells (or one per layer
 node with ``draw='layers'``, kept to measure the difference). Geometry is
-uploaded once per mesh, never per frame. The passes live in :mod:`furscene.render.passes`, the GPU
-resources in :mod:`furscene.render.resources`, the per-frame state they are
-given in :mod:`furscene.render.frame`.
+uploaded once per mesh, never per frame. The passes live in
+:mod:`furscene.render.passes`, the GPU resources in
+:mod:`furscene.render.resources`, the per-frame state they are given in
+:mod:`furscene.render.frame`.
 """
 from __future__ import annotations
 
@@ -38,7 +39,7 @@ from .frame import FrameState, bounding_sphere
 from .glstate import saved_state
 from .passes import FinPass, MarchPass, PolygonPass, ShellPass, polygon_phase, wind_uniforms
 from .post import BLUR_CHOICES, PostPass, check_blur_mode, check_blur_radius, default_radius  # noqa: F401
-from .objects import Culler, LodLayers, advance_springs, frame_poses
+from .objects import Culler, LodLayers, advance_springs, drawn_objects, frame_poses
 from .ownership import claim_gl
 from .resources import FORMATS, Framebuffer, GpuResources
 from .scene import FurNode
@@ -146,8 +147,7 @@ class FurRenderer:
         self.motion = MotionState()
         """The springs of secondary motion (``motion.reset()`` puts every object's fur at rest)."""
         self._lags: dict = {}
-        self._layers: dict = {}      # FurNode -> layers drawn this frame (the LOD's choice)
-        self._culler = Culler()
+        self._layers, self._culler = {}, Culler()    # FurNode -> layers this frame (LOD); the culling
         self._warned_lights = False
         self.only_layer: Optional[int] = None
         """Diagnostic: draw just this one shell layer of every furry object, no skin."""
@@ -244,16 +244,6 @@ class FurRenderer:
             self._draw_frame(scene, frame, fur_roots)
         self._timing.end()
 
-    def _visible(self, scene, frame: FrameState, fur_roots) -> list:
-        """``(root, distance, state)`` of the furry objects in view, each with its layer count (LOD) for
-        this frame; the state groups the skins by program and mesh."""
-        drawn, self._layers = [], {}
-        for node, distance, r_px in self._culler.visible(frame, scene, fur_roots):
-            self._layers[node] = self._lod.layers(frame, scene, node, node.n_layers, r_px)
-            state = self._shells.state_key(frame, node)
-            drawn.append((node, distance, state))
-        return drawn
-
     def _draw_frame(self, scene, frame: FrameState, fur_roots) -> None:
         fb = self._framebuffer()
         GL.glBindFramebuffer(GL.GL_DRAW_FRAMEBUFFER, fb.draw_fbo)
@@ -282,7 +272,8 @@ class FurRenderer:
         def draw_fur(scene_, node, V, P, opaque):
             self._draw_object(frame, scene_, node, opaque)
 
-        self._renderer.forward(scene, fur_roots, draw_fur, drawn=self._visible(scene, frame, fur_roots))
+        drawn, self._layers = drawn_objects(self._culler, self._lod, self._shells.state_key, frame, scene, fur_roots)
+        self._renderer.forward(scene, fur_roots, draw_fur, drawn=drawn)
         fb.resolve()
         if self._blur_mode != "none":
             self._timing.section("post")
