@@ -109,9 +109,8 @@ def install_numpy2_fixes() -> bool:
 
 
 def world_pose(scene: "pyrender.Scene", node: "pyrender.Node") -> np.ndarray:
-    """``scene.get_pose(node)`` without its per-call overhead (a membership test, an identity
-    matrix, a product per level): from pyrender's own cache of the node's path to the root, which
-    it empties whenever the graph changes (then ``get_pose`` checks the node and fills it again)."""
+    """``scene.get_pose(node)`` from pyrender's cache of the node's path to the root (emptied when the
+    graph changes; then ``get_pose`` checks the node and fills it), without its per-call overhead."""
     path = scene._path_cache.get(node)
     if path is None:
         return scene.get_pose(node)
@@ -536,8 +535,7 @@ FurCallback = Callable[["pyrender.Scene", "pyrender.Node", np.ndarray, np.ndarra
 
 
 class _MeshesOf:
-    """What pyrender's ``_update_context`` reads of a scene (its meshes and lights), less the meshes of
-    the nodes in ``skip``."""
+    """What pyrender's ``_update_context`` reads of a scene (meshes, lights), less ``skip``'s meshes."""
 
     def __init__(self, scene, skip) -> None:
         self.meshes = {n.mesh for n in scene.mesh_nodes.difference(skip)}
