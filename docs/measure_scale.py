@@ -9,6 +9,9 @@ for the mesh-size pairs two floors that say where the time goes on a software GL
 
 * ``skin``: the same mesh with one layer (the skin alone, no fur): what the GL's own vertex and
   raster work for the mesh costs, which no renderer above the GL can remove;
+* ``vertex-only``: the same frame with the rasteriser off around the fur's draw calls
+  (``GL_RASTERIZER_DISCARD``): the vertex stage alone (shading, clipping of every shell's
+  triangles), what a software GL spends on the calling thread per triangle and layer;
 * ``no-geometry``: the same frame with the fur's draw calls replaced by no-ops: the Python and
   driver state work the renderer does, which must not grow with triangles.
 """
@@ -91,6 +94,30 @@ def no_geometry():
             setattr(passes.GL, n, f)
 
 
+@contextlib.contextmanager
+def vertex_only():
+    """The fur's draw calls with the rasteriser off: what is left is the vertex stage."""
+    saved = {n: getattr(passes.GL, n) for n in ("glDrawElementsInstanced", "glDrawElements")}
+    GL = passes.GL
+
+    def discarding(draw):
+        def call(*args):
+            GL.glEnable(GL.GL_RASTERIZER_DISCARD)
+            try:
+                return draw(*args)
+            finally:
+                GL.glDisable(GL.GL_RASTERIZER_DISCARD)
+        return call
+
+    try:
+        for n, f in saved.items():
+            setattr(passes.GL, n, discarding(f))
+        yield
+    finally:
+        for n, f in saved.items():
+            setattr(passes.GL, n, f)
+
+
 def frame_ms(renderer, scene) -> float:
     t0 = time.perf_counter()
     renderer.render_rgba(scene)          # draw and read back: the read waits for the GL
@@ -137,6 +164,8 @@ def main(argv=None) -> int:
                    pair(r, sa, sb, args.repeats))
         sa, _ = default_scene(small, FurParams(), W, H)
         sb, _ = default_scene(big, FurParams(), W, H)
+        report("ico 5,120 -> 327,680 faces, 320x240, vertex-only", "floor",
+               pair(r, sa, sb, args.repeats, vertex_only))
         report("ico 5,120 -> 327,680 faces, 320x240, no-geometry", "<= 1.5",
                pair(r, sa, sb, args.repeats, no_geometry))
         sphere, bunny = load_mesh("sphere"), load_mesh(BUNNY)
