@@ -124,16 +124,19 @@ def frame_ms(renderer, scene) -> float:
     return (time.perf_counter() - t0) * 1e3
 
 
-def pair(renderer, a, b, repeats: int, context=contextlib.nullcontext):
-    """Median ms of scenes ``a`` and ``b``, interleaved after one warm-up frame each."""
+def pair(renderer, a, b, repeats: int, context=contextlib.nullcontext, seconds: float = 3.0):
+    """Median ms of scenes ``a`` and ``b``, interleaved after one warm-up frame each: ``repeats``
+    pairs, more while they took under ``seconds`` (up to 300: cheap frames get enough samples for
+    a median that load from other work cannot move much)."""
     with context():
         frame_ms(renderer, a), frame_ms(renderer, b)
         ta, tb = [], []
-        for _ in range(repeats):
+        t0 = time.perf_counter()
+        while len(ta) < repeats or (time.perf_counter() - t0 < seconds and len(ta) < 300):
             ta.append(frame_ms(renderer, a))
             tb.append(frame_ms(renderer, b))
     ma, mb = statistics.median(ta), statistics.median(tb)
-    return {"a_ms": round(ma, 2), "b_ms": round(mb, 2), "ratio": round(mb / ma, 3)}
+    return {"a_ms": round(ma, 2), "b_ms": round(mb, 2), "ratio": round(mb / ma, 3), "pairs": len(ta)}
 
 
 def load() -> str:
@@ -150,8 +153,8 @@ def main(argv=None) -> int:
     def report(name, target, result, **extra):
         result = {"pair": name, "target": target, **result, **extra, "load": load()}
         rows.append(result)
-        print(f"{name:58s} A {result['a_ms']:9.2f} ms  B {result['b_ms']:9.2f} ms  B/A {result['ratio']:7.3f}"
-              f"  (target {target})  [{result['load']}]", flush=True)
+        print(f"{name:62s} A {result['a_ms']:9.2f} ms  B {result['b_ms']:9.2f} ms  B/A {result['ratio']:7.3f}"
+              f"  (target {target}, {result['pairs']} pairs)  [{result['load']}]", flush=True)
 
     print(load())
     W, H = 320, 240
@@ -199,7 +202,7 @@ def main(argv=None) -> int:
                pair(r, single_scene(params, W, H), grid_scene(50, params, True, W, H), args.repeats, no_geometry))
         report("empty -> 50 furry nodes off screen, 160x120", "<= 1.1",
                pair(r, grid_scene(0, FurParams(), True, W, H), grid_scene(50, FurParams(), False, W, H),
-                    max(args.repeats, 15)))
+                    args.repeats, seconds=6.0))
     print(load())
     if args.json:
         with open(args.json, "w") as f:

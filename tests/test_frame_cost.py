@@ -132,6 +132,7 @@ def test_objects_with_equal_parameters_set_the_material_uniforms_once(gl, set_un
     assert gl.stats.last_frame_draw_calls == 8
     assert names.count("u_model") == 8              # what follows the placement: every object and pass
     assert names.count("u_base_color") == 0         # the programs still hold the equal material
+    assert names.count("u_light_vec[0]") == 2       # the frame's directional light: once per program
     nodes[2].params = nodes[2].params.replace(base_color=(0.9, 0.1, 0.1))
     set_uniform_calls.clear()
     gl.render_rgba(scene)
@@ -195,3 +196,14 @@ def test_bounds_proxies_of_furry_objects_are_never_uploaded(gl):
     gl.render_rgba(scene)
     uploaded = gl._renderer._meshes
     assert plain in uploaded and not any(n.mesh in uploaded for n in nodes)
+
+
+def test_a_point_light_is_set_for_every_object_relative_to_its_centre(gl, set_uniform_calls):
+    gl.resize(64, 48)
+    scene, nodes = grid_scene(3, 0, FurParams(layers=6, wind=False))
+    scene.add(pyrender.PointLight(color=np.ones(3), intensity=20.0), pose=np.eye(4), name="bulb")
+    gl.render_rgba(scene)
+    set_uniform_calls.clear()
+    img = gl.render_rgba(scene)
+    light_vecs = [name for _, name in set_uniform_calls if name.startswith("u_light_vec")]
+    assert len(light_vecs) == 2 * 3 * 2 and np.isfinite(img).all()   # 2 lights, 3 objects, 2 passes

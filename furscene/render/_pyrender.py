@@ -184,6 +184,8 @@ class FurProgram(ShaderProgram):
         self.material = None
         """What the caller last set the program's per-material uniforms from (any objects; it compares them
         by identity to skip setting them again); None after linking."""
+        self.lit = None
+        """The frame whose lights the program was last given (the caller's to set and compare)."""
         self.transform_feedback: Sequence[str] = ()
         self.key, self.cache_key = "", None
         """The program's files and defines as one string (a sortable state key); its cache key."""
@@ -223,7 +225,7 @@ class FurProgram(ShaderProgram):
         self._program_id = prog
         self._uniforms = {}
         self._sent = {}
-        self.material = None
+        self.material = self.lit = None
         count = GL.glGetProgramiv(prog, GL.GL_ACTIVE_UNIFORMS)
         for i in range(count):
             name, size, kind = GL.glGetActiveUniform(prog, i)

@@ -42,6 +42,11 @@ def set_lights(program, frame: FrameState, origin) -> None:
     """The frame's lights and camera, relative to ``origin``."""
     set_ = program.set_uniform
     lights = frame.lights
+    point = frame.shared("point lights", None, lambda: bool(np.any(lights.vec[:lights.count, 3] > 0.5)))
+    if program.lit is frame and not point:
+        set_("u_cam_pos", frame.cam_pos - origin)
+        return                     # this frame's directional lights: the program has them already
+    program.lit = frame
     for i in range(lights.count):
         v = lights.vec[i]
         if v[3] > 0.5:  # a point light's position
