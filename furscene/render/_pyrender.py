@@ -181,11 +181,9 @@ class FurProgram(ShaderProgram):
         self.fragment_source = fragment
         self._uniforms: Dict[str, Tuple[int, int, int]] = {}
         self._sent: Dict[int, bytes] = {}      # location -> the value last given to the GL (this link's)
-        self.material = None
-        """What the caller last set the program's per-material uniforms from (any objects; it compares them
-        by identity to skip setting them again); None after linking."""
-        self.lit = None
-        """The frame whose lights the program was last given (the caller's to set and compare)."""
+        self.material = self.lit = None
+        """What the caller last set the per-material uniforms from, and the frame whose lights the program
+        was last given (the caller's to set and compare, to skip setting them again); None after linking."""
         self.transform_feedback: Sequence[str] = ()
         self.key, self.cache_key = "", None
         """The program's files and defines as one string (a sortable state key); its cache key."""
