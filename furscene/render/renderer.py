@@ -366,9 +366,7 @@ class FurRenderer:
     def _draw_object(self, frame: FrameState, scene, node: FurNode, opaque: bool) -> None:
         """One furry object's skin (``opaque``) or its fur: shells or march, then fins or polygon."""
         params = node.params
-        # no per-layer Python work per frame: the count comes from the params (and the LOD)
-        n_layers = self._layers[node]
-        self.stats.last_frame_layers = n_layers
+        n_layers = self.stats.last_frame_layers = self._layers[node]   # params and LOD: no per-layer work
         if self.only_layer is not None:
             first, count = (self.only_layer, 1) if (not opaque and 0 < self.only_layer < n_layers) else (0, 0)
         elif opaque:
