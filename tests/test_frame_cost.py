@@ -172,7 +172,7 @@ def test_world_poses_match_pyrender_for_roots_children_and_moved_nodes():
     scene.set_pose(c, moved)
     a.matrix = np.diag([1.0, 3.0, 1.0, 1.0])
     assert np.allclose(_pyrender.world_poses(scene, nodes), [scene.get_pose(n) for n in nodes])
-    assert np.allclose(_pyrender.world_pose(scene, b), scene.get_pose(b))
+    assert np.allclose(_pyrender.world_poses(scene, [b])[0], scene.get_pose(b))
 
 
 def test_python_calls_for_objects_off_screen_stay_a_few_per_object(gl):
@@ -207,3 +207,20 @@ def test_a_point_light_is_set_for_every_object_relative_to_its_centre(gl, set_un
     img = gl.render_rgba(scene)
     light_vecs = [name for _, name in set_uniform_calls if name.startswith("u_light_vec")]
     assert len(light_vecs) == 2 * 3 * 2 and np.isfinite(img).all()   # 2 lights, 3 objects, 2 passes
+
+
+def test_a_remembered_program_the_cache_evicted_is_built_again_not_used(gl):
+    gl.resize(32, 24)
+    scene, nodes = grid_scene(2, 0, FurParams(layers=4, wind=False))   # a skin and a shell program
+    cache = gl.program_cache
+    previous = cache.capacity
+    try:
+        gl.render_rgba(scene)
+        cache.capacity = 1              # every pass evicts the program the other pass remembers
+        compiles = cache.compiles
+        for _ in range(2):
+            img = gl.render_rgba(scene)
+        assert cache.compiles > compiles and cache.fur_program_count() == 1 and np.isfinite(img).all()
+        assert gl.stats.last_frame_draw_calls == 4 and img[..., 3].max() > 0
+    finally:
+        cache.capacity = previous

@@ -28,6 +28,7 @@ tests/test_pyrender_seam.py checks each exists and tests the rest directly.
 from __future__ import annotations
 
 import warnings
+from types import SimpleNamespace
 from collections import OrderedDict
 from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
@@ -43,7 +44,7 @@ from .glsl import ShaderSource, assemble
 __all__ = [
     "PYRENDER_VERSION", "PRIVATE_ATTRIBUTES", "PRIVATE_INSTANCE_ATTRIBUTES", "ShaderCompileError", "FurProgram", "FurProgramCache",
     "SceneRenderer", "install_numpy2_fixes", "mesh_bounds", "egl_context", "egl_release", "release_offscreen", "set_points",
-    "world_pose", "world_poses",
+    "world_poses",
 ]
 
 PYRENDER_VERSION = "0.1.45"
@@ -108,27 +109,12 @@ def install_numpy2_fixes() -> bool:
     return True
 
 
-def world_pose(scene: "pyrender.Scene", node: "pyrender.Node") -> np.ndarray:
-    """``scene.get_pose(node)`` from pyrender's cache of the node's path to the root (emptied when the
-    graph changes; then ``get_pose`` checks the node and fills it), without its per-call overhead."""
-    path = scene._path_cache.get(node)
-    if path is None:
-        return scene.get_pose(node)
-    pose = node.matrix                      # a copy
-    for parent in path[1:-1]:
-        pose = parent.matrix @ pose
-    return pose
-
-
 def world_poses(scene: "pyrender.Scene", nodes: Sequence["pyrender.Node"]) -> np.ndarray:
-    """(N, 4, 4) world poses of ``nodes``, as :func:`world_pose` gives them, in one array; a node at
-    the root is read from pyrender's own matrix (its ``_matrix``, once it has been built), no copy."""
-    out = np.empty((len(nodes), 4, 4))
-    cache = scene._path_cache
+    """(N, 4, 4) ``scene.get_pose`` of ``nodes``; a root node's read from its ``_matrix`` (once built)."""
+    out, cache = np.empty((len(nodes), 4, 4)), scene._path_cache
     for i, node in enumerate(nodes):
-        path = cache.get(node)
-        m = node._matrix
-        out[i] = m if (m is not None and path is not None and len(path) == 2) else world_pose(scene, node)
+        path, m = cache.get(node), node._matrix
+        out[i] = m if (m is not None and path is not None and len(path) == 2) else scene.get_pose(node)
     return out
 
 
@@ -181,12 +167,9 @@ class FurProgram(ShaderProgram):
         self.fragment_source = fragment
         self._uniforms: Dict[str, Tuple[int, int, int]] = {}
         self._sent: Dict[int, bytes] = {}      # location -> the value last given to the GL (this link's)
-        self.material = self.lit = None
-        """What the caller last set the per-material uniforms from, and the frame whose lights the program
-        was last given (the caller's to set and compare, to skip setting them again); None after linking."""
+        self.material = self.lit = None   # the caller's: what the material uniforms, the lights were set from
         self.transform_feedback: Sequence[str] = ()
-        self.key, self.cache_key = "", None
-        """The program's files and defines as one string (a sortable state key); its cache key."""
+        self.key, self.cache_key = "", None   # files and defines as a sortable string; the cache's key
 
     def _add_to_context(self) -> None:
         if self._program_id is not None:
@@ -323,24 +306,13 @@ class FurProgramCache(ShaderProgramCache):
         self.capacity = self.CAPACITY if capacity is None else capacity
         self.compiles = 0
         """Number of fur programs built (tests use it to prove reuse)."""
-        self._memo: Dict[tuple, tuple] = {}
 
-    MEMO_SIZE = 4096
-
-    def memo(self, key: tuple, anchors: tuple, build: Callable[[], FurProgram]) -> FurProgram:
-        """The program ``build()`` gives, remembered under ``key`` while the ``anchors`` it was built for
-        are the same objects (by identity): a furry object's passes find their program without
-        assembling its defines again each frame. Per GL context, cleared with the cache."""
-        key = (OpenGL.contextdata.getContext(),) + key
-        hit = self._memo.get(key)
-        if hit is not None and all(a is b for a, b in zip(hit[0], anchors)) and hit[1].cache_key in self._fur_keys:
-            self._fur_keys.move_to_end(hit[1].cache_key)     # in use: the LRU keeps it (never an evicted one)
-            return hit[1]
-        program = build()
-        if len(self._memo) >= self.MEMO_SIZE:
-            self._memo = {}                   # bounded: a long run of short-lived objects
-        self._memo[key] = (anchors, program)
-        return program
+    def touch(self, program: FurProgram) -> bool:
+        """Whether ``program`` is still held (not evicted, not cleared); if so, it counts as just used."""
+        held = self._program_cache.get(program.cache_key) is program     # not one built again since
+        if held:
+            self._fur_keys.move_to_end(program.cache_key)
+        return held
 
     @property
     def capacity(self) -> int:
@@ -398,7 +370,6 @@ class FurProgramCache(ShaderProgramCache):
 
     def clear(self) -> None:
         self._fur_keys.clear()
-        self._memo = {}
         super().clear()
 
 
@@ -534,14 +505,6 @@ def release_offscreen(renderer: "pyrender.OffscreenRenderer") -> None:
 FurCallback = Callable[["pyrender.Scene", "pyrender.Node", np.ndarray, np.ndarray, bool], None]
 
 
-class _MeshesOf:
-    """What pyrender's ``_update_context`` reads of a scene (meshes, lights), less ``skip``'s meshes."""
-
-    def __init__(self, scene, skip) -> None:
-        self.meshes = {n.mesh for n in scene.mesh_nodes.difference(skip)}
-        self.lights = scene.lights
-
-
 class SceneRenderer(pyrender.Renderer):
     """pyrender's renderer with a forward pass whose order we control.
 
@@ -570,26 +533,19 @@ class SceneRenderer(pyrender.Renderer):
         return self._get_camera_matrices(scene)
 
     def upload(self, scene, flags=RenderFlags.NONE, skip=()) -> None:
-        """Bring the scene's pyrender meshes and textures into the context, but for the meshes of the
-        nodes in ``skip`` (the furry objects' bounds proxies: never drawn, so never uploaded, and not
-        walked for textures every frame)."""
-        self._update_context(_MeshesOf(scene, skip), flags)
+        """Bring the scene's meshes and textures into the context, but the meshes of the nodes in ``skip``."""
+        meshes = {n.mesh for n in scene.mesh_nodes.difference(skip)}      # all _update_context reads
+        self._update_context(SimpleNamespace(meshes=meshes, lights=scene.lights), flags)
 
     def forward(self, scene, fur_roots: Sequence["pyrender.Node"], draw_fur: FurCallback,
                 flags=RenderFlags.NONE, drawn=None) -> None:
-        """Draw the scene into the bound framebuffer (already cleared).
-
-        ``fur_roots`` are every furry root (their bounds proxies are never drawn); ``drawn`` the ones to
-        draw as ``(root, camera distance, state)`` (default: every root, at its distance, one state).
-        The opaque skins go grouped by ``state`` (a sortable key of their GL state: program, mesh),
-        near to far within a group (the depth test then spares the hidden ones' fragments); the
-        shells far to near, interleaved with pyrender's transparent nodes."""
+        """Draw the scene into the bound framebuffer (already cleared). ``drawn``: the furry roots to draw,
+        ``(root, distance, state)`` (default: all ``fur_roots``, one state); skins grouped by ``state``
+        (sortable: program, mesh), near to far in a group; shells far to near among transparent nodes."""
         if flags & (RenderFlags.SHADOWS_ALL | RenderFlags.DEPTH_ONLY | RenderFlags.SEG):
             raise ValueError("furscene renders colour only; pyrender's shadow, depth-only and "
                              "segmentation flags are not supported")
-        # the fur roots' bounds proxies: never drawn, never uploaded (their layer nodes hold no
-        # mesh); set operations, so many furry objects cost no Python loop here
-        self.upload(scene, flags, fur_roots)
+        self.upload(scene, flags, fur_roots)     # bounds proxies: never drawn, never uploaded
         V, P = self._get_camera_matrices(scene)
         cam_pos = scene.get_pose(scene.main_camera_node)[:3, 3]
 

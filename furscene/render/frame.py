@@ -51,7 +51,7 @@ class FrameState:
         """``scene.get_pose(node)``, looked up once this frame (every pass and test of an object reads it)."""
         pose = self.world.get(node)
         if pose is None:
-            pose = self.world[node] = _pyrender.world_pose(scene, node)
+            pose = self.world[node] = _pyrender.world_poses(scene, [node])[0]
         return pose
 
     def shared(self, what: str, node, build):

@@ -12,6 +12,7 @@ import numpy as np
 
 from . import _gl_platform  # noqa: F401  (chooses EGL before OpenGL loads)
 from OpenGL import GL
+import OpenGL.contextdata
 
 from ..fur import furmath
 from ..fur.strand import GRAVITY_DOWN
@@ -171,10 +172,14 @@ class _Pass:
         self.program_cache = program_cache
         self.resources = resources
         self.stats = stats
+        self._memo: dict = {}
+
+    MEMO_SIZE = 4096
+    """Objects whose programs a pass remembers (then it forgets them all: a long run of short-lived objects)."""
 
     def _program(self, vertex, fragment, frame: FrameState, node, skin=False, fin=False, extra=None):
         """The object's program for this pass: its defines assembled once per (object, parameters, mesh,
-        pose switches)."""
+        pose switches), remembered while the cache still holds it (not evicted, not cleared)."""
         switches = pose_switches(frame.poses.get(node))
 
         def build():
@@ -185,9 +190,17 @@ class _Pass:
                 defines.update(extra)
             return self.program_cache.get_fur_program(vertex, fragment, defines)
 
-        key = (vertex, fragment, id(node), skin, fin, frame.lights.count,
+        key = (OpenGL.contextdata.getContext(), vertex, fragment, id(node), skin, fin, frame.lights.count,
                tuple(sorted(extra.items())) if extra else (), tuple(sorted(switches.items())))
-        return self.program_cache.memo(key, (node, node.params, node.mesh_data), build)
+        anchors = (node, node.params, node.mesh_data)
+        hit = self._memo.get(key)
+        if hit is not None and all(a is b for a, b in zip(hit[0], anchors)) and self.program_cache.touch(hit[1]):
+            return hit[1]
+        if len(self._memo) >= self.MEMO_SIZE:
+            self._memo = {}
+        program = build()
+        self._memo[key] = (anchors, program)
+        return program
 
     def _begin(self, fragment, frame: FrameState, scene, node, n_layers: int, skin: bool = False, extra=None):
         """Bind the shell vertex stage with ``fragment`` (and the ``extra`` defines), the object's
