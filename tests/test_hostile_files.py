@@ -133,7 +133,11 @@ for path in sys.argv[1:]:
     except MemoryError:
         results[path] = {{"error": "MemoryError"}}
     results[path]["seconds"] = time.perf_counter() - t0
-results["peak_rss_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+# this process's own peak: VmHWM belongs to its address space, which exec made new; ru_maxrss
+# would not do -- Linux carries the launching (pytest) process's high-water mark across the
+# fork/vfork and exec into it, so it grew with the tests that ran before this one
+hwm = [line.split()[1] for line in open("/proc/self/status") if line.startswith("VmHWM:")]
+results["peak_rss_mb"] = (int(hwm[0]) if hwm else resource.getrusage(resource.RUSAGE_SELF).ru_maxrss) / 1024
 print(json.dumps(results))
 """
 
