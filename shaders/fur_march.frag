@@ -158,6 +158,7 @@ void main()
     float trans = 1.0;
     float w_sum = 0.0, h_sum = 0.0, w_best = 0.0, t_sum = 0.0, phi_sum = 0.0;
     vec3 lean_sum = vec3(0.0);
+    float under_sum = 0.0;             // the undercoat's share, weighted as h_sum
     // the local sphere: radius Rc under the base; the ray starts on the
     // outer shell at radius R1 with incidence cos_v
     float kappa = v_curvature;
@@ -306,6 +307,9 @@ void main()
         // the lean of the hair that shows most: averaging leans over
         // different hairs would flatten the hairs' shading
         if (w > w_best) { w_best = w; lean_sum = lean; }
+#ifdef FUR_UNDERCOAT
+        under_sum += w * fs.under;
+#endif
         trans *= 1.0 - a;
         if (trans < 1.0 / 512.0) break;         // nothing below can show
     }
@@ -333,6 +337,9 @@ void main()
         vec3 c_lin = fur_shade_hair(nt, t_hair, v_world_pos + (t_sum / w_sum) * d, h);
 #else
         vec3 c_lin = fur_shade(nt, v_world_pos + (t_sum / w_sum) * d, h, lean_var);
+#endif
+#ifdef FUR_UNDERCOAT
+        c_lin *= mix(1.0, u_under_color, under_sum / w_sum);   // the undercoat's colour factor
 #endif
         // the straight colour clamped to [0, 1], as every shell's is
         color = w_sum * clamp(pow(max(c_lin, vec3(0.0)), vec3(1.0 / FUR_DISPLAY_GAMMA)), 0.0, 1.0);

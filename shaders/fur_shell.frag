@@ -219,6 +219,9 @@ void main()
 #else
     vec3 c = fur_shade(nt, v_world_pos, v_h, lean_var);
 #endif
+#ifdef FUR_UNDERCOAT
+    c *= mix(1.0, u_under_color, fs.under);   // the undercoat's colour factor
+#endif
     // pyrender's display encoding, so fur and plain meshes share a framebuffer
     frag_color = vec4(pow(max(c, vec3(0.0)), vec3(1.0 / FUR_DISPLAY_GAMMA)), alpha);
     frag_color = clamp(frag_color, 0.0, 1.0);

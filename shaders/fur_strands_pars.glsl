@@ -20,6 +20,20 @@
 // only with FUR_STRAND_CLUMP (clumping > 0): llvmpipe runs both sides of a
 // branch, so an off switch on the uniform still paid for the clumps' hashes.
 
+// The hair's shape: its radius is the root radius up to the tip taper (the
+// last u_strand_taper of its length, 1: a cone), then falls linearly to the
+// tip; its axis waves sideways by u_strand_wave cells times h, turning
+// u_strand_wave_turns times along the strand from a phase of its own.
+//
+// Two coats (FUR_UNDERCOAT): the guard hairs above, and an undercoat of its
+// own lattice (u_under_cells / u_under_scale: denser), shorter (its height
+// h / u_under_length), unclumped; a point takes both coats' coverage
+// (1 - (1 - a_guard)(1 - a_under)), the normal of the one that covers more,
+// its hairs FUR_UNDERCOAT_THICKNESS thick and crimped (FUR_UNDERCOAT_WAVE,
+// FUR_UNDERCOAT_TURNS: each sweeps its cell, so the coat hides the skin),
+// and FurStrand.under: the undercoat's share of the coverage (its colour
+// factor is applied by the caller).
+
 // Included by fur_function_pars.glsl (after u_softness, the hair edge softness).
 
 uniform vec2 u_strand_cells;        // lattice cells per unit of (s, t): whole numbers, the pattern tiles
@@ -29,10 +43,27 @@ uniform float u_strand_length_var;  // per-hair length drawn in [1 - var, 1]
 uniform float u_strand_thickness;   // root radius, in cells (<= 0.4)
 uniform float u_strand_thickness_var;
 uniform float u_strand_clumping;    // [0, 1]: how far the tips gather towards their clump's centre
+uniform float u_strand_taper;       // (0, 1]: share of a hair's length its tip taper takes (1: a cone)
+uniform float u_strand_wave;        // sideways wave of the axis at the tip, in cells
+uniform float u_strand_wave_turns;  // waves along a strand
+#ifdef FUR_UNDERCOAT
+uniform vec2 u_under_cells;         // the undercoat's lattice cells per unit of (s, t)
+uniform float u_under_scale;        // its cells per bounding radius (solid)
+uniform float u_under_length;       // its length, a share of the fur length
+uniform float u_under_color;        // its colour factor (the callers apply it with FurStrand.under)
+#endif
 
 struct FurStrand {
     float alpha;
     vec3 side;     // uv: (tangent, binormal, 0); solid: the lattice frame
+    float under;   // the undercoat's share of alpha (0 without FUR_UNDERCOAT)
+};
+
+// the best candidate of a search: its score (d - r), radius and offset from its axis
+struct FurPick {
+    float score;
+    float r;
+    vec3 off;
 };
 
 // lowbias32 (Chris Wellons); a cell's integer coordinates enter it through
@@ -54,11 +85,20 @@ float fur_byte(uint h, int k)
 
 // the radius at height h of the hair with hash hh: its root radius, tapered
 // to a point at its own length
-float fur_hair_radius(uint hh, float h)
+float fur_hair_radius(uint hh, float h, float thickness)
 {
     float len = 1.0 - u_strand_length_var * fur_byte(hh, 2);
-    float radius = u_strand_thickness * (1.0 - u_strand_thickness_var * fur_byte(hh, 3));
-    return radius * clamp(1.0 - h / max(len, 1e-6), 0.0, 1.0);
+    float radius = thickness * (1.0 - u_strand_thickness_var * fur_byte(hh, 3));
+    return radius * clamp((1.0 - h / max(len, 1e-6)) / u_strand_taper, 0.0, 1.0);
+}
+
+// the wave's sideways offset of the axis of the hair with hash hh at height h,
+// in cells, along the lattice's axes (solid: projected on the tangent plane by the caller)
+vec3 fur_hair_wave(uint hh, float h, vec2 wave)
+{
+    uint hw = hh * 0x9e3779b9u;                     // its own phase: byte 2 of the second hash
+    float ph = 2.0 * FUR_PI * (fur_byte(hw, 2) + wave.y * h);
+    return (wave.x * h) * vec3(cos(ph), sin(ph), sin(ph + 2.0));
 }
 
 // the hair of radius r whose axis is off away: its coverage, filtered by the
@@ -72,6 +112,18 @@ FurStrand fur_hair(float r, vec3 off, float footprint)
     FurStrand s;
     s.alpha = (1.0 - safe_smoothstep(r_in - e, r + e, d)) * min(1.0, (r + r_in) / max(2.0 * e, 1e-9));
     s.side = off * (clamp(d / max(r, 1e-9), 0.0, 1.0) / max(d, 1e-15));
+    s.under = 0.0;
+    return s;
+}
+
+// a point's guard hair g and undercoat hair u: both coats' coverage, the
+// normal of the one that covers more, the undercoat's share
+FurStrand fur_coats(FurStrand g, FurStrand u)
+{
+    FurStrand s;
+    s.alpha = 1.0 - (1.0 - g.alpha) * (1.0 - u.alpha);
+    s.side = u.alpha > g.alpha ? u.side : g.side;
+    s.under = u.alpha * (1.0 - g.alpha) / max(s.alpha, 1e-6);
     return s;
 }
 
@@ -116,68 +168,99 @@ vec3 fur_clump_solid(vec3 c)
 // (smallest d - r) is shaded: where hairs overlap it is the one that covers
 // most, and only it is filtered and shaded (one evaluation per point).
 
-// the pattern over texture coordinates; footprint: the pixel's size in cells
-FurStrand fur_strand_uv(vec2 st, float h, float footprint)
+// one coat's search over lattice point P of `cells` cells per tile, salted
+// by salt, at the coat's height h, its clumps' pull w (0: none), its hairs'
+// root radius and wave (amplitude, turns)
+FurPick fur_coat_uv(vec2 P, vec2 cells, uint salt, float h, float w, float thick, vec2 wave)
 {
-    vec2 P = st * u_strand_cells;
-    float w = fur_clump_weight(h);
     vec2 Pm = P;                            // the point mapped back to the roots' plane
 #ifdef FUR_STRAND_CLUMP
     Pm += (P - fur_clump_uv(floor(P))) * (w / max(1.0 - w, 1e-6));
 #endif
     vec2 base = floor(Pm - 0.5);
-    float best = 1e30, r_best = 0.0;
-    vec2 off_best = vec2(1.0, 0.0);
+    FurPick b = FurPick(1e30, 0.0, vec3(1.0, 0.0, 0.0));
     for (int k = 0; k < 4; ++k) {
         vec2 c = base + vec2(float(k & 1), float(k >> 1));
-        ivec2 ci = ivec2(mod(c, u_strand_cells));
-        uint hh = fur_hash((uint(ci.x) * 0x8da6b343u) ^ (uint(ci.y) * 0xd8163841u) ^ uint(u_strand_salt));
+        ivec2 ci = ivec2(mod(c, cells));
+        uint hh = fur_hash((uint(ci.x) * 0x8da6b343u) ^ (uint(ci.y) * 0xd8163841u) ^ salt);
         vec2 root = c + 0.5 + FUR_STRAND_JITTER * (2.0 * vec2(fur_byte(hh, 0), fur_byte(hh, 1)) - 1.0);
-        vec2 axis = root;
+        vec2 axis = root + fur_hair_wave(hh, h, wave).xy;
 #ifdef FUR_STRAND_CLUMP
         axis += w * (fur_clump_uv(c) - root);
 #endif
         vec2 off = P - axis;
-        float r = fur_hair_radius(hh, h);
+        float r = fur_hair_radius(hh, h, thick);
         float score = length(off) - r;
-        if (score < best) { best = score; r_best = r; off_best = off; }
+        if (score < b.score) { b = FurPick(score, r, vec3(off, 0.0)); }
     }
-    return fur_hair(r_best, vec3(off_best, 0.0), footprint);
+    return b;
 }
 
-// the pattern over an object-space point q (bounding radii, the lattice's
-// frame, fur_domain_point) with unit normal n there: a root counts when it
-// lies in the slab |n . (root - q)| < 1/2 cell (one hair per cell area)
-FurStrand fur_strand_solid(vec3 q, vec3 n, float h, float footprint)
+// the pattern over texture coordinates; footprint: the pixel's size in cells
+FurStrand fur_strand_uv(vec2 st, float h, float footprint)
 {
-    vec3 P = q * u_strand_scale;
-    float w = fur_clump_weight(h);
+    FurPick g = fur_coat_uv(st * u_strand_cells, u_strand_cells, uint(u_strand_salt), h, fur_clump_weight(h),
+                            u_strand_thickness, vec2(u_strand_wave, u_strand_wave_turns));
+    FurStrand s = fur_hair(g.r, g.off, footprint);
+#ifdef FUR_UNDERCOAT
+    if (h < u_under_length) {
+        FurPick u = fur_coat_uv(st * u_under_cells, u_under_cells, uint(u_strand_salt) ^ 0x68e31da4u,
+                                h / u_under_length, 0.0, FUR_UNDERCOAT_THICKNESS,
+                                vec2(FUR_UNDERCOAT_WAVE, FUR_UNDERCOAT_TURNS));
+        s = fur_coats(s, fur_hair(u.r, u.off, footprint * u_under_cells.x / u_strand_cells.x));
+    }
+#endif
+    return s;
+}
+
+// one coat's search over lattice point P (cells) with unit normal n, salted
+// by salt, at the coat's height h, its clumps' pull w (0: none); a root
+// counts when it lies in the slab |n . (root - P)| < 1/2 cell (one hair per cell area)
+FurPick fur_coat_solid(vec3 P, vec3 n, uint salt, float h, float w, float thick, vec2 wave)
+{
     vec3 Pm = P;                            // the point mapped back to the roots' plane (sideways)
 #ifdef FUR_STRAND_CLUMP
     vec3 to_c = P - fur_clump_solid(floor(P));
     Pm += (to_c - n * dot(to_c, n)) * (w / max(1.0 - w, 1e-6));
 #endif
     vec3 base = floor(Pm - 0.5);
-    float best = 1e30, r_best = 0.0;
-    vec3 off_best = vec3(1.0, 0.0, 0.0);
+    FurPick b = FurPick(1e30, 0.0, vec3(1.0, 0.0, 0.0));
     for (int k = 0; k < 8; ++k) {
         vec3 c = base + vec3(float(k & 1), float((k >> 1) & 1), float(k >> 2));
         ivec3 ci = ivec3(c);
         uint hh = fur_hash((uint(ci.x) * 0x8da6b343u) ^ (uint(ci.y) * 0xd8163841u) ^ (uint(ci.z) * 0xcb1ab31fu)
-                           ^ uint(u_strand_salt));
+                           ^ salt);
         uint hz = hh * 0x9e3779b9u;                 // a fifth random byte: its top byte (fur_byte 3)
         vec3 root = c + 0.5 + FUR_STRAND_JITTER * (2.0 * vec3(fur_byte(hh, 0), fur_byte(hh, 1), fur_byte(hz, 3)) - 1.0);
         vec3 off = P - root;
         float along = dot(off, n);                  // the root's slab: where the hair stands
+        off -= fur_hair_wave(hh, h, wave);
 #ifdef FUR_STRAND_CLUMP
         off -= w * (fur_clump_solid(c) - root);     // from its axis, leaning to the clump
 #endif
         off -= n * dot(off, n);
-        float r = fur_hair_radius(hh, h);
+        float r = fur_hair_radius(hh, h, thick);
         float score = abs(along) < 0.5 ? length(off) - r : 1e30;
-        if (score < best) { best = score; r_best = r; off_best = off; }
+        if (score < b.score) { b = FurPick(score, r, off); }
     }
-    return fur_hair(r_best, off_best, footprint);
+    return b;
+}
+
+// the pattern over an object-space point q (bounding radii, the lattice's
+// frame, fur_domain_point) with unit normal n there
+FurStrand fur_strand_solid(vec3 q, vec3 n, float h, float footprint)
+{
+    FurPick g = fur_coat_solid(q * u_strand_scale, n, uint(u_strand_salt), h, fur_clump_weight(h),
+                               u_strand_thickness, vec2(u_strand_wave, u_strand_wave_turns));
+    FurStrand s = fur_hair(g.r, g.off, footprint);
+#ifdef FUR_UNDERCOAT
+    if (h < u_under_length) {
+        FurPick u = fur_coat_solid(q * u_under_scale, n, uint(u_strand_salt) ^ 0x68e31da4u, h / u_under_length, 0.0,
+                                   FUR_UNDERCOAT_THICKNESS, vec2(FUR_UNDERCOAT_WAVE, FUR_UNDERCOAT_TURNS));
+        s = fur_coats(s, fur_hair(u.r, u.off, footprint * u_under_scale / u_strand_scale));
+    }
+#endif
+    return s;
 }
 
 // the rounded strand's normal for unit n and its sideways part (world)

@@ -6,7 +6,7 @@
 // Each cause is a bend vector (world; radians of tip angle per unit); their
 // sum's tangential part is the bend: its direction the lean, its length,
 // saturated smoothly below FUR_THETA_MAX, the tip angle. Defines: FUR_BEND
-// (any cause on), FUR_WIND, FUR_GRAVITY, FUR_COMB, FUR_MOTION, FUR_LENGTH_MAP,
+// (any cause on), FUR_WIND, FUR_LEAN (the default flow), FUR_GRAVITY, FUR_COMB, FUR_MOTION, FUR_LENGTH_MAP,
 // FUR_DENSITY_MAP.
 
 #include "fur_strand_pars.glsl"
@@ -23,6 +23,10 @@ uniform float u_radius;          // bounding radius, world
 #ifdef FUR_GRAVITY
 uniform vec3 u_gravity;          // world down (unit)
 uniform float u_gravity_strength; // G: tip angle of a strand pointing straight up, before saturation
+#endif
+#ifdef FUR_LEAN
+uniform vec3 u_lean_dir;         // the flow's direction, world (the object's rest frame turned by its pose), unit
+uniform float u_lean_strength;   // its bend vector's length: the tip angle, before saturation
 #endif
 #ifdef FUR_COMB
 layout(location = 12) in vec3 a_comb;  // the comb map's bend vector, object axes
@@ -47,11 +51,26 @@ vec3 gravity_bend(vec3 n)
 }
 #endif
 
+// The default flow's bend vector at unit normal n: towards the flow's
+// direction along the surface, of full strength where the direction's
+// tangential part is at least FUR_LEAN_POLE_FADE, fading smoothly (linearly
+// in that part, so the field stays smooth) to none at its two poles.
+#ifdef FUR_LEAN
+vec3 lean_bend(vec3 n)
+{
+    vec3 t = u_lean_dir - n * dot(n, u_lean_dir);
+    return (u_lean_strength / max(length(t), FUR_LEAN_POLE_FADE)) * t;
+}
+#endif
+
 // The bend vectors of the causes other than the wind at the vertex whose
 // centred object position is q, with unit normal n (world).
 vec3 strand_extra(vec3 q, vec3 n)
 {
     vec3 e = vec3(0.0);
+#ifdef FUR_LEAN
+    e += lean_bend(n);
+#endif
 #ifdef FUR_GRAVITY
     e += gravity_bend(n);
 #endif

@@ -14,7 +14,7 @@ from furscene import FurParams, ParameterError
 from furscene.fur import furmath
 from furscene.fur.dynamics import PoseSpring, lag_matrix
 from furscene.fur.maps import comb_vectors
-from furscene.fur.strand import gravity_vector
+from furscene.fur.strand import gravity_vector, lean_strength, lean_vector
 from furscene.geometry.primitives import uv_sphere
 from furscene.render.scene import default_scene, frame_camera
 from furscene.render.variant import shader_defines
@@ -58,8 +58,10 @@ BASE = dict(length=0.3, wind=False, layers=16, pattern="report")
 
 # ---------------------------------------------------------------- switches
 def test_every_feature_off_by_default_adds_no_define():
-    d = shader_defines(FurParams(wind=False), "uv", skin=False)
+    # the strands' default flow (lean) is on by default: off, nothing of these is compiled in
+    d = shader_defines(FurParams(wind=False, lean=0.0), "uv", skin=False)
     assert not NEW_DEFINES & set(d)
+    assert not NEW_DEFINES & set(shader_defines(FurParams(wind=False, pattern="report"), "uv", skin=False))
     on = shader_defines(FurParams(wind=False, gravity=1.0, stiffness=50.0, comb_map=np.ones((4, 4, 2)),
                                   length_map=np.ones((4, 4)), density_map=np.ones((4, 4))), "uv", skin=False)
     assert NEW_DEFINES <= set(on)
@@ -124,7 +126,7 @@ def _rot_x(angle):
 
 
 def test_gravity_follows_the_pose_upside_down_droops_the_other_way_in_object_space(gl):
-    params = FurParams(layers=8, length=0.3, wind=False, gravity=1.0)
+    params = FurParams(layers=8, length=0.3, wind=False, gravity=1.0, lean=0.0)   # gravity alone
     n = SPHERE.normals
     L = params.length * SPHERE.radius
     for pose, sign in ((np.eye(4), -1.0), (_rot_x(np.pi), 1.0)):
@@ -163,7 +165,8 @@ def test_bend_of_gravity_comb_and_lag_on_the_gpu_equals_the_numpy_twin(gl):
     p0 = mesh.positions @ R.T + pose[:3, 3]
     n = mesh.normals @ R.T
     q = mesh.positions - mesh.center
-    bend = (gravity_vector(n, params.gravity) + params.comb_strength * comb_vectors(params.comb_map, mesh) @ R.T
+    lean = lean_vector(n, lean_strength(params.lean), R @ np.asarray(params.lean_direction))   # the default flow
+    bend = (lean + gravity_vector(n, params.gravity) + params.comb_strength * comb_vectors(params.comb_map, mesh) @ R.T
             + q @ lag[:3, :3].T + lag[:3, 3])
     wind = gl.wind_uniforms(scene, fur, time)
     L = fur.length_object
@@ -250,7 +253,7 @@ def test_comb_map_turns_the_strands(gl):
     n = SPHERE.n_vertices
     t = SPHERE.tangents[:, :3]
     b = SPHERE.tangents[:, 3:] * np.cross(SPHERE.normals, t)
-    p = dict(layers=8, length=0.3, wind=False, comb_strength=1.0)
+    p = dict(layers=8, length=0.3, wind=False, comb_strength=1.0, lean=0.0)   # the comb alone
     for comb, along, sign in (([1.0, 0.0], t, 1.0), ([-1.0, 0.0], t, -1.0), ([0.0, 1.0], b, 1.0)):
         tips = _tips(gl, FurParams(comb_map=np.tile(comb, (n, 1)), **p))
         lean = np.sum(tips * along, axis=1)
@@ -398,7 +401,7 @@ def test_cli_flags_reach_the_params_and_bad_maps_fail_in_one_line(tmp_path, caps
     from furscene.io.imageio import read_image
 
     assert map_columns(FurParams(), SPHERE) == {}   # no map: no attribute uploaded
-    args = ["render", "sphere", "--size", "48x36", "--no-wind", "--layers", "8"]
+    args = ["render", "sphere", "--size", "48x36", "--no-wind", "--layers", "8", "--lean", "0"]
     assert cli.main(args + ["-o", str(tmp_path / "a.png")]) == 0
     assert cli.main(args + ["-o", str(tmp_path / "b.png"), "--gravity", "3", "--stiffness", "100"]) == 0
     a, b = read_image(tmp_path / "a.png"), read_image(tmp_path / "b.png")
@@ -416,3 +419,39 @@ def test_cli_flags_reach_the_params_and_bad_maps_fail_in_one_line(tmp_path, caps
     assert err == ("furscene: error: length_map: the mesh has no vertex attribute 'fluff' (it has: none) "
                    "and no such image file"), err
     assert not (tmp_path / "c.png").exists()
+
+
+# ---------------------------------------------------------------- the default flow
+def test_the_default_flow_lays_the_hairs_down_the_object_by_the_lean_angle(gl):
+    """Transform feedback: the strands' tips lean towards the object's -y by the lean angle, turn with the
+    object, and fade to standing at the flow's poles; the numpy twin gives the same vertices."""
+    params = FurParams(layers=8, length=0.3, wind=False)
+    n = SPHERE.normals
+    L = params.length * SPHERE.radius
+    for pose in (np.eye(4), _rot_x(np.pi / 2)):
+        R = pose[:3, :3]
+        tip = _tips(gl, params, pose=pose) @ R          # object axes
+        normal_part = np.sum(tip * n, axis=1)
+        side = tip - n * normal_part[:, None]
+        level = np.abs(n[:, 1]) < 0.5                  # the lean at full strength: 30+ degrees from the poles
+        # the tip (h = 7/8) of a strand bent to 65 degrees: its chord leans 0.57 rad from the normal
+        angle = np.arctan2(np.linalg.norm(side, axis=1), normal_part)
+        assert np.all(angle[level] > 0.45) and np.all(angle[level] < 0.7), (angle[level].min(), angle[level].max())
+        assert np.all(side[level, 1] < -0.3 * L), side[level, 1].max()      # towards the object's own -y
+        poles = np.abs(n[:, 1]) > 0.999
+        assert np.all(angle[poles] < 0.05), angle[poles].max()              # standing at the poles: no seam
+        # exactly the numpy twin
+        want = furmath.strand_offset(SPHERE.positions, n, 1.0 - 1.0 / 8, L,
+                                     bend=lean_vector(n, lean_strength(params.lean), np.array([0.0, -1.0, 0.0])))
+        assert np.abs(tip - want).max() < 1e-5
+    # the lean off: the hairs stand on the normal
+    flat = _tips(gl, params.replace(lean=0.0))
+    assert np.abs(flat - n * np.sum(flat * n, axis=1)[:, None]).max() < 1e-5
+
+
+def test_lean_parameters_are_checked():
+    with pytest.raises(ParameterError, match="lean must be <= 80"):
+        FurParams(lean=85.0)
+    with pytest.raises(ParameterError, match="lean_direction must not be the zero vector"):
+        FurParams(lean_direction=(0.0, 0.0, 0.0))
+    assert lean_strength(0.0) == 0.0 and abs(1.4 * np.tanh(lean_strength(65.0) / 1.4) - np.radians(65.0)) < 1e-9

@@ -42,6 +42,17 @@ def color(text: str):
     return tuple(vals)
 
 
+def _vector(text: str):
+    """argparse type: ``X,Y,Z``, three finite numbers (not all zero: checked by FurParams)."""
+    try:
+        vals = [float(v) for v in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"direction must be X,Y,Z, got {text!r}") from None
+    if len(vals) != 3 or not all(math.isfinite(v) for v in vals):
+        raise argparse.ArgumentTypeError(f"direction must be three finite numbers X,Y,Z, got {text!r}")
+    return tuple(vals)
+
+
 def finite(text: str) -> float:
     """argparse type: a finite float."""
     try:
@@ -167,6 +178,27 @@ def add_fur_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--clumping", type=finite, default=d.clumping, metavar="C",
                    help="strands: 0..1, how far the hairs' tips gather into clumps of 3 x 3 hairs "
                         f"(default {d.clumping:g}: off)")
+    g.add_argument("--strand-taper", type=finite, default=d.strand_taper, metavar="SHARE",
+                   help="strands: share (0, 1] of a hair's length its tip taper takes; 1 is a cone from the "
+                        f"root (default {d.strand_taper:g})")
+    g.add_argument("--strand-wave", type=finite, default=d.strand_wave, metavar="SPACINGS",
+                   help="strands: sideways wave of a hair's axis at its tip, in hair spacings, 0..0.25 "
+                        f"(default {d.strand_wave:g})")
+    g.add_argument("--undercoat", type=finite, default=d.undercoat_density, metavar="TIMES",
+                   help="strands: an undercoat this many times as dense as the guard hairs, 0 for none "
+                        f"(default {d.undercoat_density:g})")
+    g.add_argument("--undercoat-length", type=finite, default=d.undercoat_length, metavar="SHARE",
+                   help=f"strands: the undercoat's length, a share (0, 1] of --length (default {d.undercoat_length:g})")
+    g.add_argument("--undercoat-color", type=finite, default=d.undercoat_color, metavar="FACTOR",
+                   help=f"strands: the undercoat's colour factor, 0..10 (default {d.undercoat_color:g})")
+    g.add_argument("--lean", type=finite, default=d.lean, metavar="DEGREES",
+                   help="strands: hairs that lie: the tip angle from the skin's normal, in degrees 0..80, of "
+                        "the default flow towards --lean-direction (0: hairs stand up; gravity and the comb "
+                        f"map add to it) (default {d.lean:g})")
+    g.add_argument("--lean-direction", type=_vector, default=d.lean_direction, metavar="X,Y,Z",
+                   help="strands: the flow's direction in the object's own axes (turns with the object); "
+                        "the lean fades to none within 30 degrees of it and of its opposite "
+                        f"(default {','.join(f'{v:g}' for v in d.lean_direction)}: down the object)")
     m = p.add_argument_group("gravity, maps and motion", "each off by default (and then costs nothing)")
     m.add_argument("--gravity", type=finite, default=d.gravity, metavar="G",
                    help="bend towards world down: tip angle in radians of a strand pointing up, half that "
@@ -241,7 +273,9 @@ def params_from_args(args) -> FurParams:
                      silhouette=args.silhouette, aa=args.aa, opacity=args.opacity,
                      color_from=args.color_from, pattern=args.pattern, shading=args.shading,
                      strand_density=args.strand_density, strand_thickness=args.strand_thickness,
-                     clumping=args.clumping,
+                     clumping=args.clumping, strand_taper=args.strand_taper, strand_wave=args.strand_wave,
+                     undercoat_density=args.undercoat, undercoat_length=args.undercoat_length,
+                     undercoat_color=args.undercoat_color, lean=args.lean, lean_direction=args.lean_direction,
                      gravity=args.gravity, length_map=args.length_map,
                      density_map=args.density_map, comb_map=args.comb_map, comb_strength=args.comb_strength,
                      stiffness=args.stiffness, damping=args.damping)

@@ -12,7 +12,7 @@ from typing import Dict, Union
 from ..io.imageio import DEFAULT_GAMMA
 
 __all__ = ["PI", "THETA_MAX", "THETA_SERIES", "WIND_MIN_TANGENTIAL", "SMOOTHSTEP_HARD_EPS",
-           "NORMALIZE_MIN_LEN2", "VOLUME_MIN_COS", "REPORT_LAYERS", "DISPLAY_GAMMA", "STRAND_JITTER", "STRAND_CLUMP_CELLS", "HAIR_HORIZON",
+           "NORMALIZE_MIN_LEN2", "VOLUME_MIN_COS", "REPORT_LAYERS", "DISPLAY_GAMMA", "STRAND_JITTER", "STRAND_CLUMP_CELLS", "HAIR_HORIZON", "LEAN_POLE_FADE", "UNDERCOAT_WAVE", "UNDERCOAT_TURNS", "UNDERCOAT_THICKNESS",
            "SHADER_CONSTANTS"]
 
 PI = math.pi
@@ -53,6 +53,20 @@ HAIR_HORIZON = 0.2
 """Strands: a light fades in over cos 0 to this above the skin's horizon (a hair's rounded normal must not
 catch a light below the skin it stands on)."""
 
+LEAN_POLE_FADE = 0.5
+"""The default flow (``lean``) has its full strength where its direction's tangential part is at least this
+(30 degrees from its poles) and fades linearly in that part to none at the poles: a smooth field, no seam."""
+
+UNDERCOAT_THICKNESS = 0.4
+"""Root radius of the undercoat's hairs, in their own spacings: fine, dense wool, thick for its spacing."""
+
+UNDERCOAT_WAVE = 0.25
+"""The undercoat's hairs are crimped: their axes wave this far (in their own spacings) at their tips, the most
+the lattice search holds beside a root radius of 0.4 (0.65 cells)."""
+
+UNDERCOAT_TURNS = 3.0
+"""Waves along an undercoat hair (its crimp): it sweeps its cell, so the dense short coat hides the skin."""
+
 SHADER_CONSTANTS: Dict[str, Union[int, float]] = {
     "FUR_PI": PI,
     "FUR_THETA_MAX": THETA_MAX,
@@ -66,5 +80,9 @@ SHADER_CONSTANTS: Dict[str, Union[int, float]] = {
     "FUR_STRAND_JITTER": STRAND_JITTER,
     "FUR_HAIR_HORIZON": HAIR_HORIZON,
     "FUR_STRAND_CLUMP_CELLS": STRAND_CLUMP_CELLS,
+    "FUR_LEAN_POLE_FADE": LEAN_POLE_FADE,
+    "FUR_UNDERCOAT_WAVE": UNDERCOAT_WAVE,
+    "FUR_UNDERCOAT_TURNS": UNDERCOAT_TURNS,
+    "FUR_UNDERCOAT_THICKNESS": UNDERCOAT_THICKNESS,
 }
 """GLSL name -> value of every constant the shaders take from here."""

@@ -146,10 +146,10 @@ class FurParams:
     shading: str = "auto"
     """'blinn-phong' (the report's), 'kajiya-kay' (strand lighting along the hair direction with Scheuermann's
     two shifted highlights) or 'auto' (kajiya-kay for strands, blinn-phong for the report's pattern)."""
-    strand_density: float = 1500.0
+    strand_density: float = 2000.0
     """'strands': hairs per unit area, the area measured in squared bounding radii (a sphere of radius 1 has
     4 pi density hairs; the hair spacing is 1 / sqrt(density) bounding radii, as the fur length is scaled)."""
-    strand_thickness: float = 0.4
+    strand_thickness: float = 0.25
     """'strands': root radius of the thickest hair, in hair spacings (at most 0.4)."""
     strand_thickness_variation: float = 0.3
     """'strands': each hair's root radius is drawn in [1 - variation, 1] times ``strand_thickness``."""
@@ -158,6 +158,29 @@ class FurParams:
     clumping: float = 0.0
     """'strands': 0 (off) to 1: the hairs of each 3 x 3 block of hair spacings lean towards the block's
     centre, their axis at height h a share clumping h^2 of the way there (tips meet at 1)."""
+    strand_taper: float = 0.3
+    """'strands': the share of a hair's length its tip taper takes, in (0, 1]: the hair keeps its root radius
+    up to there, then thins linearly to a point (1: a cone from the root)."""
+    strand_wave: float = 0.2
+    """'strands': how far a hair's axis waves sideways at its tip, in hair spacings (0: straight; at most 0.25,
+    which with ``strand_thickness`` <= 0.4 keeps every hair inside the lattice search)."""
+    strand_wave_turns: float = 0.7
+    """'strands': waves along a hair (each hair starts at a phase of its own)."""
+    undercoat_density: float = 24.0
+    """'strands': an undercoat of its own lattice under the guard hairs, its density this multiple of
+    ``strand_density`` (0: none, one coat)."""
+    undercoat_length: float = 0.5
+    """'strands': the undercoat's length as a share of the fur length, in (0, 1]."""
+    undercoat_color: float = 0.75
+    """'strands': the undercoat's colour factor: its hairs' colour is the coat's times this."""
+    lean: float = 65.0
+    """'strands': hairs that lie: the tip angle in degrees from the skin's normal of the default flow, alone
+    (the hairs leave the skin along the normal and curve over towards ``lean_direction``); gravity, the comb
+    map, the wind and the lag add their bends to it. 0: the hairs stand on the normal."""
+    lean_direction: Color = (0.0, -1.0, 0.0)
+    """'strands': the flow's direction in the object's rest frame (turns with the object): the hairs lie
+    towards it along the surface; where the surface's normal is within 30 degrees of it (its poles) the lean
+    fades smoothly to none, so the field has no seam."""
     highlight_shift: float = 0.1
     """'kajiya-kay': primary highlight's shift along the strand (its half vector leans towards the tip)."""
     highlight2_shift: float = -0.1
@@ -225,6 +248,13 @@ class FurParams:
         "strand_thickness_variation": (0.0, 1.0, True),
         "strand_length_variation": (0.0, 0.95, True),
         "clumping": (0.0, 1.0, True),
+        "strand_taper": (0.0, 1.0, False),
+        "strand_wave": (0.0, 0.25, True),
+        "strand_wave_turns": (0.0, 100.0, True),
+        "undercoat_density": (0.0, 1e3, True),
+        "undercoat_length": (0.0, 1.0, False),
+        "undercoat_color": (0.0, 10.0, True),
+        "lean": (0.0, 80.0, True),               # below the bend's saturation, 1.4 rad
         "highlight_shift": (-1.0, 1.0, True),
         "highlight2_shift": (-1.0, 1.0, True),
         "specular2": (0.0, 100.0, True),
@@ -292,6 +322,8 @@ class FurParams:
         items = tuple(float(v) for v in items)
         if not all(math.isfinite(v) for v in items):
             raise ParameterError(f"{name} must be finite, got {value!r}")
+        if name == "lean_direction" and not any(items):
+            raise ParameterError(f"{name} must not be the zero vector, got {value!r}")
         if name.endswith("_color") and not all(0.0 <= v <= 1.0 for v in items):
             raise ParameterError(f"{name} must lie in [0, 1], got {value!r}")
         return items

@@ -17,9 +17,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from .constants import THETA_MAX, THETA_SERIES, WIND_MIN_TANGENTIAL
+import math
 
-__all__ = ["bend_offsets", "wind_theta", "wind_vector", "strand_bend", "strand_offset", "gravity_vector", "GRAVITY_DOWN"]
+from .constants import LEAN_POLE_FADE, THETA_MAX, THETA_SERIES, WIND_MIN_TANGENTIAL
+
+__all__ = ["bend_offsets", "wind_theta", "wind_vector", "strand_bend", "strand_offset", "gravity_vector", "GRAVITY_DOWN",
+           "lean_strength", "lean_vector"]
 
 GRAVITY_DOWN = np.array([0.0, -1.0, 0.0])
 """World down (pyrender's world is y-up)."""
@@ -73,6 +76,22 @@ def gravity_vector(n, strength, down=GRAVITY_DOWN):
     m = np.linalg.norm(t, axis=1)
     k = np.where(m > WIND_MIN_TANGENTIAL, strength * 0.5 * (1.0 - n @ d) / np.maximum(m, 1e-30), 0.0)
     return k[:, None] * t
+
+
+def lean_strength(degrees: float) -> float:
+    """The bend vector's length whose saturated tip angle, ``THETA_MAX tanh(m / THETA_MAX)``, is ``degrees``."""
+    theta = math.radians(float(degrees))
+    return THETA_MAX * math.atanh(min(theta / THETA_MAX, 1.0 - 1e-9))
+
+
+def lean_vector(n, strength, direction):
+    """The default flow's bend vector (n, 3) at unit normals n (GLSL ``lean_bend``): towards ``direction``
+    (unit, world) along the surface, of length ``strength`` where the direction's tangential part is at
+    least :data:`~furscene.fur.constants.LEAN_POLE_FADE`, fading linearly in it to none at the poles."""
+    n = np.asarray(n, float)
+    d = np.asarray(direction, float)
+    t = d[None, :] - n * (n @ d)[:, None]
+    return (strength / np.maximum(np.linalg.norm(t, axis=1), LEAN_POLE_FADE))[:, None] * t
 
 
 def strand_bend(p0, n, wind=None, bend=None):

@@ -17,7 +17,7 @@ import math
 
 import numpy as np
 
-from .constants import PI, STRAND_CLUMP_CELLS, STRAND_JITTER as JITTER
+from .constants import PI, STRAND_CLUMP_CELLS, STRAND_JITTER as JITTER, UNDERCOAT_THICKNESS, UNDERCOAT_TURNS, UNDERCOAT_WAVE
 from .furmath import safe_smoothstep
 
 __all__ = ["JITTER", "MAX_THICKNESS", "hash32", "strand_cells_uv", "strand_uv", "strand_solid", "strand_normal"]
@@ -70,11 +70,20 @@ def strand_cells_uv(density: float) -> np.ndarray:
     return np.array([max(1.0, round(2.0 * PI * k)), max(1.0, round(PI * k))])
 
 
-def _radius(h, height, length_var, thickness, thickness_var):
-    """Radius at height h of hairs with hashes h (GLSL ``fur_hair_radius``)."""
+def _radius(h, height, length_var, thickness, thickness_var, taper=1.0):
+    """Radius at height h of hairs with hashes h (GLSL ``fur_hair_radius``): the root radius up to the
+    tip taper (the last ``taper`` of the hair's length), then falling linearly to its tip."""
     length = 1.0 - length_var * _byte(h, 2)
     radius = thickness * (1.0 - thickness_var * _byte(h, 3))
-    return radius * np.clip(1.0 - height / np.maximum(length, 1e-6), 0.0, 1.0)
+    return radius * np.clip((1.0 - height / np.maximum(length, 1e-6)) / taper, 0.0, 1.0)
+
+
+def _wave(hh, height, wave, turns):
+    """The wave's sideways offset (..., 3) of the axis of hairs with hashes hh at height h, in cells
+    (GLSL ``fur_hair_wave``)."""
+    hw = (hh * np.uint64(0x9E3779B9)) & _M32
+    ph = 2.0 * PI * (_byte(hw, 2) + turns * np.asarray(height, float))
+    return (wave * np.asarray(height, float))[..., None] * np.stack([np.cos(ph), np.sin(ph), np.sin(ph + 2.0)], -1)
 
 
 def _hair(r, off, softness, footprint):
@@ -116,6 +125,22 @@ def _clump_centre(c, n, salt):
     return np.stack([_clump_axis(c[..., i], None if n is None else n[i], hb, i) for i in range(c.shape[-1])], -1)
 
 
+def _coats(guard, under):
+    """Both coats' coverage, the side of the one covering more, the undercoat's share (GLSL ``fur_coats``)."""
+    (ag, sg), (au, su) = guard, under
+    alpha = 1.0 - (1.0 - ag) * (1.0 - au)
+    side = np.where((au > ag)[..., None], su, sg)
+    return alpha, side, au * (1.0 - ag) / np.maximum(alpha, 1e-6)
+
+
+UNDER_SHAPE = {"thickness": UNDERCOAT_THICKNESS, "wave": UNDERCOAT_WAVE, "turns": UNDERCOAT_TURNS}
+"""The undercoat's hairs: their root radius and crimp (GLSL: the FUR_UNDERCOAT_* constants)."""
+
+
+UNDER_SALT = np.uint64(0x68E31DA4)
+"""The undercoat's lattice: the seed's salt xor'ed with this (GLSL ``fur_strand_uv`` / ``_solid``)."""
+
+
 def _pick(best, r_best, off_best, score, r, off):
     """Keep the candidate a point is deepest inside (smallest d - r; the first on ties, as GLSL's <)."""
     better = score < best
@@ -123,23 +148,11 @@ def _pick(best, r_best, off_best, score, r, off):
             np.where(better[..., None], off, off_best))
 
 
-def strand_uv(s, t, h, *, density, seed, length_var, thickness, thickness_var, softness, footprint=0.0,
-              clumping=0.0):
-    """The strand pattern over texture coordinates at normalised height h.
-
-    Returns
-    -------
-    alpha : array
-        Coverage of the shell by the hair the point is deepest inside.
-    side : (..., 2) array
-        The strand normal's sideways part in (tangent, binormal), |side| <= 1: 0 on a hair's axis.
-    """
-    cells = strand_cells_uv(density)
-    P = np.stack(np.broadcast_arrays(np.asarray(s, float) * cells[0], np.asarray(t, float) * cells[1]), -1)
-    salt = hash32(np.uint64(seed))
-    w = np.broadcast_to(_clump_weight(h, clumping), P.shape[:-1])[..., None]
+def _coat_uv(P, cells, salt, h, w, length_var, thickness, thickness_var, taper, wave, turns, clump_salt):
+    """One coat's search at lattice points P (GLSL ``fur_coat_uv``): radius and offset of the best hair."""
+    w = np.broadcast_to(w, P.shape[:-1])[..., None]
     # the search at the point mapped back to the roots' plane (see the GLSL's header)
-    base = np.floor(P + (P - _clump_centre(np.floor(P), cells, salt)) * (w / np.maximum(1.0 - w, 1e-6)) - 0.5)
+    base = np.floor(P + (P - _clump_centre(np.floor(P), cells, clump_salt)) * (w / np.maximum(1.0 - w, 1e-6)) - 0.5)
     best, r_best, off_best = np.full(P.shape[:-1], 1e30), np.zeros(P.shape[:-1]), np.zeros(P.shape)
     off_best[..., 0] = 1.0
     for oy in (0.0, 1.0):
@@ -148,27 +161,55 @@ def strand_uv(s, t, h, *, density, seed, length_var, thickness, thickness_var, s
             ci = np.mod(c, cells).astype(np.int64)             # wrap: the pattern tiles the unit square
             hh = hash32(_cell_key(ci[..., 0], ci[..., 1]) ^ salt)
             root = c + 0.5 + JITTER * (2.0 * np.stack([_byte(hh, 0), _byte(hh, 1)], -1) - 1.0)
-            off = P - (root + w * (_clump_centre(c, cells, salt) - root))
-            r = _radius(hh, h, length_var, thickness, thickness_var)
+            axis = root + _wave(hh, np.broadcast_to(h, P.shape[:-1]), wave, turns)[..., :2]
+            off = P - (axis + w * (_clump_centre(c, cells, clump_salt) - root))
+            r = _radius(hh, h, length_var, thickness, thickness_var, taper)
             score = np.sqrt(np.einsum("...i,...i->...", off, off)) - r
             best, r_best, off_best = _pick(best, r_best, off_best, score, r, off)
-    return _hair(r_best, off_best, softness, footprint)
+    return r_best, off_best
 
 
-def strand_solid(q, n, h, *, density, seed, length_var, thickness, thickness_var, softness, footprint=0.0,
-                 clumping=0.0):
-    """The strand pattern over object-space points q (bounding radii, lattice frame) with unit normals n there.
+def strand_uv(s, t, h, *, density, seed, length_var, thickness, thickness_var, softness, footprint=0.0,
+              clumping=0.0, taper=1.0, wave=0.0, wave_turns=0.0, under_density=0.0, under_length=0.5,
+              coats=False):
+    """The strand pattern over texture coordinates at normalised height h.
 
-    A root counts for a surface point when it lies in the slab |n . (root - q)| < 1/2 cell: one slab of a
-    lattice of one root per cell gives one hair per cell area, on any surface, with no seam. Returns alpha and
-    the strand normal's sideways part (..., 3) in the same frame, as :func:`strand_uv`.
+    ``taper``, ``wave`` and ``wave_turns`` shape the hairs (GLSL ``u_strand_taper``, ...);
+    ``under_density`` > 0 adds the undercoat (its density a multiple of ``density``, its length
+    ``under_length``; its hairs' shape: constants.UNDERCOAT_*), as FUR_UNDERCOAT.
+
+    Returns
+    -------
+    alpha : array
+        Coverage of the shell by the hair the point is deepest inside.
+    side : (..., 2) array
+        The strand normal's sideways part in (tangent, binormal), |side| <= 1: 0 on a hair's axis.
+    under : array, only with ``coats=True``
+        The undercoat's share of alpha.
     """
-    k = math.sqrt(float(density))
-    P = np.asarray(q, float) * k
-    n = np.asarray(n, float)
+    cells = strand_cells_uv(density)
+    S, T = np.broadcast_arrays(np.asarray(s, float), np.asarray(t, float))
     salt = hash32(np.uint64(seed))
-    w = np.broadcast_to(_clump_weight(h, clumping), P.shape[:-1])[..., None]
-    to_c = P - _clump_centre(np.floor(P), None, salt)
+    shape = dict(length_var=length_var, thickness=thickness, thickness_var=thickness_var, taper=taper,
+                 wave=wave, turns=wave_turns, clump_salt=salt)
+    P = np.stack([S * cells[0], T * cells[1]], -1)
+    r, off = _coat_uv(P, cells, salt, h, _clump_weight(h, clumping), **shape)
+    out = _hair(r, off, softness, footprint)
+    under = np.zeros(out[0].shape)
+    if under_density > 0.0 and h < under_length:
+        uc = strand_cells_uv(density * under_density)
+        Pu = np.stack([S * uc[0], T * uc[1]], -1)
+        ru, offu = _coat_uv(Pu, uc, salt ^ UNDER_SALT, h / under_length, 0.0,
+                            **{**shape, **UNDER_SHAPE})
+        out = _coats(out, _hair(ru, offu, softness, footprint * uc[0] / cells[0]))
+        out, under = out[:2], out[2]
+    return (*out, under) if coats else out
+
+
+def _coat_solid(P, n, salt, h, w, length_var, thickness, thickness_var, taper, wave, turns, clump_salt):
+    """One coat's search at lattice points P with unit normals n (GLSL ``fur_coat_solid``)."""
+    w = np.broadcast_to(w, P.shape[:-1])[..., None]
+    to_c = P - _clump_centre(np.floor(P), None, clump_salt)
     to_c = to_c - n * np.einsum("...i,...i->...", to_c, n)[..., None]
     base = np.floor(P + to_c * (w / np.maximum(1.0 - w, 1e-6)) - 0.5)
     best, r_best, off_best = np.full(P.shape[:-1], 1e30), np.zeros(P.shape[:-1]), np.zeros(P.shape)
@@ -183,12 +224,41 @@ def strand_solid(q, n, h, *, density, seed, length_var, thickness, thickness_var
                 root = c + 0.5 + JITTER * (2.0 * np.stack([_byte(hh, 0), _byte(hh, 1), _byte(hz, 3)], -1) - 1.0)
                 off = P - root
                 along = np.einsum("...i,...i->...", off, n)       # the root's slab: where the hair stands
-                off = off - w * (_clump_centre(c, None, salt) - root)   # from its axis, leaning to the clump
+                off = off - _wave(hh, np.broadcast_to(h, P.shape[:-1]), wave, turns)
+                off = off - w * (_clump_centre(c, None, clump_salt) - root)   # from its axis, leaning to the clump
                 off = off - n * np.einsum("...i,...i->...", off, n)[..., None]
-                r = _radius(hh, h, length_var, thickness, thickness_var)
+                r = _radius(hh, h, length_var, thickness, thickness_var, taper)
                 score = np.where(np.abs(along) < 0.5, np.sqrt(np.einsum("...i,...i->...", off, off)) - r, 1e30)
                 best, r_best, off_best = _pick(best, r_best, off_best, score, r, off)
-    return _hair(r_best, off_best, softness, footprint)
+    return r_best, off_best
+
+
+def strand_solid(q, n, h, *, density, seed, length_var, thickness, thickness_var, softness, footprint=0.0,
+                 clumping=0.0, taper=1.0, wave=0.0, wave_turns=0.0, under_density=0.0, under_length=0.5,
+                 coats=False):
+    """The strand pattern over object-space points q (bounding radii, lattice frame) with unit normals n there.
+
+    A root counts for a surface point when it lies in the slab |n . (root - q)| < 1/2 cell: one slab of a
+    lattice of one root per cell gives one hair per cell area, on any surface, with no seam. Returns alpha and
+    the strand normal's sideways part (..., 3) in the same frame (and the undercoat's share with
+    ``coats=True``), as :func:`strand_uv`.
+    """
+    k = math.sqrt(float(density))
+    q = np.asarray(q, float)
+    n = np.broadcast_to(np.asarray(n, float), q.shape)
+    salt = hash32(np.uint64(seed))
+    shape = dict(length_var=length_var, thickness=thickness, thickness_var=thickness_var, taper=taper,
+                 wave=wave, turns=wave_turns, clump_salt=salt)
+    r, off = _coat_solid(q * k, n, salt, h, _clump_weight(h, clumping), **shape)
+    out = _hair(r, off, softness, footprint)
+    under = np.zeros(out[0].shape)
+    if under_density > 0.0 and h < under_length:
+        ku = math.sqrt(float(density * under_density))
+        ru, offu = _coat_solid(q * ku, n, salt ^ UNDER_SALT, h / under_length, 0.0,
+                               **{**shape, **UNDER_SHAPE})
+        out = _coats(out, _hair(ru, offu, softness, footprint * ku / k))
+        out, under = out[:2], out[2]
+    return (*out, under) if coats else out
 
 
 def strand_normal(n, side):

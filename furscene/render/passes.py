@@ -15,7 +15,7 @@ from OpenGL import GL
 import OpenGL.contextdata
 
 from ..fur import furmath
-from ..fur.strand import GRAVITY_DOWN
+from ..fur.strand import GRAVITY_DOWN, lean_strength
 from .frame import FrameState, ObjectState, bounding_sphere, object_state, translation
 from .variant import (FIN_VERTEX_SHADER, FRAGMENT_SHADER, MARCH_FRAGMENT_SHADER, POLYGON_FRAGMENT_SHADER,
                       POLYGON_VERTEX_SHADER, VERTEX_SHADER, asset_switches, march_switches, polygon_defines,
@@ -90,6 +90,10 @@ def set_bend_uniforms(program, frame: FrameState, node, obj: ObjectState) -> Non
     if params.gravity > 0.0:
         set_("u_gravity", GRAVITY_DOWN)
         set_("u_gravity_strength", params.gravity)
+    if params.pattern == "strands" and params.lean > 0.0:
+        d = obj.model[:3, :3] @ np.asarray(params.lean_direction, float)
+        set_("u_lean_dir", d / max(float(np.linalg.norm(d)), 1e-30))
+        set_("u_lean_strength", lean_strength(params.lean))
     if params.comb_map is not None:
         set_("u_comb_matrix", params.comb_strength * obj.model[:3, :3] / obj.scale)
     if params.stiffness > 0.0:

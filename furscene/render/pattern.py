@@ -35,6 +35,15 @@ def set_pattern_uniforms(program, params) -> None:
         set_("u_strand_thickness", params.strand_thickness)
         set_("u_strand_thickness_var", params.strand_thickness_variation)
         set_("u_strand_clumping", params.clumping)
+        set_("u_strand_taper", params.strand_taper)
+        set_("u_strand_wave", params.strand_wave)
+        set_("u_strand_wave_turns", params.strand_wave_turns)
+        if params.undercoat_density > 0.0:
+            under = params.strand_density * params.undercoat_density
+            set_("u_under_cells", strand_cells_uv(under))
+            set_("u_under_scale", math.sqrt(under))
+            set_("u_under_length", params.undercoat_length)
+            set_("u_under_color", params.undercoat_color)
     if params.hair_shading == "kajiya-kay":
         set_("u_highlight_shift", params.highlight_shift)
         set_("u_highlight2_shift", params.highlight2_shift)

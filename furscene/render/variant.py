@@ -65,6 +65,8 @@ def pattern_switches(params: FurParams) -> Dict[str, object]:
         defines["FUR_STRANDS"] = 1
         if params.clumping > 0.0:
             defines["FUR_STRAND_CLUMP"] = 1
+        if params.undercoat_density > 0.0:
+            defines["FUR_UNDERCOAT"] = 1
     else:
         if params.noise:
             defines["FUR_NOISE"] = 1
@@ -95,10 +97,12 @@ def asset_switches(params: FurParams, mesh) -> Dict[str, object]:
 
 
 def motion_switches(params: FurParams) -> Dict[str, object]:
-    """The defines of the strand's bend and the maps: FUR_WIND, FUR_GRAVITY, FUR_COMB (a comb map),
+    """The defines of the strand's bend and the maps: FUR_WIND, FUR_LEAN (the strands' default flow),
+    FUR_GRAVITY, FUR_COMB (a comb map),
     FUR_MOTION (a spring), FUR_BEND (any of those), FUR_CONSERVE (any but the wind), FUR_LENGTH_MAP, FUR_DENSITY_MAP; none when off."""
     on = {"FUR_WIND": params.wind, "FUR_GRAVITY": params.gravity > 0.0,
-          "FUR_COMB": params.comb_map is not None, "FUR_MOTION": params.stiffness > 0.0}
+          "FUR_COMB": params.comb_map is not None, "FUR_MOTION": params.stiffness > 0.0,
+          "FUR_LEAN": params.pattern == "strands" and params.lean > 0.0}
     defines: Dict[str, object] = {k: 1 for k, v in on.items() if v}
     if defines:
         defines["FUR_BEND"] = 1
