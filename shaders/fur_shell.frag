@@ -6,7 +6,9 @@
 // FUR_TILT_ANALYTIC or FUR_TILT_DERIVATIVES, FUR_SKIN (opaque layer 0),
 // FUR_AA (analytic anti-aliasing), FUR_FIN (the fins' fragments),
 // FUR_STRANDS (the strand pattern instead of the report's function: its
-// alpha and strand-shaped normal), FUR_KAJIYA_KAY (strand lighting).
+// alpha and strand-shaped normal), FUR_KAJIYA_KAY (strand lighting),
+// FUR_JITTER (strands: each shell fragment samples a random point of its
+// slab along the view ray, so layers show no slices).
 
 #include "fur_common.glsl"
 #include "fur_function_pars.glsl"
@@ -19,6 +21,10 @@
 #endif
 #if defined(FUR_CONSERVE) && !defined(FUR_SKIN) && !defined(FUR_FIN)
 #include "fur_conserve_pars_fragment.glsl"
+#endif
+#if defined(FUR_JITTER) && !defined(FUR_SKIN) && !defined(FUR_FIN)
+#define FUR_JITTER_HERE 1
+#include "fur_strand_pars.glsl"
 #endif
 
 in vec3 v_world_pos;
@@ -49,6 +55,26 @@ in vec4 v_bend;                // the strand's tangential wind direction (xyz) a
 
 out vec4 frag_color;
 
+#ifdef FUR_JITTER_HERE
+// a share in [0, 1) per pixel and layer (lowbias32 of the pixel and the height)
+float fur_layer_jitter(vec2 frag, float h)
+{
+    uvec2 p = uvec2(frag);
+    return fur_byte(fur_hash((p.x * 0x8da6b343u) ^ (p.y * 0xd8163841u) ^ (uint(h * 4096.0) * 0xcb1ab31fu)), 1);
+}
+
+// a world displacement on the surface -> uv, from the screen derivatives (as the march's)
+vec2 fur_world_to_uv(vec3 d, vec3 pos, vec2 uv)
+{
+    vec3 px = dFdx(pos), py = dFdy(pos);
+    float g11 = dot(px, px), g12 = dot(px, py), g22 = dot(py, py);
+    float det = g11 * g22 - g12 * g12;
+    vec2 c = det > 1e-30 ? vec2(g22 * dot(px, d) - g12 * dot(py, d), g11 * dot(py, d) - g12 * dot(px, d)) / det
+                         : vec2(0.0);
+    return dFdx(uv) * c.x + dFdy(uv) * c.y;
+}
+#endif
+
 void main()
 {
     fur_color_prefetch();   // the asset's texture, in uniform control flow
@@ -66,9 +92,32 @@ void main()
     // length: their tapers squeezed below it, nothing above
     h_strand = v_h < v_fur_map.x ? v_h / v_fur_map.x : 1.0;
   #endif
+  #ifdef FUR_JITTER_HERE
+    // Jittered layer heights: this fragment stands for its slab, the ray from
+    // its shell down to the next one below; it samples the strands at a point
+    // of that ray a random share u of the slab down (per pixel and layer), so
+    // the layers' discrete heights show as fine noise, not as slices. The
+    // point's root: the ray's lateral drift plus the strand's own bend between
+    // the two heights (the lower part of a bent strand sits back along it).
+    float dz = fur_layer_jitter(gl_FragCoord.xy, v_h) / float(max(u_layers, 1));
+    vec3 vdir = safe_normalize(u_cam_pos - v_world_pos, n);
+    float cv = max(abs(dot(vdir, n)), FUR_JITTER_MIN_COS);
+    float h_low = max(v_h - dz, 0.0);
+    vec2 b_top = bend_offsets(v_bend.w, v_h), b_low = bend_offsets(v_bend.w, h_low);
+    vec3 to_root = -(vdir - n * dot(vdir, n)) * (u_length * (b_top.x - b_low.x) / cv)
+                 + (u_length * (b_top.y - b_low.y)) * v_bend.xyz;
+    h_strand *= h_low / max(v_h, 1e-6);
+  #endif
   #ifdef FUR_SOLID
     vec3 q = (v_obj_pos - u_obj_center) / max(u_obj_radius, 1e-30);
     float footprint = u_strand_scale * max(length(dFdx(q)), length(dFdy(q)));
+    #ifdef FUR_JITTER_HERE
+      #ifdef FUR_POSED
+    q += fur_world_to_obj(to_root, T, B, n) / max(u_obj_radius, 1e-30);   // the root's shift, object space
+      #else
+    q += (to_root * u_normal_matrix) / max(u_obj_radius, 1e-30);   // inverse(M) to_root: object space
+      #endif
+    #endif
     vec3 n_obj = fur_obj_normal(n);     // transpose(M) n: the object-space normal
     FurStrand fs = fur_strand_solid(fur_domain_point(q), fur_domain_point(n_obj), h_strand, footprint);
     vec3 side = fur_obj_to_world(fur_domain_back(fs.side), T, B, n);
@@ -77,6 +126,9 @@ void main()
   #else
     vec2 st = v_uv;
     float footprint = max(length(dFdx(st) * u_strand_cells), length(dFdy(st) * u_strand_cells));
+    #ifdef FUR_JITTER_HERE
+    st += fur_world_to_uv(to_root, v_world_pos, v_uv);
+    #endif
     FurStrand fs = fur_strand_uv(st, h_strand, footprint);
     vec3 side = fs.side.x * T + fs.side.y * B;
   #endif

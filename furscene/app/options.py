@@ -154,9 +154,10 @@ def add_fur_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--march-slabs", type=int, default=d.march_slabs, metavar="K",
                    help="with --draw march: march the layers in K slabs, one shell each (closer to the "
                         f"surface on bumpy or creased meshes, ~10-15 %% more time a slab; default {d.march_slabs})")
-    g.add_argument("--opacity", choices=("report", "volume"), default=d.opacity,
+    g.add_argument("--opacity", choices=("auto", "report", "volume"), default=d.opacity,
                    help="the report's plain shell alpha, or opacity corrected for the path through each "
-                        f"layer so images converge as N grows (default {d.opacity})")
+                        "layer so images converge as N grows; auto: volume for strands, report for the "
+                        f"report's pattern (default {d.opacity})")
     g.add_argument("--double-sided", action="store_true", help="draw back faces too (open meshes)")
     g.add_argument("--silhouette", choices=("none", "fins", "polygon"), default=d.silhouette,
                    help=f"silhouette fix: fins (any mesh), the report's polygon (sphere), none (default {d.silhouette})")

@@ -40,12 +40,12 @@ class CurvesLod:
         method = _METHODS[params.draw]
         try:
             curves = self.curves()
-            key = quality.config_key(method, params.opacity, params.aa, params.silhouette, blur)
+            key = quality.config_key(method, params.opacity_mode, params.aa, params.silhouette, blur)
             radii = [c["radius_px"] for c in curves["curves"] if c["key"] == key]
             if not radii:
                 return n_layers
             r_cal = float(np.exp(np.mean(np.log(radii))))
-            n_cal = quality.lod_layers(r_cal, params.lod_error, curves, method=method, opacity=params.opacity,
+            n_cal = quality.lod_layers(r_cal, params.lod_error, curves, method=method, opacity=params.opacity_mode,
                                        aa=params.aa, silhouette=params.silhouette, blur=blur)
         except (ValueError, OSError, KeyError):
             return n_layers

@@ -308,7 +308,7 @@ class Choice:
     def __str__(self) -> str:
         p = self.params
         ms = "time uncalibrated" if self.predicted_ms is None else f"{self.predicted_ms:.1f} ms"
-        return (f"draw={p.draw} layers={p.layers} opacity={p.opacity} aa={'on' if p.aa else 'off'} "
+        return (f"draw={p.draw} layers={p.layers} opacity={p.opacity_mode} aa={'on' if p.aa else 'off'} "
                 f"silhouette={p.silhouette} blur={self.blur}: predicted {ms}, "
                 f"FLIP {self.predicted_error:.4f}")
 
@@ -355,7 +355,7 @@ def candidates(params: FurParams, mesh: MeshData, width: int, height: int, curve
     out = []
     for c in curves["curves"]:
         method, opacity, aa, silhouette, cblur = c["key"].split("/")
-        if opacity != params.opacity or cblur != blur or (silhouette == "polygon" and not sphere):
+        if opacity != params.opacity_mode or cblur != blur or (silhouette == "polygon" and not sphere):
             continue
         if method == "furscene-layers" or (time_model is not None and method not in time_model):
             continue
@@ -411,11 +411,11 @@ def choose_config(params: FurParams, mesh: MeshData, width: int, height: int,
     if margin is None:
         margin = float((doc.get("error_margin") or {}).get("factor", 1.0))
     if not cands:
-        measured = any(c["key"].split("/")[1] == params.opacity and c["key"].split("/")[4] == blur
+        measured = any(c["key"].split("/")[1] == params.opacity_mode and c["key"].split("/")[4] == blur
                        for c in doc["curves"])
         near = (f" at {width}x{height}: they were measured at larger sizes only (the error grows as the "
                 "object shrinks); render larger or calibrate this size with furscene bench") if measured else ""
-        raise ValueError(f"no calibrated configuration for opacity={params.opacity!r} and blur={blur!r} "
+        raise ValueError(f"no calibrated configuration for opacity={params.opacity_mode!r} and blur={blur!r} "
                          f"in the quality curves{near}")
     if budget_ms is not None and not timed:
         from .calibration import CALIBRATE_COMMAND

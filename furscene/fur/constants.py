@@ -12,7 +12,7 @@ from typing import Dict, Union
 from ..io.imageio import DEFAULT_GAMMA
 
 __all__ = ["PI", "THETA_MAX", "THETA_SERIES", "WIND_MIN_TANGENTIAL", "SMOOTHSTEP_HARD_EPS",
-           "NORMALIZE_MIN_LEN2", "VOLUME_MIN_COS", "REPORT_LAYERS", "DISPLAY_GAMMA", "STRAND_JITTER", "STRAND_CLUMP_CELLS", "HAIR_HORIZON", "LEAN_POLE_FADE", "UNDERCOAT_WAVE", "UNDERCOAT_TURNS", "UNDERCOAT_THICKNESS",
+           "NORMALIZE_MIN_LEN2", "VOLUME_MIN_COS", "REPORT_LAYERS", "DISPLAY_GAMMA", "STRAND_JITTER", "STRAND_CLUMP_CELLS", "HAIR_HORIZON", "LEAN_POLE_FADE", "UNDERCOAT_WAVE", "UNDERCOAT_TURNS", "UNDERCOAT_THICKNESS", "JITTER_MIN_COS",
            "SHADER_CONSTANTS"]
 
 PI = math.pi
@@ -67,6 +67,9 @@ the lattice search holds beside a root radius of 0.4 (0.65 cells)."""
 UNDERCOAT_TURNS = 3.0
 """Waves along an undercoat hair (its crimp): it sweeps its cell, so the dense short coat hides the skin."""
 
+JITTER_MIN_COS = 0.1
+"""Jittered layer heights: the floor of |n.v| in a slab's ray drift (L/N) tan: grazing rays stay bounded."""
+
 SHADER_CONSTANTS: Dict[str, Union[int, float]] = {
     "FUR_PI": PI,
     "FUR_THETA_MAX": THETA_MAX,
@@ -84,5 +87,6 @@ SHADER_CONSTANTS: Dict[str, Union[int, float]] = {
     "FUR_UNDERCOAT_WAVE": UNDERCOAT_WAVE,
     "FUR_UNDERCOAT_TURNS": UNDERCOAT_TURNS,
     "FUR_UNDERCOAT_THICKNESS": UNDERCOAT_THICKNESS,
+    "FUR_JITTER_MIN_COS": JITTER_MIN_COS,
 }
 """GLSL name -> value of every constant the shaders take from here."""

@@ -93,8 +93,9 @@ class FurParams:
     """'instanced' (all shells of an object in one draw call), 'layers' (one call per layer
     node), or 'march' (one pass over the outer shell that walks the view ray through all
     layer heights in the local tangent plane: no per-layer geometry or blending)."""
-    opacity: str = "report"
-    """'report': each shell has the report's alpha (more shells = denser fur); 'volume':
+    opacity: str = "auto"
+    """'auto' ('volume' for the strands, 'report' for the report's pattern: see :attr:`opacity_mode`);
+    'report': each shell has the report's alpha (more shells = denser fur); 'volume':
     opacity corrected for the path through a layer, 1 - (1 - a)^(ds / ds0), ds = (L/N) / |n.v|,
     ds0 = L/30, so the image converges to one fur volume as N grows (equal to 'report'
     at N = 30 seen head-on)."""
@@ -173,6 +174,10 @@ class FurParams:
     """'strands': the undercoat's length as a share of the fur length, in (0, 1]."""
     undercoat_color: float = 0.75
     """'strands': the undercoat's colour factor: its hairs' colour is the coat's times this."""
+    jitter_layers: bool = True
+    """'strands': jittered layer heights: each shell fragment samples the strands at a random point of its
+    slab (the view ray from its shell down to the next), per pixel and layer, so the layers show as fine
+    noise instead of slices at grazing angles and low layer counts (the shells; the march walks its own)."""
     lean: float = 65.0
     """'strands': hairs that lie: the tip angle in degrees from the skin's normal of the default flow, alone
     (the hairs leave the skin along the normal and curve over towards ``lean_direction``); gravity, the comb
@@ -216,7 +221,7 @@ class FurParams:
         "fur_space": ("auto", "uv", "solid"),
         "color_from": ("mesh", "params"),
         "draw": ("instanced", "layers", "march"),
-        "opacity": ("report", "volume"),
+        "opacity": ("auto", "report", "volume"),
         "silhouette": ("none", "fins", "polygon"),
         "pattern": ("strands", "report"),
         "shading": ("auto", "blinn-phong", "kajiya-kay"),
@@ -341,6 +346,14 @@ class FurParams:
         if self.shading != "auto":
             return self.shading
         return "kajiya-kay" if self.pattern == "strands" else "blinn-phong"
+
+    @property
+    def opacity_mode(self) -> str:
+        """The resolved opacity: 'report' or 'volume' ('auto': volume for the strands, so their image is
+        one fur volume whatever the layer count, and the report's alpha for the report's pattern)."""
+        if self.opacity != "auto":
+            return self.opacity
+        return "volume" if self.pattern == "strands" else "report"
 
     def as_dict(self) -> dict:
         """All fields as a plain dict (colours as tuples)."""

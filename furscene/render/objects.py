@@ -98,7 +98,7 @@ class LodLayers:
             return n_layers
         r_px = pixel_radius(frame, frame.pose(scene, node), node) if radius_px is None else radius_px
         q = int(round(8.0 * math.log2(max(r_px, 1e-3))))
-        key = (q, params.lod_error, params.draw, params.opacity, params.aa, params.silhouette, n_layers,
+        key = (q, params.lod_error, params.draw, params.opacity_mode, params.aa, params.silhouette, n_layers,
                frame.blur)
         n = self._cache.get(key)
         if n is None:

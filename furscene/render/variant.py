@@ -67,6 +67,8 @@ def pattern_switches(params: FurParams) -> Dict[str, object]:
             defines["FUR_STRAND_CLUMP"] = 1
         if params.undercoat_density > 0.0:
             defines["FUR_UNDERCOAT"] = 1
+        if params.jitter_layers:
+            defines["FUR_JITTER"] = 1
     else:
         if params.noise:
             defines["FUR_NOISE"] = 1
@@ -155,7 +157,7 @@ def shader_defines(params: FurParams, fur_space: str, skin: bool, n_lights: int 
     if fur_space == "solid":
         defines["FUR_SOLID"] = 1
     defines.update(pattern_switches(params))
-    if params.opacity == "volume":
+    if params.opacity_mode == "volume":
         defines["FUR_VOLUME"] = 1
     if skin and fin:
         raise ValueError("a fin is never the skin")

@@ -115,7 +115,7 @@ class Config:
         out = {k: v for k, v in self.params.as_dict().items()
                if k not in ("layers", "draw") and v != getattr(default, k)}
         # the quality curves key on these: always present
-        out.update(opacity=self.params.opacity, aa=self.params.aa, silhouette=self.params.silhouette,
+        out.update(opacity=self.params.opacity_mode, aa=self.params.aa, silhouette=self.params.silhouette,
                    blur=self.blur, pattern=self.params.pattern)
         return {k: (list(v) if isinstance(v, tuple) else v) for k, v in out.items()}
 
@@ -123,7 +123,7 @@ class Config:
         m = (f"naive-{self.naive_layout}" if self.naive else self.params.draw)
         if not self.naive and self.params.draw == "march" and self.params.march_slabs > 1:
             m += f"/{self.params.march_slabs} slabs"
-        extra = [self.params.opacity]
+        extra = [self.params.opacity_mode]
         if self.params.silhouette != "none":
             extra.append(self.params.silhouette)
         if self.blur != "none":

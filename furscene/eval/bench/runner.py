@@ -159,9 +159,9 @@ class _Runner:
         size = f"{cfg.width}x{cfg.height}"
         for kind in cfg.references:
             if kind in ("converged", "converged-both"):
-                modes = [cfg.params.opacity] if kind == "converged" else ["report", "volume"]
+                modes = [cfg.params.opacity_mode] if kind == "converged" else ["report", "volume"]
                 if kind == "converged-both":
-                    modes.sort(key=lambda m: m != cfg.params.opacity)
+                    modes.sort(key=lambda m: m != cfg.params.opacity_mode)
                 for opacity in modes:
                     p = self.reference_params(cfg.params.replace(opacity=opacity))
                     pattern = "" if p.pattern == "report" else f"/{p.pattern}"   # each pattern its own reference
@@ -172,7 +172,7 @@ class _Runner:
                     raise ValueError(f"the ground truth is for the sphere only, got mesh {cfg.mesh!r}")
                 out.append((f"groundtruth-volume/sphere/{size}",
                             ("groundtruth", "volume", cfg.width, cfg.height, cfg.params.replace(layers=30), None)))
-                if cfg.params.opacity == "report":
+                if cfg.params.opacity_mode == "report":
                     n = cfg.params.layers
                     out.append((f"groundtruth-report/sphere/{size}/N{n}",
                                 ("groundtruth", "report", cfg.width, cfg.height, cfg.params, n)))
@@ -197,7 +197,7 @@ class _Runner:
             mesh = self.mesh(mesh_key)
             img = self._converged(mesh, p, w, h, self.plan.reference_supersample)
             rec = {"kind": "converged", "mesh": mesh_key, "width": w, "height": h, "layers": p.layers,
-                   "supersample": self.plan.reference_supersample, "opacity": p.opacity, "draw": p.draw,
+                   "supersample": self.plan.reference_supersample, "opacity": p.opacity_mode, "draw": p.draw,
                    "seconds": _time.perf_counter() - t0}
             self.progress.step(f"reference {name}")
             if self.plan.convergence:
