@@ -332,3 +332,38 @@ def test_hairs_wave_sideways_with_height():
     # near the root the wave has barely moved the hairs; higher up they sit elsewhere
     assert np.abs(waved[0] - straight[0]).mean() < 0.5 * np.abs(waved[1] - straight[1]).mean()
     assert np.abs(waved[1] - straight[1]).mean() > 0.2 * straight[1].mean()
+
+
+def _grazing_layer_peak(gl, jitter, elevation=10.0, N=8, size=256):
+    """A furry plane seen at ``elevation`` degrees by an orthographic camera: the energy of the image's
+    vertical spectrum at the layers' on-screen spacing over the median of the spectrum around it."""
+    import math
+
+    p = FurParams(layers=N, wind=False, lean=0.0, length=0.2, strand_density=100.0, undercoat_density=0.0,
+                  jitter_layers=jitter)
+    scene = pyrender.Scene(bg_color=(0.0, 0.0, 0.0, 0.0))
+    from test_render import plane_mesh
+
+    fur = add_fur(scene, plane_mesh(), p)
+    a = math.radians(elevation)
+    c = np.array([0.5, 0.5, 0.0])
+    eye = c + 3.0 * np.array([0.0, -math.cos(a), math.sin(a)])
+    scene.add(pyrender.OrthographicCamera(xmag=0.25, ymag=0.25, znear=0.01, zfar=10.0), pose=look_at(eye, c, up=(0, 0, 1)))
+    scene.add(pyrender.DirectionalLight(intensity=3.0), pose=look_at((0, -1, 1), (0, 0, 0)))
+    gl.resize(size, size)
+    img = gl.render_rgba(scene)
+    assert np.isfinite(img).all()
+    lum = img[..., 3] * img[..., :3].mean(-1)
+    lum = lum - lum.mean(0, keepdims=True)
+    power = (np.abs(np.fft.rfft(lum * np.hanning(size)[:, None], axis=0)) ** 2).mean(1)
+    k = int(round(0.5 / ((fur.length_object / N) * math.cos(a))))    # image height 0.5 over the layer spacing
+    return power[k - 2:k + 3].sum() / (5.0 * np.median(power[k // 2:3 * k // 2]))
+
+
+def test_jittered_layer_heights_remove_the_slices_periodic_energy(gl):
+    sliced = _grazing_layer_peak(gl, jitter=False)
+    jittered = _grazing_layer_peak(gl, jitter=True)
+    # 8 layers at 10 degrees: the slices stack at the layer spacing (measured peak 7.5 times the spectrum
+    # around it); sampled at jittered heights they are noise (1.15)
+    assert sliced > 4.0, sliced
+    assert jittered < 2.0 and jittered < 0.35 * sliced, (sliced, jittered)
