@@ -1,6 +1,9 @@
 """Make the README's figures and print the numbers quoted beside them.
 
-    python docs/make_figures.py [--quick]
+    python docs/make_figures.py [--quick] [--pictures]
+
+``--pictures``: only the default look's pictures (docs/teapot.png, docs/meshes.png), not the report
+pattern's tilt and layer figures (which the strands' defaults do not change).
 
 Writes docs/teapot.png, docs/meshes.png (the defaults), docs/tilt_modes.png (the report's
 pattern, where the tilt applies) and prints,
@@ -29,6 +32,8 @@ def main():
     r = furscene.OffscreenRenderer(W, H, msaa=0, color_format="rgba32f")
     sphere = furscene.load_mesh("sphere")
 
+    if "--pictures" in sys.argv:
+        return _pictures(r)
     # 1. the tilt modes: the report's dFdx/dFdy against the analytic gradient
     row = []
     for mode in ("derivatives", "analytic"):
@@ -53,7 +58,11 @@ def main():
         print(json.dumps({"figure": "layers", "layers": n, "flip": round(flip_error(ref, img)[0], 4),
                           "rmse": round(rmse(ref, img), 4)}))
 
-    # 3. the pictures: the defaults
+    _pictures(r)
+
+
+def _pictures(r):
+    """3. the pictures: the defaults"""
     scene, _ = default_scene(furscene.load_mesh("teapot"), furscene.FurParams(), W, H, bg_color=BG)
     furscene.write_image(DOCS / "teapot.png", r.render_rgba(scene), alpha=False)
     shared = DOCS.parents[1] / "shared" / "meshes"
