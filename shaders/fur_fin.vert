@@ -71,7 +71,9 @@ void main()
   #else
     vec3 m = safe_normalize(u_normal_matrix * a_offset.xyz, n);
   #endif
-    vec3 p = p0 + a_offset.w * strand_offset(m, h, strand_bend(p0, m, extra));
+    vec3 p = p0 + a_offset.w * strand_offset(m, h, strand_bend(p0, m, strand_extra(a_position, m)));
+    // (the causes that depend on the normal, the lean and gravity, take the shared direction m:
+    // the split normals' would tear the shells apart)
 #else
     vec3 p = p0 + strand_offset(n, h, bend);
 #endif

@@ -211,7 +211,9 @@ def test_shells_stay_closed_along_hard_edges(gl, make, wind):
     from furscene.render.scene import default_scene
     mesh = load_mesh(make())
     assert mesh.hard_edges
-    params = FurParams(layers=4, wind=wind, length=0.1)
+    # bent (the wind and the default lean) the shells must stay closed; straight (no wind, no lean)
+    # each face's shell must also keep its full height
+    params = FurParams(layers=4, wind=wind, length=0.1, lean=FurParams().lean if wind else 0.0)
     scene, fur = default_scene(mesh, params, 64, 48)
     pos = gl.shell_positions(scene, fur).astype(float)
     group = location_groups(mesh.positions)

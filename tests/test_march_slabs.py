@@ -54,8 +54,9 @@ def _render(gl, params, mesh="sphere", w=160, h=120):
 
 @pytest.mark.parametrize("mesh", ["sphere", "teapot"])
 def test_one_slab_per_layer_is_the_instanced_shells(gl, mesh):
-    # each fragment then marches only its own layer at its own point: the shells' image
-    shells = _render(gl, FurParams(draw="instanced"), mesh)
+    # each fragment then marches only its own layer at its own point: the shells' image (drawn at
+    # their layers' own heights: the shells' jittered heights are a sampling the march does not share)
+    shells = _render(gl, FurParams(draw="instanced", jitter_layers=False), mesh)
     sliced = _render(gl, FurParams(draw="march", march_slabs=29), mesh)
     one = _render(gl, FurParams(draw="march"), mesh)
     d = np.abs(sliced - shells)

@@ -53,10 +53,8 @@ class FurParams:
     noise_jitter: float = 2.5
     """Noise jitter amplitude, in hair periods per unit of noise (the noise deviates about +-0.15)."""
     noise_frequency_variation: float = 0.0
-    """Relative frequency variation from the noise (the report's second use of it). It
-    scales the phase f*s, so it shifts the pattern by up to f*|s|*variation/2: far
-    from s = 0 (the teapot's patch atlas reaches s = 8) it warps the hairs, hence off
-    by default; the jitter already varies the local frequency smoothly."""
+    """Relative frequency variation from the noise (the report's second use of it); off by default: far
+    from s = 0 (the teapot's atlas reaches s = 8) it warps the hairs, and the jitter varies f already."""
     wind: bool = True
     """Animate the strands with wind (compiled out when False)."""
     wind_direction: Color = (1.0, 0.0, 0.35)
@@ -86,42 +84,32 @@ class FurParams:
     tilt_mode: str = "analytic"
     """'analytic' (gradient of the fur function in (s, t)) or 'derivatives' (the report's dFdx/dFdy)."""
     fur_space: str = "auto"
-    """'uv' (the report's function over texture coordinates), 'solid' (3-D, no UVs needed, even
-    hair size on any mesh) or 'auto' ('uv' where the mesh has its own texture coordinates and they
-    size the hairs evenly, see ``furscene.geometry.uvspread``, else 'solid')."""
+    """'uv' (over texture coordinates), 'solid' (3-D, no UVs needed, even hair size on any mesh) or 'auto'
+    ('uv' where the mesh's own UVs size the hairs evenly, ``furscene.geometry.uvspread``, else 'solid')."""
     draw: str = "instanced"
-    """'instanced' (all shells of an object in one draw call), 'layers' (one call per layer
-    node), or 'march' (one pass over the outer shell that walks the view ray through all
-    layer heights in the local tangent plane: no per-layer geometry or blending)."""
+    """'instanced' (all shells in one draw call), 'layers' (one call per layer node), or 'march' (one pass
+    over the outer shell walking the view ray through all layer heights: no per-layer geometry)."""
     opacity: str = "auto"
-    """'auto' ('volume' for the strands, 'report' for the report's pattern: see :attr:`opacity_mode`);
-    'report': each shell has the report's alpha (more shells = denser fur); 'volume':
-    opacity corrected for the path through a layer, 1 - (1 - a)^(ds / ds0), ds = (L/N) / |n.v|,
-    ds0 = L/30, so the image converges to one fur volume as N grows (equal to 'report'
-    at N = 30 seen head-on)."""
+    """'auto' ('volume' for strands, 'report' for the report's pattern: :attr:`opacity_mode`); 'report': each
+    shell has the report's alpha (more shells = denser fur); 'volume': opacity corrected for the path through
+    a layer, 1 - (1 - a)^(ds / ds0), ds = (L/N) / |n.v|, ds0 = L/30, so the image converges to one fur volume
+    as N grows (equal to 'report' at N = 30 seen head-on)."""
     march_min_cos: float = 0.2
     """'march': the smallest |n.v| the tangent-plane march assumes (bounds its parallax)."""
     march_slabs: int = 1
-    """'march': the layers are marched in this many slabs, each drawn as one shell (the slab's top)
-    whose fragments walk the layers down to the next slab's top, composited over the slabs below.
-    1 marches every layer from the outer shell; more slabs follow the surface more closely where
-    the local-sphere model of one march drifts (creases, bumps, concave parts) and shade once per
-    slab, at about 10 to 15 % more time per extra slab (measured in docs/NOTES.md, march slabs).
-    At most one slab per layer above the skin."""
+    """'march': march the layers in this many slabs (one shell each, walking down to the next slab's top):
+    more follow creases and bumps closer, ~10-15 % more time each (docs/NOTES.md, march slabs)."""
     silhouette: str = "none"
     """Silhouette fix: 'none', 'fins' (Lengyel et al. 2001: edge quads near the outline, any mesh)
     or 'polygon' (the report's camera-facing polygon through the centre, made for the sphere)."""
     fin_fade: float = 0.25
     """Fins fade out as |edge normal . view| grows to this value."""
     aa: bool = False
-    """Analytic anti-aliasing: sub-pixel hairs converge to the averaged fur instead of aliasing.
-    Off by default: it pays off where hairs shrink below a pixel (high frequency, small or
-    distant objects), not at the default hair size (measurements: docs/NOTES.md)."""
+    """Analytic anti-aliasing: sub-pixel hairs converge to the averaged fur instead of aliasing; off by
+    default: it pays off only where hairs shrink below a pixel (measurements: docs/NOTES.md)."""
     lod_error: float = 0.0
-    """Level of detail: when > 0, each frame draws the fewest layers (up to ``layers``) whose
-    error, predicted from the benchmark's curves for the object's size on screen, stays under
-    this mean FLIP over the object's pixels. 0 draws all layers. Best with opacity='volume',
-    where fewer layers keep the same density."""
+    """Level of detail: > 0 draws the fewest layers whose predicted error (the benchmark's curves, the
+    object's size on screen) stays under this mean FLIP; 0 draws all. Best with volume opacity."""
     double_sided: bool = False
     """Draw back faces of skin and shells too (for open meshes seen from inside)."""
     local_scale: bool = True
@@ -160,32 +148,24 @@ class FurParams:
     """'strands': 0 (off) to 1: the hairs of each 3 x 3 block of hair spacings lean towards the block's
     centre, their axis at height h a share clumping h^2 of the way there (tips meet at 1)."""
     strand_taper: float = 0.3
-    """'strands': the share of a hair's length its tip taper takes, in (0, 1]: the hair keeps its root radius
-    up to there, then thins linearly to a point (1: a cone from the root)."""
+    """'strands': share (0, 1] of a hair's length its tip taper takes (root radius up to there; 1: a cone)."""
     strand_wave: float = 0.2
-    """'strands': how far a hair's axis waves sideways at its tip, in hair spacings (0: straight; at most 0.25,
-    which with ``strand_thickness`` <= 0.4 keeps every hair inside the lattice search)."""
+    """'strands': sideways wave of a hair's axis at its tip, in hair spacings, 0 (straight) to 0.25."""
     strand_wave_turns: float = 0.7
     """'strands': waves along a hair (each hair starts at a phase of its own)."""
     undercoat_density: float = 24.0
-    """'strands': an undercoat of its own lattice under the guard hairs, its density this multiple of
-    ``strand_density`` (0: none, one coat)."""
+    """'strands': a crimped undercoat under the guard hairs, this many times as dense (0: none)."""
     undercoat_length: float = 0.5
-    """'strands': the undercoat's length as a share of the fur length, in (0, 1]."""
+    """'strands': the undercoat's length, a share (0, 1] of the fur length."""
     undercoat_color: float = 0.75
-    """'strands': the undercoat's colour factor: its hairs' colour is the coat's times this."""
+    """'strands': the undercoat's colour factor (its hairs' colour is the coat's times this)."""
     jitter_layers: bool = True
-    """'strands': jittered layer heights: each shell fragment samples the strands at a random point of its
-    slab (the view ray from its shell down to the next), per pixel and layer, so the layers show as fine
-    noise instead of slices at grazing angles and low layer counts (the shells; the march walks its own)."""
+    """'strands': each shell fragment samples a random point of its slab along the view ray: no slices."""
     lean: float = 65.0
-    """'strands': hairs that lie: the tip angle in degrees from the skin's normal of the default flow, alone
-    (the hairs leave the skin along the normal and curve over towards ``lean_direction``); gravity, the comb
-    map, the wind and the lag add their bends to it. 0: the hairs stand on the normal."""
+    """'strands': hairs that lie: the default flow's tip angle from the normal, degrees (0: standing);
+    gravity, the comb map, the wind and the lag add their bends to it."""
     lean_direction: Color = (0.0, -1.0, 0.0)
-    """'strands': the flow's direction in the object's rest frame (turns with the object): the hairs lie
-    towards it along the surface; where the surface's normal is within 30 degrees of it (its poles) the lean
-    fades smoothly to none, so the field has no seam."""
+    """'strands': the flow's direction, object axes; the lean fades out within 30 degrees of its poles."""
     highlight_shift: float = 0.1
     """'kajiya-kay': primary highlight's shift along the strand (its half vector leans towards the tip)."""
     highlight2_shift: float = -0.1
@@ -253,13 +233,9 @@ class FurParams:
         "strand_thickness_variation": (0.0, 1.0, True),
         "strand_length_variation": (0.0, 0.95, True),
         "clumping": (0.0, 1.0, True),
-        "strand_taper": (0.0, 1.0, False),
-        "strand_wave": (0.0, 0.25, True),
-        "strand_wave_turns": (0.0, 100.0, True),
-        "undercoat_density": (0.0, 1e3, True),
-        "undercoat_length": (0.0, 1.0, False),
-        "undercoat_color": (0.0, 10.0, True),
-        "lean": (0.0, 80.0, True),               # below the bend's saturation, 1.4 rad
+        "strand_taper": (0.0, 1.0, False), "strand_wave": (0.0, 0.25, True), "strand_wave_turns": (0.0, 100.0, True),
+        "undercoat_density": (0.0, 1e3, True), "undercoat_length": (0.0, 1.0, False), "undercoat_color": (0.0, 10.0, True),
+        "lean": (0.0, 80.0, True),   # below the bend's saturation, 1.4 rad
         "highlight_shift": (-1.0, 1.0, True),
         "highlight2_shift": (-1.0, 1.0, True),
         "specular2": (0.0, 100.0, True),
@@ -349,11 +325,8 @@ class FurParams:
 
     @property
     def opacity_mode(self) -> str:
-        """The resolved opacity: 'report' or 'volume' ('auto': volume for the strands, so their image is
-        one fur volume whatever the layer count, and the report's alpha for the report's pattern)."""
-        if self.opacity != "auto":
-            return self.opacity
-        return "volume" if self.pattern == "strands" else "report"
+        """The resolved opacity: 'auto' is 'volume' for strands (one fur volume at any layer count), else 'report'."""
+        return self.opacity if self.opacity != "auto" else ("volume" if self.pattern == "strands" else "report")
 
     def as_dict(self) -> dict:
         """All fields as a plain dict (colours as tuples)."""
