@@ -55,10 +55,13 @@ def _render(gl, params, mesh="sphere", w=160, h=120):
 @pytest.mark.parametrize("mesh", ["sphere", "teapot"])
 def test_one_slab_per_layer_is_the_instanced_shells(gl, mesh):
     # each fragment then marches only its own layer at its own point: the shells' image (drawn at
-    # their layers' own heights: the shells' jittered heights are a sampling the march does not share)
-    shells = _render(gl, FurParams(draw="instanced", jitter_layers=False), mesh)
-    sliced = _render(gl, FurParams(draw="march", march_slabs=29), mesh)
-    one = _render(gl, FurParams(draw="march"), mesh)
+    # their layers' own heights: the shells' jittered heights are a sampling the march does not share;
+    # the report's alpha: the volume opacity's path through a layer floors |n.v| differently, the march
+    # at its march_min_cos)
+    base = FurParams(opacity="report", jitter_layers=False)
+    shells = _render(gl, base.replace(draw="instanced"), mesh)
+    sliced = _render(gl, base.replace(draw="march", march_slabs=29), mesh)
+    one = _render(gl, base.replace(draw="march"), mesh)
     d = np.abs(sliced - shells)
     # float rounding of the march's ray arithmetic (t = 0 at its own shell) and hair edges a
     # rounding away from a pixel: a layer missed or drawn twice moves the mean by > 1e-3
