@@ -29,7 +29,9 @@ SIZE = 192
 
 
 def _shell(gl, params, layer, size=SIZE):
-    scene, fur = ortho_plane_scene(params)
+    """One shell's own pattern: its alpha at its layer's height (the report's alpha, no jittered heights:
+    the volume opacity's path correction and the jitter's sample point are checked by their own tests)."""
+    scene, fur = ortho_plane_scene(params.replace(opacity="report", jitter_layers=False))
     gl.resize(size, size)
     with gl.layer_only(layer):
         return gl.render_rgba(scene), fur
@@ -161,7 +163,10 @@ def _highlight_x(gl, shading, wind_dir):
     """x of the centroid of the sphere's brightest pixels, with the strands bent along wind_dir."""
     p = FurParams(shading=shading, wind_direction=wind_dir, wind_strength=3.0, wind_speed=0.0, wind_wavenumber=0.0,
                   specular=1.0, shininess=40.0, base_color=(0.2, 0.2, 0.2), tip_color=(0.2, 0.2, 0.2),
-                  strand_density=400.0, length=0.15)
+                  strand_density=400.0, length=0.15,
+                  # the configuration the thresholds were measured with: the shells' own alpha at their own
+                  # heights (with the volume opacity and jitter Blinn-Phong's highlight moved 7.2 px, kk 20.3)
+                  opacity="report", jitter_layers=False)
     scene = pyrender.Scene(bg_color=(0.0, 0.0, 0.0, 0.0), ambient_light=(0.0, 0.0, 0.0))
     add_fur(scene, uv_sphere(segments=48, rings=24), p)
     scene.add(pyrender.OrthographicCamera(xmag=1.3, ymag=1.3, znear=0.1, zfar=10.0), pose=look_at((0, 0, 3), (0, 0, 0)))
