@@ -78,7 +78,9 @@ def test_strand_geometry_matches_numpy_and_keeps_spacing(gl, strength, time):
     got = gl.shell_positions(scene, fur, time=time).astype(float)
     wind = gl.wind_uniforms(scene, fur, time)
     L = fur.length_object
-    expected = np.stack([mesh.positions + furmath.strand_offset(mesh.positions, mesh.normals, h, L, wind)
+    from furscene.fur.strand import lean_strength, lean_vector
+    lean = lean_vector(mesh.normals, lean_strength(params.lean), np.asarray(params.lean_direction))   # the default flow
+    expected = np.stack([mesh.positions + furmath.strand_offset(mesh.positions, mesh.normals, h, L, wind, lean)
                          for h in furmath.layer_heights(N)])
     assert np.abs(got - expected).max() < 1e-5
     assert np.allclose(got[0], mesh.positions, atol=1e-6)        # the skin stays on the mesh
