@@ -69,7 +69,8 @@ vec2 fur_world_to_uv(vec3 d, vec3 pos, vec2 uv)
     vec3 px = dFdx(pos), py = dFdy(pos);
     float g11 = dot(px, px), g12 = dot(px, py), g22 = dot(py, py);
     float det = g11 * g22 - g12 * g12;
-    vec2 c = det > 1e-30 ? vec2(g22 * dot(px, d) - g12 * dot(py, d), g11 * dot(py, d) - g12 * dot(px, d)) / det
+    // relative: the same at any scale of the object (its derivatives' squares may be far below 1e-30)
+    vec2 c = det > 1e-6 * g11 * g22 && det > 0.0 ? vec2(g22 * dot(px, d) - g12 * dot(py, d), g11 * dot(py, d) - g12 * dot(px, d)) / det
                          : vec2(0.0);
     return dFdx(uv) * c.x + dFdy(uv) * c.y;
 }
