@@ -567,7 +567,9 @@ def test_record_key_writes_what_was_shown_at_the_real_frame_rate(tmp_path):
     assert info["recording"] and info["stopped"] and info["path"].endswith("furscene_view_001.gif")
     frames, durations = read_animation(info["path"])
     assert len(frames) == 3 and frames[0].shape == (48, 64, 3)
-    assert tuple(frames[0][0, 0]) == (51, 76, 102)     # --background, display-encoded 0.2,0.3,0.4
+    # --background, display-encoded 0.2,0.3,0.4; within one level: the GIF's 256-colour palette,
+    # quantised over the frame, may round it (the default fur's finer hairs and undercoat: 52, 76, 102)
+    assert np.abs(np.array(frames[0][0, 0], int) - (51, 76, 102)).max() <= 1, frames[0][0, 0]
     # each frame lasts until the next was shown (GIF: to the 1/100 s, rounded on the running clock)
     assert np.cumsum(durations) == pytest.approx(np.cumsum(info["intervals"]), abs=0.0051)
     assert "recorded 3 frames" in proc.stdout
