@@ -100,8 +100,7 @@ class FurParams:
     """'march': march the layers in this many slabs (one shell each, walking down to the next slab's top):
     more follow creases and bumps closer, ~10-15 % more time each (docs/NOTES.md, march slabs)."""
     silhouette: str = "none"
-    """Silhouette fix: 'none', 'fins' (Lengyel et al. 2001: edge quads near the outline, any mesh)
-    or 'polygon' (the report's camera-facing polygon through the centre, made for the sphere)."""
+    """Silhouette fix: 'none', 'fins' (Lengyel et al. 2001, any mesh) or 'polygon' (the report's, for the sphere)."""
     fin_fade: float = 0.25
     """Fins fade out as |edge normal . view| grows to this value."""
     aa: bool = False
@@ -113,18 +112,14 @@ class FurParams:
     double_sided: bool = False
     """Draw back faces of skin and shells too (for open meshes seen from inside)."""
     local_scale: bool = True
-    """Hair no longer than the asset is thick: at each vertex at most the radius of the largest ball
-    inside the mesh there (its local thickness, :mod:`furscene.fur.hairscale`), so legs, ears and
-    small parts get shorter hair than the body; the length map multiplies it. False: one length."""
+    """Hair no longer than the asset is thick there (the largest inside ball's radius, :mod:`furscene.fur.hairscale`):
+    legs, ears and small parts get shorter hair; the length map multiplies it. False: one length."""
     chart_scale: bool = True
-    """'uv' fur: each UV chart's coordinates scaled so that its hairs are as far apart in the world as
-    on every other chart and as the solid fur's, whatever the atlas's texel density (designed UVs such
-    as the sphere's and the teapot's are kept; :func:`furscene.geometry.uvspread.chart_scales`).
-    False: the pattern runs on the mesh's own UVs as they are."""
+    """'uv' fur: each UV chart scaled so its hairs are as far apart in the world as every other chart's and the
+    solid fur's (designed UVs kept; :func:`furscene.geometry.uvspread.chart_scales`). False: the UVs as they are."""
     color_from: str = "mesh"
-    """'mesh': the fur takes the asset's own colour (base colour texture at its UVs, vertex
-    colours, material factor) where it has one, tinted from root to tip by ``base_color`` and
-    ``tip_color`` over the tip's brightest channel; 'params': always ``base_color``/``tip_color``."""
+    """'mesh': the fur takes the asset's own colour (texture, vertex colours, material factor) where it has one,
+    tinted root to tip by ``base_color``/``tip_color`` over the tip's brightest channel; 'params': those alone."""
 
     # -- the strand pattern and strand lighting ----------------------------
     pattern: str = "strands"
@@ -176,23 +171,19 @@ class FurParams:
     """'kajiya-kay': secondary highlight's exponent, >= 1 (the primary's is ``shininess``)."""
     # -- gravity, maps and secondary motion: each off by default, and off costs nothing
     gravity: float = 0.0
-    """Bend towards world down (-y): the tip angle, before saturation below 1.4 rad, of a strand
-    pointing straight up (half that for a level strand, none for a hanging one); combines with the
-    wind, comb and lag into one bend. 0: off (compiled out)."""
+    """Bend towards world down (-y): the tip angle, before saturation below 1.4 rad, of a strand pointing up
+    (half for a level one, none hanging); one bend with the wind, comb, lean and lag. 0: off (compiled out)."""
     length_map: FurMapLike = None
-    """Length per point as a fraction in [0, 1] of ``length``: an image path (first channel at the
-    mesh's UVs), an array (per vertex, or an image) or a vertex attribute name. None: off."""
+    """Length per point, a fraction [0, 1] of ``length``: an image (first channel at the UVs), an array or an attribute."""
     density_map: FurMapLike = None
     """Coverage of the hairs per point in [0, 1] (0: bald), given like ``length_map``. None: off."""
     comb_map: FurMapLike = None
-    """Direction the strands lean towards: an image (a flow map, red/green = 2 c - 1 along the
-    tangent/binormal), an (n, 2) tangent-space or (n, 3) object-space array, or a vertex attribute
-    name. The lean's tip angle is ``comb_strength`` times the direction's length. None: off."""
+    """Direction the strands lean towards: an image (flow map, red/green = 2 c - 1 along tangent/binormal), an
+    (n, 2) tangent or (n, 3) object array, or a vertex attribute; tip angle ``comb_strength`` x its length."""
     comb_strength: float = 1.0
     """Tip bend in radians of a unit comb direction, before saturation."""
     stiffness: float = 0.0
-    """Secondary motion: the spring constant (1/s^2, the squared angular frequency) pulling the
-    fur back to rest when its object moves or turns; the lag bends the strands. 0: off."""
+    """Secondary motion: the spring constant (1/s^2) pulling the fur back to rest when its object moves; 0: off."""
     damping: float = 0.4
     """Damping ratio of that spring: below 1 the fur overshoots and swings back, 1 is critical."""
 
