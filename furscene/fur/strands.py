@@ -137,6 +137,12 @@ UNDER_SHAPE = {"thickness": UNDERCOAT_THICKNESS, "wave": UNDERCOAT_WAVE, "turns"
 """The undercoat's hairs: their root radius and crimp (GLSL: the FUR_UNDERCOAT_* constants)."""
 
 
+def _below(h, length, hair):
+    """The undercoat's hair only where h is below its length (GLSL: the branch around it); h may be an array."""
+    alpha, side = hair
+    return np.where(np.broadcast_to(np.asarray(h) < length, alpha.shape), alpha, 0.0), side
+
+
 UNDER_SALT = np.uint64(0x68E31DA4)
 """The undercoat's lattice: the seed's salt xor'ed with this (GLSL ``fur_strand_uv`` / ``_solid``)."""
 
@@ -196,12 +202,12 @@ def strand_uv(s, t, h, *, density, seed, length_var, thickness, thickness_var, s
     r, off = _coat_uv(P, cells, salt, h, _clump_weight(h, clumping), **shape)
     out = _hair(r, off, softness, footprint)
     under = np.zeros(out[0].shape)
-    if under_density > 0.0 and h < under_length:
+    if under_density > 0.0 and np.any(np.asarray(h) < under_length):
         uc = strand_cells_uv(density * under_density)
         Pu = np.stack([S * uc[0], T * uc[1]], -1)
-        ru, offu = _coat_uv(Pu, uc, salt ^ UNDER_SALT, h / under_length, 0.0,
+        ru, offu = _coat_uv(Pu, uc, salt ^ UNDER_SALT, np.asarray(h, float) / under_length, 0.0,
                             **{**shape, **UNDER_SHAPE})
-        out = _coats(out, _hair(ru, offu, softness, footprint * uc[0] / cells[0]))
+        out = _coats(out, _below(h, under_length, _hair(ru, offu, softness, footprint * uc[0] / cells[0])))
         out, under = out[:2], out[2]
     return (*out, under) if coats else out
 
@@ -252,11 +258,11 @@ def strand_solid(q, n, h, *, density, seed, length_var, thickness, thickness_var
     r, off = _coat_solid(q * k, n, salt, h, _clump_weight(h, clumping), **shape)
     out = _hair(r, off, softness, footprint)
     under = np.zeros(out[0].shape)
-    if under_density > 0.0 and h < under_length:
+    if under_density > 0.0 and np.any(np.asarray(h) < under_length):
         ku = math.sqrt(float(density * under_density))
-        ru, offu = _coat_solid(q * ku, n, salt ^ UNDER_SALT, h / under_length, 0.0,
+        ru, offu = _coat_solid(q * ku, n, salt ^ UNDER_SALT, np.asarray(h, float) / under_length, 0.0,
                                **{**shape, **UNDER_SHAPE})
-        out = _coats(out, _hair(ru, offu, softness, footprint * ku / k))
+        out = _coats(out, _below(h, under_length, _hair(ru, offu, softness, footprint * ku / k)))
         out, under = out[:2], out[2]
     return (*out, under) if coats else out
 

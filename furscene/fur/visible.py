@@ -18,7 +18,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from .constants import DISPLAY_GAMMA
+from .constants import DISPLAY_GAMMA, REPORT_LAYERS, VOLUME_MIN_COS
 from .furmath import fur_alpha, fur_value_uv, layer_heights
 
 __all__ = ["layer_weights", "color_gain", "LUMINANCE"]
@@ -41,7 +41,8 @@ def _composite_weights(alpha: np.ndarray) -> np.ndarray:
 
 # the fields the weights depend on (the cache's key)
 _Pattern = namedtuple("_Pattern", "pattern length softness frequency strand_density seed strand_length_variation "
-                                  "strand_thickness strand_thickness_variation clumping")
+                                  "strand_thickness strand_thickness_variation clumping strand_taper strand_wave "
+                                  "strand_wave_turns undercoat_density undercoat_length opacity_mode")
 
 # views: |n . v| at the quantiles of its distribution over a sphere's image (density 2c: the
 # projected area of the ring at c), so the weights hold for the whole object, rims included
@@ -55,7 +56,9 @@ def _pattern_alpha(p, S, T, h):
         from .strands import strand_uv
         return strand_uv(S, T, h, density=p.strand_density, seed=p.seed, length_var=p.strand_length_variation,
                          thickness=p.strand_thickness, thickness_var=p.strand_thickness_variation,
-                         softness=p.softness, clumping=p.clumping)[0]
+                         softness=p.softness, clumping=p.clumping, taper=p.strand_taper, wave=p.strand_wave,
+                         wave_turns=p.strand_wave_turns, under_density=p.undercoat_density,
+                         under_length=p.undercoat_length)[0]
     x, _ = fur_value_uv(S, T, p.frequency)
     return fur_alpha(x, h, p.softness)
 
@@ -78,6 +81,8 @@ def _weights(p, layers):
         shift = (layers - 1 - np.arange(layers)) / layers * p.length * tan
         S = (X[None] + shift[:, None, None]) / (2.0 * math.pi)
         alpha = _pattern_alpha(p, S, Y[None] / math.pi, h[:, None, None])
+        if p.opacity_mode == "volume":   # the shells' path correction (fur_shell.frag, FUR_VOLUME)
+            alpha = 1.0 - np.clip(1.0 - alpha, 1e-6, 1.0) ** ((REPORT_LAYERS / layers) / max(c, VOLUME_MIN_COS))
         out += _composite_weights(alpha.reshape(layers, -1))
     out /= _VIEWS
     out.setflags(write=False)
