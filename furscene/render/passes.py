@@ -17,7 +17,7 @@ import OpenGL.contextdata
 from ..fur import furmath
 from ..fur.strand import GRAVITY_DOWN, lean_strength
 from .frame import FrameState, ObjectState, bounding_sphere, object_state, translation
-from .variant import (FIN_VERTEX_SHADER, FRAGMENT_SHADER, MARCH_FRAGMENT_SHADER, POLYGON_FRAGMENT_SHADER,
+from .variant import (FIN_VERTEX_SHADER, posed_look, FRAGMENT_SHADER, MARCH_FRAGMENT_SHADER, POLYGON_FRAGMENT_SHADER,
                       POLYGON_VERTEX_SHADER, VERTEX_SHADER, asset_switches, march_switches, polygon_defines,
                       shader_defines)
 from .asset import fin_vertex_ids, set_asset_uniforms
@@ -185,17 +185,18 @@ class _Pass:
         """The object's program for this pass: its defines assembled once per (object, parameters, mesh,
         pose switches), remembered while the cache still holds it (not evicted, not cleared)."""
         switches = pose_switches(frame.poses.get(node))
+        rigged = getattr(node, "rig", None) is not None
 
         def build():
             defines = shader_defines(node.params, node.fur_space, skin=skin, n_lights=frame.lights.count,
                                      fin=fin, mesh=node.mesh_data)
-            defines.update(switches)
+            defines = posed_look(defines, switches, rigged)
             if extra:
                 defines.update(extra)
             return self.program_cache.get_fur_program(vertex, fragment, defines)
 
         key = (OpenGL.contextdata.getContext(), vertex, fragment, id(node), skin, fin, frame.lights.count,
-               tuple(sorted(extra.items())) if extra else (), tuple(sorted(switches.items())))
+               tuple(sorted(extra.items())) if extra else (), tuple(sorted(switches.items())), rigged)
         anchors = (node, node.params, node.mesh_data)
         hit = self._memo.get(key)
         if hit is not None and all(a is b for a, b in zip(hit[0], anchors)) and self.program_cache.touch(hit[1]):
@@ -283,7 +284,7 @@ class ShellPass(_Pass):
         n_layers = node.n_layers
         defines = shader_defines(node.params, node.fur_space, skin=False, n_lights=frame.lights.count,
                                  mesh=node.mesh_data)
-        defines.update(pose_switches(frame.poses.get(node)))
+        defines = posed_look(defines, pose_switches(frame.poses.get(node)), getattr(node, 'rig', None) is not None)
         program = self.program_cache.get_fur_program(VERTEX_SHADER, FRAGMENT_SHADER, defines,
                                                      transform_feedback=("v_world_pos",))
         program.bind()

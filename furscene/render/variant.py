@@ -132,6 +132,19 @@ def march_switches(params: FurParams, n_layers: int, per_slab: int) -> Dict[str,
     return {}
 
 
+def posed_look(defines: Dict[str, object], pose: Dict[str, object], rigged: bool = False) -> Dict[str, object]:
+    """``defines`` with a pose's switches: a rigged or posed (skinned, deformed) object draws without the
+    strands' default flow and jittered heights (the flow's direction is the object's, not its bones', and
+    the per-pixel jitter would not move with the surface); nothing else changes."""
+    out = {**defines, **pose}
+    if rigged or pose.get("FUR_SKINNED") or pose.get("FUR_DEFORMED"):
+        out.pop("FUR_LEAN", None)
+        out.pop("FUR_JITTER", None)
+        if not any(k in out for k in ("FUR_WIND", "FUR_GRAVITY", "FUR_COMB", "FUR_MOTION")):
+            out.pop("FUR_BEND", None)
+    return out
+
+
 def shader_defines(params: FurParams, fur_space: str, skin: bool, n_lights: int = 1,
                    fin: bool = False, mesh=None) -> Dict[str, object]:
     """Defines for one furry object's skin (``skin=True``) or shells.
