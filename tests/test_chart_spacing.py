@@ -57,7 +57,9 @@ def test_uv_and_solid_fur_on_a_textured_cube_are_equally_fine(gl, tmp_path):
     gl.resize(192, 192)
     hairs = {}
     for space in ("uv", "solid"):
-        params = FurParams(fur_space=space, wind=False, layers=8, color_from="params")
+        # the guard hairs standing (no flow, no undercoat, no jitter): their blobs count the spacing
+        params = FurParams(fur_space=space, wind=False, layers=8, color_from="params", lean=0.0,
+                           undercoat_density=0.0, jitter_layers=False)
         gl.only_layer = 3
         img = gl.render_rgba(_scene(lambda s: add_fur(s, mesh, params), eye=(0.0, 0.0, 2.2)))
         gl.only_layer = None
