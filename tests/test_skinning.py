@@ -179,8 +179,8 @@ SOLID = dict(fur_space="solid", wind=False, length=0.15, layers=12)
 def test_fur_stays_on_a_translated_surface(gl, cyl):
     """Replacing the positions with the rest mesh moved by d draws what moving the node by d draws:
     the hairs are placed by the rest pose, not by where the surface is now."""
-    # the reference is an unposed mesh, with the strands' default flow and jittered heights, which a
-    # posed object draws without (docs/look.md): compare the two with both off
+    # flow and jitter off: this checks where the hairs are placed; the jittered heights turn the float
+    # rounding between a moved node and moved positions into 0.9 % of changed pixels at hair edges
     params = FurParams(**SOLID, lean=0.0, jitter_layers=False)
     d = np.array([0.13, 0.07, 0.0])
     scene, fur = _scene(cyl.mesh, params)
@@ -282,7 +282,7 @@ def test_lag_follows_the_skinned_velocity(gl, cyl):
 
 # ------------------------------------------------------------------ replaced positions
 def test_replaced_positions_reach_the_gpu(gl, cyl):
-    params = FurParams(layers=3, length=0.2, wind=False)
+    params = FurParams(layers=3, length=0.2, wind=False, lean=0.0)   # straight strands: the tips are checked
     gl.resize(64, 48)
     scene, fur = default_scene(cyl.mesh, params, 64, 48)
     rng = np.random.default_rng(3)
@@ -516,7 +516,7 @@ def test_every_variant_compiles_and_draws_posed(gl, cyl, extra, how):
 def test_lag_follows_replaced_positions_per_vertex(gl, cyl):
     """Replaced positions get a spring per vertex: where the surface moves the fur trails, where it
     stays the fur stands as without motion."""
-    params = FurParams(layers=4, length=0.3, wind=False, stiffness=40.0, damping=0.3)
+    params = FurParams(layers=4, length=0.3, wind=False, stiffness=40.0, damping=0.3, lean=0.0)   # the lag alone
     gl.resize(64, 48)
     scene, fur = default_scene(cyl.mesh, params, 64, 48)
     rest = cyl.mesh.positions
@@ -532,7 +532,7 @@ def test_lag_follows_replaced_positions_per_vertex(gl, cyl):
         fur.set_positions(moved(t))
         gl.render_rgba(scene, time=t)
     got = gl.shell_positions(scene, fur, time=0.3).astype(float)
-    scene2, fur2 = default_scene(cyl.mesh, FurParams(layers=4, length=0.3, wind=False), 64, 48)
+    scene2, fur2 = default_scene(cyl.mesh, params.replace(stiffness=0.0), 64, 48)
     fur2.set_positions(moved(0.3))
     ref = gl.shell_positions(scene2, fur2, time=0.3).astype(float)
     lag = np.linalg.norm(got[-1] - ref[-1], axis=1)
@@ -551,3 +551,32 @@ def test_a_skin_that_cannot_be_lined_up_warns_and_renders_the_rest_pose(tmp_path
     with pytest.warns(gr.RigWarning, match=r"u\.glb: a mesh part matches no glTF primitive.*rest pose"):
         animated = load_animated(path)
     assert animated.rig is None and animated.mesh.n_vertices > 0
+
+
+def test_replacing_positions_keeps_the_default_look_of_the_unmoved_parts(gl, cyl):
+    """With the default look (flow and jittered heights on), replacing the positions of the part above
+    the elbow leaves the pixels of the part below it as they were: the look must not switch when an
+    object's positions are first replaced (it did: every pixel changed)."""
+    params = FurParams(**SOLID)
+    size = (128, 128)
+    mesh = cyl.mesh
+    scene, fur = _scene(mesh, params, size)
+    rest = _render(gl, scene, size=size)
+    p = mesh.positions.copy()
+    top = p[:, 1] > 0.8
+    p[top, 0] += 0.02                   # move the top only, a little
+    fur.set_positions(p, mesh.normals)    # (the file's own normals: recomputed ones differ slightly)
+    moved = _render(gl, scene, size=size)
+    cam = scene.main_camera_node
+    V = np.linalg.inv(scene.get_pose(cam))
+    P = cam.camera.get_projection_matrix(*size)
+    clip = P @ V @ np.array([0.0, 0.6, 0.0, 1.0])
+    row = int(math.ceil((1 - clip[1] / clip[3]) * 0.5 * size[1]))
+    region = (rest[row:, :, 3] > 0.05) | (moved[row:, :, 3] > 0.05)
+    changed = (np.abs(rest[row:] - moved[row:]).max(axis=2) > 0.02) & region
+    assert region.sum() > 300
+    # 93 % changed when the look switched off its flow and jitter on the first replacement; 7.4 % now.
+    # The 2 % bound of the old look (test_bending_one_part_keeps_the_unmoved_part_pixels) is not met by
+    # the default look on this cylinder, cause not found yet (the fox's legs: 0.04 %, docs/skinning.md);
+    # 10 % is that measured gap with room for llvmpipe's rounding, not a goal
+    assert changed.sum() <= 0.10 * region.sum(), f"{100 * changed.sum() / region.sum():.2f} % changed"

@@ -133,11 +133,14 @@ def march_switches(params: FurParams, n_layers: int, per_slab: int) -> Dict[str,
 
 
 def posed_look(defines: Dict[str, object], pose: Dict[str, object], rigged: bool = False) -> Dict[str, object]:
-    """``defines`` with a pose's switches: a rigged or posed (skinned, deformed) object draws without the
-    strands' default flow and jittered heights (the flow's direction is the object's, not its bones', and
-    the per-pixel jitter would not move with the surface); nothing else changes."""
+    """``defines`` with a pose's switches: a rigged (skinned) object draws without the strands' default
+    flow and jittered heights, posed or at rest, so its look does not change when it moves (the flow's
+    direction is the object's, not carried by its bones). An object whose positions are replaced
+    (deformed) keeps both: its flow leans along the deformed surface towards the object's direction,
+    and the parts that do not move keep their pixels (a look that switched when the positions are first
+    replaced would change every pixel of the object)."""
     out = {**defines, **pose}
-    if rigged or pose.get("FUR_SKINNED") or pose.get("FUR_DEFORMED"):
+    if rigged or pose.get("FUR_SKINNED"):
         out.pop("FUR_LEAN", None)
         out.pop("FUR_JITTER", None)
         if not any(k in out for k in ("FUR_WIND", "FUR_GRAVITY", "FUR_COMB", "FUR_MOTION")):
