@@ -1,4 +1,4 @@
-"""Issue 11 part A: the per-pass breakdown, the report preset, the cheaper fur passes.
+"""The per-pass breakdown, the report preset, the cheaper fur passes.
 
 Behaviour only, never timings: which passes are timed and when, that timing
 does not change the image, the preset's values, and that each skipping
