@@ -16,6 +16,7 @@ CAD part; the fandisk is not in this checkout).
 """
 from __future__ import annotations
 
+import os
 import sys
 import tempfile
 from pathlib import Path
@@ -32,9 +33,7 @@ import furscene  # noqa: E402
 from furscene.render.scene import default_scene  # noqa: E402
 
 OUT = ROOT / "docs" / "assets"
-SHARED = ROOT.parent.parent / "shared" / "meshes"
-if not SHARED.is_dir():
-    SHARED = Path("/work/shared/meshes")
+SHARED = Path(os.environ.get("FURSCENE_SHARED_MESHES", ROOT.parent / "shared" / "meshes"))   # ../shared beside the checkout
 SIZE = 240
 
 

@@ -14,6 +14,7 @@ own chart in the atlas (bottle_like).
 """
 from __future__ import annotations
 
+import os
 import sys
 import tempfile
 from pathlib import Path
@@ -31,9 +32,7 @@ import furscene  # noqa: E402
 from furscene.render.scene import add_fur, look_at  # noqa: E402
 
 OUT = ROOT / "docs" / "assets"
-SHARED = ROOT.parent.parent / "shared" / "meshes"
-if not SHARED.is_dir():
-    SHARED = Path("/work/shared/meshes")
+SHARED = Path(os.environ.get("FURSCENE_SHARED_MESHES", ROOT.parent / "shared" / "meshes"))   # ../shared beside the checkout
 SIZE = 200
 
 

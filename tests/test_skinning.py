@@ -220,6 +220,19 @@ def test_fur_stays_on_a_rigidly_skinned_surface(gl, tmp_path):
     assert changed.mean() < 0.005, f"{100 * changed.mean():.2f} % of the pixels differ"
 
 
+def _below_elbow_change(scene, size, rest, other):
+    """The image rows showing the cylinder below y = 0.6 (its elbow weights start at 0.8): the first
+    row, the pixels either image covers there, and those of them that changed."""
+    cam = scene.main_camera_node
+    V = np.linalg.inv(scene.get_pose(cam))
+    P = cam.camera.get_projection_matrix(*size)
+    clip = P @ V @ np.array([0.0, 0.6, 0.0, 1.0])
+    row = int(math.ceil((1 - clip[1] / clip[3]) * 0.5 * size[1]))
+    region = (rest[row:, :, 3] > 0.05) | (other[row:, :, 3] > 0.05)
+    changed = (np.abs(rest[row:] - other[row:]).max(axis=2) > 0.02) & region
+    return row, region, changed
+
+
 def test_bending_one_part_keeps_the_unmoved_part_pixels(gl, cyl):
     """Bending the elbow leaves the fur of the part below it as it was (<= 2 % of its pixels), where
     rebuilding the mesh from the bent positions (what a user had to do before) changes far more."""
@@ -236,14 +249,8 @@ def test_bending_one_part_keeps_the_unmoved_part_pixels(gl, cyl):
     rest = _render(gl, scene, size=size)
     fur.play("BendLinear")
     bent = _render(gl, scene, time=0.99, size=size)
-    # the rows showing the cylinder below y = 0.6 (elbow weights start at 0.8)
     cam = scene.main_camera_node
-    V = np.linalg.inv(scene.get_pose(cam))
-    P = cam.camera.get_projection_matrix(*size)
-    clip = P @ V @ np.array([0.0, 0.6, 0.0, 1.0])
-    row = int(math.ceil((1 - clip[1] / clip[3]) * 0.5 * size[1]))
-    region = (rest[row:, :, 3] > 0.05) | (bent[row:, :, 3] > 0.05)
-    changed = (np.abs(rest[row:] - bent[row:]).max(axis=2) > 0.02) & region
+    row, region, changed = _below_elbow_change(scene, size, rest, bent)
     assert region.sum() > 300
     assert changed.sum() <= 0.02 * region.sum(), f"{100 * changed.sum() / region.sum():.2f} % changed"
     # the old way: a new mesh of the bent positions (its centre, radius and domain move)
@@ -567,13 +574,7 @@ def test_replacing_positions_keeps_the_default_look_of_the_unmoved_parts(gl, cyl
     p[top, 0] += 0.02                   # move the top only, a little
     fur.set_positions(p, mesh.normals)    # (the file's own normals: recomputed ones differ slightly)
     moved = _render(gl, scene, size=size)
-    cam = scene.main_camera_node
-    V = np.linalg.inv(scene.get_pose(cam))
-    P = cam.camera.get_projection_matrix(*size)
-    clip = P @ V @ np.array([0.0, 0.6, 0.0, 1.0])
-    row = int(math.ceil((1 - clip[1] / clip[3]) * 0.5 * size[1]))
-    region = (rest[row:, :, 3] > 0.05) | (moved[row:, :, 3] > 0.05)
-    changed = (np.abs(rest[row:] - moved[row:]).max(axis=2) > 0.02) & region
+    _, region, changed = _below_elbow_change(scene, size, rest, moved)
     assert region.sum() > 300
     # 93 % changed when the look switched off its flow and jitter on the first replacement; 7.4 % now.
     # The 2 % bound of the old look (test_bending_one_part_keeps_the_unmoved_part_pixels) is not met by

@@ -360,25 +360,21 @@ class GpuResources:
 
     def pose_buffer(self, serial: int, kind: str, n_vertices: int) -> PoseBuffer:
         """Object ``serial``'s buffer of posed vertices for its ``kind`` ('shells', 'fins') draws."""
-        key = ("pose", serial, kind)
-        buf = self.poses.get(key)
-        if buf is not None and buf.n_vertices != n_vertices:
-            buf.delete()
-            buf = None
-        if buf is None:
-            buf = self.poses.put(key, PoseBuffer(n_vertices))
-        return buf
+        return self._sized_pose_object(("pose", serial, kind), "n_vertices", n_vertices, PoseBuffer)
 
     def joint_texture(self, serial: int, n_joints: int) -> JointTexture:
         """Object ``serial``'s palette texture."""
-        key = ("joints", serial)
-        tex = self.poses.get(key)
-        if tex is not None and tex.n_joints != n_joints:
-            tex.delete()
-            tex = None
-        if tex is None:
-            tex = self.poses.put(key, JointTexture(n_joints))
-        return tex
+        return self._sized_pose_object(("joints", serial), "n_joints", n_joints, JointTexture)
+
+    def _sized_pose_object(self, key, size_name: str, size: int, make):
+        """The pose cache's object under ``key``, made anew (the old one deleted) when its size changed."""
+        obj = self.poses.get(key)
+        if obj is not None and getattr(obj, size_name) != size:
+            obj.delete()
+            obj = None
+        if obj is None:
+            obj = self.poses.put(key, make(size))
+        return obj
 
     def texture_count(self) -> int:
         """Live textures held by the caches."""
