@@ -1,7 +1,8 @@
 """The viewer's controls: the key table, the colour presets, the help they generate, the status.
 
 Apart from the window so the help (``furscene view --keys``) and tests read it
-without opening one; a new key is one line of :data:`KEY_BINDINGS`.
+without opening one. The keys on fur parameters and the HUD's parameter line are made
+from the schema (:mod:`furscene.fur.schema`); the others are lines of :data:`KEY_BINDINGS`.
 """
 from __future__ import annotations
 
@@ -10,6 +11,7 @@ from dataclasses import dataclass
 from typing import Callable, Optional, Tuple
 
 from ..fur.params import FurParams, ParameterError
+from ..fur.schema import SCHEMA
 from ..fur.scope import scope_note
 
 __all__ = ["KeyBinding", "KEY_BINDINGS", "MOUSE_HELP", "COLOR_PRESETS", "help_text", "status_text"]
@@ -89,6 +91,23 @@ def _cycle(name: str, choices: tuple):
     return action, (name,)
 
 
+def _binding(param, k) -> KeyBinding:
+    """The key ``k`` of schema entry ``param``."""
+    if k.op == "toggle":
+        made = _toggle(param.name)
+    elif k.op == "cycle":
+        made = _cycle(param.name, k.values)
+    else:
+        amount = int(k.amount) if param.kind == "int" else float(k.amount)
+        made = (_add if k.op == "add" else _scale)(param.name, amount, k.lo, k.hi)
+    return KeyBinding(k.key, k.label, k.description, *made)
+
+
+def parameter_keys(schema=SCHEMA) -> Tuple[KeyBinding, ...]:
+    """The keys the schema's entries name (:attr:`furscene.fur.schema.Param.keys`), in its order."""
+    return tuple(_binding(p, k) for p in schema for k in p.keys)
+
+
 def next_animation(v: "Viewer") -> Optional[str]:
     """Play the mesh's next animation (after the last: the rest pose); its name, or None."""
     names = v.fur.animations
@@ -110,26 +129,13 @@ def _next_colors(v: "Viewer") -> None:
     v.next_color_preset()
 
 
-# Ranges are what stays usable on a software renderer, inside FurParams' limits.
-KEY_BINDINGS: Tuple[KeyBinding, ...] = (
-    KeyBinding("UP", "Up", "more layers (+2)", *_add("layers", 2, 1, 256)),
-    KeyBinding("DOWN", "Down", "fewer layers (-2)", *_add("layers", -2, 1, 256)),
-    KeyBinding("RIGHT", "Right", "higher frequency (x1.1)", *_scale("frequency", 1.1, 5.0, 5000.0)),
-    KeyBinding("LEFT", "Left", "lower frequency (/1.1)", *_scale("frequency", 1 / 1.1, 5.0, 5000.0)),
-    KeyBinding("BRACKETRIGHT", "]", "longer fur (x1.15)", *_scale("length", 1.15, 0.005, 1.0)),
-    KeyBinding("BRACKETLEFT", "[", "shorter fur (/1.15)", *_scale("length", 1 / 1.15, 0.005, 1.0)),
-    KeyBinding("W", "W", "wind on/off", *_toggle("wind")),
-    KeyBinding("PERIOD", ".", "stronger wind (+0.1 rad)", *_add("wind_strength", 0.1, 0.0, 3.0)),
-    KeyBinding("COMMA", ",", "weaker wind (-0.1 rad)", *_add("wind_strength", -0.1, 0.0, 3.0)),
-    KeyBinding("N", "N", "noise on/off", *_toggle("noise")),
-    KeyBinding("F", "F", "silhouette: none / fins / polygon",
-               *_cycle("silhouette", ("none", "fins", "polygon"))),
-    KeyBinding("A", "A", "anti-aliasing on/off", *_toggle("aa")),
+# The parameters' keys come from the schema (their ranges are what stays usable on a software
+# renderer, inside FurParams' limits); these are the viewer's own.
+KEY_BINDINGS: Tuple[KeyBinding, ...] = parameter_keys() + (
     KeyBinding("B", "B", "blur: off / full / edges", lambda v: v.cycle_blur()),
     KeyBinding("C", "C", "next colour preset", _next_colors, ("base_color", "tip_color")),
     KeyBinding("O", "O", "drag turns the object / orbits the camera (fur lags with --stiffness)",
                lambda v: v.toggle_turn_object()),
-    KeyBinding("G", "G", "gravity: off / 1 / 2 / 3", *_cycle("gravity", (0.0, 1.0, 2.0, 3.0))),
     KeyBinding("R", "R", "reset view (and the object's pose)", lambda v: v.reset_view()),
     KeyBinding("S", "S", "screenshot to PNG", lambda v: v.screenshot()),
     KeyBinding("V", "V", "record on/off (to furscene_view_NNN.gif)", lambda v: v.toggle_recording()),
@@ -138,7 +144,7 @@ KEY_BINDINGS: Tuple[KeyBinding, ...] = (
     KeyBinding("H", "H", "help on/off", lambda v: v.toggle_help()),
     KeyBinding("Q", "Q", "quit", lambda v: v.close()),
     KeyBinding("ESCAPE", "Esc", "quit", lambda v: v.close()),
-    # a new fur switch is one line: KeyBinding("X", "X", "feature on/off", *_toggle("feature")),
+    # a key on a fur parameter is a Key of its schema entry (furscene.fur.schema)
 )
 """Every key of the viewer; the on-screen help lists them in this order."""
 
@@ -166,17 +172,27 @@ def _frame_times(v: "Viewer") -> str:
     return ("  ".join(parts) or "-") + " ms/frame"
 
 
-def status_text(v: "Viewer") -> str:
-    """The HUD's status lines: the quality shown, frame time and fps, the parameters."""
-    p = v.params
-    wind = f"on {p.wind_strength:.2f}" if p.wind else "off"
+def hud_fields(params, schema=SCHEMA) -> str:
+    """The HUD's parameter line: each schema entry with a HUD label that acts with ``params``
+    (``layers 30  length 0.080  wind on  gust 0.80``; the strands show no frequency or noise)."""
     on = {True: "on", False: "off"}
+    parts = []
+    for p in schema:
+        if not p.hud or (p.scope is not None and not p.scope.acts(params)):
+            continue
+        value = getattr(params, p.name)
+        parts.append(p.hud.format(on[value] if p.kind == "bool" else value))
+    return "  ".join(parts)
+
+
+def status_text(v: "Viewer") -> str:
+    """The HUD's status lines: the quality shown, frame time and fps, the parameters that act."""
+    p = v.params
     (w, h), msg = v.full_size, v.capture.message("H: help")
     return (f"{v.adaptive.status(p)}\n"
             f"{_frame_times(v)}  {v.fps:.1f} fps  {w}x{h}  "
             f"t {v.time:.2f}{' paused' if v.paused else ''}  |  {msg}\n"
-            f"layers {p.layers}  freq {p.frequency:.0f}  length {p.length:.3f}  wind {wind}  "
-            f"noise {on[p.noise]}\n"
-            f"silhouette {p.silhouette}  aa {on[p.aa]}  blur {v.blur_mode or 'off'}  "
+            f"{hud_fields(p)}\n"
+            f"blur {v.blur_mode or 'off'}  "
             f"colours {v.color_preset}  drag {'object' if v.turn_object else 'camera'}"
             + (f"  animation {v.fur.animation or 'rest pose'}" if v.fur.animations else ""))

@@ -11,11 +11,12 @@ import math
 
 import numpy as np
 
+from ..fur.schema import PARAMS
 from . import quality
 
 __all__ = ["CurvesLod", "default_lod"]
 
-_METHODS = {"instanced": "furscene-instanced", "layers": "furscene-layers", "march": "furscene-march"}
+_METHODS = {draw: f"furscene-{draw}" for draw in PARAMS["draw"].choices}
 
 
 class CurvesLod:

@@ -22,7 +22,7 @@ from .variant import (FIN_VERTEX_SHADER, posed_look, FRAGMENT_SHADER, MARCH_FRAG
                       shader_defines)
 from .asset import fin_vertex_ids, set_asset_uniforms
 from .posing import bind_pose, pose_switches
-from .pattern import set_pattern_uniforms, uses_coverage, uses_noise
+from .pattern import set_param_uniforms, set_pattern_uniforms, uses_coverage, uses_noise
 
 __all__ = ["ShellPass", "MarchPass", "FinPass", "PolygonPass", "set_fur_uniforms", "set_model",
            "set_lighting", "polygon_phase"]
@@ -62,15 +62,8 @@ def set_lights(program, frame: FrameState, origin) -> None:
 
 
 def set_material(program, params) -> None:
-    """The fur's colours and shading constants."""
-    set_ = program.set_uniform
-    set_("u_base_color", params.base_color)
-    set_("u_tip_color", params.tip_color)
-    set_("u_ambient", params.ambient)
-    set_("u_diffuse", params.diffuse)
-    set_("u_specular", params.specular)
-    set_("u_shininess", params.shininess)
-    set_("u_shadow", params.shadow)
+    """The fur's colours and shading constants: every parameter's own uniform the program has."""
+    set_param_uniforms(program, params)
 
 
 def set_lighting(program, frame: FrameState, params, origin) -> None:
@@ -88,8 +81,7 @@ def set_bend_uniforms(program, frame: FrameState, node, obj: ObjectState) -> Non
     """Gravity (world down), the comb's rotation to world and the spring's lag, where on."""
     params, set_ = node.params, program.set_uniform
     if params.gravity > 0.0:
-        set_("u_gravity", GRAVITY_DOWN)
-        set_("u_gravity_strength", params.gravity)
+        set_("u_gravity", GRAVITY_DOWN)     # its strength is the parameter's own uniform
     if params.pattern == "strands" and params.lean > 0.0:
         d = obj.model[:3, :3] @ np.asarray(params.lean_direction, float)
         set_("u_lean_dir", d / max(float(np.linalg.norm(d)), 1e-30))
@@ -140,19 +132,13 @@ def set_fur_uniforms(program, frame: FrameState, scene, node, obj: ObjectState, 
             and (last[0] is params or last[0] == params)):      # equal parameters of another object
         return
     set_("u_layers", n_layers)
-    set_("u_frequency", params.frequency)
-    set_("u_softness", params.softness)
-    set_material(program, params)
-    set_("u_tilt", params.tilt)
     set_("u_obj_center", np.zeros(3))  # the uploaded positions are centred
     set_("u_obj_radius", mesh.radius)
     if uses_noise(params):
         set_("u_noise", 0)
-        set_("u_noise_jitter", params.noise_jitter)
-        set_("u_noise_freq_var", params.noise_frequency_variation)
     if uses_coverage(params):
         set_("u_coverage", 1)
-    set_pattern_uniforms(program, params)
+    set_pattern_uniforms(program, params)     # every parameter's own uniform too
     program.material = (params, mesh, n_layers)
 
 
@@ -342,7 +328,6 @@ class MarchPass(_Pass):
         program.set_uniform("u_layer_first", first)
         program.set_uniform("u_layer_stride", stride)   # also the layers each slab's fragments walk
         program.set_uniform("u_model_inv", np.linalg.inv(obj.model))
-        program.set_uniform("u_march_min_cos", params.march_min_cos)
         # premultiplied, over the skin
         GL.glBlendFuncSeparate(GL.GL_ONE, GL.GL_ONE_MINUS_SRC_ALPHA, GL.GL_ONE, GL.GL_ONE_MINUS_SRC_ALPHA)
         GL.glDrawElementsInstanced(GL.GL_TRIANGLES, gm.count, GL.GL_UNSIGNED_INT, None, count)
@@ -358,7 +343,6 @@ class FinPass(_Pass):
         program.bind()
         obj = frame.object(scene, node)
         set_fur_uniforms(program, frame, scene, node, obj, n_layers, self.resources)
-        program.set_uniform("u_fin_fade", node.params.fin_fade)
         GL.glBindVertexArray(gm.vao)
         pose = frame.poses.get(node)
         bind_pose(program, self.resources, pose, "fins", gm.n_vertices,

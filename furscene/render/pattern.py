@@ -1,6 +1,9 @@
-"""Uniforms of the strand pattern and of the strand (Kajiya-Kay) lighting.
+"""Uniforms of the fur parameters: each schema entry's own, and the strand pattern's derived ones.
 
 Only continuous values: which code runs is :func:`furscene.render.variant.pattern_switches`.
+A parameter that feeds a uniform as it is names it in its schema entry
+(:attr:`furscene.fur.schema.Param.uniform`) and :func:`set_param_uniforms` sets it;
+what is computed from parameters (the lattice's cells, the seed's salt) is set here by hand.
 """
 from __future__ import annotations
 
@@ -8,9 +11,26 @@ import math
 
 import numpy as np
 
+from ..fur.schema import SCHEMA
 from ..fur.strands import hash32, strand_cells_uv
 
-__all__ = ["set_pattern_uniforms", "uses_noise", "uses_coverage"]
+__all__ = ["set_param_uniforms", "set_pattern_uniforms", "uses_noise", "uses_coverage", "param_uniforms"]
+
+
+def param_uniforms(schema=SCHEMA):
+    """``(field, uniform)`` of each schema entry that feeds a uniform as it is."""
+    return tuple((p.name, p.uniform) for p in schema if p.uniform)
+
+
+_UNIFORMS = param_uniforms()
+
+
+def set_param_uniforms(program, params, uniforms=_UNIFORMS) -> None:
+    """Every parameter's own uniform, its value as it is (a no-op for the uniforms a program lacks:
+    those of a pattern, light or path compiled out)."""
+    set_ = program.set_uniform
+    for name, uniform in uniforms:
+        set_(uniform, getattr(params, name))
 
 
 def uses_noise(params) -> bool:
@@ -24,28 +44,15 @@ def uses_coverage(params) -> bool:
 
 
 def set_pattern_uniforms(program, params) -> None:
-    """The strand pattern's and the strand lighting's uniforms (a no-op for uniforms a program lacks)."""
+    """The strand pattern's derived uniforms and every parameter's own (:func:`set_param_uniforms`)."""
+    set_param_uniforms(program, params)
     set_ = program.set_uniform
     if params.pattern == "strands":
         set_("u_strand_cells", strand_cells_uv(params.strand_density))
         set_("u_strand_scale", math.sqrt(params.strand_density))
         salt = int(hash32(np.uint64(params.seed)))
         set_("u_strand_salt", salt - (1 << 32) if salt >= (1 << 31) else salt)   # its bits, as a GL int
-        set_("u_strand_length_var", params.strand_length_variation)
-        set_("u_strand_thickness", params.strand_thickness)
-        set_("u_strand_thickness_var", params.strand_thickness_variation)
-        set_("u_strand_clumping", params.clumping)
-        set_("u_strand_taper", params.strand_taper)
-        set_("u_strand_wave", params.strand_wave)
-        set_("u_strand_wave_turns", params.strand_wave_turns)
         if params.undercoat_density > 0.0:
             under = params.strand_density * params.undercoat_density
             set_("u_under_cells", strand_cells_uv(under))
             set_("u_under_scale", math.sqrt(under))
-            set_("u_under_length", params.undercoat_length)
-            set_("u_under_color", params.undercoat_color)
-    if params.hair_shading == "kajiya-kay":
-        set_("u_highlight_shift", params.highlight_shift)
-        set_("u_highlight2_shift", params.highlight2_shift)
-        set_("u_specular2", params.specular2)
-        set_("u_shininess2", params.shininess2)
