@@ -44,10 +44,7 @@ def _pixel_uv(size):
 
 
 def _kw(p):
-    return dict(density=p.strand_density, seed=p.seed, length_var=p.strand_length_variation,
-                thickness=p.strand_thickness, thickness_var=p.strand_thickness_variation, softness=p.softness,
-                clumping=p.clumping, taper=p.strand_taper, wave=p.strand_wave, wave_turns=p.strand_wave_turns,
-                under_density=p.undercoat_density, under_length=p.undercoat_length)
+    return dict(softness=p.softness, **strands.strand_args(p))
 
 
 @pytest.mark.parametrize("layer,clumping", [(1, 0.0), (6, 0.0), (11, 0.0), (6, 0.7), (9, 1.0)])

@@ -6,18 +6,14 @@ from the schema (:mod:`furscene.fur.schema`); the others are lines of :data:`KEY
 """
 from __future__ import annotations
 
-import dataclasses
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Callable, Optional, Tuple
 
-from ..fur.params import FurParams, ParameterError
+from ..fur.params import ParameterError
 from ..fur.schema import SCHEMA
 from ..fur.scope import scope_note
 
 __all__ = ["KeyBinding", "KEY_BINDINGS", "MOUSE_HELP", "COLOR_PRESETS", "help_text", "status_text"]
-
-_FIELDS = frozenset(f.name for f in dataclasses.fields(FurParams))
-
 
 # ---------------------------------------------------------------- controls
 @dataclass(frozen=True)
@@ -35,7 +31,7 @@ class KeyBinding:
     action : callable
         ``action(viewer)``.
     params : tuple of str
-        The :class:`FurParams` fields it changes (checked to exist).
+        The :class:`FurParams` fields it changes (checked to exist in ``schema``).
     """
 
     key: str
@@ -43,9 +39,11 @@ class KeyBinding:
     description: str
     action: Callable[["Viewer"], None]
     params: Tuple[str, ...] = ()
+    schema: tuple = field(default=SCHEMA, repr=False, compare=False)
 
     def __post_init__(self):
-        missing = [p for p in self.params if p not in _FIELDS]
+        names = {p.name for p in self.schema}
+        missing = [p for p in self.params if p not in names]
         if missing:
             raise ParameterError(f"key {self.label} is bound to unknown fur parameter {missing[0]!r}")
 
@@ -80,9 +78,10 @@ def _toggle(name: str):
     return action, (name,)
 
 
-def _cycle(name: str, choices: tuple):
-    for c in choices:  # fail at import on a choice FurParams does not take
-        FurParams(**{name: c})
+def _cycle(name: str, choices: tuple, schema=SCHEMA):
+    param = next(p for p in schema if p.name == name)
+    for c in choices:  # fail at import on a choice the parameter does not take
+        param.check(c)
 
     def action(v: "Viewer") -> None:
         current = getattr(v.params, name)
@@ -91,21 +90,21 @@ def _cycle(name: str, choices: tuple):
     return action, (name,)
 
 
-def _binding(param, k) -> KeyBinding:
+def _binding(param, k, schema) -> KeyBinding:
     """The key ``k`` of schema entry ``param``."""
     if k.op == "toggle":
         made = _toggle(param.name)
     elif k.op == "cycle":
-        made = _cycle(param.name, k.values)
+        made = _cycle(param.name, k.values, schema)
     else:
         amount = int(k.amount) if param.kind == "int" else float(k.amount)
         made = (_add if k.op == "add" else _scale)(param.name, amount, k.lo, k.hi)
-    return KeyBinding(k.key, k.label, k.description, *made)
+    return KeyBinding(k.key, k.label, k.description, *made, schema=schema)
 
 
 def parameter_keys(schema=SCHEMA) -> Tuple[KeyBinding, ...]:
     """The keys the schema's entries name (:attr:`furscene.fur.schema.Param.keys`), in its order."""
-    return tuple(_binding(p, k) for p in schema for k in p.keys)
+    return tuple(_binding(p, k, schema) for p in schema for k in p.keys)
 
 
 def next_animation(v: "Viewer") -> Optional[str]:
@@ -172,12 +171,12 @@ def _frame_times(v: "Viewer") -> str:
     return ("  ".join(parts) or "-") + " ms/frame"
 
 
-def hud_fields(params, schema=SCHEMA) -> str:
-    """The HUD's parameter line: each schema entry with a HUD label that acts with ``params``
-    (``layers 30  length 0.080  wind on  gust 0.80``; the strands show no frequency or noise)."""
+def hud_fields(params) -> str:
+    """The HUD's parameter line: each entry of ``params``' schema with a HUD label that acts with
+    ``params`` (``pattern strands  length 0.080 ...``: the strands show no frequency or noise)."""
     on = {True: "on", False: "off"}
     parts = []
-    for p in schema:
+    for p in params.SCHEMA:
         if not p.hud or (p.scope is not None and not p.scope.acts(params)):
             continue
         value = getattr(params, p.name)

@@ -11,7 +11,7 @@ import sys
 
 from ..fur.params import FurParams
 from ..fur.schema import GROUPS, SCHEMA
-from ..fur.scope import SCOPES, inert, scope_note
+from ..fur.scope import SCOPES, inert
 
 __all__ = ["size", "color", "finite", "add_fur_options", "add_background_option", "params_from_args",
            "DEFAULT_SIZE", "PRESETS", "add_preset_option", "preset_named", "apply_preset", "given_options",
@@ -132,7 +132,8 @@ def option_help(param) -> str:
         text = f"{param.help} (default: off)"
     else:
         text = f"{param.help} (default {d})"
-    return (text + scope_note(param.name)).replace("%", "%%")
+    where = f" (only with {param.scope.where})" if param.scope is not None else ""
+    return (text + where).replace("%", "%%")
 
 
 def _bool_flags(param):
@@ -152,10 +153,10 @@ def add_fur_options(p: argparse.ArgumentParser, schema=SCHEMA) -> None:
         if param.kind == "bool":
             on, off = _bool_flags(param)
             shown, hidden = (off, on) if param.default else (on, off)
+            g.add_argument(hidden, dest=param.name, action="store_true" if param.default else "store_false",
+                           default=param.default, help=argparse.SUPPRESS)
             g.add_argument(shown, dest=param.name, action="store_false" if param.default else "store_true",
                            default=param.default, help=option_help(param))
-            g.add_argument(hidden, dest=param.name, action="store_true" if param.default else "store_false",
-                           help=argparse.SUPPRESS)
         elif param.kind == "choice":
             g.add_argument(param.option, dest=param.name, choices=param.choices, default=param.default,
                            help=option_help(param))
@@ -201,8 +202,8 @@ def warn_inert_options(params: FurParams, given: dict, stream=None) -> list:
     return lines
 
 
-def params_from_args(args, schema=SCHEMA) -> FurParams:
+def params_from_args(args, params_class=FurParams) -> FurParams:
     """The :class:`FurParams` the fur options describe (validated there): one field per schema
     entry with a flag; ``args`` may lack options a caller's parser has not (their defaults hold)."""
-    return FurParams(**{p.name: getattr(args, p.name) for p in schema
-                        if p.option is not None and hasattr(args, p.name)})
+    return params_class(**{p.name: getattr(args, p.name) for p in params_class.SCHEMA
+                           if p.option is not None and hasattr(args, p.name)})

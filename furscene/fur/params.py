@@ -17,9 +17,9 @@ import dataclasses
 import difflib
 from typing import Any, Tuple
 
-from .schema import PARAMS, SCHEMA, ParameterError
+from .schema import SCHEMA, ParameterError
 
-__all__ = ["FurParams", "ParameterError"]
+__all__ = ["FurParams", "ParameterError", "params_class"]
 
 
 Color = Tuple[float, float, float]
@@ -32,13 +32,17 @@ class _FurParamsMethods:
 
     __slots__ = ()
 
+    SCHEMA: Tuple = ()
+    """The schema entries the fields are made from (:data:`furscene.fur.schema.SCHEMA`)."""
+
     def __init__(self, **kwargs: Any) -> None:
+        names = [p.name for p in self.SCHEMA]
         for key in kwargs:
-            if key not in PARAMS:
-                near = difflib.get_close_matches(key, list(PARAMS), n=1)
+            if key not in names:
+                near = difflib.get_close_matches(key, names, n=1)
                 hint = f" (did you mean '{near[0]}'?)" if near else ""
                 raise ParameterError(f"unknown fur parameter '{key}'{hint}")
-        for p in SCHEMA:
+        for p in self.SCHEMA:
             object.__setattr__(self, p.name, _check(p, kwargs.get(p.name, p.default)))
 
     # -- derived --------------------------------------------------------
@@ -46,7 +50,7 @@ class _FurParamsMethods:
         """A copy with some fields changed (validated like the constructor)."""
         values = self.as_dict()
         values.update(changes)
-        return FurParams(**values)
+        return type(self)(**values)
 
     @property
     def hair_shading(self) -> str:
@@ -80,23 +84,30 @@ def _check(p, value: Any) -> Any:
     return p.check(value)
 
 
-def _docstring() -> str:
+def _docstring(schema) -> str:
     lines = ["Parameters of one furry object.", "",
              "Build with keywords, ``FurParams(layers=30, frequency=250.0)``; derive a changed copy",
              "with :meth:`replace`. Unknown names raise :class:`ParameterError`. The fields, from",
              ":data:`furscene.fur.schema.SCHEMA` (range, unit, default; where a field acts only with",
              "one pattern or draw path, that too):", ""]
-    for p in SCHEMA:
+    for p in schema:
         extra = ", ".join(x for x in (p.range_text(), p.unit, f"default {p.default!r}") if x)
         where = f"; only with {p.scope.where}" if p.scope is not None else ""
         lines.append(f"* ``{p.name}`` ({p.group}): {p.help} ({extra}{where}).")
     return "\n".join(lines)
 
 
-FurParams = dataclasses.make_dataclass(
-    "FurParams", [(p.name, p.annotation, dataclasses.field(default=p.default)) for p in SCHEMA],
-    bases=(_FurParamsMethods,), frozen=True, init=False, repr=False,
-    namespace={"__module__": __name__, "__doc__": _docstring(),
-               # kept for readers of the old tables (docs/limits.py): both made from the schema
-               "_CHOICES": {p.name: p.choices for p in SCHEMA if p.kind == "choice"},
-               "_LIMITS": {p.name: (p.low, p.high, p.low_inclusive) for p in SCHEMA if p.kind in ("int", "float")}})
+def params_class(schema=SCHEMA, name: str = "FurParams"):
+    """A frozen dataclass with one field per entry of ``schema`` (name, type, default) and
+    FurParams' methods; :class:`FurParams` is the one of :data:`~furscene.fur.schema.SCHEMA`."""
+    return dataclasses.make_dataclass(
+        name, [(p.name, p.annotation, dataclasses.field(default=p.default)) for p in schema],
+        bases=(_FurParamsMethods,), frozen=True, init=False, repr=False,
+        namespace={"__module__": __name__, "__doc__": _docstring(schema), "SCHEMA": tuple(schema),
+                   # kept for readers of the old tables (docs/limits.py): both made from the schema
+                   "_CHOICES": {p.name: p.choices for p in schema if p.kind == "choice"},
+                   "_LIMITS": {p.name: (p.low, p.high, p.low_inclusive) for p in schema
+                               if p.kind in ("int", "float")}})
+
+
+FurParams = params_class()

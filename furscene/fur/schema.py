@@ -372,9 +372,9 @@ def schema_errors(schema=SCHEMA) -> list:
         seen.add(p.name)
         if p.kind in ("int", "float") and (p.low is None or p.high is None):
             errors.append(f"{p.name}: a number needs a range")
-        if p.kind == "choice" and not p.choices:
+        elif p.kind == "choice" and not p.choices:
             errors.append(f"{p.name}: a choice needs choices")
-        if p.kind != "map":
+        elif p.kind != "map":
             try:
                 p.check(p.default)
             except ParameterError as exc:

@@ -20,7 +20,7 @@ import numpy as np
 from .constants import PI, STRAND_CLUMP_CELLS, STRAND_JITTER as JITTER, UNDERCOAT_THICKNESS, UNDERCOAT_TURNS, UNDERCOAT_WAVE
 from .furmath import safe_smoothstep
 
-__all__ = ["JITTER", "MAX_THICKNESS", "hash32", "strand_cells_uv", "strand_uv", "strand_solid", "strand_normal"]
+__all__ = ["JITTER", "MAX_THICKNESS", "hash32", "strand_cells_uv", "strand_args", "strand_uv", "strand_solid", "strand_normal"]
 
 MAX_THICKNESS = 0.4
 """Largest root radius in cells: the solid lattice's slab (|normal offset| < 1/2) plus this radius stays
@@ -173,6 +173,16 @@ def _coat_uv(P, cells, salt, h, w, length_var, thickness, thickness_var, taper, 
             score = np.sqrt(np.einsum("...i,...i->...", off, off)) - r
             best, r_best, off_best = _pick(best, r_best, off_best, score, r, off)
     return r_best, off_best
+
+
+def strand_args(params) -> dict:
+    """The keywords of :func:`strand_uv` and :func:`strand_solid` that ``params`` (FurParams) give:
+    the one place the numpy twin reads the strand fields (beside ``softness`` and ``footprint``)."""
+    p = params
+    return dict(density=p.strand_density, seed=p.seed, length_var=p.strand_length_variation,
+                thickness=p.strand_thickness, thickness_var=p.strand_thickness_variation, clumping=p.clumping,
+                taper=p.strand_taper, wave=p.strand_wave, wave_turns=p.strand_wave_turns,
+                under_density=p.undercoat_density, under_length=p.undercoat_length)
 
 
 def strand_uv(s, t, h, *, density, seed, length_var, thickness, thickness_var, softness, footprint=0.0,

@@ -39,10 +39,9 @@ def _composite_weights(alpha: np.ndarray) -> np.ndarray:
     return (a * above).mean(axis=1)
 
 
-# the fields the weights depend on (the cache's key)
-_Pattern = namedtuple("_Pattern", "pattern length softness frequency strand_density seed strand_length_variation "
-                                  "strand_thickness strand_thickness_variation clumping strand_taper strand_wave "
-                                  "strand_wave_turns undercoat_density undercoat_length opacity_mode")
+# what the weights depend on (the cache's key): the strands' twin's keywords (strand_args) as
+# (keyword, value) pairs, so a field the twin reads is in the key
+_Pattern = namedtuple("_Pattern", "pattern length softness frequency strand_density opacity_mode strand")
 
 # views: |n . v| at the quantiles of its distribution over a sphere's image (density 2c: the
 # projected area of the ring at c), so the weights hold for the whole object, rims included
@@ -54,11 +53,7 @@ def _pattern_alpha(p, S, T, h):
     """Alpha of ``p``'s pattern at (s, t) and height h (arrays broadcast), on its numpy twin."""
     if p.pattern == "strands":
         from .strands import strand_uv
-        return strand_uv(S, T, h, density=p.strand_density, seed=p.seed, length_var=p.strand_length_variation,
-                         thickness=p.strand_thickness, thickness_var=p.strand_thickness_variation,
-                         softness=p.softness, clumping=p.clumping, taper=p.strand_taper, wave=p.strand_wave,
-                         wave_turns=p.strand_wave_turns, under_density=p.undercoat_density,
-                         under_length=p.undercoat_length)[0]
+        return strand_uv(S, T, h, softness=p.softness, **dict(p.strand))[0]
     x, _ = fur_value_uv(S, T, p.frequency)
     return fur_alpha(x, h, p.softness)
 
@@ -91,7 +86,12 @@ def _weights(p, layers):
 
 def layer_weights(params, layers: int) -> np.ndarray:
     """(layers,) share of each layer (0: the skin) in the head-on composite of ``params``' pattern; sums to 1."""
-    return _weights(_Pattern(*(getattr(params, f) for f in _Pattern._fields)), int(layers))
+    from .strands import strand_args
+
+    strand = tuple(sorted(strand_args(params).items())) if params.pattern == "strands" else ()
+    key = _Pattern(params.pattern, params.length, params.softness, params.frequency, params.strand_density,
+                   params.opacity_mode, strand)
+    return _weights(key, int(layers))
 
 
 def color_gain(params, root, tip, layers: int) -> float:
