@@ -102,6 +102,7 @@ class Param:
     keys: Tuple[Key, ...] = ()
     hud: str = ""                   # HUD format: 'freq {:.0f}' (a bool shows on/off)
     uniform: Optional[str] = None   # the GLSL uniform the value feeds as it is
+    nonzero: bool = False           # a vector that must not be (0, 0, 0)
 
     @property
     def annotation(self) -> str:
@@ -162,7 +163,7 @@ class Param:
         items = tuple(float(v) for v in items)
         if not all(math.isfinite(v) for v in items):
             raise ParameterError(f"{name} must be finite, got {value!r}")
-        if self.kind == "vector" and not any(items):
+        if self.nonzero and not any(items):
             raise ParameterError(f"{name} must not be the zero vector, got {value!r}")
         if self.kind == "color" and not all(0.0 <= v <= 1.0 for v in items):
             raise ParameterError(f"{name} must lie in [0, 1], got {value!r}")
@@ -264,7 +265,7 @@ SCHEMA: Tuple[Param, ...] = (
           unit="degrees", low=0.0, high=80.0, metavar="DEGREES", **_STRAND_ONLY),
     Param("lean_direction", "vector", (0.0, -1.0, 0.0), "the flow's direction in the object's own axes (turns "
           "with the object); the lean fades out within 30 degrees of it and of its opposite", _L,
-          metavar="X,Y,Z", **_STRAND_ONLY),
+          metavar="X,Y,Z", nonzero=True, **_STRAND_ONLY),
     Param("color_from", "choice", "mesh", "fur colour from the mesh's own material where it has one, tinted "
           "root to tip by --base-color/--tip-color (mesh), or from those two alone (params)", _L,
           choices=("mesh", "params")),
@@ -335,7 +336,7 @@ SCHEMA: Tuple[Param, ...] = (
     # -- motion -------------------------------------------------------------------------------
     Param("wind", "bool", True, "animate the strands with wind (compiled out when off)", _M, hud="wind {}",
           keys=(Key("W", "W", "wind on/off", "toggle"),)),
-    Param("wind_direction", "vector", (1.0, 0.0, 0.35), "world direction the wind blows towards", _M,
+    Param("wind_direction", "vector", (1.0, 0.0, 0.35), "world direction the wind blows towards (0,0,0: none)", _M,
           metavar="X,Y,Z", scope=WIND),
     Param("wind_strength", "float", 0.8, "tip bend at full gust, saturating smoothly below 1.4", _M,
           unit="radians", low=0.0, high=1e4, metavar="RAD", scope=WIND, hud="gust {:.2f}",
