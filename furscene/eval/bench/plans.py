@@ -12,6 +12,7 @@ from pathlib import Path
 from typing import List, Optional, Sequence, Tuple
 
 from ...fur.params import FurParams
+from ...fur.schema import PARAMS
 from ..reference import REFERENCE_LAYERS, REFERENCE_SUPERSAMPLE
 
 __all__ = ["Config", "Plan", "plan_quick", "plan_full", "plan_tiny", "load_mesh", "BUNNY_PATH", "LAYERS",
@@ -37,7 +38,7 @@ NAIVE = "naive-pyrender"
 NAIVE_FIXED = "naive-pyrender-primitives"
 """The naive baseline, ``layout='primitives'``: the layers in one mesh, drawn inside out (the fair one)."""
 NAIVE_METHODS = (NAIVE, NAIVE_FIXED)
-SILHOUETTES = ("none", "fins", "polygon")
+SILHOUETTES = PARAMS["silhouette"].choices
 BLURS = ("none", "full", "edges")
 
 
