@@ -143,6 +143,8 @@ def build_parser(preset: Optional[str] = None) -> argparse.ArgumentParser:
                    help="every frame at full quality, moving or not")
     v.add_argument("--frame-log", metavar="PATH", default=None,
                    help="write one tab-separated line per frame (time, ms, quality) to PATH")
+    v.add_argument("--capture-moving", metavar="DIR", default=None,
+                   help="save some frames drawn while moving, with their view, to DIR (for dragbench's FLIP)")
     add_fur_options(v)
     add_batch_parser(sub)
     p.commands["view"] = v

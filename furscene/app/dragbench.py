@@ -3,9 +3,15 @@
 Opens ``furscene view`` (a real window on the display), drives it with
 ``xdotool`` (X pointer events, as a mouse makes them: button down, moves,
 button up), and reads the viewer's ``--frame-log``: the interval between
-frames while dragging (median, 90th percentile) and the time from the last
-pointer move to the end of the first full-quality frame after it. Prints one
-JSON line per run and a summary with the medians over the runs.
+frames while dragging (median, 90th percentile), the work of a moving frame
+(render to blit, the viewer's own clock: CPU and GPU, llvmpipe being both) and
+the time from the last pointer move to the end of the first full-quality frame
+after it. The adaptive runs also save some frames drawn mid-drag with their
+view (``--capture-moving``); afterwards a headless viewer draws the
+full-quality frame of each of those views (same camera, object pose and scene
+time) and the FLIP between the two is reported: over the whole window
+(``flip``) and over the object's pixels (``flip_object``). Prints one JSON
+line per run and a summary with the medians over the runs.
 """
 from __future__ import annotations
 
@@ -59,6 +65,7 @@ def summarise(rows: List[list], t_down: float, t_up: float, warm_s: float = 0.3)
         "interval_ms_median": round(statistics.median(intervals), 1) if intervals else None,
         "interval_ms_p90": round(_percentile(intervals, 0.9), 1) if intervals else None,
         "fps_median": round(1e3 / statistics.median(intervals), 1) if intervals else None,
+        "work_ms_median": round(statistics.median(r[1] for r in starts), 1) if starts else None,
         "converge_s": None if converged is None else round(converged[0] + converged[1] / 1e3 - t_up, 3),
         "full_frame_ms": None if converged is None else round(converged[1], 1),
         "qualities_dragging": qualities,
@@ -67,8 +74,10 @@ def summarise(rows: List[list], t_down: float, t_up: float, warm_s: float = 0.3)
 
 def _one_run(args, adaptive: bool, out: Path, k: int) -> dict:
     log = out / f"frames_{'on' if adaptive else 'off'}_{k}.log"
+    shots = out / f"moving_{k}"
     cmd = [sys.executable, "-m", "furscene", "view", args.mesh, "--size", args.size, "--frame-log", str(log),
-           "--quit-after", "120", *([] if adaptive else ["--no-adaptive"]), *args.extra]
+           "--quit-after", "120", *([] if adaptive else ["--no-adaptive"]),
+           *(["--capture-moving", str(shots)] if adaptive and not args.no_flip else []), *args.extra]
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         wid = _xdo("search", "--sync", "--onlyvisible", "--name", "furscene view")
@@ -97,7 +106,55 @@ def _one_run(args, adaptive: bool, out: Path, k: int) -> dict:
             proc.wait()
     result = summarise(_rows(log), t_down, t_up - args.period)
     result.update(adaptive=adaptive, run=k, load=os.getloadavg()[0], log=str(log))
+    if adaptive and not args.no_flip:
+        result.update(_flip(args, sorted(shots.glob("moving_*.npz"))))
     return result
+
+
+def _flip(args, shots: List[Path]) -> dict:
+    """The FLIP of the saved moving frames against the full-quality frames of their views
+    (drawn by a headless viewer in a process of its own: this one never binds a GL)."""
+    if not shots:
+        return {"flip": None, "flip_object": None, "shots": 0}
+    proc = subprocess.run([sys.executable, "-m", "furscene.app.dragbench", "--mesh", args.mesh, "--size", args.size,
+                           "--full-quality-of", *map(str, shots), "--", *args.extra],
+                          capture_output=True, text=True, timeout=1800)
+    if proc.returncode != 0:
+        raise RuntimeError(f"full-quality frames failed: {proc.stderr[-2000:]}")
+    rows = [json.loads(line) for line in proc.stdout.splitlines() if line.startswith("{")]
+    return {"flip": round(statistics.median(r["flip"] for r in rows), 4),
+            "flip_object": round(statistics.median(r["flip_object"] for r in rows), 4),
+            "shots": len(rows), "shot_qualities": sorted({r["quality"] for r in rows}),
+            "shot_flips": [[r["flip"], r["flip_object"]] for r in rows]}
+
+
+def full_quality_errors(mesh: str, size: str, extra: Sequence[str], shots: Sequence[str]) -> int:
+    """``--full-quality-of``: for each saved moving frame, draw the full-quality frame of its view
+    in a headless viewer and print one JSON line with their FLIP (whole window, object only)."""
+    import numpy as np
+    from PIL import Image
+
+    from .cli import build_parser
+    from .dragshots import full_quality, load_shot, moving_error
+    from .options import params_from_args
+    from .viewer import Viewer, prepare_platform
+
+    prepare_platform(headless=True)
+    view_args = build_parser().parse_args(["view", mesh, "--size", size, "--headless", *extra])
+    viewer = Viewer(mesh, params_from_args(view_args), *view_args.size, headless=True)
+    try:
+        for path in shots:
+            shot = load_shot(path)
+            full = full_quality(viewer, shot)
+            if full.shape != shot["image"].shape:
+                raise RuntimeError(f"{path}: the shot is {shot['image'].shape}, the full frame {full.shape}")
+            Image.fromarray(full).save(Path(path).with_suffix(".full.png"))
+            Image.fromarray(shot["image"]).save(Path(path).with_suffix(".png"))
+            err = moving_error(shot["image"].astype(np.float32) / 255.0, full.astype(np.float32) / 255.0)
+            print(json.dumps({"shot": str(path), "quality": str(shot["quality"]), **err}), flush=True)
+    finally:
+        viewer.close()
+    return 0
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
@@ -112,8 +169,12 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     p.add_argument("--after", type=float, default=2.0, help="seconds to watch after the button is released")
     p.add_argument("--out", default=None, help="where the frame logs go (default a temporary folder)")
     p.add_argument("--only", choices=("adaptive", "no-adaptive"), default=None)
+    p.add_argument("--no-flip", action="store_true", help="do not save mid-drag frames nor measure their FLIP")
+    p.add_argument("--full-quality-of", nargs="+", default=None, metavar="SHOT", help=argparse.SUPPRESS)
     p.add_argument("extra", nargs="*", help="more 'furscene view' options, after --")
     args = p.parse_args(argv)
+    if args.full_quality_of:
+        return full_quality_errors(args.mesh, args.size, args.extra, args.full_quality_of)
     if not os.environ.get("DISPLAY"):
         p.error("no DISPLAY: run under X or xvfb-run -a")
     if shutil.which("xdotool") is None:
@@ -129,9 +190,10 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             results.append(r)
     for adaptive in modes:
         rs = [r for r in results if r["adaptive"] == adaptive]
-        med = {key: statistics.median(r[key] for r in rs if r[key] is not None)
-               for key in ("interval_ms_median", "interval_ms_p90", "converge_s", "load")
-               if any(r[key] is not None for r in rs)}
+        med = {key: statistics.median(r[key] for r in rs if r.get(key) is not None)
+               for key in ("interval_ms_median", "interval_ms_p90", "work_ms_median", "converge_s", "flip",
+                           "flip_object", "load")
+               if any(r.get(key) is not None for r in rs)}
         print(json.dumps({"summary": "adaptive" if adaptive else "no-adaptive", "runs": len(rs),
                           **{k: round(v, 3) for k, v in med.items()}}), flush=True)
     return 0

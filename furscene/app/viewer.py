@@ -25,6 +25,7 @@ post pass) and :attr:`Viewer.frame_stats`. The viewer keeps their names
 from __future__ import annotations
 
 import math
+import os
 import time as _time
 from typing import Callable, Optional, Sequence, Tuple
 
@@ -35,6 +36,7 @@ from .adaptive import DEFAULT_BUDGET_MS, Adaptive, FrameLog, check_budget
 from .blur import BLUR_CYCLE, BLUR_RADIUS, BlurControl
 from .capture import RECORD_FPS, Capture
 from .controls import Controls
+from .dragshots import MovingCapture
 from .framestats import FRAME_WINDOW, FrameStats
 from .keys import COLOR_PRESETS, KEY_BINDINGS, MOUSE_HELP, KeyBinding, help_text, status_text
 from .trackball import Trackball
@@ -101,6 +103,9 @@ class Viewer:
         Frame time the moving frames aim at (default 1000/24: 24 fps).
     frame_log : path, optional
         Write one tab-separated line per frame (time, work, interval, quality) there.
+    capture_moving : path, optional
+        A folder: save some of the frames drawn while moving, with their view
+        (:class:`~furscene.app.dragshots.MovingCapture`, for ``dragbench``'s FLIP).
     animation : str or int, optional
         The glTF animation to play (a name or an index); default the file's first, if it has any.
         P switches to the next (then the rest pose), Space pauses.
@@ -123,7 +128,7 @@ class Viewer:
                  height: int = 480, *, headless: bool = False, msaa: int = 0, visible: bool = True,
                  screenshot_dir=".", caption: Optional[str] = None,
                  background: Optional[Sequence[float]] = None, adaptive: bool = True,
-                 budget_ms: float = DEFAULT_BUDGET_MS, frame_log=None, animation=None):
+                 budget_ms: float = DEFAULT_BUDGET_MS, frame_log=None, animation=None, capture_moving=None):
         params = FurParams() if params is None else params
         self.adaptive = Adaptive(check_budget(budget_ms), enabled=adaptive)
         bg = (0.0, 0.0, 0.0, 0.0) if background is None else (*_check_background(background), 1.0)
@@ -175,6 +180,8 @@ class Viewer:
         self.controls = Controls(self)
         self._closed = False
         self._frame_log = None if frame_log is None else FrameLog(frame_log, self.adaptive)
+        self.frame_capture = None if capture_moving is None else MovingCapture(capture_moving)
+        """Called with each frame once it is in the window, before the overlay (``after_show``)."""
         self._overlay = Overlay(pyglet, self.window, help_text(), self.status_text())
         self.window.push_handlers(self)
         pyglet.clock.schedule_interval(self.tick, 1.0 / 60.0)
@@ -245,6 +252,8 @@ class Viewer:
         self.presenter.show(src, size, self._full_size, self._framebuffer_size())
         if self.capture.recording:  # the frame without the overlay, as a screenshot
             self.capture.frame(self.shown_image(), stamp)
+        if self.frame_capture is not None:
+            self.frame_capture.after_show(self, quality.label(self._params))
         self._overlay.draw(GL, self.status_text(), self.show_help)
         work, interval = self.adaptive.end_frame(t0, _time.perf_counter())
         if self._frame_log is not None:
@@ -389,6 +398,9 @@ def run_view(args) -> int:
             open(frame_log, "w").close()
         except OSError as exc:
             raise ParameterError(f"cannot write --frame-log {frame_log}: {exc.strerror or exc}") from None
+    capture_moving = getattr(args, "capture_moving", None)
+    if capture_moving and os.path.exists(capture_moving) and not os.path.isdir(capture_moving):
+        raise ParameterError(f"capture-moving must be a folder, got the file {capture_moving}")
     if args.screenshot:
         from ..io.imageio import check_output_path
 
@@ -408,7 +420,8 @@ def run_view(args) -> int:
     warn_inert_options(params, getattr(args, "given", {}))
     viewer = Viewer(args.mesh, params, *args.size, headless=args.headless,
                     background=background, adaptive=getattr(args, "adaptive", True), budget_ms=budget_ms,
-                    frame_log=frame_log, animation=getattr(args, "animation", None))
+                    frame_log=frame_log, animation=getattr(args, "animation", None),
+                    capture_moving=getattr(args, "capture_moving", None))
     # the same blur as furscene render's --blur / --blur-radius (radius
     # height / 24 unless given, as FurRenderer.effective_blur_radius)
     viewer.blur_radius = getattr(args, "blur_radius", None)   # None: furscene render's default

@@ -1,0 +1,116 @@
+"""Frames captured while the user moves, and the full-quality frame of the same view.
+
+``furscene view --capture-moving DIR`` saves, every :data:`EVERY` th frame drawn
+while moving (up to :data:`LIMIT`), what the window shows (its framebuffer, read
+before the text overlay is drawn) with everything that fixes the view: the
+camera's pose and clip planes, the object's pose and the scene time.
+:func:`full_quality` draws the full-quality frame of that same view in another
+viewer (same mesh, parameters and size), read the same way, so
+``python -m furscene.app.dragbench`` can measure how far a moving frame is
+from the frame it stands in for (:func:`moving_error`).
+
+No GL here beyond the viewer's own calls.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Dict, List, Optional
+
+import numpy as np
+
+from ..fur.params import ParameterError
+
+__all__ = ["MovingCapture", "EVERY", "LIMIT", "load_shot", "full_quality", "moving_error", "fur_mask"]
+
+EVERY = 6
+"""A moving frame is saved every this many moving frames (the read-back costs a few ms)."""
+LIMIT = 8
+"""At most this many moving frames are saved per viewer."""
+
+
+class MovingCapture:
+    """Saves moving frames as ``moving_NNN.npz`` in ``folder`` (see the module's docstring)."""
+
+    def __init__(self, folder, every: int = EVERY, limit: int = LIMIT):
+        self.folder = Path(folder)
+        if self.folder.exists() and not self.folder.is_dir():
+            raise ParameterError(f"capture-moving must be a folder, got the file {folder}")
+        self.folder.mkdir(parents=True, exist_ok=True)
+        self.every, self.limit = int(every), int(limit)
+        self.moving_frames = 0
+        self.saved: List[Path] = []
+
+    def after_show(self, viewer, quality: str) -> Optional[Path]:
+        """Called by the viewer once a frame is in the window, before the overlay: saves it if it
+        is a moving frame whose turn it is. Returns the file written, or None."""
+        if viewer.adaptive.kind != "moving":
+            return None
+        self.moving_frames += 1
+        if self.moving_frames % self.every or len(self.saved) >= self.limit:
+            return None
+        path = self.folder / f"moving_{len(self.saved):03d}.npz"
+        np.savez(path, image=viewer.read_window(), **view_state(viewer), quality=np.array(quality))
+        self.saved.append(path)
+        return path
+
+
+def view_state(viewer) -> Dict[str, np.ndarray]:
+    """Everything that fixes what ``viewer`` draws next, but its parameters and size."""
+    cam = viewer.camera
+    return {"camera_pose": np.asarray(viewer.scene.get_pose(viewer.camera_node), np.float64),
+            "trackball_pose": np.asarray(viewer.trackball.pose, np.float64),
+            "object_pose": np.asarray(viewer.scene.get_pose(viewer.fur), np.float64),
+            "clip": np.array([cam.znear, cam.zfar], np.float64),
+            "time": np.array(float(viewer.time))}
+
+
+def load_shot(path) -> Dict[str, np.ndarray]:
+    """A saved moving frame: ``image`` (H, W, 3) uint8 and its view (see :func:`view_state`)."""
+    with np.load(path) as z:
+        return {k: z[k] for k in z.files}
+
+
+def full_quality(viewer, shot: Dict[str, np.ndarray]) -> np.ndarray:
+    """The full-quality frame of ``shot``'s view, drawn by ``viewer`` (the same mesh, parameters
+    and size) and read from its window as the shot was: (H, W, 3) uint8."""
+    viewer.paused = True
+    viewer.trackball.pose = np.array(shot["trackball_pose"])
+    viewer.scene.set_pose(viewer.fur, np.array(shot["object_pose"]))
+    viewer.time = float(shot["time"])
+    grabbed = []
+    viewer.frame_capture = _Grab(grabbed)
+    try:
+        viewer.draw_frame(full=True)
+    finally:
+        viewer.frame_capture = None
+    cam = viewer.camera
+    drawn = np.asarray(viewer.scene.get_pose(viewer.camera_node))
+    if not (np.allclose(drawn, shot["camera_pose"], atol=1e-9) and
+            np.allclose([cam.znear, cam.zfar], shot["clip"], rtol=1e-12)):
+        raise RuntimeError("the full-quality frame was not drawn from the shot's camera")
+    return grabbed[0]
+
+
+class _Grab:
+    def __init__(self, into: list):
+        self.into = into
+
+    def after_show(self, viewer, quality: str) -> None:
+        self.into.append(viewer.read_window())
+
+
+def fur_mask(*images: np.ndarray) -> np.ndarray:
+    """Pixels that are not the (black) background in any of ``images``: where the object is."""
+    return np.any([np.asarray(im)[..., :3].max(axis=-1) > 0 for im in images], axis=0)
+
+
+def moving_error(moving: np.ndarray, full: np.ndarray) -> Dict[str, float]:
+    """FLIP of a moving frame against the full-quality frame of its view: over the whole
+    window and over the object's pixels only (the whole-window mean counts the exact
+    background too, so it falls as the object gets smaller on screen)."""
+    from ..eval.metrics import flip_error
+
+    whole, emap = flip_error(full, moving)
+    mask = fur_mask(full, moving)
+    return {"flip": round(whole, 4), "flip_object": round(float(emap[mask].mean()) if mask.any() else 0.0, 4),
+            "object_share": round(float(mask.mean()), 4)}
