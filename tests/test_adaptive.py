@@ -25,7 +25,7 @@ from test_viewer import _run, display  # noqa: F401  (the Xvfb fixture)
 def test_first_drag_starts_mid_ladder():
     from furscene.app.adaptive import FIRST_LEVEL
 
-    assert FrameController().level == FIRST_LEVEL == 3 and LADDER[FIRST_LEVEL].scale == 0.5
+    assert FrameController().level == FIRST_LEVEL == 4 and LADDER[FIRST_LEVEL].scale == 0.5
 
 
 def test_controller_steps_down_when_frames_are_slow():
@@ -263,7 +263,8 @@ def test_adaptive_viewer_moves_cheaply_then_reaches_full_quality(tmp_path):
     moving = frames[1:-1]
     assert all(f["status"].startswith("moving: ") for f in moving), [f["status"] for f in moving]
     # over budget every frame: the controller went down the ladder, to a smaller render
-    assert moving[-1]["size"][0] < 160 and moving[-1]["layers"] < 16 and moving[-1]["draw"] == "march"
+    # (the moving rungs draw the user's own shells, fewer of them)
+    assert moving[-1]["size"][0] < 160 and moving[-1]["layers"] < 16 and moving[-1]["draw"] == "instanced"
     assert all(f["user_layers"] == 16 for f in frames)            # the user's parameters are kept
     assert all(f["shown"] == [120, 160, 4] for f in frames)       # shown at the window's size
     assert zoomed["status"].endswith("no blur") and refined["status"] == "full quality"
@@ -341,3 +342,109 @@ def test_real_pointer_drag_moves_cheaply_and_converges(display, tmp_path):
     assert run["frames_dragging"] >= 3, run
     assert all(q.startswith("moving: ") for q in run["qualities_dragging"]), run
     assert run["converge_s"] is not None, run             # a full-quality frame came after the drag
+    # the frames saved mid-drag were compared with the full-quality frames of their views
+    assert run["shots"] == len(run["shot_flips"]) == len(list((tmp_path / "moving_0").glob("*.full.png")))
+    assert all(0.0 < whole <= 1.0 and 0.0 < obj <= 1.0 for whole, obj in run["shot_flips"]), run
+
+
+# ---------------------------------------------------------------- what a moving frame shows
+RUNG_DRIVER = textwrap.dedent(r'''
+    import json, sys
+    import numpy as np
+    import furscene.app.adaptive as adaptive
+    from furscene.app.dragshots import moving_error
+    from furscene.app.viewer import Viewer
+    from furscene.fur.params import FurParams
+
+    W, H = 320, 240
+    v = Viewer("sphere", FurParams(wind=False), W, H, headless=True)
+    now = [100.0]
+    v.adaptive.clock = lambda: now[0]
+    v.trackball.rotate(0.4 * W, H / 2, 0.5 * W, H / 2)
+    v.draw_frame(full=True)
+    full = v.shown_image()[..., :3]
+    cheapest = adaptive.LADDER[-1]
+    out = {}
+    # the cheapest rung (where a loaded machine ends), and the 4-layer march at its scale
+    for name, rung in (("cheapest", cheapest), ("march", adaptive.Quality(cheapest.scale, 4, True, False))):
+        adaptive.LADDER = adaptive.LADDER[:-1] + (rung,)
+        v.adaptive.controller.level = len(adaptive.LADDER) - 1
+        v.adaptive.note_input()
+        v.draw_frame()
+        assert v.adaptive.kind == "moving" and (v.renderer.width, v.renderer.height) == rung.size(W, H)
+        out[name] = moving_error(np.clip(v.shown_image()[..., :3], 0, 1), np.clip(full, 0, 1))
+    v.close()
+    print(json.dumps(out))
+''')
+
+
+def test_the_cheapest_moving_rung_shows_fur_closer_to_the_full_frame_than_the_march(tmp_path):
+    # the frame a loaded machine shows while dragging, as the window shows it (stretched),
+    # against the full-quality frame of the same view: the jittered shells' hairs, not the
+    # 4-layer march's grainy blob (measured 0.30 against 0.37 over the object at 320x240)
+    script = tmp_path / "rungs.py"
+    script.write_text(RUNG_DRIVER)
+    proc = _run([str(script)], None, timeout=300)
+    assert proc.returncode == 0, proc.stderr[-4000:]
+    err = json.loads(proc.stdout.strip().splitlines()[-1])
+    assert err["cheapest"]["object_share"] > 0.3
+    assert err["cheapest"]["flip_object"] < 0.9 * err["march"]["flip_object"], err
+
+
+SHOT_DRIVER = textwrap.dedent(r'''
+    import json, sys
+    from pathlib import Path
+    import numpy as np
+    import furscene.app.adaptive as adaptive
+    from furscene.app.dragshots import EVERY, full_quality, load_shot
+    from furscene.app.viewer import Viewer
+    from furscene.fur.params import FurParams
+
+    out = Path(sys.argv[1])
+    # every rung draws full quality: a saved moving frame must then be, bit for bit, the
+    # full-quality frame another viewer draws from the view saved with it
+    adaptive.LADDER = tuple(adaptive.Quality(1.0, None, False, True) for _ in adaptive.LADDER)
+    params = FurParams(layers=6)                  # the wind on: the scene time must be kept
+    v = Viewer("teapot", params, 96, 72, headless=True, capture_moving=out)
+    from pyglet.window import mouse               # after the viewer chose pyglet's headless platform
+    now = [100.0]
+    v.adaptive.clock = lambda: now[0]
+    x = 30
+    for k in range(2 * EVERY):
+        if k == EVERY // 2:
+            v.toggle_turn_object()                # the object turns too: its pose is saved
+        now[0] += 0.03
+        v.time += 0.04
+        v.on_mouse_drag(x + 3, 36, 3, 1, mouse.LEFT, 0)
+        x += 3
+        v.draw_frame()
+        assert v.adaptive.kind == "moving"
+    shots = sorted(out.glob("moving_*.npz"))
+    other = Viewer("teapot", params, 96, 72, headless=True)
+    info = {"shots": len(shots), "diff": [], "moved": []}
+    for path in shots:
+        shot = load_shot(path)
+        full = full_quality(other, shot)
+        info["diff"].append(int(np.abs(full.astype(int) - shot["image"].astype(int)).max()))
+    # and the home view differs from them: the comparison can tell views apart
+    home = other.read_window()
+    other.trackball.reset()
+    other.draw_frame(full=True)
+    info["moved"].append(int(np.abs(other.read_window().astype(int) - full.astype(int)).max()))
+    other.close()
+    v.close()
+    print(json.dumps(info))
+''')
+
+
+def test_a_moving_frame_saved_mid_drag_is_redrawn_from_its_own_view(tmp_path):
+    # dragbench's FLIP compares a moving frame with the full-quality frame "of the same view":
+    # camera pose and clip planes, the object's pose and the scene time all travel with the shot
+    script = tmp_path / "shots.py"
+    script.write_text(SHOT_DRIVER)
+    proc = _run([str(script), str(tmp_path / "shots")], None, timeout=300)
+    assert proc.returncode == 0, proc.stderr[-4000:]
+    info = json.loads(proc.stdout.strip().splitlines()[-1])
+    assert info["shots"] == 2, info
+    assert info["diff"] == [0, 0], info
+    assert info["moved"][0] > 32, info

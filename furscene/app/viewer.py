@@ -159,6 +159,7 @@ class Viewer:
         fbw, fbh = self._framebuffer_size()
         self.mesh = mesh
         self._params = params      # the user's; the fur node gets the rung's (see draw_frame)
+        self._rung_cache = (None, None, params)   # (rung, user params, the rung's params)
         self._full_size = (fbw, fbh)
         self.scene, self.fur = default_scene(animated, params, fbw, fbh, bg_color=bg)
         if animated.animations or animation is not None:
@@ -235,7 +236,7 @@ class Viewer:
         self.window.switch_to()
         t0 = _time.perf_counter()
         quality = self.adaptive.begin_frame(full)
-        shown = quality.params(self._params)
+        shown = self._rung_params(quality)
         if shown != self.fur.params:
             self.fur.params = shown
         self.renderer.resize(*quality.size(*self._full_size))
@@ -254,10 +255,20 @@ class Viewer:
             self.capture.frame(self.shown_image(), stamp)
         if self.frame_capture is not None:
             self.frame_capture.after_show(self, quality.label(self._params))
-        self._overlay.draw(GL, self.status_text(), self.show_help)
+        self._overlay.draw(GL, self.status_text(), self.show_help,
+                           _time.perf_counter() if self.adaptive.kind == "moving" else None)
         work, interval = self.adaptive.end_frame(t0, _time.perf_counter())
         if self._frame_log is not None:
             self._frame_log.write(t0, work, interval, self.adaptive.kind, size, quality.label(self._params))
+
+    def _rung_params(self, quality) -> FurParams:
+        # the rung's parameters, made (and validated) once per rung and user parameters,
+        # not once per frame: FurParams validates every field, a few ms a frame on llvmpipe
+        rung, user, shown = self._rung_cache
+        if rung is not quality or user is not self._params:
+            shown = quality.params(self._params)
+            self._rung_cache = (quality, self._params, shown)
+        return shown
 
     def on_draw(self):
         if not self._closed:

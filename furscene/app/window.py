@@ -6,6 +6,7 @@ imported only once :func:`prepare_platform` has bound them.
 """
 from __future__ import annotations
 
+import math
 import os
 import sys
 from typing import Optional, Tuple
@@ -14,7 +15,7 @@ import numpy as np
 
 from ..fur.params import ParameterError
 
-__all__ = ["prepare_platform", "Overlay", "Presenter", "post_target", "blit", "copy", "read_float", "read_window_rgb"]
+__all__ = ["prepare_platform", "Overlay", "STATUS_PERIOD_S", "Presenter", "post_target", "blit", "copy", "read_float", "read_window_rgb"]
 
 
 def prepare_platform(headless: bool = False):
@@ -73,6 +74,16 @@ def prepare_platform(headless: bool = False):
     return pyglet
 
 
+STATUS_PERIOD_S = 0.25
+"""Shortest time between two layouts of the status lines when only their live numbers changed."""
+
+
+def _steady(status: str) -> list:
+    # the status without its second line, the one that changes every frame
+    lines = status.split("\n")
+    return lines[:1] + lines[2:]
+
+
 class Overlay:
     """The status lines at the top of the window and the help box below them."""
 
@@ -87,6 +98,7 @@ class Overlay:
                                          color=(255, 255, 255, 255), batch=self._batch, **font)
         self._help_bg = pyglet.shapes.Rectangle(0, 0, 10, 10, color=(0, 0, 0, 190), batch=self._help_batch)
         # one size smaller: the whole table fits a 640x480 window
+        self._laid_out = -math.inf      # when the status label was last laid out (seconds)
         self._help = pyglet.text.Label(help_text, x=0, y=0, anchor_y="top", multiline=True, width=4000,
                                        color=(255, 230, 140, 255), batch=self._help_batch,
                                        **{**font, "font_size": 9})
@@ -106,13 +118,19 @@ class Overlay:
         self._help_bg.width = min(self._help.content_width + 16, max(w - 16, 1))
         self._help_bg.height = max(min(self._help.content_height + 16, top), 1)
 
-    def draw(self, GL, status: str, show_help: bool) -> None:
+    def draw(self, GL, status: str, show_help: bool, now: Optional[float] = None) -> None:
+        """Draw the status lines (``status``) and the help box. With ``now`` (seconds), a change of
+        the status's second line alone (frame time, fps, scene time, message) is laid out at most
+        every :data:`STATUS_PERIOD_S`: pyglet lays the whole label out again on each change, which
+        costs about as much as a moving frame's render on llvmpipe."""
         GL.glDisable(GL.GL_DEPTH_TEST)
         GL.glDisable(GL.GL_CULL_FACE)
         GL.glBindVertexArray(0)
         GL.glUseProgram(0)
-        if status != self._status.text:
+        if status != self._status.text and (now is None or now - self._laid_out >= STATUS_PERIOD_S
+                                            or _steady(status) != _steady(self._status.text)):
             self._status.text = status
+            self._laid_out = -math.inf if now is None else now
         self._batch.draw()
         if show_help:
             self._help_batch.draw()
