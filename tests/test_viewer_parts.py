@@ -149,3 +149,51 @@ def test_blur_cycles_off_full_edges_and_makes_its_pass_once():
     assert first is not None and blur.mode == "full"
     blur.cycle()
     assert blur.blur_pass is first
+
+
+def test_the_hud_lays_out_its_live_numbers_at_most_every_period_while_moving():
+    # pyglet lays a label out again on every text change (as costly as a moving frame's render
+    # on llvmpipe): while moving, a change of the live line alone waits for the period
+    from types import SimpleNamespace
+
+    from furscene.app.window import STATUS_PERIOD_S, Overlay
+
+    class Label:
+        def __init__(self, text, **kw):
+            self._text, self.layouts = text, 0
+            self.content_height = self.content_width = 10
+            self.x = self.y = 0
+
+        @property
+        def text(self):
+            return self._text
+
+        @text.setter
+        def text(self, value):
+            self._text, self.layouts = value, self.layouts + 1
+
+    class Shape(SimpleNamespace):
+        def __init__(self, *a, **kw):
+            super().__init__(x=0, y=0, width=0, height=0)
+
+    batch = SimpleNamespace(draw=lambda: None)
+    pyglet = SimpleNamespace(graphics=SimpleNamespace(Batch=lambda: batch), text=SimpleNamespace(Label=Label),
+                             shapes=SimpleNamespace(Rectangle=Shape))
+    GL = SimpleNamespace(glDisable=lambda *a: None, glBindVertexArray=lambda *a: None,
+                         glUseProgram=lambda *a: None, GL_DEPTH_TEST=0, GL_CULL_FACE=0)
+    window = SimpleNamespace(get_size=lambda: (640, 480))
+    o = Overlay(pyglet, window, "help", "moving: a\n10 ms 1.0 fps\nlayers 30")
+    label = o._status
+    o.draw(GL, "moving: a\n11 ms 1.1 fps\nlayers 30", False, now=10.0)
+    assert label.layouts == 1                        # the first change is shown at once
+    for k in range(1, 10):                           # frames 10 ms apart: the live line waits
+        o.draw(GL, f"moving: a\n{11 + k} ms 1.1 fps\nlayers 30", False, now=10.0 + 0.01 * k)
+    assert label.layouts == 1 and label.text.split("\n")[1] == "11 ms 1.1 fps"
+    o.draw(GL, "moving: b\n30 ms 1.1 fps\nlayers 30", False, now=10.1)     # the quality changed
+    o.draw(GL, "moving: b\n31 ms 1.1 fps\nlayers 31", False, now=10.11)    # a parameter changed
+    assert label.layouts == 3 and label.text == "moving: b\n31 ms 1.1 fps\nlayers 31"
+    o.draw(GL, "moving: b\n32 ms 1.1 fps\nlayers 31", False, now=10.11 + STATUS_PERIOD_S)
+    assert label.layouts == 4
+    o.draw(GL, "full quality\n600 ms\nlayers 31", False)                   # still frames: every change
+    o.draw(GL, "full quality\n601 ms\nlayers 31", False)
+    assert label.layouts == 6
