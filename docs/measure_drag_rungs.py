@@ -8,8 +8,8 @@ rotating drag, the full-quality frame and then each rung's; prints one JSON line
 per rung: its work (render to blit, ms, the fastest of ``--repeats`` interleaved
 draws: the machine is shared, say the load beside it) and FLIP over the whole
 window and over the object's pixels (:func:`furscene.app.dragshots.moving_error`).
-The old ladder's march rungs are drawn too, for comparison. Wind off: the time
-stands still, so only the rung differs.
+The user's own draw path (the jittered shells) at 4 layers is drawn too, at four
+scales, for comparison. Wind off: the time stands still, so only the rung differs.
 """
 from __future__ import annotations
 
@@ -34,7 +34,7 @@ def main() -> None:
     from furscene.fur.params import FurParams
 
     Q = adaptive.Quality
-    rungs = list(adaptive.LADDER[1:]) + [Q(0.25, 4, True, False), Q(1 / 3, 8, True, False), Q(0.5, 12, True, False)]
+    rungs = list(adaptive.LADDER[1:]) + [Q(s, 4, False, False) for s in (1.0, 0.5, 1 / 3, 0.25)]
     ladder = adaptive.LADDER
     for mesh in args.meshes:
         v = Viewer(mesh, FurParams(wind=False), w, h, headless=True)

@@ -25,7 +25,7 @@ from test_viewer import _run, display  # noqa: F401  (the Xvfb fixture)
 def test_first_drag_starts_mid_ladder():
     from furscene.app.adaptive import FIRST_LEVEL
 
-    assert FrameController().level == FIRST_LEVEL == 4 and LADDER[FIRST_LEVEL].scale == 0.5
+    assert FrameController().level == FIRST_LEVEL == 3 and LADDER[FIRST_LEVEL].scale == 0.5
 
 
 def test_controller_steps_down_when_frames_are_slow():
@@ -263,8 +263,7 @@ def test_adaptive_viewer_moves_cheaply_then_reaches_full_quality(tmp_path):
     moving = frames[1:-1]
     assert all(f["status"].startswith("moving: ") for f in moving), [f["status"] for f in moving]
     # over budget every frame: the controller went down the ladder, to a smaller render
-    # (the moving rungs draw the user's own shells, fewer of them)
-    assert moving[-1]["size"][0] < 160 and moving[-1]["layers"] < 16 and moving[-1]["draw"] == "instanced"
+    assert moving[-1]["size"][0] < 160 and moving[-1]["layers"] < 16 and moving[-1]["draw"] == "march"
     assert all(f["user_layers"] == 16 for f in frames)            # the user's parameters are kept
     assert all(f["shown"] == [120, 160, 4] for f in frames)       # shown at the window's size
     assert zoomed["status"].endswith("no blur") and refined["status"] == "full quality"
@@ -347,50 +346,7 @@ def test_real_pointer_drag_moves_cheaply_and_converges(display, tmp_path):
     assert all(0.0 < whole <= 1.0 and 0.0 < obj <= 1.0 for whole, obj in run["shot_flips"]), run
 
 
-# ---------------------------------------------------------------- what a moving frame shows
-RUNG_DRIVER = textwrap.dedent(r'''
-    import json, sys
-    import numpy as np
-    import furscene.app.adaptive as adaptive
-    from furscene.app.dragshots import moving_error
-    from furscene.app.viewer import Viewer
-    from furscene.fur.params import FurParams
-
-    W, H = 320, 240
-    v = Viewer("sphere", FurParams(wind=False), W, H, headless=True)
-    now = [100.0]
-    v.adaptive.clock = lambda: now[0]
-    v.trackball.rotate(0.4 * W, H / 2, 0.5 * W, H / 2)
-    v.draw_frame(full=True)
-    full = v.shown_image()[..., :3]
-    cheapest = adaptive.LADDER[-1]
-    out = {}
-    # the cheapest rung (where a loaded machine ends), and the 4-layer march at its scale
-    for name, rung in (("cheapest", cheapest), ("march", adaptive.Quality(cheapest.scale, 4, True, False))):
-        adaptive.LADDER = adaptive.LADDER[:-1] + (rung,)
-        v.adaptive.controller.level = len(adaptive.LADDER) - 1
-        v.adaptive.note_input()
-        v.draw_frame()
-        assert v.adaptive.kind == "moving" and (v.renderer.width, v.renderer.height) == rung.size(W, H)
-        out[name] = moving_error(np.clip(v.shown_image()[..., :3], 0, 1), np.clip(full, 0, 1))
-    v.close()
-    print(json.dumps(out))
-''')
-
-
-def test_the_cheapest_moving_rung_shows_fur_closer_to_the_full_frame_than_the_march(tmp_path):
-    # the frame a loaded machine shows while dragging, as the window shows it (stretched),
-    # against the full-quality frame of the same view: the jittered shells' hairs, not the
-    # 4-layer march's grainy blob (measured 0.30 against 0.37 over the object at 320x240)
-    script = tmp_path / "rungs.py"
-    script.write_text(RUNG_DRIVER)
-    proc = _run([str(script)], None, timeout=300)
-    assert proc.returncode == 0, proc.stderr[-4000:]
-    err = json.loads(proc.stdout.strip().splitlines()[-1])
-    assert err["cheapest"]["object_share"] > 0.3
-    assert err["cheapest"]["flip_object"] < 0.9 * err["march"]["flip_object"], err
-
-
+# ---------------------------------------------------------------- a moving frame and its view
 SHOT_DRIVER = textwrap.dedent(r'''
     import json, sys
     from pathlib import Path

@@ -29,7 +29,7 @@ UP_FRACTION = 0.6
 """A rung is stepped up only after frames costing under this fraction of the budget."""
 UP_FRAMES = 3
 """... that many in a row (hysteresis: one fast frame is not a trend)."""
-FIRST_LEVEL = 4
+FIRST_LEVEL = 3
 """The rung of the first drag's first frame, before anything is measured: mid-ladder, so a
 slow machine's first frame is not a full-resolution one and a fast one steps up in a few."""
 MEMORY_S = 2.0
@@ -38,8 +38,7 @@ MEMORY_S = 2.0
 
 @dataclass(frozen=True)
 class Quality:
-    """One rung: render ``scale`` of the window, at most ``max_layers``, the march or the user's own
-    draw path, blur or not.
+    """One rung: render ``scale`` of the window, at most ``max_layers``, the march or not, blur or not.
 
     ``max_layers`` None and ``march`` False with ``blur`` True is the user's own
     configuration: exactly what ``furscene render`` draws.
@@ -86,19 +85,18 @@ FULL = Quality()
 LADDER: Tuple[Quality, ...] = (
     FULL,
     Quality(1.0, 16, True, False),
-    Quality(1.0, 4, False, False),
-    Quality(0.75, 4, False, False),
-    Quality(0.5, 4, False, False),
-    Quality(1 / 3, 4, False, False),
-    Quality(0.25, 4, False, False),
+    Quality(0.75, 12, True, False),
+    Quality(0.5, 12, True, False),
+    Quality(0.5, 8, True, False),
+    Quality(1 / 3, 8, True, False),
+    Quality(0.25, 6, True, False),
+    Quality(0.25, 4, True, False),
 )
-"""The rungs, dearest first. The first (the full-resolution preview drawn while the input
-settles) marches 16 layers; the moving rungs draw the user's own path (the shells, with their
-jittered heights) at 4 layers and trade render scale, because the fur is bound by
-fragments x layers. Measured on llvmpipe (docs/drag.md): at 4 layers the jittered shells cost
-about what the march costs at the same scale and come closer to the full frame (FLIP over the
-object 0.32 against the march's 0.37 at 1/4 res on the sphere), so the cheapest rung, where
-a loaded machine ends, shows hairs rather than a grainy blob."""
+"""The rungs, dearest first: all draw the march (on llvmpipe cheaper than the
+shells at every layer count), and trade render scale and layers, because the
+fur is bound by fragments x layers. (The user's jittered shells at 4 layers were
+tried for the moving rungs: closer to the full frame on the lit side, no closer
+on the dark side, and 15-30 % dearer in the window at 1/4 res: docs/drag.md.)"""
 
 
 def check_budget(budget_ms) -> float:

@@ -137,7 +137,7 @@ def build_parser(preset: Optional[str] = None) -> argparse.ArgumentParser:
     v.add_argument("--headless", action="store_true", help="no display: pyglet's headless EGL window")
     v.add_argument("--budget-ms", type=finite, default=DEFAULT_BUDGET_MS, metavar="MS",
                    help="frame time to keep while you drag, zoom or change a parameter: the viewer measures "
-                        "its own frames and lowers render scale and layers (4 jittered shells, no blur) to fit; full "
+                        "its own frames and lowers render scale and layers (the march, no blur) to fit; full "
                         f"quality again when the input stops; 1..10000 (default {DEFAULT_BUDGET_MS:.1f}: 24 fps)")
     v.add_argument("--no-adaptive", dest="adaptive", action="store_false",
                    help="every frame at full quality, moving or not")
