@@ -165,6 +165,7 @@ def test_budget_is_validated(bad):
     (["--budget-ms", "1e9"], "budget-ms must be a frame time in milliseconds in [1, 10000], got 1000000000.0"),
     (["--budget-ms", "nan"], "argument --budget-ms: expected a finite number, got 'nan'"),
     (["--frame-log", "/nonexistent-dir/f.log"], "cannot write --frame-log /nonexistent-dir/f.log"),
+    (["--capture-moving", "/etc/passwd"], "capture-moving must be a folder, got the file /etc/passwd"),
 ])
 def test_view_budget_and_frame_log_errors_are_one_line(args, message):
     proc = _run(["-m", "furscene.app.cli", "view", "teapot", "--headless", "--quit-after", "0", *args],
