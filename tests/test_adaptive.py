@@ -334,9 +334,10 @@ def test_real_pointer_drag_moves_cheaply_and_converges(display, tmp_path):
 
     if shutil.which("xdotool") is None:
         pytest.skip("xdotool is not installed (apt-get install xdotool)")
-    proc = _run(["-m", "furscene.app.dragbench", "--repeats", "1", "--only", "adaptive", "--moves", "40",
+    # 120 moves (2 s): at load 15 a 40-move drag was over after one moving frame
+    proc = _run(["-m", "furscene.app.dragbench", "--repeats", "1", "--only", "adaptive", "--moves", "120",
                  "--after", "1.5", "--out", str(tmp_path), "--", "--layers", "12", "--no-wind",
-                 "--size", "320x240"], display, timeout=120)
+                 "--size", "320x240"], display, timeout=300)
     assert proc.returncode == 0, proc.stderr[-3000:]
     run = json.loads(proc.stdout.splitlines()[0])
     assert run["frames_dragging"] >= 3, run

@@ -115,7 +115,7 @@ def _flip(args, shots: List[Path]) -> dict:
     """The FLIP of the saved moving frames against the full-quality frames of their views
     (drawn by a headless viewer in a process of its own: this one never binds a GL)."""
     if not shots:
-        return {"flip": None, "flip_object": None, "shots": 0}
+        return {"flip": None, "flip_object": None, "shots": 0, "shot_qualities": [], "shot_flips": []}
     proc = subprocess.run([sys.executable, "-m", "furscene.app.dragbench", "--mesh", args.mesh, "--size", args.size,
                            "--full-quality-of", *map(str, shots), "--", *args.extra],
                           capture_output=True, text=True, timeout=1800)
