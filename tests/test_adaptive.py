@@ -354,7 +354,7 @@ SHOT_DRIVER = textwrap.dedent(r'''
     from pathlib import Path
     import numpy as np
     import furscene.app.adaptive as adaptive
-    from furscene.app.dragshots import EVERY, full_quality, load_shot
+    from furscene.app.dragshots import EVERY, MovingCapture, full_quality, load_shot
     from furscene.app.viewer import Viewer
     from furscene.fur.params import FurParams
 
@@ -363,7 +363,8 @@ SHOT_DRIVER = textwrap.dedent(r'''
     # full-quality frame another viewer draws from the view saved with it
     adaptive.LADDER = tuple(adaptive.Quality(1.0, None, False, True) for _ in adaptive.LADDER)
     params = FurParams(layers=6)                  # the wind on: the scene time must be kept
-    v = Viewer("teapot", params, 96, 72, headless=True, capture_moving=out)
+    v = Viewer("teapot", params, 96, 72, headless=True)
+    v.presenter.after_show = MovingCapture(out, v)
     from pyglet.window import mouse               # after the viewer chose pyglet's headless platform
     now = [100.0]
     v.adaptive.clock = lambda: now[0]

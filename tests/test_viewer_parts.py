@@ -184,15 +184,15 @@ def test_the_hud_lays_out_its_live_numbers_at_most_every_period_while_moving():
     window = SimpleNamespace(get_size=lambda: (640, 480))
     o = Overlay(pyglet, window, "help", "moving: a\n10 ms 1.0 fps\nlayers 30")
     label = o._status
-    o.draw(GL, "moving: a\n11 ms 1.1 fps\nlayers 30", False, now=10.0)
+    o.draw(GL, "moving: a\n11 ms 1.1 fps\nlayers 30", False, moving=True, now=10.0)
     assert label.layouts == 1                        # the first change is shown at once
     for k in range(1, 10):                           # frames 10 ms apart: the live line waits
-        o.draw(GL, f"moving: a\n{11 + k} ms 1.1 fps\nlayers 30", False, now=10.0 + 0.01 * k)
+        o.draw(GL, f"moving: a\n{11 + k} ms 1.1 fps\nlayers 30", False, moving=True, now=10.0 + 0.01 * k)
     assert label.layouts == 1 and label.text.split("\n")[1] == "11 ms 1.1 fps"
-    o.draw(GL, "moving: b\n30 ms 1.1 fps\nlayers 30", False, now=10.1)     # the quality changed
-    o.draw(GL, "moving: b\n31 ms 1.1 fps\nlayers 31", False, now=10.11)    # a parameter changed
+    o.draw(GL, "moving: b\n30 ms 1.1 fps\nlayers 30", False, moving=True, now=10.1)     # the quality changed
+    o.draw(GL, "moving: b\n31 ms 1.1 fps\nlayers 31", False, moving=True, now=10.11)    # a parameter changed
     assert label.layouts == 3 and label.text == "moving: b\n31 ms 1.1 fps\nlayers 31"
-    o.draw(GL, "moving: b\n32 ms 1.1 fps\nlayers 31", False, now=10.11 + STATUS_PERIOD_S)
+    o.draw(GL, "moving: b\n32 ms 1.1 fps\nlayers 31", False, moving=True, now=10.11 + STATUS_PERIOD_S)
     assert label.layouts == 4
     o.draw(GL, "full quality\n600 ms\nlayers 31", False)                   # still frames: every change
     o.draw(GL, "full quality\n601 ms\nlayers 31", False)

@@ -178,6 +178,7 @@ class Adaptive:
         self._level, self._kind = 0, "full"     # the rung and kind of the frame being drawn / last drawn
         self._last_start: Optional[Tuple[float, int, str]] = None   # (start, level, kind) of the last frame
         self._cost: Dict[int, float] = {}       # rung -> work of its last frame, ms
+        self._shown: Tuple = (None, None, None)  # (rung, user parameters, the rung's parameters)
 
     @property
     def budget_ms(self) -> float:
@@ -225,6 +226,16 @@ class Adaptive:
         elif self._kind == "full" and self.enabled:
             self.controller.note_full(work_ms, self.clock())
         return work_ms, interval_ms
+
+    def shown_params(self, user: FurParams) -> FurParams:
+        """The parameters the frame begun draws ``user`` with (its rung's :meth:`Quality.params`),
+        made once per rung and user parameters, not once a frame: FurParams validates every
+        field, a few ms a frame on llvmpipe."""
+        rung, given, shown = self._shown
+        if rung is not self.quality or given is not user:
+            shown = self.quality.params(user)
+            self._shown = (self.quality, user, shown)
+        return shown
 
     @property
     def level(self) -> int:

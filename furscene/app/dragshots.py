@@ -29,9 +29,11 @@ LIMIT = 8
 
 
 class MovingCapture:
-    """Saves moving frames as ``moving_NNN.npz`` in ``folder`` (see the module's docstring)."""
+    """Saves ``viewer``'s moving frames as ``moving_NNN.npz`` in ``folder`` (see the module's
+    docstring); set it as ``viewer.presenter.after_show``."""
 
-    def __init__(self, folder, every: int = EVERY, limit: int = LIMIT):
+    def __init__(self, folder, viewer, every: int = EVERY, limit: int = LIMIT):
+        self.viewer = viewer
         self.folder = Path(folder)
         if self.folder.exists() and not self.folder.is_dir():
             raise ParameterError(f"capture-moving must be a folder, got the file {folder}")
@@ -40,15 +42,17 @@ class MovingCapture:
         self.moving_frames = 0
         self.saved: List[Path] = []
 
-    def after_show(self, viewer, quality: str) -> Optional[Path]:
-        """Called by the viewer once a frame is in the window, before the overlay: saves it if it
-        is a moving frame whose turn it is. Returns the file written, or None."""
+    def __call__(self) -> Optional[Path]:
+        """Called once a frame is in the window, before the overlay: saves it if it is a moving
+        frame whose turn it is. Returns the file written, or None."""
+        viewer = self.viewer
         if viewer.adaptive.kind != "moving":
             return None
         self.moving_frames += 1
         if self.moving_frames % self.every or len(self.saved) >= self.limit:
             return None
         path = self.folder / f"moving_{len(self.saved):03d}.npz"
+        quality = viewer.adaptive.quality.label(viewer.params)
         np.savez(path, image=viewer.read_window(), **view_state(viewer), quality=np.array(quality))
         self.saved.append(path)
         return path
@@ -78,25 +82,17 @@ def full_quality(viewer, shot: Dict[str, np.ndarray]) -> np.ndarray:
     viewer.scene.set_pose(viewer.fur, np.array(shot["object_pose"]))
     viewer.time = float(shot["time"])
     grabbed = []
-    viewer.frame_capture = _Grab(grabbed)
+    hook, viewer.presenter.after_show = viewer.presenter.after_show, lambda: grabbed.append(viewer.read_window())
     try:
         viewer.draw_frame(full=True)
     finally:
-        viewer.frame_capture = None
+        viewer.presenter.after_show = hook
     cam = viewer.camera
     drawn = np.asarray(viewer.scene.get_pose(viewer.camera_node))
     if not (np.allclose(drawn, shot["camera_pose"], atol=1e-9) and
             np.allclose([cam.znear, cam.zfar], shot["clip"], rtol=1e-12)):
         raise RuntimeError("the full-quality frame was not drawn from the shot's camera")
     return grabbed[0]
-
-
-class _Grab:
-    def __init__(self, into: list):
-        self.into = into
-
-    def after_show(self, viewer, quality: str) -> None:
-        self.into.append(viewer.read_window())
 
 
 def fur_mask(*images: np.ndarray) -> np.ndarray:

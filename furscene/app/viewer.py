@@ -36,7 +36,6 @@ from .adaptive import DEFAULT_BUDGET_MS, Adaptive, FrameLog, check_budget
 from .blur import BLUR_CYCLE, BLUR_RADIUS, BlurControl
 from .capture import RECORD_FPS, Capture
 from .controls import Controls
-from .dragshots import MovingCapture
 from .framestats import FRAME_WINDOW, FrameStats
 from .keys import COLOR_PRESETS, KEY_BINDINGS, MOUSE_HELP, KeyBinding, help_text, status_text
 from .trackball import Trackball
@@ -103,9 +102,6 @@ class Viewer:
         Frame time the moving frames aim at (default 1000/24: 24 fps).
     frame_log : path, optional
         Write one tab-separated line per frame (time, work, interval, quality) there.
-    capture_moving : path, optional
-        A folder: save some of the frames drawn while moving, with their view
-        (:class:`~furscene.app.dragshots.MovingCapture`, for ``dragbench``'s FLIP).
     animation : str or int, optional
         The glTF animation to play (a name or an index); default the file's first, if it has any.
         P switches to the next (then the rest pose), Space pauses.
@@ -128,7 +124,7 @@ class Viewer:
                  height: int = 480, *, headless: bool = False, msaa: int = 0, visible: bool = True,
                  screenshot_dir=".", caption: Optional[str] = None,
                  background: Optional[Sequence[float]] = None, adaptive: bool = True,
-                 budget_ms: float = DEFAULT_BUDGET_MS, frame_log=None, animation=None, capture_moving=None):
+                 budget_ms: float = DEFAULT_BUDGET_MS, frame_log=None, animation=None):
         params = FurParams() if params is None else params
         self.adaptive = Adaptive(check_budget(budget_ms), enabled=adaptive)
         bg = (0.0, 0.0, 0.0, 0.0) if background is None else (*_check_background(background), 1.0)
@@ -159,7 +155,6 @@ class Viewer:
         fbw, fbh = self._framebuffer_size()
         self.mesh = mesh
         self._params = params      # the user's; the fur node gets the rung's (see draw_frame)
-        self._rung_cache = (None, None, params)   # (rung, user params, the rung's params)
         self._full_size = (fbw, fbh)
         self.scene, self.fur = default_scene(animated, params, fbw, fbh, bg_color=bg)
         if animated.animations or animation is not None:
@@ -181,8 +176,6 @@ class Viewer:
         self.controls = Controls(self)
         self._closed = False
         self._frame_log = None if frame_log is None else FrameLog(frame_log, self.adaptive)
-        self.frame_capture = None if capture_moving is None else MovingCapture(capture_moving)
-        """Called with each frame once it is in the window, before the overlay (``after_show``)."""
         self._overlay = Overlay(pyglet, self.window, help_text(), self.status_text())
         self.window.push_handlers(self)
         pyglet.clock.schedule_interval(self.tick, 1.0 / 60.0)
@@ -236,7 +229,7 @@ class Viewer:
         self.window.switch_to()
         t0 = _time.perf_counter()
         quality = self.adaptive.begin_frame(full)
-        shown = self._rung_params(quality)
+        shown = self.adaptive.shown_params(self._params)
         if shown != self.fur.params:
             self.fur.params = shown
         self.renderer.resize(*quality.size(*self._full_size))
@@ -253,22 +246,10 @@ class Viewer:
         self.presenter.show(src, size, self._full_size, self._framebuffer_size())
         if self.capture.recording:  # the frame without the overlay, as a screenshot
             self.capture.frame(self.shown_image(), stamp)
-        if self.frame_capture is not None:
-            self.frame_capture.after_show(self, quality.label(self._params))
-        self._overlay.draw(GL, self.status_text(), self.show_help,
-                           _time.perf_counter() if self.adaptive.kind == "moving" else None)
+        self._overlay.draw(GL, self.status_text(), self.show_help, moving=self.adaptive.kind == "moving")
         work, interval = self.adaptive.end_frame(t0, _time.perf_counter())
         if self._frame_log is not None:
             self._frame_log.write(t0, work, interval, self.adaptive.kind, size, quality.label(self._params))
-
-    def _rung_params(self, quality) -> FurParams:
-        # the rung's parameters, made (and validated) once per rung and user parameters,
-        # not once per frame: FurParams validates every field, a few ms a frame on llvmpipe
-        rung, user, shown = self._rung_cache
-        if rung is not quality or user is not self._params:
-            shown = quality.params(self._params)
-            self._rung_cache = (quality, self._params, shown)
-        return shown
 
     def on_draw(self):
         if not self._closed:
@@ -431,8 +412,11 @@ def run_view(args) -> int:
     warn_inert_options(params, getattr(args, "given", {}))
     viewer = Viewer(args.mesh, params, *args.size, headless=args.headless,
                     background=background, adaptive=getattr(args, "adaptive", True), budget_ms=budget_ms,
-                    frame_log=frame_log, animation=getattr(args, "animation", None),
-                    capture_moving=getattr(args, "capture_moving", None))
+                    frame_log=frame_log, animation=getattr(args, "animation", None))
+    if capture_moving:   # some moving frames and their views, for dragbench's FLIP
+        from .dragshots import MovingCapture
+
+        viewer.presenter.after_show = MovingCapture(capture_moving, viewer)
     # the same blur as furscene render's --blur / --blur-radius (radius
     # height / 24 unless given, as FurRenderer.effective_blur_radius)
     viewer.blur_radius = getattr(args, "blur_radius", None)   # None: furscene render's default

@@ -9,13 +9,15 @@ from __future__ import annotations
 import math
 import os
 import sys
-from typing import Optional, Tuple
+import time
+from typing import Callable, Optional, Tuple
 
 import numpy as np
 
 from ..fur.params import ParameterError
 
-__all__ = ["prepare_platform", "Overlay", "STATUS_PERIOD_S", "Presenter", "post_target", "blit", "copy", "read_float", "read_window_rgb"]
+__all__ = ["prepare_platform", "Overlay", "STATUS_PERIOD_S", "Presenter", "post_target", "blit", "copy", "read_float",
+           "read_window_rgb"]
 
 
 def prepare_platform(headless: bool = False):
@@ -118,15 +120,17 @@ class Overlay:
         self._help_bg.width = min(self._help.content_width + 16, max(w - 16, 1))
         self._help_bg.height = max(min(self._help.content_height + 16, top), 1)
 
-    def draw(self, GL, status: str, show_help: bool, now: Optional[float] = None) -> None:
-        """Draw the status lines (``status``) and the help box. With ``now`` (seconds), a change of
-        the status's second line alone (frame time, fps, scene time, message) is laid out at most
-        every :data:`STATUS_PERIOD_S`: pyglet lays the whole label out again on each change, which
-        costs about as much as a moving frame's render on llvmpipe."""
+    def draw(self, GL, status: str, show_help: bool, moving: bool = False, now: Optional[float] = None) -> None:
+        """Draw the status lines (``status``) and the help box. While ``moving``, a change of the
+        status's second line alone (frame time, fps, scene time, message) is laid out at most every
+        :data:`STATUS_PERIOD_S` (``now``: seconds, default ``time.perf_counter()``): pyglet lays the
+        whole label out again on each change, which costs about as much as a moving frame's render
+        on llvmpipe."""
         GL.glDisable(GL.GL_DEPTH_TEST)
         GL.glDisable(GL.GL_CULL_FACE)
         GL.glBindVertexArray(0)
         GL.glUseProgram(0)
+        now = (time.perf_counter() if now is None else now) if moving else None
         if status != self._status.text and (now is None or now - self._laid_out >= STATUS_PERIOD_S
                                             or _steady(status) != _steady(self._status.text)):
             self._status.text = status
@@ -145,6 +149,8 @@ class Presenter:
         self.post: Optional[tuple] = None        # (framebuffer, texture) the post pass fills
         self._upscaled: Optional[tuple] = None   # full-size copy of a reduced-scale frame, for read-backs
         self._shown: Tuple[int, Tuple[int, int], Tuple[int, int]] = (0, (1, 1), (1, 1))
+        self.after_show: Optional[Callable[[], None]] = None
+        """Called once each frame is in the window, before the overlay (dragshots' captures)."""
 
     def run_post(self, hook, renderer) -> int:
         """Run ``hook(renderer, target)`` into a target of the renderer's size; returns its framebuffer."""
@@ -160,6 +166,8 @@ class Presenter:
         """Blit framebuffer ``src`` (``size``) to the window, covering ``full_size`` pixels."""
         self._shown = (src, size, full_size)
         blit(self._GL, src, window_size, size, full_size)
+        if self.after_show is not None:
+            self.after_show()
 
     def read(self, renderer) -> np.ndarray:
         """The last frame shown, at its full size: (H, W, 4) float32, top row first."""
