@@ -99,8 +99,8 @@ class Overlay:
         self._status = pyglet.text.Label(status, x=8, y=0, anchor_y="top", multiline=True, width=4000,
                                          color=(255, 255, 255, 255), batch=self._batch, **font)
         self._help_bg = pyglet.shapes.Rectangle(0, 0, 10, 10, color=(0, 0, 0, 190), batch=self._help_batch)
-        # one size smaller: the whole table fits a 640x480 window
         self._laid_out = -math.inf      # when the status label was last laid out (seconds)
+        # one size smaller: the whole table fits a 640x480 window
         self._help = pyglet.text.Label(help_text, x=0, y=0, anchor_y="top", multiline=True, width=4000,
                                        color=(255, 230, 140, 255), batch=self._help_batch,
                                        **{**font, "font_size": 9})
