@@ -10,18 +10,18 @@ Headless use::
     furscene.write_image("teapot.png", image)
     furscene.render_animation(scene, "teapot.gif", frames=60, fps=30, turntable=360)
 
-Importing furscene does not import OpenGL: the GL platform is chosen (EGL
+Importing furscene imports nothing but its version (not numpy, not OpenGL): the GL platform is chosen (EGL
 for headless rendering, see :mod:`furscene.render._gl_platform`) when the first
 GL-using name below is touched.
 """
 from ._version import __version__
-from .fur.params import FurParams, ParameterError
 
 __all__ = ["__version__", "FurParams", "ParameterError", "load_mesh", "MeshData", "MeshLoadError",
            "FurNode", "add_fur", "default_scene", "FurRenderer", "OffscreenRenderer",
            "write_image", "read_image", "render_animation", "load_animated", "AnimatedMesh"]
 
 _LAZY = {
+    "FurParams": "fur.params", "ParameterError": "fur.params",
     "load_mesh": "geometry.loading", "MeshLoadError": "geometry.loading", "MeshData": "geometry.meshdata",
     "FurNode": "render.scene", "add_fur": "render.scene", "default_scene": "render.scene",
     "FurRenderer": "api", "OffscreenRenderer": "api",

@@ -1,4 +1,4 @@
 """``python -m furscene``: the same as the ``furscene`` command."""
-from .app.cli import main
+from .app.entry import main
 
 raise SystemExit(main())

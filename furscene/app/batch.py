@@ -12,18 +12,19 @@ exits 1, saying how many failed.
 from __future__ import annotations
 
 import argparse
+import hashlib
 import json
 import os
 import sys
 import time
 from dataclasses import asdict
 from pathlib import Path
-from typing import Callable, Dict, Optional
+from typing import Callable, Dict, Optional, Sequence
 
-from ..io.imageio import write_bytes_atomic
-from .batch_manifest import BatchItemError, ManifestParser
+from .._version import __version__
+from ..io.atomic import write_bytes_atomic
 
-__all__ = ["add_batch_parser", "run_batch", "STATE_FILE", "FAILURES_FILE"]
+__all__ = ["add_batch_parser", "run_batch", "quick_rerun", "STATE_FILE", "FAILURES_FILE"]
 
 STATE_FILE = "batch.json"
 FAILURES_FILE = "failures.jsonl"
@@ -52,26 +53,33 @@ def add_batch_parser(sub) -> argparse.ArgumentParser:
     return b
 
 
+def read_items(out_dir: Path) -> Dict[str, dict]:
+    """The items ``DIR/batch.json`` records, with those of a journal a killed run left."""
+    path, journal = out_dir / STATE_FILE, out_dir / JOURNAL_FILE
+    items: Dict[str, dict] = {}
+    if path.exists():
+        try:
+            items = dict(json.loads(path.read_text()).get("items", {}))
+        except (ValueError, AttributeError) as exc:
+            raise ValueError(f"{path} is not a furscene batch record ({exc}); move it away") from None
+    if journal.exists():   # a run that ended without writing batch.json
+        for line in journal.read_text().splitlines():
+            try:
+                rec = json.loads(line)
+            except ValueError:
+                continue       # a line cut by a kill: its job runs again
+            items[rec.pop("key")] = rec
+    return items
+
+
 class _State:
     """``DIR/batch.json``'s items, a journal of the jobs finished since, and the failures of this run."""
 
-    def __init__(self, out_dir: Path):
+    def __init__(self, out_dir: Path, items: Optional[Dict[str, dict]] = None):
         self.dir = out_dir
         self.path = out_dir / STATE_FILE
         self.journal_path = out_dir / JOURNAL_FILE
-        self.items: Dict[str, dict] = {}
-        if self.path.exists():
-            try:
-                self.items = dict(json.loads(self.path.read_text()).get("items", {}))
-            except (ValueError, AttributeError) as exc:
-                raise ValueError(f"{self.path} is not a furscene batch record ({exc}); move it away") from None
-        if self.journal_path.exists():   # a run that ended without writing batch.json
-            for line in self.journal_path.read_text().splitlines():
-                try:
-                    rec = json.loads(line)
-                except ValueError:
-                    continue       # a line cut by a kill: its job runs again
-                self.items[rec.pop("key")] = rec
+        self.items: Dict[str, dict] = read_items(out_dir) if items is None else items
         self._journal = open(self.journal_path, "a", encoding="utf-8")
         self._failures = open(out_dir / FAILURES_FILE, "w", encoding="utf-8")
         self.n_failed = 0
@@ -80,9 +88,11 @@ class _State:
         rec = self.items.get(key)
         return rec is not None and rec.get("hash") == job_hash
 
-    def record(self, result: dict) -> None:
+    def record(self, result: dict, quick: Optional[dict] = None) -> None:
         rec = {"hash": result["hash"], "line": result["line"], "images": result["images"],
                "ms": round(result["ms"], 3), "render_ms": round(result["render_ms"], 3)}
+        if quick:
+            rec["quick"] = quick
         self.items[result["key"]] = rec
         self._journal.write(json.dumps({"key": result["key"], **rec}) + "\n")
         self._journal.flush()
@@ -155,9 +165,83 @@ def _out_of(text: str) -> Optional[str]:
     return out if isinstance(out, str) else None
 
 
+def code_stamp() -> str:
+    """The package's version and the sizes and times of its files (and the shaders beside it): the
+    shortcut of :func:`quick_plan` holds only while none of them changed."""
+    root = Path(__file__).resolve().parents[1]
+    h = hashlib.sha256(__version__.encode())
+    for top in (root, root.parent / "shaders"):
+        for dirpath, dirnames, filenames in os.walk(top):
+            dirnames[:] = sorted(d for d in dirnames if d != "__pycache__")
+            for name in sorted(filenames):
+                if not name.endswith(".pyc"):
+                    st = os.stat(os.path.join(dirpath, name))
+                    h.update(f"{os.path.relpath(dirpath, top)}/{name}:{st.st_size}:{st.st_mtime_ns}\n".encode())
+    return h.hexdigest()[:32]
+
+
+def line_key(stamp: str, manifest: Path, out_dir: Path, text: str) -> str:
+    """What a manifest line means, short of parsing it: its text, where it is read from and written to
+    (relative meshes, outputs, presets), and the code that reads it."""
+    where = [stamp, str(manifest.resolve().parent), str(out_dir.resolve()), os.getcwd(), text.strip()]
+    return hashlib.sha256(json.dumps(where).encode()).hexdigest()[:32]
+
+
+def _mesh_unchanged(mesh) -> bool:
+    if not isinstance(mesh, dict):
+        return False
+    if "builtin" in mesh:
+        return True
+    try:
+        st = os.stat(mesh["path"])
+    except (OSError, KeyError, TypeError):
+        return False
+    return st.st_size == mesh.get("size") and st.st_mtime_ns == mesh.get("mtime_ns")
+
+
+def quick_plan(manifest: Path, out_dir: Path, items: Dict[str, dict]) -> Optional[int]:
+    """The number of items when every line of ``manifest`` is done already, known without parsing a
+    line (nothing but the standard library): each line's :func:`line_key` is a recorded item's, its
+    mesh file has the recorded size and time and its files all exist. None otherwise: then every
+    line is parsed and checked against its hash (:func:`_plan`)."""
+    recorded: Dict[str, dict] = {}
+    for rec in items.values():
+        quick = rec.get("quick") if isinstance(rec, dict) else None
+        if isinstance(quick, dict) and isinstance(quick.get("text"), str):
+            recorded[quick["text"]] = quick
+    if not recorded:
+        return None
+    stamp, seen, lines = code_stamp(), set(), 0
+    with open(manifest, encoding="utf-8") as f:
+        for text in f:
+            if not text.strip() or text.lstrip().startswith("#"):
+                continue
+            lines += 1
+            key = line_key(stamp, manifest, out_dir, text)
+            quick = recorded.get(key)
+            if quick is None or key in seen:     # a repeated line: the parser reports its duplicate 'out'
+                return None
+            seen.add(key)
+            files = quick.get("files")
+            if not files or not _mesh_unchanged(quick.get("mesh")) or \
+                    not all(os.path.exists(out_dir / p) for p in files):
+                return None
+    return lines
+
+
+def _quick_record(job, stamp: str, manifest: Path, out_dir: Path, text: str) -> dict:
+    return {"text": line_key(stamp, manifest, out_dir, text), "mesh": job.meta,
+            "files": [Path(p).resolve().relative_to(out_dir.resolve()).as_posix() for p in job.all_files()]}
+
+
 def _plan(args, build_parser, state: _State, out_dir: Path):
-    parser = ManifestParser(build_parser, Path(args.manifest), out_dir)
+    from .batch_manifest import BatchItemError, ManifestParser
+
+    manifest = Path(args.manifest)
+    parser = ManifestParser(build_parser, manifest, out_dir)
+    stamp = code_stamp()
     todo, skipped, lines = [], 0, 0
+    quick: Dict[str, dict] = {}
     with open(args.manifest, encoding="utf-8") as f:
         for number, text in enumerate(f, start=1):
             if not text.strip() or text.lstrip().startswith("#"):
@@ -168,17 +252,44 @@ def _plan(args, build_parser, state: _State, out_dir: Path):
             except BatchItemError as exc:
                 state.fail(number, _out_of(text), str(exc))
                 continue
+            quick[job.key] = _quick_record(job, stamp, manifest, out_dir, text)
             if state.done(job.key, job.hash) and all(os.path.exists(p) for p in job.all_files()):
                 skipped += 1
+                state.items[job.key]["quick"] = quick[job.key]   # the next rerun needs no parse
             else:
                 todo.append(job)
-    return todo, skipped, lines
+    return todo, skipped, lines, quick
 
 
-def run_batch(args, build_parser: Callable[[Optional[str]], argparse.ArgumentParser]) -> int:
-    """Run ``furscene batch`` (``args`` from :func:`add_batch_parser`); returns the exit code."""
-    from .batch_engines import make_engine
+class _Refused(Exception):
+    pass
 
+
+class _QuietParser(argparse.ArgumentParser):
+    def error(self, message):
+        raise _Refused(message)
+
+
+def quick_rerun(argv: Sequence[str]) -> Optional[int]:
+    """``furscene batch ARGS`` when everything is done already (:func:`quick_plan`), importing nothing
+    beyond the standard library; None when it is not (or the arguments are not plain): then the
+    command line goes to the full CLI, which parses every line."""
+    argv = list(argv)
+    if any(a in ("-h", "--help") for a in argv):
+        return None
+    top = _QuietParser(prog="furscene", add_help=False)
+    add_batch_parser(top.add_subparsers(dest="command"))
+    try:
+        args = top.parse_args(["batch", *argv])
+        return run_batch(args, None, quick_only=True)
+    except (_Refused, ValueError, OSError):
+        return None
+
+
+def run_batch(args, build_parser: Optional[Callable[[Optional[str]], argparse.ArgumentParser]],
+              quick_only: bool = False) -> Optional[int]:
+    """Run ``furscene batch`` (``args`` from :func:`add_batch_parser`); returns the exit code (with
+    ``quick_only``: None, having changed nothing, unless every item is done already)."""
     manifest = Path(args.manifest)
     if not manifest.is_file():
         raise ValueError(f"manifest {args.manifest!r} is not a file")
@@ -186,10 +297,17 @@ def run_batch(args, build_parser: Callable[[Optional[str]], argparse.ArgumentPar
     if workers < 1:
         raise ValueError(f"workers must be >= 1, got {workers}")
     out_dir = Path(args.out)
-    out_dir.mkdir(parents=True, exist_ok=True)
     t_start = time.perf_counter()
-    state = _State(out_dir)
-    todo, skipped, n_items = _plan(args, build_parser, state, out_dir)
+    items = read_items(out_dir) if out_dir.is_dir() else {}
+    done = quick_plan(manifest, out_dir, items) if items else None
+    if done is None and quick_only:
+        return None
+    out_dir.mkdir(parents=True, exist_ok=True)
+    state = _State(out_dir, items)
+    if done is not None:
+        todo, skipped, n_items, quick = [], done, done, {}
+    else:
+        todo, skipped, n_items, quick = _plan(args, build_parser, state, out_dir)
     bad_lines = state.n_failed
     progress = _Progress(len(todo), args.quiet)
     run = {"manifest": str(manifest), "engine": args.engine, "workers": workers, "items": n_items,
@@ -202,6 +320,8 @@ def run_batch(args, build_parser: Callable[[Optional[str]], argparse.ArgumentPar
     interrupted = killed = False
     try:
         if todo:
+            from .batch_engines import make_engine
+
             engine = make_engine(args.engine, workers, args.address)
             cap = 2 * engine.workers
             queue = iter(todo)
@@ -219,7 +339,7 @@ def run_batch(args, build_parser: Callable[[Optional[str]], argparse.ArgumentPar
                     for handle, result in engine.done(list(inflight), 0.5):
                         job = inflight.pop(handle)
                         if result["ok"]:
-                            state.record(result)
+                            state.record(result, quick.get(job.key))
                             run["rendered"] += 1
                             stats["images"] += result["images"]
                             stats["ms"] += result["ms"]

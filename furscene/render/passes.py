@@ -16,6 +16,7 @@ import OpenGL.contextdata
 
 from ..fur import furmath
 from ..fur.strand import GRAVITY_DOWN, lean_strength
+from ..geometry.proxy import choose_level
 from .frame import FrameState, ObjectState, bounding_sphere, object_state, translation
 from .variant import (FIN_VERTEX_SHADER, posed_look, FRAGMENT_SHADER, MARCH_FRAGMENT_SHADER, POLYGON_FRAGMENT_SHADER,
                       POLYGON_VERTEX_SHADER, VERTEX_SHADER, asset_switches, march_switches, polygon_defines,
@@ -227,10 +228,45 @@ def _software_gl() -> bool:
     return b"llvmpipe" in name or b"softpipe" in name
 
 
+def pixels_per_unit(frame: FrameState, node, obj: ObjectState) -> float:
+    """Pixels an object unit spans on screen at the object's nearest point (its fur-padded bounding
+    sphere's; inf when the camera is inside it)."""
+    P = frame.P
+    px = abs(float(P[1, 1])) * 0.5 * frame.height * obj.scale
+    if abs(float(P[3, 3])) > 0.5:          # orthographic: the same at every depth
+        return px
+    center = frame.V[:3, :3] @ obj.origin + frame.V[:3, 3]
+    _, radius = bounding_sphere(frame, node)
+    near = -float(center[2]) - (radius + node.length_object) * obj.scale
+    return px / near if near > 1e-12 else math.inf
+
+
 class ShellPass(_Pass):
-    """The opaque skin (layer 0) and the blended shells, instanced or one call per layer node."""
+    """The opaque skin (layer 0) and the blended shells, instanced or one call per layer node.
+
+    A dense mesh's shells are drawn from a coarser index buffer over its own vertices where its
+    triangles are small on screen (:mod:`furscene.geometry.proxy`); the skin always from the full
+    mesh. :attr:`proxy` False draws every shell from the full mesh."""
 
     _software = None
+    proxy = True
+
+    def shell_indices(self, frame: FrameState, node, obj: ObjectState, gm, n_layers: int):
+        """(index buffer, index count) the shells of ``node`` are drawn from this frame: a proxy level's,
+        or None and the mesh's own count. Posed objects (skinned, deformed) keep the full mesh."""
+        if not self.proxy or node.params.draw == "layers" or frame.poses.get(node) is not None:
+            return None, gm.count
+        mesh = node.mesh_data
+        if mesh.n_faces < 2:
+            return None, gm.count
+        proxies = self.resources.shell_proxies(mesh)
+        if not proxies.levels:
+            return None, gm.count
+        i = choose_level(proxies.levels, pixels_per_unit(frame, node, obj),
+                         node.length_object / max(n_layers, 1))
+        if i is None:
+            return None, gm.count
+        return proxies.ibo(i), 3 * len(proxies.levels[i].faces)
 
     def state_key(self, frame: FrameState, node) -> tuple:
         """A sortable key of the skin's GL state (program, mesh): equal keys draw one after another."""
@@ -248,13 +284,21 @@ class ShellPass(_Pass):
         if opaque or params.draw != "layers":
             if self._software is None:
                 self._software = _software_gl()
-            batches = layer_batches(first, count, gm.count // 3) if self._software else [(first, count)]
-            for k, (a, n) in enumerate(batches):
-                if k:
-                    GL.glFinish()  # the previous batch rasterised: its binned triangles freed
-                program.set_uniform("u_layer_first", a)
-                GL.glDrawElementsInstanced(GL.GL_TRIANGLES, gm.count, GL.GL_UNSIGNED_INT, None, n)
-                self.stats.draw_calls += 1
+            ibo, indices = (None, gm.count) if opaque else self.shell_indices(frame, node, obj, gm, n_layers)
+            if ibo is not None:
+                GL.glBindBuffer(GL.GL_ELEMENT_ARRAY_BUFFER, ibo)   # into the mesh's VAO, restored below
+            try:
+                batches = layer_batches(first, count, indices // 3) if self._software else [(first, count)]
+                for k, (a, n) in enumerate(batches):
+                    if k:
+                        GL.glFinish()  # the previous batch rasterised: its binned triangles freed
+                    program.set_uniform("u_layer_first", a)
+                    GL.glDrawElementsInstanced(GL.GL_TRIANGLES, indices, GL.GL_UNSIGNED_INT, None, n)
+                    self.stats.draw_calls += 1
+                    self.stats.triangles += n * (indices // 3)
+            finally:
+                if ibo is not None:
+                    GL.glBindBuffer(GL.GL_ELEMENT_ARRAY_BUFFER, gm.ibo)
             return
         # one call per layer node, from the inside out, each at its pose
         for layer_node in node.layer_nodes[first:first + count]:
@@ -262,7 +306,7 @@ class ShellPass(_Pass):
             set_model(program, object_state(scene.get_pose(layer_node), node.mesh_data.center, obj.origin))
             GL.glDrawElementsInstanced(GL.GL_TRIANGLES, gm.count, GL.GL_UNSIGNED_INT, None, 1)
             self.stats.draw_calls += 1
-
+            self.stats.triangles += gm.count // 3
 
     def positions(self, frame: FrameState, scene, node, fbo: int) -> np.ndarray:
         """(N, n_vertices, 3) world positions of every shell vertex, by transform feedback."""

@@ -61,6 +61,7 @@ class RenderStats:
     post_passes: int = 0
     last_frame_layers: int = 0
     last_frame_draw_calls: int = 0
+    triangles: int = 0          # skin and shell triangles submitted (instances x triangles a draw)
 
     def as_dict(self) -> dict:
         return dict(self.__dict__)

@@ -22,6 +22,7 @@ from ..fur.noise import noise_layout, noise_texture
 from ..fur.params import ParameterError
 from ..geometry.fins import fin_geometry
 from ..geometry.meshdata import MeshData
+from ..geometry.proxy import proxy_levels
 from ..geometry.tangents import vertex_curvature
 from .asset import asset_columns, fin_vertex_ids, upload_color_texture
 from .posing import JointTexture, PoseBuffer, rig_columns
@@ -169,6 +170,30 @@ class GpuMesh:
         GL.glDeleteBuffers(2, [self.vbo, self.ibo])
 
 
+class ShellProxies:
+    """A mesh's proxy levels (:func:`furscene.geometry.proxy.proxy_levels`, coarsest first), each level's
+    index buffer uploaded the first time it is drawn. The buffers index the mesh's own vertex buffer:
+    a draw binds one into the mesh's VAO in place of the full index buffer."""
+
+    def __init__(self, mesh: MeshData) -> None:
+        self.levels = proxy_levels(mesh.positions, mesh.normals, mesh.faces)
+        self._ibos: dict = {}
+
+    def ibo(self, i: int) -> int:
+        ibo = self._ibos.get(i)
+        if ibo is None:
+            idx = np.ascontiguousarray(self.levels[i].faces.astype(np.uint32).ravel())
+            ibo = self._ibos[i] = int(GL.glGenBuffers(1))
+            GL.glBindBuffer(GL.GL_ELEMENT_ARRAY_BUFFER, ibo)
+            GL.glBufferData(GL.GL_ELEMENT_ARRAY_BUFFER, idx.nbytes, idx, GL.GL_STATIC_DRAW)
+        return ibo
+
+    def delete(self) -> None:
+        if self._ibos:
+            GL.glDeleteBuffers(len(self._ibos), list(self._ibos.values()))
+        self._ibos = {}
+
+
 # ---------------------------------------------------------------- textures
 def _texture_params(filter_, wrap) -> None:
     for p in (GL.GL_TEXTURE_MIN_FILTER, GL.GL_TEXTURE_MAG_FILTER):
@@ -311,6 +336,7 @@ class GpuResources:
         self.noise: LruCache[Tuple[int, int, int], int] = LruCache(self.NOISE, _delete_texture)
         self.coverage: LruCache[Tuple[int, float, str], int] = LruCache(self.COVERAGE, _delete_texture)
         self.colors: LruCache[str, int] = LruCache(self.COLORS, _delete_texture)
+        self.proxies: LruCache[str, ShellProxies] = LruCache(self.MESHES, ShellProxies.delete)
         # posed objects' per-frame data, by (object serial, kind)
         self.poses: LruCache[tuple, object] = LruCache(self.POSES, lambda b: b.delete())
 
@@ -331,6 +357,14 @@ class GpuResources:
                                             chart_scale=chart_scale))
             self.stats.mesh_uploads += 1
         return gm
+
+    def shell_proxies(self, mesh: MeshData) -> ShellProxies:
+        """The mesh's proxy levels for its shells, built once per mesh (none for a small mesh)."""
+        key = mesh.fingerprint()
+        proxies = self.proxies.get(key)
+        if proxies is None:
+            proxies = self.proxies.put(key, ShellProxies(mesh))
+        return proxies
 
     def noise_texture(self, frequency: float, seed: int) -> int:
         size, cells = noise_layout(frequency)
@@ -385,4 +419,5 @@ class GpuResources:
         self.noise.clear()
         self.coverage.clear()
         self.colors.clear()
+        self.proxies.clear()
         self.poses.clear()
