@@ -186,11 +186,23 @@ def main():
     ap.add_argument("--layers", type=int, default=32)
     ap.add_argument("--engines", action="store_true")
     ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument("--rerun-only", action="store_true",
+                    help="only the first run and three reruns (their median) of the batch, wall clock")
     a = ap.parse_args()
     res = {"size": a.size, "items": 2 * a.n, "layers": a.layers, "uptime_before": uptime()}
     its = items(2 * a.n, a.size, a.layers)
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
+        if a.rerun_only:
+            manifest = tmp / "m.jsonl"
+            manifest.write_text("".join(json.dumps(i) + "\n" for i in its))
+            t_first, _ = batch(manifest, tmp / "one")
+            reruns = [batch(manifest, tmp / "one")[0] for _ in range(3)]
+            t_rerun = sorted(reruns)[1]
+            res.update({"first_run_wall_s": round(t_first, 3), "rerun_wall_s": [round(t, 3) for t in reruns],
+                        "rerun_over_first_run": round(t_rerun / t_first, 4), "uptime_after": uptime()})
+            print(json.dumps(res, indent=1))
+            return
         same = interleaved(its, tmp / "inproc", a.rounds)
         ipc = ipc_round_trip(its, tmp)
         manifest = tmp / "m.jsonl"

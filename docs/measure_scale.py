@@ -147,8 +147,13 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--json", default=None, help="also write the figures here")
+    ap.add_argument("--only", nargs="+", choices=("mesh", "bunny", "parts", "nodes", "offscreen"), default=None,
+                    help="only these groups of pairs (default: all)")
     args = ap.parse_args(argv)
     rows = []
+
+    def want(group: str) -> bool:
+        return args.only is None or group in args.only
 
     def report(name, target, result, **extra):
         result = {"pair": name, "target": target, **result, **extra, "load": load()}
@@ -160,49 +165,54 @@ def main(argv=None) -> int:
     W, H = 320, 240
     with OffscreenRenderer(W, H) as r:
         small, big = icosphere(4), icosphere(7)
-        for label, params in (("fur", FurParams()), ("skin", FurParams(layers=1))):
+        for label, params in (("fur", FurParams()), ("skin", FurParams(layers=1))) if want("mesh") else ():
             sa, _ = default_scene(small, params, W, H)
             sb, _ = default_scene(big, params, W, H)
             report(f"ico 5,120 -> 327,680 faces, 320x240, {label}", "<= 1.5" if label == "fur" else "floor",
                    pair(r, sa, sb, args.repeats))
-        sa, _ = default_scene(small, FurParams(), W, H)
-        sb, _ = default_scene(big, FurParams(), W, H)
-        report("ico 5,120 -> 327,680 faces, 320x240, vertex-only", "floor",
-               pair(r, sa, sb, args.repeats, vertex_only))
-        report("ico 5,120 -> 327,680 faces, 320x240, no-geometry", "<= 1.5",
-               pair(r, sa, sb, args.repeats, no_geometry))
+        if want("mesh"):
+            sa, _ = default_scene(small, FurParams(), W, H)
+            sb, _ = default_scene(big, FurParams(), W, H)
+            report("ico 5,120 -> 327,680 faces, 320x240, vertex-only", "floor",
+                   pair(r, sa, sb, args.repeats, vertex_only))
+            report("ico 5,120 -> 327,680 faces, 320x240, no-geometry", "<= 1.5",
+                   pair(r, sa, sb, args.repeats, no_geometry))
         sphere, bunny = load_mesh("sphere"), load_mesh(BUNNY)
-        for label, params in (("fur", FurParams()), ("skin", FurParams(layers=1))):
+        for label, params in (("fur", FurParams()), ("skin", FurParams(layers=1))) if want("bunny") else ():
             sa, _ = default_scene(sphere, params, W, H)
             sb, _ = default_scene(bunny, params, W, H)
             report(f"sphere {sphere.n_faces:,} -> bunny {bunny.n_faces:,} faces, {label}",
                    "<= 1.5" if label == "fur" else "floor", pair(r, sa, sb, args.repeats))
-        sa, _ = default_scene(sphere, FurParams(), W, H)
-        sb, _ = default_scene(bunny, FurParams(), W, H)
-        report("sphere -> bunny, no-geometry", "<= 1.5", pair(r, sa, sb, args.repeats, no_geometry))
-        with tempfile.TemporaryDirectory() as tmp:
-            split, merged = parts_files(tmp)
-            t0 = time.perf_counter()
-            m_merged = load_mesh(merged)
-            t1 = time.perf_counter()
-            m_split = load_mesh(split)
-            t2 = time.perf_counter()
-        sa, _ = default_scene(m_merged, FurParams(), W, H)
-        sb, _ = default_scene(m_split, FurParams(), W, H)
-        report(f"merged -> 100-part glTF ({m_split.n_faces:,} faces)", "<= 1.5", pair(r, sa, sb, args.repeats),
-               load_ms={"merged": round((t1 - t0) * 1e3, 1), "parts": round((t2 - t1) * 1e3, 1)})
+        if want("bunny"):
+            sa, _ = default_scene(sphere, FurParams(), W, H)
+            sb, _ = default_scene(bunny, FurParams(), W, H)
+            report("sphere -> bunny, no-geometry", "<= 1.5", pair(r, sa, sb, args.repeats, no_geometry))
+        if want("parts"):
+            with tempfile.TemporaryDirectory() as tmp:
+                split, merged = parts_files(tmp)
+                t0 = time.perf_counter()
+                m_merged = load_mesh(merged)
+                t1 = time.perf_counter()
+                m_split = load_mesh(split)
+                t2 = time.perf_counter()
+            sa, _ = default_scene(m_merged, FurParams(), W, H)
+            sb, _ = default_scene(m_split, FurParams(), W, H)
+            report(f"merged -> 100-part glTF ({m_split.n_faces:,} faces)", "<= 1.5", pair(r, sa, sb, args.repeats),
+                   load_ms={"merged": round((t1 - t0) * 1e3, 1), "parts": round((t2 - t1) * 1e3, 1)})
     W, H = 160, 120
     with OffscreenRenderer(W, H) as r:
-        for label, params in (("lod_error=0.02, volume", FurParams(opacity="volume", lod_error=0.02)),
-                              ("every layer (no LOD)", FurParams())):
+        for label, params in ((("lod_error=0.02, volume", FurParams(opacity="volume", lod_error=0.02)),
+                               ("every layer (no LOD)", FurParams())) if want("nodes") else ()):
             report(f"1 -> 50 furry nodes on screen, 160x120, {label}", "<= 10",
                    pair(r, single_scene(params, W, H), grid_scene(50, params, True, W, H), args.repeats))
         params = FurParams(opacity="volume", lod_error=0.02)
-        report("1 -> 50 furry nodes on screen, 160x120, no-geometry", "(Python)",
-               pair(r, single_scene(params, W, H), grid_scene(50, params, True, W, H), args.repeats, no_geometry))
-        report("empty -> 50 furry nodes off screen, 160x120", "<= 1.1",
-               pair(r, grid_scene(0, FurParams(), True, W, H), grid_scene(50, FurParams(), False, W, H),
-                    args.repeats, seconds=6.0))
+        if want("nodes"):
+            report("1 -> 50 furry nodes on screen, 160x120, no-geometry", "(Python)",
+                   pair(r, single_scene(params, W, H), grid_scene(50, params, True, W, H), args.repeats, no_geometry))
+        if want("offscreen"):
+            report("empty -> 50 furry nodes off screen, 160x120", "<= 1.1",
+                   pair(r, grid_scene(0, FurParams(), True, W, H), grid_scene(50, FurParams(), False, W, H),
+                        args.repeats, seconds=6.0))
     print(load())
     if args.json:
         with open(args.json, "w") as f:

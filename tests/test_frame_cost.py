@@ -224,3 +224,36 @@ def test_a_remembered_program_the_cache_evicted_is_built_again_not_used(gl):
         assert gl.stats.last_frame_draw_calls == 4 and img[..., 3].max() > 0
     finally:
         cache.capacity = previous
+
+
+def test_a_still_object_s_placement_is_worked_out_once_not_every_frame(gl, monkeypatch):
+    from furscene.render import frame as frame_module
+
+    frame_module._PLACEMENTS.clear()
+    calls = []
+    real = frame_module.object_state
+    monkeypatch.setattr(frame_module, "object_state", lambda *a, **k: calls.append(1) or real(*a, **k))
+    gl.resize(64, 48)
+    scene, nodes = grid_scene(3, 0, FurParams(layers=4))
+    for _ in range(3):
+        gl.render_rgba(scene)
+    assert len(calls) == 3                   # one per object, not one per object and frame
+    node = nodes[0]
+    pose = scene.get_pose(node).copy()
+    pose[0, 3] += 0.01
+    scene.set_pose(node, pose)
+    gl.render_rgba(scene)
+    assert len(calls) == 4                   # a moved object: placed again
+
+
+def test_the_lean_direction_is_worked_out_once_a_frame_for_both_passes_of_an_object(gl, monkeypatch):
+    from furscene.render import passes
+
+    calls = []
+    real = passes.lean_strength
+    monkeypatch.setattr(passes, "lean_strength", lambda *a: calls.append(1) or real(*a))
+    gl.resize(64, 48)
+    params = FurParams(layers=4, pattern="strands", lean=20.0)
+    scene, nodes = grid_scene(2, 0, params)
+    gl.render_rgba(scene)
+    assert len(calls) == 2                    # skin and shells of each object share it

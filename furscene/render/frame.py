@@ -8,6 +8,7 @@ nothing is left behind on the renderer for later code to read.
 from __future__ import annotations
 
 import math
+from collections import OrderedDict
 from dataclasses import dataclass, field
 from typing import Mapping
 
@@ -62,10 +63,11 @@ class FrameState:
         return self.derived[key]
 
     def object(self, scene, node) -> "ObjectState":
-        """The furry object's placement, built once this frame for all its passes."""
+        """The furry object's placement, built once this frame for all its passes (and kept across
+        frames while its pose and centre stay: :func:`placement`)."""
         obj = self.objects.get(node)
         if obj is None:
-            obj = self.objects[node] = object_state(self.pose(scene, node), node.mesh_data.center)
+            obj = self.objects[node] = placement(self.pose(scene, node), node.mesh_data.center)
         return obj
 
     @classmethod
@@ -115,6 +117,30 @@ def object_state(pose: np.ndarray, center, origin=None) -> ObjectState:
     Mr = np.array(M, dtype=np.float64)
     Mr[:3, 3] = M3 @ center + M[:3, 3] - origin
     return ObjectState(Mr, np.linalg.inv(M3).T, np.asarray(origin, float), abs(det) ** (1.0 / 3.0))
+
+
+_PLACEMENTS: "OrderedDict[bytes, ObjectState]" = OrderedDict()
+PLACEMENTS = 1024
+"""Placements :func:`placement` keeps (the most recently used)."""
+
+
+def placement(pose: np.ndarray, center) -> ObjectState:
+    """:func:`object_state` of ``pose`` and ``center``, remembered by their values: a still object's
+    placement (a determinant, an inverse) is not worked out again every frame."""
+    pose = np.asarray(pose, np.float64)
+    center = np.asarray(center, np.float64)
+    key = pose.tobytes() + center.tobytes()
+    obj = _PLACEMENTS.get(key)
+    if obj is not None:
+        _PLACEMENTS.move_to_end(key)
+        return obj
+    obj = object_state(pose, center)
+    for a in (obj.model, obj.normal_matrix, obj.origin):
+        a.setflags(write=False)          # shared between frames: nobody may change it
+    _PLACEMENTS[key] = obj
+    while len(_PLACEMENTS) > PLACEMENTS:
+        _PLACEMENTS.popitem(last=False)
+    return obj
 
 
 def bounding_sphere(frame: FrameState, node):

@@ -84,9 +84,13 @@ def set_bend_uniforms(program, frame: FrameState, node, obj: ObjectState) -> Non
     if params.gravity > 0.0:
         set_("u_gravity", GRAVITY_DOWN)     # its strength is the parameter's own uniform
     if params.pattern == "strands" and params.lean > 0.0:
-        d = obj.model[:3, :3] @ np.asarray(params.lean_direction, float)
-        set_("u_lean_dir", d / max(float(np.linalg.norm(d)), 1e-30))
-        set_("u_lean_strength", lean_strength(params.lean))
+        def lean():
+            d = obj.model[:3, :3] @ np.asarray(params.lean_direction, float)
+            return d / max(float(np.linalg.norm(d)), 1e-30), lean_strength(params.lean)
+
+        direction, strength = frame.shared("lean", node, lean)      # once a frame for all its passes
+        set_("u_lean_dir", direction)
+        set_("u_lean_strength", strength)
     if params.comb_map is not None:
         set_("u_comb_matrix", params.comb_strength * obj.model[:3, :3] / obj.scale)
     if params.stiffness > 0.0:
