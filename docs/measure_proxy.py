@@ -62,7 +62,7 @@ def meshes():
 
 
 def render(r, scene, use_proxy: bool):
-    r._shells.proxy = use_proxy
+    r.shell_proxy = use_proxy
     before = r.stats.triangles
     t0 = time.perf_counter()
     img = r.render_rgba(scene)

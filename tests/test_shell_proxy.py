@@ -95,13 +95,13 @@ def _dense_scene(gl, mesh, W=160, H=120):
 
 
 def _frame(gl, scene, use_proxy: bool):
-    gl._shells.proxy = use_proxy
+    gl.shell_proxy = use_proxy
     try:
         before = gl.stats.triangles
         img = gl.render_rgba(scene)
         return img, gl.stats.triangles - before
     finally:
-        gl._shells.proxy = True
+        gl.shell_proxy = True
 
 
 def test_a_dense_mesh_draws_its_shells_from_a_proxy_and_its_skin_whole(gl):

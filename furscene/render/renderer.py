@@ -166,6 +166,17 @@ class FurRenderer:
             self.only_layer = previous
 
     @property
+    def shell_proxy(self) -> bool:
+        """Draw a dense mesh's shells from a coarser index buffer where its triangles are small on screen
+        (:mod:`furscene.geometry.proxy`; the skin always whole). Default True; False: every shell from
+        the full mesh."""
+        return self._shells.proxy
+
+    @shell_proxy.setter
+    def shell_proxy(self, on: bool) -> None:
+        self._shells.proxy = bool(on)
+
+    @property
     def pass_timing(self) -> Optional[str]:
         """How frames are timed per pass: None (off, the default: no queries, no finishes),
         'query' or 'finish'; set 'auto' to choose by the GL renderer."""
