@@ -14,7 +14,11 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     if argv[:1] == ["batch"]:
         from .batch import quick_rerun
 
-        code = quick_rerun(argv[1:])
+        try:
+            code = quick_rerun(argv[1:])
+        except KeyboardInterrupt:
+            print("furscene: interrupted", file=sys.stderr)
+            return 130
         if code is not None:
             return code
     from .cli import main as cli_main
