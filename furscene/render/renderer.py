@@ -81,6 +81,13 @@ def check_msaa(msaa, max_samples: Optional[int] = None) -> int:
     return msaa
 
 
+def _set_shell_proxy(renderer, on: bool) -> None:
+    """Draw a dense mesh's shells from a coarser index buffer where its triangles are small on screen
+    (:mod:`furscene.geometry.proxy`; the skin always whole). Default True; False: every shell from
+    the full mesh."""
+    renderer._shells.proxy = bool(on)
+
+
 class LodPolicy(Protocol):
     """How many layers an object ``radius_px`` pixels across gets (``params.lod_error`` > 0)."""
 
@@ -165,16 +172,7 @@ class FurRenderer:
         finally:
             self.only_layer = previous
 
-    @property
-    def shell_proxy(self) -> bool:
-        """Draw a dense mesh's shells from a coarser index buffer where its triangles are small on screen
-        (:mod:`furscene.geometry.proxy`; the skin always whole). Default True; False: every shell from
-        the full mesh."""
-        return self._shells.proxy
-
-    @shell_proxy.setter
-    def shell_proxy(self, on: bool) -> None:
-        self._shells.proxy = bool(on)
+    shell_proxy = property(lambda self: self._shells.proxy, _set_shell_proxy, doc=_set_shell_proxy.__doc__)
 
     @property
     def pass_timing(self) -> Optional[str]:
