@@ -118,6 +118,9 @@ def build_parser(preset: Optional[str] = None) -> argparse.ArgumentParser:
     b = sub.add_parser("bench", help="measure frame time against error on this machine")
     b.add_argument("--quick", action="store_true", help="a subset that runs in a few minutes")
     b.add_argument("--out", default="bench-out", metavar="DIR", help="output folder (default bench-out)")
+    b.add_argument("--curves", action="store_true",
+                   help="only the error curves the automatic quality ships (assets/quality_curves.json), "
+                        "keeping the time model it has")
     b.add_argument("--tiny", action="store_true", help=argparse.SUPPRESS)
     v = sub.add_parser("view", help="open an interactive window (pyglet) on a furry mesh",
                        epilog=_VIEW_EPILOG, formatter_class=raw)
@@ -258,7 +261,7 @@ def _choose(params, mesh, width: int, height: int, args, renderer):
         failed = True
         try:
             choice = quality.choose_config(params, mesh, width, height, target_error=args.target_error,
-                                           budget_ms=args.budget_ms, renderer=renderer)
+                                           budget_ms=args.budget_ms, blur=args.blur, renderer=renderer)
             failed = False
         finally:
             for w in caught:
@@ -266,6 +269,8 @@ def _choose(params, mesh, width: int, height: int, args, renderer):
                     warnings.showwarning(w.message, w.category, w.filename, w.lineno)
                 elif not failed:   # a refused budget says it in its own one-line error
                     print(f"furscene: warning: {w.message}", file=sys.stderr)
+    if choice.note:
+        print(f"furscene: note: {choice.note}", file=sys.stderr)
     print(f"furscene: quality: {choice}", file=sys.stderr)
     return choice.params
 

@@ -11,12 +11,9 @@ import math
 
 import numpy as np
 
-from ..fur.schema import PARAMS
 from . import quality
 
 __all__ = ["CurvesLod", "default_lod"]
-
-_METHODS = {draw: f"furscene-{draw}" for draw in PARAMS["draw"].choices}
 
 
 class CurvesLod:
@@ -25,8 +22,11 @@ class CurvesLod:
     The benchmark measured, at its own object size r_cal, the error of each
     N. What the layers resolve is their spacing in pixels, so an object
     r_px across needs the N that met the target at r_cal scaled by
-    r_px / r_cal. At least 2, at most ``n_layers``; all layers when the
-    configuration has no curve.
+    r_px / r_cal. At least 2, at most ``n_layers``. The curves are those of
+    the object's own configuration (:func:`furscene.eval.quality.params_key`:
+    pattern, draw path and slabs, opacity, aa, silhouette fix, blur); one
+    never calibrated uses the nearest calibrated key, said once on stderr;
+    all layers when the calibration has no curve.
     """
 
     def __init__(self, curves=None) -> None:
@@ -38,16 +38,15 @@ class CurvesLod:
         return self._curves
 
     def layers(self, radius_px: float, params, blur: str, n_layers: int) -> int:
-        method = _METHODS[params.draw]
         try:
             curves = self.curves()
-            key = quality.config_key(method, params.opacity_mode, params.aa, params.silhouette, blur)
-            radii = [c["radius_px"] for c in curves["curves"] if c["key"] == key]
-            if not radii:
+            key, note = quality.nearest_key(curves, quality.params_key(params, blur))
+            if key is None:
                 return n_layers
+            quality.note_once(note and f"level of detail: {note}")
+            radii = [c["radius_px"] for c in curves["curves"] if c["key"] == key]
             r_cal = float(np.exp(np.mean(np.log(radii))))
-            n_cal = quality.lod_layers(r_cal, params.lod_error, curves, method=method, opacity=params.opacity_mode,
-                                       aa=params.aa, silhouette=params.silhouette, blur=blur)
+            n_cal = quality.lod_layers(r_cal, params.lod_error, curves, key=key)
         except (ValueError, OSError, KeyError):
             return n_layers
         return int(max(2, min(n_layers, math.ceil(n_cal * radius_px / r_cal))))

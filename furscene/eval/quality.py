@@ -67,17 +67,20 @@ from ..fur.sizes import check_size as _check_size
 from .coverage import covered_pixels, geometry_id, is_sphere, projected_radius_px
 from .timemodel import _BLURS, _FURSCENE_METHODS, TIME_FEATURES, fit_time_model, predict_ms, time_features
 from .timemodel import _row_features  # noqa: F401  (the tests build rows with it)
+from .curvekeys import (KEY_FIELDS, LOOK_FIELDS, base_method, config_key, method_name, nearest_key, nearest_look,
+                        note_once, params_key, parse_key)
 
 __all__ = ["CURVES_FILE", "FORMAT", "TIME_FEATURES", "Choice", "default_curves", "load_curves",
            "projected_radius_px", "covered_pixels", "is_sphere", "geometry_id", "mesh_factor",
            "time_features", "fit_time_model",
            "predict_ms", "build_curves", "cross_validated_margin", "predict_error", "candidates", "choose_config", "choose",
-           "lod_layers", "config_key"]
+           "lod_layers", "config_key", "parse_key", "params_key", "method_name", "base_method", "nearest_look",
+           "nearest_key", "note_once", "KEY_FIELDS", "LOOK_FIELDS"]
 
 CURVES_FILE = "quality_curves.json"
 """Name of the calibration file (in ``assets/`` and in ``furscene bench``'s output folder)."""
-FORMAT = 1
-"""Version of the calibration document."""
+FORMAT = 2
+"""Version of the calibration document (1: keys without the pattern, all the report's; read as such)."""
 RADIUS_SIGMA = math.log(2.0)
 """Width (in ln projected radius) of the weights that average curves across sizes."""
 SIZE_RANGE = 2.0
@@ -87,23 +90,24 @@ are always offered: the object error falls as the object grows, so a smaller siz
 
 
 # ------------------------------------------------------------------ error curves
-def config_key(method: str, opacity: str, aa: bool, silhouette: str, blur: str) -> str:
-    """The name of a calibrated configuration, e.g. ``furscene-march/volume/aa/none/none``."""
-    return f"{method}/{opacity}/{'aa' if aa else 'no-aa'}/{silhouette}/{blur}"
-
-
 def _row_key(row: dict) -> str:
     opts = row.get("options", {})
     return config_key(row["method"], opts.get("opacity", "report"), opts.get("aa", True),
-                      opts.get("silhouette", "none"), opts.get("blur", "none"))
+                      opts.get("silhouette", "none"), opts.get("blur", "none"),
+                      pattern=opts.get("pattern", "report"))
 
 
-def build_curves(bench: dict) -> dict:
+def build_curves(bench: dict, time_from: Optional[dict] = None) -> dict:
     """The calibration document from a ``bench.json`` dict.
 
     Error points are the rows with a ``flip`` against a converged
-    reference (``reference`` starting with ``converged/``); every timed
-    furscene row feeds the time model.
+    reference (``reference`` starting with ``converged/``), keyed by
+    :func:`config_key` (each pattern, draw path, slab count, opacity, aa,
+    silhouette fix and blur its own curve); every timed furscene row feeds
+    the time model, unless ``time_from`` (a calibration document) is given:
+    then its time model, renderer and machine are kept (the error curves
+    of ``furscene bench --curves``, whose rows are drawn once, not timed),
+    and the run that measured the curves is under ``curves_run``.
 
     Returns
     -------
@@ -116,12 +120,11 @@ def build_curves(bench: dict) -> dict:
     rows = [r for r in bench.get("rows", []) if r.get("error") is None]
     groups: Dict[Tuple[str, str, int, int], List[dict]] = {}
     for r in rows:
-        if r.get("method") not in _FURSCENE_METHODS or r.get("flip") is None:
+        method = r.get("method")
+        if not isinstance(method, str) or base_method(method) not in _FURSCENE_METHODS or r.get("flip") is None:
             continue
         if not str(r.get("reference", "")).startswith("converged/"):
             continue
-        if r.get("options", {}).get("pattern", "report") != "report":
-            continue   # the calibration (and the LOD) models the report's function only
         groups.setdefault((_row_key(r), r["mesh"], r["width"], r["height"]), []).append(r)
     curves = []
     geometry = {}
@@ -139,9 +142,16 @@ def build_curves(bench: dict) -> dict:
     # the cost model prices one object: the many-object scale rows have no term for the count
     timed = [r for r in bench.get("rows", []) + bench.get("scaling", {}).get("rows", [])
              if r.get("error") is None and r.get("objects", 1) == 1]
-    doc = {"format": FORMAT, "renderer": bench.get("renderer"), "machine": bench.get("machine"),
-           "time_model": fit_time_model(timed), "mesh_factors": _mesh_factors(curves, geometry),
-           "curves": curves}
+    doc = {"format": FORMAT, "renderer": bench.get("renderer"), "machine": bench.get("machine")}
+    if time_from is None:
+        doc["time_model"] = fit_time_model(timed)
+    else:
+        time_from = _check_curves(time_from)
+        doc.update(renderer=time_from.get("renderer"), machine=time_from.get("machine"),
+                   time_model=time_from["time_model"])
+        doc["curves_run"] = {"plan": bench.get("plan"), "renderer": bench.get("renderer"),
+                             "machine": bench.get("machine"), "seconds": bench.get("seconds")}
+    doc.update(mesh_factors=_mesh_factors(curves, geometry), curves=curves)
     doc["error_margin"] = cross_validated_margin(doc)
     return doc
 
@@ -215,7 +225,20 @@ def load_curves(path) -> dict:
     return _check_curves(doc, str(path))
 
 
+def _upgrade(doc: dict) -> dict:
+    """A format-1 document as format 2: its keys had no pattern, and were all the report's."""
+    curves = []
+    for c in doc.get("curves", []):
+        parts = str(c.get("key", "")).split("/")
+        if len(parts) == len(KEY_FIELDS) - 1:
+            parts.insert(1, "report")
+        curves.append(dict(c, key="/".join(parts)))
+    return dict(doc, format=FORMAT, curves=curves)
+
+
 def _check_curves(doc, where: str = "curves") -> dict:
+    if isinstance(doc, dict) and doc.get("format") == 1:
+        doc = _upgrade(doc)
     if not isinstance(doc, dict) or doc.get("format") != FORMAT:
         got = doc.get("format") if isinstance(doc, dict) else type(doc).__name__
         raise ValueError(f"{where}: expected a quality-curves document of format {FORMAT}, got {got!r}")
@@ -223,6 +246,10 @@ def _check_curves(doc, where: str = "curves") -> dict:
         if name not in doc:
             raise ValueError(f"{where}: missing {name!r}")
     for c in doc["curves"]:
+        try:
+            parse_key(c["key"])
+        except ValueError as exc:
+            raise ValueError(f"{where}: {exc}") from None
         if len(c["layers"]) != len(c["object_error"]):
             raise ValueError(f"{where}: curve {c.get('key')!r} has {len(c['layers'])} layer counts "
                              f"but {len(c['object_error'])} errors")
@@ -304,12 +331,16 @@ class Choice:
     """None when the GL renderer has no time calibration (:mod:`furscene.eval.calibration`)."""
     predicted_error: float
     key: str
+    """The calibrated key that priced it (:func:`config_key`)."""
+    note: Optional[str] = None
+    """Set when that key is not the configuration's own (never calibrated): which key priced it."""
 
     def __str__(self) -> str:
         p = self.params
         ms = "time uncalibrated" if self.predicted_ms is None else f"{self.predicted_ms:.1f} ms"
-        return (f"draw={p.draw} layers={p.layers} opacity={p.opacity_mode} aa={'on' if p.aa else 'off'} "
-                f"silhouette={p.silhouette} blur={self.blur}: predicted {ms}, "
+        slabs = f" slabs={p.march_slabs}" if p.draw == "march" and p.march_slabs > 1 else ""
+        return (f"draw={p.draw}{slabs} layers={p.layers} pattern={p.pattern} opacity={p.opacity_mode} "
+                f"aa={'on' if p.aa else 'off'} silhouette={p.silhouette} blur={self.blur}: predicted {ms}, "
                 f"FLIP {self.predicted_error:.4f}")
 
 
@@ -333,16 +364,22 @@ def candidates(params: FurParams, mesh: MeshData, width: int, height: int, curve
                blur: str = "none", renderer=None) -> List[Choice]:
     """Every calibrated configuration for this scene, with predicted time and error.
 
-    The opacity mode is the caller's (it changes what the fur looks like);
-    draw, N, anti-aliasing and silhouette vary over what the curves hold;
-    the report's polygon is offered only for a sphere, ``draw='layers'``
-    never (the same image as 'instanced', slower), and a configuration not
-    far below the sizes it was measured at (:data:`SIZE_RANGE`). Times come
-    from :func:`_time_model` for ``renderer``; without one, ``predicted_ms``
-    is None for every candidate.
+    The look is the caller's (:data:`LOOK_FIELDS`: the pattern, the opacity
+    mode, the blur and the march's slabs change what the fur looks like);
+    draw, N, anti-aliasing and silhouette vary over what the curves hold for
+    that look. A draw path whose curves never measured that look is priced
+    with its nearest calibrated look (:func:`nearest_look`), each such
+    choice carrying the note that says which. The report's polygon is
+    offered only for a sphere, ``draw='layers'`` never (the same image as
+    'instanced', slower), and a configuration not far below the sizes it
+    was measured at (:data:`SIZE_RANGE`). Times come from
+    :func:`_time_model` for ``renderer``; without one, ``predicted_ms`` is
+    None for every candidate. The march in K slabs is timed with the
+    one-slab march's model (its slabs have no term: docs/quality.md).
     """
-    time_model = _time_model(None if curves is None else _check_curves(curves), renderer)
-    curves = default_curves() if curves is None else curves
+    doc = None if curves is None else _check_curves(curves)
+    time_model = _time_model(doc, renderer)
+    curves = default_curves() if doc is None else doc
     _check_size(width, height)
     if blur not in _BLURS:
         raise ValueError(f"blur must be one of {', '.join(_BLURS)}, got {blur!r}")
@@ -351,13 +388,21 @@ def candidates(params: FurParams, mesh: MeshData, width: int, height: int, curve
     cov = px / (width * height)
     sphere = is_sphere(mesh)
     factor = mesh_factor(curves, mesh)
+    looks = {}
+    for method in ("furscene-instanced", "furscene-march"):
+        look, note = nearest_look(curves, method, params.pattern, params.opacity_mode, blur, params.march_slabs)
+        if look is not None:
+            looks[method] = (look, note)
     seen = set()
     out = []
     for c in curves["curves"]:
-        method, opacity, aa, silhouette, cblur = c["key"].split("/")
-        if opacity != params.opacity_mode or cblur != blur or (silhouette == "polygon" and not sphere):
+        k = parse_key(c["key"])
+        method = base_method(k["method"])
+        if method not in looks or any(k[f] != looks[method][0][f] for f in LOOK_FIELDS):
             continue
-        if method == "furscene-layers" or (time_model is not None and method not in time_model):
+        if k["silhouette"] == "polygon" and not sphere:
+            continue
+        if time_model is not None and method not in time_model:
             continue
         for n in c["layers"]:
             if (c["key"], n) in seen:
@@ -367,10 +412,10 @@ def candidates(params: FurParams, mesh: MeshData, width: int, height: int, curve
             if err is None:   # measured only at sizes too far from this one
                 continue
             ms = None if time_model is None else predict_ms(
-                time_model, method, mesh, width, height, n, aa == "aa", silhouette, blur, covered_px=px)
-            chosen = params.replace(draw=method.split("-", 1)[1], layers=n, aa=aa == "aa",
-                                    silhouette=silhouette)
-            out.append(Choice(chosen, blur, ms, err, c["key"]))
+                time_model, method, mesh, width, height, n, k["aa"], k["silhouette"], blur, covered_px=px)
+            chosen = params.replace(draw=method.split("-", 1)[1], layers=n, aa=k["aa"],
+                                    silhouette=k["silhouette"])
+            out.append(Choice(chosen, blur, ms, err, c["key"], looks[method][1]))
     return out
 
 
@@ -411,12 +456,11 @@ def choose_config(params: FurParams, mesh: MeshData, width: int, height: int,
     if margin is None:
         margin = float((doc.get("error_margin") or {}).get("factor", 1.0))
     if not cands:
-        measured = any(c["key"].split("/")[1] == params.opacity_mode and c["key"].split("/")[4] == blur
-                       for c in doc["curves"])
+        measured = bool(doc["curves"])
         near = (f" at {width}x{height}: they were measured at larger sizes only (the error grows as the "
                 "object shrinks); render larger or calibrate this size with furscene bench") if measured else ""
-        raise ValueError(f"no calibrated configuration for opacity={params.opacity_mode!r} and blur={blur!r} "
-                         f"in the quality curves{near}")
+        raise ValueError(f"no calibrated configuration for pattern={params.pattern!r}, "
+                         f"opacity={params.opacity_mode!r} and blur={blur!r} in the quality curves{near}")
     if budget_ms is not None and not timed:
         from .calibration import CALIBRATE_COMMAND
         name = getattr(renderer, "renderer_name", renderer) or "unknown"
@@ -454,7 +498,8 @@ def choose(params: FurParams, mesh: MeshData, width: int, height: int, target_er
 def lod_layers(projected_radius_px: float, target_error: float, curves: Optional[dict] = None, *,
                image_pixels: int = 640 * 480, fill: float = 1.0, method: str = "furscene-instanced",
                opacity: str = "volume", aa: bool = True, silhouette: str = "none", blur: str = "none",
-               max_layers: Optional[int] = None, factor: float = 1.0) -> int:
+               pattern: str = "strands", max_layers: Optional[int] = None, factor: float = 1.0,
+               key: Optional[str] = None) -> int:
     """Fewest layers whose predicted share of the image's error stays under ``target_error`` (LOD).
 
     The target is a whole-image mean FLIP, as for :func:`choose`; an
@@ -477,12 +522,15 @@ def lod_layers(projected_radius_px: float, target_error: float, curves: Optional
     fill : float
         Fraction of the bounding disc the object covers (1: conservative;
         :func:`covered_pixels` over ``pi r^2`` for a known mesh).
-    method, opacity, aa, silhouette, blur
-        The configuration whose curves are used.
+    method, opacity, aa, silhouette, blur, pattern
+        The configuration whose curves are used (``method`` names the march's slabs,
+        :func:`method_name`).
     max_layers : int, optional
         The object's own N: never more, and only calibrated N up to it.
     factor : float
         The object's mesh factor (:func:`mesh_factor`; 1 = as the sphere).
+    key : str, optional
+        The curves' key instead (e.g. :func:`nearest_key`'s for a configuration never calibrated).
 
     Returns
     -------
@@ -497,7 +545,8 @@ def lod_layers(projected_radius_px: float, target_error: float, curves: Optional
         if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)) \
                 or not math.isfinite(v) or v <= 0:
             raise ValueError(f"{name} must be a finite number > 0, got {v!r}")
-    key = config_key(method, opacity, aa, silhouette, blur)
+    if key is None:
+        key = config_key(method, opacity, aa, silhouette, blur, pattern=pattern)
     ns = sorted({n for c in curves["curves"] if c["key"] == key for n in c["layers"]})
     if max_layers is not None:
         ns = [n for n in ns if n <= max_layers]

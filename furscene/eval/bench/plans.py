@@ -15,7 +15,7 @@ from ...fur.params import FurParams
 from ...fur.schema import PARAMS
 from ..reference import REFERENCE_LAYERS, REFERENCE_SUPERSAMPLE
 
-__all__ = ["Config", "Plan", "plan_quick", "plan_full", "plan_tiny", "load_mesh", "BUNNY_PATH", "LAYERS",
+__all__ = ["Config", "Plan", "plan_quick", "plan_full", "plan_tiny", "plan_curves", "load_mesh", "BUNNY_PATH", "LAYERS",
            "NAIVE", "NAIVE_FIXED", "NAIVE_METHODS", "SILHOUETTES", "BLURS", "REFERENCE_LAYERS", "REFERENCE_SUPERSAMPLE"]
 
 
@@ -162,6 +162,10 @@ class Plan:
     groundtruth_spp: int = 1
     groundtruth_steps: int = 256
     notes: List[str] = field(default_factory=list)
+    breakdown: bool = True
+    """Time each row pass by pass too (``row['breakdown']``); off where only the error is wanted."""
+    convergence_max_width: Optional[int] = None
+    """Show the converged references' convergence only up to this width (None: at every size)."""
 
 
 def _fp(**kw) -> FurParams:
@@ -370,6 +374,64 @@ def plan_full() -> Plan:
     overhead = _overhead((1, 4, 16, 64, 256), ["uv_sphere:8:4", "sphere"], frames=5)
     memory = meshes + ["uv_sphere:316:158", "uv_sphere:1000:501"]
     return Plan("full", rows, scaling, overhead, memory=memory, groundtruth_spp=4, notes=notes)
+
+
+def _curve_rows(mesh: str, size, layers, sphere: bool) -> List[Config]:
+    """The error curves of one mesh at one size, the configurations :func:`furscene.eval.quality.candidates`
+    chooses among for the strand default and the report's pattern (group 'curves', one timed frame).
+
+    Strands (their own 'auto' opacity, volume): instanced and the one-slab march, no silhouette fix
+    and fins (and the polygon on the sphere); the march in 3 slabs; each blur; the report's opacity;
+    all with aa off (the analytic anti-aliasing is the report function's: strands filter their own,
+    aa on draws the same image). The report's pattern (its 'auto' opacity, report): instanced and
+    march, aa off and on.
+    """
+    def cfg(pattern, draw="instanced", aa=False, sil="none", blur="none", slabs=1, opacity="auto"):
+        return [Config("curves", mesh, *size, _fp(layers=n, draw=draw, aa=aa, silhouette=sil, pattern=pattern,
+                                                 march_slabs=slabs, opacity=opacity), blur=blur, frames=1)
+                for n in layers]
+
+    sils = ("none", "fins", "polygon") if sphere else ("none", "fins")
+    rows: List[Config] = []
+    for draw in ("instanced", "march"):
+        for sil in sils:
+            rows += cfg("strands", draw, sil=sil)
+        for blur in ("full", "edges"):
+            rows += cfg("strands", draw, blur=blur)
+        rows += cfg("strands", draw, opacity="report")
+    rows += cfg("strands", "march", slabs=3)
+    for aa in (False, True):
+        for draw in ("instanced", "march"):
+            rows += cfg("report", draw, aa)
+    return rows
+
+
+def plan_curves() -> Plan:
+    """The error curves shipped in ``assets/quality_curves.json`` (``furscene bench --curves``).
+
+    :func:`_curve_rows` on the sphere and the teapot at 160x120 and 320x240 (the cross-validated
+    margin steps between them), N = 4, 8, 16, 30, 64; at 640x480 (the default size) the strand
+    default's instanced and march, no silhouette fix and fins, aa off; and its instanced and march
+    curves on the sphere at 80x60 (the level of detail's small objects). Each row is drawn once for its
+    image: the frame times of this plan are not a time model (the calibration keeps the time model
+    it starts from, :func:`furscene.eval.quality.build_curves`). The references' convergence is
+    shown up to 320x240 (at 640x480 it would double the run).
+    """
+    Ns = (4, 8, 16, 30, 64)
+    rows: List[Config] = []
+    for size in ((160, 120), (320, 240)):
+        for mesh in ("sphere", "teapot"):
+            rows += _curve_rows(mesh, size, Ns, sphere=mesh == "sphere")
+    rows += [Config("curves", mesh, 640, 480, _fp(layers=n, draw=draw, aa=False, silhouette=sil,
+                                                  pattern="strands", opacity="auto"), frames=1)
+             for mesh in ("sphere", "teapot") for draw in ("instanced", "march") for sil in ("none", "fins")
+             for n in Ns]
+    rows += [Config("curves", "sphere", 80, 60, _fp(layers=n, draw=draw, aa=False, pattern="strands",
+                                                    opacity="auto"), frames=1)
+             for draw in ("instanced", "march") for n in Ns]
+    return Plan("curves", rows, breakdown=False, convergence_max_width=320,
+                notes=["curves: error curves only (one frame per row); the time model is the calibration's "
+                       "it started from"])
 
 
 def plan_tiny() -> Plan:

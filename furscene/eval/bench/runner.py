@@ -39,7 +39,7 @@ import numpy as np
 
 from ...fur.params import FurParams
 from ..reference import converged_reference, reference_params
-from .plans import Config, Plan, load_mesh, plan_full, plan_quick, plan_tiny
+from .plans import Config, Plan, load_mesh, plan_curves, plan_full, plan_quick, plan_tiny
 from .plots import plot_convergence, plot_pareto, plot_scaling
 from .summary import fill_fur_space, format_summary, format_table, overhead_fits, scaling_fits, summarize
 
@@ -180,8 +180,13 @@ class _Runner:
                 raise ValueError(f"unknown reference kind {kind!r}")
         return out
 
-    def convergence_tasks(self, name: str) -> int:
-        return 2 if (self.plan.convergence and name.startswith("converged/")) else 0
+    def convergence_tasks(self, name: str, width: Optional[int] = None) -> int:
+        return 2 if self._converges(name, width) else 0
+
+    def _converges(self, name: str, width: Optional[int]) -> bool:
+        limit = self.plan.convergence_max_width
+        return (self.plan.convergence and name.startswith("converged/")
+                and (limit is None or width is None or width <= limit))
 
     def reference(self, name: str, spec: tuple) -> np.ndarray:
         img = self.ref_images.get(name)
@@ -200,7 +205,7 @@ class _Runner:
                    "supersample": self.plan.reference_supersample, "opacity": p.opacity_mode, "draw": p.draw,
                    "seconds": _time.perf_counter() - t0}
             self.progress.step(f"reference {name}")
-            if self.plan.convergence:
+            if self._converges(name, w):
                 from ..evaluate import errors
 
                 conv = {}
@@ -323,7 +328,8 @@ class _Runner:
                "fps": 1e3 / _median(ms), "draw_calls": r.stats.last_frame_draw_calls}
         if radius is not None:
             out["blur_radius"] = radius
-        out["breakdown"] = self._breakdown(cfg, frame)
+        if self.plan.breakdown:
+            out["breakdown"] = self._breakdown(cfg, frame)
         if cfg.group == "scale-objects":
             # the calling thread's CPU time in draw() alone (Python, and the driver's work on this
             # thread), not in finish(): per object, and at two N, whether Python work grows with N
@@ -461,7 +467,8 @@ def run(plan: Plan, out, stream=None, echo: Optional[Callable[[str], None]] = No
         if cfg.references:
             for name, spec in runner.reference_names(cfg):
                 refs_needed[name] = spec
-    progress.total = (len(refs_needed) + sum(runner.convergence_tasks(n) for n in refs_needed)
+    progress.total = (len(refs_needed) + sum(runner.convergence_tasks(n, s[2] if s[0] == "converged" else None)
+                                             for n, s in refs_needed.items())
                       + len(plan.rows) + len(plan.scaling) + len(plan.overhead) + len(plan.memory) + 1)
     result = {"plan": plan.name, "renderer": runner.renderer_name, "machine": machine, "notes": list(plan.notes),
               "rows": [], "references": runner.refs,
@@ -519,7 +526,9 @@ def finish(out, echo: Optional[Callable[[str], None]] = None) -> dict:
     result["overhead"]["fits"] = overhead_fits(result["overhead"]["rows"])
     result["summary"] = summarize(result)
     _write_json(out / "bench.json", result)
-    _write_json(out / quality.CURVES_FILE, quality.build_curves(result))
+    # the curves plan draws each row once: its frame times are no time model, the shipped one is kept
+    time_from = quality.default_curves() if result.get("plan") == "curves" else None
+    _write_json(out / quality.CURVES_FILE, quality.build_curves(result, time_from=time_from))
     plot_pareto(result, out / "pareto.png")
     plot_scaling(result, out / "scaling.png")
     plot_convergence(result, out / "convergence.png")
@@ -566,10 +575,12 @@ def run_bench(args) -> int:
     output_folder(args.out)        # a folder that cannot be made says so before the long run
     if getattr(args, "tiny", False):
         plan = plan_tiny()
+    elif getattr(args, "curves", False):
+        plan = plan_curves()
     else:
         plan = plan_quick() if args.quick else plan_full()
     run(plan, args.out)
-    if plan.name != "tiny":
+    if plan.name not in ("tiny", "curves"):
         from .. import quality
         from ..calibration import save_calibration
 
