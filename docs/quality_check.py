@@ -1,21 +1,23 @@
 """How close automatic quality comes to its targets on scenes it was not calibrated at.
 
-    python docs/quality_check.py [--out docs/quality_check.json]
+    python docs/quality_check.py [--out docs/quality_check.json] [--meshes sphere,teapot]
+        [--sizes 240x180,480x360] [--targets 0.04,0.06,0.08,0.1] [--budgets 60,150] [--pattern strands]
 
-For the teapot and the bunny (the bunny from ../shared/meshes, skipped when
-absent) at 320x240 and 960x720 (the curves in assets/ were measured at
-640x480, 160x120 and 80x60), for several error targets and time budgets:
-the configuration :func:`furscene.eval.quality.choose_config` picks is rendered,
+For each mesh ('sphere', 'teapot', 'bunny' from ../shared/meshes) and size
+(the curves in assets/ were measured at 640x480, 320x240, 160x120 and 80x60:
+the default sizes here are between them), for each error target and time
+budget: the configuration :func:`furscene.eval.quality.choose_config` picks for
+the default fur (``--pattern``: the strand default or the report's) is rendered,
 its FLIP measured against that scene's converged reference
-(:func:`furscene.eval.reference.converged_reference`, same opacity mode) and
-its frame time measured (median of 5 frames, wind animating), beside the
-predictions. Prints a table and writes
-the rows as JSON.
+(:func:`furscene.eval.reference.converged_reference`) and its frame time measured
+(median of 5 frames, wind animating), beside the predictions. Prints a table and
+the load average, and writes the rows as JSON.
 """
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import time
 from pathlib import Path
@@ -31,24 +33,35 @@ from furscene.eval.reference import converged_reference
 from furscene.render.scene import default_scene
 
 SHARED = Path(__file__).resolve().parents[2] / "shared" / "meshes"
-TARGETS = (0.03, 0.05, 0.08)
-BUDGETS_MS = (60.0, 150.0)
+
+
+def _floats(text: str):
+    return tuple(float(v) for v in text.split(",") if v.strip())
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default=None, help="write the rows as JSON here")
-    ap.add_argument("--sizes", default="320x240,960x720")
+    ap.add_argument("--meshes", default="sphere,teapot")
+    ap.add_argument("--sizes", default="240x180,480x360")
+    ap.add_argument("--targets", default="0.04,0.06,0.08,0.1")
+    ap.add_argument("--budgets", default="", help="time budgets in ms (default none: timings need an idle machine)")
+    ap.add_argument("--pattern", default="strands", choices=("strands", "report"))
     args = ap.parse_args(argv)
-    meshes = [("teapot", "teapot")]
-    bunny = SHARED / "stanford-bunny.obj"
-    if bunny.is_file():
-        meshes.append(("bunny", str(bunny)))
-    else:
-        print(f"skipping the bunny: {bunny} not found", file=sys.stderr)
+    meshes = []
+    for name in args.meshes.split(","):
+        if name == "bunny":
+            bunny = SHARED / "stanford-bunny.obj"
+            if not bunny.is_file():
+                print(f"skipping the bunny: {bunny} not found", file=sys.stderr)
+                continue
+            meshes.append((name, str(bunny)))
+        else:
+            meshes.append((name, name))
     sizes = [tuple(int(v) for v in s.split("x")) for s in args.sizes.split(",")]
     rows = []
-    base = FurParams()
+    base = FurParams(pattern=args.pattern)
+    load_start = list(os.getloadavg())
     for name, source in meshes:
         mesh = furscene.load_mesh(source)
         for w, h in sizes:
@@ -59,7 +72,8 @@ def main(argv=None) -> int:
                 ref = converged_reference(ref_r, scene)
             r.activate()
             print(f"{name} {w}x{h}: reference in {time.perf_counter() - t0:.0f} s", flush=True)
-            asks = [("target_error", e) for e in TARGETS] + [("budget_ms", b) for b in BUDGETS_MS]
+            asks = [("target_error", e) for e in _floats(args.targets)] + \
+                   [("budget_ms", b) for b in _floats(args.budgets)]
             for kind, value in asks:
                 try:
                     c = quality.choose_config(base, mesh, w, h, **{kind: value})
@@ -71,18 +85,24 @@ def main(argv=None) -> int:
                 img = r.render_rgba(scene, 0.0)
                 flip = float(flip_error(ref, img)[0])
                 ms = float(np.median(timed_frames(r, scene, [0.0] + [k / 30 for k in range(5)])[1:]))
-                row = dict(mesh=name, width=w, height=h, ask=kind, value=value, draw=c.params.draw,
-                           layers=c.params.layers, silhouette=c.params.silhouette, aa=c.params.aa,
-                           predicted_flip=c.predicted_error, flip=flip, predicted_ms=c.predicted_ms, ms=ms,
+                row = dict(mesh=name, width=w, height=h, ask=kind, value=value, key=c.key, note=c.note,
+                           draw=c.params.draw, layers=c.params.layers, silhouette=c.params.silhouette,
+                           aa=c.params.aa, predicted_flip=c.predicted_error, flip=flip,
+                           predicted_ms=c.predicted_ms, ms=ms,
                            met=(flip <= value) if kind == "target_error" else (ms <= value))
                 rows.append(row)
+                pms = "uncalibrated" if c.predicted_ms is None else f"{c.predicted_ms:.0f}"
                 print(f"  {kind}={value:g}: {c.params.draw} N={c.params.layers} {c.params.silhouette} "
                       f"aa={c.params.aa}: FLIP {flip:.4f} (predicted {c.predicted_error:.4f}, ratio "
-                      f"{flip / c.predicted_error:.2f}), {ms:.0f} ms (predicted {c.predicted_ms:.0f}, ratio "
-                      f"{ms / c.predicted_ms:.2f}){'' if row['met'] else '  MISSED'}", flush=True)
+                      f"{flip / c.predicted_error:.2f}), {ms:.0f} ms (predicted {pms})"
+                      f"{'' if row['met'] else '  MISSED'}", flush=True)
             r.delete()
+    load_end = list(os.getloadavg())
+    print(f"load average {load_start[0]:.1f} at the start, {load_end[0]:.1f} at the end")
     if args.out:
-        Path(args.out).write_text(json.dumps(dict(furscene=furscene.__version__, rows=rows), indent=1))
+        Path(args.out).write_text(json.dumps(dict(furscene=furscene.__version__, argv=sys.argv[1:],
+                                                  pattern=args.pattern, load_average_start=load_start,
+                                                  load_average_end=load_end, rows=rows), indent=1))
     asked = [r for r in rows if "met" in r]
     print(f"met {sum(r['met'] for r in asked)} of {len(asked)}")
     return 0

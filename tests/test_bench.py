@@ -118,13 +118,13 @@ def test_bench_curves_are_a_calibration_choose_can_use(tiny, gl):
     out, _ = tiny
     curves = quality.load_curves(out / "quality_curves.json")
     keys = {c["key"] for c in curves["curves"]}
-    assert keys == {"furscene-instanced/volume/aa/none/none", "furscene-march/volume/aa/none/full"}
+    assert keys == {"furscene-instanced/report/volume/aa/none/none", "furscene-march/report/volume/aa/none/full"}
     assert set(curves["time_model"]) == {"furscene-instanced", "furscene-march"}
     from furscene.fur.params import FurParams
     from furscene.geometry.primitives import uv_sphere
 
-    choice = quality.choose_config(FurParams(opacity="volume"), uv_sphere(), 64, 48, target_error=1.0,
-                                   curves=curves)
+    choice = quality.choose_config(FurParams(opacity="volume", pattern="report"), uv_sphere(), 64, 48,
+                                   target_error=1.0, curves=curves)
     assert choice.params.layers == 4 and choice.params.draw == "instanced"
 
 

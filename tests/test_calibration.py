@@ -115,7 +115,7 @@ def test_calibration_files_are_per_renderer_string(cache):
 def test_cli_warns_in_one_line(cache, sphere, capsys):
     from furscene.app import cli
 
-    args = types.SimpleNamespace(target_error=1.0, budget_ms=None)
+    args = types.SimpleNamespace(target_error=1.0, budget_ms=None, blur="none")
     params = cli._choose(FurParams(opacity="volume"), sphere, W, H, args,
                          types.SimpleNamespace(renderer_name=FAKE))
     assert isinstance(params, FurParams)
@@ -127,7 +127,7 @@ def test_cli_warns_in_one_line(cache, sphere, capsys):
 def test_cli_refuses_a_budget_in_one_line(cache, sphere, capsys):
     from furscene.app import cli
 
-    args = types.SimpleNamespace(target_error=None, budget_ms=50.0)
+    args = types.SimpleNamespace(target_error=None, budget_ms=50.0, blur="none")
     with pytest.raises(ValueError, match="a time budget needs frame times calibrated for GL renderer"):
         cli._choose(FurParams(opacity="volume"), sphere, W, H, args, types.SimpleNamespace(renderer_name=FAKE))
     assert capsys.readouterr().err == ""    # the error is the one line; no warning repeats it

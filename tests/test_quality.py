@@ -36,9 +36,9 @@ def _curve(key, radius, layers, object_error, mesh="sphere"):
             "layers": list(layers), "flip": list(object_error), "object_error": list(object_error)}
 
 
-INST = config_key("furscene-instanced", "volume", True, "none", "none")
-MARCH = config_key("furscene-march", "volume", True, "none", "none")
-POLY = config_key("furscene-march", "volume", True, "polygon", "none")
+INST = config_key("furscene-instanced", "volume", True, "none", "none", pattern="strands")
+MARCH = config_key("furscene-march", "volume", True, "none", "none", pattern="strands")
+POLY = config_key("furscene-march", "volume", True, "polygon", "none", pattern="strands")
 
 
 def synthetic() -> dict:
@@ -101,13 +101,13 @@ def test_nothing_qualifies_is_a_clear_error(sphere):
     curves = synthetic()
     with pytest.raises(ValueError, match="no configuration reaches FLIP 0.001"):
         quality.choose(FurParams(opacity="volume"), sphere, W, H, target_error=0.001, curves=curves)
-    with pytest.raises(ValueError, match="no calibrated configuration for opacity='report'"):
-        quality.choose(FurParams(opacity="report"), sphere, W, H, target_error=0.5, curves=curves)
+    with pytest.raises(ValueError, match="no calibrated configuration for pattern='strands', opacity='volume'"):
+        quality.choose(FurParams(opacity="volume"), sphere, W, H, target_error=0.5, curves=dict(curves, curves=[]))
     with pytest.raises(ValueError, match="give target_error or budget_ms"):
         quality.choose(FurParams(), sphere, W, H, curves=curves)
     with pytest.raises(ValueError, match="target_error must be a finite number > 0, got -1"):
         quality.choose(FurParams(), sphere, W, H, target_error=-1, curves=curves)
-    with pytest.raises(ValueError, match="expected a quality-curves document of format 1"):
+    with pytest.raises(ValueError, match="expected a quality-curves document of format 2"):
         quality.choose(FurParams(), sphere, W, H, target_error=0.1, curves={"format": 99})
 
 

@@ -318,7 +318,7 @@ def test_level_of_detail_draws_fewer_layers_for_a_small_object(gl):
     from furscene.eval import quality
 
     curves = quality.default_curves()     # the calibration ships in assets/
-    key = quality.config_key("furscene-instanced", "volume", False, "none", "none")
+    key = quality.config_key("furscene-instanced", "volume", False, "none", "none", pattern="strands")
     curve = next(c for c in curves["curves"] if c["key"] == key)
     # a target the calibration meets at its middle N
     target = float(curve["object_error"][len(curve["layers"]) // 2])

@@ -369,7 +369,8 @@ def candidates(params: FurParams, mesh: MeshData, width: int, height: int, curve
     draw, N, anti-aliasing and silhouette vary over what the curves hold for
     that look. A draw path whose curves never measured that look is priced
     with its nearest calibrated look (:func:`nearest_look`), each such
-    choice carrying the note that says which. The report's polygon is
+    choice carrying the note that says which; but not with another
+    pattern or opacity when another draw path measured the asked ones. The report's polygon is
     offered only for a sphere, ``draw='layers'`` never (the same image as
     'instanced', slower), and a configuration not far below the sizes it
     was measured at (:data:`SIZE_RANGE`). Times come from
@@ -393,6 +394,10 @@ def candidates(params: FurParams, mesh: MeshData, width: int, height: int, curve
         look, note = nearest_look(curves, method, params.pattern, params.opacity_mode, blur, params.march_slabs)
         if look is not None:
             looks[method] = (look, note)
+    exact = [lk for lk, note in looks.values() if note is None]
+    if exact:   # another draw path measured this pattern and opacity: none priced with another's
+        looks = {m: (lk, note) for m, (lk, note) in looks.items()
+                 if (lk["pattern"], lk["opacity"]) == (exact[0]["pattern"], exact[0]["opacity"])}
     seen = set()
     out = []
     for c in curves["curves"]:
