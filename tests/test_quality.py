@@ -7,9 +7,10 @@
   projected size; the level of detail drops layers for small objects;
 - the cost model's fit recovers known coefficients; the covered-pixel
   estimate matches the sphere's disc;
-- on a scene it was not calibrated on (the teapot at 200x150), the error
-  measured for the chosen configuration stays within a stated factor of
-  the target (slow, bounded: about 20 s).
+- on scenes it was not calibrated on (the teapot at 200x150, the sphere at
+  240x180; the strand default and the report's pattern), the error measured
+  for the chosen configuration is under the target and within the margin of
+  its prediction (slow, bounded: about 20 s each).
 """
 from __future__ import annotations
 
@@ -183,26 +184,30 @@ def test_covered_pixels_of_the_sphere_is_its_disc():
 
 
 # ------------------------------------------------------------------ on a scene it was not calibrated on
-def test_chosen_configuration_meets_its_target_on_the_teapot(gl):
-    """The README's promise, on a size the shipped calibration never measured the teapot at: a
-    configuration qualifies when its prediction times the shipped margin is under the target, so
-    the error measured for it is under the target, and the prediction is off by less than the margin."""
+@pytest.mark.parametrize("mesh_name, size, pattern", [("teapot", (200, 150), "strands"),
+                                                      ("sphere", (240, 180), "strands"),
+                                                      ("teapot", (200, 150), "report")])
+def test_chosen_configuration_meets_its_target_off_the_calibrated_sizes(gl, mesh_name, size, pattern):
+    """The README's promise, at a size the shipped calibration never measured, for the default fur
+    (the strands, and the report's pattern), with the asset's hair scale: a configuration qualifies
+    when its prediction times the shipped margin is under the target, so the error measured for it
+    is under the target, and the prediction is off by less than the margin."""
     from furscene.eval.metrics import flip_error
     from furscene.eval.reference import converged_reference
     from furscene.render.scene import default_scene
 
     curves = quality.default_curves()
     margin = curves["error_margin"]["factor"]
-    mesh = load_mesh("teapot")
-    w, h = 200, 150
-    # the calibration is of the report's pattern, measured before the asset's local hair scale: the
-    # check runs on the look it measured (with local_scale the teapot's handle and spout have shorter
-    # hair: measured FLIP 0.0527 against a target of 0.0507) until the curves are measured again
-    params = FurParams(opacity="volume", pattern="report", local_scale=False)
-    errs = sorted(c.predicted_error for c in quality.candidates(params, mesh, w, h, curves))
+    mesh = load_mesh(mesh_name)
+    w, h = size
+    params = FurParams(pattern=pattern)
+    cands = quality.candidates(params, mesh, w, h, curves)
+    assert cands and all(c.note is None for c in cands), "the default look was not calibrated"
+    errs = sorted(c.predicted_error for c in cands)
     target = errs[len(errs) // 3] * margin   # reachable with the margin, not by the most expensive choice
     choice = quality.choose_config(params, mesh, w, h, target_error=target, curves=curves)
     assert choice.predicted_error * margin <= target
+    assert quality.parse_key(choice.key)["pattern"] == pattern
     gl.resize(w, h)
     scene, _ = default_scene(mesh, choice.params, w, h)
     img = gl.render_rgba(scene, 0.0)
