@@ -164,8 +164,6 @@ class Plan:
     notes: List[str] = field(default_factory=list)
     breakdown: bool = True
     """Time each row pass by pass too (``row['breakdown']``); off where only the error is wanted."""
-    convergence_max_width: Optional[int] = None
-    """Show the converged references' convergence only up to this width (None: at every size)."""
 
 
 def _fp(**kw) -> FurParams:
@@ -410,26 +408,19 @@ def plan_curves() -> Plan:
     """The error curves shipped in ``assets/quality_curves.json`` (``furscene bench --curves``).
 
     :func:`_curve_rows` on the sphere and the teapot at 160x120 and 320x240 (the cross-validated
-    margin steps between them), N = 4, 8, 16, 30, 64; at 640x480 (the default size) the strand
-    default's instanced and march, no silhouette fix and fins, aa off; and its instanced and march
-    curves on the sphere at 80x60 (the level of detail's small objects). Each row is drawn once for its
-    image: the frame times of this plan are not a time model (the calibration keeps the time model
-    it starts from, :func:`furscene.eval.quality.build_curves`). The references' convergence is
-    shown up to 320x240 (at 640x480 it would double the run).
+    margin steps between them), N = 4, 8, 16, 30, 64: 330 rows and 12 references, about 50 minutes
+    at load average 14 on 2 cores (docs/quality.md). Larger sizes use the 320x240 curves (a smaller
+    object's error is the larger); 640x480 is left out: each of its 256-layer, 4x4-supersampled
+    references takes about a quarter of an hour here. Each row is drawn once for its image: the
+    frame times of this plan are not a time model (the calibration keeps the time model it starts
+    from, :func:`furscene.eval.quality.build_curves`).
     """
     Ns = (4, 8, 16, 30, 64)
     rows: List[Config] = []
     for size in ((160, 120), (320, 240)):
         for mesh in ("sphere", "teapot"):
             rows += _curve_rows(mesh, size, Ns, sphere=mesh == "sphere")
-    rows += [Config("curves", mesh, 640, 480, _fp(layers=n, draw=draw, aa=False, silhouette=sil,
-                                                  pattern="strands", opacity="auto"), frames=1)
-             for mesh in ("sphere", "teapot") for draw in ("instanced", "march") for sil in ("none", "fins")
-             for n in Ns]
-    rows += [Config("curves", "sphere", 80, 60, _fp(layers=n, draw=draw, aa=False, pattern="strands",
-                                                    opacity="auto"), frames=1)
-             for draw in ("instanced", "march") for n in Ns]
-    return Plan("curves", rows, breakdown=False, convergence_max_width=320,
+    return Plan("curves", rows, breakdown=False,
                 notes=["curves: error curves only (one frame per row); the time model is the calibration's "
                        "it started from"])
 

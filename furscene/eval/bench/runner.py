@@ -180,13 +180,8 @@ class _Runner:
                 raise ValueError(f"unknown reference kind {kind!r}")
         return out
 
-    def convergence_tasks(self, name: str, width: Optional[int] = None) -> int:
-        return 2 if self._converges(name, width) else 0
-
-    def _converges(self, name: str, width: Optional[int]) -> bool:
-        limit = self.plan.convergence_max_width
-        return (self.plan.convergence and name.startswith("converged/")
-                and (limit is None or width is None or width <= limit))
+    def convergence_tasks(self, name: str) -> int:
+        return 2 if (self.plan.convergence and name.startswith("converged/")) else 0
 
     def reference(self, name: str, spec: tuple) -> np.ndarray:
         img = self.ref_images.get(name)
@@ -205,7 +200,7 @@ class _Runner:
                    "supersample": self.plan.reference_supersample, "opacity": p.opacity_mode, "draw": p.draw,
                    "seconds": _time.perf_counter() - t0}
             self.progress.step(f"reference {name}")
-            if self._converges(name, w):
+            if self.plan.convergence:
                 from ..evaluate import errors
 
                 conv = {}
@@ -467,8 +462,7 @@ def run(plan: Plan, out, stream=None, echo: Optional[Callable[[str], None]] = No
         if cfg.references:
             for name, spec in runner.reference_names(cfg):
                 refs_needed[name] = spec
-    progress.total = (len(refs_needed) + sum(runner.convergence_tasks(n, s[2] if s[0] == "converged" else None)
-                                             for n, s in refs_needed.items())
+    progress.total = (len(refs_needed) + sum(runner.convergence_tasks(n) for n in refs_needed)
                       + len(plan.rows) + len(plan.scaling) + len(plan.overhead) + len(plan.memory) + 1)
     result = {"plan": plan.name, "renderer": runner.renderer_name, "machine": machine, "notes": list(plan.notes),
               "rows": [], "references": runner.refs,
