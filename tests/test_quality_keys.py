@@ -167,7 +167,7 @@ def test_a_first_format_calibration_reads_as_the_report_pattern(tmp_path, sphere
 
 
 def test_the_shipped_calibration_holds_the_default_configuration():
-    """The strand default's own curves (and the report pattern's), at three sizes, none priced by another
+    """The strand default's own curves (and the report pattern's), at two sizes, none priced by another
     pattern's; the shipped curves say which run measured them."""
     curves = quality.default_curves()
     keys = {c["key"] for c in curves["curves"]}
@@ -176,5 +176,34 @@ def test_the_shipped_calibration_holds_the_default_configuration():
     assert quality.params_key(FurParams(pattern="report")) in keys
     assert quality.params_key(FurParams(draw="march")) in keys
     sizes = {c["width"] for c in curves["curves"] if c["key"] == default}
-    assert {160, 320, 640} <= sizes
+    assert {160, 320} <= sizes
     assert curves["curves_run"]["plan"] == "curves"
+
+
+def _row(method, pattern, n, flip, opacity="volume", blur="none", mesh="sphere"):
+    return {"group": "curves", "method": method, "mesh": mesh, "faces": 100, "geometry_id": "g-" + mesh,
+            "width": 160, "height": 120, "layers": n, "covered_px": 9600.0, "radius_px": 55.0, "error": None,
+            "ms_median": 10.0 + n, "flip": flip, "reference": f"converged/{mesh}/160x120/{opacity}/{pattern}",
+            "options": {"opacity": opacity, "aa": False, "silhouette": "none", "blur": blur, "pattern": pattern}}
+
+
+def test_build_curves_keys_every_pattern_and_slab_count_and_can_keep_a_time_model():
+    rows = [_row(m, p, n, f * n ** -0.5) for m, p, f in (("furscene-instanced", "strands", 0.2),
+                                                        ("furscene-instanced", "report", 0.4),
+                                                        ("furscene-march-s3", "strands", 0.3))
+            for n in (4, 16)]
+    bench = {"plan": "curves", "renderer": "some GPU", "machine": {"cpu_count": 16}, "rows": rows, "seconds": 5.0}
+    shipped = two_patterns()
+    shipped.update(renderer="llvmpipe", machine={"cpu_count": 2})
+    doc = quality.build_curves(bench, time_from=shipped)
+    by_key = {c["key"]: c for c in doc["curves"]}
+    assert set(by_key) == {_key("strands"), _key("report"), STRANDS_MARCH3}
+    assert by_key[_key("strands")]["flip"] == pytest.approx([0.1, 0.05])
+    # the error curves of one run, the time model (and the renderer it belongs to) of the other
+    assert doc["time_model"] == shipped["time_model"] and doc["renderer"] == "llvmpipe"
+    assert doc["machine"] == {"cpu_count": 2}
+    assert doc["curves_run"] == {"plan": "curves", "renderer": "some GPU", "machine": {"cpu_count": 16},
+                                 "seconds": 5.0}
+    # without it the rows' own times are fitted (per draw path: the slabbed march is not one)
+    own = quality.build_curves(bench)
+    assert set(own["time_model"]) == {"furscene-instanced"} and own["renderer"] == "some GPU"

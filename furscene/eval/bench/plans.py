@@ -374,7 +374,7 @@ def plan_full() -> Plan:
     return Plan("full", rows, scaling, overhead, memory=memory, groundtruth_spp=4, notes=notes)
 
 
-def _curve_rows(mesh: str, size, layers, sphere: bool) -> List[Config]:
+def _curve_rows(mesh: str, size, layers, sphere: bool, default_look_only: bool = False) -> List[Config]:
     """The error curves of one mesh at one size, the configurations :func:`furscene.eval.quality.candidates`
     chooses among for the strand default and the report's pattern (group 'curves', one timed frame).
 
@@ -382,7 +382,7 @@ def _curve_rows(mesh: str, size, layers, sphere: bool) -> List[Config]:
     and fins (and the polygon on the sphere); the march in 3 slabs; each blur; the report's opacity;
     all with aa off (the analytic anti-aliasing is the report function's: strands filter their own,
     aa on draws the same image). The report's pattern (its 'auto' opacity, report): instanced and
-    march, aa off and on.
+    march, aa off and on. ``default_look_only``: the strands with their own opacity only.
     """
     def cfg(pattern, draw="instanced", aa=False, sil="none", blur="none", slabs=1, opacity="auto"):
         return [Config("curves", mesh, *size, _fp(layers=n, draw=draw, aa=aa, silhouette=sil, pattern=pattern,
@@ -396,9 +396,10 @@ def _curve_rows(mesh: str, size, layers, sphere: bool) -> List[Config]:
             rows += cfg("strands", draw, sil=sil)
         for blur in ("full", "edges"):
             rows += cfg("strands", draw, blur=blur)
-        rows += cfg("strands", draw, opacity="report")
+        if not default_look_only:
+            rows += cfg("strands", draw, opacity="report")
     rows += cfg("strands", "march", slabs=3)
-    for aa in (False, True):
+    for aa in (False, True) if not default_look_only else ():
         for draw in ("instanced", "march"):
             rows += cfg("report", draw, aa)
     return rows
@@ -407,19 +408,20 @@ def _curve_rows(mesh: str, size, layers, sphere: bool) -> List[Config]:
 def plan_curves() -> Plan:
     """The error curves shipped in ``assets/quality_curves.json`` (``furscene bench --curves``).
 
-    :func:`_curve_rows` on the sphere and the teapot at 160x120 and 320x240 (the cross-validated
-    margin steps between them), N = 4, 8, 16, 30, 64: 330 rows and 12 references, about 50 minutes
-    at load average 14 on 2 cores (docs/quality.md). Larger sizes use the 320x240 curves (a smaller
-    object's error is the larger); 640x480 is left out: each of its 256-layer, 4x4-supersampled
-    references takes about a quarter of an hour here. Each row is drawn once for its image: the
-    frame times of this plan are not a time model (the calibration keeps the time model it starts
-    from, :func:`furscene.eval.quality.build_curves`).
+    :func:`_curve_rows` on the sphere and the teapot at 160x120 and, for the strands with their own
+    opacity (the default look), at 320x240 (the cross-validated margin steps between them), N = 4, 8,
+    16, 30, 64: 255 rows and 8 references, about 50 minutes at load average 14 on 2 cores
+    (docs/quality.md). Larger sizes use the 320x240 curves (a smaller object's error is the larger);
+    640x480 is left out: each of its 256-layer, 4x4-supersampled references takes about a quarter
+    of an hour here. Each row is drawn once for its image: the frame times of this plan are not a
+    time model (the calibration keeps the time model it starts from,
+    :func:`furscene.eval.quality.build_curves`).
     """
     Ns = (4, 8, 16, 30, 64)
     rows: List[Config] = []
     for size in ((160, 120), (320, 240)):
         for mesh in ("sphere", "teapot"):
-            rows += _curve_rows(mesh, size, Ns, sphere=mesh == "sphere")
+            rows += _curve_rows(mesh, size, Ns, sphere=mesh == "sphere", default_look_only=size[0] > 160)
     return Plan("curves", rows, breakdown=False,
                 notes=["curves: error curves only (one frame per row); the time model is the calibration's "
                        "it started from"])
