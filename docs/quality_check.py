@@ -1,6 +1,6 @@
 """How close automatic quality comes to its targets on scenes it was not calibrated at.
 
-    python docs/quality_check.py [--out docs/quality_check.json] [--meshes sphere,teapot]
+    PYTHONPATH=. python3 docs/quality_check.py [--out docs/quality_check.json] [--meshes sphere,teapot]
         [--sizes 240x180,480x360] [--targets 0.04,0.06,0.08,0.1] [--budgets 60,150] [--pattern strands]
 
 For each mesh ('sphere', 'teapot', 'bunny' from ../shared/meshes) and size
@@ -76,7 +76,7 @@ def main(argv=None) -> int:
                    [("budget_ms", b) for b in _floats(args.budgets)]
             for kind, value in asks:
                 try:
-                    c = quality.choose_config(base, mesh, w, h, **{kind: value})
+                    c = quality.choose_config(base, mesh, w, h, renderer=r, **{kind: value})
                 except ValueError as e:
                     print(f"  {kind}={value}: {e}", flush=True)
                     rows.append(dict(mesh=name, width=w, height=h, ask=kind, value=value, error=str(e)))
