@@ -21,8 +21,10 @@ Two predictions come out of it, for a mesh framed by
   per-triangle terms for fins, the polygon and the two blurs. The covered
   pixels are estimated without rendering (:func:`covered_pixels`: the outer
   shell's surface sampled and projected by the default camera).
-* **error**, from the measured curve of the same configuration (method,
-  opacity, anti-aliasing, silhouette, blur) at the same N. The mean FLIP of
+* **error**, from the measured curve of the same configuration (its key,
+  :mod:`furscene.eval.curvekeys`: draw path and slabs, pattern, opacity,
+  anti-aliasing, silhouette, blur) at the same N; a look never calibrated
+  is priced with the nearest calibrated one, and a note says which. The mean FLIP of
   an image is, to first order, the object's own error times the fraction of
   the image it covers (the background has none), so each measured point is
   stored as an *object error* ``flip / coverage`` and predicted back as
@@ -47,8 +49,9 @@ detail gives a small object the fewest layers whose share of the image's
 error stays under the target.
 
 Predictions hold for the fur parameters the benchmark used (the defaults
-but for layers, draw, opacity, anti-aliasing and silhouette); a different
-frequency or length changes both error and time.
+but for the key's fields); a different frequency or length changes both
+error and time. The time model has no term for the pattern or the march's
+slabs (docs/quality.md).
 """
 from __future__ import annotations
 
