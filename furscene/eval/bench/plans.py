@@ -410,7 +410,7 @@ def plan_curves() -> Plan:
 
     :func:`_curve_rows` on the sphere and the teapot at 160x120 and, for the strands with their own
     opacity (the default look), at 320x240 (the cross-validated margin steps between them), N = 4, 8,
-    16, 30, 64: 255 rows and 8 references, about 50 minutes at load average 14 on 2 cores
+    16, 30, 64: 260 rows and 8 references, about half an hour at load average 10 to 15 on 2 cores
     (docs/quality.md). Larger sizes use the 320x240 curves (a smaller object's error is the larger);
     640x480 is left out: each of its 256-layer, 4x4-supersampled references takes about a quarter
     of an hour here. Each row is drawn once for its image: the frame times of this plan are not a
