@@ -207,3 +207,14 @@ def test_build_curves_keys_every_pattern_and_slab_count_and_can_keep_a_time_mode
     # without it the rows' own times are fitted (per draw path: the slabbed march is not one)
     own = quality.build_curves(bench)
     assert set(own["time_model"]) == {"furscene-instanced"} and own["renderer"] == "some GPU"
+
+
+def test_a_draw_path_is_not_borrowed_another_look_when_one_measured_the_asked_look(sphere):
+    """The edge blur measured instanced only: the march is not offered priced with its no-blur curve
+    (a slower, less exact answer to a look that has curves), but with 6 slabs it is, with its 3 slabs'."""
+    curves = two_patterns()
+    curves["curves"].append(_curve(_key("strands", blur="edges"), 100.0, (0.10, 0.08, 0.06, 0.05, 0.04)))
+    edges = quality.candidates(FurParams(), sphere, W, H, curves, blur="edges")
+    assert {c.params.draw for c in edges} == {"instanced"} and all(c.note is None for c in edges)
+    six = quality.candidates(FurParams(march_slabs=6), sphere, W, H, curves)
+    assert {c.key for c in six} == {STRANDS, STRANDS_MARCH3}

@@ -372,8 +372,8 @@ def candidates(params: FurParams, mesh: MeshData, width: int, height: int, curve
     draw, N, anti-aliasing and silhouette vary over what the curves hold for
     that look. A draw path whose curves never measured that look is priced
     with its nearest calibrated look (:func:`nearest_look`), each such
-    choice carrying the note that says which; but not with another
-    pattern or opacity when another draw path measured the asked ones. The report's polygon is
+    choice carrying the note that says which; when another draw path
+    measured the asked look, only with another slab count of the march. The report's polygon is
     offered only for a sphere, ``draw='layers'`` never (the same image as
     'instanced', slower), and a configuration not far below the sizes it
     was measured at (:data:`SIZE_RANGE`). Times come from
@@ -398,9 +398,9 @@ def candidates(params: FurParams, mesh: MeshData, width: int, height: int, curve
         if look is not None:
             looks[method] = (look, note)
     exact = [lk for lk, note in looks.values() if note is None]
-    if exact:   # another draw path measured this pattern and opacity: none priced with another's
+    if exact:   # a draw path measured this look: the others only with their own curves of it (other slabs)
         looks = {m: (lk, note) for m, (lk, note) in looks.items()
-                 if (lk["pattern"], lk["opacity"]) == (exact[0]["pattern"], exact[0]["opacity"])}
+                 if all(lk[f] == exact[0][f] for f in LOOK_FIELDS if f != "slabs")}
     seen = set()
     out = []
     for c in curves["curves"]:
