@@ -23,7 +23,7 @@ import numpy as np
 import pytest
 import trimesh
 
-from furscene.geometry import safety
+from furscene.geometry import counts, safety
 from furscene.app.cli import main
 from furscene.geometry.loading import MeshLoadError, load_mesh
 from furscene.geometry.safety import (
@@ -417,7 +417,7 @@ def test_instanced_scene_is_refused_before_it_is_concatenated(tmp_path):
     (tmp_path / "boxes.bin").write_bytes(blob)
     path = tmp_path / "boxes.gltf"
     path.write_text(json.dumps(tree))
-    assert safety.estimate_counts(path)[0] == 12          # the file holds one mesh...
+    assert counts.estimate_counts(path)[0] == 12          # the file holds one mesh...
     with pytest.raises(MeshLoadError, match="has 600 faces, over the limit of 500"):
         load_mesh(path, max_faces=500)                   # ...placed 50 times
     assert load_mesh(path, max_faces=600).n_faces == 600
@@ -428,13 +428,13 @@ def test_estimate_counts_matches_the_files(tmp_path):
     for kind in ("obj", "ply", "stl", "off", "glb"):
         path = tmp_path / f"ico.{kind}"
         ico.export(path)
-        faces, vertices = safety.estimate_counts(path)
+        faces, vertices = counts.estimate_counts(path)
         assert faces == 320, kind
         assert vertices in (None, 162, 960), (kind, vertices)
     # ASCII STL: counted from its facets
     path = tmp_path / "ascii.stl"
     path.write_bytes(ico.export(file_type="stl_ascii").encode())
-    assert safety.estimate_counts(path)[0] == 320
+    assert counts.estimate_counts(path)[0] == 320
 
 
 def test_pixel_limit_is_refused_before_allocating():

@@ -27,6 +27,8 @@ import warnings
 from pathlib import Path
 from typing import Optional, Set
 
+from .curves import default_curves, load_curves
+
 __all__ = ["CACHE_ENV", "CALIBRATE_COMMAND", "UncalibratedWarning", "cache_dir", "calibration_path",
            "save_calibration", "load_calibration", "time_model_for", "is_calibrated"]
 
@@ -82,8 +84,6 @@ def save_calibration(doc: dict, directory: Optional[Path] = None) -> Path:
 
 def load_calibration(renderer: str, directory: Optional[Path] = None) -> Optional[dict]:
     """The user's calibration for ``renderer``, or None when none was recorded (or it is unreadable)."""
-    from .quality import load_curves
-
     path = calibration_path(renderer, directory)
     if not path.is_file():
         return None
@@ -124,7 +124,6 @@ def time_model_for(renderer: Optional[str], shipped: Optional[dict] = None,
         if own is not None and own.get("time_model"):
             return own["time_model"]
         if shipped is None:
-            from .quality import default_curves
             shipped = default_curves()
         if _recorded_here(shipped, renderer) and shipped.get("time_model"):
             return shipped["time_model"]

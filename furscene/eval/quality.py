@@ -55,10 +55,8 @@ slabs (docs/quality.md).
 """
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Dict, List, Optional, Tuple
 
 import numpy as np
@@ -67,8 +65,10 @@ from ..geometry.meshdata import MeshData
 from ..fur.params import FurParams
 from ..fur.sizes import check_size as _check_size
 # re-exported: the calibration's screen terms and cost model live in their own modules
+from .curves import CURVES_FILE, FORMAT, _check_curves, default_curves, load_curves
 from .coverage import covered_pixels, geometry_id, is_sphere, projected_radius_px
 from .timemodel import _BLURS, _FURSCENE_METHODS, TIME_FEATURES, fit_time_model, predict_ms, time_features
+from .calibration import CALIBRATE_COMMAND, time_model_for
 from .timemodel import _row_features  # noqa: F401  (the tests build rows with it)
 from .curvekeys import (KEY_FIELDS, LOOK_FIELDS, base_method, config_key, method_name, nearest_key, nearest_look,
                         note_once, params_key, parse_key)
@@ -80,10 +80,6 @@ __all__ = ["CURVES_FILE", "FORMAT", "TIME_FEATURES", "Choice", "default_curves",
            "lod_layers", "config_key", "parse_key", "params_key", "method_name", "base_method", "nearest_look",
            "nearest_key", "note_once", "KEY_FIELDS", "LOOK_FIELDS"]
 
-CURVES_FILE = "quality_curves.json"
-"""Name of the calibration file (in ``assets/`` and in ``furscene bench``'s output folder)."""
-FORMAT = 2
-"""Version of the calibration document (1: keys without the pattern, all the report's; read as such)."""
 RADIUS_SIGMA = math.log(2.0)
 """Width (in ln projected radius) of the weights that average curves across sizes."""
 SIZE_RANGE = 2.0
@@ -216,66 +212,6 @@ def mesh_factor(curves: dict, mesh: MeshData) -> float:
     return float(math.exp(np.mean(np.log(others)))) if others else 1.0
 
 
-def load_curves(path) -> dict:
-    """Read and check a calibration document."""
-    path = Path(path)
-    try:
-        doc = json.loads(path.read_text())
-    except OSError as exc:
-        raise ValueError(f"cannot read quality curves {str(path)!r}: {exc.strerror or exc}") from None
-    except json.JSONDecodeError as exc:
-        raise ValueError(f"quality curves {str(path)!r} are not JSON: {exc}") from None
-    return _check_curves(doc, str(path))
-
-
-def _upgrade(doc: dict) -> dict:
-    """A format-1 document as format 2: its keys had no pattern, and were all the report's."""
-    curves = []
-    for c in doc.get("curves", []):
-        parts = str(c.get("key", "")).split("/")
-        if len(parts) == len(KEY_FIELDS) - 1:
-            parts.insert(1, "report")
-        curves.append(dict(c, key="/".join(parts)))
-    return dict(doc, format=FORMAT, curves=curves)
-
-
-def _check_curves(doc, where: str = "curves") -> dict:
-    if isinstance(doc, dict) and doc.get("format") == 1:
-        doc = _upgrade(doc)
-    if not isinstance(doc, dict) or doc.get("format") != FORMAT:
-        got = doc.get("format") if isinstance(doc, dict) else type(doc).__name__
-        raise ValueError(f"{where}: expected a quality-curves document of format {FORMAT}, got {got!r}")
-    for name in ("time_model", "curves"):
-        if name not in doc:
-            raise ValueError(f"{where}: missing {name!r}")
-    for c in doc["curves"]:
-        try:
-            parse_key(c["key"])
-        except ValueError as exc:
-            raise ValueError(f"{where}: {exc}") from None
-        if len(c["layers"]) != len(c["object_error"]):
-            raise ValueError(f"{where}: curve {c.get('key')!r} has {len(c['layers'])} layer counts "
-                             f"but {len(c['object_error'])} errors")
-    return doc
-
-
-_DEFAULT: Optional[dict] = None
-
-
-def default_curves() -> dict:
-    """The calibration shipped in ``assets/quality_curves.json`` (read once)."""
-    global _DEFAULT
-    if _DEFAULT is None:
-        from ..io.resources import asset_dir
-
-        path = asset_dir() / CURVES_FILE
-        if not path.is_file():
-            raise ValueError(f"no quality calibration at {path}: run 'furscene bench' and copy "
-                             f"its {CURVES_FILE} there")
-        _DEFAULT = load_curves(path)
-    return _DEFAULT
-
-
 def predict_error(curves: dict, key: str, layers: int, radius_px: float, coverage: float = 1.0,
                   object_error: bool = False, factor: float = 1.0,
                   size_range: Optional[float] = None) -> Optional[float]:
@@ -355,12 +291,10 @@ def _time_model(curves: Optional[dict], renderer) -> Optional[dict]:
     (:func:`furscene.eval.calibration.time_model_for`), None with a
     one-time warning when there is none.
     """
-    from . import calibration
-
     if renderer is None and curves is not None:
         return curves["time_model"]
     name = getattr(renderer, "renderer_name", renderer)
-    return calibration.time_model_for(name, shipped=curves)
+    return time_model_for(name, shipped=curves)
 
 
 def candidates(params: FurParams, mesh: MeshData, width: int, height: int, curves: Optional[dict] = None,
@@ -470,7 +404,6 @@ def choose_config(params: FurParams, mesh: MeshData, width: int, height: int,
         raise ValueError(f"no calibrated configuration for pattern={params.pattern!r}, "
                          f"opacity={params.opacity_mode!r} and blur={blur!r} in the quality curves{near}")
     if budget_ms is not None and not timed:
-        from .calibration import CALIBRATE_COMMAND
         name = getattr(renderer, "renderer_name", renderer) or "unknown"
         raise ValueError(f"a time budget needs frame times calibrated for GL renderer {name!r}: "
                          f"run '{CALIBRATE_COMMAND}' on it first")

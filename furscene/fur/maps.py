@@ -17,6 +17,8 @@ from typing import Dict, Optional
 
 import numpy as np
 
+from .errors import ParameterError
+
 __all__ = ["FurMap", "as_fur_map", "map_values", "length_fractions", "densities", "comb_vectors",
            "map_columns", "LENGTH_MAP_LOCATION", "COMB_LOCATION"]
 
@@ -52,7 +54,6 @@ class FurMap:
 
 def as_fur_map(name: str, value) -> Optional[FurMap]:
     """Validate a map field's value: None, an image path, a vertex attribute name, or an array."""
-    from .params import ParameterError
 
     if value is None or isinstance(value, FurMap):
         return value
@@ -110,7 +111,6 @@ def _sample(img: np.ndarray, uv: np.ndarray) -> np.ndarray:
 
 def map_values(fmap: FurMap, mesh, name: str) -> np.ndarray:
     """The map's values per vertex of ``mesh``, (n, C) float64."""
-    from .params import ParameterError
 
     n = mesh.n_vertices
     uv = mesh.color_uvs if getattr(mesh, "color_uvs", None) is not None else mesh.uvs
@@ -134,7 +134,6 @@ def map_values(fmap: FurMap, mesh, name: str) -> np.ndarray:
 
 
 def _in_unit(name: str, v: np.ndarray) -> np.ndarray:
-    from .params import ParameterError
 
     if v.min() < 0.0 or v.max() > 1.0:
         raise ParameterError(f"{name} values must lie in [0, 1], got {v.min():.3g}..{v.max():.3g}")
@@ -159,7 +158,6 @@ def comb_vectors(fmap: FurMap, mesh) -> np.ndarray:
     direction encoded as a flow map, ``2 c - 1`` (0.5, 0.5 is no combing);
     three channels of an array or attribute are an object-space direction.
     """
-    from .params import ParameterError
 
     v = map_values(fmap, mesh, "comb_map")
     if fmap.kind == "image" or (fmap.kind == "array" and fmap.value.ndim == 3):
@@ -204,7 +202,6 @@ _FILE_DIGESTS_MAX = 64
 def file_digest(path: str) -> str:
     """SHA-1 of a file's bytes, read once per (path, inode, size, modification time): an image
     edited in place gets a new key, an unchanged one costs a ``stat`` (not a read) per call."""
-    from .params import ParameterError
 
     try:
         st = os.stat(path)

@@ -22,12 +22,12 @@ import math
 from dataclasses import dataclass
 from typing import Any, Callable, Dict, Optional, Tuple
 
+from .errors import ParameterError
+
 __all__ = ["ParameterError", "Scope", "Key", "Param", "GROUPS", "SCHEMA", "PARAMS", "REPORT", "STRANDS",
            "MARCH", "FINS", "KAJIYA_KAY", "WIND", "choice_scope", "schema_errors"]
 
 
-class ParameterError(ValueError):
-    """A fur parameter has a bad name, type or value."""
 
 
 # ---------------------------------------------------------------- where a parameter acts

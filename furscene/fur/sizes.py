@@ -9,7 +9,7 @@ from typing import Tuple
 
 import numpy as np
 
-from .params import ParameterError
+from .errors import ParameterError
 
 __all__ = ["MAX_PIXELS", "MAX_SIDE", "check_size"]
 

@@ -24,7 +24,7 @@ import warnings
 import numpy as np
 import trimesh
 
-from . import gltf_price, ply, safety
+from . import counts, gltf_price, ply, safety
 from .colors import merge_part_colors, part_color
 from .sources import BUILTIN_MESHES, check_mesh_file
 from .meshdata import MeshData
@@ -472,7 +472,7 @@ def load_mesh(source, *, max_faces=None):
             gltf_price.drop_large_images(info, path)
             data = _gltf_data(path, suffix, info)
         else:
-            safety.check_counts(*safety.estimate_counts(path, suffix), limit)
+            safety.check_counts(*counts.estimate_counts(path, suffix), limit)
         if suffix == ".ply":
             header = _ply_header(path)
             if header is not None and header.count("tristrips") > 0:
