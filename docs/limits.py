@@ -105,7 +105,7 @@ def measure() -> dict:
     from furscene.geometry import safety
     from furscene.geometry.meshdata import MeshData
     from furscene.geometry.primitives import uv_sphere
-    from furscene.render.renderer import OffscreenRenderer
+    from furscene.render.offscreen import OffscreenRenderer
     from furscene.render.scene import default_scene
 
     s = uv_sphere(segments=24, rings=12)

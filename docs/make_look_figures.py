@@ -54,7 +54,7 @@ def _scene(view):
 
 
 def render(tag):
-    from furscene.render.renderer import OffscreenRenderer
+    from furscene.render.offscreen import OffscreenRenderer
 
     out = OUT / tag
     out.mkdir(parents=True, exist_ok=True)

@@ -52,11 +52,10 @@ def interleaved(its, out_dir: Path, rounds: int):
     from furscene.app.batch_manifest import ManifestParser
     from furscene.app.batch_render import release_renderers, render_job
     from furscene.app.cli import build_parser
-    from furscene.eval.lod import default_lod
+    from furscene.eval.renderers import make_renderer
     from furscene.fur.params import FurParams
     from furscene.geometry.loading import load_mesh
     from furscene.io.imageio import write_image
-    from furscene.render.renderer import OffscreenRenderer
     from furscene.render.scene import default_scene
 
     parser = ManifestParser(build_parser, out_dir / "m.jsonl", out_dir / "job")
@@ -67,7 +66,7 @@ def interleaved(its, out_dir: Path, rounds: int):
     w, h = (int(v) for v in its[0]["size"].split("x"))
     meshes = {}
     plain, job_ms, job_render = [], [], []
-    with OffscreenRenderer(w, h, lod=default_lod()) as r:
+    with make_renderer(w, h) as r:
         def run_plain(it):
             t0 = time.perf_counter()
             mesh = meshes.get(it["mesh"]) or meshes.setdefault(it["mesh"], load_mesh(it["mesh"]))
@@ -143,17 +142,16 @@ def parts(size: str, layers: int):
     """Where a warm item's time goes, per mesh (medians of 6): the scene, ``render_rgba`` (wall and this
     process's CPU time) and the PNG; then the renderer's own pass breakdown (its ``submit`` and ``cpu``
     are the CPU side a GPU would not take away)."""
-    from furscene.eval.lod import default_lod
+    from furscene.eval.renderers import make_renderer
     from furscene.fur.params import FurParams
     from furscene.geometry.loading import load_mesh
     from furscene.io.imageio import write_image
-    from furscene.render.renderer import OffscreenRenderer
     from furscene.render.scene import default_scene
 
     w, h = (int(v) for v in size.split("x"))
     med = lambda xs: round(sorted(xs)[len(xs) // 2], 2)  # noqa: E731
     out = {}
-    with tempfile.TemporaryDirectory() as tmp, OffscreenRenderer(w, h, lod=default_lod()) as r:
+    with tempfile.TemporaryDirectory() as tmp, make_renderer(w, h) as r:
         for name in ("sphere", "teapot"):
             mesh = load_mesh(name)
             sc, rd, rc, wr, br = [], [], [], [], []

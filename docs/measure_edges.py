@@ -20,7 +20,7 @@ import furscene
 from furscene.eval.evaluate import errors, silhouette_band
 from furscene.eval.evaluate import timed_frames
 from furscene.eval.reference import converged_reference
-from furscene.render.renderer import OffscreenRenderer
+from furscene.render.offscreen import OffscreenRenderer
 from furscene.render.scene import default_scene
 
 SHARED = Path(__file__).resolve().parents[2] / "shared" / "meshes"

@@ -69,6 +69,7 @@ def main():
     except ImportError:
         pass
     from asset_builders import checker_box
+    from diagnostics import layer_only
     checker_box(subdiv=2).export(tmp / "cube.glb")
     cube = furscene.load_mesh(str(tmp / "cube.glb"))
     gl.resize(192, 192)
@@ -76,9 +77,8 @@ def main():
     from scipy import ndimage
     for space in ("uv", "solid"):
         params = FurParams(fur_space=space, wind=False, layers=8, color_from="params")
-        gl.only_layer = 3
-        img = gl.render_rgba(tf._scene(lambda s: add_fur(s, cube, params), eye=(0.0, 0.0, 2.2)))
-        gl.only_layer = None
+        with layer_only(gl, 3):
+            img = gl.render_rgba(tf._scene(lambda s: add_fur(s, cube, params), eye=(0.0, 0.0, 2.2)))
         hairs[space] = ndimage.label(img[56:136, 56:136, 3] > 0.3)[1]
     print(f"uv / solid on a textured cube: hairs resolved {hairs}")
     try:

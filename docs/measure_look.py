@@ -29,7 +29,7 @@ import numpy as np
 import furscene
 from furscene.eval.evaluate import errors, silhouette_band
 from furscene.eval.reference import converged_reference
-from furscene.render.renderer import OffscreenRenderer
+from furscene.render.offscreen import OffscreenRenderer
 from furscene.render.scene import default_scene, look_at
 
 SHARED = Path("/work/shared/meshes")

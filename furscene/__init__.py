@@ -26,7 +26,7 @@ _LAZY = {
     "FurNode": "render.scene", "add_fur": "render.scene", "default_scene": "render.scene",
     "FurRenderer": "api", "OffscreenRenderer": "api",
     "load_animated": "geometry.gltf_rig", "AnimatedMesh": "geometry.gltf_rig",
-    "write_image": "io.imageio", "read_image": "io.imageio", "render_animation": "render.animate",
+    "write_image": "io.imageio", "read_image": "io.imageio", "render_animation": "api",
 }
 
 

@@ -46,7 +46,7 @@ def gl(_gl_session):
     from OpenGL import GL
 
     _gl_session.activate()
-    _gl_session.only_layer = None
+    _gl_session._only_layer = None      # a test's layer_only (tests/diagnostics.py) ends with it
     yield _gl_session
     _gl_session.activate()
     err = GL.glGetError()

@@ -244,7 +244,7 @@ def _drive(tmp_path, adaptive: str):
 def _reference(info) -> np.ndarray:
     """What OffscreenRenderer.render_rgba draws from the viewer's camera, params and time."""
     from furscene.geometry.loading import load_mesh
-    from furscene.render.renderer import OffscreenRenderer
+    from furscene.render.offscreen import OffscreenRenderer
     from furscene.render.scene import default_scene
 
     params = FurParams(layers=16, wind=False, frequency=info["frequency"])

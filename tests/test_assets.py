@@ -13,6 +13,7 @@ from furscene.geometry.uvspread import UV_SPREAD_LIMIT, uv_frequency_spread
 from furscene.io.resources import shader_dir
 
 from asset_builders import BLUE, RED, checker_box, flat_box, two_part_scene, vertex_colored_sphere
+from diagnostics import shell_positions
 
 
 @pytest.fixture
@@ -215,7 +216,7 @@ def test_shells_stay_closed_along_hard_edges(gl, make, wind):
     # each face's shell must also keep its full height
     params = FurParams(layers=4, wind=wind, length=0.1, lean=FurParams().lean if wind else 0.0)
     scene, fur = default_scene(mesh, params, 64, 48)
-    pos = gl.shell_positions(scene, fur).astype(float)
+    pos = shell_positions(gl, scene, fur).astype(float)
     group = location_groups(mesh.positions)
     top = pos[-1]
     # every copy of a location sits where the location's first copy sits: no crack

@@ -207,7 +207,7 @@ CLI_DEFECTS = [
 
 
 def _render_api(**kw):
-    from furscene.render.renderer import OffscreenRenderer
+    from furscene.render.offscreen import OffscreenRenderer
     from furscene.render.scene import default_scene
 
     with OffscreenRenderer(16, 12, msaa=0) as r:
@@ -418,7 +418,7 @@ _EGL_CHECK = """
 import furscene.render._gl_platform
 from furscene.geometry.loading import load_mesh
 from furscene.fur.params import ParameterError
-from furscene.render.renderer import OffscreenRenderer
+from furscene.render.offscreen import OffscreenRenderer
 from furscene.render.scene import default_scene
 gl = OffscreenRenderer(32, 24, msaa=0)
 scene, _ = default_scene(load_mesh("sphere"), None, 32, 24)

@@ -10,6 +10,7 @@ from furscene import load_mesh
 from furscene.fur.params import FurParams
 from furscene.fur.strands import strand_cells_uv
 from furscene.geometry.uvspread import face_uv_frequency, uv_charts
+from diagnostics import layer_only
 
 
 def _chart_frequency(mesh, uvs, p):
@@ -60,9 +61,8 @@ def test_uv_and_solid_fur_on_a_textured_cube_are_equally_fine(gl, tmp_path):
         # the guard hairs standing (no flow, no undercoat, no jitter): their blobs count the spacing
         params = FurParams(fur_space=space, wind=False, layers=8, color_from="params", lean=0.0,
                            undercoat_density=0.0, jitter_layers=False)
-        gl.only_layer = 3
-        img = gl.render_rgba(_scene(lambda s: add_fur(s, mesh, params), eye=(0.0, 0.0, 2.2)))
-        gl.only_layer = None
+        with layer_only(gl, 3):
+            img = gl.render_rgba(_scene(lambda s: add_fur(s, mesh, params), eye=(0.0, 0.0, 2.2)))
         hairs[space] = _hairs(img[56:136, 56:136, 3])    # inside the +z face
     # spacing is one over the square root of the hairs per area; measured: 263 and 250 hairs (a
     # ratio of 1.03); before each chart was scaled to the design's density the uv hairs were ~4 x

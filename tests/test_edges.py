@@ -86,7 +86,7 @@ def test_polygon_phase_follows_rotation():
 
 # ------------------------------------------------------------ measured against the reference
 def _reference(mesh, params, w, h):
-    from furscene.render.renderer import OffscreenRenderer
+    from furscene.render.offscreen import OffscreenRenderer
 
     with OffscreenRenderer(w, h, msaa=0, color_format="rgba32f") as r:
         scene, _ = default_scene(mesh, params, w, h)
@@ -94,7 +94,7 @@ def _reference(mesh, params, w, h):
 
 
 def test_fins_lower_the_silhouette_error():
-    from furscene.render.renderer import OffscreenRenderer
+    from furscene.render.offscreen import OffscreenRenderer
 
     w, h = 160, 120
     mesh = uv_sphere(segments=48, rings=24)
@@ -111,7 +111,7 @@ def test_fins_lower_the_silhouette_error():
 
 def test_anti_aliasing_lowers_error_and_flicker():
     """High frequency at low resolution: hairs far below a pixel."""
-    from furscene.render.renderer import OffscreenRenderer
+    from furscene.render.offscreen import OffscreenRenderer
 
     w, h = 96, 72
     mesh = uv_sphere(segments=32, rings=16)

@@ -18,6 +18,8 @@ from furscene.fur.strand import gravity_vector, lean_strength, lean_vector
 from furscene.geometry.primitives import uv_sphere
 from furscene.render.scene import default_scene, frame_camera
 from furscene.render.variant import shader_defines
+from furscene.render.passes import wind_uniforms
+from diagnostics import motion_lag, shell_positions
 
 W, H = 120, 96
 SPHERE = uv_sphere(segments=48, rings=24)
@@ -112,7 +114,7 @@ def test_gravity_lowers_the_fringe_centroid(gl, draw):
 def _tip_offsets_object(gl, pose, params):
     scene, fur = default_scene(SPHERE, params, 64, 48)
     scene.set_pose(fur, pose)
-    got = gl.shell_positions(scene, fur).astype(float)
+    got = shell_positions(gl, scene, fur).astype(float)
     R = pose[:3, :3]
     world = got[-1] - got[0]
     return world @ R, fur   # object axes: R^T (tip - base)
@@ -157,10 +159,10 @@ def test_bend_of_gravity_comb_and_lag_on_the_gpu_equals_the_numpy_twin(gl):
         pose[:3, 3] = [0.1 * k, 0.0, 0.0]
         scene.set_pose(fur, pose)
         gl.draw(scene, time=k / 30.0)
-    lag = gl.motion_lag(fur)
+    lag = motion_lag(gl, fur)
     assert np.abs(lag).max() > 0.05
     time = 3 / 30.0
-    got = gl.shell_positions(scene, fur, time=time).astype(float)
+    got = shell_positions(gl, scene, fur, time=time).astype(float)
     R = pose[:3, :3]
     p0 = mesh.positions @ R.T + pose[:3, 3]
     n = mesh.normals @ R.T
@@ -168,7 +170,7 @@ def test_bend_of_gravity_comb_and_lag_on_the_gpu_equals_the_numpy_twin(gl):
     lean = lean_vector(n, lean_strength(params.lean), R @ np.asarray(params.lean_direction))   # the default flow
     bend = (lean + gravity_vector(n, params.gravity) + params.comb_strength * comb_vectors(params.comb_map, mesh) @ R.T
             + q @ lag[:3, :3].T + lag[:3, 3])
-    wind = gl.wind_uniforms(scene, fur, time)
+    wind = wind_uniforms(scene, fur, time)
     L = fur.length_object
     want = np.stack([p0 + furmath.strand_offset(p0, n, h, L, wind, bend) for h in furmath.layer_heights(N)])
     assert np.abs(got - want).max() < 2e-5 * (1 + np.abs(pose[:3, 3]).max())
@@ -244,7 +246,7 @@ def _tips(gl, params, mesh=SPHERE, pose=None, scene=None, fur=None):
         scene, fur = default_scene(mesh, params, 64, 48)
     if pose is not None:
         scene.set_pose(fur, pose)
-    got = gl.shell_positions(scene, fur).astype(float)
+    got = shell_positions(gl, scene, fur).astype(float)
     return got[-1] - got[0]
 
 
@@ -321,7 +323,7 @@ def test_secondary_motion_trails_then_settles_and_repeats_exactly(gl):
     # the tips trail behind the motion (towards -x) by a good part of the fur length
     L = fur.length_object
     assert (trail - still)[:, 0].mean() < -0.1 * L, (trail - still)[:, 0].mean()
-    assert np.abs(gl.motion_lag(fur)).max() == 0.0     # at rest: no lag
+    assert np.abs(motion_lag(gl, fur)).max() == 0.0     # at rest: no lag
     assert np.abs(moving - rest).mean() > 0.01       # and the image shows it
 
     # held still, the fur settles back to the at-rest image
@@ -347,6 +349,7 @@ from furscene.fur.params import FurParams
 
 v = Viewer("sphere", FurParams(layers=6, wind=False, stiffness=150.0), 64, 48, headless=True)
 from pyglet.window import key, mouse  # after the viewer has bound pyglet to EGL
+from diagnostics import motion_lag     # (it imports pyrender, so after the viewer too)
 v.draw_frame()
 cam0, obj0 = v.scene.get_pose(v.camera_node).copy(), v.scene.get_pose(v.fur).copy()
 v.on_key_press(key.O, 0)
@@ -358,7 +361,7 @@ info = {"turn": v.turn_object, "status": "drag object" in v.status_text(),
         "obj_turned": float(np.abs(v.scene.get_pose(v.fur) - obj0).max()),
         "orthonormal": float(np.abs(v.scene.get_pose(v.fur)[:3, :3].T @ v.scene.get_pose(v.fur)[:3, :3]
                                     - np.eye(3)).max()),
-        "lag": float(np.abs(v.renderer.motion_lag(v.fur)).max())}
+        "lag": float(np.abs(motion_lag(v.renderer, v.fur)).max())}
 v.on_key_press(key.O, 0)
 obj1 = v.scene.get_pose(v.fur).copy()
 v.on_mouse_drag(40, 24, 8, 0, mouse.LEFT, 0)
@@ -383,7 +386,7 @@ def test_viewer_key_o_turns_the_object_instead_of_the_camera_and_its_fur_lags(tm
 
     assert "drag turns the object / orbits the camera" in help_text()
     root = Path(__file__).resolve().parents[1]
-    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(root), os.environ.get("PYTHONPATH", "")]))
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(root), str(root / "tests"), os.environ.get("PYTHONPATH", "")]))
     env.pop("DISPLAY", None)
     proc = subprocess.run([sys.executable, "-c", TURNER], env=env, cwd=root, capture_output=True, text=True,
                           timeout=120)

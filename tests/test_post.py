@@ -373,7 +373,7 @@ def fur_errors(mesh="sphere", w=160, h=120, layers=30, radius=4.0, msaa=0, bg_co
     from furscene.eval.reference import converged_reference
     from furscene.fur.params import FurParams
     from furscene.geometry.primitives import uv_sphere
-    from furscene.render.renderer import OffscreenRenderer
+    from furscene.render.offscreen import OffscreenRenderer
     from furscene.render.scene import default_scene
 
     params = FurParams(**fur)
@@ -421,7 +421,7 @@ def time_modes(w=640, h=480, radius=5.0, repeats=20, linear_light=True):
     """Milliseconds per application of each mode on a rendered furry sphere (glFinish each)."""
     from furscene.fur.params import FurParams
     from furscene.geometry.primitives import uv_sphere
-    from furscene.render.renderer import OffscreenRenderer
+    from furscene.render.offscreen import OffscreenRenderer
     from furscene.render.scene import default_scene
 
     out = {}

@@ -31,7 +31,7 @@ def plain_scene():
 
 
 def test_plain_scene_renders_exactly_as_pyrender():
-    from furscene.render.renderer import OffscreenRenderer
+    from furscene.render.offscreen import OffscreenRenderer
 
     w, h = 160, 120
     theirs = pyrender.OffscreenRenderer(w, h)

@@ -35,7 +35,7 @@ def test_converged_reference_is_the_bench_recipe(gl):
 
 
 def test_converged_reference_refuses_what_would_change_it(gl):
-    from furscene.render.renderer import OffscreenRenderer
+    from furscene.render.offscreen import OffscreenRenderer
     from furscene.render.scene import default_scene
 
     scene, _ = default_scene(uv_sphere(), FurParams(layers=4), 16, 12)

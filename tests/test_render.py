@@ -20,6 +20,8 @@ from furscene.geometry.meshdata import MeshData
 from furscene.fur.params import FurParams
 from furscene.geometry.primitives import uv_sphere
 from furscene.render.scene import add_fur, default_scene, look_at
+from furscene.render.passes import wind_uniforms
+from diagnostics import layer_only, shell_positions
 
 
 def plane_mesh(n: int = 8) -> MeshData:
@@ -54,7 +56,7 @@ def test_shell_alpha_matches_formula(gl, layer):
     params = FurParams(pattern="report", layers=N, frequency=f, noise=False, wind=False, length=0.01, aa=False)
     scene, _ = ortho_plane_scene(params)
     gl.resize(size, size)
-    with gl.layer_only(layer):
+    with layer_only(gl, layer):
         img = gl.render_rgba(scene)
     s = (np.arange(size) + 0.5) / size
     t = 1.0 - (np.arange(size) + 0.5) / size   # top row first
@@ -75,8 +77,8 @@ def test_strand_geometry_matches_numpy_and_keeps_spacing(gl, strength, time):
     N = 9
     params = FurParams(layers=N, length=0.3, wind_strength=strength, wind=True)
     scene, fur = default_scene(mesh, params, 64, 48)
-    got = gl.shell_positions(scene, fur, time=time).astype(float)
-    wind = gl.wind_uniforms(scene, fur, time)
+    got = shell_positions(gl, scene, fur, time=time).astype(float)
+    wind = wind_uniforms(scene, fur, time)
     L = fur.length_object
     from furscene.fur.strand import lean_strength, lean_vector
     lean = lean_vector(mesh.normals, lean_strength(params.lean), np.asarray(params.lean_direction))   # the default flow
@@ -119,7 +121,7 @@ def test_zero_length_renders_like_the_bare_skin(gl):
 
 
 def test_same_inputs_same_bytes():
-    from furscene.render.renderer import OffscreenRenderer
+    from furscene.render.offscreen import OffscreenRenderer
 
     images = []
     for _ in range(2):
@@ -160,7 +162,7 @@ def test_features_off_are_compiled_out(gl):
 
 
 def test_uniform_changes_never_rebuild_and_switches_rebuild_once():
-    from furscene.render.renderer import OffscreenRenderer
+    from furscene.render.offscreen import OffscreenRenderer
 
     with OffscreenRenderer(48, 36) as gl:
         _rebuild_checks(gl)
@@ -190,7 +192,7 @@ def _rebuild_checks(gl):
 def test_error_shrinks_with_layers(gl):
     from furscene.eval.metrics import flip_error
     from furscene.eval.reference import converged_reference
-    from furscene.render.renderer import OffscreenRenderer
+    from furscene.render.offscreen import OffscreenRenderer
 
     w, h = 120, 90
     mesh = uv_sphere(segments=32, rings=16)
@@ -284,7 +286,7 @@ def test_volume_opacity_converges_and_equals_report_at_30_head_on(gl):
     params = FurParams(pattern="report", layers=N, frequency=40.0, noise=False, wind=False, length=0.01, aa=False)
     gl.resize(size, size)
     plane, fur = ortho_plane_scene(params)
-    with gl.layer_only(k):
+    with layer_only(gl, k):
         report = gl.render_rgba(plane)
         fur.params = fur.params.replace(opacity="volume")   # the plane's params (its UVs as they are)
         volume = gl.render_rgba(plane)
@@ -558,4 +560,4 @@ def test_lod_is_a_policy_the_renderer_is_given(gl):
         given.delete()
     with pytest.raises(ParameterError, match="lod must have a layers"):
         FurRenderer(32, 24, lod=3)
-    assert isinstance(gl.lod, CurvesLod) and issubclass(furscene.OffscreenRenderer, FurRenderer)
+    assert isinstance(gl.lod, CurvesLod) and isinstance(gl, FurRenderer)    # gl: a furscene.OffscreenRenderer

@@ -12,6 +12,7 @@ from furscene.geometry.loading import MeshLoadError
 from furscene.geometry.rig import Sampler, quat_slerp, skin_points
 
 from rig_builders import bending_cylinder, cylinder
+from diagnostics import shell_positions
 
 
 @pytest.fixture(scope="module")
@@ -121,7 +122,7 @@ def _positions(gl, animated, params, play=None, time=0.0, pose=None):
         scene.set_pose(fur, pose)
     if play is not None:
         fur.play(play)
-    return gl.shell_positions(scene, fur, time=time).astype(float), fur
+    return shell_positions(gl, scene, fur, time=time).astype(float), fur
 
 
 @pytest.mark.parametrize("name,time", [("BendLinear", 0.6), ("BendCubicspline", 0.9), ("Bulge", 0.7)])
@@ -274,11 +275,11 @@ def test_lag_follows_the_skinned_velocity(gl, cyl):
     gl.motion.reset()
     for t in (0.0, 0.1, 0.2, 0.3):
         gl.render_rgba(scene, time=t)
-    got = gl.shell_positions(scene, fur, time=0.3).astype(float)
+    got = shell_positions(gl, scene, fur, time=0.3).astype(float)
     still = FurParams(layers=4, length=0.3, wind=False)
     scene2, fur2 = default_scene(cyl, still, 64, 48)
     fur2.play("BendLinear")
-    ref = gl.shell_positions(scene2, fur2, time=0.3).astype(float)
+    ref = shell_positions(gl, scene2, fur2, time=0.3).astype(float)
     lag = np.linalg.norm(got[-1] - ref[-1], axis=1)
     y = cyl.mesh.positions[:, 1]
     L = params.length * cyl.mesh.radius
@@ -295,7 +296,7 @@ def test_replaced_positions_reach_the_gpu(gl, cyl):
     rng = np.random.default_rng(3)
     p = cyl.mesh.positions * 1.2 + rng.normal(0, 0.01, cyl.mesh.positions.shape)
     fur.set_positions(p)
-    got = gl.shell_positions(scene, fur).astype(float)
+    got = shell_positions(gl, scene, fur).astype(float)
     assert np.abs(got[0] - p).max() <= 1e-5 * 2 * cyl.mesh.radius
     # normals recomputed from the new positions
     from furscene.geometry.tangents import vertex_normals
@@ -306,7 +307,7 @@ def test_replaced_positions_reach_the_gpu(gl, cyl):
     assert smooth.sum() > 300
     assert np.abs(d - vertex_normals(p, cyl.mesh.faces))[smooth].max() < 1e-3
     fur.clear_positions()
-    again = gl.shell_positions(scene, fur).astype(float)
+    again = shell_positions(gl, scene, fur).astype(float)
     assert np.abs(again[0] - cyl.mesh.positions).max() <= 1e-5 * 2 * cyl.mesh.radius
 
 
@@ -538,10 +539,10 @@ def test_lag_follows_replaced_positions_per_vertex(gl, cyl):
     for t in (0.0, 0.1, 0.2, 0.3):
         fur.set_positions(moved(t))
         gl.render_rgba(scene, time=t)
-    got = gl.shell_positions(scene, fur, time=0.3).astype(float)
+    got = shell_positions(gl, scene, fur, time=0.3).astype(float)
     scene2, fur2 = default_scene(cyl.mesh, params.replace(stiffness=0.0), 64, 48)
     fur2.set_positions(moved(0.3))
-    ref = gl.shell_positions(scene2, fur2, time=0.3).astype(float)
+    ref = shell_positions(gl, scene2, fur2, time=0.3).astype(float)
     lag = np.linalg.norm(got[-1] - ref[-1], axis=1)
     L = params.length * cyl.mesh.radius
     assert lag[rest[:, 1] < 0.9].max() < 1e-4 * L

@@ -24,6 +24,7 @@ from furscene.render.scene import add_fur, default_scene, look_at
 from furscene.render.variant import shader_defines
 
 from test_render import ortho_plane_scene
+from diagnostics import layer_only
 
 SIZE = 192
 
@@ -33,7 +34,7 @@ def _shell(gl, params, layer, size=SIZE):
     the volume opacity's path correction and the jitter's sample point are checked by their own tests)."""
     scene, fur = ortho_plane_scene(params.replace(opacity="report", jitter_layers=False))
     gl.resize(size, size)
-    with gl.layer_only(layer):
+    with layer_only(gl, layer):
         return gl.render_rgba(scene), fur
 
 

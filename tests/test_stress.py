@@ -38,6 +38,7 @@ from furscene.geometry.meshdata import MeshData
 from furscene.fur.params import FurParams
 from furscene.geometry.primitives import uv_sphere
 from furscene.render.scene import add_fur, default_scene, look_at
+from diagnostics import layer_only
 
 W, H = 64, 48
 LUMA = np.array([0.2126, 0.7152, 0.0722])
@@ -66,7 +67,7 @@ def render(gl, mesh, params, time_s=0.0, supersample=1, bg=(0.0, 0.0, 0.0, 0.0),
     t0 = time.perf_counter()
     w, h = W * scale, H * scale
     gl.resize(w, h)
-    gl.only_layer = None
+    gl._only_layer = None       # a test's layer_only never leaks into a stress case
     scene, _ = default_scene(mesh, params, w, h, bg_color=bg)
     img = gl.render_rgba(scene, time=time_s, supersample=supersample)
     gl.activate()
@@ -587,7 +588,7 @@ def _ortho_plane(params, size, light_from=(0.0, 0.0, 1.0)):
 def _layer_alpha(gl, params, layer, size=64):
     gl.resize(size, size)
     scene, _ = _ortho_plane(params, size)
-    with gl.layer_only(layer):
+    with layer_only(gl, layer):
         img = gl.render_rgba(scene)
     _STATS["cases"] += 1
     s = (np.arange(size) + 0.5) / size
@@ -757,7 +758,7 @@ def test_trap_zero_derivative_constant_uvs(gl, tilt_mode):
     scene.add(pyrender.OrthographicCamera(xmag=0.5, ymag=0.5, znear=0.01, zfar=10.0),
               pose=look_at((0.0, 0.0, 2.0), (0.0, 0.0, 0.0)))
     scene.add(pyrender.DirectionalLight(intensity=3.0), pose=look_at((0, 0, 1), (0, 0, 0)))
-    with gl.layer_only(layer):
+    with layer_only(gl, layer):
         img = gl.render_rgba(scene)
     _STATS["cases"] += 1
     x, _ = furmath.fur_value_uv(s0, s0, f)

@@ -472,7 +472,7 @@ def test_resize_keeps_image_correct(driven, tmp_path):
     # image is what the renderer makes from the home pose at the new aspect
     from furscene.geometry.loading import load_mesh
     from furscene.fur.params import FurParams
-    from furscene.render.renderer import OffscreenRenderer
+    from furscene.render.offscreen import OffscreenRenderer
     from furscene.render.scene import default_scene
 
     mesh = load_mesh("teapot")

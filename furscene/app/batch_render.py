@@ -34,15 +34,13 @@ def _cache():
 
 def _renderer(args):
     """This thread's renderer for ``args`` (one per multisample count), set to its size and blur."""
-    from ..eval.lod import default_lod
-    from ..render.offscreen import OffscreenRenderer
+    from ..eval.renderers import make_renderer
 
     cache = _cache()
     width, height = args["size"]
     r = cache.renderers.get(args["msaa"])
     if r is None:
-        r = OffscreenRenderer(width, height, msaa=args["msaa"], blur=args["blur"], blur_radius=args["blur_radius"],
-                              lod=default_lod())
+        r = make_renderer(width, height, msaa=args["msaa"], blur=args["blur"], blur_radius=args["blur_radius"])
         cache.renderers[args["msaa"]] = r
     r.resize(width, height)
     r.blur = args["blur"]

@@ -214,13 +214,11 @@ def _render(args) -> int:
     from .info import warn_dropped
     warn_dropped(args.mesh, mesh, params)
 
-    from ..eval.lod import default_lod
+    from ..eval.renderers import make_renderer
     from ..render.animate import render_animation
-    from ..render.renderer import OffscreenRenderer
     from ..render.scene import default_scene
     bg = (0.0, 0.0, 0.0, 0.0) if args.background is None else (*args.background, 1.0)
-    with OffscreenRenderer(width, height, msaa=args.msaa, blur=args.blur,
-                           blur_radius=args.blur_radius, lod=default_lod()) as renderer:
+    with make_renderer(width, height, msaa=args.msaa, blur=args.blur, blur_radius=args.blur_radius) as renderer:
         if args.target_error is not None or args.budget_ms is not None:
             # after the renderer: its frame times are priced with the calibration of its own GL renderer
             params = _choose(params, mesh, width, height, args, renderer)

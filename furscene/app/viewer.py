@@ -147,8 +147,7 @@ class Viewer:
         # PyOpenGL (renderer, pyrender) draws into whatever context is current
         from OpenGL import GL
 
-        from ..eval.lod import default_lod
-        from ..render.renderer import FurRenderer
+        from ..eval.renderers import make_renderer
         from ..render.scene import default_scene
 
         self._GL = GL
@@ -161,7 +160,7 @@ class Viewer:
             self.fur.play(0 if animation is None else animation)   # a ParameterError names the ones there are
         self.camera_node = self.scene.main_camera_node
         self.camera = self.camera_node.camera
-        self.renderer = FurRenderer(fbw, fbh, msaa=msaa, lod=default_lod())
+        self.renderer = make_renderer(fbw, fbh, offscreen=False, msaa=msaa)   # in the window's context
         home = self.scene.get_pose(self.camera_node)
         self.trackball = Trackball(home, mesh.center, self.window.get_size(), self.camera.yfov)
         self.time = 0.0

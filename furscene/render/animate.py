@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 import time as _time
 from dataclasses import dataclass, field
-from typing import Callable, List, Optional, Sequence, Tuple
+from typing import Callable, List, Optional, Sequence
 
 import numpy as np
 
@@ -114,8 +114,7 @@ def _check(frames, fps, turntable, start_time) -> None:
 
 
 def render_animation(scene, path, frames: int, fps: float = 30.0, *, turntable: Optional[float] = None,
-                     start_time: float = 0.0, renderer=None, size: Tuple[int, int] = (640, 480),
-                     supersample: int = 1, background: Optional[Sequence[float]] = None,
+                     start_time: float = 0.0, renderer, supersample: int = 1, background: Optional[Sequence[float]] = None,
                      axis=(0.0, 1.0, 0.0), progress: Optional[bool] = None,
                      on_frame: Optional[Callable[[int, np.ndarray], None]] = None,
                      force: bool = False,
@@ -136,8 +135,8 @@ def render_animation(scene, path, frames: int, fps: float = 30.0, *, turntable: 
         Degrees the camera orbits over the whole animation (360: once round).
     start_time : float
         Scene time of the first frame, seconds.
-    renderer : OffscreenRenderer or FurRenderer, optional
-        Made (``size``) and freed here if not given.
+    renderer : OffscreenRenderer or FurRenderer
+        What draws the frames (``furscene.render_animation`` makes one when not given it).
     supersample : int
         As :meth:`OffscreenRenderer.render_rgba` (an OffscreenRenderer only).
     background : (r, g, b), optional
@@ -179,11 +178,6 @@ def render_animation(scene, path, frames: int, fps: float = 30.0, *, turntable: 
     else:
         bg = None
     orbit = _Orbit(scene, _fur_center(scene), axis) if turntable else None
-    own = renderer is None
-    if own:
-        from .renderer import OffscreenRenderer
-
-        renderer = OffscreenRenderer(*size)
     if supersample != 1 and not hasattr(renderer, "render_rgba"):
         raise ParameterError("supersample needs an OffscreenRenderer")
     old_bg = np.array(scene.bg_color, copy=True)
@@ -226,6 +220,4 @@ def render_animation(scene, path, frames: int, fps: float = 30.0, *, turntable: 
             scene.bg_color = old_bg
             if orbit is not None:
                 orbit.restore()
-            if own:
-                renderer.delete()
     return result

@@ -312,45 +312,6 @@ class ShellPass(_Pass):
             self.stats.draw_calls += 1
             self.stats.triangles += gm.count // 3
 
-    def positions(self, frame: FrameState, scene, node, fbo: int) -> np.ndarray:
-        """(N, n_vertices, 3) world positions of every shell vertex, by transform feedback."""
-        gm = self.resources.mesh(node.mesh_data, params=node.params, rig=skin_rig(frame, node))
-        n_layers = node.n_layers
-        defines = shader_defines(node.params, node.fur_space, skin=False, n_lights=frame.lights.count,
-                                 mesh=node.mesh_data)
-        defines = posed_look(defines, pose_switches(frame.poses.get(node)), getattr(node, 'rig', None) is not None)
-        program = self.program_cache.get_fur_program(VERTEX_SHADER, FRAGMENT_SHADER, defines,
-                                                     transform_feedback=("v_world_pos",))
-        program.bind()
-        obj = object_state(scene.get_pose(node), node.mesh_data.center)
-        set_fur_uniforms(program, frame, scene, node, obj, n_layers, self.resources)
-        program.set_uniform("u_layer_first", 0)
-        nbytes = n_layers * gm.n_vertices * 3 * 4
-        buf = GL.glGenBuffers(1)
-        GL.glBindBuffer(GL.GL_TRANSFORM_FEEDBACK_BUFFER, buf)
-        GL.glBufferData(GL.GL_TRANSFORM_FEEDBACK_BUFFER, nbytes, None, GL.GL_STATIC_READ)
-        GL.glBindBufferBase(GL.GL_TRANSFORM_FEEDBACK_BUFFER, 0, buf)
-        GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, fbo)
-        GL.glBindVertexArray(gm.vao)
-        bind_pose(program, self.resources, frame.poses.get(node), "shells", gm.n_vertices, None, obj.scale)
-        GL.glEnable(GL.GL_RASTERIZER_DISCARD)
-        try:
-            GL.glBeginTransformFeedback(GL.GL_POINTS)
-            GL.glDrawArraysInstanced(GL.GL_POINTS, 0, gm.n_vertices, n_layers)
-            GL.glEndTransformFeedback()
-            out = np.empty(n_layers * gm.n_vertices * 3, np.float32)
-            ptr = GL.glMapBufferRange(GL.GL_TRANSFORM_FEEDBACK_BUFFER, 0, nbytes, GL.GL_MAP_READ_BIT)
-            GL.ctypes.memmove(out.ctypes.data, ptr, nbytes)
-            GL.glUnmapBuffer(GL.GL_TRANSFORM_FEEDBACK_BUFFER)
-        finally:
-            GL.glDisable(GL.GL_RASTERIZER_DISCARD)
-            GL.glBindVertexArray(0)
-            GL.glBindBufferBase(GL.GL_TRANSFORM_FEEDBACK_BUFFER, 0, 0)
-            GL.glDeleteBuffers(1, [buf])
-            GL.glUseProgram(0)
-        return out.reshape(n_layers, gm.n_vertices, 3) + obj.origin
-
-
 def march_slabs(n_layers: int, slabs: int):
     """(first top layer, stride, slab shells, layers per slab) of a march over layers 1 .. N-1 in
     ``slabs`` slabs: evenly sized, at most one a layer, the top slab's shell the outermost (N-1).

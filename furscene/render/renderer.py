@@ -2,7 +2,7 @@
 
 :class:`FurRenderer` draws a pyrender scene with furry objects into its own
 framebuffer in whatever GL context is current (the viewer's window or an
-offscreen EGL context); :class:`OffscreenRenderer` brings its own headless
+offscreen EGL context); :class:`furscene.render.offscreen.OffscreenRenderer` brings its own headless
 EGL context and returns images as arrays.
 
 Per furry object and frame the work is fixed, whatever its triangle count:
@@ -18,11 +18,10 @@ uploaded once per mesh, never per frame. The passes live in
 """
 from __future__ import annotations
 
-import contextlib
 import math
 import warnings
 from dataclasses import dataclass
-from typing import Optional, Protocol, Tuple
+from typing import Optional, Protocol
 
 import numpy as np
 
@@ -37,16 +36,15 @@ from ..fur.params import ParameterError
 from ..fur.sizes import MAX_PIXELS, MAX_SIDE, check_size  # noqa: F401  (MAX_SIDE: importable here as before)
 from .frame import FrameState, bounding_sphere
 from .glstate import saved_state
-from .passes import FinPass, MarchPass, PolygonPass, ShellPass, polygon_phase, wind_uniforms
-from .post import BLUR_CHOICES, PostPass, check_blur_mode, check_blur_radius, default_radius  # noqa: F401
+from .passes import FinPass, MarchPass, PolygonPass, ShellPass, polygon_phase
+from .post import PostPass, check_blur_mode, check_blur_radius, default_radius
 from .objects import Culler, LodLayers, advance_springs, drawn_objects, frame_poses
 from .ownership import claim_gl
 from .resources import FORMATS, Framebuffer, GpuResources
 from .scene import FurNode
 from .timing import FrameTiming
 
-__all__ = ["FurRenderer", "OffscreenRenderer", "RenderStats", "LodPolicy", "MAX_PIXELS", "check_size",
-           "polygon_phase", "downsample"]
+__all__ = ["FurRenderer", "RenderStats", "LodPolicy", "MAX_PIXELS", "check_size", "polygon_phase"]
 
 
 
@@ -157,21 +155,11 @@ class FurRenderer:
         self._lags: dict = {}
         self._layers, self._culler = {}, Culler()    # FurNode -> layers this frame (LOD); the culling
         self._warned_lights = False
-        self.only_layer: Optional[int] = None
-        """Diagnostic: draw just this one shell layer of every furry object, no skin."""
+        self._only_layer: Optional[int] = None     # just this shell layer, no skin (tests/diagnostics.py)
         self.renderer_name = GL.glGetString(GL.GL_RENDERER).decode(errors="replace")
         self._timing = FrameTiming(self.renderer_name)
 
     # -- public ---------------------------------------------------------
-    @contextlib.contextmanager
-    def layer_only(self, layer: int):
-        """Diagnostic: within the block draw just shell ``layer`` (see :attr:`only_layer`), then restore."""
-        previous, self.only_layer = self.only_layer, int(layer)
-        try:
-            yield self
-        finally:
-            self.only_layer = previous
-
     shell_proxy = property(lambda self: self._shells.proxy, _set_shell_proxy, doc=_set_shell_proxy.__doc__)
 
     @property
@@ -293,25 +281,6 @@ class FurRenderer:
         self.stats.frames += 1
         self.stats.last_frame_draw_calls = self.stats.draw_calls - calls_before
 
-    def shell_positions(self, scene, node: FurNode, time: float = 0.0) -> np.ndarray:
-        """World positions of every shell vertex as the vertex shader computes them, (N, n_vertices, 3)
-        float32, the skin first: captured by transform feedback (nothing drawn), to test the strand
-        geometry against :func:`furscene.fur.furmath.strand_offset`."""
-        self.activate()
-        node.sync(scene)
-        frame = self._frame_state(scene, time, frame_poses([node], float(time), self._lags))  # the draw's lags
-        with saved_state():
-            return self._shells.positions(frame, scene, node, self._framebuffer().fbo)
-
-    def motion_lag(self, node: FurNode) -> Optional[np.ndarray]:
-        """The spring's lag the last draw gave ``node`` ((4, 4): centred object point to its lag in fur
-        lengths, world axes; skinned: (J, 3, 4), one per palette entry), or None without motion."""
-        return self._lags.get(node)
-
-    def wind_uniforms(self, scene, node: FurNode, time: float) -> Optional[dict]:
-        """The wind as the shader gets it (world units), or None without wind."""
-        return wind_uniforms(scene, node, time)
-
     def finish(self) -> None:
         """Wait until the GL has finished every command given so far (for timing)."""
         self.activate()
@@ -377,8 +346,8 @@ class FurRenderer:
         """One furry object's skin (``opaque``) or its fur: shells or march, then fins or polygon."""
         params = node.params
         n_layers = self.stats.last_frame_layers = self._layers[node]   # params and LOD: no per-layer work
-        if self.only_layer is not None:
-            first, count = (self.only_layer, 1) if (not opaque and 0 < self.only_layer < n_layers) else (0, 0)
+        if self._only_layer is not None:
+            first, count = (self._only_layer, 1) if (not opaque and 0 < self._only_layer < n_layers) else (0, 0)
         elif opaque:
             first, count = 0, min(1, n_layers)
         else:
@@ -387,14 +356,14 @@ class FurRenderer:
             first, count = 1, (n_layers - 1 if node.length_object > 0.0 else 0)
         if count <= 0:
             return
-        silhouette = node.silhouette if not opaque and self.only_layer is None else "none"
+        silhouette = node.silhouette if not opaque and self._only_layer is None else "none"
         try:
             if silhouette == "polygon":
                 # the report's polygon sits behind the fringe: drawn first, the shells blend over it
                 self._timing.section("polygon")
                 self._polygon.draw(frame, scene, node)
             self._timing.section("skin" if opaque else "fur")
-            if not opaque and params.draw == "march" and self.only_layer is None:
+            if not opaque and params.draw == "march" and self._only_layer is None:
                 self._march.draw(frame, scene, node, n_layers)
             else:
                 self._shells.draw(frame, scene, node, n_layers, first, count, opaque)
@@ -404,12 +373,3 @@ class FurRenderer:
         finally:
             GL.glDepthMask(GL.GL_TRUE)
             GL.glBindVertexArray(0)
-
-
-def __getattr__(name):
-    # OffscreenRenderer builds on FurRenderer, in render/offscreen.py; found here too
-    if name in ("OffscreenRenderer", "downsample"):
-        from . import offscreen
-
-        return getattr(offscreen, name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -55,12 +55,11 @@ def measure_memory(mesh: str, width: int, height: int, layers: int, timeout: flo
 def _child(mesh_key: str, width: int, height: int, layers: int) -> dict:
     peak = {"start": _peak_mb()}
     from ...fur.params import FurParams
-    from ...render.renderer import OffscreenRenderer
     from ...render.scene import default_scene
-    from ..lod import default_lod
+    from ..renderers import make_renderer
     from .plans import load_mesh
     peak["imports"] = _peak_mb()
-    r = OffscreenRenderer(width, height, lod=default_lod())
+    r = make_renderer(width, height)
     peak["context"] = _peak_mb()
     mesh = load_mesh(mesh_key)
     peak["load"] = _peak_mb()

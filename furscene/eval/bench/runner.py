@@ -123,7 +123,7 @@ class _Runner:
     """Renders a plan's rows and references with two offscreen renderers (rows; rgba32f references)."""
 
     def __init__(self, plan: Plan, progress: _Progress):
-        from ...render.renderer import OffscreenRenderer
+        from ..renderers import make_renderer
 
         self.plan = plan
         self.progress = progress
@@ -132,10 +132,8 @@ class _Runner:
         self.ref_images: Dict[str, np.ndarray] = {}
         self.ref_bands: Dict[str, np.ndarray] = {}
         self.ref_failures: Dict[str, str] = {}
-        from ..lod import default_lod
-
-        self.r = OffscreenRenderer(64, 48, msaa=0, lod=default_lod())
-        self.ref_r = OffscreenRenderer(64, 48, msaa=0, color_format="rgba32f", lod=default_lod())
+        self.r = make_renderer(64, 48, msaa=0)
+        self.ref_r = make_renderer(64, 48, msaa=0, color_format="rgba32f")
         self.renderer_name = self.r.renderer_name
 
     def close(self) -> None:
