@@ -36,6 +36,38 @@ def test_import_contracts_are_kept():
     assert "broken" not in run.stdout.lower().replace("0 broken", "")
 
 
+def test_a_new_import_cycle_breaks_the_contracts(tmp_path):
+    """setup.cfg's acyclic contract, applied to a package whose two modules import each other, fails."""
+    pytest.importorskip("importlinter")
+    import configparser
+
+    cfg = configparser.ConfigParser()
+    cfg.read(ROOT / "setup.cfg")
+    contract = dict(cfg["importlinter:contract:acyclic"])
+    assert contract["ancestors"].split() == ["furscene"]      # every package of furscene, at any depth
+    pkg = tmp_path / "cyclic" / "inner"
+    pkg.mkdir(parents=True)
+    (pkg.parent / "__init__.py").write_text("")
+    (pkg / "__init__.py").write_text("")
+    (pkg / "a.py").write_text("def f():\n    from . import b  # a lazy import closes a cycle too\n")
+    (pkg / "b.py").write_text("from . import a\n")
+    contract["ancestors"] = "cyclic"
+    mine = configparser.ConfigParser()
+    mine["importlinter"] = {"root_package": "cyclic"}
+    mine["importlinter:contract:acyclic"] = contract
+    with open(tmp_path / "setup.cfg", "w") as f:
+        mine.write(f)
+    exe = shutil.which("lint-imports")
+    cmd = [exe] if exe else [sys.executable, "-m", "importlinter.cli"]
+    run = subprocess.run([*cmd, "--config", str(tmp_path / "setup.cfg")], cwd=tmp_path, capture_output=True,
+                         text=True, timeout=300, check=False)
+    assert run.returncode != 0 and "No cycles are allowed in cyclic.inner" in run.stdout, run.stdout[-2000:]
+    (pkg / "a.py").write_text("")                                # no cycle: kept
+    run = subprocess.run([*cmd, "--config", str(tmp_path / "setup.cfg")], cwd=tmp_path, capture_output=True,
+                         text=True, timeout=300, check=False)
+    assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
+
+
 def test_contracts_name_every_room():
     text = (ROOT / "setup.cfg").read_text()
     for room in ROOMS:
