@@ -2,7 +2,7 @@
 
 The pass itself is :class:`furscene.render.post.BlurPass`, the same as
 ``furscene render --blur``'s; this only keeps the viewer's choice and makes the
-pass on first use (the viewer runs without the post module).
+pass on first use.
 """
 from __future__ import annotations
 
@@ -33,16 +33,12 @@ class BlurControl:
         self._renderer, self._scene, self._say = renderer, scene, say
 
     def cycle(self) -> Optional[str]:
-        """Next of :data:`BLUR_CYCLE` (None when there is no post module); returns the mode."""
+        """Next of :data:`BLUR_CYCLE`; returns the mode."""
         mode = BLUR_CYCLE[(BLUR_CYCLE.index(self.mode) + 1) % len(BLUR_CYCLE)]
         if mode is not None and self.blur_pass is None:
-            try:
-                from ..render.post import BlurPass
-            except ImportError:  # the viewer does not need the post module to run
-                self._say("no blur pass in this furscene")
-                mode = None
-            else:
-                self.blur_pass = BlurPass(self._renderer.program_cache)
+            from ..render.post import BlurPass   # GL: made on first use, in the viewer's context
+
+            self.blur_pass = BlurPass(self._renderer.program_cache)
         self.mode = mode
         return mode
 

@@ -202,16 +202,6 @@ class Trackball:
         """Window size in pixels (the arcball's radius follows it)."""
         self.size = _check_size(width, height)
 
-    def set_home(self, pose, target=None) -> None:
-        """Replace the pose (and target) that :meth:`reset` returns to."""
-        target = self._home[1] if target is None else np.asarray(target, float)
-        self._home = (_check_pose(pose).copy(), target.copy())
-
-    @property
-    def home_pose(self) -> np.ndarray:
-        """(4, 4) float: the pose :meth:`reset` returns to (a copy)."""
-        return self._home[0].copy()
-
     def reset(self) -> None:
         """Back to the starting pose and target."""
         self.pose, self.target = self._home[0].copy(), self._home[1].copy()

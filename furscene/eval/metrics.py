@@ -11,7 +11,7 @@ from typing import Optional, Tuple
 
 import numpy as np
 
-__all__ = ["to_flip_rgb", "flip_error", "rmse", "psnr"]
+__all__ = ["to_flip_rgb", "flip_error", "rmse"]
 
 
 def to_flip_rgb(img: np.ndarray, background=(0.0, 0.0, 0.0)) -> np.ndarray:
@@ -67,9 +67,3 @@ def rmse(reference: np.ndarray, test: np.ndarray, mask: Optional[np.ndarray] = N
     if mask is not None:
         d = d[np.asarray(mask, bool)]
     return float(np.sqrt(np.mean(d.astype(np.float64) ** 2))) if d.size else 0.0
-
-
-def psnr(reference: np.ndarray, test: np.ndarray) -> float:
-    """Peak signal-to-noise ratio in dB (inf for identical images)."""
-    e = rmse(reference, test)
-    return float("inf") if e == 0.0 else float(20.0 * np.log10(1.0 / e))

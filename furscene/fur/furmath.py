@@ -14,10 +14,10 @@ from functools import lru_cache
 import numpy as np
 
 from .constants import SMOOTHSTEP_HARD_EPS, THETA_MAX
-from .strand import strand_offset, wind_theta
+from .strand import strand_offset
 
 __all__ = ["safe_smoothstep", "fur_value_uv", "fur_value_solid", "fur_alpha", "layer_heights",
-           "wind_theta", "strand_offset", "THETA_MAX", "layer_alphas", "mean_alphas", "wind_world", "uniform_scale"]
+           "strand_offset", "THETA_MAX", "layer_alphas", "mean_alphas", "wind_world", "uniform_scale"]
 
 
 def safe_smoothstep(e0, e1, x):

@@ -28,8 +28,6 @@ __all__ = ["ParameterError", "Scope", "Key", "Param", "GROUPS", "SCHEMA", "PARAM
            "MARCH", "FINS", "KAJIYA_KAY", "WIND", "choice_scope", "schema_errors"]
 
 
-
-
 # ---------------------------------------------------------------- where a parameter acts
 @dataclass(frozen=True)
 class Scope:

@@ -21,7 +21,7 @@ import math
 
 from .constants import LEAN_POLE_FADE, THETA_MAX, THETA_SERIES, WIND_MIN_TANGENTIAL
 
-__all__ = ["bend_offsets", "wind_theta", "wind_vector", "strand_bend", "strand_offset", "gravity_vector", "GRAVITY_DOWN",
+__all__ = ["bend_offsets", "wind_vector", "strand_bend", "strand_offset", "gravity_vector", "GRAVITY_DOWN",
            "lean_strength", "lean_vector"]
 
 GRAVITY_DOWN = np.array([0.0, -1.0, 0.0])
@@ -45,13 +45,6 @@ def bend_offsets(theta, h, derivative: bool = False):
     if not derivative:
         return along_n, along_w
     return along_n, along_w, np.where(small, 1.0, np.cos(a)), np.where(small, a, np.sin(a))
-
-
-def wind_theta(p0, m, *, center, radius, direction, strength, phase, wavenumber):
-    """Tip bend angle at base points p0 (n, 3) for tangential wind magnitude m (n,), the wind alone."""
-    along = (np.asarray(p0, float) - center) @ direction / max(radius, 1e-30)
-    gust = 0.5 + 0.5 * np.sin(phase - wavenumber * along)
-    return THETA_MAX * np.tanh(strength * gust * np.asarray(m, float) / THETA_MAX)
 
 
 def wind_vector(p0, n, wind):

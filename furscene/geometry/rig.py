@@ -15,7 +15,7 @@ each sampler's keys, an animation's time taken modulo its duration when looping.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import List, Optional, Sequence, Tuple, Union
+from typing import Optional, Tuple, Union
 
 import numpy as np
 
@@ -28,8 +28,6 @@ joint indices into one float32 (12 bits each)."""
 
 MAX_INFLUENCES = 8
 """Most joints one vertex follows (glTF's JOINTS_0 and JOINTS_1)."""
-
-PATHS = ("translation", "rotation", "scale", "weights")
 
 
 def quat_matrix(q: np.ndarray) -> np.ndarray:
@@ -293,10 +291,3 @@ def skin_points(matrices, joints, weights, positions, normals=None):
     n = np.einsum("nij,nj->ni", cof, normals)
     n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300)
     return p, n
-
-
-def bounds_sphere(points: np.ndarray) -> Tuple[np.ndarray, float]:
-    """Centre and radius of the bounding box's circumscribed sphere of ``points``."""
-    lo, hi = points.min(axis=0), points.max(axis=0)
-    c = 0.5 * (lo + hi)
-    return c, float(np.linalg.norm(points - c, axis=1).max())

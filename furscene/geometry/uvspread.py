@@ -56,32 +56,6 @@ def uv_frequency_spread(positions, uvs, faces) -> float:
     return weighted_cv(freq, area)
 
 
-def uv_seam_length(positions, uvs, faces) -> float:
-    """Seam length over the square root of the surface area: total length of the edges
-    where the faces on either side give the shared location different UVs (scale free)."""
-    from .offsets import location_groups
-    p = np.asarray(positions, float)
-    f = np.asarray(faces, np.int64)
-    uv = np.asarray(uvs, float)
-    loc = location_groups(p)
-    a, b = f.ravel(), np.roll(f, -1, axis=1).ravel()  # directed edges, face order
-    la, lb = loc[a], loc[b]
-    # key each undirected edge by its two locations; each side's UV pair in the same order
-    swap = la > lb
-    lo, hi = np.where(swap, lb, la), np.where(swap, la, lb)
-    ua, ub = np.where(swap[:, None], uv[b], uv[a]), np.where(swap[:, None], uv[a], uv[b])
-    order = np.lexsort((hi, lo))
-    lo, hi, ua, ub, a_s, b_s = lo[order], hi[order], ua[order], ub[order], a[order], b[order]
-    same_edge = (lo[1:] == lo[:-1]) & (hi[1:] == hi[:-1])
-    tol = 1e-6 * max(float(np.ptp(uv, axis=0).max()), 1e-12)
-    differs = (np.abs(ua[1:] - ua[:-1]).max(axis=1) > tol) | (np.abs(ub[1:] - ub[:-1]).max(axis=1) > tol)
-    seam = same_edge & differs
-    length = np.linalg.norm(p[a_s[1:]] - p[b_s[1:]], axis=1)
-    tri = p[f]
-    area = 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1).sum()
-    return float(length[seam].sum() / np.sqrt(max(area, 1e-300)))
-
-
 def uv_charts(positions, uvs, faces):
     """(per-face chart index, chart count): faces are in one chart when they share a corner with the
     same location and the same UV (vertices split only for their normals do not cut a chart)."""

@@ -157,8 +157,8 @@ class FurProgram(ShaderProgram):
     Unlike pyrender's programs, errors are never swallowed: a compile or
     link failure raises :class:`ShaderCompileError`, and setting a uniform
     with a value of the wrong size raises. Setting a uniform the program
-    does not use (compiled out by a define, or optimised away) is a no-op,
-    and the names it does use are listed by :attr:`uniform_names`.
+    does not use (compiled out by a define, or optimised away) is a no-op
+    (:meth:`has_uniform` tells which it uses).
     """
 
     def __init__(self, vertex: ShaderSource, fragment: ShaderSource, defines: Dict[str, object]):
@@ -241,11 +241,6 @@ class FurProgram(ShaderProgram):
                 f"fur shader '{source.files[0]}' failed to compile (source strings {files}):\n"
                 f"{log}\n{source.numbered()}")
         return sid
-
-    @property
-    def uniform_names(self) -> List[str]:
-        """Names of the active uniforms (after linking)."""
-        return sorted(n for n in self._uniforms if not n.endswith("]") or n.endswith("[0]"))
 
     def has_uniform(self, name: str) -> bool:
         return name in self._uniforms

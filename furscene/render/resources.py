@@ -410,10 +410,6 @@ class GpuResources:
             obj = self.poses.put(key, make(size))
         return obj
 
-    def texture_count(self) -> int:
-        """Live textures held by the caches."""
-        return len(self.noise) + len(self.coverage) + len(self.colors)
-
     def delete(self) -> None:
         self.meshes.clear()
         self.noise.clear()
