@@ -190,7 +190,7 @@ def character_like(head_uv=1.8, side_divisor=3.0):
     faces = np.concatenate([body.faces, head.faces + len(body.vertices)])
     m = trimesh.Trimesh(verts, faces, process=False)
     img = np.zeros((64, 64, 3), np.uint8)
-    img[:] = (235, 235, 230)                          # a white character (the turns grey)
+    img[:] = (235, 235, 230)                          # a white character (one that turned grey)
     img[:, ::8] = (200, 60, 50)                       # with red stripes
     mat = trimesh.visual.material.PBRMaterial(baseColorTexture=Image.fromarray(img), metallicFactor=0.0,
                                               roughnessFactor=1.0)

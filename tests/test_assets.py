@@ -1,4 +1,4 @@
-"""Fur on real assets (issue 10): the asset's colours, even hair size, no axis lines, no cracks."""
+"""Fur on real assets: the asset's colours, even hair size, no axis lines, no cracks."""
 import re
 
 import numpy as np

@@ -317,7 +317,7 @@ API_CASES = [
     ("trimesh-over-limit", lambda: load_mesh(trimesh.creation.icosphere(2), max_faces=100), MeshLoadError,
      "has 320 faces, over the limit of 100", "320"),
     ("empty-scene", lambda: load_mesh(trimesh.Scene()), MeshLoadError, "no geometry found", "<Scene>"),
-    # (a trimesh.Trimesh is accepted and converted since issue 12)
+    # (a trimesh.Trimesh is accepted and converted)
     ("not-meshdata", lambda: _fur_node(np.zeros((3, 3))), ParameterError,
      "mesh must be a furscene MeshData or a trimesh.Trimesh", "ndarray"),
     ("render-time-nan", lambda: _render_api(time=float("nan")), ParameterError,
@@ -466,28 +466,18 @@ def test_legacy_encodings_load_or_fail_cleanly(tmp_path, monkeypatch, missing):
         assert load_mesh(tmp_path / name).n_faces == 1, name
 
 
-def _seconds(argv, env):
-    """Wall time of a fresh Python process (best of two, the machine is shared)."""
-    import time
-
-    best = float("inf")
-    for _ in range(2):
-        t0 = time.perf_counter()
-        p = subprocess.run([sys.executable, *argv], env=env, capture_output=True, text=True,
-                           timeout=120, check=False)
-        best = min(best, time.perf_counter() - t0)
-    return best, p
-
-
 def test_missing_mesh_is_reported_before_the_slow_imports(tmp_path):
-    """A missing file is refused in well under the time it takes just to import pyrender."""
+    """A missing file is refused before pyrender, trimesh, PyOpenGL or pyglet is imported (importing
+    pyrender alone takes longer than the refusal should: docs/measure_timing_goals.py, missing_mesh)."""
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    t_import, _ = _seconds(["-c", "import pyrender"], env)
     missing = tmp_path / "missing.obj"
+    slow = {"pyrender", "trimesh", "OpenGL", "pyglet"}
     for command, extra in (("render", ["-o", str(tmp_path / "x.png")]), ("view", [])):
-        t_cli, p = _seconds(["-m", "furscene", command, str(missing), *extra], env)
-        assert p.returncode == 2 and p.stderr.strip() == \
-            f"furscene: error: cannot read mesh '{missing}': file not found", p.stderr
-        # the CLI imports only numpy before the check; pyrender pulls in trimesh, PyOpenGL, EGL
-        assert t_cli < 0.5 * t_import, \
-            f"{command}: missing file reported in {t_cli:.2f} s, import pyrender takes {t_import:.2f} s"
+        p = subprocess.run([sys.executable, "-X", "importtime", "-m", "furscene", command, str(missing), *extra],
+                           env=env, capture_output=True, text=True, timeout=120, check=False)
+        lines = p.stderr.strip().splitlines()
+        said = [line for line in lines if not line.startswith("import time:")]
+        assert p.returncode == 2 and said == [f"furscene: error: cannot read mesh '{missing}': file not found"], \
+            said
+        imported = {line.rsplit("|", 1)[-1].strip().split(".")[0] for line in lines if line.startswith("import time:")}
+        assert "furscene" in imported and imported.isdisjoint(slow), f"{command}: {sorted(imported & slow)}"

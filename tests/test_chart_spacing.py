@@ -29,8 +29,8 @@ def test_every_chart_of_an_atlas_gets_the_same_hair_spacing():
     p = FurParams()
     before = _chart_frequency(mesh, mesh.uvs, p)
     after = _chart_frequency(mesh, mesh.fur_uvs, p)
-    assert before.max() / before.min() > 5.0          # the stand-in is as uneven as the character
-    # and after each chart's scale the hairs are equally far apart everywhere (the bound: 1.3)
+    assert before.max() / before.min() > 5.0          # the stand-in is as uneven as a real character's atlas
+    # and after each chart's scale the hairs are equally far apart everywhere (bound: 1.3)
     assert after.max() / after.min() < 1.3, after
     # as far apart as the solid fur's (sqrt(density) hairs per bounding radius)
     np.testing.assert_allclose(after, np.sqrt(p.strand_density), rtol=0.25)

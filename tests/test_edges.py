@@ -1,7 +1,7 @@
 """Fur that holds up at the edges: fins, the report's polygon, analytic anti-aliasing.
 
-Measured against the converged reference (many layers, 4x4 supersampled),
-as issue 3 asks; sizes are small so the suite stays fast.
+Measured against the converged reference (many layers, 4x4 supersampled);
+sizes are small so the suite stays fast.
 """
 from __future__ import annotations
 

@@ -70,6 +70,6 @@ def test_the_fringe_around_a_thin_leg_stays_within_its_radius(gl):
     p = FurParams(wind=False)
     fringe, per_unit = _fringe_px(gl, mesh, p)
     one_length, _ = _fringe_px(gl, mesh, p.replace(local_scale=False))
-    # the bound: 1.5 x the leg's radius; with one length for the whole asset it is the fur length
+    # the bound: 1.5 x the leg's radius; with one length for the whole asset it is the fur length
     assert fringe <= 1.5 * 0.04 * per_unit, (fringe, 0.04 * per_unit)
     assert one_length > 1.5 * 0.04 * per_unit, (one_length, 0.04 * per_unit)

@@ -28,7 +28,7 @@ from furscene.geometry.loading import MeshLoadError, load_mesh
 
 ROOT = Path(__file__).resolve().parents[1]
 MEMORY_LIMIT = 500 << 20
-"""Address space of the process that loads a bomb (the issue's bound: 500 MB)."""
+"""Address space of the process that loads a bomb (the bound: 500 MB)."""
 
 _TRIANGLE = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], "<f4").tobytes()
 
@@ -123,16 +123,25 @@ _LOADER = r"""
 import json, resource, sys, time
 resource.setrlimit(resource.RLIMIT_AS, ({limit}, {limit}))
 from furscene.geometry.loading import MeshLoadError, load_mesh
+import trimesh
+parsed = []
+_load = trimesh.load
+def _counted(*args, **kwargs):   # trimesh parsing a file: what a refusal by its price never reaches
+    parsed.append(1)
+    return _load(*args, **kwargs)
+trimesh.load = _counted
 results = {{}}
 for path in sys.argv[1:]:
     t0 = time.perf_counter()
+    del parsed[:]
     try:
         results[path] = {{"loaded": load_mesh(path).n_faces}}
     except MeshLoadError as exc:
         results[path] = {{"error": str(exc)}}
     except MemoryError:
         results[path] = {{"error": "MemoryError"}}
-    results[path]["seconds"] = time.perf_counter() - t0
+    results[path]["seconds"] = time.perf_counter() - t0   # docs/measure_timing_goals.py reports it
+    results[path]["parsed"] = len(parsed)
 # this process's own peak: VmHWM belongs to its address space, which exec made new; ru_maxrss
 # would not do -- Linux carries the launching (pytest) process's high-water mark across the
 # fork/vfork and exec into it, so it grew with the tests that ran before this one
@@ -158,7 +167,10 @@ def test_memory_bombs_are_refused_by_their_price_under_a_memory_limit(tmp_path):
         (tmp_path / name).write_bytes(data)
         paths.append(tmp_path / name)
         assert len(data) < 2048, name   # tiny files...
-    results = _load_capped(paths)
+    ok = tmp_path / "triangle.obj"          # the control: a real file is parsed, once
+    ok.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+    results = _load_capped(paths + [ok])
+    assert results[str(ok)] == {"loaded": 1, "seconds": results[str(ok)]["seconds"], "parsed": 1}, results[str(ok)]
     for path in paths:
         got = results[str(path)]
         words = bombs[path.name][1]
@@ -166,8 +178,8 @@ def test_memory_bombs_are_refused_by_their_price_under_a_memory_limit(tmp_path):
         import re
         assert re.search(words, got["error"]), (path.name, got["error"])
         assert path.name in got["error"] and "\n" not in got["error"]
-        # ...refused from their JSON: no time spent building what they declare (the issue's bound)
-        assert got["seconds"] < 5.0, (path.name, got)
+        # ...refused from their JSON: trimesh never parses what they declare
+        assert got["parsed"] == 0, (path.name, got)
     assert results["peak_rss_mb"] < MEMORY_LIMIT / 2 ** 20
 
 

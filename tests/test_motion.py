@@ -1,4 +1,4 @@
-"""Gravity, fur maps and secondary motion (issue 15, items 2, 3 and 5).
+"""Gravity, fur maps and secondary motion.
 
 Each feature bends or thins the fur in a way measured on the image's fur
 fringe (the alpha outside the bare skin's silhouette) or on the shell

@@ -1,6 +1,5 @@
 """Tests for furscene.fur.noise: tileable Perlin noise textures."""
 import math
-import time
 
 import numpy as np
 import pytest
@@ -138,13 +137,6 @@ def test_octaves_change_texture_but_stay_normalised():
     assert not np.array_equal(one, two)
     # The first octave dominates: strongly correlated.
     assert np.corrcoef(one.ravel(), two.ravel())[0, 1] > 0.7
-
-
-def test_speed_1024():
-    perlin_2d(1024, 128, 0)   # warm up allocations
-    t0 = time.perf_counter()
-    perlin_2d(1024, 128, 0)
-    assert time.perf_counter() - t0 < 1.0
 
 
 @pytest.mark.parametrize("kwargs", [

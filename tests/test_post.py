@@ -402,7 +402,7 @@ def fur_errors(mesh="sphere", w=160, h=120, layers=30, radius=4.0, msaa=0, bg_co
 def test_edge_blur_beats_full_blur_on_the_sphere():
     errors, images = fur_errors(radius=5.0)
     (none, none_band), (full, full_band), (edges, edges_band) = (errors[m] for m in ("none", "full", "edges"))
-    assert edges < full, errors       # the criterion: whole-image FLIP
+    assert edges < full, errors       # the criterion: whole-image FLIP
     assert edges < none, errors
     assert edges_band < full_band, errors
     # measured 0.44 -> 0.31; the margin leaves room for changes to the fur shaders

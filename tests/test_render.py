@@ -378,7 +378,7 @@ def test_spot_light_cone_is_pyrender_s(gl, draw):
     np.testing.assert_allclose(spot[rim], unlit[rim], atol=2e-3)
 
 
-# ------------------------------------------------------------ issue 12: resources, state, lights, nodes
+# ------------------------------------------------------------ resources, state, lights, nodes
 def test_changing_softness_with_aa_keeps_gl_textures_bounded(gl):
     """Every new softness uploads a coverage table; the cache keeps a few and deletes the rest."""
     from OpenGL import GL

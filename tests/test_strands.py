@@ -1,4 +1,4 @@
-"""The strand pattern and strand lighting (issue 15).
+"""The strand pattern and strand lighting.
 
 - a shell's alpha read back from the GPU equals furscene.fur.strands in numpy (uv and solid);
 - strands make many more, thinner, separate hairs than the report's function;
@@ -261,7 +261,7 @@ def test_march_draws_the_same_strands(gl, fur_space):
 
 @pytest.mark.parametrize("draw", ["instanced", "march"])
 def test_a_length_map_shortens_the_strands(gl, draw):
-    """The length map (issue 15's maps) on the strand pattern: each strand's taper squeezed below its fraction."""
+    """The length map on the strand pattern: each strand's taper squeezed below its fraction."""
     from test_render import plane_mesh
 
     mesh = plane_mesh()

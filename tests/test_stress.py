@@ -11,8 +11,8 @@ Every case renders at 64x48 (rgba32f, no MSAA) through :func:`load_mesh` and
 Parts: a property-based sweep of the parameters (hypothesis, derandomized so
 CI is reproducible), a parametrised mesh matrix (scales, offsets, broken
 topology, broken UVs and positions, the teapot and the shared scans) crossed
-with four parameter sets at the edges, and one targeted test per GLSL trap
-listed in issue 6 (each checks that the shaders handle it by construction).
+with four parameter sets at the edges, and one targeted test per known GLSL
+trap (each checks that the shaders handle it by construction).
 The number of renders and the time they took is printed at the end of the
 module (``stress: N renders in S s ...``).
 """
@@ -48,7 +48,7 @@ _STATS = {"cases": 0, "seconds": 0.0}
 
 @pytest.fixture(scope="module", autouse=True)
 def _report_case_count(request):
-    """Print how many stress cases ran and how long they took (issue 6 asks for it)."""
+    """Print how many stress cases ran and how long they took (a report, never asserted)."""
     t0 = time.perf_counter()
     yield
     line = (f"stress: {_STATS['cases']} renders in {_STATS['seconds']:.1f} s "
@@ -558,10 +558,7 @@ def test_many_layers_finish(gl, layers, mesh_name):
     """The layer count bounds the only input-dependent loop (one instance per layer)."""
     mesh = _sweep_mesh(mesh_name)
     params = FurParams(layers=layers, length=0.3)
-    t0 = time.perf_counter()
-    img = render(gl, mesh, params, 2.0)
-    # generous: ~0.4 s on 2 llvmpipe cores; a hang or a per-layer blow-up would not fit
-    assert time.perf_counter() - t0 < 30.0
+    img = render(gl, mesh, params, 2.0)      # its time: docs/measure_timing_goals.py (layers_1024)
     assert_sane(gl, img, mesh, params, 2.0)
     with pytest.raises(ValueError, match="layers must be <= 1024, got 1025"):
         FurParams(layers=1025)
