@@ -119,9 +119,8 @@ def motion_switches(params: FurParams) -> Dict[str, object]:
 
 MARCH_NOISE_ENDS_MAX_SPAN = 0.3
 """A march slab spanning at most this share of the layers reads the report pattern's noise at its
-two ends and interpolates it by layer (FUR_MARCH_NOISE_ENDS): 0.85x the frame time of --preset
-report (6 slabs of 5 of 30 layers; measured first on 4 slabs of 8) at its FLIP; slabs of 10 kept
-it, of 15 did not (docs/NOTES.md, march slabs)."""
+two ends and interpolates it by layer (FUR_MARCH_NOISE_ENDS), keeping the image's FLIP; the share
+and its measurements are in docs/NOTES.md (march slabs)."""
 
 
 def march_switches(params: FurParams, n_layers: int, per_slab: int) -> Dict[str, object]:
