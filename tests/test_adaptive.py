@@ -203,14 +203,14 @@ DRIVER = textwrap.dedent(r'''
     x = 80
     for _ in range(6):                        # a drag: each event is input
         now[0] += 0.03
-        v.on_mouse_drag(x + 5, 60, 5, 0, mouse.LEFT, 0)
+        v.controls.on_mouse_drag(x + 5, 60, 5, 0, mouse.LEFT, 0)
         x += 5
         frame()
     now[0] += 0.05
     v.set_params(frequency=330.0)             # a parameter change is input too
     frame()
     moving_shot = out / "moving_shot.npy"
-    v.save_image(moving_shot)                 # saved while moving: redrawn at full quality
+    v.capture.save_image(moving_shot)                 # saved while moving: redrawn at full quality
     now[0] += 1.0                             # the input stopped
     frame()
     final = v.shown_image()
@@ -221,7 +221,7 @@ DRIVER = textwrap.dedent(r'''
     # the blur: skipped while moving, back at full quality
     v.cycle_blur()
     passes = [v.blur.blur_pass.passes]
-    v.on_mouse_scroll(80, 60, 0, 1)          # a zoom is input
+    v.controls.on_mouse_scroll(80, 60, 0, 1)          # a zoom is input
     frame()
     passes.append(v.blur.blur_pass.passes)
     now[0] += 1.0

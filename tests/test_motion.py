@@ -352,23 +352,23 @@ from pyglet.window import key, mouse  # after the viewer has bound pyglet to EGL
 from diagnostics import motion_lag     # (it imports pyrender, so after the viewer too)
 v.draw_frame()
 cam0, obj0 = v.scene.get_pose(v.camera_node).copy(), v.scene.get_pose(v.fur).copy()
-v.on_key_press(key.O, 0)
-v.on_mouse_drag(40, 24, 8, 0, mouse.LEFT, 0)
+v.controls.on_key_press(key.O, 0)
+v.controls.on_mouse_drag(40, 24, 8, 0, mouse.LEFT, 0)
 v.time += 1 / 30
 v.draw_frame()
-info = {"turn": v.turn_object, "status": "drag object" in v.status_text(),
+info = {"turn": v.controls.turn_object, "status": "drag object" in v.status_text(),
         "cam_same": bool(np.array_equal(v.scene.get_pose(v.camera_node), cam0)),
         "obj_turned": float(np.abs(v.scene.get_pose(v.fur) - obj0).max()),
         "orthonormal": float(np.abs(v.scene.get_pose(v.fur)[:3, :3].T @ v.scene.get_pose(v.fur)[:3, :3]
                                     - np.eye(3)).max()),
         "lag": float(np.abs(motion_lag(v.renderer, v.fur)).max())}
-v.on_key_press(key.O, 0)
+v.controls.on_key_press(key.O, 0)
 obj1 = v.scene.get_pose(v.fur).copy()
-v.on_mouse_drag(40, 24, 8, 0, mouse.LEFT, 0)
+v.controls.on_mouse_drag(40, 24, 8, 0, mouse.LEFT, 0)
 v.controls.sync_camera()
 info["orbit_moves_camera"] = not np.array_equal(v.scene.get_pose(v.camera_node), cam0)
 info["orbit_keeps_object"] = bool(np.array_equal(v.scene.get_pose(v.fur), obj1))
-v.on_key_press(key.R, 0)
+v.controls.on_key_press(key.R, 0)
 info["reset_object"] = bool(np.array_equal(v.scene.get_pose(v.fur), np.eye(4)))
 v.close()
 print(json.dumps(info))

@@ -398,11 +398,11 @@ def test_viewer_keys_switch_and_pause_the_animation(tmp_path):
         from pyglet.window import key
         seen = [v.fur.animation]
         for _ in range(3):
-            v.on_key_press(key.P, 0)
+            v.controls.on_key_press(key.P, 0)
             seen.append(v.fur.animation)
-        v.on_key_press(key.P, 0)
+        v.controls.on_key_press(key.P, 0)
         v.draw_frame()
-        v.on_key_press(key.SPACE, 0)
+        v.controls.on_key_press(key.SPACE, 0)
         t = v.time
         v.tick(0.5)
         info = {{"seen": seen, "paused_time_kept": v.time == t, "status": v.status_text()}}

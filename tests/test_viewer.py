@@ -137,7 +137,7 @@ DRIVER = textwrap.dedent(r'''
     v.time = 0.7
     frame("home", window=True)
     info["overlay_rows"] = v.overlay_height
-    v.save_image(out / "home.png")
+    v.capture.save_image(out / "home.png")
     info["size"] = [v.renderer.width, v.renderer.height, *win.get_framebuffer_size()]
     # bare skin (no fur length, untilted normals), for the furriness check
     v.set_params(length=0.0, tilt=0.0)
@@ -180,7 +180,7 @@ DRIVER = textwrap.dedent(r'''
         frame(name)
     info["uniform_compiles"] = compiles() - c
     info["after_uniform_keys"] = [v.params.frequency, v.params.length, list(v.params.base_color),
-                                  v.params.wind_strength, v.color_preset]
+                                  v.params.wind_strength, v.controls.color_preset]
     press(key.LEFT); press(key.BRACKETLEFT); press(key.COMMA)
     for _ in range(4):
         press(key.C)  # back to the first preset
@@ -200,15 +200,15 @@ DRIVER = textwrap.dedent(r'''
     info["aa"] = v.params.aa
     frame("no_aa")
     press(key.A)
-    v.blur_radius = 3.0      # a visible full blur at this size (the default, 1 px, only softens)
+    v.blur.radius = 3.0      # a visible full blur at this size (the default, 1 px, only softens)
     press(key.B)
     frame("blur_full", window=True)
-    info["blur"] = [v.blur_mode, type(v.presenter.post[0]).__name__ if v.presenter.post else None]
+    info["blur"] = [v.blur.mode, type(v.presenter.post[0]).__name__ if v.presenter.post else None]
     press(key.B)
     frame("blur_edges")
-    info["blur_edges"] = v.blur_mode
+    info["blur_edges"] = v.blur.mode
     press(key.B)
-    info["blur_off"] = [v.blur_mode, v.post_pass is None]
+    info["blur_off"] = [v.blur.mode, v.post_pass is None]
     frame("blur_off")
 
     # layers
@@ -274,7 +274,7 @@ DRIVER = textwrap.dedent(r'''
     frame()
     frame("wide", window=True)
     info["wide_size"] = [v.renderer.width, v.renderer.height, *win.get_framebuffer_size()]
-    v.save_image(out / "wide.png")
+    v.capture.save_image(out / "wide.png")
     win.set_size(120, 160)
     frame()
     frame("tall", window=True)
@@ -282,8 +282,8 @@ DRIVER = textwrap.dedent(r'''
 
     for _ in range(4):
         frame()
-    info["frame_times"] = [v.renderer.stats.frames, len(v.frame_times_ms), v.frame_time_ms,
-                           float(np.median(list(v.frame_times_ms)))]
+    info["frame_times"] = [v.renderer.stats.frames, len(v.frame_stats.times_ms), v.frame_stats.frame_time_ms,
+                           float(np.median(list(v.frame_stats.times_ms)))]
     press(key.ESCAPE)
     info["closed"] = v.closed
     np.savez(out / "arrays.npz", **arrays)
@@ -539,8 +539,8 @@ RECORDER = textwrap.dedent(r'''
                background=(0.2, 0.3, 0.4))
     from pyglet.window import key  # after the viewer has bound pyglet to EGL
     v.draw_frame()
-    v.on_key_press(key.V, 0)
-    info = {"recording": v.recording, "path": v.recording_path}
+    v.controls.on_key_press(key.V, 0)
+    info = {"recording": v.capture.recording, "path": v.capture.recording_path}
     stamps = []
     for gap in (0.05, 0.25, 0.12):
         v.draw_frame()
@@ -548,8 +548,8 @@ RECORDER = textwrap.dedent(r'''
         time.sleep(gap)
         v.time += 0.3   # the wind moves: frames differ (identical ones are merged by the encoder)
     stopped = time.perf_counter()  # the recording ends at the key (writing the file comes after)
-    v.on_key_press(key.V, 0)
-    info["stopped"] = not v.recording
+    v.controls.on_key_press(key.V, 0)
+    info["stopped"] = not v.capture.recording
     info["intervals"] = [b - a for a, b in zip(stamps, stamps[1:] + [stopped])]
     v.close()
     (out / "info.json").write_text(json.dumps(info))
@@ -598,7 +598,7 @@ REPEATS = textwrap.dedent(r'''
 
     out = Path(sys.argv[1])
     v = Viewer("sphere", FurParams(layers=4), 48, 36, headless=True, screenshot_dir=out)
-    v.start_recording(out / "r.gif")
+    v.capture.start(out / "r.gif")
     for k in range(6):                   # three pairs of identical frames: the GIF keeps one of each
         v.draw_frame()
         time.sleep(0.05)
@@ -670,7 +670,7 @@ IDLE_KEYS = textwrap.dedent(r'''
         from pyglet.window import key  # after the viewer has bound pyglet to EGL
         v.draw_frame()
         for name in ("RIGHT", "A", "N"):
-            v.on_key_press(getattr(key, name), 0)
+            v.controls.on_key_press(getattr(key, name), 0)
             said[f"{pattern} {name}"] = v.capture.message("")
         v.close()
     print(json.dumps(said))

@@ -1,4 +1,4 @@
-"""The viewer's parts without a window: the names the viewer forwards, frame statistics,
+"""The viewer's parts without a window: what the key table calls on them, frame statistics,
 screenshots and recordings, the blur's cycle.
 
 The parts (furscene.app.capture, blur, framestats, controls) hold no GL of their
@@ -18,53 +18,37 @@ from furscene.app.blur import BLUR_CYCLE, BlurControl
 from furscene.app.capture import Capture
 from furscene.app.controls import Controls
 from furscene.app.framestats import FrameStats
-from furscene.app.viewer import Viewer, _Part
 from furscene.io.imageio import read_image
 
 PARTS = {"capture": Capture, "blur": BlurControl, "frame_stats": FrameStats, "controls": Controls}
 
 
-def test_every_forwarded_viewer_name_is_its_parts():
-    forwarded = {name: d for name, d in vars(Viewer).items() if isinstance(d, _Part)}
-    # the names the key table, the tests and run_view call on the viewer
-    for name in ("screenshot", "save_image", "toggle_recording", "start_recording", "stop_recording",
-                 "recording", "recording_path", "blur_mode", "blur_radius", "fps", "frame_time_ms",
-                 "frame_times_ms", "turn_object", "toggle_turn_object", "reset_view", "next_color_preset",
-                 "color_preset", "on_key_press", "on_mouse_drag", "on_mouse_scroll"):
-        assert name in forwarded or callable(getattr(Viewer, name, None)), f"Viewer.{name} is gone"
-    # plain attributes before the split, set by run_view and scripts: still settable
-    for name in ("blur_radius", "turn_object"):
-        assert forwarded[name].settable, f"Viewer.{name} became read-only"
-    for name, d in forwarded.items():
-        assert d.part in PARTS, f"Viewer.{name} forwards to an unknown part {d.part!r}"
-        cls = PARTS[d.part]
+def test_the_key_table_names_only_what_the_parts_have():
+    """The key table and the status line call the viewer's parts by their own names (the viewer
+    forwards none): each ``v.<part>.<name>`` they use is the part's."""
+    import furscene.app.keys as keys
+
+    used = set(re.findall(r"\bv\.(capture|blur|frame_stats|controls)\.(\w+)", _source(keys)))
+    assert {part for part, _ in used} == set(PARTS), used      # every part is used by a key or the HUD
+    for part, name in sorted(used):
+        cls = PARTS[part]
         # a class attribute (method, property) or one the part's __init__ sets
-        assert hasattr(cls, d.name) or re.search(rf"self\.{d.name}\b\s*[:=]", _source(cls)), \
-            f"Viewer.{name} forwards to {d.part}.{d.name}, which {cls.__name__} does not have"
+        assert hasattr(cls, name) or re.search(rf"self\.{name}\b\s*[:=]", _source(cls.__init__)), \
+            f"keys.py calls v.{part}.{name}, which {cls.__name__} does not have"
 
 
-def _source(cls) -> str:
+def test_the_window_sends_input_to_the_controls():
+    from furscene.app.viewer import Viewer
+
+    for event in ("on_key_press", "on_mouse_drag", "on_mouse_scroll"):
+        assert callable(getattr(Controls, event)) and not hasattr(Viewer, event), event
+    assert "push_handlers(self, self.controls)" in _source(Viewer.__init__)
+
+
+def _source(obj) -> str:
     import inspect
 
-    return inspect.getsource(cls.__init__)
-
-
-class _Holder:
-    recording = _Part("capture", "recording")
-    blur_radius = _Part("blur", "radius", settable=True)
-
-    def __init__(self, capture, blur):
-        self.capture, self.blur = capture, blur
-
-
-def test_a_forwarded_name_reads_its_part_and_writes_only_when_settable(tmp_path):
-    blur = BlurControl(renderer=None, scene=None, say=lambda text: None)
-    h = _Holder(Capture(tmp_path), blur)
-    assert h.recording is False
-    h.blur_radius = 3.0
-    assert blur.radius == 3.0 and h.blur_radius == 3.0
-    with pytest.raises(AttributeError, match=r"_Holder\.recording is read-only \(it is capture\.recording\)"):
-        h.recording = True
+    return inspect.getsource(obj)
 
 
 def test_frame_stats_are_the_median_frame_time_and_interval():

@@ -125,7 +125,7 @@ def next_animation(v: "Viewer") -> Optional[str]:
 
 
 def _next_colors(v: "Viewer") -> None:
-    v.next_color_preset()
+    v.controls.next_color_preset()
 
 
 # The parameters' keys come from the schema (their ranges are what stays usable on a software
@@ -134,10 +134,10 @@ KEY_BINDINGS: Tuple[KeyBinding, ...] = parameter_keys() + (
     KeyBinding("B", "B", "blur: off / full / edges", lambda v: v.cycle_blur()),
     KeyBinding("C", "C", "next colour preset", _next_colors, ("base_color", "tip_color")),
     KeyBinding("O", "O", "drag turns the object / orbits the camera (fur lags with --stiffness)",
-               lambda v: v.toggle_turn_object()),
-    KeyBinding("R", "R", "reset view (and the object's pose)", lambda v: v.reset_view()),
-    KeyBinding("S", "S", "screenshot to PNG", lambda v: v.screenshot()),
-    KeyBinding("V", "V", "record on/off (to furscene_view_NNN.gif)", lambda v: v.toggle_recording()),
+               lambda v: v.controls.toggle_turn_object()),
+    KeyBinding("R", "R", "reset view (and the object's pose)", lambda v: v.controls.reset_view()),
+    KeyBinding("S", "S", "screenshot to PNG", lambda v: v.capture.screenshot()),
+    KeyBinding("V", "V", "record on/off (to furscene_view_NNN.gif)", lambda v: v.capture.toggle()),
     KeyBinding("SPACE", "Space", "pause / resume time (and the animation)", lambda v: v.toggle_pause()),
     KeyBinding("P", "P", "next glTF animation (after the last: the rest pose)", next_animation),
     KeyBinding("H", "H", "help on/off", lambda v: v.toggle_help()),
@@ -189,9 +189,9 @@ def status_text(v: "Viewer") -> str:
     p = v.params
     (w, h), msg = v.full_size, v.capture.message("H: help")
     return (f"{v.adaptive.status(p)}\n"
-            f"{_frame_times(v)}  {v.fps:.1f} fps  {w}x{h}  "
+            f"{_frame_times(v)}  {v.frame_stats.fps:.1f} fps  {w}x{h}  "
             f"t {v.time:.2f}{' paused' if v.paused else ''}  |  {msg}\n"
             f"{hud_fields(p)}\n"
-            f"blur {v.blur_mode or 'off'}  "
-            f"colours {v.color_preset}  drag {'object' if v.turn_object else 'camera'}"
+            f"blur {v.blur.mode or 'off'}  "
+            f"colours {v.controls.color_preset}  drag {'object' if v.controls.turn_object else 'camera'}"
             + (f"  animation {v.fur.animation or 'rest pose'}" if v.fur.animations else ""))

@@ -17,10 +17,10 @@ Controls are the table :data:`KEY_BINDINGS` (key -> description, action); the
 on-screen help is generated from it, so adding a key is one line there.
 
 The viewer is state and drawing; its parts each do one job and are its
-attributes: :attr:`Viewer.controls` (input), :attr:`Viewer.capture`
+attributes, called by their own names: :attr:`Viewer.controls` (input: the
+window sends it the key and mouse events), :attr:`Viewer.capture`
 (screenshots, recordings, HUD messages), :attr:`Viewer.blur` (the ``B`` key's
-post pass) and :attr:`Viewer.frame_stats`. The viewer keeps their names
-(``screenshot``, ``fps``, ``on_key_press``...) as its own, forwarded.
+post pass) and :attr:`Viewer.frame_stats`.
 """
 from __future__ import annotations
 
@@ -43,26 +43,6 @@ from .window import Overlay, Presenter, prepare_platform, read_window_rgb
 
 __all__ = ["Viewer", "KeyBinding", "KEY_BINDINGS", "MOUSE_HELP", "COLOR_PRESETS", "help_text",
            "prepare_platform", "run_view", "FRAME_WINDOW", "BLUR_CYCLE", "BLUR_RADIUS"]
-
-
-class _Part:
-    """A viewer name that is one of its parts': ``fps = _Part("frame_stats", "fps")`` reads
-    ``viewer.frame_stats.fps`` (a method comes bound to the part); ``settable`` also writes it."""
-
-    def __init__(self, part: str, name: str, settable: bool = False):
-        self.part, self.name, self.settable = part, name, settable
-
-    def __set_name__(self, owner, attr: str) -> None:
-        self.attr, self.__doc__ = attr, f"``self.{self.part}.{self.name}``."
-
-    def __get__(self, viewer, owner=None):
-        return self if viewer is None else getattr(getattr(viewer, self.part), self.name)
-
-    def __set__(self, viewer, value) -> None:
-        if not self.settable:
-            raise AttributeError(f"{type(viewer).__name__}.{self.attr} is read-only (it is "
-                                 f"{self.part}.{self.name})")
-        setattr(getattr(viewer, self.part), self.name, value)
 
 
 def _check_background(bg) -> Tuple[float, float, float]:
@@ -176,7 +156,7 @@ class Viewer:
         self._closed = False
         self._frame_log = None if frame_log is None else FrameLog(frame_log, self.adaptive)
         self._overlay = Overlay(pyglet, self.window, help_text(), self.status_text())
-        self.window.push_handlers(self)
+        self.window.push_handlers(self, self.controls)   # window events here, input to the controls
         pyglet.clock.schedule_interval(self.tick, 1.0 / 60.0)
 
     # -- state --------------------------------------------------------------
@@ -273,33 +253,6 @@ class Viewer:
             self.draw_frame(full=True)
         return self.shown_image()
 
-    # -- the parts' names on the viewer (the key table, tests and scripts use them) ----
-    # screenshots (to .png or .npy) and recordings (.gif, .webp, .mp4; the frames shown,
-    # no overlay, at their real times): Capture
-    save_image = _Part("capture", "save_image")
-    screenshot = _Part("capture", "screenshot")
-    recording = _Part("capture", "recording")
-    recording_path = _Part("capture", "recording_path")
-    start_recording = _Part("capture", "start")
-    stop_recording = _Part("capture", "stop")
-    toggle_recording = _Part("capture", "toggle")
-    # the blur's mode (set it with cycle_blur) and radius (None: furscene render's default)
-    blur_mode = _Part("blur", "mode")
-    blur_radius = _Part("blur", "radius", settable=True)
-    # the frame time (median ms) and fps the HUD shows, and the times they are the median of
-    frame_time_ms = _Part("frame_stats", "frame_time_ms")
-    fps = _Part("frame_stats", "fps")
-    frame_times_ms = _Part("frame_stats", "times_ms")
-    # input: the colour presets (key C), what a drag turns (key O), reset (key R), pyglet's input events
-    next_color_preset = _Part("controls", "next_color_preset")
-    color_preset = _Part("controls", "color_preset")
-    turn_object = _Part("controls", "turn_object", settable=True)
-    toggle_turn_object = _Part("controls", "toggle_turn_object")
-    reset_view = _Part("controls", "reset_view")
-    on_key_press = _Part("controls", "on_key_press")
-    on_mouse_drag = _Part("controls", "on_mouse_drag")
-    on_mouse_scroll = _Part("controls", "on_mouse_scroll")
-
     # -- run and close -----------------------------------------------------
     def run(self, quit_after: Optional[float] = None) -> None:
         """Enter pyglet's event loop; with ``quit_after``, close after that many seconds.
@@ -318,8 +271,8 @@ class Viewer:
             return
         self.window.switch_to()
         if self.exit_screenshot:
-            self.save_image(self.exit_screenshot)
-        self.stop_recording()
+            self.capture.save_image(self.exit_screenshot)
+        self.capture.stop()
         self._closed = True
         self._pyglet.clock.unschedule(self.tick)
         self.presenter.delete()
@@ -337,7 +290,7 @@ class Viewer:
     def on_resize(self, width, height):
         fbw, fbh = self._framebuffer_size()
         if self.capture.recording and (fbw, fbh) != self._full_size:
-            self.stop_recording()  # one file holds one frame size
+            self.capture.stop()  # one file holds one frame size
         self._full_size = (fbw, fbh)
         self.renderer.resize(*self.adaptive.quality.size(fbw, fbh))
         self.camera.aspectRatio = fbw / fbh
@@ -418,17 +371,17 @@ def run_view(args) -> int:
         viewer.presenter.after_show = MovingCapture(capture_moving, viewer)
     # the same blur as furscene render's --blur / --blur-radius (radius
     # height / 24 unless given, as FurRenderer.effective_blur_radius)
-    viewer.blur_radius = getattr(args, "blur_radius", None)   # None: furscene render's default
-    while viewer.blur_mode != (None if getattr(args, "blur", "none") == "none" else args.blur):
+    viewer.blur.radius = getattr(args, "blur_radius", None)   # None: furscene render's default
+    while viewer.blur.mode != (None if getattr(args, "blur", "none") == "none" else args.blur):
         viewer.cycle_blur()
     viewer.exit_screenshot = args.screenshot
     if record:
-        viewer.start_recording(record)
+        viewer.capture.start(record)
     viewer.run(quit_after=quit_after)
     if quit_after is not None:
         print(f"furscene view: {viewer.renderer.stats.frames} frames, frame time "
               f"{viewer.frame_stats.summary()} (median ms of the last of each kind, how many), "
-              f"{viewer.fps:.1f} fps, {viewer.renderer.renderer_name}"
+              f"{viewer.frame_stats.fps:.1f} fps, {viewer.renderer.renderer_name}"
               + (f", saved {args.screenshot}" if args.screenshot else "")
               + (f", recorded {record}" if record else ""))
     return 0
