@@ -8,31 +8,16 @@ from __future__ import annotations
 import hashlib
 from dataclasses import dataclass
 from functools import cached_property
-from types import MappingProxyType
 from typing import Mapping, Optional
 
 import numpy as np
+
+from .meshcheck import check_attributes, check_colors, check_geometry
 
 __all__ = ["MeshData", "UV_SOURCES", "mesh_fur_space"]
 
 #: Allowed values of :attr:`MeshData.uv_source`.
 UV_SOURCES = ("mesh", "generated")
-
-# Tolerance for "unit length" and "orthogonal" checks on stored frames. Loose
-# enough for frames that went through float32 (files, GPU read-back).
-_FRAME_TOL = 1e-3
-
-
-def _as_array(name, value, dtype, width):
-    """Return `value` as a C-contiguous, read-only copy of shape (k, width)."""
-    try:
-        arr = np.array(value, dtype=dtype, order="C", copy=True)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name}: cannot convert to {np.dtype(dtype).name} array ({exc})") from None
-    if arr.ndim != 2 or arr.shape[1] != width:
-        raise ValueError(f"{name}: expected shape (k, {width}), got {arr.shape}")
-    return arr
-
 
 @dataclass(frozen=True, eq=False)
 class MeshData:
@@ -98,108 +83,15 @@ class MeshData:
     attributes: Optional[Mapping[str, np.ndarray]] = None
 
     def __post_init__(self):
-        positions = _as_array("positions", self.positions, np.float64, 3)
-        n = positions.shape[0]
-        normals = _as_array("normals", self.normals, np.float64, 3)
-        tangents = _as_array("tangents", self.tangents, np.float64, 4)
-        uvs = _as_array("uvs", self.uvs, np.float64, 2)
-        for fname, arr in (("normals", normals), ("tangents", tangents), ("uvs", uvs)):
-            if arr.shape[0] != n:
-                raise ValueError(f"{fname}: expected {n} rows (one per position), got {arr.shape[0]}")
-        for fname, arr in (("positions", positions), ("normals", normals),
-                           ("tangents", tangents), ("uvs", uvs)):
-            bad = ~np.isfinite(arr).all(axis=1)
-            if bad.any():
-                raise ValueError(f"{fname}: {int(bad.sum())} rows hold non-finite values "
-                                 f"(first at row {int(np.argmax(bad))})")
-
-        nlen = np.linalg.norm(normals, axis=1)
-        bad = np.abs(nlen - 1.0) > _FRAME_TOL
-        if bad.any():
-            i = int(np.argmax(bad))
-            raise ValueError(f"normals: {int(bad.sum())} are not unit length (row {i} has length {nlen[i]:.6g})")
-        tlen = np.linalg.norm(tangents[:, :3], axis=1)
-        bad = np.abs(tlen - 1.0) > _FRAME_TOL
-        if bad.any():
-            i = int(np.argmax(bad))
-            raise ValueError(f"tangents: {int(bad.sum())} xyz are not unit length (row {i} has length {tlen[i]:.6g})")
-        ndott = np.abs(np.einsum("ij,ij->i", normals, tangents[:, :3]))
-        bad = ndott > _FRAME_TOL
-        if bad.any():
-            i = int(np.argmax(bad))
-            raise ValueError(f"tangents: {int(bad.sum())} are not orthogonal to the normal "
-                             f"(row {i} has |n.t| = {ndott[i]:.6g})")
-        bad = np.abs(tangents[:, 3]) != 1.0
-        if bad.any():
-            i = int(np.argmax(bad))
-            raise ValueError(f"tangents: w must be +1 or -1, row {i} has w = {tangents[i, 3]!r}")
-
-        faces_in = np.asarray(self.faces)
-        if faces_in.size and not np.issubdtype(faces_in.dtype, np.integer):
-            raise ValueError(f"faces: expected an integer array, got dtype {faces_in.dtype}")
-        faces = _as_array("faces", faces_in if faces_in.size else faces_in.reshape(-1, 3), np.int64, 3)
-        if faces.shape[0] == 0:
-            raise ValueError("faces: mesh has no faces")
-        lo, hi = int(faces.min()), int(faces.max())
-        if lo < 0 or hi >= n:
-            raise ValueError(f"faces: index out of range [0, {n}): min {lo}, max {hi}")
-        faces = faces.astype(np.int32)
-
+        arrays = check_geometry(self.positions, self.normals, self.tangents, self.uvs, self.faces)
+        n = arrays["positions"].shape[0]
         if not isinstance(self.name, str):
             raise ValueError(f"name: expected a str, got {type(self.name).__name__}")
         if self.uv_source not in UV_SOURCES:
             raise ValueError(f"uv_source: expected one of {UV_SOURCES}, got {self.uv_source!r}")
-        if np.ptp(positions, axis=0).max() <= 0.0:
-            raise ValueError(f"positions: all {n} vertices coincide, the mesh has no extent")
-
-        for fname, arr in (("positions", positions), ("normals", normals), ("tangents", tangents),
-                           ("uvs", uvs), ("faces", faces)):
-            arr.setflags(write=False)
-            object.__setattr__(self, fname, arr)
-        self._check_colors(n)
-        self._check_attributes(n)
-
-    def _check_attributes(self, n: int) -> None:
-        """Validate and freeze the named per-vertex attributes."""
-        if self.attributes is None:
-            return
-        attrs = {}
-        for key, value in dict(self.attributes).items():
-            arr = np.array(value, dtype=np.float64)
-            if not isinstance(key, str) or arr.ndim not in (1, 2) or arr.shape[0] != n:
-                raise ValueError(f"attributes: {key!r} must be (n,) or (n, k) with n = {n}, got shape {arr.shape}")
-            if not np.isfinite(arr).all():
-                raise ValueError(f"attributes: {key!r} holds non-finite values")
-            arr.setflags(write=False)
-            attrs[key] = arr
-        object.__setattr__(self, "attributes", MappingProxyType(attrs))
-
-    def _check_colors(self, n: int) -> None:
-        """Validate and freeze the optional colour fields (see the class docstring)."""
-        colors, texture, color_uvs = self.colors, self.texture, self.color_uvs
-        if colors is not None:
-            colors = _as_array("colors", colors, np.float64, 3)
-            if colors.shape[0] != n:
-                raise ValueError(f"colors: expected {n} rows (one per position), got {colors.shape[0]}")
-            if not (np.isfinite(colors).all() and colors.min() >= 0.0 and colors.max() <= 1.0):
-                raise ValueError("colors: values must be finite and in [0, 1]")
-        if (texture is None) != (color_uvs is None):
-            raise ValueError("texture and color_uvs: give both or neither")
-        if texture is not None:
-            texture = np.array(texture, copy=True)
-            if texture.dtype != np.uint8 or texture.ndim != 3 or texture.shape[2] != 3 or \
-                    min(texture.shape[:2]) < 1:
-                raise ValueError(f"texture: expected an (h, w, 3) uint8 image, got {texture.dtype} "
-                                 f"{texture.shape}")
-            texture = np.ascontiguousarray(texture)
-            color_uvs = _as_array("color_uvs", color_uvs, np.float64, 2)
-            if color_uvs.shape[0] != n:
-                raise ValueError(f"color_uvs: expected {n} rows (one per position), got {color_uvs.shape[0]}")
-            if not np.isfinite(color_uvs).all():
-                raise ValueError("color_uvs: values must be finite")
-        for fname, arr in (("colors", colors), ("texture", texture), ("color_uvs", color_uvs)):
-            if arr is not None:
-                arr.setflags(write=False)
+        arrays.update(check_colors(n, self.colors, self.texture, self.color_uvs))
+        arrays["attributes"] = check_attributes(n, self.attributes)
+        for fname, arr in arrays.items():
             object.__setattr__(self, fname, arr)
 
     @property
