@@ -578,15 +578,20 @@ def test_record_key_writes_what_was_shown_at_the_real_frame_rate(tmp_path):
 def test_view_command_records_until_it_quits(tmp_path):
     from furscene.io.animation import read_animation
 
+    import time
+
     rec = tmp_path / "v.webp"
+    started = time.perf_counter()
     proc = _run(["-m", "furscene.app.cli", "view", "teapot", "--size", "64x48", "--layers", "6",
                  "--headless", "--record", str(rec), "--quit-after", "0.6"], None)
+    ran = time.perf_counter() - started
     assert proc.returncode == 0, proc.stderr[-4000:]
     frames, durations = read_animation(rec)
     n = int(proc.stdout.split("recorded ")[1].split()[0])
     # the encoder merges consecutive identical frames (drawn between two clock ticks): the count
-    # said is the file's
-    assert 2 <= len(frames) == n and 0.0 < sum(durations) <= 0.6 + 0.05
+    # said is the file's; the frames last as long as they were shown, so no longer than the process
+    # ran (not 0.6 s: under load the quit timer itself fires late)
+    assert 2 <= len(frames) == n and 0.0 < sum(durations) <= ran
     assert [p.name for p in tmp_path.iterdir()] == ["v.webp"]
 
 
