@@ -146,7 +146,7 @@ _RENDER = """
 import sys
 from furscene.geometry.primitives import uv_sphere
 from furscene.fur.params import FurParams
-from furscene.render.animate import render_animation
+from furscene import render_animation   # (it makes and frees its own renderer)
 from furscene.render.scene import default_scene
 scene, _ = default_scene(uv_sphere(segments=16, rings=8), FurParams(layers=4), 64, 48)
 def tick(k, image):
@@ -182,7 +182,7 @@ def test_ctrl_c_mid_series_keeps_the_finished_frames_whole(tmp_path):
     """As the README says: the frames already written stay (each complete), the rest are not written."""
     from furscene.fur.params import FurParams
     from furscene.geometry.primitives import uv_sphere
-    from furscene.render.animate import render_animation
+    from furscene import render_animation
     from furscene.render.scene import default_scene
 
     scene, _ = default_scene(uv_sphere(segments=16, rings=8), FurParams(layers=4), 64, 48)

@@ -1,7 +1,7 @@
 """The level-of-detail policy calibrated by the benchmark: layers from the error curves.
 
 :class:`CurvesLod` is what ``FurRenderer(lod=...)`` is given by default
-(:mod:`furscene.api`): for an object whose fur-padded bounding sphere spans
+(:func:`furscene.eval.renderers.make_renderer`): for an object whose fur-padded bounding sphere spans
 ``radius_px`` pixels it picks the fewest layers whose measured error meets
 ``FurParams.lod_error``.
 """
