@@ -126,7 +126,7 @@ def test_blur_cycles_off_full_edges_and_makes_its_pass_once():
     class _Renderer:
         program_cache = None   # BlurPass allocates GL only when applied
 
-    blur = BlurControl(_Renderer(), scene=None, say=lambda text: None)
+    blur = BlurControl(_Renderer(), scene=None)
     modes = [blur.cycle() for _ in range(len(BLUR_CYCLE) + 1)]
     assert modes == ["full", "edges", None, "full"]
     first = blur.blur_pass

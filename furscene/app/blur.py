@@ -6,7 +6,7 @@ pass on first use.
 """
 from __future__ import annotations
 
-from typing import Callable, Optional
+from typing import Optional
 
 __all__ = ["BlurControl", "BLUR_CYCLE", "BLUR_RADIUS"]
 
@@ -20,17 +20,17 @@ class BlurControl:
     """The blur the viewer shows; called as its post pass, ``blur(renderer, target)``.
 
     ``renderer`` gives the program cache the pass is made with, ``scene`` the
-    background the edges blur over, ``say`` shows a message in the HUD.
+    background the edges blur over.
     """
 
-    def __init__(self, renderer, scene, say: Callable[[str], None]):
+    def __init__(self, renderer, scene):
         self.mode: Optional[str] = None
         """The mode shown: None (off) or a :class:`furscene.render.post.BlurPass` mode."""
         self.radius: Optional[float] = BLUR_RADIUS
         """Pixels (3 sigma); None: furscene render's default for the mode and height shown."""
         self.blur_pass = None
         """The :class:`furscene.render.post.BlurPass`, made the first time a mode is chosen."""
-        self._renderer, self._scene, self._say = renderer, scene, say
+        self._renderer, self._scene = renderer, scene
 
     def cycle(self) -> Optional[str]:
         """Next of :data:`BLUR_CYCLE`; returns the mode."""

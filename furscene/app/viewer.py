@@ -150,7 +150,7 @@ class Viewer:
         self.presenter = Presenter(pyglet, GL)
         self.exit_screenshot: Optional[str] = None
         self.capture = Capture(screenshot_dir, still=self._still)
-        self.blur = BlurControl(self.renderer, self.scene, self.capture.say)
+        self.blur = BlurControl(self.renderer, self.scene)
         self.frame_stats = FrameStats(FRAME_WINDOW)
         self.controls = Controls(self)
         self._closed = False
