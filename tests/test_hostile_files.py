@@ -192,7 +192,7 @@ def test_a_real_json_chunk_over_the_limit_is_refused_unread(tmp_path, monkeypatc
     def parse(*a, **k):
         raise AssertionError("a JSON chunk over the limit was parsed")
 
-    monkeypatch.setattr(safety.json, "loads", parse)
+    monkeypatch.setattr(json, "loads", parse)        # (safety.json was this module)
     monkeypatch.setattr(trimesh, "load", parse)
     with pytest.raises(MeshLoadError, match=f"claims {gltf_price.MAX_GLTF_JSON_BYTES + 8:,} bytes, over the limit"):
         load_mesh(tmp_path / "padded.glb")
