@@ -28,7 +28,7 @@ def main() -> None:
     from furscene.app.trackball import Trackball
     from furscene.fur.params import FurParams
     from furscene.geometry.loading import load_mesh
-    from furscene.render.renderer import OffscreenRenderer
+    from furscene.render.offscreen import OffscreenRenderer
     from furscene.render.scene import default_scene
 
     mesh = load_mesh(args.mesh)

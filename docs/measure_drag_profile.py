@@ -27,7 +27,7 @@ v.adaptive.clock = lambda: now[0]
 
 
 def frame():
-    v.on_mouse_drag(300, 240, 4, 0, mouse.LEFT, 0)
+    v.controls.on_mouse_drag(300, 240, 4, 0, mouse.LEFT, 0)
     v.adaptive.controller.level = len(LADDER) - 1
     v.draw_frame()
 

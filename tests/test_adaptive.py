@@ -371,10 +371,10 @@ SHOT_DRIVER = textwrap.dedent(r'''
     x = 30
     for k in range(2 * EVERY):
         if k == EVERY // 2:
-            v.toggle_turn_object()                # the object turns too: its pose is saved
+            v.controls.toggle_turn_object()                # the object turns too: its pose is saved
         now[0] += 0.03
         v.time += 0.04
-        v.on_mouse_drag(x + 3, 36, 3, 1, mouse.LEFT, 0)
+        v.controls.on_mouse_drag(x + 3, 36, 3, 1, mouse.LEFT, 0)
         x += 3
         v.draw_frame()
         assert v.adaptive.kind == "moving"
