@@ -76,7 +76,7 @@ float fur_alpha(float x, float h)
 // through all layers, so it is not each layer's mean coverage). The blend
 // weight comes from the fur phase's change per pixel: a sinusoid of w
 // radians per pixel keeps exp(-(0.6 w)^2 / 2) of its amplitude through a
-// Gaussian pixel filter (sigma 0.6 px).
+// Gaussian pixel filter (sigma 0.6 px: constants.AA_FILTER_SIGMA).
 //
 // Parallax decides which average: seen straight on, a pixel's layers cut
 // the same hairs (row 0: furmath.layer_alphas); seen obliquely, each layer
@@ -86,7 +86,7 @@ uniform sampler2D u_coverage;   // (N x 2) averaged alphas: row 0 related, row 1
 
 float fur_aa_weight(float phase_per_pixel)
 {
-    return 1.0 - exp(-0.18 * phase_per_pixel * phase_per_pixel);
+    return 1.0 - exp(-FUR_AA_PHASE_DAMPING * phase_per_pixel * phase_per_pixel);
 }
 
 float fur_mean_alpha(float h, int layers, float rho)

@@ -13,6 +13,7 @@ from ..io.imageio import DEFAULT_GAMMA
 
 __all__ = ["PI", "THETA_MAX", "THETA_SERIES", "WIND_MIN_TANGENTIAL", "SMOOTHSTEP_HARD_EPS",
            "NORMALIZE_MIN_LEN2", "VOLUME_MIN_COS", "REPORT_LAYERS", "DISPLAY_GAMMA", "STRAND_JITTER", "STRAND_CLUMP_CELLS", "HAIR_HORIZON", "LEAN_POLE_FADE", "UNDERCOAT_WAVE", "UNDERCOAT_TURNS", "UNDERCOAT_THICKNESS", "JITTER_MIN_COS",
+           "AA_FILTER_SIGMA", "AA_PHASE_DAMPING", "LEAN_VAR_UV", "LEAN_VAR_SOLID", "MARCH_MIN_TRANSMITTANCE",
            "SHADER_CONSTANTS"]
 
 PI = math.pi
@@ -70,6 +71,23 @@ UNDERCOAT_TURNS = 3.0
 JITTER_MIN_COS = 0.1
 """Jittered layer heights: the floor of |n.v| in a slab's ray drift (L/N) tan: grazing rays stay bounded."""
 
+AA_FILTER_SIGMA = 0.6
+"""Analytic anti-aliasing: the pixel filter is a Gaussian of this standard deviation, in pixels."""
+
+AA_PHASE_DAMPING = AA_FILTER_SIGMA ** 2 / 2.0
+"""A sinusoid of w radians per pixel keeps exp(-(sigma w)^2 / 2) = exp(-AA_PHASE_DAMPING w^2) of its amplitude
+through that filter: the weight of the averaged fur is 1 minus that."""
+
+LEAN_VAR_UV = 5.0 / 8.0
+"""E|grad|^2 of the report's UV function's normalised gradient (cos a, cos(b) / 2) over its period: 1/2 + 1/8.
+With analytic AA, sub-pixel hairs' spread of normals widens the highlight by tilt^2 times this."""
+
+LEAN_VAR_SOLID = 1.0 / 6.0
+"""The same for the solid function's gradient cos(p) / 3 (three independent terms): 3 * (1/2) / 9."""
+
+MARCH_MIN_TRANSMITTANCE = 1.0 / 512.0
+"""The march stops walking a ray once less than this shows through (under half an 8-bit step of what lies below)."""
+
 SHADER_CONSTANTS: Dict[str, Union[int, float]] = {
     "FUR_PI": PI,
     "FUR_THETA_MAX": THETA_MAX,
@@ -88,5 +106,9 @@ SHADER_CONSTANTS: Dict[str, Union[int, float]] = {
     "FUR_UNDERCOAT_TURNS": UNDERCOAT_TURNS,
     "FUR_UNDERCOAT_THICKNESS": UNDERCOAT_THICKNESS,
     "FUR_JITTER_MIN_COS": JITTER_MIN_COS,
+    "FUR_AA_PHASE_DAMPING": AA_PHASE_DAMPING,
+    "FUR_LEAN_VAR_UV": LEAN_VAR_UV,
+    "FUR_LEAN_VAR_SOLID": LEAN_VAR_SOLID,
+    "FUR_MARCH_MIN_TRANSMITTANCE": MARCH_MIN_TRANSMITTANCE,
 }
 """GLSL name -> value of every constant the shaders take from here."""
