@@ -7,10 +7,12 @@
 // Sliced (FurParams.march_slabs > 1): one shell per slab, drawn inside out;
 // each walks the u_layer_stride layers from its own height down to the next
 // slab's top and composites over the slabs below.
-// One noise fetch per sample and one lighting evaluation per fragment
-// (with the composite's weighted mean height, depth and normal, and the
-// lean of the hair that shows most), no per-layer geometry, rasterisation
-// or blending (shading every sample costs more for little gain: docs/NOTES.md).
+// Each sample is the fur sample the shells take (fur_sample_pars_fragment.glsl:
+// the pattern, its filter, opacity and maps), lit once per fragment (with the
+// composite's weighted mean height, depth and normal, and the lean of the hair
+// that shows most), no per-layer geometry, rasterisation or blending (shading
+// every sample costs more for little gain: docs/NOTES.md). With one slab per
+// layer it is the shells' image (tests/test_march_slabs.py).
 //
 // Model: over the ray's path the surface is locally a sphere of the base's
 // mean curvature (a plane where it is flat or hollow): the ray crosses each
@@ -20,20 +22,15 @@
 // The strand's bend (wind, gravity, comb, lag) is followed per sample:
 // each height's strand base shifts
 // by the bend's sideways offset there, and the heights sit lower along the
-// normal as the bent strand keeps its length. Defines as fur_shell.frag, plus
-// FUR_VOLUME (opacity corrected for the path length). With FUR_STRANDS each
-// sample takes the strand pattern's alpha and the strand normal's sideways
-// part instead of the report's function and lean.
+// normal as the bent strand keeps its length. Its own: the ray's walk and
+// the composite. Defines: the sample's, plus FUR_BEND and
+// FUR_MARCH_NOISE_ENDS (the report's noise read at a slab's two ends).
 
 #include "fur_common.glsl"
-#include "fur_function_pars.glsl"
-#include "fur_lighting_pars_fragment.glsl"
+#include "fur_sample_pars_fragment.glsl"
 #include "fur_strand_pars.glsl"
-#ifdef FUR_NOISE
-#include "fur_noise_pars_fragment.glsl"
-#endif
-#if defined(FUR_LENGTH_MAP) || defined(FUR_DENSITY_MAP)
-#include "fur_maps_pars_fragment.glsl"
+#if defined(FUR_MARCH_NOISE_ENDS) && defined(FUR_NOISE) && !defined(FUR_SOLID) && !defined(FUR_STRANDS)
+#define FUR_NOISE_ENDS_HERE 1
 #endif
 
 in vec3 v_world_pos;
@@ -46,20 +43,8 @@ flat in float v_h;          // height of the shell drawn (the outermost)
 in float v_curvature;       // mean curvature at the base, world units
 in vec4 v_bend;             // the bend's tangential direction (xyz) and tip angle (w)
 
-uniform mat3 u_normal_matrix;
-uniform mat4 u_model_inv;   // world to object
-uniform float u_tilt;
-uniform vec3 u_obj_center;
-uniform float u_obj_radius;
-uniform int u_layers;
-uniform float u_length;
-uniform float u_radius_world;
 uniform float u_march_min_cos;
 uniform int u_layer_stride; // the slab's layers (the vertex stage's stride): those this fragment walks
-#if defined(FUR_STRANDS)
-uniform mat4 u_model;       // object to world (the strands' object-space normal)
-#endif
-#include "fur_pose_pars_fragment.glsl"
 
 out vec4 frag_color;
 
@@ -102,34 +87,33 @@ void main()
     // object-space drift per unit of ray length, in bounding radii
     vec3 dq = fur_world_to_obj(d_dir, T, B, n) / max(u_obj_radius, 1e-30);   // per unit of lateral drift
     vec3 dq_w = fur_world_to_obj(v_bend.xyz, T, B, n) / max(u_obj_radius, 1e-30);   // per unit along the wind
-    float a_ = f / FUR_PI;
-  #ifdef FUR_AA
-    float aa = fur_aa_weight(a_ * max(length(dFdx(q0)), length(dFdy(q0))));
-  #endif
-  #ifdef FUR_STRANDS
-    float footprint = u_strand_scale * max(length(dFdx(q0)), length(dFdy(q0)));
+    float footprint = fur_footprint_solid(dFdx(q0), dFdy(q0));
     vec3 n_lat = fur_domain_point(fur_obj_normal(n));   // the object-space normal, turned
+  #ifdef FUR_AA
+    // the filter as a shell at this point takes it: from the jittered point and its local frequency
+    float f_top;
+    vec3 q_top = fur_jitter_solid(q0, n, f, f_top);
+    float aa = fur_aa_solid(dFdx(q_top), dFdy(q_top), f_top);
+    float period = fur_period_solid(f_top);
   #endif
 #else
     vec2 st0 = v_uv;
-    // world displacement on the surface -> uv, from the screen derivatives
     vec3 px = dFdx(v_world_pos), py = dFdy(v_world_pos);
     vec2 ux = dFdx(st0), uy = dFdy(st0);
-    float g11 = dot(px, px), g12 = dot(px, py), g22 = dot(py, py);
-    float det = g11 * g22 - g12 * g12;
-    vec2 c_ = det > 1e-30 ? vec2(g22 * dot(px, d_dir) - g12 * dot(py, d_dir),
-                                 g11 * dot(py, d_dir) - g12 * dot(px, d_dir)) / det : vec2(0.0);
-    vec2 dst = ux * c_.x + uy * c_.y;           // uv drift per unit of lateral drift
-    vec3 w_dir = v_bend.xyz;
-    vec2 cw = det > 1e-30 ? vec2(g22 * dot(px, w_dir) - g12 * dot(py, w_dir),
-                                 g11 * dot(py, w_dir) - g12 * dot(px, w_dir)) / det : vec2(0.0);
-    vec2 dst_w = ux * cw.x + uy * cw.y;         // uv per unit of displacement along the wind
+    vec2 dst = fur_world_to_uv(d_dir, px, py, ux, uy);        // uv drift per unit of lateral drift
+    vec2 dst_w = fur_world_to_uv(v_bend.xyz, px, py, ux, uy); // uv per unit of displacement along the wind
+    float footprint = fur_footprint_uv(ux, uy);
   #ifdef FUR_AA
-    float aa = fur_aa_weight(max(2.0 * f * length(vec2(ux.x, uy.x)), f * length(vec2(ux.y, uy.y))));
+    float f_top;
+    vec2 st_top = fur_jitter_uv(st0, f, f_top);
+    float aa = fur_aa_uv(dFdx(st_top), dFdy(st_top), f_top);
+    float period = fur_period_uv(f_top, fur_uv_scale(px, py, ux, uy));
   #endif
-  #ifdef FUR_STRANDS
-    float footprint = max(length(ux * u_strand_cells), length(uy * u_strand_cells));
-  #endif
+#endif
+    FurFilter flt = FurFilter(0.0, 0.0, fur_path_cos(d, n));
+#ifdef FUR_AA
+    flt.aa = aa;
+    flt.rho = fur_parallax(fur_view_cos(d, n), period);
 #endif
 
     float N = float(u_layers);
@@ -137,19 +121,6 @@ void main()
     // down to the next slab's top, or to layer 1 (the skin is drawn apart)
     int k_top = int(v_h * N + 0.5);
     int k_end = max(k_top - max(u_layer_stride, 1) + 1, 1);
-#ifdef FUR_AA
-    float shift = u_length * sqrt(max(1.0 - cos_v * cos_v, 0.0)) / cos_v;
-  #ifdef FUR_SOLID
-    float period = 2.0 * FUR_PI * FUR_PI / f * u_radius_world;
-  #else
-    float per_uv = sqrt(max(g11, g22)) / max(max(length(ux), length(uy)), 1e-30);
-    float period = 2.0 * FUR_PI / f * per_uv;
-  #endif
-    float rho = clamp(shift / max(period, 1e-30), 0.0, 1.0);
-    float lean_var = aa * u_tilt * u_tilt * 0.625;
-#else
-    float lean_var = 0.0;
-#endif
 
     // front to back: the weight each layer's hairs show with, and the
     // weighted height and lean; shading once with the weighted means
@@ -181,7 +152,7 @@ void main()
     float R1 = Rc + z_top * u_length;
     float c_true = max(-dot(d, n), 0.0);
     float b = R1 * c_true;
-#if defined(FUR_MARCH_NOISE_ENDS) && defined(FUR_NOISE) && !defined(FUR_SOLID) && !defined(FUR_STRANDS)
+#ifdef FUR_NOISE_ENDS_HERE
     // the noise read at the slab's two ends only (its top: this shell's own
     // point) and interpolated between them by layer: a slab's ray crosses
     // a few layers, along which the smooth noise hardly bends (docs/NOTES.md)
@@ -206,12 +177,6 @@ void main()
 #endif
     for (int k = k_top; k >= k_end; --k) {
         float h = float(k) / N;
-#ifdef FUR_STRANDS
-        float h_strand = h;
-  #ifdef FUR_LENGTH_MAP
-        h_strand = h < v_fur_map.x ? h / v_fur_map.x : 1.0;   // as fur_shell.frag
-  #endif
-#endif
 #ifdef FUR_BEND
         vec2 bend = bend_offsets_sc(theta, h, sk, 1.0 - ck);
         float z = bend.x, side = bend.y;
@@ -232,27 +197,15 @@ void main()
             t = (z_top - z) * u_length / cos_v; // ray length from the outer shell
         }
         float lateral = march_lateral(curved, R1, t, tan_len, c_true);
+        float f_s;                              // the local frequency
 #ifdef FUR_SOLID
         vec3 q = q0 + dq * lateral;
   #ifdef FUR_BEND
         q += dq_w * (u_length * (side_top - side));   // as the UV case's bend
   #endif
-  #ifdef FUR_STRANDS
-        FurStrand fs = fur_strand_solid(fur_domain_point(q), n_lat, h_strand, footprint);
-        vec3 lean = fur_obj_to_world(fur_domain_back(fs.side), T, B, n);
-        lean -= n * dot(n, lean);
-        lean *= length(fs.side) / max(length(lean), 1e-30);
-  #else
-        float f_s = f;                          // the local frequency
-    #ifdef FUR_NOISE
         // the jitter where the ray crosses this height (as the UV case)
-        q = noise_jitter_solid(q, fur_rest_normal(n), f, f_s);
-    #endif
-        FurValue3 fv = fur_value_solid(q, f_s);
-        vec3 gw = fur_grad_to_world(fv.grad, T, B, n);
-        gw *= length(fv.grad) / max(length(gw), 1e-30);
-        vec3 lean = gw - n * dot(n, gw);
-  #endif
+        q = fur_jitter_solid(q, n, f, f_s);
+        FurSample s = fur_sample_solid(q, n_lat, f_s, fur_pattern_height(h), footprint, T, B, n);
 #else
         vec2 drift = dst * lateral;
   #ifdef FUR_BEND
@@ -262,43 +215,17 @@ void main()
         drift += dst_w * (u_length * (side_top - side));
   #endif
         vec2 st = st0 + drift;
-  #ifdef FUR_STRANDS
-        FurStrand fs = fur_strand_uv(st, h_strand, footprint);
-        vec3 lean = fs.side.x * T + fs.side.y * B;
-  #else
-        float f_s = f;                          // the local frequency
-    #ifdef FUR_NOISE
         // the jitter where the ray crosses this height, fetched per sample:
         // it changes within a hair period, so a linearisation about the
         // entry point is not accurate enough (docs/NOTES.md)
-      #ifdef FUR_MARCH_NOISE_ENDS
+  #ifdef FUR_NOISE_ENDS_HERE
         st = noise_jitter_uv_from(mix(nz_top, nz_end, float(k_top - k) * nz_step), st, f, f_s);
-      #else
-        st = noise_jitter_uv(st, f, f_s);
-      #endif
-    #endif
-        FurValue fv = fur_value_uv(st, f_s);
-        vec3 lean = fv.grad.x * T + fv.grad.y * B;
+  #else
+        st = fur_jitter_uv(st, f, f_s);
   #endif
+        FurSample s = fur_sample_uv(st, f_s, fur_pattern_height(h), footprint, T, B);
 #endif
-#ifdef FUR_STRANDS
-        float a = fs.alpha;
-#else
-        float a = fur_alpha(fv.x, h);
-#ifdef FUR_LENGTH_MAP
-        a = fur_length_alpha(fv.x, h);          // a strand the length map shortens ends below h
-#endif
-#endif
-#ifdef FUR_AA
-        a = mix(a, fur_mean_alpha(h, u_layers, rho), aa);
-#endif
-#ifdef FUR_VOLUME
-        // the report's alpha is per reference spacing L/30 along the normal
-        a = 1.0 - exp2(log2(max(1.0 - a, 1e-6)) * (float(FUR_REPORT_LAYERS) / N) / cos_v);
-#endif
-#if defined(FUR_LENGTH_MAP) || defined(FUR_DENSITY_MAP)
-        a *= fur_map_coverage();                // the density map
-#endif
+        float a = fur_coverage(s.alpha, h, flt);
         float w = trans * a;
         w_sum += w;
         h_sum += w * h;
@@ -306,43 +233,23 @@ void main()
         phi_sum += w * (curved ? lateral / R1 : 0.0);
         // the lean of the hair that shows most: averaging leans over
         // different hairs would flatten the hairs' shading
-        if (w > w_best) { w_best = w; lean_sum = lean; }
-#ifdef FUR_UNDERCOAT
-        under_sum += w * fs.under;
-#endif
+        if (w > w_best) { w_best = w; lean_sum = s.lean; }
+        under_sum += w * s.under;
         trans *= 1.0 - a;
-        if (trans < 1.0 / 512.0) break;         // nothing below can show
+        if (trans < FUR_MARCH_MIN_TRANSMITTANCE) break;   // nothing below can show
     }
     vec3 color = vec3(0.0);
     if (w_sum > 0.0) {
-        vec3 lean = lean_sum;
-#ifdef FUR_AA
-        lean *= 1.0 - aa;
-#endif
         float h = h_sum / w_sum;
         float phi = phi_sum / w_sum;
         vec3 n_m = n * cos(phi) + d_dir * sin(phi);
+        vec3 lean = lean_sum;
 #ifdef FUR_STRANDS
-        vec3 nt = safe_normalize(fur_strand_normal(n_m, lean - n_m * dot(n_m, lean)), n_m);
-#else
-        vec3 nt = safe_normalize(n_m - u_tilt * lean, n_m);
-#endif
-#ifdef FUR_STRANDS
-        fur_skin_normal = n_m;
-#endif
-#ifdef FUR_KAJIYA_KAY
-        // the strand's direction at the mean height: the normal bent by the wind
-        float th = v_bend.w * h;
-        vec3 t_hair = safe_normalize(cos(th) * n_m + sin(th) * v_bend.xyz, n_m);
-        vec3 c_lin = fur_shade_hair(nt, t_hair, v_world_pos + (t_sum / w_sum) * d, h);
-#else
-        vec3 c_lin = fur_shade(nt, v_world_pos + (t_sum / w_sum) * d, h, lean_var);
-#endif
-#ifdef FUR_UNDERCOAT
-        c_lin *= mix(1.0, u_under_color, under_sum / w_sum);   // the undercoat's colour factor
+        lean -= n_m * dot(n_m, lean);          // sideways of the mean normal
 #endif
         // the straight colour clamped to [0, 1], as every shell's is
-        color = w_sum * clamp(pow(max(c_lin, vec3(0.0)), vec3(1.0 / FUR_DISPLAY_GAMMA)), 0.0, 1.0);
+        color = w_sum * fur_shade_sample(fur_shading(n_m, lean, flt.aa), n_m, v_bend,
+                                         v_world_pos + (t_sum / w_sum) * d, h, under_sum / w_sum);
     }
     // premultiplied: the framebuffer (the skin, the slabs below) shows
     // through what is left. A colour above its coverage would make "over"
