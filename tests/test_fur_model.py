@@ -7,85 +7,21 @@ from __future__ import annotations
 
 import math
 import re
-import shutil
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 from furscene.fur import constants, furmath, strand
-from furscene.fur.lights import SceneLights
 from furscene.fur.params import FurParams
 from furscene.fur.shading import fur_shade, fur_shade_hair
 from furscene.io.imageio import DEFAULT_GAMMA
 from furscene.io.resources import shader_dir
 from furscene.render import variant
 from furscene.render.glsl import assemble
+from glsl_probe import feedback, probe_program, scene_lights, set_lighting
 
-PROBES = Path(__file__).parent / "glsl"
 EPS32 = float(np.finfo(np.float32).eps)
-
-
-def _probe_program(tmp_path, vertex: str, defines: dict, outputs):
-    """A FurProgram from a probe vertex shader and the real chunks, with transform feedback."""
-    from furscene.render._pyrender import FurProgram
-
-    for f in list(shader_dir().glob("*.glsl")) + list(PROBES.iterdir()):
-        shutil.copy(f, tmp_path / f.name)
-    program = FurProgram(assemble(vertex, defines, tmp_path), assemble("fur_probe.frag", defines, tmp_path),
-                         defines)
-    program.transform_feedback = tuple(outputs)
-    program._add_to_context()
-    return program
-
-
-def _feedback(program, attributes, out_components: int) -> np.ndarray:
-    """Run the probe once per row of the attributes ({location: (n, k) array}); its output, (n, out_components)."""
-    from OpenGL import GL
-
-    n = len(next(iter(attributes.values())))
-    vao = GL.glGenVertexArrays(1)
-    GL.glBindVertexArray(vao)
-    vbos = list(np.atleast_1d(GL.glGenBuffers(len(attributes) + 1)))
-    # a draw needs a complete framebuffer, even with nothing rasterised
-    rbo = GL.glGenRenderbuffers(1)
-    GL.glBindRenderbuffer(GL.GL_RENDERBUFFER, rbo)
-    GL.glRenderbufferStorage(GL.GL_RENDERBUFFER, GL.GL_RGBA8, 1, 1)
-    fbo = GL.glGenFramebuffers(1)
-    GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, fbo)
-    GL.glFramebufferRenderbuffer(GL.GL_FRAMEBUFFER, GL.GL_COLOR_ATTACHMENT0, GL.GL_RENDERBUFFER, rbo)
-    try:
-        for vbo, (loc, data) in zip(vbos, attributes.items()):
-            data = np.ascontiguousarray(data, np.float32)
-            GL.glBindBuffer(GL.GL_ARRAY_BUFFER, vbo)
-            GL.glBufferData(GL.GL_ARRAY_BUFFER, data.nbytes, data, GL.GL_STATIC_DRAW)
-            GL.glEnableVertexAttribArray(loc)
-            GL.glVertexAttribPointer(loc, data.shape[1], GL.GL_FLOAT, GL.GL_FALSE, 0, None)
-        nbytes = n * out_components * 4
-        GL.glBindBuffer(GL.GL_TRANSFORM_FEEDBACK_BUFFER, vbos[-1])
-        GL.glBufferData(GL.GL_TRANSFORM_FEEDBACK_BUFFER, nbytes, None, GL.GL_STATIC_READ)
-        GL.glBindBufferBase(GL.GL_TRANSFORM_FEEDBACK_BUFFER, 0, vbos[-1])
-        program.bind()
-        GL.glEnable(GL.GL_RASTERIZER_DISCARD)
-        GL.glBeginTransformFeedback(GL.GL_POINTS)
-        GL.glDrawArrays(GL.GL_POINTS, 0, n)
-        GL.glEndTransformFeedback()
-        GL.glDisable(GL.GL_RASTERIZER_DISCARD)
-        out = np.empty(n * out_components, np.float32)
-        ptr = GL.glMapBufferRange(GL.GL_TRANSFORM_FEEDBACK_BUFFER, 0, nbytes, GL.GL_MAP_READ_BIT)
-        GL.ctypes.memmove(out.ctypes.data, ptr, nbytes)
-        GL.glUnmapBuffer(GL.GL_TRANSFORM_FEEDBACK_BUFFER)
-        GL.glBindBufferBase(GL.GL_TRANSFORM_FEEDBACK_BUFFER, 0, 0)
-        GL.glUseProgram(0)
-        return out.reshape(n, out_components).astype(float)
-    finally:
-        GL.glBindVertexArray(0)
-        GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, 0)
-        GL.glDeleteFramebuffers(1, [fbo])
-        GL.glDeleteRenderbuffers(1, [rbo])
-        GL.glDeleteBuffers(len(vbos), vbos)
-        GL.glDeleteVertexArrays(1, [vao])
-        program.delete()
 
 
 # ------------------------------------------------------------ the strand's bend
@@ -100,8 +36,8 @@ def test_strand_bend_glsl_matches_numpy(gl, tmp_path):
     T, H = T.astype(np.float32).astype(float), H.astype(np.float32).astype(float)
     S = np.sin(T * H).astype(np.float32).astype(float)
     OMC = (2.0 * np.sin(0.5 * T * H) ** 2).astype(np.float32).astype(float)
-    program = _probe_program(tmp_path, "fur_probe_strand.vert", variant.constant_defines(), ["v_out"])
-    got = _feedback(program, {0: np.stack([T, H, S, OMC], axis=1)}, 4)
+    program = probe_program(tmp_path, "fur_probe_strand.vert", variant.constant_defines(), ["v_out"])
+    got = feedback(program, {0: np.stack([T, H, S, OMC], axis=1)}, 4)
 
     want_n, want_w = strand.bend_offsets(T, H)
     small = T < constants.THETA_SERIES
@@ -136,18 +72,6 @@ def test_strand_offset_is_bend_offsets_along_normal_and_wind():
 
 
 # ------------------------------------------------------------ lighting
-def _lights() -> SceneLights:
-    """A directional light, a point light and a spot, as scene_lights gives them."""
-    ci, co = math.cos(0.3), math.cos(0.6)
-    scale = 1.0 / max(0.001, ci - co)
-    axis = np.array([0.2, -1.0, -0.3]) / np.linalg.norm([0.2, -1.0, -0.3])
-    return SceneLights(
-        vec=np.array([[0.3, 0.8, 0.52, 0.0], [1.5, 2.0, 2.5, 1.0], [-0.4, 3.0, 1.0, 1.0]]),
-        radiance=np.array([[3.0, 2.8, 2.5], [20.0, 12.0, 8.0], [30.0, 30.0, 40.0]]),
-        spot=np.array([[0.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0], [*axis, scale]]),
-        offset=np.array([1.0, 1.0, -co * scale]))
-
-
 def _assert_shading_matches(got, want, count, describe) -> np.ndarray:
     """The GLSL shading ``got`` equals numpy's ``want`` to 64 float32 ulps, and the samples light
     and shade (``describe(i)`` names the worst sample's inputs). Returns the tolerance."""
@@ -165,20 +89,6 @@ def _assert_shading_matches(got, want, count, describe) -> np.ndarray:
     return tol
 
 
-def _set_lighting(program, lights: SceneLights, material: FurParams, ambient_light, cam_pos) -> None:
-    """The uniforms of fur_lighting_pars_fragment.glsl, as the renderer sets them."""
-    program.bind()
-    for i in range(lights.count):
-        program.set_uniform(f"u_light_vec[{i}]", lights.vec[i])
-        program.set_uniform(f"u_light_radiance[{i}]", lights.radiance[i])
-        program.set_uniform(f"u_light_spot[{i}]", lights.spot[i])
-        program.set_uniform(f"u_light_spot_offset[{i}]", float(lights.offset[i]))
-    program.set_uniform("u_ambient_light", ambient_light)
-    program.set_uniform("u_cam_pos", cam_pos)
-    for name in ("base_color", "tip_color", "ambient", "diffuse", "specular", "shininess", "shadow"):
-        program.set_uniform(f"u_{name}", getattr(material, name))
-
-
 @pytest.mark.parametrize("shininess", [1.0, 40.0])
 def test_lighting_glsl_matches_numpy(gl, tmp_path, shininess):
     rng = np.random.default_rng(11)
@@ -191,11 +101,11 @@ def test_lighting_glsl_matches_numpy(gl, tmp_path, shininess):
     n, pos, h, lean = (a.astype(np.float32).astype(float) for a in (n, pos, h, lean))
     material = FurParams(base_color=(0.1, 0.05, 0.02), tip_color=(0.9, 0.7, 0.4), ambient=0.1, diffuse=0.9,
                          specular=0.4, shininess=shininess, shadow=0.6)
-    lights, ambient, cam = _lights(), np.array([0.05, 0.04, 0.03]), np.array([0.3, 0.5, 4.0])
-    program = _probe_program(tmp_path, "fur_probe_shade.vert",
+    lights, ambient, cam = scene_lights(), np.array([0.05, 0.04, 0.03]), np.array([0.3, 0.5, 4.0])
+    program = probe_program(tmp_path, "fur_probe_shade.vert",
                              {**variant.constant_defines(), "FUR_N_LIGHTS": lights.count}, ["v_out"])
-    _set_lighting(program, lights, material, ambient, cam)
-    got = _feedback(program, {0: n, 1: pos, 2: np.stack([h, lean], axis=1)}, 3)
+    set_lighting(program, lights, material, ambient, cam)
+    got = feedback(program, {0: n, 1: pos, 2: np.stack([h, lean], axis=1)}, 3)
     want = fur_shade(n, pos, h, lean, material=material, lights=lights, ambient_light=ambient, cam_pos=cam)
     _assert_shading_matches(got, want, count, lambda i: f"n={n[i]}, h={h[i]:.3f}, lean_var={lean[i]:.3f}")
 
@@ -214,15 +124,15 @@ def test_strand_lighting_glsl_matches_numpy(gl, tmp_path, shading, shift):
     material = FurParams(base_color=(0.1, 0.05, 0.02), tip_color=(0.9, 0.7, 0.4), ambient=0.1, diffuse=0.9,
                          specular=0.4, shininess=40.0, shadow=0.6, highlight_shift=shift[0],
                          highlight2_shift=shift[1], specular2=0.7, shininess2=6.0)
-    lights, ambient, cam = _lights(), np.array([0.05, 0.04, 0.03]), np.array([0.3, 0.5, 4.0])
+    lights, ambient, cam = scene_lights(), np.array([0.05, 0.04, 0.03]), np.array([0.3, 0.5, 4.0])
     defines = {**variant.constant_defines(), "FUR_N_LIGHTS": lights.count, "FUR_STRANDS": 1}
     if shading == "kajiya-kay":
         defines["FUR_KAJIYA_KAY"] = 1
-    program = _probe_program(tmp_path, "fur_probe_shade_hair.vert", defines, ["v_out"])
-    _set_lighting(program, lights, material, ambient, cam)
+    program = probe_program(tmp_path, "fur_probe_shade_hair.vert", defines, ["v_out"])
+    set_lighting(program, lights, material, ambient, cam)
     for name in ("highlight_shift", "highlight2_shift", "specular2", "shininess2"):
         program.set_uniform(f"u_{name}", getattr(material, name))
-    got = _feedback(program, {0: n, 1: pos, 2: np.stack([h, np.zeros(count)], axis=1), 3: t, 4: skin}, 3)
+    got = feedback(program, {0: n, 1: pos, 2: np.stack([h, np.zeros(count)], axis=1), 3: t, 4: skin}, 3)
     kw = dict(material=material, lights=lights, ambient_light=ambient, cam_pos=cam, skin=skin)
     want = fur_shade_hair(n, t, pos, h, **kw) if shading == "kajiya-kay" else fur_shade(n, pos, h, 0.0, **kw)
     tol = _assert_shading_matches(got, want, count, lambda i: f"n={n[i]}, t={t[i]}, h={h[i]:.3f}")
@@ -269,7 +179,9 @@ def test_shader_constants_are_the_python_values():
 _NUM = r"(?<![\w.\-])"
 _LITERALS = {"FUR_PI": _NUM + r"3\.14159", "FUR_THETA_MAX": _NUM + r"1\.40*\b", "FUR_DISPLAY_GAMMA": _NUM + r"2\.20*\b",
              "FUR_REPORT_LAYERS": _NUM + r"30(\.0*)?\b", "FUR_NORMALIZE_MIN_LEN2": _NUM + r"1e-24\b",
-             "FUR_VOLUME_MIN_COS": _NUM + r"0\.050*\b"}
+             "FUR_VOLUME_MIN_COS": _NUM + r"0\.050*\b", "FUR_AA_PHASE_DAMPING": r"(?<![\w.])-?0\.180*\b",
+             "FUR_LEAN_VAR_UV": _NUM + r"0\.6250*\b", "FUR_LEAN_VAR_SOLID": _NUM + r"(1\.0* */ *6\.0*\b|0\.1666)",
+             "FUR_MARCH_MIN_TRANSMITTANCE": _NUM + r"(1\.0* */ *)?512(\.0*)?\b"}
 
 
 def test_shader_code_has_no_copy_of_a_constant():

@@ -52,20 +52,22 @@ def _render(gl, params, mesh="sphere", w=160, h=120):
     return gl.render_rgba(scene, 0.0)
 
 
-@pytest.mark.parametrize("mesh", ["sphere", "teapot"])
-def test_one_slab_per_layer_is_the_instanced_shells(gl, mesh):
-    # each fragment then marches only its own layer at its own point: the shells' image (drawn at
-    # their layers' own heights: the shells' jittered heights are a sampling the march does not share;
-    # the report's alpha: the volume opacity's path through a layer floors |n.v| differently, the march
-    # at its march_min_cos)
-    base = FurParams(opacity="report", jitter_layers=False)
+@pytest.mark.parametrize("mesh, fur_space", [("sphere", "uv"), ("sphere", "solid"), ("teapot", "solid")])
+@pytest.mark.parametrize("look", [{}, {"pattern": "report", "aa": True}, {"pattern": "report", "opacity": "volume"}])
+def test_one_slab_per_layer_is_the_instanced_shells(gl, mesh, fur_space, look):
+    # each fragment then marches only its own layer at its own point, with the shells' fur sample
+    # (fur_sample_pars_fragment.glsl): the shells' image in every fur space, for the strands (their
+    # default volume opacity) and the report's pattern (its noise, tilt and anti-aliasing). The
+    # shells' jittered heights are a sampling the march does not share: off here.
+    base = FurParams(jitter_layers=False, fur_space=fur_space, **look)
     shells = _render(gl, base.replace(draw="instanced"), mesh)
     sliced = _render(gl, base.replace(draw="march", march_slabs=29), mesh)
     one = _render(gl, base.replace(draw="march"), mesh)
     d = np.abs(sliced - shells)
     # float rounding of the march's ray arithmetic (t = 0 at its own shell) and hair edges a
-    # rounding away from a pixel: a layer missed or drawn twice moves the mean by > 1e-3
-    assert d.mean() < 2e-4 and np.percentile(d, 99) < 5e-3, (d.mean(), np.percentile(d, 99))
+    # rounding away from a pixel (measured: mean <= 1.7e-5, 99th percentile <= 4.9e-4 on llvmpipe);
+    # a layer missed or drawn twice, or another filter, moves the mean by > 1e-3
+    assert d.mean() < 5e-5 and np.percentile(d, 99) < 1e-3, (d.mean(), np.percentile(d, 99))
     assert np.abs(one - shells).mean() > 20 * d.mean()     # the one-slab march is another image
 
 
