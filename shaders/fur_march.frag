@@ -110,7 +110,9 @@ void main()
     float period = fur_period_uv(f_top, fur_uv_scale(px, py, ux, uy));
   #endif
 #endif
-    FurFilter flt = FurFilter(0.0, 0.0, fur_path_cos(d, n));
+    // the volume path's |n.v| floored at the march's own bound (its ray's geometry assumes it): the
+    // shells floor it at FUR_VOLUME_MIN_COS, so grazing pixels of the two differ there
+    FurFilter flt = FurFilter(0.0, 0.0, cos_v);
 #ifdef FUR_AA
     flt.aa = aa;
     flt.rho = fur_parallax(fur_view_cos(d, n), period);

@@ -53,12 +53,13 @@ def _render(gl, params, mesh="sphere", w=160, h=120):
 
 
 @pytest.mark.parametrize("mesh, fur_space", [("sphere", "uv"), ("sphere", "solid"), ("teapot", "solid")])
-@pytest.mark.parametrize("look", [{}, {"pattern": "report", "aa": True}, {"pattern": "report", "opacity": "volume"}])
+@pytest.mark.parametrize("look", [{"opacity": "report"}, {"pattern": "report", "aa": True}])
 def test_one_slab_per_layer_is_the_instanced_shells(gl, mesh, fur_space, look):
     # each fragment then marches only its own layer at its own point, with the shells' fur sample
-    # (fur_sample_pars_fragment.glsl): the shells' image in every fur space, for the strands (their
-    # default volume opacity) and the report's pattern (its noise, tilt and anti-aliasing). The
-    # shells' jittered heights are a sampling the march does not share: off here.
+    # (fur_sample_pars_fragment.glsl): the shells' image in every fur space, for the strands and the
+    # report's pattern (its noise, tilt and anti-aliasing). Not the same: the shells' jittered heights
+    # (a sampling the march does not share: off here) and the volume opacity's path through a layer,
+    # whose |n.v| the march floors at its march_min_cos (the report's opacity here).
     base = FurParams(jitter_layers=False, fur_space=fur_space, **look)
     shells = _render(gl, base.replace(draw="instanced"), mesh)
     sliced = _render(gl, base.replace(draw="march", march_slabs=29), mesh)
