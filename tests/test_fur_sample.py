@@ -89,7 +89,14 @@ def _run(gl, tmp_path, params: FurParams, space: str, x, maps: bool):
                   10: x["pos"]}
     if maps:
         attributes["v_fur_map"] = x["fur_map"]
-    out = feedback(program, attributes, sum(k for _, k in OUTPUTS))
+    try:
+        out = feedback(program, attributes, sum(k for _, k in OUTPUTS))
+    finally:
+        # leave no texture bound: the renderer restores its caller's bindings after a frame, and a
+        # cached texture it evicts meanwhile would be a deleted name to bind
+        for unit in (1, 0):
+            GL.glActiveTexture(GL.GL_TEXTURE0 + unit)
+            GL.glBindTexture(GL.GL_TEXTURE_2D, 0)
     got, i = {}, 0
     for name, k in OUTPUTS:
         got[name] = out[:, i:i + k]
