@@ -216,12 +216,6 @@ float fur_period_solid(float f)
     return 2.0 * FUR_PI * FUR_PI / f * u_radius_world;
 }
 
-// |n.v| of the view direction v (either way) for the parallax, bounded at grazing angles
-float fur_view_cos(vec3 v, vec3 n)
-{
-    return clamp(abs(dot(v, n)), 1e-3, 1.0);
-}
-
 // parallax across the fur height, in hair periods, for a view at |n.v| = cos_v
 float fur_parallax(float cos_v, float period)
 {
@@ -229,6 +223,12 @@ float fur_parallax(float cos_v, float period)
     return clamp(shift / max(period, 1e-30), 0.0, 1.0);
 }
 #endif
+
+// |n.v| of the view direction v (either way) for the parallax, bounded at grazing angles
+float fur_view_cos(vec3 v, vec3 n)
+{
+    return clamp(abs(dot(v, n)), 1e-3, 1.0);
+}
 
 // |n.v| of the view direction v (either way) for a layer's path, bounded at grazing angles
 float fur_path_cos(vec3 v, vec3 n)

@@ -19,7 +19,7 @@ from glsl_probe import feedback, probe_program, scene_lights, set_lighting
 
 EPS32 = float(np.finfo(np.float32).eps)
 OUTPUTS = [("o_sample", 4), ("o_lean", 3), ("o_filter", 4), ("o_to_uv", 2), ("o_normal", 4), ("o_color", 3),
-           ("o_height", 2)]
+           ("o_height", 2), ("o_cos", 2), ("o_jitter", 4)]
 LAYERS = 16
 COUNT = 3000
 
@@ -64,8 +64,8 @@ def _run(gl, tmp_path, params: FurParams, space: str, x, maps: bool):
 
     lights, ambient, cam = scene_lights(), np.array([0.05, 0.04, 0.03]), np.array([0.3, 0.5, 4.0])
     defines = {**variant.shader_defines(params, space, skin=False, n_lights=lights.count)}
-    for k in ("FUR_WIND", "FUR_BEND", "FUR_LEAN", "FUR_JITTER", "FUR_NOISE"):
-        defines.pop(k, None)       # the vertex stage's, or the noise texture's (not probed here)
+    for k in ("FUR_WIND", "FUR_BEND", "FUR_LEAN", "FUR_JITTER"):
+        defines.pop(k, None)       # the vertex stage's
     if maps:
         defines.update(FUR_LENGTH_MAP=1, FUR_DENSITY_MAP=1)
     program = probe_program(tmp_path, "fur_probe_sample.vert", defines, [name for name, _ in OUTPUTS])
@@ -79,6 +79,12 @@ def _run(gl, tmp_path, params: FurParams, space: str, x, maps: bool):
     set_("u_tilt", params.tilt)
     set_("u_model", _MODEL)
     set_("u_normal_matrix", np.linalg.inv(_MODEL[:3, :3]).T)
+    if "FUR_NOISE" in defines:
+        GL.glActiveTexture(GL.GL_TEXTURE0)
+        GL.glBindTexture(GL.GL_TEXTURE_2D, gl.resources.noise_texture(params.frequency, params.seed))
+        set_("u_noise", 0)
+        set_("u_noise_jitter", params.noise_jitter)
+        set_("u_noise_freq_var", params.noise_frequency_variation)
     if params.aa:
         GL.glActiveTexture(GL.GL_TEXTURE1)
         GL.glBindTexture(GL.GL_TEXTURE_2D, gl.resources.coverage_texture(LAYERS, params.softness, space))
@@ -139,17 +145,40 @@ def _want(params: FurParams, space: str, x, maps: bool, lighting):
                                 kajiya_kay=params.hair_shading == "kajiya-kay", strands_skin=pattern == "strands",
                                 under_color=params.undercoat_color if params.undercoat_density > 0 else None,
                                 **lighting)
-    return {"o_sample": np.stack([alpha, val, under, cov], 1), "o_lean": lean,
+    if params.pattern == "report" and params.noise:
+        noise = _noise_lookup(params)
+        kw = dict(jitter=params.noise_jitter, freq_var=params.noise_frequency_variation)
+        if space == "solid":
+            pj, f_local = sample.jitter_solid(x["q"], x["n"], x["f"], noise, **kw)
+        else:
+            pj, f_local = sample.jitter_uv(x["st"], x["f"], noise, **kw)
+            pj = np.concatenate([pj, np.zeros((COUNT, 1))], 1)
+    else:
+        pj, f_local = (x["q"] if space == "solid" else np.concatenate([x["st"], np.zeros((COUNT, 1))], 1)), x["f"]
+    return {"o_cos": np.stack([sample.view_cos(x["bend"][:, :3], x["n"]), sample.path_cos(x["bend"][:, :3], x["n"])], 1),
+            "o_jitter": np.concatenate([pj, f_local[:, None]], 1),
+            "o_sample": np.stack([alpha, val, under, cov], 1), "o_lean": lean,
             "o_filter": np.stack([footprint, np.zeros(COUNT) if aa is None else aa, per_uv, rho], 1),
             "o_to_uv": sample.world_to_uv(x["bend"][:, :3], x["px"], x["py"], ux, uy),
             "o_normal": np.concatenate([normal, lean_var[:, None]], 1), "o_color": color,
             "o_height": np.stack([h_s, sample.strand_height(x["h"], l)], 1)}
 
 
+def _noise_lookup(params):
+    """The noise texture's GL_LINEAR, GL_REPEAT lookup as uploaded (RGBA16F, alpha 1)."""
+    from furscene.eval.groundtruth_formulas import sample_noise
+    from furscene.fur.noise import noise_texture
+
+    tex = noise_texture(params.frequency, params.seed)
+    rgba = np.ones(tex.shape[:2] + (4,))
+    rgba[..., :3] = tex.astype(np.float16)
+    return lambda s, t: sample_noise(rgba, np.ravel(s), np.ravel(t)).reshape(np.shape(s) + (4,))
+
+
 _CASES = {
     "report uv, AA, tilt, volume, maps": (dict(pattern="report", aa=True, opacity="volume"), "uv", True),
     "report solid, AA, tilt, volume, maps": (dict(pattern="report", aa=True, opacity="volume"), "solid", True),
-    "report uv, no AA, no tilt": (dict(pattern="report", tilt=0.0), "uv", False),
+    "report uv, no AA, no tilt, no noise": (dict(pattern="report", tilt=0.0, noise=False), "uv", False),
     "strands uv, clumps, undercoat, maps": (dict(clumping=0.6, undercoat_density=2.0, strand_wave=0.2), "uv", True),
     "strands solid, clumps, undercoat": (dict(clumping=0.6, undercoat_density=2.0), "solid", False),
     "strands uv, Blinn-Phong": (dict(shading="blinn-phong"), "uv", False),
@@ -180,6 +209,18 @@ def test_fur_sample_glsl_matches_numpy(gl, tmp_path, case):
             # a handful of float32 operations on derivatives (1 - exp(-k w^2) cancels for small w:
             # an absolute floor, the weights are in [0, 1])
             bad = err > 64.0 * EPS32 * (np.abs(w) + 1.0)
+        elif name == "o_jitter":
+            # the GPU's bilinear filter weighs the noise's texels with 8-bit fractions (llvmpipe): the
+            # lookup is within 2/256 of the noise's [0, 1] range, times the jitter's amplitude J (solid:
+            # the blend's restored spread, up to sqrt(3)); the local frequency likewise
+            J = params.noise_jitter * 2.0 * np.pi / x["f"]
+            if space == "solid":
+                aw = np.abs(domain_point(x["n"]))
+                aw /= aw.sum(-1, keepdims=True)
+                J = J * np.pi / np.sqrt(np.einsum("ij,ij->i", aw, aw))
+            tol = np.concatenate([np.repeat((2.0 / 256.0 * J)[:, None], 3, 1),
+                                  (2.0 / 256.0 * params.noise_frequency_variation * x["f"])[:, None]], 1)
+            bad = err > tol + 64.0 * EPS32 * (np.abs(w) + 1.0)
         else:
             top, q999 = _TOL[name]
             assert np.quantile(err, 0.999) <= q999, (case, name, np.quantile(err, 0.999, axis=0))
@@ -202,7 +243,7 @@ def test_fur_sample_glsl_matches_numpy(gl, tmp_path, case):
 # coordinates st * cells likewise, and the undercoat's share divides by the total alpha (large where it
 # is small). A strand's rounded normal sqrt(1 - |side|^2) magnifies its side's error near the rim.
 _TOL = {"o_sample": (5e-3, 1e-3), "o_lean": (1e-3, 3e-4), "o_normal": (2e-3, 1e-3), "o_color": (2e-3, 1e-3),
-        "o_height": (1e-6, 1e-6)}
+        "o_height": (1e-6, 1e-6), "o_cos": (1e-6, 1e-6)}
 
 
 # ------------------------------------------------------------ the sample's constants

@@ -21,13 +21,14 @@ from typing import Optional, Tuple
 import numpy as np
 
 from . import furmath, strands
-from .constants import (AA_PHASE_DAMPING, DISPLAY_GAMMA, LEAN_VAR_SOLID, LEAN_VAR_UV, PI, REPORT_LAYERS)
+from .constants import (AA_PHASE_DAMPING, DISPLAY_GAMMA, LEAN_VAR_SOLID, LEAN_VAR_UV, PI, REPORT_LAYERS,
+                        VOLUME_MIN_COS)
 from .domain import DOMAIN_ROTATION, domain_point
 from .shading import fur_shade, fur_shade_hair, safe_normalize
 
-__all__ = ["report_alpha", "strand_height", "pattern_height", "strand_kwargs", "sample_uv", "sample_solid",
+__all__ = ["report_alpha", "strand_height", "pattern_height", "jitter_uv", "jitter_solid", "strand_kwargs", "sample_uv", "sample_solid",
            "footprint_uv", "footprint_solid", "uv_scale", "world_to_uv", "aa_weight", "aa_uv", "aa_solid",
-           "period_uv", "period_solid", "parallax", "mean_alpha", "volume_alpha", "coverage", "shading",
+           "period_uv", "period_solid", "view_cos", "path_cos", "parallax", "mean_alpha", "volume_alpha", "coverage", "shading",
            "hair_direction", "shade_sample"]
 
 
@@ -63,6 +64,30 @@ def strand_height(h, length_fraction=None):
 def pattern_height(h, pattern: str, length_fraction=None):
     """The height a sample takes in ``pattern`` ('strands' or 'report'; the report's alpha takes the map itself)."""
     return strand_height(h, length_fraction) if pattern == "strands" else np.asarray(h, float)
+
+
+def jitter_uv(st, f, noise, *, jitter: float, freq_var: float):
+    """The noise's jitter of uv ``st`` (..., 2) and the local frequency (GLSL ``fur_jitter_uv`` with FUR_NOISE):
+    ``noise(s, t)`` is the noise texture's RGBA lookup (..., 4) (the march may interpolate it instead)."""
+    st = np.asarray(st, float)
+    f = np.asarray(f, float)
+    nz = noise(st[..., 0], st[..., 1])
+    f_local = f * (1.0 + freq_var * (nz[..., 2] - 0.5))
+    return st + (nz[..., :2] - 0.5) * (jitter * 2.0 * PI / f)[..., None], f_local
+
+
+def jitter_solid(q, n, f, noise, *, jitter: float, freq_var: float):
+    """The same for solid fur (``fur_jitter_solid``): a triplanar lookup in the lattice's frame, blended by
+    the normal n's weights there; the jitter takes channels R, G and A (the texture's alpha is 1)."""
+    q, n, f = np.asarray(q, float), np.asarray(n, float), np.asarray(f, float)
+    qr = domain_point(q)
+    aw = np.abs(domain_point(n))
+    aw = aw / np.maximum(aw.sum(-1), 1e-6)[..., None]
+    nz = (aw[..., :1] * noise(qr[..., 1], qr[..., 2]) + aw[..., 1:2] * noise(qr[..., 2], qr[..., 0])
+          + aw[..., 2:] * noise(qr[..., 0], qr[..., 1]))
+    f_local = f * (1.0 + freq_var * (nz[..., 2] - 0.5))
+    j = (nz[..., [0, 1, 3]] - 0.5) / np.sqrt(np.maximum(_dot(aw, aw), 1e-6))[..., None]
+    return q + (j @ DOMAIN_ROTATION) * (jitter * 2.0 * PI * PI / f)[..., None], f_local
 
 
 def strand_kwargs(params) -> dict:
@@ -169,6 +194,16 @@ def period_uv(f, per_uv):
 def period_solid(f, radius_world: float):
     """... for solid fur: 2 pi / a bounding radii, a = f / pi."""
     return 2.0 * PI * PI / f * radius_world
+
+
+def view_cos(v, n):
+    """|n.v| of a view direction (either way) for the parallax, in [1e-3, 1]."""
+    return np.clip(np.abs(_dot(v, n)), 1e-3, 1.0)
+
+
+def path_cos(v, n):
+    """|n.v| of a view direction for a layer's path (volume opacity), at least VOLUME_MIN_COS."""
+    return np.maximum(np.abs(_dot(v, n)), VOLUME_MIN_COS)
 
 
 def parallax(cos_v, period, length: float):

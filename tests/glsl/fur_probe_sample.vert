@@ -27,6 +27,8 @@ out vec2 o_to_uv;    // fur_world_to_uv(bend.xyz)
 out vec4 o_normal;   // the shading normal, the lean variance
 out vec3 o_color;    // the shaded, display-encoded colour
 out vec2 o_height;   // fur_pattern_height(h), fur_strand_height(h)
+out vec2 o_cos;      // fur_view_cos, fur_path_cos of bend.xyz
+out vec4 o_jitter;   // the jittered point (uv: xy; solid: xyz) and the local frequency
 
 void main()
 {
@@ -64,5 +66,13 @@ void main()
     o_normal = vec4(sh.normal, sh.lean_var);
     o_color = fur_shade_sample(sh, a_n, a_bend, a_pos, h, s.under);
     o_height = vec2(h_s, fur_strand_height(h));
+    o_cos = vec2(fur_view_cos(a_bend.xyz, a_n), fur_path_cos(a_bend.xyz, a_n));
+    float f_local;
+#ifdef FUR_SOLID
+    o_jitter.xyz = fur_jitter_solid(a_q, a_n, f, f_local);
+#else
+    o_jitter.xyz = vec3(fur_jitter_uv(a_stfh.xy, f, f_local), 0.0);
+#endif
+    o_jitter.w = f_local;
     gl_Position = vec4(0.0, 0.0, 0.0, 1.0);
 }
