@@ -7,6 +7,9 @@
 // linear by the sRGB sampler): the asset's colour times a root-to-tip tint,
 // u_tint_root / u_tint_tip (the params' colours over the tip colour's
 // brightest channel, so the tips show the asset's colour as it is).
+// FUR_EMISSIVE (with FUR_COLOR_TEXTURE): the asset's emissive colour, an
+// image in the base colour texture's layout (sampled at the same UVs, the
+// same level), which the caller adds to the lit colour: glowing fur.
 // Needs u_base_color and u_tip_color declared before it.
 
 #if defined(FUR_COLOR_VERTEX) || defined(FUR_COLOR_TEXTURE)
@@ -21,6 +24,10 @@ uniform sampler2D u_color_texture;
 in vec2 v_color_uv;
 vec3 g_fur_texel = vec3(1.0);
 #endif
+#ifdef FUR_EMISSIVE
+uniform sampler2D u_emissive_texture;
+vec3 g_fur_glow = vec3(0.0);
+#endif
 
 // Main's first statement: the texture is sampled here, in uniform control
 // flow, where its derivatives are defined; the march shades inside a branch.
@@ -34,7 +41,21 @@ void fur_color_prefetch()
 #ifdef FUR_COLOR_TEXTURE
     vec2 size = vec2(textureSize(u_color_texture, 0));
     float minor = min(length(dFdx(v_color_uv) * size), length(dFdy(v_color_uv) * size));
-    g_fur_texel = textureLod(u_color_texture, v_color_uv, max(log2(max(minor, 1e-8)), 0.0)).rgb;
+    float lod = max(log2(max(minor, 1e-8)), 0.0);
+    g_fur_texel = textureLod(u_color_texture, v_color_uv, lod).rgb;
+  #ifdef FUR_EMISSIVE
+    g_fur_glow = textureLod(u_emissive_texture, v_color_uv, lod).rgb;
+  #endif
+#endif
+}
+
+// the linear colour the asset emits here (added after lighting; none without FUR_EMISSIVE)
+vec3 fur_emission()
+{
+#ifdef FUR_EMISSIVE
+    return g_fur_glow;
+#else
+    return vec3(0.0);
 #endif
 }
 

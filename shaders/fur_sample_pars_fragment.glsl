@@ -318,5 +318,6 @@ vec3 fur_shade_sample(FurShading s, vec3 n, vec4 bend, vec3 pos, float h, float 
 #ifdef FUR_UNDERCOAT
     c *= mix(1.0, u_under_color, under);   // the undercoat's colour factor
 #endif
+    c += fur_emission();   // the asset's glow, unlit (FUR_EMISSIVE)
     return clamp(pow(max(c, vec3(0.0)), vec3(1.0 / FUR_DISPLAY_GAMMA)), 0.0, 1.0);
 }

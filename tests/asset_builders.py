@@ -196,3 +196,19 @@ def character_like(head_uv=1.8, side_divisor=3.0):
                                               roughnessFactor=1.0)
     m.visual = trimesh.visual.TextureVisuals(uv=np.concatenate([uv, huv]), material=mat)
     return m
+
+
+CYAN = (0, 230, 230)
+
+
+def emissive_box(factor=(1.0, 1.0, 1.0)) -> trimesh.Trimesh:
+    """A dull blue box (base colour factor) whose faces each glow cyan in their middle square: an
+    emissive texture (black around the square) times ``factor`` (a helmet's glowing ring's stand-in)."""
+    mesh, uv = flat_box(subdiv=2)
+    img = np.zeros((64, 64, 3), np.uint8)
+    img[16:48, 16:48] = CYAN
+    mat = trimesh.visual.material.PBRMaterial(baseColorFactor=[0.08, 0.1, 0.3, 1.0], emissiveFactor=list(factor),
+                                              emissiveTexture=Image.fromarray(img), metallicFactor=0.0,
+                                              roughnessFactor=1.0)
+    mesh.visual = trimesh.visual.TextureVisuals(uv=uv, material=mat)
+    return mesh

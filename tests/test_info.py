@@ -52,9 +52,8 @@ def test_render_warns_once_a_line_for_each_thing_it_drops(tmp_path, capsys):
     err = capsys.readouterr().err.splitlines()
     warnings = [line for line in err if line.startswith("furscene: warning: two.glb:")]
     assert any("alpha-masked material glow" in w for w in warnings), err
-    assert any("emissive material glow" in w for w in warnings), err
     assert any("polygon fits only a sphere-like mesh: fins instead" in w for w in warnings), err
-    assert len(warnings) == 3, err
+    assert len(warnings) == 2, err       # the emissive material's glow is drawn: not a warning
 
 
 def test_render_of_a_plain_mesh_warns_nothing(tmp_path, capsys):

@@ -31,6 +31,30 @@ def _colour_source(mesh) -> str:
     return "none (the fur's own colours)"
 
 
+def _glow_dropped(g, mesh, params) -> Optional[str]:
+    """Why the asset's emissive colour is not drawn (None: it is, or nothing glows)."""
+    if g is None or not any(m.emissive for m in g.materials):
+        return None
+    if params.color_from != "mesh":
+        return "not drawn (color_from=params)"
+    if params.emissive != "on":
+        return "not drawn (--emissive off)"
+    if mesh.emissive is None:
+        return "not drawn (the loader could not read it)"
+    return None
+
+
+def _glow(g, mesh, params) -> str:
+    dropped = _glow_dropped(g, mesh, params)
+    if dropped is not None:
+        return "emissive material(s), " + dropped
+    if mesh.emissive is None:
+        return "none (no emissive material)"
+    used = "added to the lit fur" if params.color_from == "mesh" and params.emissive == "on" else \
+        "not drawn (" + ("color_from=params" if params.color_from != "mesh" else "--emissive off") + ")"
+    return f"emissive {mesh.emissive.shape[1]}x{mesh.emissive.shape[0]}, {used}"
+
+
 def info_lines(source, mesh, params) -> List[str]:
     """The lines ``furscene info`` prints for ``mesh`` loaded from ``source`` with fur ``params``."""
     from ..geometry.meshdata import mesh_fur_space
@@ -53,6 +77,7 @@ def info_lines(source, mesh, params) -> List[str]:
     lines.append(f"{uv}; fur space: {space} ({params.fur_space})")
     lines.append(f"base colour the fur takes: {_colour_source(mesh)}"
                  + ("" if params.color_from == "mesh" else " (not used: color_from=params)"))
+    lines.append(f"glow the fur takes: {_glow(g, mesh, params)}")
     if g is not None:
         lines.append(f"materials: {len(g.materials)}" + "".join(
             f"\n  {m.name}: base colour {m.base_color}, emissive {m.emissive or 'none'}, alpha {m.alpha_mode}"
@@ -88,9 +113,10 @@ def dropped_warnings(source, mesh, params) -> List[str]:
             out.append(f"{name}: alpha-blended material{'s' if len(blended) > 1 else ''} "
                        f"{', '.join(blended)}: drawn opaque")
         emissive = [m.name for m in g.materials if m.emissive]
-        if emissive:
+        dropped = _glow_dropped(g, mesh, params)
+        if dropped is not None:
             out.append(f"{name}: emissive material{'s' if len(emissive) > 1 else ''} {', '.join(emissive)}: "
-                       "the glow is not drawn")
+                       f"the glow is {dropped}")
     if params.silhouette == "polygon" and not mesh.sphere_like:
         out.append(f"{name}: the report's silhouette polygon fits only a sphere-like mesh: fins instead")
     return out

@@ -239,8 +239,8 @@ SCHEMA: Tuple[Param, ...] = (
     Param("fur_space", "choice", "auto", "fur over texture coordinates (uv), 3-D (solid: no UVs needed, even "
           "hair size on any mesh), or auto: uv where the mesh's own UVs size the hairs evenly", _F,
           choices=("auto", "uv", "solid")),
-    Param("local_scale", "bool", True, "hair no longer than the asset is thick there (legs, ears and small "
-          "parts get shorter hair; the length map multiplies it)", _F),
+    Param("local_scale", "bool", True, "hair no longer than the asset is thick there, and as much finer "
+          "(legs, ears and small parts get shorter, finer hair; the length map multiplies the length)", _F),
     Param("chart_scale", "bool", True, "uv fur: each UV chart scaled so its hairs are as far apart in the world "
           "as every other chart's", _F),
     # -- the look's parts ---------------------------------------------------------------------
@@ -267,6 +267,8 @@ SCHEMA: Tuple[Param, ...] = (
     Param("color_from", "choice", "mesh", "fur colour from the mesh's own material where it has one, tinted "
           "root to tip by --base-color/--tip-color (mesh), or from those two alone (params)", _L,
           choices=("mesh", "params")),
+    Param("emissive", "choice", "on", "with --color-from mesh: the asset's emissive colour (glTF emissive factor "
+          "times texture) adds to the lit fur (glowing fur), or off", _L, choices=("on", "off")),
     Param("base_color", "color", (0.32, 0.32, 0.32), "albedo at the skin, linear RGB", _L, metavar="R,G,B",
           uniform="u_base_color"),
     Param("tip_color", "color", (0.78, 0.78, 0.78), "albedo at the tips, linear RGB", _L, metavar="R,G,B",

@@ -6,6 +6,12 @@ A mesh's colour reaches the fur as two optional things (see
 colour texture sampled at the mesh's own UVs. A file of several parts keeps
 each part's material: factors go per vertex, and the parts' textures are
 packed into one atlas (stacked rows) with their UVs remapped into it.
+
+A part's emissive colour (glTF ``emissiveFactor`` times ``emissiveTexture``)
+reaches the fur as a third thing: an emissive image laid out exactly like
+the base colour atlas, sampled at the same UVs (so it needs no attribute of
+its own); its texels are the part's emissive texture times its factor, or the
+factor alone, sRGB-encoded (the GPU's sRGB sampler decodes them to linear).
 """
 from __future__ import annotations
 
@@ -17,7 +23,8 @@ import trimesh
 
 from ..io.imageio import linear_from_display
 
-__all__ = ["PartColor", "MeshColors", "part_color", "merge_part_colors", "MAX_TEXTURE_SIDE"]
+__all__ = ["PartColor", "MeshColors", "part_color", "merge_part_colors", "MAX_TEXTURE_SIDE",
+           "srgb_to_linear", "linear_to_srgb"]
 
 #: Largest side of a base colour texture kept (a larger one is downsized).
 MAX_TEXTURE_SIDE = 4096
@@ -33,6 +40,8 @@ class PartColor:
     texture: Optional[np.ndarray] = None    # (h, w, 3) uint8, display-encoded, row 0 at the top
     uvs: Optional[np.ndarray] = None        # (n, 2) where the texture is sampled (t up)
     has_color: bool = False                 # the file gave a colour (not just a white default)
+    emissive: Optional[np.ndarray] = None   # (3,) linear emissive factor, None: not emissive
+    emissive_texture: Optional[np.ndarray] = None  # (h, w, 3) uint8 sRGB, at ``uvs``
 
 
 @dataclass(frozen=True)
@@ -42,15 +51,17 @@ class MeshColors:
     colors: Optional[np.ndarray]            # (n, 3) linear, or None (no vertex colour or factor)
     texture: Optional[np.ndarray]           # (h, w, 3) uint8 or None
     color_uvs: Optional[np.ndarray]         # (n, 2) or None (None when there is no texture)
+    emissive: Optional[np.ndarray] = None   # (h, w, 3) uint8 sRGB, the texture's layout, or None
 
     def select(self, keep: np.ndarray) -> "MeshColors":
         """The same colours for the vertices where the boolean mask `keep` is True."""
         return MeshColors(None if self.colors is None else self.colors[keep], self.texture,
-                          None if self.color_uvs is None else self.color_uvs[keep])
+                          None if self.color_uvs is None else self.color_uvs[keep], self.emissive)
 
     def attach(self, mesh):
         """`mesh` (a MeshData) with these colours."""
-        return replace(mesh, colors=self.colors, texture=self.texture, color_uvs=self.color_uvs)
+        return replace(mesh, colors=self.colors, texture=self.texture, color_uvs=self.color_uvs,
+                       emissive=self.emissive)
 
 
 def _rgb01(value, default=(1.0, 1.0, 1.0)) -> np.ndarray:
@@ -115,6 +126,7 @@ def part_color(geom, uvs: Optional[np.ndarray], linear_vertex_colors: bool = Fal
             image = mat.baseColorTexture
             has = factor is not None or image is not None
             factor = _rgb01(factor)
+            emissive, emissive_tex = _emissive(mat, uvs)
         elif isinstance(mat, trimesh.visual.material.SimpleMaterial):
             if _made_up(mat):
                 return PartColor(ones)  # trimesh's stand-in for a mesh with UVs and no material
@@ -123,16 +135,107 @@ def part_color(geom, uvs: Optional[np.ndarray], linear_vertex_colors: bool = Fal
             # an OBJ's Kd is display-encoded like its texture
             factor = linear_from_display(_rgb01(diffuse))
             has = image is not None or (diffuse is not None and not np.allclose(factor, 1.0))
+            emissive, emissive_tex = None, None   # an OBJ's Ke is not read
         else:
             return PartColor(ones)
         tex = _image_rgb(image) if uvs is not None else None
-        return PartColor(ones * factor, tex, uvs if tex is not None else None, has)
+        return PartColor(ones * factor, tex, uvs if tex is not None or emissive_tex is not None else None,
+                         has or emissive is not None, emissive, emissive_tex)
     if isinstance(visual, trimesh.visual.color.ColorVisuals) and visual.kind in ("vertex", "face"):
         vc = np.asarray(visual.vertex_colors)  # face colours: trimesh averages them to vertices
         if vc.shape[0] == n:
             rgb = _rgb01_rows(vc)
             return PartColor(rgb if linear_vertex_colors else linear_from_display(rgb), None, None, True)
     return PartColor(ones)
+
+
+def _emissive(mat, uvs):
+    """A PBR material's (linear emissive factor or None, its emissive texture or None): None
+    when it does not glow (no factor above 0); the texture only where the part has UVs."""
+    factor = getattr(mat, "emissiveFactor", None)
+    tex = getattr(mat, "emissiveTexture", None)
+    if factor is None:
+        # glTF's default factor is black: a texture alone does not glow
+        return None, None
+    factor = _rgb01(factor, default=(0.0, 0.0, 0.0))
+    if not np.any(factor > 0.0):
+        return None, None
+    image = _image_rgb(tex) if uvs is not None else None
+    return factor, image
+
+
+def srgb_to_linear(c: np.ndarray) -> np.ndarray:
+    """The sRGB transfer function's inverse (what the GPU's sRGB sampler does), for [0, 1] values."""
+    c = np.asarray(c, np.float64)
+    return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
+
+
+def linear_to_srgb(c: np.ndarray) -> np.ndarray:
+    """The sRGB transfer function, for [0, 1] values."""
+    c = np.clip(np.asarray(c, np.float64), 0.0, 1.0)
+    return np.where(c <= 0.0031308, c * 12.92, 1.055 * c ** (1.0 / 2.4) - 0.055)
+
+
+def _emissive_image(part: PartColor, shape) -> np.ndarray:
+    """The part's emissive texels (texture times factor; the factor alone without a texture;
+    black when it does not glow) as an sRGB uint8 image of ``shape`` (h, w)."""
+    h, w = shape
+    if part.emissive is None:
+        return np.zeros((h, w, 3), np.uint8)
+    if part.emissive_texture is None:
+        lin = np.broadcast_to(part.emissive, (h, w, 3))
+    else:
+        tex = part.emissive_texture
+        if tex.shape[:2] != (h, w):
+            from PIL import Image
+            tex = np.asarray(Image.fromarray(tex).resize((w, h)), dtype=np.uint8)
+        lin = srgb_to_linear(tex / 255.0) * part.emissive
+    return np.round(linear_to_srgb(lin) * 255.0).astype(np.uint8)
+
+
+def _merge_emissive(parts: List[PartColor], colors) -> MeshColors:
+    """The colours of parts of which some glow: every part gets its own tile in both the base
+    colour atlas and the emissive image (the same layout, so one set of UVs samples both); a part
+    without a base colour texture gets a white tile (its factor keeps its colour)."""
+    base, glow = [], []
+    for p in parts:
+        tex = p.texture
+        if tex is None:
+            side = p.emissive_texture.shape[:2] if p.emissive_texture is not None else (_WHITE_ROWS, _WHITE_ROWS)
+            tex = np.full(side + (3,), 255, np.uint8)
+        base.append(tex)
+        glow.append(_emissive_image(p, tex.shape[:2]))
+    if len(parts) == 1:
+        p = parts[0]
+        uv = p.uvs if p.uvs is not None else np.full((len(p.factor), 2), 0.5)
+        return MeshColors(colors, base[0], np.asarray(uv, np.float64), glow[0])
+    atlas, spans, _ = _pack(base)
+    emissive, _, _ = _pack(glow)
+    emissive[atlas.shape[0] - _WHITE_ROWS:] = 0
+    return MeshColors(colors, atlas, _atlas_uvs(parts, spans, atlas.shape, None), emissive)
+
+
+def _atlas_uvs(parts, spans, shape, white) -> np.ndarray:
+    """Each part's UVs remapped into its tile of the packed atlas of ``shape`` (a part without a
+    tile, or without UVs, samples a constant texel: the white rows' middle or its tile's centre)."""
+    total, width = shape[0], shape[1]
+    uv_blocks = []
+    for p, span in zip(parts, spans):
+        n = len(p.factor)
+        if span is None:  # the middle of the white rows
+            uv = np.tile([0.5, 1.0 - (white + 0.5 * _WHITE_ROWS) / total], (n, 1))
+        else:
+            # packed textures cannot repeat: UVs are clamped to the part's own tile,
+            # between its outer texel centres so linear filtering never reads a neighbour
+            r0, rows = span
+            textured = p.texture is not None or p.emissive_texture is not None
+            puv = p.uvs if p.uvs is not None and textured else np.full((n, 2), 0.5)
+            u = np.clip(puv[:, 0], 0.0, 1.0)
+            v = np.clip(puv[:, 1], 0.0, 1.0)
+            uv = np.stack([(0.5 + u * (width - 1)) / width,
+                           1.0 - (r0 + 0.5 + (1.0 - v) * (rows - 1)) / total], axis=1)
+        uv_blocks.append(uv)
+    return np.concatenate(uv_blocks)
 
 
 def _rgb01_rows(vc: np.ndarray) -> np.ndarray:
@@ -170,26 +273,12 @@ def merge_part_colors(parts: List[PartColor]) -> Optional[MeshColors]:
         return None
     factors = np.concatenate([p.factor for p in parts])
     colors = None if np.all(factors == 1.0) else factors
+    if any(p.emissive is not None for p in parts):
+        return _merge_emissive(parts, colors)
     textured = [p.texture for p in parts]
     if not any(t is not None for t in textured):
         return MeshColors(colors, None, None)
     if sum(t is not None for t in textured) == 1 and all(t is not None for t in textured):
         return MeshColors(colors, textured[0], np.asarray(parts[0].uvs, dtype=np.float64))
     atlas, spans, white = _pack(textured)
-    total = atlas.shape[0]
-    uv_blocks = []
-    for p, span in zip(parts, spans):
-        n = len(p.factor)
-        if span is None:  # the middle of the white rows
-            uv = np.tile([0.5, 1.0 - (white + 0.5 * _WHITE_ROWS) / total], (n, 1))
-        else:
-            # packed textures cannot repeat: UVs are clamped to the part's own tile,
-            # between its outer texel centres so linear filtering never reads a neighbour
-            r0, rows = span
-            width = atlas.shape[1]
-            u = np.clip(p.uvs[:, 0], 0.0, 1.0)
-            v = np.clip(p.uvs[:, 1], 0.0, 1.0)
-            uv = np.stack([(0.5 + u * (width - 1)) / width,
-                           1.0 - (r0 + 0.5 + (1.0 - v) * (rows - 1)) / total], axis=1)
-        uv_blocks.append(uv)
-    return MeshColors(colors, atlas, np.concatenate(uv_blocks))
+    return MeshColors(colors, atlas, _atlas_uvs(parts, spans, atlas.shape, white))

@@ -95,7 +95,7 @@ def check_geometry(positions, normals, tangents, uvs, faces) -> Dict[str, np.nda
     return arrays
 
 
-def check_colors(n: int, colors, texture, color_uvs) -> Dict[str, Optional[np.ndarray]]:
+def check_colors(n: int, colors, texture, color_uvs, emissive=None) -> Dict[str, Optional[np.ndarray]]:
     """The optional colour fields (see :class:`~furscene.geometry.meshdata.MeshData`), checked and
     frozen, by field name."""
     if colors is not None:
@@ -118,7 +118,13 @@ def check_colors(n: int, colors, texture, color_uvs) -> Dict[str, Optional[np.nd
             raise ValueError(f"color_uvs: expected {n} rows (one per position), got {color_uvs.shape[0]}")
         if not np.isfinite(color_uvs).all():
             raise ValueError("color_uvs: values must be finite")
-    out = {"colors": colors, "texture": texture, "color_uvs": color_uvs}
+    if emissive is not None:
+        if texture is None:
+            raise ValueError("emissive: needs a texture (it is sampled at color_uvs)")
+        emissive = np.ascontiguousarray(np.array(emissive, copy=True))
+        if emissive.dtype != np.uint8 or emissive.ndim != 3 or emissive.shape[2] != 3 or min(emissive.shape[:2]) < 1:
+            raise ValueError(f"emissive: expected an (h, w, 3) uint8 image, got {emissive.dtype} {emissive.shape}")
+    out = {"colors": colors, "texture": texture, "color_uvs": color_uvs, "emissive": emissive}
     for arr in out.values():
         if arr is not None:
             arr.setflags(write=False)

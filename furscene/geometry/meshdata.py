@@ -58,6 +58,10 @@ class MeshData:
     color_uvs : (n, 2) array_like of float, optional
         Where ``texture`` is sampled (the mesh's own UVs, or their place in a
         packed atlas); given exactly when ``texture`` is.
+    emissive : (h, w, 3) array_like of uint8, optional
+        The asset's emissive colour (its emissive texture times its factor),
+        sRGB-encoded, sampled at ``color_uvs`` like ``texture`` (the same
+        layout); None: nothing glows. Needs ``texture``.
     attributes : mapping of str to (n,) or (n, k) array_like of float, optional
         Named per-vertex values (trimesh's ``vertex_attributes``), e.g. for
         fur maps (:mod:`furscene.fur.maps`); stored read-only.
@@ -81,6 +85,7 @@ class MeshData:
     texture: Optional[np.ndarray] = None
     color_uvs: Optional[np.ndarray] = None
     attributes: Optional[Mapping[str, np.ndarray]] = None
+    emissive: Optional[np.ndarray] = None
 
     def __post_init__(self):
         arrays = check_geometry(self.positions, self.normals, self.tangents, self.uvs, self.faces)
@@ -89,7 +94,7 @@ class MeshData:
             raise ValueError(f"name: expected a str, got {type(self.name).__name__}")
         if self.uv_source not in UV_SOURCES:
             raise ValueError(f"uv_source: expected one of {UV_SOURCES}, got {self.uv_source!r}")
-        arrays.update(check_colors(n, self.colors, self.texture, self.color_uvs))
+        arrays.update(check_colors(n, self.colors, self.texture, self.color_uvs, self.emissive))
         arrays["attributes"] = check_attributes(n, self.attributes)
         for fname, arr in arrays.items():
             object.__setattr__(self, fname, arr)
@@ -187,7 +192,7 @@ class MeshData:
                 h.update(repr((arr.dtype.str, arr.shape)).encode())
                 h.update(arr.tobytes())
             for tag, arr in (("colors", self.colors), ("texture", self.texture),
-                             ("color_uvs", self.color_uvs)):
+                             ("color_uvs", self.color_uvs), ("emissive", self.emissive)):
                 if arr is not None:  # absent colours leave the hash as it always was
                     h.update(repr((tag, arr.dtype.str, arr.shape)).encode())
                     h.update(arr.tobytes())

@@ -16,7 +16,7 @@ __all__ = ["GltfMaterial", "GltfSummary", "gltf_summary"]
 class GltfMaterial:
     name: str
     base_color: str                 # 'texture', 'vertex colours', 'factor' or 'default'
-    emissive: Optional[str]         # None, 'factor (r, g, b)' or 'texture'
+    emissive: Optional[str]         # None, 'factor (r, g, b)' or 'texture times factor (r, g, b)'
     alpha_mode: str                 # 'OPAQUE', 'MASK' or 'BLEND'
 
 
@@ -56,11 +56,10 @@ def gltf_summary(path) -> GltfSummary:
             base = "factor (" + ", ".join(f"{c:.3g}" for c in pbr.baseColorFactor[:3]) + ")"
         else:
             base = "default"
-        emissive = None
-        if m.emissiveTexture is not None:
-            emissive = "texture"
-        elif m.emissiveFactor and any(c > 0 for c in m.emissiveFactor):
-            emissive = "factor (" + ", ".join(f"{c:.3g}" for c in m.emissiveFactor) + ")"
+        emissive = None   # the glow is the factor times the texture: a zero factor (glTF's default) glows not
+        if m.emissiveFactor and any(c > 0 for c in m.emissiveFactor):
+            emissive = ("texture times " if m.emissiveTexture is not None else "") + \
+                "factor (" + ", ".join(f"{c:.3g}" for c in m.emissiveFactor) + ")"
         materials.append(GltfMaterial(_name(m, "material", i), base, emissive, m.alphaMode or "OPAQUE"))
     parts = [(_name(n, "node", i), _name(g.meshes[n.mesh], "mesh", n.mesh), len(g.meshes[n.mesh].primitives or []))
              for i, n in enumerate(g.nodes or []) if n.mesh is not None and n.mesh < len(g.meshes or [])]

@@ -17,11 +17,13 @@ from ..geometry.fins import edge_adjacency
 from ..geometry.meshdata import MeshData
 
 __all__ = ["asset_columns", "fin_vertex_ids", "upload_color_texture", "set_asset_uniforms",
-           "OFFSET_LOCATION", "COLOR_LOCATION", "COLOR_UV_LOCATION", "COLOR_TEXTURE_UNIT"]
+           "OFFSET_LOCATION", "COLOR_LOCATION", "COLOR_UV_LOCATION", "COLOR_TEXTURE_UNIT",
+           "EMISSIVE_TEXTURE_UNIT"]
 
 # attribute locations in fur_shell.vert and fur_fin.vert (past both stages' own)
 OFFSET_LOCATION, COLOR_LOCATION, COLOR_UV_LOCATION = 8, 9, 10
 COLOR_TEXTURE_UNIT = 2  # 0 noise, 1 coverage
+EMISSIVE_TEXTURE_UNIT = 4  # 3 the skin's joints
 
 
 def fin_vertex_ids(mesh: MeshData) -> np.ndarray:
@@ -64,7 +66,7 @@ def upload_color_texture(image: np.ndarray) -> int:
 
 
 def set_asset_uniforms(program, switches, params, mesh: MeshData, resources, n_layers=None) -> None:
-    """The tint (for the ``n_layers`` drawn) and the colour texture, for the switches that are on
+    """The tint (for the ``n_layers`` drawn), the colour and emissive textures, for the switches that are on
     (nothing when none is)."""
     if "FUR_COLOR_VERTEX" not in switches and "FUR_COLOR_TEXTURE" not in switches:
         return
@@ -76,3 +78,8 @@ def set_asset_uniforms(program, switches, params, mesh: MeshData, resources, n_l
         GL.glBindTexture(GL.GL_TEXTURE_2D, resources.color_texture(mesh))
         GL.glActiveTexture(GL.GL_TEXTURE0)
         program.set_uniform("u_color_texture", COLOR_TEXTURE_UNIT)
+    if "FUR_EMISSIVE" in switches:
+        GL.glActiveTexture(GL.GL_TEXTURE0 + EMISSIVE_TEXTURE_UNIT)
+        GL.glBindTexture(GL.GL_TEXTURE_2D, resources.color_texture(mesh, "emissive"))
+        GL.glActiveTexture(GL.GL_TEXTURE0)
+        program.set_uniform("u_emissive_texture", EMISSIVE_TEXTURE_UNIT)

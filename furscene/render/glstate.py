@@ -8,7 +8,7 @@ from OpenGL import GL
 
 __all__ = ["saved_state", "snapshot", "TEXTURE_UNITS"]
 
-TEXTURE_UNITS = 4
+TEXTURE_UNITS = 5  # noise, coverage, the asset's colour, joints, the asset's glow
 """Texture units whose 2D bindings are saved (the fur and blur programs use units 0-3)."""
 
 _CAPS = (GL.GL_BLEND, GL.GL_CULL_FACE, GL.GL_DEPTH_TEST, GL.GL_SCISSOR_TEST, GL.GL_MULTISAMPLE,

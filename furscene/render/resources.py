@@ -384,12 +384,13 @@ class GpuResources:
             tid = self.coverage.put(key, upload_coverage(table))
         return tid
 
-    def color_texture(self, mesh: MeshData) -> int:
-        """The mesh's base colour texture (it must have one), uploaded once per mesh."""
-        key = mesh.fingerprint()
+    def color_texture(self, mesh: MeshData, which: str = "base") -> int:
+        """The mesh's base colour texture, or with ``which='emissive'`` its emissive image (it must
+        have the one asked for), uploaded once per mesh."""
+        key = mesh.fingerprint() + ("" if which == "base" else ":" + which)
         tid = self.colors.get(key)
         if tid is None:
-            tid = self.colors.put(key, upload_color_texture(mesh.texture))
+            tid = self.colors.put(key, upload_color_texture(mesh.texture if which == "base" else mesh.emissive))
         return tid
 
     def pose_buffer(self, serial: int, kind: str, n_vertices: int) -> PoseBuffer:

@@ -84,7 +84,8 @@ def pattern_switches(params: FurParams) -> Dict[str, object]:
 def asset_switches(params: FurParams, mesh) -> Dict[str, object]:
     """The defines a mesh's own look turns on (none for a plain mesh, or ``mesh=None``):
     FUR_HARD_EDGES where vertices at one location have different normals, FUR_COLOR_VERTEX /
-    FUR_COLOR_TEXTURE where it has its own colour and ``params.color_from == 'mesh'``."""
+    FUR_COLOR_TEXTURE where it has its own colour and ``params.color_from == 'mesh'``, FUR_EMISSIVE
+    where it glows too and ``params.emissive`` is on."""
     defines: Dict[str, object] = {}
     if mesh is None:
         return defines
@@ -95,6 +96,8 @@ def asset_switches(params: FurParams, mesh) -> Dict[str, object]:
             defines["FUR_COLOR_VERTEX"] = 1
         if mesh.texture is not None:
             defines["FUR_COLOR_TEXTURE"] = 1
+        if params.emissive == "on" and mesh.emissive is not None:
+            defines["FUR_EMISSIVE"] = 1
     return defines
 
 
