@@ -33,7 +33,9 @@ uniform mat4 u_view_proj;
 uniform vec3 u_cam_pos;
 uniform float u_fin_fade;                 // |edge normal . view| at which a fin is gone
 
-#if defined(FUR_LENGTH_MAP) || defined(FUR_DENSITY_MAP)
+#ifdef FUR_HAIR_SPACING
+out vec3 v_fur_map;           // the length and density maps at this vertex, and the hair spacing's scale
+#elif defined(FUR_LENGTH_MAP) || defined(FUR_DENSITY_MAP)
 out vec2 v_fur_map;           // the length and density maps at this vertex
 #endif
 out vec3 v_world_pos;
@@ -78,7 +80,11 @@ void main()
     vec3 p = p0 + strand_offset(n, h, bend);
 #endif
 #if defined(FUR_LENGTH_MAP) || defined(FUR_DENSITY_MAP)
+  #ifdef FUR_HAIR_SPACING
+    v_fur_map = vec3(strand_length_fraction(), a_fur_map.yz);
+  #else
     v_fur_map = vec2(strand_length_fraction(), a_fur_map.y);
+  #endif
 #endif
 
     // the fade uses the edge's midpoint, so all four vertices of a fin agree

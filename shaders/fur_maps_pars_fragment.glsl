@@ -1,9 +1,15 @@
 // fur_maps_pars_fragment.glsl: the length and density maps' share of a
 // hair's alpha (furscene.fur.maps resolves every map to per-vertex values;
 // fur_wind_pars_vertex.glsl passes them on). Defines: FUR_LENGTH_MAP,
-// FUR_DENSITY_MAP; without either this chunk is not included.
+// FUR_DENSITY_MAP; without either this chunk is not included. FUR_HAIR_SPACING
+// (strands, with the asset's local hair scale): the strands' spacing follows
+// that scale too, so thin parts get finer hair, not only shorter.
 
+#ifdef FUR_HAIR_SPACING
+in vec3 v_fur_map;   // x: length fraction in [0, 1], y: density in [0, 1], z: spacing scale in (0, 1]
+#else
 in vec2 v_fur_map;   // x: length fraction in [0, 1], y: density in [0, 1]
+#endif
 
 #ifdef FUR_LENGTH_MAP
 // The alpha at height h of a strand the length map shortens to a fraction l
@@ -13,6 +19,43 @@ float fur_length_alpha(float x, float h)
 {
     float l = v_fur_map.x;
     return h < l ? fur_alpha(x, h / l) : 0.0;
+}
+#endif
+
+#if defined(FUR_HAIR_SPACING) && defined(FUR_STRANDS)
+// The spacing scale s as two octaves of the lattice: 2^k and 2^(k+1) times its
+// cells, k = floor(log2(1/s)), mixed by the fraction t of log2(1/s) past k
+// (x: 2^k, y: t). The scale is smooth over the mesh, so is the mix: no seam
+// where the octave changes; whole octaves keep the uv lattice's tiling.
+// Mirrored by furscene.fur.hairscale.spacing_octaves.
+vec2 fur_spacing_octaves()
+{
+    float lv = clamp(-log2(max(v_fur_map.z, 1e-6)), 0.0, float(FUR_SPACING_MAX_OCTAVES));
+    float k = min(floor(lv), float(FUR_SPACING_MAX_OCTAVES) - 1.0);
+    return vec2(exp2(k), lv - k);
+}
+
+FurStrand fur_strand_mix(FurStrand a, FurStrand b, float t)
+{
+    return FurStrand(mix(a.alpha, b.alpha, t), mix(a.side, b.side, t), mix(a.under, b.under, t));
+}
+
+// the strand pattern at the local spacing: uv (fur_strand_uv's arguments)
+FurStrand fur_strand_uv_spaced(vec2 st, float h, float footprint)
+{
+    vec2 o = fur_spacing_octaves();
+    FurStrand s = fur_strand_uv(st * o.x, h, footprint * o.x);
+    if (o.y > 0.0) s = fur_strand_mix(s, fur_strand_uv(st * (2.0 * o.x), h, footprint * (2.0 * o.x)), o.y);
+    return s;
+}
+
+// ... and solid (fur_strand_solid's)
+FurStrand fur_strand_solid_spaced(vec3 q, vec3 n, float h, float footprint)
+{
+    vec2 o = fur_spacing_octaves();
+    FurStrand s = fur_strand_solid(q * o.x, n, h, footprint * o.x);
+    if (o.y > 0.0) s = fur_strand_mix(s, fur_strand_solid(q * (2.0 * o.x), n, h, footprint * (2.0 * o.x)), o.y);
+    return s;
 }
 #endif
 

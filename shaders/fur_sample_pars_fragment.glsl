@@ -108,7 +108,11 @@ float fur_pattern_height(float h)
 // the pixel's size in cells; T, B: the world tangent frame
 FurSample fur_sample_uv(vec2 st, float f, float h, float footprint, vec3 T, vec3 B)
 {
+#ifdef FUR_HAIR_SPACING
+    FurStrand fs = fur_strand_uv_spaced(st, h, footprint);   // the spacing follows the local hair scale
+#else
     FurStrand fs = fur_strand_uv(st, h, footprint);
+#endif
     return FurSample(fs.alpha, fs.side.x * T + fs.side.y * B, 0.0, fs.under);
 }
 
@@ -116,7 +120,11 @@ FurSample fur_sample_uv(vec2 st, float f, float h, float footprint, vec3 T, vec3
 // frame's normal n_lat, the world frame T, B, n
 FurSample fur_sample_solid(vec3 q, vec3 n_lat, float f, float h, float footprint, vec3 T, vec3 B, vec3 n)
 {
+#ifdef FUR_HAIR_SPACING
+    FurStrand fs = fur_strand_solid_spaced(fur_domain_point(q), n_lat, h, footprint);
+#else
     FurStrand fs = fur_strand_solid(fur_domain_point(q), n_lat, h, footprint);
+#endif
     vec3 side = fur_obj_to_world(fur_domain_back(fs.side), T, B, n);
     side -= n * dot(n, side);
     side *= length(fs.side) / max(length(side), 1e-30);

@@ -75,7 +75,7 @@ void main()
     vec2 b_top = bend_offsets(v_bend.w, v_h), b_low = bend_offsets(v_bend.w, h_low);
     vec3 to_root = -(vdir - n * dot(vdir, n)) * (u_length * (b_top.x - b_low.x) / cv)
                  + (u_length * (b_top.y - b_low.y)) * v_bend.xyz;
-    h_s *= h_low / max(v_h, 1e-6);
+    h_s = fur_pattern_height(h_low);   // on the shortened strand: past its tip above it
 #endif
 
     float f_s;   // the local frequency (the noise varies it)

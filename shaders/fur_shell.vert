@@ -34,7 +34,9 @@ uniform int u_layers;           // N
 uniform int u_layer_first;      // layer of instance 0
 uniform int u_layer_stride;     // layers between instances: 1 (shells), the slab for the sliced march
 
-#if defined(FUR_LENGTH_MAP) || defined(FUR_DENSITY_MAP)
+#ifdef FUR_HAIR_SPACING
+out vec3 v_fur_map;           // the length and density maps at this vertex, and the hair spacing's scale
+#elif defined(FUR_LENGTH_MAP) || defined(FUR_DENSITY_MAP)
 out vec2 v_fur_map;           // the length and density maps at this vertex
 #endif
 #ifdef FUR_CONSERVE
@@ -85,7 +87,11 @@ void main()
     vec3 p = p0 + strand_offset(n, h, bend);
 #endif
 #if defined(FUR_LENGTH_MAP) || defined(FUR_DENSITY_MAP)
+  #ifdef FUR_HAIR_SPACING
+    v_fur_map = vec3(strand_length_fraction(), a_fur_map.yz);
+  #else
     v_fur_map = vec2(strand_length_fraction(), a_fur_map.y);
+  #endif
 #endif
 #ifdef FUR_CONSERVE
   #ifdef FUR_HARD_EDGES

@@ -35,7 +35,9 @@ uniform mat3 u_comb_matrix;      // comb strength times the pose's rotation
 #if defined(FUR_MOTION) && !defined(FUR_SKINNED) && !defined(FUR_DEFORMED)
 uniform mat4 u_lag;              // (lagging pose - pose) / L: centred object point -> lag in fur lengths
 #endif
-#if defined(FUR_LENGTH_MAP) || defined(FUR_DENSITY_MAP)
+#ifdef FUR_HAIR_SPACING
+layout(location = 11) in vec3 a_fur_map;  // as below, and z: the hair spacing's scale in (0, 1]
+#elif defined(FUR_LENGTH_MAP) || defined(FUR_DENSITY_MAP)
 layout(location = 11) in vec2 a_fur_map;  // x: length fraction in [0, 1], y: density in [0, 1]
 #endif
 

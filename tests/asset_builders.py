@@ -212,3 +212,14 @@ def emissive_box(factor=(1.0, 1.0, 1.0)) -> trimesh.Trimesh:
                                               roughnessFactor=1.0)
     mesh.visual = trimesh.visual.TextureVisuals(uv=uv, material=mat)
     return mesh
+
+
+def box_and_plank(plank_half=0.04, subdiv=11):
+    """A thick part and a thin one side by side in one mesh: a cube of side 1.6 centred at x = -1 and a
+    plank 1.6 x 2 ``plank_half`` x 1.6 centred at x = +1 (its top face at y = ``plank_half``), both
+    flat-faced grids fine enough for a per-vertex hair scale."""
+    box, _ = flat_box(extent=1.0, subdiv=subdiv)
+    cube = box.vertices * 1.6 + [-1.0, 0.0, 0.0]
+    plank = box.vertices * [1.6, 2 * plank_half, 1.6] + [1.0, 0.0, 0.0]
+    return trimesh.Trimesh(np.concatenate([cube, plank]), np.concatenate([box.faces, box.faces + len(cube)]),
+                           process=False)

@@ -73,3 +73,64 @@ def test_the_fringe_around_a_thin_leg_stays_within_its_radius(gl):
     # the bound: 1.5 x the leg's radius; with one length for the whole asset it is the fur length
     assert fringe <= 1.5 * 0.04 * per_unit, (fringe, 0.04 * per_unit)
     assert one_length > 1.5 * 0.04 * per_unit, (one_length, 0.04 * per_unit)
+
+
+def _hairs_seen_from_above(gl, mesh, params, x, y, half=0.3, size=384, layer=2):
+    """(hairs per unit area, mean spatial frequency of the alpha, cycles a pixel) of one low shell of the
+    fur on the part under (x, y), seen straight down, orthographic, 2 ``half`` units across."""
+    import pyrender
+    from scipy import ndimage
+
+    from furscene.render.scene import add_fur, look_at
+    scene = pyrender.Scene(bg_color=(0.0, 0.0, 0.0, 0.0), ambient_light=(0.3, 0.3, 0.3))
+    add_fur(scene, mesh, params)
+    scene.add(pyrender.OrthographicCamera(xmag=half, ymag=half, znear=0.01, zfar=20.0),
+              pose=look_at((x, 5.0, 0.001), (x, y, 0.0)))
+    scene.add(pyrender.DirectionalLight(intensity=3.0), pose=look_at((0.0, 5.0, 1.0), (0.0, 0.0, 0.0)))
+    gl.resize(size, size)
+    with gl.layer_only(layer):
+        a = gl.render_rgba(scene)[..., 3]
+    power = np.abs(np.fft.fft2(a - a.mean())) ** 2
+    f = np.fft.fftfreq(size)
+    fr = np.hypot(*np.meshgrid(f, f))
+    return ndimage.label(a > 0.3)[1] / (2 * half) ** 2, float((power * fr).sum() / max(power.sum(), 1e-30))
+
+
+def test_a_thin_part_gets_finer_hair_not_only_shorter(gl):
+    from asset_builders import box_and_plank
+    mesh = load_mesh(box_and_plank(plank_half=0.04))
+    # the guard hairs alone, standing straight (the undercoat, flow and jitter would blur the count)
+    p = FurParams(wind=False, lean=0.0, undercoat_density=0.0, jitter_layers=False, layers=16)
+    top = (mesh.positions[:, 0] > 0.3) & (mesh.positions[:, 1] > 0.03)
+    scale = float(np.median(hair_scale(p, mesh)[top]))
+    assert scale < 0.3                                       # the plank's hair is shortened to ~1/4
+    thick = _hairs_seen_from_above(gl, mesh, p, -1.0, 0.8)
+    thin = _hairs_seen_from_above(gl, mesh, p, 1.0, 0.04)
+    # hairs per area follow 1 / scale^2 (measured 14.6 x at scale 0.235; 1.04 x with the spacing
+    # left alone), the pattern's frequency 1 / scale (3.2 x; 1.07 x)
+    assert thin[0] / thick[0] > 8.0, (thin, thick, scale)
+    assert thin[1] / thick[1] > 2.5, (thin, thick, scale)
+
+
+def test_the_spacing_octaves_mix_two_whole_octaves_smoothly():
+    from furscene.fur.constants import SPACING_MAX_OCTAVES
+    from furscene.fur.hairscale import spacing_octaves
+    s = np.array([1.0, 0.5, 0.3, 0.25, 2.0 ** -SPACING_MAX_OCTAVES, 1e-3])
+    m, t = spacing_octaves(s)
+    np.testing.assert_allclose(m, [1, 2, 2, 4, 2 ** (SPACING_MAX_OCTAVES - 1), 2 ** (SPACING_MAX_OCTAVES - 1)])
+    np.testing.assert_allclose(t, [0, 0, np.log2(1 / 0.3) - 1, 0, 1, 1])
+    # the frequency it stands for, m (1 + t) roughly, rises steadily as the scale falls: no jump
+    fine = np.geomspace(1.0, 2.0 ** -SPACING_MAX_OCTAVES, 400)
+    m, t = spacing_octaves(fine)
+    eff = np.log2(m) + t
+    assert np.all(np.diff(eff) >= 0) and np.max(np.diff(eff)) < 0.02
+
+
+def test_jittered_layer_heights_do_not_lengthen_shortened_hair(gl):
+    mesh = load_mesh(sphere_with_rod(rod_radius=0.04))
+    p = FurParams(wind=False)
+    jittered, per_px = _fringe_px(gl, mesh, p, size=400)
+    plain, _ = _fringe_px(gl, mesh, p.replace(jitter_layers=False), size=400)
+    # a shell above a shortened strand's length samples past its tip, not a lower point of a full-length
+    # strand: measured 1.9 radii with the jitter against 0.94 without, before (0.94 both after)
+    assert jittered <= plain + 1.0, (jittered, plain, 0.04 * per_px)

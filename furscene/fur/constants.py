@@ -14,6 +14,7 @@ from ..io.imageio import DEFAULT_GAMMA
 __all__ = ["PI", "THETA_MAX", "THETA_SERIES", "WIND_MIN_TANGENTIAL", "SMOOTHSTEP_HARD_EPS",
            "NORMALIZE_MIN_LEN2", "VOLUME_MIN_COS", "REPORT_LAYERS", "DISPLAY_GAMMA", "STRAND_JITTER", "STRAND_CLUMP_CELLS", "HAIR_HORIZON", "LEAN_POLE_FADE", "UNDERCOAT_WAVE", "UNDERCOAT_TURNS", "UNDERCOAT_THICKNESS", "JITTER_MIN_COS",
            "AA_FILTER_SIGMA", "AA_PHASE_DAMPING", "LEAN_VAR_UV", "LEAN_VAR_SOLID", "MARCH_MIN_TRANSMITTANCE",
+           "SPACING_MAX_OCTAVES",
            "SHADER_CONSTANTS"]
 
 PI = math.pi
@@ -87,6 +88,9 @@ LEAN_VAR_SOLID = 1.0 / 6.0
 
 MARCH_MIN_TRANSMITTANCE = 1.0 / 512.0
 """The march stops walking a ray once less than this shows through (under half an 8-bit step of what lies below)."""
+SPACING_MAX_OCTAVES = 4
+"""The hair spacing follows the local hair scale down to 2^-4 of the body's (16 x finer, strands only):
+finer hairs than that are far below a pixel wherever the body's are resolved."""
 
 SHADER_CONSTANTS: Dict[str, Union[int, float]] = {
     "FUR_PI": PI,
@@ -110,5 +114,6 @@ SHADER_CONSTANTS: Dict[str, Union[int, float]] = {
     "FUR_LEAN_VAR_UV": LEAN_VAR_UV,
     "FUR_LEAN_VAR_SOLID": LEAN_VAR_SOLID,
     "FUR_MARCH_MIN_TRANSMITTANCE": MARCH_MIN_TRANSMITTANCE,
+    "FUR_SPACING_MAX_OCTAVES": SPACING_MAX_OCTAVES,
 }
 """GLSL name -> value of every constant the shaders take from here."""

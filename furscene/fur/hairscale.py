@@ -9,12 +9,18 @@ and fur length, its search bounded by the fur length): the scale ``min(1, HAIR_S
 map's fraction (the maps still multiply it) and reaches the shaders through
 the same per-vertex attribute. A mesh that is everywhere thicker than the
 fur is long (the sphere) gets no attribute and no define: it costs nothing.
+
+The strands' spacing follows the same scale (:func:`spacing_follows_scale`,
+the define FUR_HAIR_SPACING): a thin part gets hair as much finer as it is
+shorter, the lattice mixed between two whole octaves of its cells
+(:func:`spacing_octaves`, the shaders' ``fur_spacing_octaves``), down to
+``SPACING_MAX_OCTAVES`` octaves.
 """
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["HAIR_SCALE_RADII", "hair_scale", "uses_hair_scale"]
+__all__ = ["HAIR_SCALE_RADII", "hair_scale", "uses_hair_scale", "spacing_follows_scale", "spacing_octaves"]
 
 #: The longest hair, in local radii: a leg of radius r gets hair no longer than r.
 HAIR_SCALE_RADII = 1.0
@@ -48,3 +54,17 @@ def uses_hair_scale(params, mesh) -> bool:
     if mesh is None or not params.local_scale or params.length <= 0.0:
         return False
     return _memo(mesh, params.length * mesh.radius)[1]
+
+
+def spacing_follows_scale(params, mesh) -> bool:
+    """The strands' spacing follows the hair scale on ``mesh`` (strands, some vertex shortened)."""
+    return params.pattern == "strands" and uses_hair_scale(params, mesh)
+
+
+def spacing_octaves(scale):
+    """(2^k, t) per spacing scale: the two lattice octaves 2^k and 2^(k+1) times the cells that mix,
+    the finer one with weight t (numpy twin of ``fur_spacing_octaves`` in fur_maps_pars_fragment.glsl)."""
+    from .constants import SPACING_MAX_OCTAVES
+    lv = np.clip(-np.log2(np.maximum(np.asarray(scale, np.float64), 1e-6)), 0.0, SPACING_MAX_OCTAVES)
+    k = np.minimum(np.floor(lv), SPACING_MAX_OCTAVES - 1.0)
+    return np.exp2(k), lv - k

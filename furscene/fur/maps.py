@@ -182,12 +182,14 @@ def map_columns(params, mesh, vertex_ids=None) -> Dict[int, np.ndarray]:
     per mesh vertex or, with ``vertex_ids``, per vertex of a list made from it (the fins)."""
     cols: Dict[int, np.ndarray] = {}
     n = mesh.n_vertices
-    from .hairscale import hair_scale, uses_hair_scale
+    from .hairscale import hair_scale, spacing_follows_scale, uses_hair_scale
     if params.length_map is not None or params.density_map is not None or uses_hair_scale(params, mesh):
         length = np.ones(n) if params.length_map is None else length_fractions(params.length_map, mesh)
         length = length * hair_scale(params, mesh)      # thin parts' hair: the asset's local scale
         density = np.ones(n) if params.density_map is None else densities(params.density_map, mesh)
         cols[LENGTH_MAP_LOCATION] = np.stack([length, density], axis=1)
+        if spacing_follows_scale(params, mesh):     # and the strands' spacing (not the length map's)
+            cols[LENGTH_MAP_LOCATION] = np.stack([length, density, hair_scale(params, mesh)], axis=1)
     if params.comb_map is not None:
         cols[COMB_LOCATION] = comb_vectors(params.comb_map, mesh)
     if vertex_ids is not None:

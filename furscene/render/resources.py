@@ -349,7 +349,7 @@ class GpuResources:
                                                                              params.comb_map)))
         chart_scale = params is None or params.chart_scale
         key = (kind, mesh.fingerprint(), chart_scale) + (maps_key(params, mesh) if on else ()) + \
-            ((params.length,) if scaled else ()) + ((rig,) if rig is not None else ())
+            ((params.length, params.pattern == "strands") if scaled else ()) + ((rig,) if rig is not None else ())
         gm = self.meshes.get(key)
         if gm is None:
             build = GpuMesh.for_fins if kind == "fins" else GpuMesh.for_shells

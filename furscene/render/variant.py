@@ -13,7 +13,7 @@ from typing import Dict
 
 from ..fur.constants import SHADER_CONSTANTS
 from ..fur.lights import MAX_LIGHTS  # most scene lights the fur shades with (the first by name)
-from ..fur.hairscale import uses_hair_scale
+from ..fur.hairscale import spacing_follows_scale, uses_hair_scale
 from ..fur.params import FurParams
 
 __all__ = ["shader_defines", "constant_defines", "polygon_defines", "post_defines", "VERTEX_SHADER",
@@ -186,4 +186,6 @@ def shader_defines(params: FurParams, fur_space: str, skin: bool, n_lights: int 
     defines.update(asset_switches(params, mesh))
     if uses_hair_scale(params, mesh):
         defines["FUR_LENGTH_MAP"] = 1     # the asset's local hair scale rides on the length attribute
+        if spacing_follows_scale(params, mesh):
+            defines["FUR_HAIR_SPACING"] = 1   # and sets the strands' spacing (a third component)
     return defines
