@@ -223,3 +223,33 @@ def box_and_plank(plank_half=0.04, subdiv=11):
     plank = box.vertices * [1.6, 2 * plank_half, 1.6] + [1.0, 0.0, 0.0]
     return trimesh.Trimesh(np.concatenate([cube, plank]), np.concatenate([box.faces, box.faces + len(cube)]),
                            process=False)
+
+
+def two_chart_sheet(density_ratio=3.0, subdiv=24):
+    """A flat 2 x 1 sheet (in the x-y plane, facing +z, on a 0.2 thick slab so it has a back) whose two
+    halves are two UV charts meeting at x = 0: the right one ``density_ratio`` x the left's texel
+    density and turned 90 degrees (a chart boundary on a flat surface)."""
+    g = np.linspace(0.0, 1.0, subdiv + 1)
+    uu, vv = np.meshgrid(g, g, indexing="xy")
+    uv = np.stack([uu.ravel(), vv.ravel()], axis=1)
+    k = subdiv + 1
+    quads = []
+    for j in range(subdiv):
+        for i in range(subdiv):
+            a = j * k + i
+            quads += [[a, a + 1, a + k + 1], [a, a + k + 1, a + k]]
+    quads = np.array(quads)
+    left = np.stack([uv[:, 0] - 1.0, uv[:, 1] - 0.5, np.zeros(len(uv))], 1)
+    right = left + [1.0, 0.0, 0.0]
+    uv_l = uv * 0.4
+    uv_r = np.stack([1.0 - uv[:, 1], uv[:, 0]], 1) * 0.4 / density_ratio + 0.5
+    back, _ = flat_box(extent=1.0, subdiv=4)
+    bv = back.vertices * [2.0, 1.0, 0.2] - [0.0, 0.0, 0.1 + 1e-3]
+    v = np.concatenate([left, right, bv])
+    f = np.concatenate([quads, quads + len(uv), back.faces + 2 * len(uv)])
+    uvs = np.concatenate([uv_l, uv_r, np.full((len(bv), 2), 0.95)])
+    m = trimesh.Trimesh(v, f, process=False)
+    mat = trimesh.visual.material.PBRMaterial(baseColorTexture=Image.new("RGB", (8, 8), (200, 200, 200)),
+                                              metallicFactor=0.0, roughnessFactor=1.0)
+    m.visual = trimesh.visual.TextureVisuals(uv=uvs, material=mat)
+    return m
