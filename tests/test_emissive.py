@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 import trimesh
 from PIL import Image
 
@@ -12,10 +13,11 @@ from furscene.fur.params import FurParams
 from test_fidelity import _hue_gap, _luminance, plain_and_furry
 
 
-def test_a_glowing_asset_keeps_its_mean_colour_through_the_fur(gl, tmp_path):
-    plain, furry = plain_and_furry(gl, emissive_box(), FurParams(), tmp_path / "glow.glb")
+@pytest.mark.parametrize("draw", ["instanced", "march"])
+def test_a_glowing_asset_keeps_its_mean_colour_through_the_fur(gl, tmp_path, draw):
+    plain, furry = plain_and_furry(gl, emissive_box(), FurParams(draw=draw), tmp_path / "glow.glb")
     ratio = _luminance(furry) / _luminance(plain)
-    # measured 0.905, hue gap 1.4 deg; with the glow left out (emissive=False) 0.64 and 23 deg
+    # measured 0.905 (march 0.867), hue gap 1.4 deg; with the glow left out (emissive=False) 0.64 and 23 deg
     assert 0.85 <= ratio <= 1.15, (plain, furry, ratio)
     assert _hue_gap(plain, furry) <= 10.0, (plain, furry)
 
@@ -75,3 +77,11 @@ def test_info_and_render_say_the_glow_is_drawn_or_why_not(tmp_path, capsys):
     assert main(args + ["--emissive", "off"]) == 0
     err = [line for line in capsys.readouterr().err.splitlines() if "emissive" in line]
     assert len(err) == 1 and "the glow is not drawn (--emissive off)" in err[0], err
+
+
+def test_an_emissive_image_without_a_texture_to_share_uvs_with_is_refused():
+    from furscene.geometry.meshdata import MeshData
+    sphere = load_mesh("sphere")
+    with pytest.raises(ValueError, match="emissive: needs a texture"):
+        MeshData(sphere.positions, sphere.normals, sphere.tangents, sphere.uvs, sphere.faces,
+                 emissive=np.zeros((4, 4, 3), np.uint8))
