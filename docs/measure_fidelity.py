@@ -190,7 +190,7 @@ def extras(gl, tmp):
     import test_fidelity as tf
     try:
         from asset_builders import emissive_box
-        for kw in ({}, {"emissive": False}):
+        for kw in ({}, {"emissive": "off"}):
             plain, furry = tf.plain_and_furry(gl, emissive_box(), FurParams(**kw), tmp / "glow.glb")
             print(f"glowing box {kw or 'defaults'}: luminance ratio fur / plain "
                   f"{tf._luminance(furry) / tf._luminance(plain):.3f}, hue gap {tf._hue_gap(plain, furry):.1f}")

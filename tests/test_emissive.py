@@ -17,7 +17,7 @@ from test_fidelity import _hue_gap, _luminance, plain_and_furry
 def test_a_glowing_asset_keeps_its_mean_colour_through_the_fur(gl, tmp_path, draw):
     plain, furry = plain_and_furry(gl, emissive_box(), FurParams(draw=draw), tmp_path / "glow.glb")
     ratio = _luminance(furry) / _luminance(plain)
-    # measured 0.905 (march 0.867), hue gap 1.4 deg; with the glow left out (emissive=False) 0.64 and 23 deg
+    # measured 0.905 (march 0.867), hue gap 1.4 deg; with the glow left out (emissive="off") 0.64 and 23 deg
     assert 0.85 <= ratio <= 1.15, (plain, furry, ratio)
     assert _hue_gap(plain, furry) <= 10.0, (plain, furry)
 
@@ -30,7 +30,7 @@ def test_the_glow_shows_where_the_emissive_texture_is_and_can_be_turned_off(gl, 
     emissive_box().export(path)
     mesh = load_mesh(path)
     gl.resize(160, 160)
-    imgs = {on: gl.render_rgba(_scene(lambda s: add_fur(s, mesh, FurParams(emissive=on, wind=False))))
+    imgs = {on: gl.render_rgba(_scene(lambda s: add_fur(s, mesh, FurParams(emissive="on" if on else "off", wind=False))))
             for on in (True, False)}
     # the front face's middle square glows cyan (the texture's), its border does not
     mid = (slice(68, 92), slice(68, 92))
