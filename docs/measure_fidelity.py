@@ -127,11 +127,11 @@ def _shot(gl, mesh, params, eye, target, yfov=35.0, size=400, layer=None, ortho=
     scene.add(cam, pose=look_at(eye, target))
     scene.add(pyrender.DirectionalLight(intensity=3.0), pose=look_at(eye + (1.0, 1.5, 0.0), target))
     gl.resize(size, size)
-    gl.only_layer = layer
-    try:
+    if layer is None:
         return gl.render_rgba(scene)
-    finally:
-        gl.only_layer = None
+    from diagnostics import layer_only
+    with layer_only(gl, layer):
+        return gl.render_rgba(scene)
 
 
 def _seam_pixels(mesh, eye, target, yfov, size):

@@ -88,7 +88,8 @@ def _hairs_seen_from_above(gl, mesh, params, x, y, half=0.3, size=384, layer=2):
               pose=look_at((x, 5.0, 0.001), (x, y, 0.0)))
     scene.add(pyrender.DirectionalLight(intensity=3.0), pose=look_at((0.0, 5.0, 1.0), (0.0, 0.0, 0.0)))
     gl.resize(size, size)
-    with gl.layer_only(layer):
+    from diagnostics import layer_only
+    with layer_only(gl, layer):
         a = gl.render_rgba(scene)[..., 3]
     power = np.abs(np.fft.fft2(a - a.mean())) ** 2
     f = np.fft.fftfreq(size)
