@@ -43,7 +43,7 @@ out vec4 frag_color;
 float fur_layer_jitter(vec2 frag, float h)
 {
     uvec2 p = uvec2(frag);
-    return fur_byte(fur_hash((p.x * 0x8da6b343u) ^ (p.y * 0xd8163841u) ^ (uint(h * 4096.0) * 0xcb1ab31fu)), 1);
+    return fur_byte(fur_hash((p.x * FUR_CELL_KEY_X) ^ (p.y * FUR_CELL_KEY_Y) ^ (uint(h * 4096.0) * FUR_CELL_KEY_Z)), 1);
 }
 #endif
 

@@ -71,9 +71,9 @@ struct FurPick {
 uint fur_hash(uint x)
 {
     x ^= x >> 16;
-    x *= 0x7feb352du;
+    x *= FUR_HASH_MUL_A;
     x ^= x >> 15;
-    x *= 0x846ca68bu;
+    x *= FUR_HASH_MUL_B;
     x ^= x >> 16;
     return x;
 }
@@ -96,7 +96,7 @@ float fur_hair_radius(uint hh, float h, float thickness)
 // in cells, along the lattice's axes (solid: projected on the tangent plane by the caller)
 vec3 fur_hair_wave(uint hh, float h, vec2 wave)
 {
-    uint hw = hh * 0x9e3779b9u;                     // its own phase: byte 2 of the second hash
+    uint hw = hh * FUR_HASH_PHASE_MUL;                     // its own phase: byte 2 of the second hash
     float ph = 2.0 * FUR_PI * (fur_byte(hw, 2) + wave.y * h);
     return (wave.x * h) * vec3(cos(ph), sin(ph), sin(ph + 2.0));
 }
@@ -148,8 +148,8 @@ uint fur_clump_hash(vec3 c, vec3 n)
 {
     float k = float(FUR_STRAND_CLUMP_CELLS);
     ivec3 b = ivec3(floor(vec3(n.x > 0.0 ? mod(c.x, n.x) : c.x, n.y > 0.0 ? mod(c.y, n.y) : c.y, c.z) / k));
-    return fur_hash((uint(b.x) * 0x8da6b343u) ^ (uint(b.y) * 0xd8163841u) ^ (uint(b.z) * 0xcb1ab31fu)
-                    ^ uint(u_strand_salt) ^ 0x5bd1e995u);
+    return fur_hash((uint(b.x) * FUR_CELL_KEY_X) ^ (uint(b.y) * FUR_CELL_KEY_Y) ^ (uint(b.z) * FUR_CELL_KEY_Z)
+                    ^ uint(u_strand_salt) ^ FUR_STRAND_SALT);
 }
 
 vec2 fur_clump_uv(vec2 c)
@@ -182,7 +182,7 @@ FurPick fur_coat_uv(vec2 P, vec2 cells, uint salt, float h, float w, float thick
     for (int k = 0; k < 4; ++k) {
         vec2 c = base + vec2(float(k & 1), float(k >> 1));
         ivec2 ci = ivec2(mod(c, cells));
-        uint hh = fur_hash((uint(ci.x) * 0x8da6b343u) ^ (uint(ci.y) * 0xd8163841u) ^ salt);
+        uint hh = fur_hash((uint(ci.x) * FUR_CELL_KEY_X) ^ (uint(ci.y) * FUR_CELL_KEY_Y) ^ salt);
         vec2 root = c + 0.5 + FUR_STRAND_JITTER * (2.0 * vec2(fur_byte(hh, 0), fur_byte(hh, 1)) - 1.0);
         vec2 axis = root + fur_hair_wave(hh, h, wave).xy;
 #ifdef FUR_STRAND_CLUMP
@@ -204,7 +204,7 @@ FurStrand fur_strand_uv(vec2 st, float h, float footprint)
     FurStrand s = fur_hair(g.r, g.off, footprint);
 #ifdef FUR_UNDERCOAT
     if (h < u_under_length) {
-        FurPick u = fur_coat_uv(st * u_under_cells, u_under_cells, uint(u_strand_salt) ^ 0x68e31da4u,
+        FurPick u = fur_coat_uv(st * u_under_cells, u_under_cells, uint(u_strand_salt) ^ FUR_UNDER_SALT,
                                 h / u_under_length, 0.0, FUR_UNDERCOAT_THICKNESS,
                                 vec2(FUR_UNDERCOAT_WAVE, FUR_UNDERCOAT_TURNS));
         s = fur_coats(s, fur_hair(u.r, u.off, footprint * u_under_cells.x / u_strand_cells.x));
@@ -228,9 +228,9 @@ FurPick fur_coat_solid(vec3 P, vec3 n, uint salt, float h, float w, float thick,
     for (int k = 0; k < 8; ++k) {
         vec3 c = base + vec3(float(k & 1), float((k >> 1) & 1), float(k >> 2));
         ivec3 ci = ivec3(c);
-        uint hh = fur_hash((uint(ci.x) * 0x8da6b343u) ^ (uint(ci.y) * 0xd8163841u) ^ (uint(ci.z) * 0xcb1ab31fu)
+        uint hh = fur_hash((uint(ci.x) * FUR_CELL_KEY_X) ^ (uint(ci.y) * FUR_CELL_KEY_Y) ^ (uint(ci.z) * FUR_CELL_KEY_Z)
                            ^ salt);
-        uint hz = hh * 0x9e3779b9u;                 // a fifth random byte: its top byte (fur_byte 3)
+        uint hz = hh * FUR_HASH_PHASE_MUL;                 // a fifth random byte: its top byte (fur_byte 3)
         vec3 root = c + 0.5 + FUR_STRAND_JITTER * (2.0 * vec3(fur_byte(hh, 0), fur_byte(hh, 1), fur_byte(hz, 3)) - 1.0);
         vec3 off = P - root;
         float along = dot(off, n);                  // the root's slab: where the hair stands
@@ -255,7 +255,7 @@ FurStrand fur_strand_solid(vec3 q, vec3 n, float h, float footprint)
     FurStrand s = fur_hair(g.r, g.off, footprint);
 #ifdef FUR_UNDERCOAT
     if (h < u_under_length) {
-        FurPick u = fur_coat_solid(q * u_under_scale, n, uint(u_strand_salt) ^ 0x68e31da4u, h / u_under_length, 0.0,
+        FurPick u = fur_coat_solid(q * u_under_scale, n, uint(u_strand_salt) ^ FUR_UNDER_SALT, h / u_under_length, 0.0,
                                    FUR_UNDERCOAT_THICKNESS, vec2(FUR_UNDERCOAT_WAVE, FUR_UNDERCOAT_TURNS));
         s = fur_coats(s, fur_hair(u.r, u.off, footprint * u_under_scale / u_strand_scale));
     }

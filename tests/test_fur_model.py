@@ -164,8 +164,10 @@ def test_shader_constants_are_the_python_values():
         emitted = dict(_DEFINE.findall(text))
         for name, value in constants.SHADER_CONSTANTS.items():
             assert name in emitted, f"{stage}: no #define {name}"
-            # the literal as GLSL reads it (float32) is the Python value rounded to float32
-            assert np.float32(float(emitted[name])) == np.float32(value), (stage, name, emitted[name], value)
+            if isinstance(value, constants.Uint32):     # a uint literal: exactly the Python integer
+                assert emitted[name].endswith("u") and int(emitted[name][:-1], 0) == value, (stage, name)
+            else:  # the literal as GLSL reads it (float32) is the Python value rounded to float32
+                assert np.float32(float(emitted[name])) == np.float32(value), (stage, name, emitted[name], value)
             if re.search(rf"\b{name}\b", text.split("#line 2 0", 1)[1]):
                 used.add(name)
     unused = set(constants.SHADER_CONSTANTS) - used
@@ -181,7 +183,11 @@ _LITERALS = {"FUR_PI": _NUM + r"3\.14159", "FUR_THETA_MAX": _NUM + r"1\.40*\b", 
              "FUR_REPORT_LAYERS": _NUM + r"30(\.0*)?\b", "FUR_NORMALIZE_MIN_LEN2": _NUM + r"1e-24\b",
              "FUR_VOLUME_MIN_COS": _NUM + r"0\.050*\b", "FUR_AA_PHASE_DAMPING": r"(?<![\w.])-?0\.180*\b",
              "FUR_LEAN_VAR_UV": _NUM + r"0\.6250*\b", "FUR_LEAN_VAR_SOLID": _NUM + r"(1\.0* */ *6\.0*\b|0\.1666)",
-             "FUR_MARCH_MIN_TRANSMITTANCE": _NUM + r"(1\.0* */ *)?512(\.0*)?\b"}
+             "FUR_MARCH_MIN_TRANSMITTANCE": _NUM + r"(1\.0* */ *)?512(\.0*)?\b",
+             "FUR_HASH_MUL_A": r"(?i)0x7feb352d", "FUR_HASH_MUL_B": r"(?i)0x846ca68b",
+             "FUR_CELL_KEY_X": r"(?i)0x8da6b343", "FUR_CELL_KEY_Y": r"(?i)0xd8163841", "FUR_CELL_KEY_Z": r"(?i)0xcb1ab31f",
+             "FUR_HASH_PHASE_MUL": r"(?i)0x9e3779b9", "FUR_STRAND_SALT": r"(?i)0x5bd1e995",
+             "FUR_UNDER_SALT": r"(?i)0x68e31da4"}
 
 
 def test_shader_code_has_no_copy_of_a_constant():

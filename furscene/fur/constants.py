@@ -14,7 +14,8 @@ from ..io.imageio import DEFAULT_GAMMA
 __all__ = ["PI", "THETA_MAX", "THETA_SERIES", "WIND_MIN_TANGENTIAL", "SMOOTHSTEP_HARD_EPS",
            "NORMALIZE_MIN_LEN2", "VOLUME_MIN_COS", "REPORT_LAYERS", "DISPLAY_GAMMA", "STRAND_JITTER", "STRAND_CLUMP_CELLS", "HAIR_HORIZON", "LEAN_POLE_FADE", "UNDERCOAT_WAVE", "UNDERCOAT_TURNS", "UNDERCOAT_THICKNESS", "JITTER_MIN_COS",
            "AA_FILTER_SIGMA", "AA_PHASE_DAMPING", "LEAN_VAR_UV", "LEAN_VAR_SOLID", "MARCH_MIN_TRANSMITTANCE",
-           "SPACING_MAX_OCTAVES",
+           "SPACING_MAX_OCTAVES", "Uint32", "HASH_MUL_A", "HASH_MUL_B", "CELL_KEYS", "HASH_PHASE_MUL",
+           "STRAND_SALT", "UNDER_SALT",
            "SHADER_CONSTANTS"]
 
 PI = math.pi
@@ -92,6 +93,34 @@ SPACING_MAX_OCTAVES = 4
 """The hair spacing follows the local hair scale down to 2^-4 of the body's (16 x finer, strands only):
 finer hairs than that are far below a pixel wherever the body's are resolved."""
 
+
+
+class Uint32(int):
+    """A 32-bit unsigned constant: the shaders get it as a ``uint`` literal (``0x...u``)."""
+
+    def __new__(cls, value: int) -> "Uint32":
+        value = int(value)
+        if not 0 <= value < 1 << 32:
+            raise ValueError(f"a uint32 constant must be in [0, 2^32), got {value}")
+        return super().__new__(cls, value)
+
+    def glsl(self) -> str:
+        return f"{int(self):#010x}u"
+
+
+HASH_MUL_A = Uint32(0x7FEB352D)
+"""lowbias32's first multiplier (Chris Wellons' published constants; numpy ``strands.hash32``)."""
+HASH_MUL_B = Uint32(0x846CA68B)
+"""lowbias32's second multiplier."""
+CELL_KEYS = (Uint32(0x8DA6B343), Uint32(0xD8163841), Uint32(0xCB1AB31F))
+"""Large odd multipliers that fold a cell's (or pixel's) x, y, z into one hash key."""
+HASH_PHASE_MUL = Uint32(0x9E3779B9)
+"""2^32 / golden ratio: a second, independent hash word from one hash (a strand's wave phase)."""
+STRAND_SALT = Uint32(0x5BD1E995)
+"""Xor'ed into the solid lattice's cell key so its strands differ from the uv lattice's."""
+UNDER_SALT = Uint32(0x68E31DA4)
+"""Xor'ed into the undercoat's salt so its hairs are placed independently of the guard hairs."""
+
 SHADER_CONSTANTS: Dict[str, Union[int, float]] = {
     "FUR_PI": PI,
     "FUR_THETA_MAX": THETA_MAX,
@@ -115,5 +144,13 @@ SHADER_CONSTANTS: Dict[str, Union[int, float]] = {
     "FUR_LEAN_VAR_SOLID": LEAN_VAR_SOLID,
     "FUR_MARCH_MIN_TRANSMITTANCE": MARCH_MIN_TRANSMITTANCE,
     "FUR_SPACING_MAX_OCTAVES": SPACING_MAX_OCTAVES,
+    "FUR_HASH_MUL_A": HASH_MUL_A,
+    "FUR_HASH_MUL_B": HASH_MUL_B,
+    "FUR_CELL_KEY_X": CELL_KEYS[0],
+    "FUR_CELL_KEY_Y": CELL_KEYS[1],
+    "FUR_CELL_KEY_Z": CELL_KEYS[2],
+    "FUR_HASH_PHASE_MUL": HASH_PHASE_MUL,
+    "FUR_STRAND_SALT": STRAND_SALT,
+    "FUR_UNDER_SALT": UNDER_SALT,
 }
 """GLSL name -> value of every constant the shaders take from here."""

@@ -17,6 +17,7 @@ import math
 
 import numpy as np
 
+from .constants import CELL_KEYS, HASH_MUL_A, HASH_MUL_B, HASH_PHASE_MUL, STRAND_SALT, UNDER_SALT as _UNDER_SALT
 from .constants import PI, STRAND_CLUMP_CELLS, STRAND_JITTER as JITTER, UNDERCOAT_THICKNESS, UNDERCOAT_TURNS, UNDERCOAT_WAVE
 from .furmath import safe_smoothstep
 
@@ -33,9 +34,9 @@ def hash32(x) -> np.ndarray:
     """Chris Wellons' lowbias32 integer hash of uint32 values (GLSL ``fur_hash``), as uint64 holding 32 bits."""
     x = np.asarray(x).astype(np.uint64) & _M32
     x ^= x >> np.uint64(16)
-    x = (x * np.uint64(0x7FEB352D)) & _M32
+    x = (x * np.uint64(HASH_MUL_A)) & _M32
     x ^= x >> np.uint64(15)
-    x = (x * np.uint64(0x846CA68B)) & _M32
+    x = (x * np.uint64(HASH_MUL_B)) & _M32
     x ^= x >> np.uint64(16)
     return x
 
@@ -45,7 +46,7 @@ def _u32(i) -> np.ndarray:
     return np.asarray(i, np.int64).astype(np.uint64) & _M32
 
 
-_KEYS = (0x8DA6B343, 0xD8163841, 0xCB1AB31F)
+_KEYS = tuple(int(k) for k in CELL_KEYS)
 
 
 def _cell_key(*coords) -> np.ndarray:
@@ -81,7 +82,7 @@ def _radius(h, height, length_var, thickness, thickness_var, taper=1.0):
 def _wave(hh, height, wave, turns):
     """The wave's sideways offset (..., 3) of the axis of hairs with hashes hh at height h, in cells
     (GLSL ``fur_hair_wave``)."""
-    hw = (hh * np.uint64(0x9E3779B9)) & _M32
+    hw = (hh * np.uint64(HASH_PHASE_MUL)) & _M32
     ph = 2.0 * PI * (_byte(hw, 2) + turns * np.asarray(height, float))
     return (wave * np.asarray(height, float))[..., None] * np.stack([np.cos(ph), np.sin(ph), np.sin(ph + 2.0)], -1)
 
@@ -116,7 +117,7 @@ def _clump_hash(c, n, salt):
     k = float(STRAND_CLUMP_CELLS)
     ci = [np.mod(c[..., i], n[i]) if n is not None else c[..., i] for i in range(c.shape[-1])]
     b = [np.floor(x / k).astype(np.int64) for x in ci]
-    return hash32(_cell_key(*b) ^ salt ^ np.uint64(0x5BD1E995))
+    return hash32(_cell_key(*b) ^ salt ^ np.uint64(STRAND_SALT))
 
 
 def _clump_centre(c, n, salt):
@@ -143,7 +144,7 @@ def _below(h, length, hair):
     return np.where(np.broadcast_to(np.asarray(h) < length, alpha.shape), alpha, 0.0), side
 
 
-UNDER_SALT = np.uint64(0x68E31DA4)
+UNDER_SALT = np.uint64(_UNDER_SALT)
 """The undercoat's lattice: the seed's salt xor'ed with this (GLSL ``fur_strand_uv`` / ``_solid``)."""
 
 
@@ -236,7 +237,7 @@ def _coat_solid(P, n, salt, h, w, length_var, thickness, thickness_var, taper, w
                 c = base + np.array([ox, oy, oz])
                 ci = c.astype(np.int64)
                 hh = hash32(_cell_key(ci[..., 0], ci[..., 1], ci[..., 2]) ^ salt)
-                hz = (hh * np.uint64(0x9E3779B9)) & _M32          # a fifth random byte: its top byte
+                hz = (hh * np.uint64(HASH_PHASE_MUL)) & _M32          # a fifth random byte: its top byte
                 root = c + 0.5 + JITTER * (2.0 * np.stack([_byte(hh, 0), _byte(hh, 1), _byte(hz, 3)], -1) - 1.0)
                 off = P - root
                 along = np.einsum("...i,...i->...", off, n)       # the root's slab: where the hair stands

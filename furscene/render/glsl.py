@@ -56,6 +56,8 @@ def format_defines(defines: Mapping[str, object]) -> str:
         value = defines[name]
         if isinstance(value, bool):
             value = int(value)
+        elif hasattr(value, "glsl"):          # e.g. fur.constants.Uint32: its own literal (0x...u)
+            value = value.glsl()
         lines.append(f"#define {name} {value}")
     return "\n".join(lines)
 
