@@ -15,6 +15,7 @@ from OpenGL import GL
 import OpenGL.contextdata
 
 from ..fur import furmath
+from ..fur.hairscale import hair_scale
 from ..fur.strand import GRAVITY_DOWN, lean_strength
 from ..geometry.proxy import choose_level
 from .frame import FrameState, ObjectState, bounding_sphere, object_state, translation
@@ -377,7 +378,9 @@ class PolygonPass(_Pass):
         cam = np.linalg.inv(V)
         obj_center, obj_radius = bounding_sphere(frame, node)     # a posed object's where it is now
         radius = obj_radius * scale
-        length = node.length_object * scale
+        # the ring reaches as far as the longest hair: the asset's hair scale may shorten every hair
+        # (fur longer than a sphere's radius), and a ring at the unscaled reach shows through the shells
+        length = node.length_object * scale * float(np.max(hair_scale(params, node.mesh_data), initial=1e-6))
         center = (M @ np.append(obj_center, 1.0))[:3]
         # a sphere's outline seen from distance D lies, projected onto the
         # plane through its centre, at R D / sqrt(D^2 - R^2): put the ring there
