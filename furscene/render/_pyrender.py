@@ -27,6 +27,7 @@ tests/test_pyrender_seam.py checks each exists and tests the rest directly.
 """
 from __future__ import annotations
 
+import math
 import warnings
 from types import SimpleNamespace
 from collections import OrderedDict
@@ -40,11 +41,12 @@ from pyrender.constants import ProgramFlags, RenderFlags
 from pyrender.shader_program import ShaderProgram, ShaderProgramCache
 
 from .glsl import ShaderSource, assemble
+from . import uniforms as _upload
 
 __all__ = [
     "PYRENDER_VERSION", "PRIVATE_ATTRIBUTES", "PRIVATE_INSTANCE_ATTRIBUTES", "ShaderCompileError", "FurProgram", "FurProgramCache",
     "SceneRenderer", "install_numpy2_fixes", "mesh_bounds", "egl_context", "egl_release", "release_offscreen", "set_points",
-    "world_poses",
+    "world_poses", "graph_stamp", "root_nodes",
 ]
 
 PYRENDER_VERSION = "0.1.45"
@@ -109,13 +111,34 @@ def install_numpy2_fixes() -> bool:
     return True
 
 
-def world_poses(scene: "pyrender.Scene", nodes: Sequence["pyrender.Node"]) -> np.ndarray:
-    """(N, 4, 4) ``scene.get_pose`` of ``nodes``; a root node's read from its ``_matrix`` (once built)."""
+def world_poses(scene: "pyrender.Scene", nodes: Sequence["pyrender.Node"], roots: bool = False) -> np.ndarray:
+    """(N, 4, 4) ``scene.get_pose`` of ``nodes``; a root node's read from its ``_matrix`` (once built).
+    ``roots``: every node is known to hang from the scene's root (:func:`root_nodes`): the matrices are
+    stacked in one step, no Python call per node."""
+    if roots and nodes:
+        try:
+            return np.array([n._matrix for n in nodes], dtype=np.float64).reshape(len(nodes), 4, 4)
+        except (TypeError, ValueError):
+            pass                     # a matrix not built yet (None): each node the long way
     out, cache = np.empty((len(nodes), 4, 4)), scene._path_cache
     for i, node in enumerate(nodes):
         path, m = cache.get(node), node._matrix
         out[i] = m if (m is not None and path is not None and len(path) == 2) else scene.get_pose(node)
     return out
+
+
+def graph_stamp(scene: "pyrender.Scene") -> object:
+    """An object that stays the same while the scene's graph does: pyrender replaces its path cache
+    whenever a node is added or removed (hold it, so that its identity is not reused)."""
+    return scene._path_cache
+
+
+def root_nodes(scene: "pyrender.Scene", nodes: Sequence["pyrender.Node"]) -> bool:
+    """Whether every node of ``nodes`` hangs from the scene's root (its world pose is its own matrix)."""
+    for node in nodes:
+        scene.get_pose(node)                   # fills pyrender's path cache
+    cache = scene._path_cache
+    return all(len(cache[n]) == 2 for n in nodes)
 
 
 def set_points(mesh: "pyrender.Mesh", positions: np.ndarray) -> None:
@@ -131,24 +154,6 @@ class _FixedBounds(property):
 # ---------------------------------------------------------------- programs
 class ShaderCompileError(RuntimeError):
     """A fur shader failed to compile or link: message holds source and log."""
-
-
-_UNIFORM_SIZES = {
-    GL.GL_FLOAT: 1, GL.GL_FLOAT_VEC2: 2, GL.GL_FLOAT_VEC3: 3, GL.GL_FLOAT_VEC4: 4, GL.GL_INT: 1,
-    GL.GL_BOOL: 1, GL.GL_SAMPLER_2D: 1, GL.GL_FLOAT_MAT3: 9, GL.GL_FLOAT_MAT4: 16,
-}
-
-_UNIFORM_SETTERS = {
-    GL.GL_FLOAT: lambda loc, v: GL.glUniform1f(loc, float(v)),
-    GL.GL_FLOAT_VEC2: lambda loc, v: GL.glUniform2fv(loc, 1, np.asarray(v, np.float32)),
-    GL.GL_FLOAT_VEC3: lambda loc, v: GL.glUniform3fv(loc, 1, np.asarray(v, np.float32)),
-    GL.GL_FLOAT_VEC4: lambda loc, v: GL.glUniform4fv(loc, 1, np.asarray(v, np.float32)),
-    GL.GL_INT: lambda loc, v: GL.glUniform1i(loc, int(v)),
-    GL.GL_BOOL: lambda loc, v: GL.glUniform1i(loc, int(v)),
-    GL.GL_SAMPLER_2D: lambda loc, v: GL.glUniform1i(loc, int(v)),
-    GL.GL_FLOAT_MAT3: lambda loc, v: GL.glUniformMatrix3fv(loc, 1, GL.GL_TRUE, np.asarray(v, np.float32)),
-    GL.GL_FLOAT_MAT4: lambda loc, v: GL.glUniformMatrix4fv(loc, 1, GL.GL_TRUE, np.asarray(v, np.float32)),
-}
 
 
 class FurProgram(ShaderProgram):
@@ -254,23 +259,24 @@ class FurProgram(ShaderProgram):
             return
         loc, kind, _ = entry
         if type(value) is float or type(value) is int:
-            sent = value                           # a plain number is its own key (NaN never matches)
+            sent = array = value                   # a plain number is its own key (NaN never matches)
         else:
             try:
-                sent = np.asarray(value, np.float64).tobytes()
+                array = np.asarray(value, np.float64)
+                sent = array.tobytes()
             except (TypeError, ValueError):
-                sent = None                        # not numbers: refused below
-        if sent is not None and self._sent.get(loc) == sent:
+                raise ValueError(f"uniform '{name}' takes numbers, got {value!r}") from None
+        if self._sent.get(loc) == sent:
             return                                 # checked when it was first set
-        setter = _UNIFORM_SETTERS.get(kind)
+        setter = _upload.setter(kind)
         if setter is None:
             raise TypeError(f"uniform '{name}' has a GL type furscene does not set ({kind})")
-        size = np.size(value)
-        if size != _UNIFORM_SIZES[kind]:
-            raise ValueError(f"uniform '{name}' takes {_UNIFORM_SIZES[kind]} values, got {size}")
-        if not np.all(np.isfinite(value)):
+        size = np.size(array)
+        if size != _upload.SIZES[kind]:
+            raise ValueError(f"uniform '{name}' takes {_upload.SIZES[kind]} values, got {size}")
+        if not math.isfinite(array if sent is array else float(array.sum())):   # NaN or inf anywhere
             raise ValueError(f"uniform '{name}' must be finite, got {value!r}")
-        setter(loc, value)
+        setter(loc, array)
         self._sent[loc] = sent
 
 

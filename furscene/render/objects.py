@@ -3,6 +3,7 @@ an object gets, its springs' lag."""
 from __future__ import annotations
 
 import math
+import weakref
 from typing import List, Optional, Sequence, Tuple
 
 import numpy as np
@@ -12,8 +13,43 @@ from ..fur.dynamics import MotionState, joint_lags, lag_matrix
 from . import _pyrender
 from .frame import FrameState, pixel_radius
 from .resources import LruCache
+from .scene import FurNode, params_of, springy, sync_all
+from .surface import posed_nodes
 
-__all__ = ["Culler", "LodLayers", "advance_springs", "drawn_objects", "frame_poses", "visible_objects"]
+__all__ = ["Culler", "LodLayers", "Roster", "advance_springs", "drawn_objects", "frame_poses", "visible_objects"]
+
+
+class Roster:
+    """Each scene's furry objects, found once while its graph stays the same (no node added or removed).
+
+    A frame then costs a test per object that it is in step with the scene (:func:`sync_all`), not a
+    walk over the scene's nodes; :attr:`top` says whether all hang from the scene's root (their world
+    poses are then their own matrices, read in one step). The last :attr:`SCENES` scenes are kept, so
+    scenes rendered in turn keep theirs."""
+
+    SCENES = 8
+
+    def __init__(self) -> None:
+        self._known: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()   # scene -> (stamp, roots, top)
+        self.roots: List[FurNode] = []
+        self.top = False
+
+    def update(self, scene) -> List[FurNode]:
+        """The furry objects of ``scene`` (each brought up to date with it: :meth:`FurNode.sync`); the
+        same list object while the graph stays."""
+        stamp = _pyrender.graph_stamp(scene)
+        known = self._known.get(scene)
+        if known is not None and known[0] is stamp:
+            _, self.roots, self.top = known
+            sync_all(scene, self.roots)
+            return self.roots
+        roots = [n for n in scene.mesh_nodes if isinstance(n, FurNode)]
+        sync_all(scene, roots)               # may add layer nodes: the graph's stamp is taken after
+        self.roots, self.top = roots, _pyrender.root_nodes(scene, roots)
+        if len(self._known) >= self.SCENES and scene not in self._known:
+            self._known.clear()
+        self._known[scene] = (_pyrender.graph_stamp(scene), roots, self.top)
+        return roots
 
 
 class Culler:
@@ -24,52 +60,72 @@ class Culler:
     the fur) are stacked once and kept while the same objects have the same parameters and meshes.
     """
 
+    SETS = 8
+    """Sets of objects whose stacked spheres are kept (scenes rendered in turn keep theirs)."""
+
     def __init__(self) -> None:
-        self._key: list = []
-        self._local = np.zeros((0, 4))
-        self._reach = np.zeros(0)
+        self._kept: dict = {}      # id(node list) -> [node list, its params, local centres, reach, last test]
 
-    def _spheres(self, nodes: Sequence):
-        key = [(n, n.params, n.mesh_data) for n in nodes]
-        if key != self._key:     # list equality tests identity first: equal params cost nothing
-            self._key = key
-            self._local = np.array([(*n.mesh_data.center, 1.0) for n in nodes]).reshape(-1, 4)
-            self._reach = np.array([n.mesh_data.radius + n.length_object for n in nodes])
-        return self._local, self._reach
+    def _entry(self, nodes: Sequence) -> list:
+        # a node's mesh is fixed; its parameters may be replaced. List equality tests identity first
+        params = params_of(nodes)
+        kept = self._kept.get(id(nodes))
+        if kept is not None and kept[0] == nodes and kept[1] == params:   # C loops: no call per object
+            return kept
+        if len(self._kept) >= self.SETS:
+            self._kept = {}
+        local = np.array([(*n.mesh_data.center, 1.0) for n in nodes]).reshape(-1, 4)
+        reach = np.array([n.mesh_data.radius + n.length_object for n in nodes])
+        kept = self._kept[id(nodes)] = [list(nodes), params, local, reach, None]
+        return kept
 
-    def visible(self, frame: FrameState, scene, nodes: Sequence) -> List[Tuple[object, float, float]]:
+    def visible(self, frame: FrameState, scene, nodes: Sequence, roots: bool = False) -> List[Tuple[object, float, float]]:
         """``(node, camera distance, pixel radius)`` of each object whose fur-padded bounding sphere
-        meets the view frustum (the frame's planes), in the order given."""
+        meets the view frustum (the frame's planes), in the order given (``roots``: all hang from the
+        scene's root, :attr:`Roster.top`). The last test of a set of objects is kept: while neither
+        they nor the camera move it is not worked out again."""
         if not nodes:
             return []
-        local, reach = self._spheres(nodes)
+        entry = self._entry(nodes)
+        poses = _pyrender.world_poses(scene, nodes, roots)                        # (N, 4, 4)
+        key = None if frame.poses else (poses.tobytes(), frame.V.tobytes(), frame.P.tobytes(), frame.height)
+        if key is not None and entry[4] is not None and entry[4][0] == key:
+            seen, distance, r_px = entry[4][1]
+        else:
+            seen, distance, r_px = self._test(frame, nodes, poses, entry[2], entry[3])
+            entry[4] = None if key is None else (key, (seen, distance, r_px))
+        for i in seen:
+            frame.world[nodes[i]] = poses[i]       # the passes read the pose this frame tested
+        return [(nodes[i], float(distance[i]), float(r_px[i])) for i in seen]
+
+    @staticmethod
+    def _test(frame: FrameState, nodes, poses, local, reach):
+        """(indices seen, camera distances, pixel radii) of the stacked test."""
         if frame.poses:           # posed objects (skinned, deformed): their surface's sphere this frame
             local, reach = local.copy(), reach.copy()
             for i, n in enumerate(nodes):
                 posed = frame.poses.get(n)
                 if posed is not None:
                     local[i, :3], reach[i] = posed.center, posed.radius + n.length_object
-        poses = _pyrender.world_poses(scene, nodes)                               # (N, 4, 4)
         scale = np.abs(np.linalg.det(poses[:, :3, :3])) ** (1.0 / 3.0)
         world = np.einsum("nij,nj->ni", poses, local)
         cam = world @ frame.V.T                                                   # camera space
         radius = reach * scale
         outside = np.any(cam[:, :3] @ frame.planes[:, :3].T + frame.planes[:, 3] < -1.05 * radius[:, None], axis=1)
         if outside.all():
-            return []
+            return (), None, None
         distance = np.linalg.norm(world[:, :3] - frame.cam_pos, axis=1)
         r_px = radius / np.maximum(-cam[:, 2], 1e-12) * abs(float(frame.P[1, 1])) * 0.5 * frame.height
-        seen = np.flatnonzero(~outside)
-        for i in seen:
-            frame.world[nodes[i]] = poses[i]       # the passes read the pose this frame tested
-        return [(nodes[i], float(distance[i]), float(r_px[i])) for i in seen]
+        return np.flatnonzero(~outside), distance, r_px
 
 
-def drawn_objects(culler: Culler, lod: "LodLayers", state_key, frame: FrameState, scene, roots: Sequence):
+def drawn_objects(culler: Culler, lod: "LodLayers", state_key, frame: FrameState, scene, roots: Sequence,
+                  top: bool = False):
     """The objects in view as ``[(root, distance, state)]`` (``state_key(frame, root)``: sortable, equal
-    for objects drawn with the same GL state) and ``{root: layers}``, each object's LOD asked once."""
+    for objects drawn with the same GL state) and ``{root: layers}``, each object's LOD asked once
+    (``top``: :attr:`Roster.top`)."""
     drawn, layers = [], {}
-    for node, distance, r_px in culler.visible(frame, scene, roots):
+    for node, distance, r_px in culler.visible(frame, scene, roots, top):
         layers[node] = lod.layers(frame, scene, node, node.n_layers, r_px)
         drawn.append((node, distance, state_key(frame, node)))
     return drawn, layers
@@ -111,25 +167,24 @@ def advance_springs(motion: MotionState, scene, nodes: Sequence, time: float, po
     A skinned object (in ``poses``) gets a spring per palette entry instead: its (J, 3, 4) lags, also set
     on its pose; one with replaced positions a spring per vertex: (n, 3) lags, world, in fur lengths."""
     lags = {}
-    for node in nodes:
+    for node in springy(nodes):
         p = node.params
-        if p.stiffness > 0.0:
-            pose = scene.get_pose(node)
-            posed = (poses or {}).get(node)
-            if posed is not None and posed.matrices is not None:
-                posed.lags = lags[node] = joint_lags(
-                    motion, node, pose, posed.matrices, node.mesh_data.center, time, p.stiffness, p.damping,
-                    node.length_object * furmath.uniform_scale(pose))[:, :3, :4]
-                continue
-            if posed is not None and posed.positions is not None:
-                # replaced positions: a spring per vertex on where it is in the world
-                world = (posed.positions.astype(float) + node.mesh_data.center) @ pose[:3, :3].T + pose[:3, 3]
-                L = node.length_object * furmath.uniform_scale(pose)
-                posed.lags = lags[node] = motion.lag(node, world[:, :, None], time, p.stiffness,
-                                                     p.damping)[:, :, 0] / max(L, 1e-30)
-                continue
-            lag = motion.lag(node, pose, time, p.stiffness, p.damping)
-            lags[node] = lag_matrix(lag, node.mesh_data.center, node.length_object * furmath.uniform_scale(pose))
+        pose = scene.get_pose(node)
+        posed = (poses or {}).get(node)
+        if posed is not None and posed.matrices is not None:
+            posed.lags = lags[node] = joint_lags(
+                motion, node, pose, posed.matrices, node.mesh_data.center, time, p.stiffness, p.damping,
+                node.length_object * furmath.uniform_scale(pose))[:, :3, :4]
+            continue
+        if posed is not None and posed.positions is not None:
+            # replaced positions: a spring per vertex on where it is in the world
+            world = (posed.positions.astype(float) + node.mesh_data.center) @ pose[:3, :3].T + pose[:3, 3]
+            L = node.length_object * furmath.uniform_scale(pose)
+            posed.lags = lags[node] = motion.lag(node, world[:, :, None], time, p.stiffness,
+                                                 p.damping)[:, :, 0] / max(L, 1e-30)
+            continue
+        lag = motion.lag(node, pose, time, p.stiffness, p.damping)
+        lags[node] = lag_matrix(lag, node.mesh_data.center, node.length_object * furmath.uniform_scale(pose))
     return lags
 
 
@@ -137,13 +192,12 @@ def frame_poses(nodes: Sequence, time: float, lags=None) -> dict:
     """The pose of each posed object at scene time ``time`` (played animations, replaced positions);
     ``lags``: skinned objects' spring lags to keep (a draw's, for a later read-back)."""
     poses = {}
-    for node in nodes:
-        if node.posed:
-            pose = node.pose_at(time)
-            if pose is not None:
-                poses[node] = pose
-                lag = (lags or {}).get(node)
-                if lag is not None and lag.shape != (4, 4) and (pose.matrices is not None or
-                                                                lag.shape == pose.positions.shape):
-                    pose.lags = lag
+    for node in posed_nodes(nodes):
+        pose = node.pose_at(time)
+        if pose is not None:
+            poses[node] = pose
+            lag = (lags or {}).get(node)
+            if lag is not None and lag.shape != (4, 4) and (pose.matrices is not None or
+                                                            lag.shape == pose.positions.shape):
+                pose.lags = lag
     return poses

@@ -38,7 +38,7 @@ from .frame import FrameState, bounding_sphere
 from .glstate import saved_state
 from .passes import FinPass, MarchPass, PolygonPass, ShellPass, polygon_phase
 from .post import PostPass, check_blur_mode, check_blur_radius, default_radius
-from .objects import Culler, LodLayers, advance_springs, drawn_objects, frame_poses
+from .objects import Culler, LodLayers, Roster, advance_springs, drawn_objects, frame_poses
 from .ownership import claim_gl
 from .resources import FORMATS, Framebuffer, GpuResources
 from .scene import FurNode
@@ -154,6 +154,7 @@ class FurRenderer:
         """The springs of secondary motion (``motion.reset()`` puts every object's fur at rest)."""
         self._lags: dict = {}
         self._layers, self._culler = {}, Culler()    # FurNode -> layers this frame (LOD); the culling
+        self._roster = Roster()                      # the scene's furry objects
         self._warned_lights = False
         self._only_layer: Optional[int] = None     # just this shell layer, no skin (tests/diagnostics.py)
         self.renderer_name = GL.glGetString(GL.GL_RENDERER).decode(errors="replace")
@@ -232,9 +233,8 @@ class FurRenderer:
             raise ParameterError("scene has no camera to render from")
         self.activate()
         self._timing.begin()
-        fur_roots = [n for n in scene.mesh_nodes if isinstance(n, FurNode)]
-        for root in fur_roots:
-            root.sync(scene)       # a FurNode added with scene.add_node gets its layer nodes in the graph
+        # found once while the graph stays; a FurNode added with scene.add_node gets its layer nodes
+        fur_roots = self._roster.update(scene)
         poses = frame_poses(fur_roots, float(time))
         self._lags = advance_springs(self.motion, scene, fur_roots, float(time), poses)
         frame = self._frame_state(scene, time, poses)
@@ -270,7 +270,8 @@ class FurRenderer:
         def draw_fur(scene_, node, V, P, opaque):
             self._draw_object(frame, scene_, node, opaque)
 
-        drawn, self._layers = drawn_objects(self._culler, self._lod, self._shells.state_key, frame, scene, fur_roots)
+        drawn, self._layers = drawn_objects(self._culler, self._lod, self._shells.state_key, frame, scene, fur_roots,
+                                            self._roster.top)
         self._renderer.forward(scene, fur_roots, draw_fur, drawn=drawn)
         fb.resolve()
         if self._blur_mode != "none":

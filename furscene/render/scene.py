@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import itertools
 import math
+import operator
 import weakref
 from typing import Optional, Sequence
 
@@ -32,7 +33,7 @@ from .surface import NodePose, SurfacePose
 _SERIALS = itertools.count(1)
 
 __all__ = ["FurNode", "FurLayerNode", "NodePose", "add_fur", "default_scene", "frame_camera",
-           "default_light_pose", "look_at"]
+           "default_light_pose", "look_at", "sync_all", "params_of", "springy"]
 
 
 class FurLayerNode(pyrender.Node):
@@ -229,6 +230,26 @@ def _mesh_data(mesh) -> MeshData:
         return load_mesh(mesh)     # a MeshLoadError names what is wrong with it
     raise ParameterError(f"mesh must be a furscene MeshData or a trimesh.Trimesh, got {type(mesh).__name__} "
                          "(use furscene.load_mesh)")
+
+
+_PARAMS = operator.attrgetter("_params")
+
+
+def sync_all(scene, nodes: Sequence["FurNode"]) -> None:
+    """:meth:`FurNode.sync` for each of ``nodes`` that needs it (no call for the others: a frame of
+    many objects pays a test each, not a method call each)."""
+    for node in [n for n in nodes if n._scene_ref is None or n._scene_ref() is not scene or n._dropped_layers]:
+        node.sync(scene)
+
+
+def params_of(nodes: Sequence["FurNode"]) -> list:
+    """Each node's :attr:`FurNode.params`, read without a Python call per node."""
+    return list(map(_PARAMS, nodes))
+
+
+def springy(nodes: Sequence["FurNode"]) -> list:
+    """The nodes whose fur has secondary motion (``params.stiffness > 0``)."""
+    return [n for n in nodes if n._params.stiffness > 0.0]
 
 
 def add_fur(scene: pyrender.Scene, mesh, params: Optional[FurParams] = None,

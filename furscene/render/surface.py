@@ -18,7 +18,7 @@ from ..fur.params import ParameterError
 from ..geometry.renormal import Renormal
 from ..geometry.safety import MAX_COORDINATE
 
-__all__ = ["NodePose", "SurfacePose"]
+__all__ = ["NodePose", "SurfacePose", "posed_nodes"]
 
 
 @dataclass(eq=False)
@@ -186,3 +186,9 @@ class SurfacePose:
         lo, hi = (c - r[:, None]).min(axis=0), (c + r[:, None]).max(axis=0)
         center = 0.5 * (lo + hi)
         return center, float(np.linalg.norm(hi - center))
+
+
+def posed_nodes(nodes) -> list:
+    """The nodes whose surface moves off the rest mesh (:attr:`SurfacePose.posed`), read without a
+    Python call per node."""
+    return [n for n in nodes if n._positions is not None or n._playing is not None]
