@@ -539,10 +539,11 @@ class SceneRenderer(pyrender.Renderer):
         self._update_context(SimpleNamespace(meshes=meshes, lights=scene.lights), flags)
 
     def forward(self, scene, fur_roots: Sequence["pyrender.Node"], draw_fur: FurCallback,
-                flags=RenderFlags.NONE, drawn=None) -> None:
+                flags=RenderFlags.NONE, drawn=None, after_plain: Optional[Callable[[], None]] = None) -> None:
         """Draw the scene into the bound framebuffer (already cleared). ``drawn``: the furry roots to draw,
         ``(root, distance, state)`` (default: all ``fur_roots``, one state); skins grouped by ``state``
-        (sortable: program, mesh), near to far in a group; shells far to near among transparent nodes."""
+        (sortable: program, mesh), near to far in a group; shells far to near among transparent nodes.
+        ``after_plain()`` is called after each of pyrender's own draws (it sets GL state of its own)."""
         if flags & (RenderFlags.SHADOWS_ALL | RenderFlags.DEPTH_ONLY | RenderFlags.SEG):
             raise ValueError("furscene renders colour only; pyrender's shadow, depth-only and "
                              "segmentation flags are not supported")
@@ -568,6 +569,8 @@ class SceneRenderer(pyrender.Renderer):
             drawn = [(root, distance(root), "") for root in fur_roots]
         for node in sorted(solid, key=order):
             self._draw_plain(scene, node, V, P, cam_pos, flags)
+        if solid and after_plain is not None:
+            after_plain()
         for root, _, _ in sorted(drawn, key=lambda it: (it[2], it[1], it[0].name or "", id(it[0]))):
             draw_fur(scene, root, V, P, True)
         items = [(order(n), 0, n) for n in trans] + [((-d, r.name or "", id(r)), 1, r) for r, d, _ in drawn]
@@ -576,6 +579,8 @@ class SceneRenderer(pyrender.Renderer):
                 draw_fur(scene, node, V, P, False)
             else:
                 self._draw_plain(scene, node, V, P, cam_pos, flags)
+                if after_plain is not None:
+                    after_plain()
         GL.glUseProgram(0)
 
     def _draw_plain(self, scene, node, V, P, cam_pos, flags) -> None:

@@ -23,6 +23,7 @@ from .variant import (FIN_VERTEX_SHADER, posed_look, FRAGMENT_SHADER, MARCH_FRAG
                       POLYGON_VERTEX_SHADER, VERTEX_SHADER, asset_switches, march_switches, polygon_defines,
                       shader_defines)
 from .asset import fin_vertex_ids, set_asset_uniforms
+from .drawstate import DrawState
 from .posing import bind_pose, pose_switches
 from .pattern import set_param_uniforms, set_pattern_uniforms, uses_coverage, uses_noise
 
@@ -148,26 +149,16 @@ def set_fur_uniforms(program, frame: FrameState, scene, node, obj: ObjectState, 
     program.material = (params, mesh, n_layers)
 
 
-def _blend_over() -> None:
-    GL.glEnable(GL.GL_BLEND)
-    # colour: "over"; alpha: coverage accumulates correctly
-    GL.glBlendFuncSeparate(GL.GL_SRC_ALPHA, GL.GL_ONE_MINUS_SRC_ALPHA, GL.GL_ONE, GL.GL_ONE_MINUS_SRC_ALPHA)
-    GL.glDepthMask(GL.GL_FALSE)
-
-
-def _cull(double_sided: bool) -> None:
-    if double_sided:
-        GL.glDisable(GL.GL_CULL_FACE)
-    else:
-        GL.glEnable(GL.GL_CULL_FACE)
-        GL.glCullFace(GL.GL_BACK)
+PREMULTIPLIED = (GL.GL_ONE, GL.GL_ONE_MINUS_SRC_ALPHA, GL.GL_ONE, GL.GL_ONE_MINUS_SRC_ALPHA)
+"""Blend factors of a premultiplied colour over the frame (the march)."""
 
 
 class _Pass:
-    def __init__(self, program_cache, resources, stats) -> None:
+    def __init__(self, program_cache, resources, stats, gl: DrawState = None) -> None:
         self.program_cache = program_cache
         self.resources = resources
         self.stats = stats
+        self.gl = DrawState() if gl is None else gl      # the renderer's passes share one
         self._memo: dict = {}
 
     MEMO_SIZE = 4096
@@ -209,8 +200,8 @@ class _Pass:
         set_fur_uniforms(program, frame, scene, node, obj, n_layers, self.resources)
         GL.glBindVertexArray(gm.vao)
         bind_pose(program, self.resources, frame.poses.get(node), "shells", gm.n_vertices, None, obj.scale)
-        GL.glPolygonMode(GL.GL_FRONT_AND_BACK, GL.GL_FILL)
-        _cull(node.params.double_sided)
+        self.gl.fill()
+        self.gl.cull(node.params.double_sided)
         return program, gm, obj
 
 
@@ -282,10 +273,9 @@ class ShellPass(_Pass):
         params = node.params
         program, gm, obj = self._begin(FRAGMENT_SHADER, frame, scene, node, n_layers, skin=opaque)
         if opaque:
-            GL.glDisable(GL.GL_BLEND)
-            GL.glDepthMask(GL.GL_TRUE)
+            self.gl.opaque()
         else:
-            _blend_over()
+            self.gl.over()
         if opaque or params.draw != "layers":
             if self._software is None:
                 self._software = _software_gl()
@@ -334,12 +324,11 @@ class MarchPass(_Pass):
         first, stride, count, per = march_slabs(n_layers, params.march_slabs)
         program, gm, obj = self._begin(MARCH_FRAGMENT_SHADER, frame, scene, node, n_layers,
                                        extra=march_switches(params, n_layers, per))
-        _blend_over()
         program.set_uniform("u_layer_first", first)
         program.set_uniform("u_layer_stride", stride)   # also the layers each slab's fragments walk
         program.set_uniform("u_model_inv", np.linalg.inv(obj.model))
-        # premultiplied, over the skin
-        GL.glBlendFuncSeparate(GL.GL_ONE, GL.GL_ONE_MINUS_SRC_ALPHA, GL.GL_ONE, GL.GL_ONE_MINUS_SRC_ALPHA)
+        self.gl.blend(PREMULTIPLIED)                     # premultiplied, over the skin
+        self.gl.depth_mask(False)
         GL.glDrawElementsInstanced(GL.GL_TRIANGLES, gm.count, GL.GL_UNSIGNED_INT, None, count)
         self.stats.draw_calls += 1
 
@@ -358,8 +347,8 @@ class FinPass(_Pass):
         bind_pose(program, self.resources, pose, "fins", gm.n_vertices,
                   fin_vertex_ids(node.mesh_data) if pose is not None and pose.positions is not None else None,
                   obj.scale)
-        GL.glDisable(GL.GL_CULL_FACE)
-        _blend_over()
+        self.gl.cull(True)
+        self.gl.over()
         GL.glDrawElements(GL.GL_TRIANGLES, gm.count, GL.GL_UNSIGNED_INT, None)
         self.stats.draw_calls += 1
 
@@ -407,8 +396,8 @@ class PolygonPass(_Pass):
         set_("u_softness", params.softness)
         set_lighting(program, frame, params, center)
         GL.glBindVertexArray(program.vao)
-        GL.glDisable(GL.GL_CULL_FACE)
-        _blend_over()
+        self.gl.cull(True)
+        self.gl.over()
         GL.glDrawArrays(GL.GL_TRIANGLE_STRIP, 0, 4)
         self.stats.draw_calls += 1
 

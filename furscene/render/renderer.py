@@ -35,6 +35,7 @@ from ..fur.lights import MAX_LIGHTS
 from ..fur.params import ParameterError
 from ..fur.sizes import MAX_PIXELS, MAX_SIDE, check_size  # noqa: F401  (MAX_SIDE: importable here as before)
 from .frame import FrameState, bounding_sphere
+from .drawstate import DrawState
 from .glstate import saved_state
 from .passes import FinPass, MarchPass, PolygonPass, ShellPass, polygon_phase
 from .post import PostPass, check_blur_mode, check_blur_radius, default_radius
@@ -142,11 +143,11 @@ class FurRenderer:
         self._fb: Optional[Framebuffer] = None
         self.resources = GpuResources(self.stats)
         self._lod = LodLayers(lod)
-        cache = self._renderer.program_cache
-        self._shells = ShellPass(cache, self.resources, self.stats)
-        self._march = MarchPass(cache, self.resources, self.stats)
-        self._fins = FinPass(cache, self.resources, self.stats)
-        self._polygon = PolygonPass(cache, self.resources, self.stats)
+        cache, self._gl = self._renderer.program_cache, DrawState()    # the passes' cull, blend, depth writes
+        self._shells = ShellPass(cache, self.resources, self.stats, self._gl)
+        self._march = MarchPass(cache, self.resources, self.stats, self._gl)
+        self._fins = FinPass(cache, self.resources, self.stats, self._gl)
+        self._polygon = PolygonPass(cache, self.resources, self.stats, self._gl)
         self._post = PostPass(cache, color_format)
         self.blur = blur
         self.blur_radius = blur_radius
@@ -272,7 +273,8 @@ class FurRenderer:
 
         drawn, self._layers = drawn_objects(self._culler, self._lod, self._shells.state_key, frame, scene, fur_roots,
                                             self._roster.top)
-        self._renderer.forward(scene, fur_roots, draw_fur, drawn=drawn)
+        self._gl.forget()              # set above, and by pyrender's own draws (forward forgets after each)
+        self._renderer.forward(scene, fur_roots, draw_fur, drawn=drawn, after_plain=self._gl.forget)
         fb.resolve()
         if self._blur_mode != "none":
             self._timing.section("post")
@@ -372,5 +374,5 @@ class FurRenderer:
                 self._timing.section("fins")
                 self._fins.draw(frame, scene, node, n_layers)
         finally:
-            GL.glDepthMask(GL.GL_TRUE)
+            self._gl.depth_mask(True)
             GL.glBindVertexArray(0)
