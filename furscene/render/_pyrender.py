@@ -539,11 +539,13 @@ class SceneRenderer(pyrender.Renderer):
         self._update_context(SimpleNamespace(meshes=meshes, lights=scene.lights), flags)
 
     def forward(self, scene, fur_roots: Sequence["pyrender.Node"], draw_fur: FurCallback,
-                flags=RenderFlags.NONE, drawn=None, after_plain: Optional[Callable[[], None]] = None) -> None:
+                flags=RenderFlags.NONE, drawn=None, before_plain: Optional[Callable[[], None]] = None,
+                after_plain: Optional[Callable[[], None]] = None) -> None:
         """Draw the scene into the bound framebuffer (already cleared). ``drawn``: the furry roots to draw,
         ``(root, distance, state)`` (default: all ``fur_roots``, one state); skins grouped by ``state``
         (sortable: program, mesh), near to far in a group; shells far to near among transparent nodes.
-        ``after_plain()`` is called after each of pyrender's own draws (it sets GL state of its own)."""
+        ``before_plain()`` and ``after_plain()`` are called around each of pyrender's own draws among the
+        furry ones (it sets GL state of its own)."""
         if flags & (RenderFlags.SHADOWS_ALL | RenderFlags.DEPTH_ONLY | RenderFlags.SEG):
             raise ValueError("furscene renders colour only; pyrender's shadow, depth-only and "
                              "segmentation flags are not supported")
@@ -578,6 +580,8 @@ class SceneRenderer(pyrender.Renderer):
             if is_fur:
                 draw_fur(scene, node, V, P, False)
             else:
+                if before_plain is not None:
+                    before_plain()
                 self._draw_plain(scene, node, V, P, cam_pos, flags)
                 if after_plain is not None:
                     after_plain()

@@ -37,6 +37,16 @@ class DrawState:
         self.calls += 1
         return True
 
+    def first(self, what) -> bool:
+        """True the first time ``what`` (a hashable) is asked since it was last :meth:`drop` ped or all
+        was forgotten: for a call whose effect lasts (a VAO's attributes taken off)."""
+        return self._set(what, True)
+
+    def drop(self, *what) -> None:
+        """Forget each of ``what`` (its effect was undone)."""
+        for w in what:
+            self._held.pop(w, None)
+
     def cull(self, double_sided: bool) -> None:
         """Both sides drawn, or back faces culled."""
         if self._set("cull", bool(double_sided)):

@@ -199,7 +199,8 @@ class _Pass:
         obj = frame.object(scene, node)
         set_fur_uniforms(program, frame, scene, node, obj, n_layers, self.resources)
         GL.glBindVertexArray(gm.vao)
-        bind_pose(program, self.resources, frame.poses.get(node), "shells", gm.n_vertices, None, obj.scale)
+        bind_pose(program, self.resources, frame.poses.get(node), "shells", gm.n_vertices, None, obj.scale,
+                  self.gl, gm.vao)
         self.gl.fill()
         self.gl.cull(node.params.double_sided)
         return program, gm, obj
@@ -346,7 +347,7 @@ class FinPass(_Pass):
         pose = frame.poses.get(node)
         bind_pose(program, self.resources, pose, "fins", gm.n_vertices,
                   fin_vertex_ids(node.mesh_data) if pose is not None and pose.positions is not None else None,
-                  obj.scale)
+                  obj.scale, self.gl, gm.vao)
         self.gl.cull(True)
         self.gl.over()
         GL.glDrawElements(GL.GL_TRIANGLES, gm.count, GL.GL_UNSIGNED_INT, None)

@@ -135,14 +135,18 @@ class JointTexture:
         GL.glDeleteTextures([self.tid])
 
 
-def bind_pose(program, resources, pose, kind: str, n_vertices: int, vertex_ids, scale: float) -> None:
+def bind_pose(program, resources, pose, kind: str, n_vertices: int, vertex_ids, scale: float,
+              state=None, vao=None) -> None:
     """Give the bound program and VAO ``pose`` (None: unposed): the palette texture and the model's
     scale as uniforms, the posed-vertex buffer (``kind`` 'shells' or 'fins', with ``vertex_ids``
     the mesh vertex of each fin vertex) at locations 14 and 15, and 13 (the per-vertex spring lag)
-    unless the VAO is a skin's (whose location 13 holds weights 4-7)."""
+    unless the VAO is a skin's (whose location 13 holds weights 4-7). With ``state`` (the frame's
+    :class:`furscene.render.drawstate.DrawState`) and the bound ``vao``, the locations are taken off
+    a VAO once, not again for each unposed object that shares it."""
     skinned = pose is not None and pose.matrices is not None
     if pose is None or pose.positions is None:
-        PoseBuffer.unbind(lag=not skinned)
+        if state is None or state.first(("pose attributes off", vao, not skinned)):
+            PoseBuffer.unbind(lag=not skinned)
     if pose is None:
         return
     program.set_uniform("u_pose_scale", float(scale))
@@ -160,3 +164,5 @@ def bind_pose(program, resources, pose, kind: str, n_vertices: int, vertex_ids, 
         version = (pose.version, kind) if vertex_lags is None else (pose, kind)
         buf.update(pose.positions, pose.normals, version, vertex_ids, vertex_lags)
         buf.bind(lag=not skinned)
+        if state is not None:
+            state.drop(("pose attributes off", vao, True), ("pose attributes off", vao, False))

@@ -274,7 +274,9 @@ class FurRenderer:
         drawn, self._layers = drawn_objects(self._culler, self._lod, self._shells.state_key, frame, scene, fur_roots,
                                             self._roster.top)
         self._gl.forget()              # set above, and by pyrender's own draws (forward forgets after each)
-        self._renderer.forward(scene, fur_roots, draw_fur, drawn=drawn, after_plain=self._gl.forget)
+        self._renderer.forward(scene, fur_roots, draw_fur, drawn=drawn, before_plain=self._depth_writes,
+                               after_plain=self._gl.forget)
+        self._depth_writes()
         fb.resolve()
         if self._blur_mode != "none":
             self._timing.section("post")
@@ -334,6 +336,10 @@ class FurRenderer:
                           "(plain meshes get them all; said once per renderer)", RuntimeWarning, stacklevel=3)
         return frame
 
+    def _depth_writes(self) -> None:
+        """Depth writes back on (the shells turn them off) for what draws next: pyrender, the blur."""
+        self._gl.depth_mask(True)
+
     def _output(self) -> Framebuffer:
         """The framebuffer holding the finished frame (after the blur, if any)."""
         if self._blur_mode != "none" and self._post.target is not None:
@@ -374,5 +380,4 @@ class FurRenderer:
                 self._timing.section("fins")
                 self._fins.draw(frame, scene, node, n_layers)
         finally:
-            self._gl.depth_mask(True)
             GL.glBindVertexArray(0)
