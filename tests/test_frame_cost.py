@@ -175,17 +175,19 @@ def test_world_poses_match_pyrender_for_roots_children_and_moved_nodes():
     assert np.allclose(_pyrender.world_poses(scene, [b])[0], scene.get_pose(b))
 
 
-def test_python_calls_for_objects_off_screen_stay_a_few_per_object(gl):
-    """Counted as tests/test_scale.py counts them: 40 objects behind the camera add at most a few Python
-    calls each to a frame (a pose lookup and the list building; no per-object test, program or draw).
-    Here 7 each; 165 each when every object was tested, and asked its layers, one by one."""
+def test_objects_off_screen_add_no_python_call_each(gl):
+    """Counted as tests/test_scale.py counts them (every Python and C call of a frame): 40 objects behind
+    the camera add no call each to a frame (7 each when every object was synced, asked if it is posed
+    or springy, keyed for the culling and read its pose one by one; 165 each before the stacked test):
+    the scene's furry objects are found once while its graph stays, their poses stacked in one step
+    and their test kept while nothing moved."""
     from test_scale import _calls_per_frame
 
     gl.resize(32, 24)
     params = FurParams(layers=8, wind=False)
     empty = _calls_per_frame(gl, grid_scene(1, 0, params)[0])
     behind = _calls_per_frame(gl, grid_scene(1, 40, params)[0])
-    assert (behind - empty) / 40 <= 8, (empty, behind)
+    assert behind - empty <= 4, (empty, behind)
 
 
 def test_bounds_proxies_of_furry_objects_are_never_uploaded(gl):
