@@ -118,10 +118,35 @@ def vertex_only():
             setattr(passes.GL, n, f)
 
 
-def frame_ms(renderer, scene) -> float:
-    t0 = time.perf_counter()
-    renderer.render_rgba(scene)          # draw and read back: the read waits for the GL
-    return (time.perf_counter() - t0) * 1e3
+@contextlib.contextmanager
+def repeated_draws(copies: int, mode: dict):
+    """Every fur draw call given ``copies`` times over: as ``copies`` calls, or (``mode['instanced']``)
+    as one call of ``copies`` times its instances (the same triangles and pixels)."""
+    real = passes.GL.glDrawElementsInstanced
+
+    def draw(kind, count, index, offset, instances):
+        if mode["instanced"]:
+            real(kind, count, index, offset, instances * copies)
+        else:
+            for _ in range(copies):
+                real(kind, count, index, offset, instances)
+
+    passes.GL.glDrawElementsInstanced = draw
+    try:
+        yield
+    finally:
+        passes.GL.glDrawElementsInstanced = real
+
+
+def frame_ms(renderer, scene, cpu=None) -> float:
+    """Wall ms of one frame (draw and read back: the read waits for the GL); with a list ``cpu``, the
+    process's CPU ms (all its threads: Python and llvmpipe's) appended to it."""
+    c0, t0 = time.process_time(), time.perf_counter()
+    renderer.render_rgba(scene)
+    t1 = time.perf_counter()
+    if cpu is not None:
+        cpu.append((time.process_time() - c0) * 1e3)
+    return (t1 - t0) * 1e3
 
 
 def pair(renderer, a, b, repeats: int, context=contextlib.nullcontext, seconds: float = 3.0):
@@ -130,13 +155,16 @@ def pair(renderer, a, b, repeats: int, context=contextlib.nullcontext, seconds: 
     a median that load from other work cannot move much)."""
     with context():
         frame_ms(renderer, a), frame_ms(renderer, b)
-        ta, tb = [], []
+        ta, tb, ca, cb = [], [], [], []
         t0 = time.perf_counter()
         while len(ta) < repeats or (time.perf_counter() - t0 < seconds and len(ta) < 300):
-            ta.append(frame_ms(renderer, a))
-            tb.append(frame_ms(renderer, b))
+            ta.append(frame_ms(renderer, a, ca))
+            tb.append(frame_ms(renderer, b, cb))
     ma, mb = statistics.median(ta), statistics.median(tb)
-    return {"a_ms": round(ma, 2), "b_ms": round(mb, 2), "ratio": round(mb / ma, 3), "pairs": len(ta)}
+    # CPU time: what the frame asked of the machine, less moved by other work's load than wall time
+    cpu_a, cpu_b = statistics.mean(ca), statistics.mean(cb)
+    return {"a_ms": round(ma, 2), "b_ms": round(mb, 2), "ratio": round(mb / ma, 3), "pairs": len(ta),
+            "cpu_a_ms": round(cpu_a, 3), "cpu_b_ms": round(cpu_b, 3), "cpu_ratio": round(cpu_b / cpu_a, 3)}
 
 
 def load() -> str:
@@ -147,7 +175,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--json", default=None, help="also write the figures here")
-    ap.add_argument("--only", nargs="+", choices=("mesh", "bunny", "parts", "nodes", "offscreen"), default=None,
+    ap.add_argument("--only", nargs="+", choices=("mesh", "bunny", "parts", "nodes", "offscreen", "drawcost"), default=None,
                     help="only these groups of pairs (default: all)")
     args = ap.parse_args(argv)
     rows = []
@@ -159,7 +187,8 @@ def main(argv=None) -> int:
         result = {"pair": name, "target": target, **result, **extra, "load": load()}
         rows.append(result)
         print(f"{name:62s} A {result['a_ms']:9.2f} ms  B {result['b_ms']:9.2f} ms  B/A {result['ratio']:7.3f}"
-              f"  (target {target}, {result['pairs']} pairs)  [{result['load']}]", flush=True)
+              f"  CPU B/A {result['cpu_ratio']:7.3f}  (target {target}, {result['pairs']} pairs)  [{result['load']}]",
+              flush=True)
 
     print(load())
     W, H = 320, 240
@@ -209,6 +238,22 @@ def main(argv=None) -> int:
         if want("nodes"):
             report("1 -> 50 furry nodes on screen, 160x120, no-geometry", "(Python)",
                    pair(r, single_scene(params, W, H), grid_scene(50, params, True, W, H), args.repeats, no_geometry))
+        if want("drawcost"):
+            # one object's skin and shells drawn 50 times over at one place: 50 calls each, or one call
+            # of 50 times the instances. The difference is what a call costs beyond its triangles and
+            # pixels: the most one instanced draw across 50 objects could save of the GL's part
+            one, mode, t_one, t_many = single_scene(params, W, H), {"instanced": True}, [], []
+            with repeated_draws(50, mode):
+                for k in range(2 * args.repeats + 2):          # interleaved, after a warm-up frame each
+                    mode["instanced"] = k % 2 == 0
+                    t = frame_ms(r, one)
+                    if k >= 2:
+                        (t_one if mode["instanced"] else t_many).append(t)
+            a, b = statistics.median(t_one), statistics.median(t_many)
+            report("one object's draws x50: 1 instanced call -> 50 calls", "(per call)",
+                   {"a_ms": round(a, 2), "b_ms": round(b, 2), "ratio": round(b / a, 3), "pairs": len(t_one),
+                    "cpu_a_ms": 0.0, "cpu_b_ms": 0.0, "cpu_ratio": float("nan")},
+                   per_call_ms=round((b - a) / 98, 4))     # 2 draws (skin, shells) x 49 calls more
         if want("offscreen"):
             report("empty -> 50 furry nodes off screen, 160x120", "<= 1.1",
                    pair(r, grid_scene(0, FurParams(), True, W, H), grid_scene(50, FurParams(), False, W, H),
