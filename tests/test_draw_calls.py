@@ -177,3 +177,26 @@ def test_draw_state_sets_a_switch_once_until_it_is_forgotten(gl, gl_calls):
     assert state.first("x")
     GL.glDepthMask(GL.GL_TRUE)
     GL.glDisable(GL.GL_CULL_FACE)
+
+
+def test_a_still_object_s_placement_uniforms_are_worked_out_once_not_every_frame_and_pass(gl, monkeypatch):
+    from furscene.render import passes
+
+    calls = []
+    real = passes._placement_uniforms
+    monkeypatch.setattr(passes, "_placement_uniforms", lambda *a: calls.append(a[3]) or real(*a))
+    gl.resize(64, 48)
+    scene, nodes = grid_scene(3, 0, FurParams(layers=4))        # wind on: its phase follows the time
+    for _ in range(3):
+        gl.render_rgba(scene, time=0.5)
+    assert len(calls) == 3                    # one per object: not per pass (2) and frame (3)
+    gl.render_rgba(scene, time=0.75)
+    assert len(calls) == 6                    # the wind's phase moved on
+    pose = scene.get_pose(nodes[0]).copy()
+    pose[1, 3] += 0.01
+    scene.set_pose(nodes[0], pose)
+    gl.render_rgba(scene, time=0.75)
+    assert calls[6:] == [nodes[0]]            # a moved object: worked out again, alone
+    nodes[1].params = nodes[1].params.replace(length=0.3)
+    gl.render_rgba(scene, time=0.75)
+    assert calls[7:] == [nodes[1]]

@@ -53,6 +53,9 @@ def set_uniform_calls(monkeypatch):
         return original(self, name, value, unsigned)
 
     monkeypatch.setattr(_pyrender.FurProgram, "set_uniform", record)
+    # a uniform block's entries count as asked for, each (set_block skips those the program holds)
+    monkeypatch.setattr(_pyrender.FurProgram, "set_block",
+                        lambda self, block: [self.set_uniform(name, value) for name, value, _ in block] and None)
     return calls
 
 

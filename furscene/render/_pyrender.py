@@ -46,7 +46,7 @@ from . import uniforms as _upload
 __all__ = [
     "PYRENDER_VERSION", "PRIVATE_ATTRIBUTES", "PRIVATE_INSTANCE_ATTRIBUTES", "ShaderCompileError", "FurProgram", "FurProgramCache",
     "SceneRenderer", "install_numpy2_fixes", "mesh_bounds", "egl_context", "egl_release", "release_offscreen", "set_points",
-    "world_poses", "graph_stamp", "root_nodes",
+    "world_poses", "graph_stamp", "root_nodes", "uniform_entry",
 ]
 
 PYRENDER_VERSION = "0.1.45"
@@ -247,6 +247,15 @@ class FurProgram(ShaderProgram):
                 f"{log}\n{source.numbered()}")
         return sid
 
+    def set_block(self, block) -> None:
+        """Set each ``(name, value, key)`` of ``block`` (:func:`uniform_entry`): a uniform the program
+        holds with that key already costs a lookup, no conversion."""
+        uniforms, sent = self._uniforms, self._sent
+        for name, value, key in block:
+            entry = uniforms.get(name)
+            if entry is not None and sent.get(entry[0]) != key:
+                self.set_uniform(name, value)
+
     def has_uniform(self, name: str) -> bool:
         return name in self._uniforms
 
@@ -278,6 +287,16 @@ class FurProgram(ShaderProgram):
             raise ValueError(f"uniform '{name}' must be finite, got {value!r}")
         setter(loc, array)
         self._sent[loc] = sent
+
+
+def uniform_entry(name: str, value) -> tuple:
+    """``(name, value, key)`` of a uniform block (:meth:`FurProgram.set_block`): the value copied as
+    float64 (a plain number as it is), its key what :meth:`FurProgram.set_uniform` compares."""
+    if type(value) is float or type(value) is int:
+        return name, value, value
+    array = np.array(value, np.float64)
+    array.setflags(write=False)
+    return name, array, array.tobytes()
 
 
 def _text(value) -> str:

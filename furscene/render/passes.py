@@ -7,6 +7,7 @@ every fur program shares are set by :func:`set_fur_uniforms`.
 from __future__ import annotations
 
 import math
+import weakref
 
 import numpy as np
 
@@ -26,6 +27,7 @@ from .asset import fin_vertex_ids, set_asset_uniforms
 from .drawstate import DrawState
 from .posing import bind_pose, pose_switches
 from .pattern import set_param_uniforms, set_pattern_uniforms, uses_coverage, uses_noise
+from ._pyrender import uniform_entry
 
 __all__ = ["ShellPass", "MarchPass", "FinPass", "PolygonPass", "set_fur_uniforms", "set_model",
            "set_lighting", "polygon_phase"]
@@ -101,6 +103,56 @@ def set_bend_uniforms(program, frame: FrameState, node, obj: ObjectState) -> Non
             set_("u_lag", np.zeros((4, 4)) if lag is None else lag)
 
 
+def _placement_uniforms(program, frame: FrameState, scene, node, obj: ObjectState) -> None:
+    """The uniforms that follow the object's placement, the camera and the time (not the lights)."""
+    origin = obj.origin
+    set_model(program, obj)
+    set_ = program.set_uniform
+    set_("u_view_proj", frame.P @ frame.V @ translation(origin))
+    set_("u_length", node.length_object * obj.scale)
+    wind = wind_uniforms(scene, node, frame.time, frame.pose(scene, node))
+    if wind is not None:
+        set_("u_wind_dir", wind["direction"])
+        set_("u_wind_strength", wind["strength"])
+        set_("u_wind_phase", wind["phase"])
+        set_("u_wind_wavenumber", wind["wavenumber"])
+        set_("u_center", wind["center"] - origin)
+        set_("u_radius", wind["radius"])
+    set_bend_uniforms(program, frame, node, obj)
+    set_("u_radius_world", node.mesh_data.radius * obj.scale)
+
+
+class _Recorder:
+    """Stands in for a program: keeps what :func:`_placement_uniforms` sets, as a uniform block."""
+
+    def __init__(self) -> None:
+        self.block = []
+
+    def set_uniform(self, name, value, unsigned=False) -> None:
+        self.block.append(uniform_entry(name, value))
+
+
+_BLOCKS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()   # FurNode -> (key, anchors, block)
+
+
+def placement_block(frame: FrameState, scene, node, obj: ObjectState) -> tuple:
+    """The object's placement uniforms as a block (:meth:`FurProgram.set_block`), worked out once and
+    kept across frames while what they follow stays: its placement, parameters, mesh, the camera, the
+    time and its spring's lag. Every pass of every frame of a still object reuses it."""
+    lag = frame.lags.get(node)
+    camera = frame.shared("camera bytes", None, lambda: frame.V.tobytes() + frame.P.tobytes())
+    key = (id(obj), id(node.params), id(node.mesh_data), frame.time, camera,
+           None if lag is None else np.asarray(lag, np.float64).tobytes())
+    kept = _BLOCKS.get(node)
+    if kept is not None and kept[0] == key and kept[1][0] is obj and kept[1][1] is node.params:
+        return kept[2]
+    recorder = _Recorder()
+    _placement_uniforms(recorder, frame, scene, node, obj)
+    block = tuple(recorder.block)
+    _BLOCKS[node] = (key, (obj, node.params, node.mesh_data), block)
+    return block
+
+
 def set_fur_uniforms(program, frame: FrameState, scene, node, obj: ObjectState, n_layers: int,
                      resources) -> None:
     """Every uniform (and texture) the shell, march and fin programs share.
@@ -111,21 +163,9 @@ def set_fur_uniforms(program, frame: FrameState, scene, node, obj: ObjectState, 
     """
     params, mesh = node.params, node.mesh_data
     origin = obj.origin
-    set_model(program, obj)
-    set_ = program.set_uniform
-    set_("u_view_proj", frame.shared("view_proj", node, lambda: frame.P @ frame.V @ translation(origin)))
-    set_("u_length", node.length_object * obj.scale)
-    wind = frame.shared("wind", node, lambda: wind_uniforms(scene, node, frame.time, frame.pose(scene, node)))
-    if wind is not None:
-        set_("u_wind_dir", wind["direction"])
-        set_("u_wind_strength", wind["strength"])
-        set_("u_wind_phase", wind["phase"])
-        set_("u_wind_wavenumber", wind["wavenumber"])
-        set_("u_center", wind["center"] - origin)
-        set_("u_radius", wind["radius"])
-    set_bend_uniforms(program, frame, node, obj)
+    program.set_block(placement_block(frame, scene, node, obj))
     set_lights(program, frame, origin)
-    set_("u_radius_world", mesh.radius * obj.scale)
+    set_ = program.set_uniform
     if uses_noise(params):
         GL.glActiveTexture(GL.GL_TEXTURE0)
         GL.glBindTexture(GL.GL_TEXTURE_2D, resources.noise_texture(params.frequency, params.seed))
