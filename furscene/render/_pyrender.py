@@ -27,7 +27,6 @@ tests/test_pyrender_seam.py checks each exists and tests the rest directly.
 """
 from __future__ import annotations
 
-import math
 import warnings
 from types import SimpleNamespace
 from collections import OrderedDict
@@ -46,7 +45,7 @@ from . import uniforms as _upload
 __all__ = [
     "PYRENDER_VERSION", "PRIVATE_ATTRIBUTES", "PRIVATE_INSTANCE_ATTRIBUTES", "ShaderCompileError", "FurProgram", "FurProgramCache",
     "SceneRenderer", "install_numpy2_fixes", "mesh_bounds", "egl_context", "egl_release", "release_offscreen", "set_points",
-    "world_poses", "graph_stamp", "root_nodes", "uniform_entry",
+    "world_poses", "graph_stamp", "root_nodes",
 ]
 
 PYRENDER_VERSION = "0.1.45"
@@ -113,13 +112,12 @@ def install_numpy2_fixes() -> bool:
 
 def world_poses(scene: "pyrender.Scene", nodes: Sequence["pyrender.Node"], roots: bool = False) -> np.ndarray:
     """(N, 4, 4) ``scene.get_pose`` of ``nodes``; a root node's read from its ``_matrix`` (once built).
-    ``roots``: every node is known to hang from the scene's root (:func:`root_nodes`): the matrices are
-    stacked in one step, no Python call per node."""
+    ``roots`` (all hang from the root, :func:`root_nodes`): stacked in one step, no call per node."""
     if roots and nodes:
-        try:
+        try:                         # a matrix not built yet (None) raises: then node by node
             return np.array([n._matrix for n in nodes], dtype=np.float64).reshape(len(nodes), 4, 4)
         except (TypeError, ValueError):
-            pass                     # a matrix not built yet (None): each node the long way
+            pass
     out, cache = np.empty((len(nodes), 4, 4)), scene._path_cache
     for i, node in enumerate(nodes):
         path, m = cache.get(node), node._matrix
@@ -128,8 +126,8 @@ def world_poses(scene: "pyrender.Scene", nodes: Sequence["pyrender.Node"], roots
 
 
 def graph_stamp(scene: "pyrender.Scene") -> object:
-    """An object that stays the same while the scene's graph does: pyrender replaces its path cache
-    whenever a node is added or removed (hold it, so that its identity is not reused)."""
+    """The same object while the scene's graph stays: pyrender's path cache, replaced on every add and
+    remove (hold it, so that its identity is not reused)."""
     return scene._path_cache
 
 
@@ -248,8 +246,8 @@ class FurProgram(ShaderProgram):
         return sid
 
     def set_block(self, block) -> None:
-        """Set each ``(name, value, key)`` of ``block`` (:func:`uniform_entry`): a uniform the program
-        holds with that key already costs a lookup, no conversion."""
+        """Set each ``(name, value, key)`` of ``block`` (:func:`furscene.render.uniforms.entry`): one
+        the program holds with that key costs a lookup, no conversion."""
         uniforms, sent = self._uniforms, self._sent
         for name, value, key in block:
             entry = uniforms.get(name)
@@ -267,36 +265,11 @@ class FurProgram(ShaderProgram):
         if entry is None:
             return
         loc, kind, _ = entry
-        if type(value) is float or type(value) is int:
-            sent = array = value                   # a plain number is its own key (NaN never matches)
-        else:
-            try:
-                array = np.asarray(value, np.float64)
-                sent = array.tobytes()
-            except (TypeError, ValueError):
-                raise ValueError(f"uniform '{name}' takes numbers, got {value!r}") from None
+        array, sent = _upload.key(name, value)
         if self._sent.get(loc) == sent:
             return                                 # checked when it was first set
-        setter = _upload.setter(kind)
-        if setter is None:
-            raise TypeError(f"uniform '{name}' has a GL type furscene does not set ({kind})")
-        size = np.size(array)
-        if size != _upload.SIZES[kind]:
-            raise ValueError(f"uniform '{name}' takes {_upload.SIZES[kind]} values, got {size}")
-        if not math.isfinite(array if sent is array else float(array.sum())):   # NaN or inf anywhere
-            raise ValueError(f"uniform '{name}' must be finite, got {value!r}")
-        setter(loc, array)
+        _upload.upload(name, kind, loc, array, value)
         self._sent[loc] = sent
-
-
-def uniform_entry(name: str, value) -> tuple:
-    """``(name, value, key)`` of a uniform block (:meth:`FurProgram.set_block`): the value copied as
-    float64 (a plain number as it is), its key what :meth:`FurProgram.set_uniform` compares."""
-    if type(value) is float or type(value) is int:
-        return name, value, value
-    array = np.array(value, np.float64)
-    array.setflags(write=False)
-    return name, array, array.tobytes()
 
 
 def _text(value) -> str:
@@ -590,7 +563,7 @@ class SceneRenderer(pyrender.Renderer):
             drawn = [(root, distance(root), "") for root in fur_roots]
         for node in sorted(solid, key=order):
             self._draw_plain(scene, node, V, P, cam_pos, flags)
-        if solid and after_plain is not None:
+        if solid and after_plain:
             after_plain()
         for root, _, _ in sorted(drawn, key=lambda it: (it[2], it[1], it[0].name or "", id(it[0]))):
             draw_fur(scene, root, V, P, True)
@@ -599,11 +572,9 @@ class SceneRenderer(pyrender.Renderer):
             if is_fur:
                 draw_fur(scene, node, V, P, False)
             else:
-                if before_plain is not None:
-                    before_plain()
+                before_plain and before_plain()
                 self._draw_plain(scene, node, V, P, cam_pos, flags)
-                if after_plain is not None:
-                    after_plain()
+                after_plain and after_plain()
         GL.glUseProgram(0)
 
     def _draw_plain(self, scene, node, V, P, cam_pos, flags) -> None:

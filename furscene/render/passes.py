@@ -27,7 +27,7 @@ from .asset import fin_vertex_ids, set_asset_uniforms
 from .drawstate import DrawState
 from .posing import bind_pose, pose_switches
 from .pattern import set_param_uniforms, set_pattern_uniforms, uses_coverage, uses_noise
-from ._pyrender import uniform_entry
+from .uniforms import entry as uniform_entry
 
 __all__ = ["ShellPass", "MarchPass", "FinPass", "PolygonPass", "set_fur_uniforms", "set_model",
            "set_lighting", "polygon_phase"]

@@ -15,6 +15,7 @@ Where the library handle has no such entry point, the PyOpenGL function is used 
 from __future__ import annotations
 
 import ctypes
+import math
 from typing import Callable, Dict, Optional
 
 import numpy as np
@@ -23,7 +24,7 @@ from . import _gl_platform  # noqa: F401  (chooses EGL before OpenGL loads)
 from OpenGL import GL
 import OpenGL.platform
 
-__all__ = ["SIZES", "setter", "direct"]
+__all__ = ["SIZES", "setter", "direct", "key", "upload", "entry"]
 
 SIZES = {
     GL.GL_FLOAT: 1, GL.GL_FLOAT_VEC2: 2, GL.GL_FLOAT_VEC3: 3, GL.GL_FLOAT_VEC4: 4, GL.GL_INT: 1,
@@ -94,3 +95,38 @@ def _make(kind: int) -> Callable:
                 fn(loc, 1, 1, a.ctypes.data)        # GL_TRUE: row-major, as numpy holds it
             return matrix
     return _wrapped(kind)
+
+
+def key(name: str, value):
+    """``(value as uploaded, key)``: a plain number is its own key (NaN never matches), anything else
+    float64 and its bytes."""
+    if type(value) is float or type(value) is int:
+        return value, value
+    try:
+        array = np.asarray(value, np.float64)
+    except (TypeError, ValueError):
+        raise ValueError(f"uniform '{name}' takes numbers, got {value!r}") from None
+    return array, array.tobytes()
+
+
+def upload(name: str, kind: int, location: int, array, value) -> None:
+    """Check ``array`` (from :func:`key`) against the uniform's GL type and upload it to the bound program."""
+    fn = setter(kind)
+    if fn is None:
+        raise TypeError(f"uniform '{name}' has a GL type furscene does not set ({kind})")
+    size = np.size(array)
+    if size != SIZES[kind]:
+        raise ValueError(f"uniform '{name}' takes {SIZES[kind]} values, got {size}")
+    if not math.isfinite(array if type(array) in (float, int) else float(array.sum())):   # NaN or inf anywhere
+        raise ValueError(f"uniform '{name}' must be finite, got {value!r}")
+    fn(location, array)
+
+
+def entry(name: str, value) -> tuple:
+    """``(name, value, key)`` of a uniform block (:meth:`furscene.render._pyrender.FurProgram.set_block`):
+    the value copied as read-only float64 (a plain number as it is)."""
+    if type(value) is float or type(value) is int:
+        return name, value, value
+    array = np.array(value, np.float64)
+    array.setflags(write=False)
+    return name, array, array.tobytes()
