@@ -181,3 +181,28 @@ def test_the_hud_lays_out_its_live_numbers_at_most_every_period_while_moving():
     o.draw(GL, "full quality\n600 ms\nlayers 31", False)                   # still frames: every change
     o.draw(GL, "full quality\n601 ms\nlayers 31", False)
     assert label.layouts == 6
+
+
+def test_a_frame_covering_the_window_is_copied_without_clearing_it_first():
+    # the copy is not blended: a clear under it fills the whole window for nothing every frame;
+    # only a frame that leaves some of the window uncovered (the old size, before on_resize) needs it
+    from furscene.app.window import blit
+
+    calls = []
+
+    class GL:
+        GL_DRAW_FRAMEBUFFER = GL_READ_FRAMEBUFFER = GL_FRAMEBUFFER = GL_COLOR_BUFFER_BIT = 1
+        GL_DEPTH_BUFFER_BIT = 2
+        GL_NEAREST, GL_LINEAR = "nearest", "linear"
+
+        def __getattr__(self, name):
+            return lambda *args: calls.append((name, args))
+
+    blit(GL(), 7, (640, 480), (160, 120), (640, 480))      # a 1/4-res moving frame, stretched
+    blit(GL(), 7, (640, 480), (640, 480))                  # a full frame, 1:1
+    names = [n for n, _ in calls]
+    assert "glClear" not in names and names.count("glBlitFramebuffer") == 2
+    assert [a[-1] for n, a in calls if n == "glBlitFramebuffer"] == ["linear", "nearest"]
+    calls.clear()
+    blit(GL(), 7, (800, 600), (640, 480))                  # the window grew, the frame did not yet
+    assert [n for n, _ in calls].count("glClear") == 1
