@@ -407,3 +407,19 @@ def test_a_moving_frame_saved_mid_drag_is_redrawn_from_its_own_view(tmp_path):
     assert info["shots"] == 2, info
     assert info["diff"] == [0, 0], info
     assert info["moved"][0] > 32, info
+
+
+def test_a_low_resolution_copy_keeps_averages_and_loses_only_detail_finer_than_its_blocks():
+    # dragbench's reference point: the full frame at 1/k resolution, stretched back as the window
+    # stretches a reduced frame (bilinear between pixel centres)
+    from furscene.app.dragshots import box_down, low_res_copy, stretch
+
+    checker = (np.indices((48, 64)).sum(axis=0) % 2).astype(np.float32)[..., None].repeat(3, axis=-1)
+    assert np.allclose(box_down(checker, 4), 0.5) and np.allclose(low_res_copy(checker, 4), 0.5)
+    ramp = np.tile(np.arange(64, dtype=np.float32)[None, :, None], (48, 1, 3))
+    copy = low_res_copy(ramp, 4)
+    assert np.allclose(copy[:, 4:-4], ramp[:, 4:-4])             # a linear ramp survives inside
+    assert copy[:, 0].max() == pytest.approx(1.5)                  # the edge holds its block's mean
+    assert stretch(np.ones((3, 4, 1)), 12, 16).shape == (12, 16, 1)
+    with pytest.raises(ParameterError, match="has no 4x4 block"):
+        box_down(np.zeros((3, 3, 3)), 4)

@@ -10,8 +10,10 @@ after it. The adaptive runs also save some frames drawn mid-drag with their
 view (``--capture-moving``); afterwards a headless viewer draws the
 full-quality frame of each of those views (same camera, object pose and scene
 time) and the FLIP between the two is reported: over the whole window
-(``flip``) and over the object's pixels (``flip_object``). Prints one JSON
-line per run and a summary with the medians over the runs.
+(``flip``) and over the object's pixels (``flip_object``), beside the same two for
+the full frame itself at 1/4 resolution stretched back (``copy4_flip``,
+``copy4_flip_object``: what resolution alone costs at those views, no render).
+Prints one JSON line per run and a summary with the medians over the runs.
 """
 from __future__ import annotations
 
@@ -115,7 +117,8 @@ def _flip(args, shots: List[Path]) -> dict:
     """The FLIP of the saved moving frames against the full-quality frames of their views
     (drawn by a headless viewer in a process of its own: this one never binds a GL)."""
     if not shots:
-        return {"flip": None, "flip_object": None, "shots": 0, "shot_qualities": [], "shot_flips": []}
+        return {"flip": None, "flip_object": None, "copy4_flip": None, "copy4_flip_object": None, "shots": 0,
+                "shot_qualities": [], "shot_flips": []}
     proc = subprocess.run([sys.executable, "-m", "furscene.app.dragbench", "--mesh", args.mesh, "--size", args.size,
                            "--full-quality-of", *map(str, shots), "--", *args.extra],
                           capture_output=True, text=True, timeout=1800)
@@ -124,6 +127,8 @@ def _flip(args, shots: List[Path]) -> dict:
     rows = [json.loads(line) for line in proc.stdout.splitlines() if line.startswith("{")]
     return {"flip": round(statistics.median(r["flip"] for r in rows), 4),
             "flip_object": round(statistics.median(r["flip_object"] for r in rows), 4),
+            "copy4_flip": round(statistics.median(r["copy4_flip"] for r in rows), 4),
+            "copy4_flip_object": round(statistics.median(r["copy4_flip_object"] for r in rows), 4),
             "shots": len(rows), "shot_qualities": sorted({r["quality"] for r in rows}),
             "shot_flips": [[r["flip"], r["flip_object"]] for r in rows]}
 
@@ -135,7 +140,7 @@ def full_quality_errors(mesh: str, size: str, extra: Sequence[str], shots: Seque
     from PIL import Image
 
     from .cli import build_parser
-    from .dragshots import full_quality, load_shot, moving_error
+    from .dragshots import full_quality, load_shot, low_res_copy, moving_error
     from .options import params_from_args
     from .viewer import Viewer, prepare_platform
 
@@ -150,8 +155,11 @@ def full_quality_errors(mesh: str, size: str, extra: Sequence[str], shots: Seque
                 raise RuntimeError(f"{path}: the shot is {shot['image'].shape}, the full frame {full.shape}")
             Image.fromarray(full).save(Path(path).with_suffix(".full.png"))
             Image.fromarray(shot["image"]).save(Path(path).with_suffix(".png"))
-            err = moving_error(shot["image"].astype(np.float32) / 255.0, full.astype(np.float32) / 255.0)
-            print(json.dumps({"shot": str(path), "quality": str(shot["quality"]), **err}), flush=True)
+            full = full.astype(np.float32) / 255.0
+            err = moving_error(shot["image"].astype(np.float32) / 255.0, full)
+            # the same comparison for the full frame itself at 1/4 resolution: resolution alone
+            copy = {f"copy4_{k}": e for k, e in moving_error(low_res_copy(full, 4), full).items() if k != "object_share"}
+            print(json.dumps({"shot": str(path), "quality": str(shot["quality"]), **err, **copy}), flush=True)
     finally:
         viewer.close()
     return 0
@@ -192,7 +200,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         rs = [r for r in results if r["adaptive"] == adaptive]
         med = {key: statistics.median(r[key] for r in rs if r.get(key) is not None)
                for key in ("interval_ms_median", "interval_ms_p90", "work_ms_median", "converge_s", "flip",
-                           "flip_object", "load")
+                           "flip_object", "copy4_flip", "copy4_flip_object", "load")
                if any(r.get(key) is not None for r in rs)}
         print(json.dumps({"summary": "adaptive" if adaptive else "no-adaptive", "runs": len(rs),
                           **{k: round(v, 3) for k, v in med.items()}}), flush=True)

@@ -20,7 +20,8 @@ import numpy as np
 
 from ..fur.params import ParameterError
 
-__all__ = ["MovingCapture", "EVERY", "LIMIT", "load_shot", "full_quality", "moving_error", "fur_mask"]
+__all__ = ["MovingCapture", "EVERY", "LIMIT", "load_shot", "full_quality", "moving_error", "fur_mask",
+           "box_down", "stretch", "low_res_copy"]
 
 EVERY = 6
 """A moving frame is saved every this many moving frames (the read-back costs a few ms)."""
@@ -110,3 +111,35 @@ def moving_error(moving: np.ndarray, full: np.ndarray) -> Dict[str, float]:
     mask = fur_mask(full, moving)
     return {"flip": round(whole, 4), "flip_object": round(float(emap[mask].mean()) if mask.any() else 0.0, 4),
             "object_share": round(float(mask.mean()), 4)}
+
+
+def box_down(img: np.ndarray, k: int) -> np.ndarray:
+    """``img`` (H, W, C) averaged over k x k blocks (edge rows/columns that do not fill a block dropped)."""
+    h, w = img.shape[0] // k * k, img.shape[1] // k * k
+    if h == 0 or w == 0:
+        raise ParameterError(f"an image of {img.shape[1]}x{img.shape[0]} has no {k}x{k} block")
+    return img[:h, :w].reshape(h // k, k, w // k, k, -1).mean(axis=(1, 3))
+
+
+def stretch(img: np.ndarray, height: int, width: int) -> np.ndarray:
+    """``img`` (h, w, C) stretched to ``height`` x ``width`` bilinearly, sampled at pixel centres
+    as ``glBlitFramebuffer`` with ``GL_LINEAR`` does (the window's stretch of a reduced frame)."""
+    h, w = img.shape[:2]
+    ys = np.clip((np.arange(height) + 0.5) * h / height - 0.5, 0, h - 1)
+    xs = np.clip((np.arange(width) + 0.5) * w / width - 0.5, 0, w - 1)
+    y0, x0 = np.floor(ys).astype(int), np.floor(xs).astype(int)
+    y1, x1 = np.minimum(y0 + 1, h - 1), np.minimum(x0 + 1, w - 1)
+    fy, fx = (ys - y0)[:, None, None], (xs - x0)[None, :, None]
+    top = img[y0][:, x0] * (1 - fx) + img[y0][:, x1] * fx
+    bottom = img[y1][:, x0] * (1 - fx) + img[y1][:, x1] * fx
+    return top * (1 - fy) + bottom * fy
+
+
+def low_res_copy(full: np.ndarray, k: int) -> np.ndarray:
+    """The full frame itself at 1/k resolution (box filter) stretched back as the window shows a
+    reduced frame: what resolution alone costs, no render involved (black where no block fits)."""
+    small = box_down(full, k)
+    out = np.zeros_like(full)
+    h, w = small.shape[0] * k, small.shape[1] * k
+    out[:h, :w] = stretch(small, h, w)
+    return out
