@@ -145,11 +145,25 @@ def test_rungs_change_only_what_they_say():
     # a moving rung marches in one slab, the march's cheapest, whatever the user's slabs
     assert q.params(FurParams(draw="march", march_slabs=3)).march_slabs == 1
     assert FULL.params(FurParams(draw="march", march_slabs=3)).march_slabs == 3
-    # the ladder goes from full quality down, each rung no dearer than the one before
+    # the ladder goes from full quality down, each rung no dearer than the one before: a smaller
+    # scale, or at the same scale the march after the shells (cheaper at every layer count), or
+    # fewer layers on the same path
     assert LADDER[0] is FULL
     for a, b in zip(LADDER[1:], LADDER[2:]):
-        assert b.scale <= a.scale and b.max_layers <= a.max_layers and (b.scale, b.max_layers) != (
-            a.scale, a.max_layers)
+        assert b.scale < a.scale or (b.scale == a.scale and (
+            (b.march and not a.march) or (b.march == a.march and b.max_layers < a.max_layers))), (a, b)
+
+
+def test_the_dearest_moving_rung_draws_the_users_own_path_at_half_resolution():
+    # at the bench's mid-drag views the march departs from the shells' look on the teapot at any
+    # resolution (docs/drag.md); the dearest moving rung keeps the user's draw path and jitter
+    user = FurParams(layers=30, draw="instanced")
+    moving = [q for q in LADDER[2:] if not q.march]
+    assert moving and moving[0] is LADDER[2] and LADDER[2].scale == 0.5
+    p = LADDER[2].params(user)
+    assert (p.layers, p.draw, p.jitter_layers) == (8, "instanced", True)
+    assert LADDER[2].label(user) == "1/2 res, 8 layers, instanced, no blur"
+    assert all(q.march for q in LADDER[3:])                        # the cheaper rungs march
 
 
 @pytest.mark.parametrize("bad", [0, 0.5, -1.0, float("nan"), float("inf"), 20000.0, True, "40"])

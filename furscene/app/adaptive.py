@@ -85,18 +85,21 @@ FULL = Quality()
 LADDER: Tuple[Quality, ...] = (
     FULL,
     Quality(1.0, 16, True, False),
-    Quality(0.75, 12, True, False),
+    Quality(0.5, 8, False, False),
     Quality(0.5, 12, True, False),
     Quality(0.5, 8, True, False),
     Quality(1 / 3, 8, True, False),
     Quality(0.25, 6, True, False),
     Quality(0.25, 4, True, False),
 )
-"""The rungs, dearest first: all draw the march (on llvmpipe cheaper than the
-shells at every layer count), and trade render scale and layers, because the
-fur is bound by fragments x layers. (The user's jittered shells at 4 layers were
-tried for the moving rungs: closer to the full frame on the lit side, no closer
-on the dark side, and 15-30 % dearer in the window at 1/4 res: docs/drag.md.)"""
+"""The rungs, dearest first. The cheaper ones draw the march (on llvmpipe cheaper than the
+shells at every layer count) and trade render scale and layers, because the fur is bound by
+fragments x layers. The dearest moving rung draws the user's own path (the jittered shells)
+at 8 layers, 1/2 res: at the bench's mid-drag views the march departs from the shells'
+look on the teapot whatever its resolution and layers (FLIP over the object 0.21 at 1/2
+res, 12 layers, against 0.13 for the shells at 8), while on the sphere the two tie; it costs
+some 20-40 % more than the march at 1/2 res, 12 layers, and replaced a 3/4-res march rung
+that cost more still (docs/drag.md)."""
 
 
 def check_budget(budget_ms) -> float:
