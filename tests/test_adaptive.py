@@ -437,3 +437,22 @@ def test_a_low_resolution_copy_keeps_averages_and_loses_only_detail_finer_than_i
     assert stretch(np.ones((3, 4, 1)), 12, 16).shape == (12, 16, 1)
     with pytest.raises(ParameterError, match="has no 4x4 block"):
         box_down(np.zeros((3, 3, 3)), 4)
+
+
+def test_moving_frames_make_their_rungs_parameters_once_not_for_every_hud_line(monkeypatch):
+    # FurParams.replace validates every field (ms a frame on llvmpipe): the HUD's quality words and
+    # the frame log, asked every frame, use the parameters the rung keeps, not new ones
+    made = []
+    real = FurParams.replace
+    monkeypatch.setattr(FurParams, "replace", lambda self, **kw: made.append(kw) or real(self, **kw))
+    now = [100.0]
+    a = Adaptive(clock=lambda: now[0])
+    user = FurParams(layers=30)
+    a.controller.level = len(LADDER) - 1
+    for _ in range(10):
+        a.note_input()
+        a.begin_frame()
+        a.shown_params(user)
+        a.status(user), a.label(user)
+    assert a.kind == "moving" and len(made) == 1            # the rung's, once
+    assert a.status(user) == "moving: " + LADDER[-1].label(user) and a.label(user) == LADDER[-1].label(user)

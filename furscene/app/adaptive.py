@@ -72,11 +72,12 @@ class Quality:
             return width, height
         return max(1, round(width * self.scale)), max(1, round(height * self.scale))
 
-    def label(self, user: FurParams) -> str:
-        """What the HUD says, e.g. ``1/2 res, 12 layers, march``."""
+    def label(self, user: FurParams, shown: Optional[FurParams] = None) -> str:
+        """What the HUD says, e.g. ``1/2 res, 12 layers, march``; ``shown``: this rung's
+        :meth:`params` of ``user`` when the caller has them already (they are not made again)."""
         if self.full:
             return "full quality"
-        p = self.params(user)
+        p = self.params(user) if shown is None else shown
         res = "full res" if self.scale >= 1.0 else f"{Fraction(self.scale).limit_denominator(8)} res"
         return f"{res}, {p.layers} layers, {p.draw}" + ("" if self.blur else ", no blur")
 
@@ -260,7 +261,12 @@ class Adaptive:
         ``refining: full res, 16 layers, march``."""
         if self._kind == "full":
             return "full quality" if self.enabled else "full quality (adaptive off)"
-        return ("moving: " if self._kind == "moving" else "refining: ") + self.quality.label(user)
+        return ("moving: " if self._kind == "moving" else "refining: ") + self.label(user)
+
+    def label(self, user: FurParams) -> str:
+        """The rung's :meth:`Quality.label` for ``user``, from the parameters :meth:`shown_params`
+        keeps (the HUD and the frame log ask every frame; FurParams are not made again for them)."""
+        return self.quality.label(user, self.shown_params(user))
 
 
 class FrameLog:

@@ -53,7 +53,7 @@ class MovingCapture:
         if self.moving_frames % self.every or len(self.saved) >= self.limit:
             return None
         path = self.folder / f"moving_{len(self.saved):03d}.npz"
-        quality = viewer.adaptive.quality.label(viewer.params)
+        quality = viewer.adaptive.label(viewer.params)
         np.savez(path, image=viewer.read_window(), **view_state(viewer), quality=np.array(quality))
         self.saved.append(path)
         return path

@@ -228,7 +228,7 @@ class Viewer:
         self._overlay.draw(GL, self.status_text(), self.show_help, moving=self.adaptive.kind == "moving")
         work, interval = self.adaptive.end_frame(t0, _time.perf_counter())
         if self._frame_log is not None:
-            self._frame_log.write(t0, work, interval, self.adaptive.kind, size, quality.label(self._params))
+            self._frame_log.write(t0, work, interval, self.adaptive.kind, size, self.adaptive.label(self._params))
 
     def on_draw(self):
         if not self._closed:
