@@ -348,9 +348,11 @@ def test_real_pointer_drag_moves_cheaply_and_converges(display, tmp_path):
 
     if shutil.which("xdotool") is None:
         pytest.skip("xdotool is not installed (apt-get install xdotool)")
-    # 120 moves (2 s): at load 15 a 40-move drag was over after one moving frame
-    proc = _run(["-m", "furscene.app.dragbench", "--repeats", "1", "--only", "adaptive", "--moves", "120",
-                 "--after", "1.5", "--out", str(tmp_path), "--", "--layers", "12", "--no-wind",
+    # 240 moves (4 s) and 4 s watched after: a drag that begins while a full frame is being
+    # drawn waits for it (1.5-2 s at 320x240 under load 23), so at load 15 a 40-move drag was over
+    # after one moving frame and at load 23 a 1.5-s watch could end before the first full frame
+    proc = _run(["-m", "furscene.app.dragbench", "--repeats", "1", "--only", "adaptive", "--moves", "240",
+                 "--after", "4", "--out", str(tmp_path), "--", "--layers", "12", "--no-wind",
                  "--size", "320x240"], display, timeout=300)
     assert proc.returncode == 0, proc.stderr[-3000:]
     run = json.loads(proc.stdout.splitlines()[0])
