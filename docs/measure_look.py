@@ -75,9 +75,17 @@ def main(argv=None):
     ap = argparse.ArgumentParser()
     ap.add_argument("--views", default="band,grazing,headon")
     ap.add_argument("--out", default=None)
+    ap.add_argument("--save", default=None, metavar="DIR",
+                    help="also write each view's frame and reference as VIEW_MESH_{img,ref}.npy there")
     args = ap.parse_args(argv)
     views = args.views.split(",")
     rows = []
+
+    def keep(tag, ref, img):
+        if args.save:
+            Path(args.save).mkdir(parents=True, exist_ok=True)
+            np.save(Path(args.save) / f"{tag}_ref.npy", ref)
+            np.save(Path(args.save) / f"{tag}_img.npy", img)
 
     def emit(row):
         row["package"] = str(Path(furscene.__file__).resolve().parents[1])
@@ -94,6 +102,7 @@ def main(argv=None):
             t0 = time.time()
             scene, _ = default_scene(furscene.load_mesh(src), params, w, h)
             ref, img = _render_pair(scene, w, h)
+            keep(f"band_{name}", ref, img)
             e = errors(ref, img, silhouette_band(ref[..., 3], width=3))
             emit({"view": "band", "mesh": name, "size": f"{w}x{h}", "flip_band": round(e["flip_band"], 4),
                   "flip": round(e["flip"], 4), "seconds": round(time.time() - t0, 1)})
@@ -108,6 +117,7 @@ def main(argv=None):
         scene.set_pose(scene.main_camera_node, look_at(eye, top + np.array([0.0, 0.0, -0.4])))
         _near(scene)
         ref, img = _render_pair(scene, w, h)
+        keep("grazing_box", ref, img)
         e = errors(ref, img)
         emit({"view": "grazing", "mesh": "box top, 15 deg", "size": f"{w}x{h}", "flip": round(e["flip"], 4),
               "seconds": round(time.time() - t0, 1)})
@@ -119,6 +129,7 @@ def main(argv=None):
         scene.set_pose(scene.main_camera_node, look_at((0.0, 0.0, 1.6), (0.0, 0.0, 0.0)))
         _near(scene)
         ref, img = _render_pair(scene, w, h)
+        keep("headon_sphere", ref, img)
         e = errors(ref, img)
         crop = img[h // 2 - 96:h // 2 + 96, w // 2 - 96:w // 2 + 96]
         emit({"view": "headon", "mesh": "sphere, close", "size": f"{w}x{h}", "flip": round(e["flip"], 4),

@@ -21,12 +21,16 @@ vec3 fur_obj_to_world(vec3 v, vec3 T, vec3 B, vec3 n)
     return u_pose_scale * (dot(v, rt) * T + dot(v, rb) * B + dot(v, rn) * n);
 }
 
-// a world direction in object space
+// a world direction in object space: the rest frame times the posed frame's inverse (the interpolated
+// frames are not quite orthonormal inside a triangle, so the transpose would not undo the pose: at rest
+// the jittered heights' root shift then moved the hairs' edges); the transpose where it is singular
 vec3 fur_world_to_obj(vec3 v, vec3 T, vec3 B, vec3 n)
 {
     vec3 rn = safe_normalize(v_rest_normal, n), rt = safe_normalize(v_rest_tangent, T);
     vec3 rb = safe_normalize(v_rest_binormal, B);
-    return (dot(v, T) * rt + dot(v, B) * rb + dot(v, n) * rn) / max(u_pose_scale, 1e-30);
+    mat3 posed = mat3(T, B, n);
+    vec3 c = abs(determinant(posed)) > FUR_POSE_MIN_DET ? inverse(posed) * v : v * posed;
+    return mat3(rt, rb, rn) * c / max(u_pose_scale, 1e-30);
 }
 
 // an object-space gradient in world space (the caller restores its size)

@@ -136,8 +136,10 @@ vec3 fur_pose_direction(vec3 v)
 // the rest frame for the fragments
 void fur_pose_rest_frame(vec3 n, vec4 t)
 {
+    // orthonormal, as the posed frame is made: at each vertex the two then differ by the pose alone
+    vec3 rt = safe_normalize(t.xyz - n * dot(n, t.xyz), abs(n.x) < 0.9 ? vec3(1.0, 0.0, 0.0) : vec3(0.0, 1.0, 0.0));
     v_rest_normal = n;
-    v_rest_tangent = t.xyz;
-    v_rest_binormal = (t.w < 0.0 ? -1.0 : 1.0) * cross(n, t.xyz);
+    v_rest_tangent = rt;
+    v_rest_binormal = (t.w < 0.0 ? -1.0 : 1.0) * cross(n, rt);
 }
 #endif

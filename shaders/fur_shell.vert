@@ -63,6 +63,9 @@ void main()
     vec3 n = safe_normalize(u_normal_matrix * fur_pose_normal(a_normal), vec3(0.0, 0.0, 1.0));
     vec3 t = mat3(u_model) * fur_pose_direction(a_tangent.xyz);
     fur_pose_rest_frame(a_normal, a_tangent);
+  #if defined(FUR_LEAN) && defined(FUR_SKINNED)
+    fur_lean_pose(mat3(u_model), u_normal_matrix);   // the flow turns with the bones
+  #endif
 #else
     vec3 p0 = (u_model * vec4(a_position, 1.0)).xyz;
     vec3 n = safe_normalize(u_normal_matrix * a_normal, vec3(0.0, 0.0, 1.0));

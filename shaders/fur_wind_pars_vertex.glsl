@@ -27,6 +27,9 @@ uniform float u_gravity_strength; // G: tip angle of a strand pointing straight 
 #ifdef FUR_LEAN
 uniform vec3 u_lean_dir;         // the flow's direction, world (the object's rest frame turned by its pose), unit
 uniform float u_lean_strength;   // its bend vector's length: the tip angle, before saturation
+#ifdef FUR_SKINNED
+vec3 fur_lean_dir = vec3(0.0, -1.0, 0.0);   // this vertex's flow direction, world (fur_lean_pose)
+#endif
 #endif
 #ifdef FUR_COMB
 layout(location = 12) in vec3 a_comb;  // the comb map's bend vector, object axes
@@ -60,9 +63,26 @@ vec3 gravity_bend(vec3 n)
 #ifdef FUR_LEAN
 vec3 lean_bend(vec3 n)
 {
-    vec3 t = u_lean_dir - n * dot(n, u_lean_dir);
+#ifdef FUR_SKINNED
+    vec3 d = fur_lean_dir;
+#else
+    vec3 d = u_lean_dir;
+#endif
+    vec3 t = d - n * dot(n, d);
     return (u_lean_strength / max(length(t), FUR_LEAN_POLE_FADE)) * t;
 }
+
+#ifdef FUR_SKINNED
+// A skinned vertex's flow: the rest frame's direction (u_lean_dir is it turned by the model) carried
+// by the vertex's own skinning, as its tangents are (fur_pose_direction), so the hairs lean along the
+// bones' frame, not the object's. model3 is mat3(u_model), normal_matrix its inverse transpose (so
+// transpose(normal_matrix) takes u_lean_dir back to object axes). After fur_pose_begin. Numpy:
+// furscene.geometry.rig.skin_directions.
+void fur_lean_pose(mat3 model3, mat3 normal_matrix)
+{
+    fur_lean_dir = safe_normalize(model3 * fur_pose_direction(transpose(normal_matrix) * u_lean_dir), u_lean_dir);
+}
+#endif
 #endif
 
 // The bend vectors of the causes other than the wind at the vertex whose

@@ -9,7 +9,7 @@ import pytest
 
 from furscene import FurParams, ParameterError, default_scene, load_animated
 from furscene.geometry.loading import MeshLoadError
-from furscene.geometry.rig import Sampler, quat_slerp, skin_points
+from furscene.geometry.rig import Sampler, quat_slerp, skin_directions, skin_points
 
 from rig_builders import bending_cylinder, cylinder
 from diagnostics import shell_positions
@@ -127,7 +127,7 @@ def _positions(gl, animated, params, play=None, time=0.0, pose=None):
 
 @pytest.mark.parametrize("name,time", [("BendLinear", 0.6), ("BendCubicspline", 0.9), ("Bulge", 0.7)])
 def test_gpu_skinning_equals_numpy_skinning(gl, cyl, name, time):
-    params = FurParams(layers=4, length=0.2, wind=False)
+    params = FurParams(layers=4, length=0.2, wind=False, lean=0.0)   # straight strands: they stand on the normals
     pose = np.eye(4)
     pose[:3, :3] = _rot_z(0.3) * 1.5
     pose[:3, 3] = (0.5, -0.2, 0.1)
@@ -143,6 +143,42 @@ def test_gpu_skinning_equals_numpy_skinning(gl, cyl, name, time):
     nw = n @ pose[:3, :3].T
     nw /= np.linalg.norm(nw, axis=1, keepdims=True)
     assert np.abs(d - nw).max() < 1e-3
+
+
+def test_skinned_hairs_lean_along_the_bones_frame(gl, cyl):
+    """The default flow turns with the bones: with the elbow bent a quarter turn, each hair's tip leans
+    towards the rest frame's flow direction carried by its vertex's skinning (transform feedback against
+    the numpy twin), not towards the object's -y, which on the bent arm points across it."""
+    params = FurParams(layers=4, length=0.2, wind=False)        # the default flow: 65 degrees, object -y
+    pose = np.eye(4)
+    pose[:3, :3] = _rot_z(0.3) * 1.5
+    pose[:3, 3] = (0.5, -0.2, 0.1)
+    got, _ = _positions(gl, cyl, params, play="BendLinear", time=0.99, pose=pose)
+    rig, posed = cyl.rig, cyl.rig.pose("BendLinear", 0.99)
+    offsets = cyl.mesh.offset_normals[:, :3] if cyl.mesh.hard_edges else cyl.mesh.normals
+    _, n = rig.skin(posed, cyl.mesh.positions, offsets)
+    n = n @ pose[:3, :3].T
+    n /= np.linalg.norm(n, axis=1, keepdims=True)
+    rest_dir = np.asarray(params.lean_direction, float)
+    carried = skin_directions(posed.matrices, rig.joints, rig.weights, rest_dir) @ pose[:3, :3].T
+    carried /= np.linalg.norm(carried, axis=1, keepdims=True)
+    object_dir = pose[:3, :3] @ rest_dir / np.linalg.norm(pose[:3, :3] @ rest_dir)
+
+    def along(d):   # the unit tangential part of d (n, 3) or (3,), and its length
+        t = d - n * np.sum(n * d, axis=1)[:, None]
+        m = np.linalg.norm(t, axis=1)
+        return t / np.maximum(m, 1e-12)[:, None], m
+
+    want, strong = along(np.broadcast_to(carried, n.shape))
+    side, _ = along(got[-1] - got[0])
+    arm = (cyl.mesh.positions[:, 1] > 1.25) & (strong > 0.9)      # the bent arm's walls (lean at full strength)
+    assert arm.sum() > 50
+    err = np.degrees(np.arccos(np.clip(np.sum(side * want, axis=1), -1.0, 1.0)))
+    assert err[arm].max() < 1.0, err[arm].max()
+    # the object's direction would lean them elsewhere there (what the flow did before it was carried)
+    old, _ = along(np.broadcast_to(object_dir, n.shape))
+    off = np.degrees(np.arccos(np.clip(np.sum(old * want, axis=1), -1.0, 1.0)))
+    assert np.median(off[arm]) > 45.0, np.median(off[arm])
 
 
 def test_gpu_skinning_takes_eight_joints_a_vertex(gl, tmp_path):
@@ -221,13 +257,13 @@ def test_fur_stays_on_a_rigidly_skinned_surface(gl, tmp_path):
     assert changed.mean() < 0.005, f"{100 * changed.mean():.2f} % of the pixels differ"
 
 
-def _below_elbow_change(scene, size, rest, other):
-    """The image rows showing the cylinder below y = 0.6 (its elbow weights start at 0.8): the first
+def _below_elbow_change(scene, size, rest, other, below=0.6):
+    """The image rows showing the cylinder below y = ``below`` (its elbow weights start at 0.8): the first
     row, the pixels either image covers there, and those of them that changed."""
     cam = scene.main_camera_node
     V = np.linalg.inv(scene.get_pose(cam))
     P = cam.camera.get_projection_matrix(*size)
-    clip = P @ V @ np.array([0.0, 0.6, 0.0, 1.0])
+    clip = P @ V @ np.array([0.0, below, 0.0, 1.0])
     row = int(math.ceil((1 - clip[1] / clip[3]) * 0.5 * size[1]))
     region = (rest[row:, :, 3] > 0.05) | (other[row:, :, 3] > 0.05)
     changed = (np.abs(rest[row:] - other[row:]).max(axis=2) > 0.02) & region
@@ -235,23 +271,23 @@ def _below_elbow_change(scene, size, rest, other):
 
 
 def test_bending_one_part_keeps_the_unmoved_part_pixels(gl, cyl):
-    """Bending the elbow leaves the fur of the part below it as it was (<= 2 % of its pixels), where
-    rebuilding the mesh from the bent positions (what a user had to do before) changes far more."""
+    """Bending the elbow leaves the default fur of the part below it as it was (<= 2 % of its pixels), flow
+    and jittered heights included, where rebuilding the mesh from the bent positions (what a user had to
+    do before) changes far more."""
     from furscene.geometry.loading import load_mesh
     import trimesh
 
-    # the look the 2 % bound was measured with (before the thin hairs, undercoat, volume opacity, flow and
-    # jitter): with the new default look 6.8 % of the lower part's pixels change, not yet explained (an open
-    # point named in docs/look.md)
-    params = FurParams(**SOLID, lean=0.0, jitter_layers=False, undercoat_density=0.0, strand_thickness=0.4,
-                       strand_taper=1.0, strand_wave=0.0, strand_density=1500.0, opacity="report")
+    params = FurParams(**SOLID)
     size = (128, 128)
     scene, fur = _scene(cyl, params, size)
     rest = _render(gl, scene, size=size)
     fur.play("BendLinear")
     bent = _render(gl, scene, time=0.99, size=size)
     cam = scene.main_camera_node
-    row, region, changed = _below_elbow_change(scene, size, rest, bent)
+    # below y = 0.5: the default hairs of the elbow's blend zone (weights from y = 0.8, the triangles
+    # down to the ring at 0.75) lean down 0.15 radii, so they hang over the rows just below 0.6, which
+    # move with the elbow (9.7 % of the pixels below 0.6 changed, all in its first 4 rows; 0.19 % below 0.5)
+    row, region, changed = _below_elbow_change(scene, size, rest, bent, below=0.5)
     assert region.sum() > 300
     assert changed.sum() <= 0.02 * region.sum(), f"{100 * changed.sum() / region.sum():.2f} % changed"
     # the old way: a new mesh of the bent positions (its centre, radius and domain move)
@@ -575,10 +611,10 @@ def test_replacing_positions_keeps_the_default_look_of_the_unmoved_parts(gl, cyl
     p[top, 0] += 0.02                   # move the top only, a little
     fur.set_positions(p, mesh.normals)    # (the file's own normals: recomputed ones differ slightly)
     moved = _render(gl, scene, size=size)
-    _, region, changed = _below_elbow_change(scene, size, rest, moved)
+    # below y = 0.5, as for the bent elbow: the moved part's leaning hairs hang over the rows just below
+    # 0.6 (3.8 % changed below 0.6, 0.19 % below 0.5). 93 % changed when the look switched off its flow
+    # and jitter on the first replacement; 4 to 5 % everywhere while the posed fragments took world
+    # directions to the rest frame by the interpolated frame's transpose
+    _, region, changed = _below_elbow_change(scene, size, rest, moved, below=0.5)
     assert region.sum() > 300
-    # 93 % changed when the look switched off its flow and jitter on the first replacement; 7.4 % now.
-    # The 2 % bound of the old look (test_bending_one_part_keeps_the_unmoved_part_pixels) is not met by
-    # the default look on this cylinder, cause not found yet (the fox's legs: 0.04 %, docs/skinning.md);
-    # 10 % is that measured gap with room for llvmpipe's rounding, not a goal
-    assert changed.sum() <= 0.10 * region.sum(), f"{100 * changed.sum() / region.sum():.2f} % changed"
+    assert changed.sum() <= 0.02 * region.sum(), f"{100 * changed.sum() / region.sum():.2f} % changed"

@@ -13,6 +13,7 @@ from ..io.imageio import DEFAULT_GAMMA
 
 __all__ = ["PI", "THETA_MAX", "THETA_SERIES", "WIND_MIN_TANGENTIAL", "SMOOTHSTEP_HARD_EPS",
            "NORMALIZE_MIN_LEN2", "VOLUME_MIN_COS", "REPORT_LAYERS", "DISPLAY_GAMMA", "STRAND_JITTER", "STRAND_CLUMP_CELLS", "HAIR_HORIZON", "LEAN_POLE_FADE", "UNDERCOAT_WAVE", "UNDERCOAT_TURNS", "UNDERCOAT_THICKNESS", "JITTER_MIN_COS",
+           "POSE_MIN_DET",
            "AA_FILTER_SIGMA", "AA_PHASE_DAMPING", "LEAN_VAR_UV", "LEAN_VAR_SOLID", "MARCH_MIN_TRANSMITTANCE",
            "SPACING_MAX_OCTAVES", "Uint32", "HASH_MUL_A", "HASH_MUL_B", "CELL_KEYS", "HASH_PHASE_MUL",
            "STRAND_SALT", "UNDER_SALT",
@@ -72,6 +73,10 @@ UNDERCOAT_TURNS = 3.0
 
 JITTER_MIN_COS = 0.1
 """Jittered layer heights: the floor of |n.v| in a slab's ray drift (L/N) tan: grazing rays stay bounded."""
+
+POSE_MIN_DET = 1e-3
+"""A posed fragment's interpolated tangent frame (unit columns) is inverted to take world directions to the
+rest frame while its determinant is above this (a frame so far from orthonormal takes the transpose)."""
 
 AA_FILTER_SIGMA = 0.6
 """Analytic anti-aliasing: the pixel filter is a Gaussian of this standard deviation, in pixels."""
@@ -139,6 +144,7 @@ SHADER_CONSTANTS: Dict[str, Union[int, float]] = {
     "FUR_UNDERCOAT_TURNS": UNDERCOAT_TURNS,
     "FUR_UNDERCOAT_THICKNESS": UNDERCOAT_THICKNESS,
     "FUR_JITTER_MIN_COS": JITTER_MIN_COS,
+    "FUR_POSE_MIN_DET": POSE_MIN_DET,
     "FUR_AA_PHASE_DAMPING": AA_PHASE_DAMPING,
     "FUR_LEAN_VAR_UV": LEAN_VAR_UV,
     "FUR_LEAN_VAR_SOLID": LEAN_VAR_SOLID,

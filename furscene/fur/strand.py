@@ -79,11 +79,12 @@ def lean_strength(degrees: float) -> float:
 
 def lean_vector(n, strength, direction):
     """The default flow's bend vector (n, 3) at unit normals n (GLSL ``lean_bend``): towards ``direction``
-    (unit, world) along the surface, of length ``strength`` where the direction's tangential part is at
-    least :data:`~furscene.fur.constants.LEAN_POLE_FADE`, fading linearly in it to none at the poles."""
+    (unit, world; (3,), or (n, 3): a skinned object's, carried by each vertex's skinning) along the
+    surface, of length ``strength`` where the direction's tangential part is at least
+    :data:`~furscene.fur.constants.LEAN_POLE_FADE`, fading linearly in it to none at the poles."""
     n = np.asarray(n, float)
-    d = np.asarray(direction, float)
-    t = d[None, :] - n * (n @ d)[:, None]
+    d = np.broadcast_to(np.asarray(direction, float), n.shape)
+    t = d - n * np.sum(n * d, axis=1)[:, None]
     return (strength / np.maximum(np.linalg.norm(t, axis=1), LEAN_POLE_FADE))[:, None] * t
 
 

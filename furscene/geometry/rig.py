@@ -291,3 +291,12 @@ def skin_points(matrices, joints, weights, positions, normals=None):
     n = np.einsum("nij,nj->ni", cof, normals)
     n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300)
     return p, n
+
+
+def skin_directions(matrices, joints, weights, vectors):
+    """Tangent-like ``vectors`` (n, 3) or (3,) carried by each vertex's blended skinning matrix's linear
+    part, unit (GLSL ``fur_pose_direction``, normalised: how a skinned vertex's flow direction turns)."""
+    S = np.einsum("nk,nkij->nij", weights, np.asarray(matrices, float)[joints])
+    v = np.broadcast_to(np.asarray(vectors, float), (S.shape[0], 3))
+    d = np.einsum("nij,nj->ni", S[:, :3, :3], v)
+    return d / np.maximum(np.linalg.norm(d, axis=1, keepdims=True), 1e-300)

@@ -135,19 +135,13 @@ def march_switches(params: FurParams, n_layers: int, per_slab: int) -> Dict[str,
 
 
 def posed_look(defines: Dict[str, object], pose: Dict[str, object], rigged: bool = False) -> Dict[str, object]:
-    """``defines`` with a pose's switches: a rigged (skinned) object draws without the strands' default
-    flow and jittered heights, posed or at rest, so its look does not change when it moves (the flow's
-    direction is the object's, not carried by its bones). An object whose positions are replaced
-    (deformed) keeps both: its flow leans along the deformed surface towards the object's direction,
-    and the parts that do not move keep their pixels (a look that switched when the positions are first
-    replaced would change every pixel of the object)."""
-    out = {**defines, **pose}
-    if rigged or pose.get("FUR_SKINNED"):
-        out.pop("FUR_LEAN", None)
-        out.pop("FUR_JITTER", None)
-        if not any(k in out for k in ("FUR_WIND", "FUR_GRAVITY", "FUR_COMB", "FUR_MOTION")):
-            out.pop("FUR_BEND", None)
-    return out
+    """``defines`` with a pose's switches. A posed object keeps the strands' default look: a skinned
+    vertex's flow direction is the rest frame's carried by its own skinning (``fur_lean_pose``), so the
+    hairs lean along the bones' frame; a deformed object's flow leans along the deformed surface towards
+    the object's direction; the jittered heights sample each fragment's slab of the rest-frame strands.
+    ``rigged`` (a rig, posed or at rest) changes nothing: at rest the skinning is the identity, so the
+    look does not switch when the object starts to move."""
+    return {**defines, **pose}
 
 
 def shader_defines(params: FurParams, fur_space: str, skin: bool, n_lights: int = 1,
