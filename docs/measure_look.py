@@ -1,7 +1,7 @@
 """The default look against its converged reference: rims, a grazing and a head-on close-up, the lattice.
 
     PYTHONPATH=<checkout> python3 docs/measure_look.py [--views band,grazing,headon] [--out look.json]
-        [--save DIR] [--from DIR]
+        [--layers N] [--save DIR] [--from DIR]
 
 Run it once per checkout (main's and a branch's) in the same session and compare the ratios: every
 number is the checkout's *default* look (no option given, wind off so frames are comparable) against
@@ -103,6 +103,8 @@ def main(argv=None):
     ap.add_argument("--out", default=None)
     ap.add_argument("--save", default=None, metavar="DIR",
                     help="also write each view's frame and reference as VIEW_MESH_{img,ref}.npy there")
+    ap.add_argument("--layers", type=int, default=None,
+                    help="the frames' layer count (default: the default's); the references do not depend on it")
     ap.add_argument("--from", dest="source", default=None, metavar="DIR",
                     help="measure the frames --save wrote there instead of rendering (e.g. a new measure "
                          "on an old checkout's frames)")
@@ -127,7 +129,8 @@ def main(argv=None):
         rows.append(row)
         print(json.dumps(row), flush=True)
 
-    params = furscene.FurParams(wind=False)
+    params = furscene.FurParams(wind=False) if args.layers is None else furscene.FurParams(wind=False,
+                                                                                         layers=args.layers)
     if "band" in views:
         w, h = 320, 240
         for name in ("sphere", "bunny"):
