@@ -73,20 +73,10 @@ def main():
     except ImportError:
         pass
     from asset_builders import checker_box
-    from diagnostics import layer_only
+    from diagnostics import guard_hairs_resolved
     checker_box(subdiv=2).export(tmp / "cube.glb")
     cube = furscene.load_mesh(str(tmp / "cube.glb"))
-    gl.resize(192, 192)
-    hairs = {}
-    from scipy import ndimage
-    for space in ("uv", "solid"):
-        # the guard hairs alone, standing (the undercoat's crimped hairs merge the blobs differently
-        # in the two spaces: with it 109 against 221 blobs, of the same lattice sizes)
-        params = FurParams(fur_space=space, wind=False, layers=8, color_from="params", undercoat_density=0.0,
-                           lean=0.0, jitter_layers=False)
-        with layer_only(gl, 3):
-            img = gl.render_rgba(tf._scene(lambda s: add_fur(s, cube, params), eye=(0.0, 0.0, 2.2)))
-        hairs[space] = ndimage.label(img[56:136, 56:136, 3] > 0.3)[1]
+    hairs = {space: guard_hairs_resolved(gl, cube, space) for space in ("uv", "solid")}
     print(f"uv / solid on a textured cube: hairs resolved {hairs}")
     try:
         import test_hair_scale as th

@@ -22,7 +22,7 @@ from furscene.render.passes import bind_pose, set_fur_uniforms, skin_rig
 from furscene.render.posing import pose_switches
 from furscene.render.variant import FRAGMENT_SHADER, VERTEX_SHADER, posed_look, shader_defines
 
-__all__ = ["layer_only", "shell_positions", "motion_lag"]
+__all__ = ["layer_only", "shell_positions", "motion_lag", "guard_hairs_resolved"]
 
 
 @contextlib.contextmanager
@@ -33,6 +33,30 @@ def layer_only(renderer, layer: int):
         yield renderer
     finally:
         renderer._only_layer = previous
+
+
+def guard_hairs_resolved(renderer, mesh, space: str, *, layer: int = 3, size: int = 192,
+                         eye=(0.0, 0.0, 2.2), window=(56, 136)) -> int:
+    """Hairs resolved in shell ``layer`` of ``mesh``'s guard hairs in fur space ``space``: the blobs
+    over 0.3 alpha inside ``window`` (rows and columns) of a ``size`` x ``size`` image from ``eye``.
+
+    The guard hairs alone, standing (no wind, no lean, no undercoat, no jittered layers): their blobs
+    count the lattice's spacing (the undercoat's crimped hairs merge blobs differently in the uv and
+    the solid space). The textured cube's ``+z`` face fills the default window.
+    """
+    from scipy import ndimage
+
+    from furscene.fur.params import FurParams
+    from furscene.render.scene import add_fur
+    from test_fidelity import _scene
+
+    params = FurParams(fur_space=space, wind=False, layers=8, color_from="params", lean=0.0,
+                       undercoat_density=0.0, jitter_layers=False)
+    renderer.resize(size, size)
+    with layer_only(renderer, layer):
+        img = renderer.render_rgba(_scene(lambda s: add_fur(s, mesh, params), eye=eye))
+    lo, hi = window
+    return int(ndimage.label(img[lo:hi, lo:hi, 3] > 0.3)[1])
 
 
 def motion_lag(renderer, node) -> Optional[np.ndarray]:

@@ -10,7 +10,7 @@ from furscene import load_mesh
 from furscene.fur.params import FurParams
 from furscene.fur.strands import strand_cells_uv
 from furscene.geometry.uvspread import face_uv_frequency, uv_charts
-from diagnostics import layer_only
+from diagnostics import guard_hairs_resolved
 
 
 def _chart_frequency(mesh, uvs, p):
@@ -43,27 +43,11 @@ def test_designed_uvs_are_kept_as_they_are():
         assert np.array_equal(mesh.fur_uvs, mesh.uvs), name
 
 
-def _hairs(alpha):
-    """Hairs resolved in a shell's alpha: its connected blobs over 0.3."""
-    from scipy import ndimage
-    return ndimage.label(alpha > 0.3)[1]
-
-
 def test_uv_and_solid_fur_on_a_textured_cube_are_equally_fine(gl, tmp_path):
-    from furscene.render.scene import add_fur
-    from test_fidelity import _scene
     path = tmp_path / "cube.glb"
     checker_box(subdiv=2).export(path)
     mesh = load_mesh(path)
-    gl.resize(192, 192)
-    hairs = {}
-    for space in ("uv", "solid"):
-        # the guard hairs standing (no flow, no undercoat, no jitter): their blobs count the spacing
-        params = FurParams(fur_space=space, wind=False, layers=8, color_from="params", lean=0.0,
-                           undercoat_density=0.0, jitter_layers=False)
-        with layer_only(gl, 3):
-            img = gl.render_rgba(_scene(lambda s: add_fur(s, mesh, params), eye=(0.0, 0.0, 2.2)))
-        hairs[space] = _hairs(img[56:136, 56:136, 3])    # inside the +z face
+    hairs = {space: guard_hairs_resolved(gl, mesh, space) for space in ("uv", "solid")}   # the +z face
     # spacing is one over the square root of the hairs per area; measured: 263 and 250 hairs (a
     # ratio of 1.03); before each chart was scaled to the design's density the uv hairs were ~4 x
     # finer than a pixel's filter keeps (0 resolved)

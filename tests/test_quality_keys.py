@@ -147,8 +147,9 @@ def test_cli_passes_the_blur_to_the_planner_and_says_the_key_used(sphere, capsys
     err = capsys.readouterr().err.splitlines()
     quality_line = next(line for line in err if line.startswith("furscene: quality:"))
     assert "blur=edges" in quality_line and "pattern=strands" in quality_line
-    notes = [line for line in err if line.startswith("furscene: note:")]
+    notes = [line for line in err if line.startswith("furscene: note:") and "never calibrated" in line]
     assert len(notes) == 1 and "nearest calibrated key, pattern=strands opacity=volume blur=none" in notes[0]
+    # (its synthetic time model never timed the strands: the frame time's own note, tests/test_time_keys.py)
 
 
 def test_a_first_format_calibration_reads_as_the_report_pattern(tmp_path, sphere):

@@ -121,6 +121,9 @@ def build_parser(preset: Optional[str] = None) -> argparse.ArgumentParser:
     b.add_argument("--curves", action="store_true",
                    help="only the error curves the automatic quality ships (assets/quality_curves.json), "
                         "keeping the time model it has")
+    b.add_argument("--times", action="store_true",
+                   help="only frame times of each fur pattern and march slab count, in pairs with the report "
+                        "pattern's, fitted against the time model this renderer has (its own, else the shipped)")
     b.add_argument("--tiny", action="store_true", help=argparse.SUPPRESS)
     v = sub.add_parser("view", help="open an interactive window (pyglet) on a furry mesh",
                        epilog=_VIEW_EPILOG, formatter_class=raw)
@@ -267,8 +270,9 @@ def _choose(params, mesh, width: int, height: int, args, renderer):
                     warnings.showwarning(w.message, w.category, w.filename, w.lineno)
                 elif not failed:   # a refused budget says it in its own one-line error
                     print(f"furscene: warning: {w.message}", file=sys.stderr)
-    if choice.note:
-        print(f"furscene: note: {choice.note}", file=sys.stderr)
+    for note in (choice.note, choice.time_note):
+        if note:
+            print(f"furscene: note: {note}", file=sys.stderr)
     print(f"furscene: quality: {choice}", file=sys.stderr)
     return choice.params
 

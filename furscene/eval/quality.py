@@ -50,8 +50,9 @@ error stays under the target.
 
 Predictions hold for the fur parameters the benchmark used (the defaults
 but for the key's fields); a different frequency or length changes both
-error and time. The time model has no term for the pattern or the march's
-slabs (docs/quality.md).
+error and time. The pattern, its opacity and the march's slabs scale the
+time model's terms by what ``furscene bench --times`` measured for them
+(:mod:`furscene.eval.timemodel`; docs/quality.md).
 """
 from __future__ import annotations
 
@@ -62,12 +63,14 @@ from typing import Dict, List, Optional, Tuple
 import numpy as np
 
 from ..geometry.meshdata import MeshData
+from ..fur.hairscale import spacing_follows_scale
 from ..fur.params import FurParams
 from ..fur.sizes import check_size as _check_size
 # re-exported: the calibration's screen terms and cost model live in their own modules
 from .curves import CURVES_FILE, FORMAT, _check_curves, default_curves, load_curves
 from .coverage import covered_pixels, geometry_id, is_sphere, projected_radius_px
-from .timemodel import _BLURS, _FURSCENE_METHODS, TIME_FEATURES, fit_time_model, predict_ms, time_features
+from .timemodel import (_BLURS, _FURSCENE_METHODS, TIME_FEATURES, fit_time_keys, fit_time_model, predict_ms,
+                        price_ms, time_features, time_key)
 from .calibration import CALIBRATE_COMMAND, time_model_for
 from .timemodel import _row_features  # noqa: F401  (the tests build rows with it)
 from .curvekeys import (KEY_FIELDS, LOOK_FIELDS, base_method, config_key, method_name, nearest_key, nearest_look,
@@ -75,7 +78,7 @@ from .curvekeys import (KEY_FIELDS, LOOK_FIELDS, base_method, config_key, method
 
 __all__ = ["CURVES_FILE", "FORMAT", "TIME_FEATURES", "Choice", "default_curves", "load_curves",
            "projected_radius_px", "covered_pixels", "is_sphere", "geometry_id", "mesh_factor",
-           "time_features", "fit_time_model",
+           "time_features", "fit_time_model", "fit_time_keys", "time_key", "price_ms", "add_time_keys",
            "predict_ms", "build_curves", "cross_validated_margin", "predict_error", "candidates", "choose_config", "choose",
            "lod_layers", "config_key", "parse_key", "params_key", "method_name", "base_method", "nearest_look",
            "nearest_key", "note_once", "KEY_FIELDS", "LOOK_FIELDS"]
@@ -150,9 +153,22 @@ def build_curves(bench: dict, time_from: Optional[dict] = None) -> dict:
                    time_model=time_from["time_model"])
         doc["curves_run"] = {"plan": bench.get("plan"), "renderer": bench.get("renderer"),
                              "machine": bench.get("machine"), "seconds": bench.get("seconds")}
+        if time_from.get("times_run"):   # the run that timed the time keys (furscene bench --times)
+            doc["times_run"] = time_from["times_run"]
     doc.update(mesh_factors=_mesh_factors(curves, geometry), curves=curves)
     doc["error_margin"] = cross_validated_margin(doc)
     return doc
+
+
+def add_time_keys(doc: dict, bench: dict) -> dict:
+    """A copy of calibration ``doc`` whose time model has the keys :func:`fit_time_keys` fits from the
+    paired rows of ``bench`` (``furscene bench --times``); its run is recorded under ``times_run``."""
+    doc = _check_curves(doc)
+    rows = [r for r in bench.get("rows", []) if r.get("error") is None]
+    model = fit_time_keys(rows, doc["time_model"])
+    return dict(doc, time_model=model,
+                times_run={"plan": bench.get("plan"), "renderer": bench.get("renderer"),
+                           "machine": bench.get("machine"), "seconds": bench.get("seconds")})
 
 
 def cross_validated_margin(curves: dict, quantile: float = 0.9) -> dict:
@@ -273,6 +289,9 @@ class Choice:
     """The calibrated key that priced it (:func:`config_key`)."""
     note: Optional[str] = None
     """Set when that key is not the configuration's own (never calibrated): which key priced it."""
+    time_note: Optional[str] = None
+    """Set when its frame time's key (:func:`time_key`: pattern, opacity, slabs) was never timed: which
+    timed key priced it."""
 
     def __str__(self) -> str:
         p = self.params
@@ -311,9 +330,11 @@ def candidates(params: FurParams, mesh: MeshData, width: int, height: int, curve
     offered only for a sphere, ``draw='layers'`` never (the same image as
     'instanced', slower), and a configuration not far below the sizes it
     was measured at (:data:`SIZE_RANGE`). Times come from
-    :func:`_time_model` for ``renderer``; without one, ``predicted_ms`` is
-    None for every candidate. The march in K slabs is timed with the
-    one-slab march's model (its slabs have no term: docs/quality.md).
+    :func:`_time_model` for ``renderer``, priced with the look's time key
+    (:func:`time_key`: the pattern, its opacity, the march's slabs and whether the
+    strands' spacing follows the mesh's hair scale), or the
+    nearest timed one with ``time_note`` saying so; without a model,
+    ``predicted_ms`` is None for every candidate.
     """
     doc = None if curves is None else _check_curves(curves)
     time_model = _time_model(doc, renderer)
@@ -326,6 +347,7 @@ def candidates(params: FurParams, mesh: MeshData, width: int, height: int, curve
     cov = px / (width * height)
     sphere = is_sphere(mesh)
     factor = mesh_factor(curves, mesh)
+    spacing = "scale" if spacing_follows_scale(params, mesh) else "uniform"
     looks = {}
     for method in ("furscene-instanced", "furscene-march"):
         look, note = nearest_look(curves, method, params.pattern, params.opacity_mode, blur, params.march_slabs)
@@ -353,11 +375,12 @@ def candidates(params: FurParams, mesh: MeshData, width: int, height: int, curve
             err = predict_error(curves, c["key"], n, radius, cov, factor=factor, size_range=SIZE_RANGE)
             if err is None:   # measured only at sizes too far from this one
                 continue
-            ms = None if time_model is None else predict_ms(
-                time_model, method, mesh, width, height, n, k["aa"], k["silhouette"], blur, covered_px=px)
+            ms, time_note = (None, None) if time_model is None else price_ms(
+                time_model, method, mesh, width, height, n, k["aa"], k["silhouette"], blur, covered_px=px,
+                pattern=params.pattern, opacity=params.opacity_mode, slabs=k["slabs"], spacing=spacing)
             chosen = params.replace(draw=method.split("-", 1)[1], layers=n, aa=k["aa"],
                                     silhouette=k["silhouette"])
-            out.append(Choice(chosen, blur, ms, err, c["key"], looks[method][1]))
+            out.append(Choice(chosen, blur, ms, err, c["key"], looks[method][1], time_note))
     return out
 
 

@@ -15,7 +15,7 @@ from ...fur.params import FurParams
 from ...fur.schema import PARAMS
 from ..reference import REFERENCE_LAYERS, REFERENCE_SUPERSAMPLE
 
-__all__ = ["Config", "Plan", "plan_quick", "plan_full", "plan_tiny", "plan_curves", "load_mesh", "BUNNY_PATH", "LAYERS",
+__all__ = ["Config", "Plan", "plan_quick", "plan_full", "plan_tiny", "plan_curves", "plan_times", "load_mesh", "BUNNY_PATH", "LAYERS",
            "NAIVE", "NAIVE_FIXED", "NAIVE_METHODS", "SILHOUETTES", "BLURS", "REFERENCE_LAYERS", "REFERENCE_SUPERSAMPLE"]
 
 
@@ -405,8 +405,13 @@ def _curve_rows(mesh: str, size, layers, sphere: bool, default_look_only: bool =
     return rows
 
 
-def plan_curves() -> Plan:
+def plan_curves(meshes: Sequence[str] = ("sphere", "teapot"), patterns: Optional[Sequence[str]] = None,
+                convergence: bool = True) -> Plan:
     """The error curves shipped in ``assets/quality_curves.json`` (``furscene bench --curves``).
+
+    ``meshes`` and ``patterns`` (None: both) select a part of them, e.g. the rows a change to one mesh's
+    images made stale (``docs/remeasure_curves.py``); ``convergence`` off skips the references'
+    convergence checks.
 
     :func:`_curve_rows` on the sphere and the teapot at 160x120 and, for the strands with their own
     opacity (the default look), at 320x240 (the cross-validated margin steps between them), N = 4, 8,
@@ -420,11 +425,46 @@ def plan_curves() -> Plan:
     Ns = (4, 8, 16, 30, 64)
     rows: List[Config] = []
     for size in ((160, 120), (320, 240)):
-        for mesh in ("sphere", "teapot"):
+        for mesh in meshes:
             rows += _curve_rows(mesh, size, Ns, sphere=mesh == "sphere", default_look_only=size[0] > 160)
-    return Plan("curves", rows, breakdown=False,
+    if patterns is not None:
+        rows = [c for c in rows if c.params.pattern in patterns]
+    return Plan("curves", rows, breakdown=False, convergence=convergence,
                 notes=["curves: error curves only (one frame per row); the time model is the calibration's "
                        "it started from"])
+
+
+TIME_PATTERNS = (("report", "auto"), ("strands", "auto"))
+"""The looks :func:`plan_times` times in pairs: each pattern with its own ('auto') opacity."""
+
+
+def plan_times(sizes=((160, 120), (320, 240), (640, 480)), layers=(4, 8, 16, 30, 64),
+               meshes=("sphere", "teapot"), draws=(("instanced", 1), ("march", 1), ("march", 3), ("march", 6)),
+               frames: int = 5) -> Plan:
+    """Frame times of each pattern and slab count (``furscene bench --times``), timed in pairs.
+
+    For every mesh, size, N and draw path (the march in 1, 3 and 6 slabs), the report's pattern and
+    the strands are timed one right after the other (:data:`TIME_PATTERNS`, anti-aliasing off, the
+    default), so each pair shares the machine's load: the ratio of the two is what
+    :func:`furscene.eval.timemodel.fit_time_keys` fits a pattern's and slab count's cost from, against
+    the calibration's fitted time model (kept as it is). No references (timing only); the march in K
+    slabs only at N >= K.
+    """
+    rows: List[Config] = []
+    for mesh in meshes:
+        for size in sizes:
+            for n in layers:
+                for draw, slabs in draws:
+                    if slabs > n:
+                        continue
+                    for pattern, opacity in TIME_PATTERNS:
+                        rows.append(Config("times", mesh, *size, _fp(layers=n, draw=draw, march_slabs=slabs,
+                                                                     pattern=pattern, opacity=opacity, aa=False),
+                                           references=(), frames=frames))
+    return Plan("times", rows, breakdown=False,
+                notes=["times: frame times only, each pattern's row right after the report's at the same mesh, "
+                       "size, N and draw path; the error curves and the time model are the calibration's it "
+                       "started from"])
 
 
 def plan_tiny() -> Plan:

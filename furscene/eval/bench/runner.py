@@ -39,7 +39,7 @@ import numpy as np
 
 from ...fur.params import FurParams
 from ..reference import converged_reference, reference_params
-from .plans import Config, Plan, load_mesh, plan_curves, plan_full, plan_quick, plan_tiny
+from .plans import Config, Plan, load_mesh, plan_curves, plan_full, plan_quick, plan_times, plan_tiny
 from .plots import plot_convergence, plot_pareto, plot_scaling
 from .summary import fill_fur_space, format_summary, format_table, overhead_fits, scaling_fits, summarize
 
@@ -240,6 +240,7 @@ class _Runner:
 
     # -- rows ---------------------------------------------------------------
     def measure(self, cfg: Config) -> dict:
+        from ...fur.hairscale import spacing_follows_scale
         from ...geometry.meshdata import mesh_fur_space
         from ..quality import covered_pixels, geometry_id, projected_radius_px
 
@@ -250,6 +251,7 @@ class _Runner:
                "width": cfg.width, "height": cfg.height, "layers": cfg.params.layers, "options": cfg.options,
                "covered_px": covered_pixels(mesh, cfg.width, cfg.height, cfg.params.length),
                "radius_px": projected_radius_px(mesh, cfg.width, cfg.height, cfg.params.length),
+               "hair_spacing": "scale" if spacing_follows_scale(cfg.params, mesh) else "uniform",
                "error": None}
         try:
             img, timing = self._naive(cfg, mesh) if cfg.naive else self._furscene(cfg, mesh)
@@ -518,14 +520,36 @@ def finish(out, echo: Optional[Callable[[str], None]] = None) -> dict:
     result["overhead"]["fits"] = overhead_fits(result["overhead"]["rows"])
     result["summary"] = summarize(result)
     _write_json(out / "bench.json", result)
-    # the curves plan draws each row once: its frame times are no time model, the shipped one is kept
-    time_from = quality.default_curves() if result.get("plan") == "curves" else None
-    _write_json(out / quality.CURVES_FILE, quality.build_curves(result, time_from=time_from))
+    # the curves plan draws each row once: its frame times are no time model, the shipped one is kept;
+    # the times plan times pairs only: the time keys it fits go into the calibration it started from
+    if result.get("plan") == "times":
+        doc = quality.add_time_keys(_times_base(result.get("renderer")), result)
+    else:
+        time_from = quality.default_curves() if result.get("plan") == "curves" else None
+        doc = quality.build_curves(result, time_from=time_from)
+    _write_json(out / quality.CURVES_FILE, doc)
     plot_pareto(result, out / "pareto.png")
     plot_scaling(result, out / "scaling.png")
     plot_convergence(result, out / "convergence.png")
     (echo or print)(format_table(result) + "\n\n" + format_summary(result))
     return result
+
+
+def _times_base(renderer) -> dict:
+    """The calibration ``furscene bench --times`` adds its keys to: this renderer's own, else the shipped one
+    when it was recorded here; ValueError when there is neither (the keys scale a time model's terms)."""
+    from .. import quality
+    from ..calibration import CALIBRATE_COMMAND, _recorded_here, load_calibration
+
+    if isinstance(renderer, str) and renderer.strip():
+        own = load_calibration(renderer)
+        if own is not None:
+            return own
+        shipped = quality.default_curves()
+        if _recorded_here(shipped, renderer):
+            return shipped
+    raise ValueError(f"no frame-time calibration for GL renderer {renderer!r} to add the pattern's times to: "
+                     f"run '{CALIBRATE_COMMAND}' first")
 
 
 def _write_json(path: Path, doc: dict) -> None:
@@ -569,6 +593,8 @@ def run_bench(args) -> int:
         plan = plan_tiny()
     elif getattr(args, "curves", False):
         plan = plan_curves()
+    elif getattr(args, "times", False):
+        plan = plan_times()
     else:
         plan = plan_quick() if args.quick else plan_full()
     run(plan, args.out)
