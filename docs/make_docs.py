@@ -11,8 +11,12 @@ A page holds each generated block between two markers::
     <!-- end of generated block -->
 
 and the text around it is the page's own. :data:`PAGES` says which JSON fills
-which page: ``furscene bench``'s ``bench.json`` (``docs/bench/``) fills
-docs/bench.md, ``docs/measure_edges.py``'s ``edges.json`` fills docs/edges.md.
+which page: ``furscene bench``'s ``bench.json`` (``docs/bench/``) and
+``furscene bench --quick``'s (``docs/bench/quick.json``: the speed-ups against
+the fixed-order baseline) fill docs/bench.md, ``docs/measure_edges.py``'s
+``edges.json`` fills docs/edges.md, ``furscene bench --curves``'s
+(``docs/quality/bench.json``) the default look's curves in docs/quality.md. A
+page may hold several blocks, one per JSON.
 Every figure comes from the file: nothing here measures or rounds beyond the
 printed precision. tests/test_docs.py checks the committed pages against
 their JSON, so a table cannot drift from the measurement it names.
@@ -195,8 +199,107 @@ def bench_tables(d) -> str:
     return "\n\n".join(p for p in parts if p)
 
 
-PAGES = (("bench.md", "bench/bench.json", bench_tables), ("edges.md", "edges.json", edges_table))
-"""(page, JSON, what renders the JSON as the page's block), paths relative to docs/."""
+def report_times(d) -> str:
+    """One line: the report's configuration's frame times in a run, size by size (the run's 'report' rows)."""
+    by = defaultdict(list)
+    for r in _ok(d["rows"]):
+        if r["group"] == "report" and r["options"].get("silhouette") == "polygon" and r["options"].get("blur") == "full":
+            slabs = r["options"].get("march_slabs", 1)
+            what = ("instanced shells" if r["method"] == "furscene-instanced"
+                    else f"the march in {slabs} slabs" if slabs > 1 else "the march in one slab")
+            by[f"{r['width']}x{r['height']}"].append(f"{r['ms_median']:.0f} ms with {r['layers']} {what}"
+                                                     if what == "instanced shells" else
+                                                     f"{r['ms_median']:.0f} ms with {what}")
+    return "\n".join(f"The same run times the report's configuration (polygon, full blur) at {size} at "
+                     f"{', '.join(v)}." for size, v in by.items())
+
+
+def quick_tables(d) -> str:
+    """docs/bench.md's fixed-order speed-ups from a ``furscene bench --quick`` run's bench.json."""
+    return "\n\n".join(p for p in (header(d), naive_table(d), report_times(d)) if p)
+
+
+# ------------------------------------------------------------------ docs/quality.md
+def curves_table(d) -> str:
+    """The default look's error curves (strands, their own opacity, no fix, no blur) in ``furscene bench
+    --curves``'s bench.json: FLIP against the converged reference per draw path, mesh and size."""
+    by = defaultdict(dict)
+    for r in d["rows"]:
+        o = r["options"]
+        if (o.get("pattern"), o.get("opacity"), o.get("silhouette"), o.get("blur"), o.get("aa")) != \
+                ("strands", "volume", "none", "none", False) or r.get("error") or r.get("flip") is None:
+            continue
+        by[(r["method"], r["mesh"], r["width"], r["height"])][r["layers"]] = r["flip"]
+    ns = sorted({n for v in by.values() for n in v})
+    names = {"furscene-instanced": "instanced", "furscene-march": "march"}
+    out = ["| draw | mesh | size | " + " | ".join(str(n) for n in ns) + " |",
+           "|---|---|---|" + "---:|" * len(ns)]
+    order = lambda k: (k[0].startswith("furscene-march-s"), k[0], k[1] != "sphere", k[1], k[2])
+    for key in sorted(by, key=order):
+        method, mesh, w, h = key
+        draw = names.get(method) or f"march, {method.rsplit('-s', 1)[1]} slabs"
+        out.append(f"| {draw} | {mesh} | {w}x{h} | " + " | ".join(
+            f"{by[key][n]:.3f}" if n in by[key] else "" for n in ns) + " |")
+    return "\n".join(out)
+
+
+def times_table(d) -> str:
+    """``furscene bench --times``' pairs: each time key's frame time over the report pattern's row timed
+    at the same mesh, size, N and draw path (the one-slab march for the march in K slabs: the pairs
+    :func:`furscene.eval.timemodel.fit_time_keys` fits), median per size and over all, with the run's header."""
+    import statistics
+
+    one_slab = lambda method: method.split("-s")[0]
+    base = {}
+    for r in _ok(d["rows"]):
+        if r["options"].get("pattern") == "report" and one_slab(r["method"]) == r["method"]:
+            base[(r["mesh"], r["width"], r["height"], r["layers"], r["method"])] = r["ms_median"]
+    ratios = defaultdict(lambda: defaultdict(list))
+    for r in _ok(d["rows"]):
+        o = r["options"]
+        if o.get("pattern") == "report" and one_slab(r["method"]) == r["method"]:
+            continue
+        b = base.get((r["mesh"], r["width"], r["height"], r["layers"], one_slab(r["method"])))
+        if b:
+            key = f"{r['method']}/{o['pattern']}/{o['opacity']}/{r.get('hair_spacing', 'uniform')} ({r['mesh']})"
+            ratios[key][f"{r['width']}x{r['height']}"].append(r["ms_median"] / b)
+    sizes = sorted({s for v in ratios.values() for s in v}, key=lambda s: int(s.split("x")[0]))
+    m = d["machine"]
+    out = [f"Measured by `furscene bench --times` ({d.get('seconds', 0) / 60:.0f} min) on {d['renderer']}, "
+           f"{m['cpu_count']} CPU cores, load average {m['load_average_start'][0]:.1f} at the start, "
+           f"{m['load_average_end'][0]:.1f} at the end. Frame time over the report pattern's one-slab row "
+           f"(median of the pairs at N = {', '.join(str(n) for n in sorted({r['layers'] for r in d['rows']}))}):", "",
+           "| key (mesh) | " + " | ".join(sizes) + " | all | pairs |", "|---|" + "---:|" * (len(sizes) + 2)]
+    for key in sorted(ratios):
+        allr = [x for v in ratios[key].values() for x in v]
+        out.append(f"| {key} | " + " | ".join(f"{statistics.median(ratios[key][s]):.2f}" if ratios[key].get(s) else ""
+                                             for s in sizes) + f" | {statistics.median(allr):.2f} | {len(allr)} |")
+    return "\n".join(out)
+
+
+def budget_table(d) -> str:
+    """``docs/measure_budget.py``'s runs: each ``--budget-ms`` choice, predicted and measured, and the
+    strands' measured / predicted over the report pattern's run beside it (the load's share cancels)."""
+    out = ["| code | budget | pattern | chosen | predicted ms | measured ms | measured / predicted | over the "
+           "report's | load |", "|---|---:|---|---|---:|---:|---:|---:|---|"]
+    rows = [r for r in d["rows"] if "error" not in r]
+    for i, r in enumerate(rows):
+        ratio = r["ms_median"] / r["predicted_ms"]
+        ctrl = next((c for c in rows[i + 1:i + 2] + rows[max(0, i - 1):i] if c["pattern"] == "report"
+                     and c["code"] == r["code"] and c["budget_ms"] == r["budget_ms"]), None)
+        rel = (f"{ratio / (ctrl['ms_median'] / ctrl['predicted_ms']):.2f}"
+               if ctrl is not None and r["pattern"] != "report" else "")
+        chosen = r["chosen"].split(":")[0].replace("draw=", "").replace(" pattern=" + r["pattern"], "")
+        out.append(f"| {r['code']} | {r['budget_ms']:g} | {r['pattern']} | {chosen} | {r['predicted_ms']:.1f} | "
+                   f"{r['ms_median']:.0f} | {ratio:.1f} | {rel} | {r['load_average'][0]:.1f} |")
+    return "\n".join(out)
+
+
+PAGES = (("bench.md", "bench/bench.json", bench_tables), ("bench.md", "bench/quick.json", quick_tables),
+         ("edges.md", "edges.json", edges_table), ("quality.md", "quality/bench.json", curves_table),
+         ("quality.md", "quality/times.json", times_table), ("quality.md", "quality/budget.json", budget_table))
+"""(page, JSON, what renders the JSON as the page's block), paths relative to docs/; a page may hold
+several blocks."""
 
 
 def regenerate(page_text: str, source: str, block: str) -> str:
@@ -210,11 +313,15 @@ def regenerate(page_text: str, source: str, block: str) -> str:
 
 
 def pages(docs: Path = DOCS):
-    """(page path, its current text, its text regenerated from its JSON) of every page."""
-    for page, source, render in PAGES:
+    """(page path, its current text, its text with every block regenerated from its JSON) of every page."""
+    order = list(dict.fromkeys(page for page, _, _ in PAGES))
+    for page in order:
         path = docs / page
-        text = path.read_text()
-        yield path, text, regenerate(text, source, render(json.loads((docs / source).read_text())))
+        text = new = path.read_text()
+        for p, source, render in PAGES:
+            if p == page:
+                new = regenerate(new, source, render(json.loads((docs / source).read_text())))
+        yield path, text, new
 
 
 def main(argv=None) -> int:

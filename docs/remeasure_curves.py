@@ -47,6 +47,8 @@ def main(argv=None) -> int:
     ap.add_argument("--meshes", default="teapot", help="comma-separated plan meshes (default teapot)")
     ap.add_argument("--patterns", default="strands", help="comma-separated patterns, or 'all' (default strands)")
     ap.add_argument("--sizes", default="all", help="comma-separated WxH of the plan's sizes, or 'all'")
+    ap.add_argument("--default-look", action="store_true",
+                    help="only the rows of each pattern's own ('auto') opacity")
     ap.add_argument("--out", required=True, help="folder for this run's bench.json")
     ap.add_argument("--no-merge", action="store_true", help="only print the new FLIP beside the stored one")
     ap.add_argument("--convergence", action="store_true", help="also the references' convergence checks")
@@ -61,6 +63,8 @@ def main(argv=None) -> int:
     if args.sizes != "all":
         sizes = {tuple(int(v) for v in s.split("x")) for s in args.sizes.split(",")}
         plan.rows = [c for c in plan.rows if (c.width, c.height) in sizes]
+    if args.default_look:
+        plan.rows = [c for c in plan.rows if c.params.opacity == "auto"]
     load0 = os.getloadavg()
     result = runner.run(plan, args.out, echo=lambda s: None)
     old = json.loads(BENCH.read_text())
@@ -76,7 +80,7 @@ def main(argv=None) -> int:
     commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True,
                             text=True).stdout.strip()
     note = (f"re-measured by docs/remeasure_curves.py --meshes {args.meshes} --patterns {args.patterns} "
-            f"--sizes {args.sizes} on {commit}: {len(result['rows'])} rows, {result['seconds']:.0f} s, load "
+            f"--sizes {args.sizes}{' --default-look' if args.default_look else ''} on {commit}: {len(result['rows'])} rows, {result['seconds']:.0f} s, load "
             f"average {load0[0]:.1f} at the start, {result['machine']['load_average_end'][0]:.1f} at the end")
     merged = merge(old, result, note)
     BENCH.write_text(json.dumps(merged, indent=1))

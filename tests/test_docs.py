@@ -26,19 +26,32 @@ def test_committed_tables_match_their_json():
     assert stale == [], f"run 'python docs/make_docs.py': {stale} differ from their JSON"
 
 
-@pytest.mark.parametrize("page, source", [("bench.md", "bench/bench.json"), ("edges.md", "edges.json")])
+@pytest.mark.parametrize("page, source", [("bench.md", "bench/bench.json"), ("bench.md", "bench/quick.json"),
+                                          ("edges.md", "edges.json"), ("quality.md", "quality/bench.json")])
 def test_a_changed_measurement_changes_its_page(tmp_path, page, source):
-    """The check can fail: one figure changed in the JSON, the regenerated page differs just there."""
+    """The check can fail: one figure changed in the JSON, the regenerated page differs just there
+    (the quick run's speed-up table: a fixed-order baseline's frame time; the shipped curves: one
+    FLIP of the default look)."""
     make_docs = _make_docs()
     docs = tmp_path / "docs"
-    (docs / "bench").mkdir(parents=True)
     for p, s, _ in make_docs.PAGES:
-        (docs / p).write_text((ROOT / "docs" / p).read_text())
-        (docs / s).write_text((ROOT / "docs" / s).read_text())
+        for name in (p, s):
+            (docs / name).parent.mkdir(parents=True, exist_ok=True)
+            (docs / name).write_text((ROOT / "docs" / name).read_text())
     doc = json.loads((docs / source).read_text())
-    rows = doc["rows"] if isinstance(doc, dict) else doc
+    if source == "bench/quick.json":
+        rows = [n for n in doc["summary"]["naive"] if n.get("layout") == "primitives"
+                or n.get("method", "").endswith("primitives")]
+        field = "naive_ms"
+    elif source == "quality/bench.json":
+        rows = [r for r in doc["rows"] if r["options"].get("pattern") == "strands" and r["options"]["opacity"]
+                == "volume" and r["options"]["silhouette"] == r["options"]["blur"] == "none"]
+        field = "flip"
+    else:
+        rows = doc["rows"] if isinstance(doc, dict) else doc
+        field = "ms_median" if page == "bench.md" else "flip"
     changed = copy.deepcopy(rows[0])
-    rows[0]["ms_median" if page == "bench.md" else "flip"] = 12345.0
+    rows[0][field] = 12345.0
     (docs / source).write_text(json.dumps(doc))
     results = {path.name: (text, new) for path, text, new in make_docs.pages(docs)}
     text, new = results[page]
