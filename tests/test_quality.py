@@ -216,16 +216,38 @@ def test_chosen_configuration_meets_its_target_off_the_calibrated_sizes(gl, mesh
     assert measured <= target, f"{choice}: measured FLIP {measured:.4f} over the target {target:.4f}"
     # the margin is the 90 % quantile of measured / predicted (high side); the same bound the
     # other way keeps a too pessimistic prediction (needlessly slow choices) from passing
-    from furscene.fur.hairscale import spacing_follows_scale
-    if ratio < 1.0 / margin and spacing_follows_scale(params, mesh):
-        # The shipped curves were measured before the strands' spacing followed the local hair scale:
-        # the teapot's thin parts now get finer hair, which converges with fewer layers, so its error
-        # is below the prediction (measured 0.0334 against 0.0427 at 160x120, ratio 0.78). The target
-        # is still met (asserted above); the curves need measuring again (furscene bench --curves).
-        pytest.xfail(f"curves predate the finer spacing on thin parts: ratio {ratio:.2f} under 1/{margin:.2f}")
     assert 1.0 / margin <= ratio <= margin, (
         f"{choice}: measured FLIP {measured:.4f}, predicted {choice.predicted_error:.4f}, ratio {ratio:.2f}, "
         f"margin {margin:.2f}")
+
+
+def test_a_mesh_factor_is_its_own_for_each_draw_path(sphere):
+    """A mesh harder than the sphere for the march but easier for the shells gets a factor for each
+    path, and each path's prediction carries its own (one factor for both over-predicted one)."""
+    teapot = load_mesh("teapot")
+    curves = synthetic()
+    sph = {c["key"]: c for c in curves["curves"] if c["radius_px"] == 100.0}
+    for key, f in ((INST, 0.8), (MARCH, 1.8)):
+        curves["curves"].append(_curve(key, 100.0, sph[key]["layers"], [f * v for v in sph[key]["object_error"]],
+                                       mesh="teapot"))
+    curves["mesh_factors"] = quality._mesh_factors(
+        [dict(c, width=1, height=1) for c in curves["curves"] if c["radius_px"] == 100.0],
+        {"sphere": quality.geometry_id(sphere), "teapot": quality.geometry_id(teapot)})
+    by = curves["mesh_factors"]["teapot"]["by_method"]
+    assert by["furscene-instanced"]["factor"] == pytest.approx(0.8)
+    assert by["furscene-march"]["factor"] == pytest.approx(1.8)
+    assert quality.mesh_factor(curves, teapot, "furscene-march") == pytest.approx(1.8)
+    assert quality.mesh_factor(curves, teapot) == pytest.approx(math.sqrt(0.8 * 1.8))   # overall
+    # at a size only the sphere measured, each path's teapot prediction is the sphere's times its factor
+    for key, method, f in ((INST, "furscene-instanced", 0.8), (MARCH, "furscene-march", 1.8)):
+        got = quality.predict_error(curves, key, 16, 25.0, object_error=True,
+                                    factor=quality.mesh_factor(curves, teapot, method))
+        assert got == pytest.approx(f * quality.predict_error(curves, key, 16, 25.0, object_error=True)), key
+    # and at the teapot's own size its own curve comes back, whichever path
+    for key, method, f in ((INST, "furscene-instanced", 0.8), (MARCH, "furscene-march", 1.8)):
+        own = quality.predict_error(curves, key, 16, 100.0, object_error=True,
+                                    factor=quality.mesh_factor(curves, teapot, method))
+        assert own == pytest.approx(f * sph[key]["object_error"][sph[key]["layers"].index(16)], rel=0.02), key
 
 
 def test_mesh_factors_carry_a_mesh_from_one_size_to_another(sphere):

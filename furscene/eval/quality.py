@@ -31,8 +31,9 @@ Two predictions come out of it, for a mesh framed by
   ``object_error x coverage`` of the new scene. Two things change the
   object error: how many pixels a hair spans, and the mesh (its outline
   and its curvature). So each
-  calibrated mesh gets a *mesh factor*, the geometric mean ratio of its
-  object errors to the sphere's at the same configuration, N and size;
+  calibrated mesh gets a *mesh factor* per draw path, the geometric mean
+  ratio of its object errors to the sphere's at the same configuration, N
+  and size (a mesh is not as much harder for the shells as for the march);
   the curves of all meshes, divided by their factors, are averaged with
   weights that fall with the distance in log projected radius (a
   Gaussian, sigma = ln 2: a curve measured at twice the radius weighs
@@ -187,7 +188,7 @@ def cross_validated_margin(curves: dict, quantile: float = 0.9) -> dict:
     for c in all_curves:
         others = dict(curves, curves=[o for o in all_curves
                                       if not math.isclose(o["radius_px"], c["radius_px"], rel_tol=1e-6)])
-        f = (curves.get("mesh_factors") or {}).get(c["mesh"], {}).get("factor", 1.0)
+        f = _factor_of((curves.get("mesh_factors") or {}).get(c["mesh"], {}), parse_key(c["key"])["method"])
         for n, v in zip(c["layers"], c["object_error"]):
             pred = predict_error(others, c["key"], n, c["radius_px"], object_error=True, factor=f,
                                  size_range=SIZE_RANGE)
@@ -201,7 +202,8 @@ def cross_validated_margin(curves: dict, quantile: float = 0.9) -> dict:
 
 
 def _mesh_factors(curves: List[dict], geometry: Dict[str, Optional[str]]) -> Dict[str, dict]:
-    """Per calibrated mesh: geometric mean ratio of its object errors to the sphere's."""
+    """Per calibrated mesh: geometric mean ratio of its object errors to the sphere's, over all its
+    points and per draw path (``by_method``: a mesh is not as much harder for every path)."""
     points: Dict[str, Dict[tuple, float]] = {}
     for c in curves:
         for n, v in zip(c["layers"], c["object_error"]):
@@ -209,22 +211,35 @@ def _mesh_factors(curves: List[dict], geometry: Dict[str, Optional[str]]) -> Dic
     base = points.get("sphere", {})
     out = {}
     for mesh, pts in points.items():
-        logs = [math.log(v / base[k]) for k, v in pts.items() if k in base and v > 0 and base[k] > 0]
-        out[mesh] = {"geometry_id": geometry.get(mesh), "factor": math.exp(float(np.mean(logs))) if logs else 1.0,
-                     "points": len(logs), "sphere": mesh == "sphere"}
+        logs = {k: math.log(v / base[k]) for k, v in pts.items() if k in base and v > 0 and base[k] > 0}
+        by_method: Dict[str, List[float]] = {}
+        for k, lg in logs.items():
+            by_method.setdefault(base_method(parse_key(k[0])["method"]), []).append(lg)
+        out[mesh] = {"geometry_id": geometry.get(mesh),
+                     "factor": math.exp(float(np.mean(list(logs.values())))) if logs else 1.0,
+                     "points": len(logs), "sphere": mesh == "sphere",
+                     "by_method": {m: {"factor": math.exp(float(np.mean(v))), "points": len(v)}
+                                   for m, v in sorted(by_method.items())}}
     return out
 
 
-def mesh_factor(curves: dict, mesh: MeshData) -> float:
-    """How much harder than the sphere ``mesh`` is, from the calibration (see the module docstring)."""
+def _factor_of(entry: dict, method: Optional[str]) -> float:
+    """A mesh_factors entry's factor for draw path ``method`` (its own when measured, else the overall)."""
+    own = (entry.get("by_method") or {}).get(base_method(method)) if method else None
+    return float(own["factor"] if own and own.get("points") else entry.get("factor", 1.0))
+
+
+def mesh_factor(curves: dict, mesh: MeshData, method: Optional[str] = None) -> float:
+    """How much harder than the sphere ``mesh`` is, from the calibration (see the module docstring);
+    with ``method``, for that draw path (the factor measured for it, else the mesh's overall one)."""
     factors = curves.get("mesh_factors") or {}
     gid = geometry_id(mesh)
     for f in factors.values():
         if f.get("geometry_id") == gid:
-            return float(f["factor"])
+            return _factor_of(f, method)
     if is_sphere(mesh):
         return 1.0
-    others = [f["factor"] for f in factors.values() if not f.get("sphere") and f.get("points")]
+    others = [_factor_of(f, method) for f in factors.values() if not f.get("sphere") and f.get("points")]
     return float(math.exp(np.mean(np.log(others)))) if others else 1.0
 
 
@@ -258,13 +273,14 @@ def predict_error(curves: dict, key: str, layers: int, radius_px: float, coverag
     if not radius_px > 0:
         raise ValueError(f"radius_px must be > 0, got {radius_px!r}")
     factors = curves.get("mesh_factors") or {}
+    method = parse_key(key)["method"]
     num = den = 0.0
     for c in curves["curves"]:
         if c["key"] != key or layers not in c["layers"]:
             continue
         if size_range is not None and c["radius_px"] > radius_px * size_range * (1.0 + 1e-9):
             continue
-        v = c["object_error"][c["layers"].index(layers)] / factors.get(c["mesh"], {}).get("factor", 1.0)
+        v = c["object_error"][c["layers"].index(layers)] / _factor_of(factors.get(c["mesh"], {}), method)
         w = math.exp(-0.5 * (math.log(radius_px / c["radius_px"]) / RADIUS_SIGMA) ** 2)
         w = max(w, 1e-12)  # a far-off curve still answers when it is the only one
         num += w * v
@@ -346,7 +362,6 @@ def candidates(params: FurParams, mesh: MeshData, width: int, height: int, curve
     px = covered_pixels(mesh, width, height, params.length)
     cov = px / (width * height)
     sphere = is_sphere(mesh)
-    factor = mesh_factor(curves, mesh)
     spacing = "scale" if spacing_follows_scale(params, mesh) else "uniform"
     looks = {}
     for method in ("furscene-instanced", "furscene-march"):
@@ -372,7 +387,8 @@ def candidates(params: FurParams, mesh: MeshData, width: int, height: int, curve
             if (c["key"], n) in seen:
                 continue
             seen.add((c["key"], n))
-            err = predict_error(curves, c["key"], n, radius, cov, factor=factor, size_range=SIZE_RANGE)
+            err = predict_error(curves, c["key"], n, radius, cov, factor=mesh_factor(curves, mesh, method),
+                                size_range=SIZE_RANGE)
             if err is None:   # measured only at sizes too far from this one
                 continue
             ms, time_note = (None, None) if time_model is None else price_ms(
