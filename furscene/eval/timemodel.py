@@ -130,7 +130,7 @@ def _split(model_m: dict, x: np.ndarray) -> tuple:
 
 def _pair_key(row: dict) -> tuple:
     opts = row.get("options", {})
-    return (row["mesh"], row["width"], row["height"], int(row["layers"]), base_method(row["method"]),
+    return (row.get("mesh"), row["width"], row["height"], int(row["layers"]), base_method(row["method"]),
             bool(opts.get("aa", True)), opts.get("silhouette", "none"), opts.get("blur", "none"))
 
 
