@@ -178,3 +178,17 @@ def test_a_copy_keeps_older_keys_a_new_run_did_not_time():
     got = timemodel.fit_time_keys(copy.deepcopy(rows), model)["furscene-instanced"]["keys"]
     assert set(got) == {"furscene-instanced/strands/report/uniform", "furscene-instanced/strands/volume/uniform"}
     assert model["furscene-instanced"]["keys"] == {"furscene-instanced/strands/report/uniform": {"scale": [1.0, 1.5]}}
+
+
+def test_bench_times_needs_a_time_model_of_this_renderer(tmp_path, monkeypatch):
+    from furscene.eval.bench import runner
+
+    monkeypatch.setenv("FURSCENE_CACHE_DIR", str(tmp_path))
+    with pytest.raises(ValueError, match="no frame-time calibration for GL renderer 'Some GPU' to add the "
+                                         "pattern's times to: run 'furscene bench --quick' first"):
+        runner._times_base("Some GPU")
+    from furscene.eval import calibration
+
+    shipped = quality.default_curves()
+    if calibration._recorded_here(shipped, shipped["renderer"]):   # this machine is the shipped calibration's
+        assert runner._times_base(shipped["renderer"]) is shipped
