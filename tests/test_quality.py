@@ -14,6 +14,7 @@
 """
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -238,16 +239,15 @@ def test_a_mesh_factor_is_its_own_for_each_draw_path(sphere):
     assert by["furscene-march"]["factor"] == pytest.approx(1.8)
     assert quality.mesh_factor(curves, teapot, "furscene-march") == pytest.approx(1.8)
     assert quality.mesh_factor(curves, teapot) == pytest.approx(math.sqrt(0.8 * 1.8))   # overall
-    # at a size only the sphere measured, each path's teapot prediction is the sphere's times its factor
-    for key, method, f in ((INST, "furscene-instanced", 0.8), (MARCH, "furscene-march", 1.8)):
-        got = quality.predict_error(curves, key, 16, 25.0, object_error=True,
+    # each path's teapot prediction is the sphere's times that path's factor, at a size only the sphere
+    # measured and at the teapot's own (its curve divided by its path's factor is the sphere's there)
+    for (key, method, f), r in itertools.product(((INST, "furscene-instanced", 0.8), (MARCH, "furscene-march", 1.8)),
+                                                 (25.0, 100.0)):
+        got = quality.predict_error(curves, key, 16, r, object_error=True,
                                     factor=quality.mesh_factor(curves, teapot, method))
-        assert got == pytest.approx(f * quality.predict_error(curves, key, 16, 25.0, object_error=True)), key
-    # and at the teapot's own size its own curve comes back, whichever path
-    for key, method, f in ((INST, "furscene-instanced", 0.8), (MARCH, "furscene-march", 1.8)):
-        own = quality.predict_error(curves, key, 16, 100.0, object_error=True,
-                                    factor=quality.mesh_factor(curves, teapot, method))
-        assert own == pytest.approx(f * sph[key]["object_error"][sph[key]["layers"].index(16)], rel=0.02), key
+        as_sphere = [c for c in curves["curves"] if c["mesh"] == "sphere"] + [sph[key]]   # the teapot's, / f
+        want = f * quality.predict_error(dict(curves, curves=as_sphere), key, 16, r, object_error=True)
+        assert got == pytest.approx(want), (key, r)
 
 
 def test_mesh_factors_carry_a_mesh_from_one_size_to_another(sphere):

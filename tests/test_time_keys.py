@@ -181,14 +181,12 @@ def test_a_copy_keeps_older_keys_a_new_run_did_not_time():
 
 
 def test_bench_times_needs_a_time_model_of_this_renderer(tmp_path, monkeypatch):
-    from furscene.eval.bench import runner
+    from furscene.eval import calibration
 
     monkeypatch.setenv("FURSCENE_CACHE_DIR", str(tmp_path))
     with pytest.raises(ValueError, match="no frame-time calibration for GL renderer 'Some GPU' to add the "
                                          "pattern's times to: run 'furscene bench --quick' first"):
-        runner._times_base("Some GPU")
-    from furscene.eval import calibration
-
+        calibration.calibration_to_extend("Some GPU")
     shipped = quality.default_curves()
     if calibration._recorded_here(shipped, shipped["renderer"]):   # this machine is the shipped calibration's
-        assert runner._times_base(shipped["renderer"]) is shipped
+        assert calibration.calibration_to_extend(shipped["renderer"]) is shipped

@@ -30,7 +30,7 @@ from typing import Optional, Set
 from .curves import default_curves, load_curves
 
 __all__ = ["CACHE_ENV", "CALIBRATE_COMMAND", "UncalibratedWarning", "cache_dir", "calibration_path",
-           "save_calibration", "load_calibration", "time_model_for", "is_calibrated"]
+           "save_calibration", "load_calibration", "time_model_for", "is_calibrated", "calibration_to_extend"]
 
 CACHE_ENV = "FURSCENE_CACHE_DIR"
 """Environment variable that moves the user cache (tests, read-only homes)."""
@@ -143,3 +143,18 @@ def time_model_for(renderer: Optional[str], shipped: Optional[dict] = None,
 def is_calibrated(renderer: Optional[str], directory: Optional[Path] = None) -> bool:
     """Whether :func:`time_model_for` has a time model for ``renderer`` (never warns)."""
     return time_model_for(renderer, directory=directory, warn=False) is not None
+
+
+def calibration_to_extend(renderer, directory: Optional[Path] = None) -> dict:
+    """The calibration ``furscene bench --times`` adds its time keys to: ``renderer``'s own, else the
+    shipped one when it was recorded on it; ValueError when there is neither (the keys scale a time
+    model's terms, so they need one of this renderer)."""
+    if isinstance(renderer, str) and renderer.strip():
+        own = load_calibration(renderer, directory)
+        if own is not None:
+            return own
+        shipped = default_curves()
+        if _recorded_here(shipped, renderer):
+            return shipped
+    raise ValueError(f"no frame-time calibration for GL renderer {renderer!r} to add the pattern's times to: "
+                     f"run '{CALIBRATE_COMMAND}' first")

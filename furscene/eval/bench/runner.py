@@ -523,7 +523,9 @@ def finish(out, echo: Optional[Callable[[str], None]] = None) -> dict:
     # the curves plan draws each row once: its frame times are no time model, the shipped one is kept;
     # the times plan times pairs only: the time keys it fits go into the calibration it started from
     if result.get("plan") == "times":
-        doc = quality.add_time_keys(_times_base(result.get("renderer")), result)
+        from ..calibration import calibration_to_extend
+
+        doc = quality.add_time_keys(calibration_to_extend(result.get("renderer")), result)
     else:
         time_from = quality.default_curves() if result.get("plan") == "curves" else None
         doc = quality.build_curves(result, time_from=time_from)
@@ -533,23 +535,6 @@ def finish(out, echo: Optional[Callable[[str], None]] = None) -> dict:
     plot_convergence(result, out / "convergence.png")
     (echo or print)(format_table(result) + "\n\n" + format_summary(result))
     return result
-
-
-def _times_base(renderer) -> dict:
-    """The calibration ``furscene bench --times`` adds its keys to: this renderer's own, else the shipped one
-    when it was recorded here; ValueError when there is neither (the keys scale a time model's terms)."""
-    from .. import quality
-    from ..calibration import CALIBRATE_COMMAND, _recorded_here, load_calibration
-
-    if isinstance(renderer, str) and renderer.strip():
-        own = load_calibration(renderer)
-        if own is not None:
-            return own
-        shipped = quality.default_curves()
-        if _recorded_here(shipped, renderer):
-            return shipped
-    raise ValueError(f"no frame-time calibration for GL renderer {renderer!r} to add the pattern's times to: "
-                     f"run '{CALIBRATE_COMMAND}' first")
 
 
 def _write_json(path: Path, doc: dict) -> None:
