@@ -38,6 +38,8 @@ def main() -> None:
     ap.add_argument("--rungs", nargs="*", default=None,
                     help="candidates as SCALE:LAYERS (the march, no blur; SCALE:LAYERS:shells for the user's own "
                     "draw path, LAYERS 0 for all the user's layers), e.g. 0.25:4 0.5:3; default a fixed set")
+    ap.add_argument("--march-slabs", type=int, default=1,
+                    help="the marching candidates march in K slabs (the ladder's rungs use 1, the cheapest)")
     args = ap.parse_args()
     from PIL import Image
 
@@ -47,6 +49,13 @@ def main() -> None:
     from furscene.fur.params import FurParams
 
     Q = adaptive.Quality
+    if args.march_slabs != 1:      # the candidates only: Quality.params marches one slab
+        one_slab = Q.params
+
+        def params(self, user):
+            p = one_slab(self, user)
+            return p.replace(march_slabs=args.march_slabs) if p.draw == "march" and not self.full else p
+        Q.params = params
     specs = args.rungs or ["0.25:4", "0.25:6", "0.3333333333:4", "0.5:2", "0.5:3", "0.5:4", "0.5:6"]
     rungs = [Q(float(s.split(":")[0]), int(s.split(":")[1]) or None, not s.endswith(":shells"), False)
              for s in specs]
