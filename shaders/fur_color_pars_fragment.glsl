@@ -9,7 +9,9 @@
 // brightest channel, so the tips show the asset's colour as it is).
 // FUR_EMISSIVE (with FUR_COLOR_TEXTURE): the asset's emissive colour, an
 // image in the base colour texture's layout (sampled at the same UVs, the
-// same level), which the caller adds to the lit colour: glowing fur.
+// same level) times u_emissive_scale (its brightest glow above 1, which the
+// 8-bit image cannot hold), which the caller adds to the lit colour:
+// glowing fur.
 // Needs u_base_color and u_tip_color declared before it.
 
 #if defined(FUR_COLOR_VERTEX) || defined(FUR_COLOR_TEXTURE)
@@ -26,6 +28,7 @@ vec3 g_fur_texel = vec3(1.0);
 #endif
 #ifdef FUR_EMISSIVE
 uniform sampler2D u_emissive_texture;
+uniform float u_emissive_scale;   // the linear factor on its texels (glTF's emissive strength)
 vec3 g_fur_glow = vec3(0.0);
 #endif
 
@@ -53,7 +56,7 @@ void fur_color_prefetch()
 vec3 fur_emission()
 {
 #ifdef FUR_EMISSIVE
-    return g_fur_glow;
+    return g_fur_glow * u_emissive_scale;
 #else
     return vec3(0.0);
 #endif

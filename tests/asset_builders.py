@@ -214,6 +214,49 @@ def emissive_box(factor=(1.0, 1.0, 1.0)) -> trimesh.Trimesh:
     return mesh
 
 
+def emissive_box_glb(path, uv_set=1, strength=None, factor=(1.0, 1.0, 1.0), base_texture=False,
+                     drop_set=False):
+    """:func:`emissive_box` as a GLB whose emissive texture reads TEXCOORD_``uv_set`` (glTF's texCoord,
+    which trimesh cannot write: pygltflib sets it), with ``KHR_materials_emissive_strength`` when
+    ``strength`` is given. With ``uv_set=1`` the box's TEXCOORD_1 is its faces' [0, 1]^2 and its
+    TEXCOORD_0 a fifth of that (the emissive texture's black corner: sampled there, nothing glows).
+    ``base_texture``: a grey base colour texture too, on TEXCOORD_0 (two UV sets for one material);
+    ``drop_set``: the primitive lacks the TEXCOORD_1 its material reads (an invalid file)."""
+    import struct
+
+    import pygltflib
+    mesh = emissive_box(factor)
+    uv = np.asarray(mesh.visual.uv, np.float64)
+    if uv_set == 1:
+        mesh.visual = trimesh.visual.TextureVisuals(uv=uv * 0.2, material=mesh.visual.material)
+    if base_texture:
+        mesh.visual.material.baseColorTexture = Image.new("RGB", (8, 8), (120, 120, 120))
+    mesh.export(path)
+    g = pygltflib.GLTF2().load(str(path))
+    blob = bytearray(g.binary_blob())
+    mat = g.materials[0]
+    if uv_set == 1:
+        # glTF's v runs down the image: the flip trimesh applies to TEXCOORD_0 on load
+        data = np.stack([uv[:, 0], 1.0 - uv[:, 1]], 1).astype(np.float32).tobytes()
+        blob += b"\0" * (-len(blob) % 4)
+        g.bufferViews.append(pygltflib.BufferView(buffer=0, byteOffset=len(blob), byteLength=len(data)))
+        blob += data
+        g.accessors.append(pygltflib.Accessor(bufferView=len(g.bufferViews) - 1, componentType=pygltflib.FLOAT,
+                                              count=len(uv), type=pygltflib.VEC2,
+                                              max=[float(uv[:, 0].max()), 1.0], min=[float(uv[:, 0].min()), 0.0]))
+        if not drop_set:
+            g.meshes[0].primitives[0].attributes.TEXCOORD_1 = len(g.accessors) - 1
+        mat.emissiveTexture.texCoord = 1
+    if strength is not None:
+        mat.extensions = {"KHR_materials_emissive_strength": {"emissiveStrength": float(strength)}}
+        g.extensionsUsed = sorted(set(g.extensionsUsed or []) | {"KHR_materials_emissive_strength"})
+    g.buffers[0].byteLength = len(blob)
+    g.set_binary_blob(bytes(blob))
+    g.save_binary(str(path))
+    assert struct.unpack("<4s", open(path, "rb").read(4))[0] == b"glTF"
+    return path
+
+
 def box_and_plank(plank_half=0.04, subdiv=11):
     """A thick part and a thin one side by side in one mesh: a cube of side 1.6 centred at x = -1 and a
     plank 1.6 x 2 ``plank_half`` x 1.6 centred at x = +1 (its top face at y = ``plank_half``), both

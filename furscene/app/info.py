@@ -39,20 +39,25 @@ def _glow_dropped(g, mesh, params) -> Optional[str]:
         return "not drawn (color_from=params)"
     if params.emissive != "on":
         return "not drawn (--emissive off)"
-    if mesh.emissive is None:
+    if mesh.emissive is None and not all(m.glow_dropped for m in g.materials if m.emissive):
         return "not drawn (the loader could not read it)"
-    return None
+    return None    # drawn, or left out material by material (GltfMaterial.glow_dropped says why)
 
 
 def _glow(g, mesh, params) -> str:
     dropped = _glow_dropped(g, mesh, params)
     if dropped is not None:
         return "emissive material(s), " + dropped
+    if mesh.emissive is None and g is not None and any(m.emissive for m in g.materials):
+        return "none drawn (see the materials)"
     if mesh.emissive is None:
         return "none (no emissive material)"
     used = "added to the lit fur" if params.color_from == "mesh" and params.emissive == "on" else \
         "not drawn (" + ("color_from=params" if params.color_from != "mesh" else "--emissive off") + ")"
-    return f"emissive {mesh.emissive.shape[1]}x{mesh.emissive.shape[0]}, {used}"
+    scale = f" times {mesh.emissive_scale:.3g}" if mesh.emissive_scale != 1.0 else ""
+    left = [m.name for m in g.materials if m.glow_dropped] if g is not None else []
+    left = f" (not {', '.join(left)}: see its material)" if left else ""
+    return f"emissive {mesh.emissive.shape[1]}x{mesh.emissive.shape[0]}{scale}, {used}{left}"
 
 
 def info_lines(source, mesh, params) -> List[str]:
@@ -81,7 +86,7 @@ def info_lines(source, mesh, params) -> List[str]:
     if g is not None:
         lines.append(f"materials: {len(g.materials)}" + "".join(
             f"\n  {m.name}: base colour {m.base_color}, emissive {m.emissive or 'none'}, alpha {m.alpha_mode}"
-            for m in g.materials))
+            + (f" ({m.glow_dropped})" if m.glow_dropped else "") for m in g.materials))
         lines.append(f"skins: {len(g.skins)}" + "".join(f"\n  {s}: {j} joints" for s, j in g.skins))
         lines.append(f"animations: {len(g.animations)}" + "".join(
             f"\n  {a}: {c} channels, {t:.3g} s" for a, c, t in g.animations))
@@ -117,6 +122,9 @@ def dropped_warnings(source, mesh, params) -> List[str]:
         if dropped is not None:
             out.append(f"{name}: emissive material{'s' if len(emissive) > 1 else ''} {', '.join(emissive)}: "
                        f"the glow is {dropped}")
+        else:
+            out.extend(f"{name}: emissive material {m.name}: {m.glow_dropped}" for m in g.materials
+                       if m.emissive and m.glow_dropped)
     if params.silhouette == "polygon" and not mesh.sphere_like:
         out.append(f"{name}: the report's silhouette polygon fits only a sphere-like mesh: fins instead")
     return out

@@ -11,7 +11,12 @@ A part's emissive colour (glTF ``emissiveFactor`` times ``emissiveTexture``)
 reaches the fur as a third thing: an emissive image laid out exactly like
 the base colour atlas, sampled at the same UVs (so it needs no attribute of
 its own); its texels are the part's emissive texture times its factor, or the
-factor alone, sRGB-encoded (the GPU's sRGB sampler decodes them to linear).
+factor alone, sRGB-encoded (the GPU's sRGB sampler decodes them to linear),
+divided by the brightest part's factor where that is above 1 (glTF's emissive
+strength; ``MeshColors.emissive_scale`` multiplies it back). An OBJ's ``Ke``
+is its factor (display-encoded, like its ``Kd``). A glTF part whose colour
+reads another UV set than TEXCOORD_0 brings it as a vertex attribute
+(:data:`furscene.io.gltf_uv_sets.COLOR_UV_ATTRIBUTE`), sampled instead.
 """
 from __future__ import annotations
 
@@ -21,6 +26,7 @@ from typing import List, Optional, Sequence
 import numpy as np
 import trimesh
 
+from ..io.gltf_uv_sets import COLOR_UV_ATTRIBUTE
 from ..io.imageio import linear_from_display
 
 __all__ = ["PartColor", "MeshColors", "part_color", "merge_part_colors", "MAX_TEXTURE_SIDE",
@@ -40,7 +46,7 @@ class PartColor:
     texture: Optional[np.ndarray] = None    # (h, w, 3) uint8, display-encoded, row 0 at the top
     uvs: Optional[np.ndarray] = None        # (n, 2) where the texture is sampled (t up)
     has_color: bool = False                 # the file gave a colour (not just a white default)
-    emissive: Optional[np.ndarray] = None   # (3,) linear emissive factor, None: not emissive
+    emissive: Optional[np.ndarray] = None   # (3,) linear emissive factor (may exceed 1), None: not emissive
     emissive_texture: Optional[np.ndarray] = None  # (h, w, 3) uint8 sRGB, at ``uvs``
 
 
@@ -52,16 +58,18 @@ class MeshColors:
     texture: Optional[np.ndarray]           # (h, w, 3) uint8 or None
     color_uvs: Optional[np.ndarray]         # (n, 2) or None (None when there is no texture)
     emissive: Optional[np.ndarray] = None   # (h, w, 3) uint8 sRGB, the texture's layout, or None
+    emissive_scale: float = 1.0             # linear factor on the emissive image's decoded texels
 
     def select(self, keep: np.ndarray) -> "MeshColors":
         """The same colours for the vertices where the boolean mask `keep` is True."""
         return MeshColors(None if self.colors is None else self.colors[keep], self.texture,
-                          None if self.color_uvs is None else self.color_uvs[keep], self.emissive)
+                          None if self.color_uvs is None else self.color_uvs[keep], self.emissive,
+                          self.emissive_scale)
 
     def attach(self, mesh):
         """`mesh` (a MeshData) with these colours."""
         return replace(mesh, colors=self.colors, texture=self.texture, color_uvs=self.color_uvs,
-                       emissive=self.emissive)
+                       emissive=self.emissive, emissive_scale=self.emissive_scale)
 
 
 def _rgb01(value, default=(1.0, 1.0, 1.0)) -> np.ndarray:
@@ -120,6 +128,7 @@ def part_color(geom, uvs: Optional[np.ndarray], linear_vertex_colors: bool = Fal
     visual = getattr(geom, "visual", None)
     ones = np.ones((n, 3))
     if isinstance(visual, trimesh.visual.texture.TextureVisuals):
+        uvs = _color_uvs(geom, uvs)
         mat = visual.material
         if isinstance(mat, trimesh.visual.material.PBRMaterial):
             factor = mat.baseColorFactor
@@ -135,7 +144,7 @@ def part_color(geom, uvs: Optional[np.ndarray], linear_vertex_colors: bool = Fal
             # an OBJ's Kd is display-encoded like its texture
             factor = linear_from_display(_rgb01(diffuse))
             has = image is not None or (diffuse is not None and not np.allclose(factor, 1.0))
-            emissive, emissive_tex = None, None   # an OBJ's Ke is not read
+            emissive, emissive_tex = _obj_emissive(mat), None
         else:
             return PartColor(ones)
         tex = _image_rgb(image) if uvs is not None else None
@@ -149,19 +158,68 @@ def part_color(geom, uvs: Optional[np.ndarray], linear_vertex_colors: bool = Fal
     return PartColor(ones)
 
 
+def _color_uvs(geom, uvs: Optional[np.ndarray]) -> Optional[np.ndarray]:
+    """Where the part's colour is sampled: the glTF UV set its textures read when the loader
+    passed one other than TEXCOORD_0 (:data:`COLOR_UV_ATTRIBUTE`: glTF's orientation, v down,
+    normalised integers allowed), else ``uvs``; None when that set is unusable."""
+    attr = getattr(geom, "vertex_attributes", {}).get(COLOR_UV_ATTRIBUTE)
+    if attr is None:
+        return uvs
+    a = np.asarray(attr)
+    if a.dtype.kind == "u":      # a normalised unsigned byte or short (glTF allows them for UVs)
+        a = a / float(np.iinfo(a.dtype).max)
+    a = np.asarray(a, np.float64)
+    if a.ndim != 2 or a.shape[0] != len(geom.vertices) or a.shape[1] < 2 or not np.isfinite(a).all() \
+            or np.abs(a).max(initial=0.0) > 1e6:
+        return None
+    return np.stack([a[:, 0], 1.0 - a[:, 1]], axis=1)
+
+
+def _glow_factor(value) -> Optional[np.ndarray]:
+    """An emissive factor as linear RGB >= 0 (it may exceed 1: a strength), None when it is
+    absent, black or unreadable."""
+    if value is None:
+        return None
+    arr = np.asarray(value)
+    if arr.dtype.kind not in "fiu":
+        return None
+    arr = arr.astype(np.float64).reshape(-1)
+    if arr.size < 3 or not np.isfinite(arr[:3]).all() or not np.any(arr[:3] > 0.0):
+        return None
+    return np.maximum(arr[:3], 0.0)
+
+
 def _emissive(mat, uvs):
     """A PBR material's (linear emissive factor or None, its emissive texture or None): None
     when it does not glow (no factor above 0); the texture only where the part has UVs."""
-    factor = getattr(mat, "emissiveFactor", None)
-    tex = getattr(mat, "emissiveTexture", None)
+    # glTF's default factor is black: a texture alone does not glow
+    factor = _glow_factor(getattr(mat, "emissiveFactor", None))
     if factor is None:
-        # glTF's default factor is black: a texture alone does not glow
         return None, None
-    factor = _rgb01(factor, default=(0.0, 0.0, 0.0))
-    if not np.any(factor > 0.0):
-        return None, None
-    image = _image_rgb(tex) if uvs is not None else None
+    image = _image_rgb(getattr(mat, "emissiveTexture", None)) if uvs is not None else None
     return factor, image
+
+
+def _obj_emissive(mat) -> Optional[np.ndarray]:
+    """An OBJ material's ``Ke`` as a linear factor (display-encoded like its ``Kd``), None
+    without one. (trimesh keeps the MTL keys it does not map, as strings, in ``kwargs``.)"""
+    kw = getattr(mat, "kwargs", None) or {}
+    ke = kw.get("ke")
+    if ke is not None and "map_ke" in kw:
+        # Ke times an image trimesh does not load: Ke alone would light the whole part
+        import warnings
+        warnings.warn(f"OBJ material {getattr(mat, 'name', None) or '?'}: its emissive map (map_Ke) is not "
+                      "read, so its glow (Ke) is left out", UserWarning, stacklevel=2)
+        return None
+    try:
+        rgb = [float(c) for c in (ke if isinstance(ke, (list, tuple)) else [ke])]
+    except (TypeError, ValueError):
+        return None
+    if len(rgb) == 1:
+        rgb = rgb * 3
+    if len(rgb) < 3 or not all(np.isfinite(rgb[:3])) or not any(c > 0.0 for c in rgb[:3]):
+        return None
+    return linear_from_display(np.clip(np.asarray(rgb[:3], np.float64), 0.0, 1.0))
 
 
 def srgb_to_linear(c: np.ndarray) -> np.ndarray:
@@ -176,20 +234,20 @@ def linear_to_srgb(c: np.ndarray) -> np.ndarray:
     return np.where(c <= 0.0031308, c * 12.92, 1.055 * c ** (1.0 / 2.4) - 0.055)
 
 
-def _emissive_image(part: PartColor, shape) -> np.ndarray:
+def _emissive_image(part: PartColor, shape, scale: float = 1.0) -> np.ndarray:
     """The part's emissive texels (texture times factor; the factor alone without a texture;
-    black when it does not glow) as an sRGB uint8 image of ``shape`` (h, w)."""
+    black when it does not glow) over ``scale``, as an sRGB uint8 image of ``shape`` (h, w)."""
     h, w = shape
     if part.emissive is None:
         return np.zeros((h, w, 3), np.uint8)
     if part.emissive_texture is None:
-        lin = np.broadcast_to(part.emissive, (h, w, 3))
+        lin = np.broadcast_to(part.emissive / scale, (h, w, 3))
     else:
         tex = part.emissive_texture
         if tex.shape[:2] != (h, w):
             from PIL import Image
             tex = np.asarray(Image.fromarray(tex).resize((w, h)), dtype=np.uint8)
-        lin = srgb_to_linear(tex / 255.0) * part.emissive
+        lin = srgb_to_linear(tex / 255.0) * (part.emissive / scale)
     return np.round(linear_to_srgb(lin) * 255.0).astype(np.uint8)
 
 
@@ -197,6 +255,8 @@ def _merge_emissive(parts: List[PartColor], colors) -> MeshColors:
     """The colours of parts of which some glow: every part gets its own tile in both the base
     colour atlas and the emissive image (the same layout, so one set of UVs samples both); a part
     without a base colour texture gets a white tile (its factor keeps its colour)."""
+    # the brightest factor above 1 (a glTF emissive strength) scales the image back (8 bits hold [0, 1])
+    scale = max([1.0] + [float(p.emissive.max()) for p in parts if p.emissive is not None])
     base, glow = [], []
     for p in parts:
         tex = p.texture
@@ -204,15 +264,15 @@ def _merge_emissive(parts: List[PartColor], colors) -> MeshColors:
             side = p.emissive_texture.shape[:2] if p.emissive_texture is not None else (_WHITE_ROWS, _WHITE_ROWS)
             tex = np.full(side + (3,), 255, np.uint8)
         base.append(tex)
-        glow.append(_emissive_image(p, tex.shape[:2]))
+        glow.append(_emissive_image(p, tex.shape[:2], scale))
     if len(parts) == 1:
         p = parts[0]
         uv = p.uvs if p.uvs is not None else np.full((len(p.factor), 2), 0.5)
-        return MeshColors(colors, base[0], np.asarray(uv, np.float64), glow[0])
+        return MeshColors(colors, base[0], np.asarray(uv, np.float64), glow[0], scale)
     atlas, spans, _ = _pack(base)
     emissive, _, _ = _pack(glow)
     emissive[atlas.shape[0] - _WHITE_ROWS:] = 0
-    return MeshColors(colors, atlas, _atlas_uvs(parts, spans, atlas.shape, None), emissive)
+    return MeshColors(colors, atlas, _atlas_uvs(parts, spans, atlas.shape, None), emissive, scale)
 
 
 def _atlas_uvs(parts, spans, shape, white) -> np.ndarray:

@@ -25,6 +25,7 @@ import numpy as np
 import trimesh
 
 from . import counts, gltf_price, ply, safety
+from ..io.gltf_uv_sets import prepare_tree
 from .colors import merge_part_colors, part_color
 from .sources import BUILTIN_MESHES, check_mesh_file
 from .meshdata import MeshData
@@ -313,9 +314,11 @@ def _gltf_data(path, suffix, info):
 
     Re-serialising the tree that :func:`gltf_price.price_gltf` priced (with any
     texture over the limit left out) means trimesh cannot read a different
-    structure, whatever encoding it would have guessed.
+    structure, whatever encoding it would have guessed. The colour's UV sets and
+    emissive strengths, which trimesh does not read, are written into it
+    (:func:`furscene.io.gltf_uv_sets.prepare_tree`).
     """
-    text = json.dumps(info.tree, ensure_ascii=False).encode("utf-8")
+    text = json.dumps(prepare_tree(info.tree), ensure_ascii=False).encode("utf-8")
     if suffix == ".gltf":
         return text
     raw = path.read_bytes()

@@ -6,12 +6,13 @@ read-only (float64, faces int32), so a mesh can be shared and cached safely.
 """
 from __future__ import annotations
 
+import math
 from types import MappingProxyType
 from typing import Dict, Mapping, Optional
 
 import numpy as np
 
-__all__ = ["check_geometry", "check_colors", "check_attributes"]
+__all__ = ["check_geometry", "check_colors", "check_emissive_scale", "check_attributes"]
 
 # Tolerance for "unit length" and "orthogonal" checks on stored frames. Loose
 # enough for frames that went through float32 (files, GPU read-back).
@@ -93,6 +94,17 @@ def check_geometry(positions, normals, tangents, uvs, faces) -> Dict[str, np.nda
     for arr in arrays.values():
         arr.setflags(write=False)
     return arrays
+
+
+def check_emissive_scale(scale) -> float:
+    """The emissive image's linear factor (see :class:`~furscene.geometry.meshdata.MeshData`), checked."""
+    try:
+        value = float(scale)
+    except (TypeError, ValueError):
+        raise ValueError(f"emissive_scale: expected a number, got {type(scale).__name__}") from None
+    if not (math.isfinite(value) and value > 0.0):
+        raise ValueError(f"emissive_scale: must be finite and > 0, got {value!r}")
+    return value
 
 
 def check_colors(n: int, colors, texture, color_uvs, emissive=None) -> Dict[str, Optional[np.ndarray]]:

@@ -12,7 +12,7 @@ from typing import Mapping, Optional
 
 import numpy as np
 
-from .meshcheck import check_attributes, check_colors, check_geometry
+from .meshcheck import check_attributes, check_colors, check_emissive_scale, check_geometry
 
 __all__ = ["MeshData", "UV_SOURCES", "mesh_fur_space"]
 
@@ -62,6 +62,10 @@ class MeshData:
         The asset's emissive colour (its emissive texture times its factor),
         sRGB-encoded, sampled at ``color_uvs`` like ``texture`` (the same
         layout); None: nothing glows. Needs ``texture``.
+    emissive_scale : float, optional
+        The linear factor on ``emissive``'s decoded texels (> 0, default 1):
+        the glow above 1 that an 8-bit image cannot hold (glTF's
+        ``KHR_materials_emissive_strength``).
     attributes : mapping of str to (n,) or (n, k) array_like of float, optional
         Named per-vertex values (trimesh's ``vertex_attributes``), e.g. for
         fur maps (:mod:`furscene.fur.maps`); stored read-only.
@@ -86,6 +90,7 @@ class MeshData:
     color_uvs: Optional[np.ndarray] = None
     attributes: Optional[Mapping[str, np.ndarray]] = None
     emissive: Optional[np.ndarray] = None
+    emissive_scale: float = 1.0
 
     def __post_init__(self):
         arrays = check_geometry(self.positions, self.normals, self.tangents, self.uvs, self.faces)
@@ -95,6 +100,7 @@ class MeshData:
         if self.uv_source not in UV_SOURCES:
             raise ValueError(f"uv_source: expected one of {UV_SOURCES}, got {self.uv_source!r}")
         arrays.update(check_colors(n, self.colors, self.texture, self.color_uvs, self.emissive))
+        object.__setattr__(self, "emissive_scale", check_emissive_scale(self.emissive_scale))
         arrays["attributes"] = check_attributes(n, self.attributes)
         for fname, arr in arrays.items():
             object.__setattr__(self, fname, arr)
@@ -196,6 +202,8 @@ class MeshData:
                 if arr is not None:  # absent colours leave the hash as it always was
                     h.update(repr((tag, arr.dtype.str, arr.shape)).encode())
                     h.update(arr.tobytes())
+            if self.emissive_scale != 1.0:
+                h.update(repr(("emissive_scale", self.emissive_scale)).encode())
             h.update(self.uv_source.encode())
             cached = h.hexdigest()
             # Frozen dataclass: write the memo straight into the instance dict.

@@ -83,3 +83,4 @@ def set_asset_uniforms(program, switches, params, mesh: MeshData, resources, n_l
         GL.glBindTexture(GL.GL_TEXTURE_2D, resources.color_texture(mesh, "emissive"))
         GL.glActiveTexture(GL.GL_TEXTURE0)
         program.set_uniform("u_emissive_texture", EMISSIVE_TEXTURE_UNIT)
+        program.set_uniform("u_emissive_scale", float(mesh.emissive_scale))
