@@ -24,10 +24,14 @@ float fur_length_alpha(float x, float h)
 
 #if defined(FUR_HAIR_SPACING) && defined(FUR_STRANDS)
 // The spacing scale s as two octaves of the lattice: 2^k and 2^(k+1) times its
-// cells, k = floor(log2(1/s)), mixed by the fraction t of log2(1/s) past k
-// (x: 2^k, y: t). The scale is smooth over the mesh, so is the mix: no seam
-// where the octave changes; whole octaves keep the uv lattice's tiling.
-// Mirrored by furscene.fur.hairscale.spacing_octaves.
+// cells, k = floor(log2(1/s)), and the fraction t of log2(1/s) past k (x: 2^k,
+// y: t); whole octaves keep the uv lattice's tiling. Each sample takes one of
+// the two, the finer with probability t (a dither per pixel and layer, so the
+// layers' composite mixes them as t does; the scale is smooth over the mesh,
+// so is the mix: no seam where the octave changes). One strand search a
+// sample: a mix of the two searches cost the teapot's frame 16 % more
+// instructions (llvmpipe runs both sides of a branch). Mirrored by
+// furscene.fur.hairscale.spacing_octaves and spacing_multiple.
 vec2 fur_spacing_octaves()
 {
     float lv = clamp(-log2(max(v_fur_map.z, 1e-6)), 0.0, float(FUR_SPACING_MAX_OCTAVES));
@@ -35,27 +39,37 @@ vec2 fur_spacing_octaves()
     return vec2(exp2(k), lv - k);
 }
 
-FurStrand fur_strand_mix(FurStrand a, FurStrand b, float t)
+// The dither that picks a sample's octave (fur_spacing_dither sets it; the
+// callers without FUR_HAIR_SPACING call a macro that is nothing): a share in
+// [0, 1), per pixel and height, byte 2 of the jittered layer heights' hash
+float g_fur_spacing_pick = 0.5;
+
+void fur_spacing_dither(vec2 frag, float h)
 {
-    return FurStrand(mix(a.alpha, b.alpha, t), mix(a.side, b.side, t), mix(a.under, b.under, t));
+    uvec2 p = uvec2(frag);
+    g_fur_spacing_pick = fur_byte(fur_hash((p.x * FUR_CELL_KEY_X) ^ (p.y * FUR_CELL_KEY_Y)
+                                           ^ (uint(h * 4096.0) * FUR_CELL_KEY_Z)), 2);
+}
+
+// the lattice's multiple for this sample: 2^k, or 2^(k+1) with probability t
+float fur_spacing_multiple()
+{
+    vec2 o = fur_spacing_octaves();
+    return o.y > g_fur_spacing_pick ? 2.0 * o.x : o.x;
 }
 
 // the strand pattern at the local spacing: uv (fur_strand_uv's arguments)
 FurStrand fur_strand_uv_spaced(vec2 st, float h, float footprint)
 {
-    vec2 o = fur_spacing_octaves();
-    FurStrand s = fur_strand_uv(st * o.x, h, footprint * o.x);
-    if (o.y > 0.0) s = fur_strand_mix(s, fur_strand_uv(st * (2.0 * o.x), h, footprint * (2.0 * o.x)), o.y);
-    return s;
+    float m = fur_spacing_multiple();
+    return fur_strand_uv(st * m, h, footprint * m);
 }
 
 // ... and solid (fur_strand_solid's)
 FurStrand fur_strand_solid_spaced(vec3 q, vec3 n, float h, float footprint)
 {
-    vec2 o = fur_spacing_octaves();
-    FurStrand s = fur_strand_solid(q * o.x, n, h, footprint * o.x);
-    if (o.y > 0.0) s = fur_strand_mix(s, fur_strand_solid(q * (2.0 * o.x), n, h, footprint * (2.0 * o.x)), o.y);
-    return s;
+    float m = fur_spacing_multiple();
+    return fur_strand_solid(q * m, n, h, footprint * m);
 }
 #endif
 

@@ -24,6 +24,9 @@
 #if defined(FUR_LENGTH_MAP) || defined(FUR_DENSITY_MAP)
 #include "fur_maps_pars_fragment.glsl"
 #endif
+#if !defined(FUR_HAIR_SPACING) || !defined(FUR_STRANDS)
+#define fur_spacing_dither(frag, h)
+#endif
 
 uniform mat3 u_normal_matrix;  // inverse transpose of the model's 3x3
 uniform mat4 u_model;          // object to world (solid fur's directions)

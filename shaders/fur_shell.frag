@@ -78,6 +78,7 @@ void main()
     h_s = fur_pattern_height(h_low);   // on the shortened strand: past its tip above it
 #endif
 
+    fur_spacing_dither(gl_FragCoord.xy, v_h);   // which of two octaves the local spacing samples
     float f_s;   // the local frequency (the noise varies it)
 #ifdef FUR_SOLID
     vec3 q = (v_obj_pos - u_obj_center) / max(u_obj_radius, 1e-30);

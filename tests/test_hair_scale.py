@@ -135,3 +135,32 @@ def test_jittered_layer_heights_do_not_lengthen_shortened_hair(gl):
     # a shell above a shortened strand's length samples past its tip, not a lower point of a full-length
     # strand: measured 1.9 radii with the jitter against 0.94 without, before (0.94 both after)
     assert jittered <= plain + 1.0, (jittered, plain, 0.04 * per_px)
+
+
+def test_a_sample_at_the_local_spacing_searches_one_octave_picked_by_its_dither(gl, tmp_path):
+    from glsl_probe import feedback, probe_program
+
+    from furscene.fur.hairscale import spacing_multiple
+    from furscene.render import variant
+    from furscene.render.pattern import set_pattern_uniforms
+    p = FurParams(undercoat_density=0.0)
+    defines = {**variant.shader_defines(p, "uv", skin=False, n_lights=0), "FUR_LENGTH_MAP": 1, "FUR_HAIR_SPACING": 1}
+    for k in ("FUR_WIND", "FUR_BEND", "FUR_LEAN", "FUR_JITTER"):
+        defines.pop(k, None)       # the vertex stage's
+    program = probe_program(tmp_path, "fur_probe_spacing.vert", defines, ["o_out"])
+    program.bind()
+    set_pattern_uniforms(program, p)
+    program.set_uniform("u_softness", p.softness)
+    rng = np.random.default_rng(5)
+    n = 4000
+    scale = np.float32(2.0 ** -1.5)                   # halfway between the octaves 2 and 4 (t = 0.5)
+    x = np.stack([rng.uniform(0, 1, n), rng.uniform(0, 1, n), rng.uniform(0.0, 0.6, n), rng.uniform(0, 1, n)], 1)
+    fur_map = np.tile([1.0, 1.0, scale], (n, 1))
+    got = feedback(program, {0: x, "v_fur_map": fur_map}, 4)
+    spaced, coarse, fine, m = got.T
+    np.testing.assert_array_equal(m, spacing_multiple(np.float32(scale), x[:, 3].astype(np.float32)))
+    differ = np.abs(coarse - fine) > 0.05             # where the two octaves disagree
+    assert differ.mean() > 0.2
+    # each sample is one octave's strand (one search), not a blend of both; the finer where t > pick
+    np.testing.assert_allclose(spaced, np.where(m == 4.0, fine, coarse), atol=1e-6)
+    assert abs((m == 4.0).mean() - 0.5) < 0.05

@@ -12,15 +12,18 @@ fur is long (the sphere) gets no attribute and no define: it costs nothing.
 
 The strands' spacing follows the same scale (:func:`spacing_follows_scale`,
 the define FUR_HAIR_SPACING): a thin part gets hair as much finer as it is
-shorter, the lattice mixed between two whole octaves of its cells
-(:func:`spacing_octaves`, the shaders' ``fur_spacing_octaves``), down to
-``SPACING_MAX_OCTAVES`` octaves.
+shorter, the lattice at one of two whole octaves of its cells per sample,
+the finer with the probability of the scale's fraction past the coarser
+(:func:`spacing_octaves`, :func:`spacing_multiple`, the shaders'
+``fur_spacing_octaves`` and ``fur_spacing_multiple``: a dither per pixel and
+layer, so one strand search a sample), down to ``SPACING_MAX_OCTAVES`` octaves.
 """
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["HAIR_SCALE_RADII", "hair_scale", "uses_hair_scale", "spacing_follows_scale", "spacing_octaves"]
+__all__ = ["HAIR_SCALE_RADII", "hair_scale", "uses_hair_scale", "spacing_follows_scale", "spacing_octaves",
+           "spacing_multiple"]
 
 #: The longest hair, in local radii: a leg of radius r gets hair no longer than r.
 HAIR_SCALE_RADII = 1.0
@@ -68,3 +71,10 @@ def spacing_octaves(scale):
     lv = np.clip(-np.log2(np.maximum(np.asarray(scale, np.float64), 1e-6)), 0.0, SPACING_MAX_OCTAVES)
     k = np.minimum(np.floor(lv), SPACING_MAX_OCTAVES - 1.0)
     return np.exp2(k), lv - k
+
+
+def spacing_multiple(scale, pick):
+    """The lattice's multiple a sample takes at spacing scale ``scale`` with dither ``pick`` in [0, 1):
+    2^k, or 2^(k+1) where t > pick (numpy twin of ``fur_spacing_multiple``)."""
+    m, t = spacing_octaves(scale)
+    return np.where(t > np.asarray(pick, np.float64), 2.0 * m, m)
