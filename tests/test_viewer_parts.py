@@ -183,9 +183,10 @@ def test_the_hud_lays_out_its_live_numbers_at_most_every_period_while_moving():
     assert label.layouts == 6
 
 
-def test_a_frame_covering_the_window_is_copied_without_clearing_it_first():
-    # the copy is not blended: a clear under it fills the whole window for nothing every frame;
-    # only a frame that leaves some of the window uncovered (the old size, before on_resize) needs it
+
+def test_the_window_is_cleared_before_every_frame_is_copied_into_it():
+    # even under a copy that covers it: without the clear the cheapest moving rung's frame cost
+    # 33-35 ms against 18-22 with it in a real window on llvmpipe (docs/drag.md, interleaved bench)
     from furscene.app.window import blit
 
     calls = []
@@ -201,8 +202,8 @@ def test_a_frame_covering_the_window_is_copied_without_clearing_it_first():
     blit(GL(), 7, (640, 480), (160, 120), (640, 480))      # a 1/4-res moving frame, stretched
     blit(GL(), 7, (640, 480), (640, 480))                  # a full frame, 1:1
     names = [n for n, _ in calls]
-    assert "glClear" not in names and names.count("glBlitFramebuffer") == 2
+    assert names.count("glClear") == 2 and names.count("glBlitFramebuffer") == 2
+    assert [a[0] for n, a in calls if n == "glClear"] == [1 | 2, 1 | 2]      # colour and depth
+    assert all(names.index("glClear", i) < names.index("glBlitFramebuffer", i)
+               for i in (0, names.index("glBlitFramebuffer") + 1))
     assert [a[-1] for n, a in calls if n == "glBlitFramebuffer"] == ["linear", "nearest"]
-    calls.clear()
-    blit(GL(), 7, (800, 600), (640, 480))                  # the window grew, the frame did not yet
-    assert [n for n, _ in calls].count("glClear") == 1

@@ -207,16 +207,15 @@ def blit(GL, src: int, window_size: Tuple[int, int], image_size: Tuple[int, int]
     """Copy framebuffer ``src`` to the window's, over black, covering ``shown_size`` pixels
     (default ``image_size``: 1:1, so a frame of the old size, before on_resize, is shown
     unstretched). A reduced-scale frame is stretched to its full size with linear filtering.
-    The window is cleared only where the copy leaves some of it uncovered (a frame of the
-    old size after a resize): the copy is not blended, and nothing after it tests depth, so a
-    clear under a covering copy is a whole-window fill for nothing."""
+    The window is cleared first even when the copy covers it: without the clear a moving frame
+    in a real window on llvmpipe cost more, not less (the cheapest rung's work 33-35 ms without
+    it against 18-22 with it, docs/drag.md; presumably the driver then keeps the old contents)."""
     (w, h), (rw, rh) = window_size, image_size
     sw, sh = image_size if shown_size is None else shown_size
     GL.glBindFramebuffer(GL.GL_DRAW_FRAMEBUFFER, 0)
     GL.glViewport(0, 0, w, h)
-    if sw < w or sh < h:
-        GL.glClearColor(0.0, 0.0, 0.0, 1.0)
-        GL.glClear(GL.GL_COLOR_BUFFER_BIT)
+    GL.glClearColor(0.0, 0.0, 0.0, 1.0)
+    GL.glClear(GL.GL_COLOR_BUFFER_BIT | GL.GL_DEPTH_BUFFER_BIT)
     copy(GL, src, 0, (rw, rh), (sw, sh))
     GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, 0)
 
