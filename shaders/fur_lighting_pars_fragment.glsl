@@ -6,56 +6,11 @@
 // the same light are equally bright. Mirrored in numpy, statement for
 // statement, by furscene.fur.shading.fur_shade (the CPU ground truth's).
 
-// FUR_N_LIGHTS (a define: the loop is unrolled for the scene's light count)
-#ifndef FUR_N_LIGHTS
-#define FUR_N_LIGHTS 1
-#endif
-
-#if FUR_N_LIGHTS > 0
-uniform vec4 u_light_vec[FUR_N_LIGHTS];      // xyz: direction to light (w=0) or position (w=1)
-uniform vec3 u_light_radiance[FUR_N_LIGHTS];
-// a spot's cone as pyrender's: clamp(cos * scale + offset, 0, 1)^2 with
-// cos between its axis (xyz, where it shines) and the direction to the
-// point; scale (w) 0 and offset 1 for other lights
-uniform vec4 u_light_spot[FUR_N_LIGHTS];
-uniform float u_light_spot_offset[FUR_N_LIGHTS];
-#endif
-uniform vec3 u_ambient_light;                  // the scene's ambient light
-uniform vec3 u_cam_pos;
+#include "fur_light_pars.glsl"
 
 uniform vec3 u_base_color;     // albedo at the skin
 uniform vec3 u_tip_color;      // albedo at the tips
 #include "fur_color_pars_fragment.glsl"
-uniform float u_ambient;       // ambient factor
-uniform float u_diffuse;       // diffuse factor
-uniform float u_specular;      // specular factor
-uniform float u_shininess;     // Blinn-Phong exponent, >= 1
-uniform float u_shadow;        // attenuation at the skin, in [0, 1]
-
-#ifdef FUR_STRANDS
-// the skin's normal under the strand (main sets it before shading): a
-// strand's rounded normal leans up to the tangent plane, but a light below
-// the skin's horizon cannot reach the hairs standing on it
-vec3 fur_skin_normal = vec3(0.0, 0.0, 1.0);
-#endif
-
-#if FUR_N_LIGHTS > 0
-// light i at pos: its radiance there and the unit direction l to it
-vec3 fur_light(int i, vec3 pos, vec3 n, out vec3 l)
-{
-    l = u_light_vec[i].w > 0.5 ? u_light_vec[i].xyz - pos : u_light_vec[i].xyz;
-    float d2 = max(dot(l, l), 1e-30);
-    l = safe_normalize(l, n);
-    // point lights fall off with 1/d^2, as pyrender's do
-    vec3 radiance = u_light_radiance[i] / (u_light_vec[i].w > 0.5 ? d2 : 1.0);
-    float cone = clamp(clamp(dot(u_light_spot[i].xyz, -l), 0.0, 1.0) * u_light_spot[i].w
-                       + u_light_spot_offset[i], 0.0, 1.0);
-#ifdef FUR_STRANDS
-    radiance *= smoothstep(0.0, FUR_HAIR_HORIZON, dot(fur_skin_normal, l));
-#endif
-    return radiance * (cone * cone);
-}
-#endif
 
 // lean_var: variance of the normal's lean over the pixel (anti-aliasing):
 // averaged sub-pixel hairs widen the highlight (Toksvig 2005), so the
@@ -65,62 +20,87 @@ vec3 fur_shade(vec3 n, vec3 pos, float h, float lean_var)
     float shininess = u_shininess / (1.0 + u_shininess * lean_var);
     float spec_norm = (1.0 + shininess) / (1.0 + u_shininess);
     vec3 albedo = fur_albedo(h);   // the asset's colour or the params' (fur_color_pars_fragment.glsl)
-    float atten = 1.0 - u_shadow * (1.0 - h);
     vec3 v = safe_normalize(u_cam_pos - pos, n);
+#ifdef FUR_DEPTH
+    vec3 c = albedo * (u_ambient + u_ambient_light) * fur_ambient_atten(h);
+#else
+    float atten = fur_atten(h, 1.0);
     vec3 c = albedo * (u_ambient + u_ambient_light);
+#endif
 #if FUR_N_LIGHTS > 0
     for (int i = 0; i < FUR_N_LIGHTS; ++i) {
         vec3 l;
         vec3 radiance = fur_light(i, pos, n, l);
+  #ifdef FUR_DEPTH
+        radiance *= fur_atten(h, dot(fur_skin_normal, l));   // the coat's shadow on this light
+  #endif
         float ndl = max(dot(n, l), 0.0);
         vec3 hv = safe_normalize(l + v, n);
         float spec = ndl > 0.0 ? spec_norm * pow(max(dot(n, hv), 0.0), shininess) : 0.0;
         c += radiance * (albedo * (u_diffuse / FUR_PI) * ndl + u_specular * spec);
     }
 #endif
+#ifdef FUR_DEPTH
+    return c;
+#else
     return c * atten;
+#endif
 }
 
 #ifdef FUR_KAJIYA_KAY
 // Strand lighting: Kajiya-Kay's highlight around the hair direction, with
 // Scheuermann's (2004) two shifted lobes: the primary (white) with its half
 // vector leaning towards the tip, the secondary tinted by the albedo and
-// leaning the other way; Scheuermann's wrapped diffuse over the strand's
-// cylinder normal n; the report's attenuation towards the skin as the
-// self-shadowing. t: unit strand direction (root to tip, bent by the wind).
-uniform float u_highlight_shift;   // primary shift, along the normal
-uniform float u_highlight2_shift;  // secondary shift
-uniform float u_specular2;         // secondary factor
-uniform float u_shininess2;        // secondary exponent, >= 1
-
-// sin(t, hv)^s, faded out where hv points back along the strand
-float fur_strand_spec(vec3 t, vec3 hv, float s)
-{
-    float th = dot(t, hv);
-    // sin^s as (sin^2)^(s/2): no square root
-    return smoothstep(-1.0, 0.0, th) * pow(max(1.0 - th * th, 0.0), 0.5 * s);
-}
-
+// leaning the other way, both shifted along the skin's normal (the strand
+// pattern; the shading normal otherwise); Scheuermann's wrapped diffuse over
+// the strand's cylinder normal n; the coat's self-shadowing (fur_atten).
+// t: unit strand direction (root to tip, bent by the wind). The smooth part
+// is fur_hair_light's, so the shells can take it from their vertices
+// (fur_shade_hair_lit) and equal this.
 vec3 fur_shade_hair(vec3 n, vec3 t, vec3 pos, float h)
 {
     vec3 albedo = fur_albedo(h);
-    float atten = 1.0 - u_shadow * (1.0 - h);
     vec3 v = safe_normalize(u_cam_pos - pos, n);
-    // a shift along n moves the highlight: dot(t1, hv) = 0 where dot(t, hv) = shift * dot(n, hv)
-    vec3 t1 = safe_normalize(t - u_highlight_shift * n, t);
-    vec3 t2 = safe_normalize(t - u_highlight2_shift * n, t);
-    vec3 c = albedo * (u_ambient + u_ambient_light);
+#ifdef FUR_STRANDS
+    vec3 ns = fur_skin_normal;
+#else
+    vec3 ns = n;
+#endif
+    vec3 c = albedo * (u_ambient + u_ambient_light) * fur_ambient_atten(h);
 #if FUR_N_LIGHTS > 0
     for (int i = 0; i < FUR_N_LIGHTS; ++i) {
-        vec3 l;
-        vec3 radiance = fur_light(i, pos, n, l);
-        float wrap = clamp(0.75 * dot(n, l) + 0.25, 0.0, 1.0);
-        vec3 hv = safe_normalize(l + v, n);
-        vec3 spec = u_specular * vec3(fur_strand_spec(t1, hv, u_shininess))
-                  + (u_specular2 * fur_strand_spec(t2, hv, u_shininess2)) * albedo;
-        c += radiance * wrap * (albedo * (u_diffuse / FUR_PI) + spec);
+        vec3 rad, l;
+        vec2 spec;
+        fur_hair_light(i, t, ns, pos, h, v, rad, l, spec);
+  #ifndef FUR_DEPTH
+        rad *= fur_atten(h, 1.0);
+  #endif
+        c += fur_hair_combine(rad, l, spec, n, albedo);
     }
 #endif
-    return c * atten;
+    return c;
 }
+
+#ifdef FUR_LIGHT_VERTEX
+// The same from the vertices' smooth part (fur_shell.vert): only the wrap
+// over the rounded normal n per fragment.
+in vec3 v_light_ambient;                 // (u_ambient + u_ambient_light) times its shadow
+#if FUR_N_LIGHTS > 0
+in vec3 v_light_rad[FUR_N_LIGHTS];
+in vec3 v_light_dir[FUR_N_LIGHTS];
+in vec2 v_light_spec[FUR_N_LIGHTS];
+#endif
+
+vec3 fur_shade_hair_lit(vec3 n, float h)
+{
+    vec3 albedo = fur_albedo(h);
+    vec3 c = albedo * v_light_ambient;
+#if FUR_N_LIGHTS > 0
+    for (int i = 0; i < FUR_N_LIGHTS; ++i) {
+        c += fur_hair_combine(v_light_rad[i], v_light_dir[i], v_light_spec[i], n, albedo);
+    }
+#endif
+    return c;
+}
+#endif
 #endif

@@ -14,7 +14,9 @@
 //
 // Defines read here: FUR_STRANDS, FUR_SOLID, FUR_NOISE, FUR_AA,
 // FUR_TILT_ANALYTIC / FUR_TILT_DERIVATIVES, FUR_VOLUME, FUR_LENGTH_MAP,
-// FUR_DENSITY_MAP, FUR_UNDERCOAT, FUR_KAJIYA_KAY, FUR_SKINNED / FUR_DEFORMED.
+// FUR_DENSITY_MAP, FUR_UNDERCOAT, FUR_KAJIYA_KAY, FUR_DEPTH (the strands' deep shadow), FUR_SKINNED /
+// FUR_DEFORMED, and FUR_LIGHT_VERTEX (the shells only, not the march nor the probe: the strands' smooth
+// lighting terms from the shell vertices, fur_shell.vert).
 
 #include "fur_function_pars.glsl"
 #include "fur_lighting_pars_fragment.glsl"
@@ -321,7 +323,9 @@ vec3 fur_shade_sample(FurShading s, vec3 n, vec4 bend, vec3 pos, float h, float 
 #if defined(FUR_STRANDS) && FUR_N_LIGHTS > 0
     fur_skin_normal = n;
 #endif
-#ifdef FUR_KAJIYA_KAY
+#if defined(FUR_KAJIYA_KAY) && defined(FUR_LIGHT_VERTEX)
+    vec3 c = fur_shade_hair_lit(s.normal, h);   // the shells: the smooth part from their vertices
+#elif defined(FUR_KAJIYA_KAY)
     vec3 c = fur_shade_hair(s.normal, fur_hair_direction(n, bend, h), pos, h);
 #else
     vec3 c = fur_shade(s.normal, pos, h, s.lean_var);

@@ -29,6 +29,13 @@ in vec3 v_binormal;
 in vec2 v_uv;
 in vec3 v_obj_pos;
 in vec4 v_bend;                // the strand's tangential wind direction (xyz) and tip angle (w)
+#if defined(FUR_STRANDS) && (defined(FUR_VOLUME) || defined(FUR_JITTER)) && !defined(FUR_FIN)
+#define FUR_VIEW_COS_VERTEX 1
+in float v_view_cos;           // |n.v| at the vertices (the strands: it varies smoothly)
+#endif
+#if defined(FUR_STRANDS) && defined(FUR_JITTER_HERE)
+in vec3 v_jitter;              // jittered heights: the root's shift per unit of the drop (fur_shell.vert)
+#endif
 #ifdef FUR_FIN
 in float v_h;        // the fin runs from the skin (0) to the tips (1)
 in float v_fade;     // 0 where the edge faces the camera
@@ -69,12 +76,17 @@ void main()
     // the layers' discrete heights show as fine noise, not as slices. The
     // point's root: the ray's lateral drift plus the strand's own bend between
     // the two heights (the lower part of a bent strand sits back along it).
+    // (the strands: the shift per unit of the drop is the vertices', v_jitter, to second order in it)
     float dz = fur_layer_jitter(gl_FragCoord.xy, v_h) / float(max(u_layers, 1));
-    float cv = max(abs(dot(vdir, n)), FUR_JITTER_MIN_COS);
     float h_low = max(v_h - dz, 0.0);
+  #ifdef FUR_STRANDS
+    vec3 to_root = dz * v_jitter;
+  #else
+    float cv = max(abs(dot(vdir, n)), FUR_JITTER_MIN_COS);
     vec2 b_top = bend_offsets(v_bend.w, v_h), b_low = bend_offsets(v_bend.w, h_low);
     vec3 to_root = -(vdir - n * dot(vdir, n)) * (u_length * (b_top.x - b_low.x) / cv)
                  + (u_length * (b_top.y - b_low.y)) * v_bend.xyz;
+  #endif
     h_s = fur_pattern_height(h_low);   // on the shortened strand: past its tip above it
 #endif
 
@@ -114,7 +126,11 @@ void main()
     s.lean = dFdx(s.x) * T + dFdy(s.x) * B;
 #endif
 
+#ifdef FUR_VIEW_COS_VERTEX
+    FurFilter flt = FurFilter(0.0, 0.0, max(v_view_cos, FUR_VOLUME_MIN_COS));   // fur_path_cos, from the vertices
+#else
     FurFilter flt = FurFilter(0.0, 0.0, fur_path_cos(vdir, n));
+#endif
 #ifdef FUR_AA
     flt.aa = aa;
     flt.rho = fur_parallax(fur_view_cos(vdir, n), period);

@@ -7,6 +7,16 @@
 #include "fur_common.glsl"
 #include "fur_pose_pars_vertex.glsl"
 #include "fur_wind_pars_vertex.glsl"
+#ifdef FUR_LIGHT_VERTEX
+// the strands' lighting where it varies: at the vertices (fur_light_pars.glsl)
+#include "fur_light_pars.glsl"
+out vec3 v_light_ambient;
+#if FUR_N_LIGHTS > 0
+out vec3 v_light_rad[FUR_N_LIGHTS];
+out vec3 v_light_dir[FUR_N_LIGHTS];
+out vec2 v_light_spec[FUR_N_LIGHTS];
+#endif
+#endif
 
 layout(location = 0) in vec3 a_position;
 layout(location = 1) in vec3 a_normal;
@@ -51,6 +61,15 @@ out vec3 v_obj_pos;
 flat out float v_h;
 out float v_curvature;        // world units
 out vec4 v_bend;              // the strand's tangential wind direction and tip angle (the march)
+#if defined(FUR_STRANDS) && (defined(FUR_VOLUME) || defined(FUR_JITTER))
+out float v_view_cos;         // |n.v|: the view's path through a layer (volume opacity, jittered heights)
+  #ifndef FUR_LIGHT_VERTEX
+uniform vec3 u_cam_pos;
+  #endif
+#endif
+#if defined(FUR_STRANDS) && defined(FUR_JITTER)
+out vec3 v_jitter;            // jittered heights: the root's shift per unit of the drop below the layer
+#endif
 
 void main()
 {
@@ -106,6 +125,39 @@ void main()
     v_bend = bend;
 
     v_world_pos = p;
+#if defined(FUR_STRANDS) && (defined(FUR_VOLUME) || defined(FUR_JITTER))
+    vec3 view = safe_normalize(u_cam_pos - p, n);
+    v_view_cos = abs(dot(view, n));
+#endif
+#if defined(FUR_STRANDS) && defined(FUR_JITTER)
+    {
+        // A fragment of this layer samples the strands dz below it along the view ray (fur_shell.frag): the
+        // point's root lies back by the ray's lateral drift and the strand's own bend between the heights,
+        // b(h) - b(h - dz) of the bend's offsets (bend_offsets), to first order dz b'(h_mid) with
+        // b' = (cos, sin)(theta h), at the mean drop's midpoint h_mid (second order in dz: a slab is 1/N).
+        float th = bend.w * max(h - 0.25 / float(max(u_layers, 1)), 0.0);
+        float cv = max(v_view_cos, FUR_JITTER_MIN_COS);
+        v_jitter = -(view - n * dot(view, n)) * (u_length * cos(th) / cv) + (u_length * sin(th)) * bend.xyz;
+    }
+#endif
+#ifdef FUR_LIGHT_VERTEX
+    {
+        // the smooth part of fur_shade_hair: the strand's direction at this height, the view, each light
+        fur_skin_normal = n;
+        float th = bend.w * h;
+        vec3 t_hair = safe_normalize(cos(th) * n + sin(th) * bend.xyz, n);
+        vec3 v = safe_normalize(u_cam_pos - p, n);
+        v_light_ambient = (u_ambient + u_ambient_light) * fur_ambient_atten(h);
+  #if FUR_N_LIGHTS > 0
+        for (int i = 0; i < FUR_N_LIGHTS; ++i) {
+            fur_hair_light(i, t_hair, n, p, h, v, v_light_rad[i], v_light_dir[i], v_light_spec[i]);
+    #ifndef FUR_DEPTH
+            v_light_rad[i] *= fur_atten(h, 1.0);
+    #endif
+        }
+  #endif
+    }
+#endif
     v_normal = n;
     v_tangent = t;
     v_binormal = w * cross(n, t);

@@ -94,11 +94,20 @@ float fur_hair_radius(uint hh, float h, float thickness)
 
 // the wave's sideways offset of the axis of the hair with hash hh at height h,
 // in cells, along the lattice's axes (solid: projected on the tangent plane by the caller)
+// sin(2 pi u) of u turns within 0.0011: a parabola, refined once (the wave's phases need no exact sine,
+// and llvmpipe's sin and cos, 16 a fragment over the two coats' candidates, cost a sixth of the frame)
+float fur_sin_turns(float u)
+{
+    float y = 2.0 * fract(u) - 1.0;                 // sin(2 pi u) = -sin(pi y), y in [-1, 1)
+    float s = 4.0 * y * (1.0 - abs(y));
+    return -(s + FUR_SIN_TURNS_REFINE * s * (abs(s) - 1.0));
+}
+
 vec3 fur_hair_wave(uint hh, float h, vec2 wave)
 {
     uint hw = hh * FUR_HASH_PHASE_MUL;                     // its own phase: byte 2 of the second hash
-    float ph = 2.0 * FUR_PI * (fur_byte(hw, 2) + wave.y * h);
-    return (wave.x * h) * vec3(cos(ph), sin(ph), sin(ph + 2.0));
+    float u = fur_byte(hw, 2) + wave.y * h;         // the phase, in turns
+    return (wave.x * h) * vec3(fur_sin_turns(u + 0.25), fur_sin_turns(u), fur_sin_turns(u + 1.0 / FUR_PI));
 }
 
 // the hair of radius r whose axis is off away: its coverage, filtered by the

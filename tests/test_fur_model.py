@@ -110,10 +110,12 @@ def test_lighting_glsl_matches_numpy(gl, tmp_path, shininess):
     _assert_shading_matches(got, want, count, lambda i: f"n={n[i]}, h={h[i]:.3f}, lean_var={lean[i]:.3f}")
 
 
-@pytest.mark.parametrize("shading, shift", [("kajiya-kay", (0.1, -0.1)), ("kajiya-kay", (-0.3, 0.25)),
-                                            ("blinn-phong", (0.1, -0.1))])
-def test_strand_lighting_glsl_matches_numpy(gl, tmp_path, shading, shift):
-    """Kajiya-Kay's and (for the strand pattern) Blinn-Phong's shading with the skin's horizon."""
+@pytest.mark.parametrize("shading, shift, deep", [("kajiya-kay", (0.1, -0.1), False), ("kajiya-kay", (-0.3, 0.25), False),
+                                                  ("blinn-phong", (0.1, -0.1), False), ("kajiya-kay", (0.1, -0.1), True),
+                                                  ("blinn-phong", (0.1, -0.1), True)])
+def test_strand_lighting_glsl_matches_numpy(gl, tmp_path, shading, shift, deep):
+    """Kajiya-Kay's and (for the strand pattern) Blinn-Phong's shading with the skin's horizon, and with the
+    coat's deep shadow (FUR_DEPTH)."""
     rng = np.random.default_rng(12)
     count = 4000
     n, t, skin = (rng.normal(size=(count, 3)) for _ in range(3))
@@ -128,18 +130,27 @@ def test_strand_lighting_glsl_matches_numpy(gl, tmp_path, shading, shift):
     defines = {**variant.constant_defines(), "FUR_N_LIGHTS": lights.count, "FUR_STRANDS": 1}
     if shading == "kajiya-kay":
         defines["FUR_KAJIYA_KAY"] = 1
+    # a made-up profile that is not linear in h (the coat's own: test_depth.py)
+    depth = (1.0 - np.linspace(0.0, 1.0, constants.DEPTH_SAMPLES)) ** 2 if deep else None
+    if deep:
+        defines["FUR_DEPTH"] = 1
     program = probe_program(tmp_path, "fur_probe_shade_hair.vert", defines, ["v_out"])
     set_lighting(program, lights, material, ambient, cam)
     for name in ("highlight_shift", "highlight2_shift", "specular2", "shininess2"):
         program.set_uniform(f"u_{name}", getattr(material, name))
+    for i, share in enumerate(depth if deep else ()):
+        program.set_uniform(f"u_depth[{i}]", float(share))
     got = feedback(program, {0: n, 1: pos, 2: np.stack([h, np.zeros(count)], axis=1), 3: t, 4: skin}, 3)
-    kw = dict(material=material, lights=lights, ambient_light=ambient, cam_pos=cam, skin=skin)
+    kw = dict(material=material, lights=lights, ambient_light=ambient, cam_pos=cam, skin=skin, depth=depth)
     want = fur_shade_hair(n, t, pos, h, **kw) if shading == "kajiya-kay" else fur_shade(n, pos, h, 0.0, **kw)
     tol = _assert_shading_matches(got, want, count, lambda i: f"n={n[i]}, t={t[i]}, h={h[i]:.3f}")
     # the horizon matters here: without it numpy's shading differs
-    no_skin = {**kw, "skin": None}
-    other = fur_shade_hair(n, t, pos, h, **no_skin) if shading == "kajiya-kay" else fur_shade(n, pos, h, 0.0, **no_skin)
+    shade = fur_shade_hair if shading == "kajiya-kay" else (lambda n, t, pos, h, **k: fur_shade(n, pos, h, 0.0, **k))
+    other = shade(n, t, pos, h, **{**kw, "skin": None, "depth": None})
     assert (np.abs(other - want) > tol).any(1).mean() > 0.2
+    if deep:   # and so does the deep shadow
+        linear = shade(n, t, pos, h, **{**kw, "depth": None})
+        assert (np.abs(linear - want) > tol).any(1).mean() > 0.2
 
 
 # ------------------------------------------------------------ shared constants
@@ -187,7 +198,7 @@ _LITERALS = {"FUR_PI": _NUM + r"3\.14159", "FUR_THETA_MAX": _NUM + r"1\.40*\b", 
              "FUR_HASH_MUL_A": r"(?i)0x7feb352d", "FUR_HASH_MUL_B": r"(?i)0x846ca68b",
              "FUR_CELL_KEY_X": r"(?i)0x8da6b343", "FUR_CELL_KEY_Y": r"(?i)0xd8163841", "FUR_CELL_KEY_Z": r"(?i)0xcb1ab31f",
              "FUR_HASH_PHASE_MUL": r"(?i)0x9e3779b9", "FUR_STRAND_SALT": r"(?i)0x5bd1e995",
-             "FUR_UNDER_SALT": r"(?i)0x68e31da4"}
+             "FUR_UNDER_SALT": r"(?i)0x68e31da4", "FUR_SIN_TURNS_REFINE": _NUM + r"0\.2250*\b"}
 
 
 def test_shader_code_has_no_copy_of_a_constant():

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from furscene.fur import constants, furmath, sample, strands
+from furscene.fur.depth import depth_profile, uses_depth
 from furscene.fur.domain import DOMAIN_ROTATION, domain_point
 from furscene.fur.params import FurParams
 from furscene.fur.shading import safe_normalize
@@ -107,12 +108,14 @@ def _run(gl, tmp_path, params: FurParams, space: str, x, maps: bool):
     for name, k in OUTPUTS:
         got[name] = out[:, i:i + k]
         i += k
-    lighting = dict(material=params, lights=lights, ambient_light=ambient, cam_pos=cam)
+    # the strands' deep shadow takes the coat's own profile (uploaded by set_pattern_uniforms)
+    lighting = dict(material=params, lights=lights, ambient_light=ambient, cam_pos=cam,
+                    depth=depth_profile(params) if uses_depth(params) else None)
     return got, lighting
 
 
-def _want(params: FurParams, space: str, x, maps: bool, lighting):
-    """The numpy twin's values of every probe output."""
+def _want(params: FurParams, space: str, x, maps: bool, lighting, alpha_only=False):
+    """The numpy twin's values of every probe output (``alpha_only``: the sample's alpha alone)."""
     pattern = params.pattern
     l = x["fur_map"][:, 0] if maps else None
     ux, uy = x["duv"][:, :2], x["duv"][:, 2:]
@@ -123,12 +126,16 @@ def _want(params: FurParams, space: str, x, maps: bool, lighting):
         alpha, lean, val, under = sample.sample_solid(
             x["q"], domain_point(n_obj), x["f"], h_s, x["view"][:, 2], x["t"], x["b"], x["n"],
             obj_to_world=_MODEL[:3, :3], grad_to_world=np.linalg.inv(_MODEL[:3, :3]).T, **common)
+        if alpha_only:
+            return alpha
         footprint = sample.footprint_solid(x["px"], x["py"], np.sqrt(params.strand_density))
         per_uv = np.zeros(COUNT)
         aa = sample.aa_solid(x["px"], x["py"], x["f"])
         period = sample.period_solid(x["f"], 1.3)
     else:
         alpha, lean, val, under = sample.sample_uv(x["st"], x["f"], h_s, x["view"][:, 2], x["t"], x["b"], **common)
+        if alpha_only:
+            return alpha
         footprint = sample.footprint_uv(ux, uy, strands.strand_cells_uv(params.strand_density))
         per_uv = sample.uv_scale(x["px"], x["py"], ux, uy)
         aa = sample.aa_uv(ux, uy, x["f"])
@@ -164,6 +171,24 @@ def _want(params: FurParams, space: str, x, maps: bool, lighting):
             "o_height": np.stack([h_s, sample.strand_height(x["h"], l)], 1)}
 
 
+def _ties(params, space, x, maps):
+    """Samples where the strands are discontinuous: two hairs' pick scores tie within float32's rounding of
+    the point, so that either hair is right (numpy's alpha jumps by more than the alpha's tolerance, 5e-3,
+    when the point moves by 1e-7 of a unit, about float32's rounding of it; the report's pattern is continuous)."""
+    tie = np.zeros(COUNT, bool)
+    if params.pattern != "strands":
+        return tie
+    base = _want(params, space, x, maps, None, alpha_only=True)
+    key = "q" if space == "solid" else "st"
+    for axis in range(x[key].shape[1]):
+        for step in (-1e-7, 1e-7):
+            moved = dict(x)
+            moved[key] = x[key].copy()
+            moved[key][:, axis] += step
+            tie |= np.abs(_want(params, space, moved, maps, None, alpha_only=True) - base) > 5e-3
+    return tie
+
+
 def _noise_lookup(params):
     """The noise texture's GL_LINEAR, GL_REPEAT lookup as uploaded (RGBA16F, alpha 1)."""
     from furscene.eval.groundtruth_formulas import sample_noise
@@ -193,10 +218,12 @@ def test_fur_sample_glsl_matches_numpy(gl, tmp_path, case):
     x = _inputs(np.random.default_rng(sorted(_CASES).index(case)), space == "solid")
     got, lighting = _run(gl, tmp_path, params, space, x, maps)
     want = _want(params, space, x, maps, lighting)
+    tie = _ties(params, space, x, maps)
+    assert tie.mean() < 0.002, (case, int(tie.sum()))
     for name, _ in OUTPUTS:
         g, w = got[name], want[name]
         assert np.isfinite(g).all(), f"{case}: {name} not finite"
-        err = np.abs(g - w)
+        err = np.where(tie[:, None], 0.0, np.abs(g - w))
         if name == "o_to_uv":
             # solving the 2x2 metric: float32's rounding grows with its condition g11 g22 / det (up to 1e6
             # at the relative threshold, where the two sides may even disagree on degeneracy)

@@ -46,9 +46,14 @@ def test_one_layer_marches_nothing():
     assert march_slabs(1, 3) == (0, 1, 1, 1)
 
 
-def _render(gl, params, mesh="sphere", w=160, h=120):
+def _render(gl, params, mesh="sphere", w=160, h=120, fragment_light=False):
     gl.resize(w, h)
     scene, _ = default_scene(mesh if not isinstance(mesh, str) else load_mesh(mesh), params, w, h)
+    if fragment_light:   # black lights: the shells light per fragment, as the march does (not at the vertices)
+        import pyrender
+        from furscene.fur.constants import LIGHT_VERTEX_MAX_LIGHTS
+        for k in range(LIGHT_VERTEX_MAX_LIGHTS):
+            scene.add(pyrender.DirectionalLight(color=np.ones(3), intensity=0.0), name=f"black{k}")
     return gl.render_rgba(scene, 0.0)
 
 
@@ -61,8 +66,9 @@ def test_one_slab_per_layer_is_the_instanced_shells(gl, mesh, fur_space, look):
     # (a sampling the march does not share: off here) and the volume opacity's path through a layer,
     # whose |n.v| the march floors at its march_min_cos (the report's opacity here).
     base = FurParams(jitter_layers=False, fur_space=fur_space, **look)
-    shells = _render(gl, base.replace(draw="instanced"), mesh)
-    sliced = _render(gl, base.replace(draw="march", march_slabs=29), mesh)
+    # (both lit per fragment: the shells' vertex lighting has its own test, test_depth.py)
+    shells = _render(gl, base.replace(draw="instanced"), mesh, fragment_light=True)
+    sliced = _render(gl, base.replace(draw="march", march_slabs=29), mesh, fragment_light=True)
     one = _render(gl, base.replace(draw="march"), mesh)
     d = np.abs(sliced - shells)
     # float rounding of the march's ray arithmetic (t = 0 at its own shell) and hair edges a

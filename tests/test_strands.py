@@ -192,14 +192,19 @@ def test_self_shadowing_darkens_the_roots(gl, shading):
     p = FurParams(layers=N, wind=False, length=0.01, shading=shading, base_color=grey, tip_color=grey,
                   strand_density=15.0, strand_length_variation=0.0, ambient=0.0)
     ratio = {}
-    for k in (1, 10):
+    for k in (1, 10, 18):
         lit, flat = (_shell(gl, q, k)[0] for q in (p, p.replace(shadow=0.0)))
         hair = (lit[..., 3] > 0.99) & (flat[..., 3] > 0.99)
         # linear light, the same pixels: the shadowed over the unshadowed shell
         ratio[k] = (lit[..., :3][hair] ** 2.2).mean() / (flat[..., :3][hair] ** 2.2).mean()
-    # same albedo at both heights: the attenuation 1 - shadow (1 - h) darkens the lower shell more
+    # same albedo at both heights: the coat's deep shadow (the light is along the plane's normal)
+    # darkens the lower shell more, as its numpy twin says, and not as the layer index would
+    from furscene.fur.depth import depth_atten, depth_profile
     for k in ratio:
-        assert ratio[k] == pytest.approx(1.0 - p.shadow * (1.0 - k / N), rel=0.03), ratio
+        want = float(depth_atten(k / N, 1.0, p.shadow, depth_profile(p)))
+        assert ratio[k] == pytest.approx(want, rel=0.03), (ratio, k, want)
+    want = float(depth_atten(18 / N, 1.0, p.shadow, depth_profile(p)))   # above the undercoat: nearly unshadowed
+    assert want - (1.0 - p.shadow * (1.0 - 18 / N)) > 0.05, want
     assert ratio[1] < 0.8 * ratio[10], ratio
 
 
@@ -335,6 +340,18 @@ def test_hairs_wave_sideways_with_height():
     # near the root the wave has barely moved the hairs; higher up they sit elsewhere
     assert np.abs(waved[0] - straight[0]).mean() < 0.5 * np.abs(waved[1] - straight[1]).mean()
     assert np.abs(waved[1] - straight[1]).mean() > 0.2 * straight[1].mean()
+
+
+def test_the_wave_s_sine_is_within_its_stated_error():
+    # the wave's phases take a refined parabola (GLSL fur_sin_turns) for sin and cos: within 0.0011 of the
+    # amplitude, periodic, odd, and not the plain parabola (which is 0.056 off)
+    u = np.linspace(-2.0, 3.0, 200001)
+    err = np.abs(strands.sin_turns(u) - np.sin(2.0 * np.pi * u))
+    assert err.max() < 0.0011, err.max()
+    np.testing.assert_allclose(strands.sin_turns(u + 1.0), strands.sin_turns(u), atol=1e-9)
+    np.testing.assert_allclose(strands.sin_turns(-u[1:-1]), -strands.sin_turns(u[1:-1]), atol=1e-9)
+    y = 2.0 * (u - np.floor(u)) - 1.0
+    assert np.abs(-4.0 * y * (1.0 - np.abs(y)) - np.sin(2.0 * np.pi * u)).max() > 0.05
 
 
 def _grazing_layer_peak(gl, jitter, elevation=10.0, N=8, size=256):

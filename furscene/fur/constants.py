@@ -16,8 +16,8 @@ __all__ = ["PI", "THETA_MAX", "THETA_SERIES", "WIND_MIN_TANGENTIAL", "SMOOTHSTEP
            "POSE_MIN_DET",
            "AA_FILTER_SIGMA", "AA_PHASE_DAMPING", "LEAN_VAR_UV", "LEAN_VAR_SOLID", "MARCH_MIN_TRANSMITTANCE",
            "SPACING_MAX_OCTAVES", "Uint32", "HASH_MUL_A", "HASH_MUL_B", "CELL_KEYS", "HASH_PHASE_MUL",
-           "STRAND_SALT", "UNDER_SALT",
-           "SHADER_CONSTANTS"]
+           "STRAND_SALT", "UNDER_SALT", "DEPTH_SAMPLES", "DEPTH_OPTICAL", "DEPTH_MIN_COS", "SIN_TURNS_REFINE",
+           "LIGHT_VERTEX_MAX_LIGHTS", "SHADER_CONSTANTS"]
 
 PI = math.pi
 """pi (GLSL has no built-in)."""
@@ -126,6 +126,27 @@ STRAND_SALT = Uint32(0x5BD1E995)
 UNDER_SALT = Uint32(0x68E31DA4)
 """Xor'ed into the undercoat's salt so its hairs are placed independently of the guard hairs."""
 
+DEPTH_SAMPLES = 17
+"""The strands' self-shadowing: its profile (the share of the coat's optical depth above a height) is sampled at
+this many heights, 0 to 1, and interpolated linearly (``u_depth``)."""
+
+DEPTH_OPTICAL = 4.0
+"""The whole coat's effective optical depth along the normal (``exp(-4)``: 2 % of a light along the normal reaches
+the skin unscattered). Below the coat's single-scattering depth (its hairs' summed coverage is optically thicker):
+light hairs scatter light down between them, which this model folds into an effective extinction."""
+
+DEPTH_MIN_COS = 0.2
+"""Floor of the light's cos to the skin's normal in the self-shadow's path tau / cos: grazing light stays bounded
+(the light fades below the skin's horizon anyway, ``HAIR_HORIZON``)."""
+
+SIN_TURNS_REFINE = 0.225
+"""The strands' wave phase: sin(2 pi u) as a parabola p refined once, p + 0.225 p (|p| - 1) (max error 0.0011 of
+the amplitude; GLSL ``fur_sin_turns``, numpy ``strands.sin_turns``)."""
+
+LIGHT_VERTEX_MAX_LIGHTS = 2
+"""Shell vertices light the strands (FUR_LIGHT_VERTEX) for up to this many scene lights (8 varyings a light); more
+lights are lit per fragment."""
+
 SHADER_CONSTANTS: Dict[str, Union[int, float]] = {
     "FUR_PI": PI,
     "FUR_THETA_MAX": THETA_MAX,
@@ -158,5 +179,9 @@ SHADER_CONSTANTS: Dict[str, Union[int, float]] = {
     "FUR_HASH_PHASE_MUL": HASH_PHASE_MUL,
     "FUR_STRAND_SALT": STRAND_SALT,
     "FUR_UNDER_SALT": UNDER_SALT,
+    "FUR_DEPTH_SAMPLES": DEPTH_SAMPLES,
+    "FUR_DEPTH_OPTICAL": DEPTH_OPTICAL,
+    "FUR_DEPTH_MIN_COS": DEPTH_MIN_COS,
+    "FUR_SIN_TURNS_REFINE": SIN_TURNS_REFINE,
 }
 """GLSL name -> value of every constant the shaders take from here."""

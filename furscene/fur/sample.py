@@ -276,7 +276,9 @@ def shade_sample(normal, lean_var, n, bend, pos, h, under=None, *, kajiya_kay: b
                  under_color: Optional[float] = None, **lighting):
     """The shaded colour, display-encoded and clamped to [0, 1] (..., 3). ``strands_skin``: the strands'
     light horizon is the skin normal n's; ``under_color``: the undercoat's colour factor (None: no undercoat);
-    ``lighting``: :func:`furscene.fur.shading.fur_shade`'s material, lights, ambient_light and cam_pos."""
+    ``lighting``: :func:`furscene.fur.shading.fur_shade`'s material, lights, ambient_light, cam_pos and (the
+    strands, FUR_DEPTH) the coat's depth profile ``depth`` (:func:`furscene.fur.depth.depth_profile`). The
+    shells' FUR_LIGHT_VERTEX takes the same terms at their vertices (interpolated: tests/test_depth.py)."""
     skin = np.asarray(n, float) if strands_skin else None
     if kajiya_kay:
         c = fur_shade_hair(normal, hair_direction(n, bend, h), pos, h, skin=skin, **lighting)

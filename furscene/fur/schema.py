@@ -281,8 +281,9 @@ SCHEMA: Tuple[Param, ...] = (
     Param("specular", "float", 0.25, "specular factor (Blinn-Phong; Kajiya-Kay's primary highlight)", _L,
           low=0.0, high=100.0, uniform="u_specular"),
     Param("shininess", "float", 24.0, "specular exponent", _L, low=1.0, high=1e4, uniform="u_shininess"),
-    Param("shadow", "float", 0.6, "attenuation of all light at the skin (1 - shadow), fading to none at the "
-          "tips", _L, low=0.0, high=1.0, uniform="u_shadow"),
+    Param("shadow", "float", 0.6, "attenuation of all light at the skin (1 - shadow) under a light along the "
+          "normal; strands: the coat's deep shadow (by the hairs' coverage above, and the light's angle), the "
+          "report's pattern: fading linearly to none at the tips", _L, low=0.0, high=1.0, uniform="u_shadow"),
     Param("tilt", "float", 0.3, "how far the shading normal leans along the hair's gradient", _L, low=0.0,
           high=100.0, scope=REPORT, uniform="u_tilt"),
     Param("tilt_mode", "choice", "analytic", "normal tilt from the analytic gradient of the fur function, or "

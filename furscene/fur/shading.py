@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from .constants import HAIR_HORIZON, NORMALIZE_MIN_LEN2, PI
+from .depth import depth_atten
 from .lights import SceneLights, cone_factor
 
 __all__ = ["safe_normalize", "fur_shade", "fur_shade_hair", "strand_spec"]
@@ -28,8 +29,15 @@ def _dot(a, b):
     return np.einsum("...i,...i->...", a, b)
 
 
+def _atten(h, cos_l, shadow, depth):
+    """GLSL ``fur_atten``: the deep shadow with a profile (FUR_DEPTH), else the linear one."""
+    if depth is None:
+        return 1.0 - shadow * (1.0 - h)
+    return depth_atten(h, cos_l, shadow, depth)
+
+
 def fur_shade(n, pos, h, lean_var, *, material, lights: SceneLights, ambient_light, cam_pos,
-              skin=None) -> np.ndarray:
+              skin=None, depth=None) -> np.ndarray:
     """Linear (not display-encoded) colour of fur samples, (n, 3): GLSL ``fur_shade``.
 
     Parameters
@@ -50,6 +58,9 @@ def fur_shade(n, pos, h, lean_var, *, material, lights: SceneLights, ambient_lig
     skin : (n, 3) float, optional
         The strand pattern's skin normals (GLSL ``fur_skin_normal``): lights below the skin's
         horizon fade out. None for the report's pattern.
+    depth : (DEPTH_SAMPLES,) float, optional
+        The coat's depth profile (:func:`furscene.fur.depth.depth_profile`, FUR_DEPTH: the strands): each
+        light is shadowed by the coat above h at its angle to ``skin``. None: the linear attenuation.
     """
     n = np.asarray(n, float)
     pos = np.asarray(pos, float)
@@ -62,17 +73,20 @@ def fur_shade(n, pos, h, lean_var, *, material, lights: SceneLights, ambient_lig
     spec_norm = (1.0 + shininess) / (1.0 + s0)
     base, tip = np.asarray(m.base_color, float), np.asarray(m.tip_color, float)
     albedo = base * (1.0 - h) + tip * h                     # GLSL mix()
-    atten = 1.0 - m.shadow * (1.0 - h)
     v = safe_normalize(np.asarray(cam_pos, float) - pos, n)
     c = albedo * (m.ambient + np.asarray(ambient_light, float)[:3])
+    if depth is not None:
+        c = c * _atten(h, 1.0, m.shadow, depth)
     for vec, rad, spot, offset in zip(lights.vec, lights.radiance, lights.spot, lights.offset):
         # point lights fall off with 1/d^2, as pyrender's do
         radiance, l = _light(vec, rad, spot, offset, pos, n, skin)
+        if depth is not None:
+            radiance = radiance * _atten(h, _dot(skin, l)[:, None], m.shadow, depth)
         ndl = np.maximum(_dot(n, l), 0.0)[:, None]
         hv = safe_normalize(l + v, n)
         spec = np.where(ndl > 0.0, spec_norm * np.maximum(_dot(n, hv), 0.0)[:, None] ** shininess, 0.0)
         c = c + radiance * (albedo * (m.diffuse / PI) * ndl + m.specular * spec)
-    return c * atten
+    return c if depth is not None else c * (1.0 - m.shadow * (1.0 - h))
 
 
 def _light(vec, rad, spot, offset, pos, n, skin=None):
@@ -96,7 +110,8 @@ def strand_spec(t, hv, s):
     return x * x * (3.0 - 2.0 * x) * np.maximum(1.0 - th * th, 0.0) ** (0.5 * s)
 
 
-def fur_shade_hair(n, t, pos, h, *, material, lights: SceneLights, ambient_light, cam_pos, skin=None) -> np.ndarray:
+def fur_shade_hair(n, t, pos, h, *, material, lights: SceneLights, ambient_light, cam_pos, skin=None,
+                   depth=None) -> np.ndarray:
     """Linear colour of strand-lit fur samples, (n, 3): GLSL ``fur_shade_hair`` (Kajiya-Kay, Scheuermann's lobes).
 
     Parameters
@@ -109,7 +124,9 @@ def fur_shade_hair(n, t, pos, h, *, material, lights: SceneLights, ambient_light
         As :func:`fur_shade`, plus ``highlight_shift, highlight2_shift, specular2, shininess2``.
     skin : (n, 3) float, optional
         The skin's unit normals (the strand pattern, GLSL ``fur_skin_normal``): lights below its
-        horizon fade out.
+        horizon fade out, and the highlights shift along it (along ``n`` without it).
+    depth : (DEPTH_SAMPLES,) float, optional
+        The coat's depth profile (FUR_DEPTH), as :func:`fur_shade`.
     """
     n, t, pos = (np.asarray(a, float) for a in (n, t, pos))
     count = len(n)
@@ -117,16 +134,18 @@ def fur_shade_hair(n, t, pos, h, *, material, lights: SceneLights, ambient_light
     m = material
     base, tip = np.asarray(m.base_color, float), np.asarray(m.tip_color, float)
     albedo = base * (1.0 - h) + tip * h
-    atten = 1.0 - m.shadow * (1.0 - h)
     v = safe_normalize(np.asarray(cam_pos, float) - pos, n)
-    t1 = safe_normalize(t - m.highlight_shift * n, t)
-    t2 = safe_normalize(t - m.highlight2_shift * n, t)
-    c = albedo * (m.ambient + np.asarray(ambient_light, float)[:3])
+    ns = n if skin is None else np.asarray(skin, float)
+    t1 = safe_normalize(t - m.highlight_shift * ns, t)
+    t2 = safe_normalize(t - m.highlight2_shift * ns, t)
+    c = albedo * (m.ambient + np.asarray(ambient_light, float)[:3]) * _atten(h, 1.0, m.shadow, depth)
     for vec, rad, spot, offset in zip(lights.vec, lights.radiance, lights.spot, lights.offset):
-        radiance, l = _light(vec, rad, spot, offset, pos, n, skin)
+        # GLSL fur_hair_light (the smooth part) and fur_hair_combine (the wrap over n)
+        radiance, l = _light(vec, rad, spot, offset, pos, ns, skin)
+        radiance = radiance * _atten(h, _dot(ns, l)[:, None], m.shadow, depth)
+        hv = safe_normalize(l + v, ns)
+        s1 = strand_spec(t1, hv, m.shininess)[:, None]
+        s2 = strand_spec(t2, hv, m.shininess2)[:, None]
         wrap = np.clip(0.75 * _dot(n, l) + 0.25, 0.0, 1.0)[:, None]
-        hv = safe_normalize(l + v, n)
-        spec = (m.specular * strand_spec(t1, hv, m.shininess))[:, None] \
-            + (m.specular2 * strand_spec(t2, hv, m.shininess2))[:, None] * albedo
-        c = c + radiance * wrap * (albedo * (m.diffuse / PI) + spec)
-    return c * atten
+        c = c + (radiance * wrap) * (albedo * (m.diffuse / PI + m.specular2 * s2) + m.specular * s1)
+    return c

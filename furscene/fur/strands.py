@@ -18,7 +18,7 @@ import math
 import numpy as np
 
 from .constants import CELL_KEYS, HASH_MUL_A, HASH_MUL_B, HASH_PHASE_MUL, STRAND_SALT, UNDER_SALT as _UNDER_SALT
-from .constants import PI, STRAND_CLUMP_CELLS, STRAND_JITTER as JITTER, UNDERCOAT_THICKNESS, UNDERCOAT_TURNS, UNDERCOAT_WAVE
+from .constants import PI, SIN_TURNS_REFINE, STRAND_CLUMP_CELLS, STRAND_JITTER as JITTER, UNDERCOAT_THICKNESS, UNDERCOAT_TURNS, UNDERCOAT_WAVE
 from .furmath import safe_smoothstep
 
 __all__ = ["JITTER", "MAX_THICKNESS", "hash32", "strand_cells_uv", "strand_args", "strand_uv", "strand_solid", "strand_normal"]
@@ -83,8 +83,17 @@ def _wave(hh, height, wave, turns):
     """The wave's sideways offset (..., 3) of the axis of hairs with hashes hh at height h, in cells
     (GLSL ``fur_hair_wave``)."""
     hw = (hh * np.uint64(HASH_PHASE_MUL)) & _M32
-    ph = 2.0 * PI * (_byte(hw, 2) + turns * np.asarray(height, float))
-    return (wave * np.asarray(height, float))[..., None] * np.stack([np.cos(ph), np.sin(ph), np.sin(ph + 2.0)], -1)
+    u = _byte(hw, 2) + turns * np.asarray(height, float)     # the phase, in turns
+    return (wave * np.asarray(height, float))[..., None] * np.stack(
+        [sin_turns(u + 0.25), sin_turns(u), sin_turns(u + 1.0 / PI)], -1)
+
+
+def sin_turns(u):
+    """sin(2 pi u) of u turns within 0.0011 (GLSL ``fur_sin_turns``): a parabola, refined once."""
+    u = np.asarray(u, float)
+    y = 2.0 * (u - np.floor(u)) - 1.0
+    s = 4.0 * y * (1.0 - np.abs(y))
+    return -(s + SIN_TURNS_REFINE * s * (np.abs(s) - 1.0))
 
 
 def _hair(r, off, softness, footprint):

@@ -7,7 +7,7 @@ pattern's own numpy twin (:mod:`furscene.fur.strands` or the report's
 function in :mod:`furscene.fur.furmath`). :func:`color_gain` uses it to
 scale the root-to-tip tint of an asset's colour so that the fur's mean
 displayed colour over the object is the asset's: the tint times the
-self-shadowing ``1 - shadow (1 - h)`` averages to 1 in luminance, instead
+self-shadowing (``1 - shadow (1 - h)``, or the strands' deep shadow) averages to 1 in luminance, instead
 of darkening the asset by both.
 """
 from __future__ import annotations
@@ -94,6 +94,17 @@ def layer_weights(params, layers: int) -> np.ndarray:
     return _weights(key, int(layers))
 
 
+def _mean_atten(params, h):
+    """The self-shadowing at heights h: the strands' deep shadow (:mod:`furscene.fur.depth`) under a light along
+    the normal, else the linear ``1 - shadow (1 - h)``. (Averaged over lights at the views' angles instead,
+    the gain came out brighter: luminance ratio 1.15 on the factor-only box against 1.11, docs/look.md.)"""
+    from .depth import depth_atten, depth_profile, uses_depth
+    if not uses_depth(params):
+        return 1.0 - params.shadow * (1.0 - h)
+    prof = depth_profile(params)
+    return depth_atten(h, 1.0, params.shadow, prof)
+
+
 def color_gain(params, root, tip, layers: int) -> float:
     """The factor on the tint (``root`` at the skin, ``tip`` at the tips, linear RGB) that makes the
     tinted, self-shadowed fur's mean displayed luminance that of the untinted asset: the display-space
@@ -102,7 +113,7 @@ def color_gain(params, root, tip, layers: int) -> float:
     w = layer_weights(params, layers)
     h = layer_heights(int(layers))
     tint = np.asarray(root, float)[None, :] * (1.0 - h)[:, None] + np.asarray(tip, float)[None, :] * h[:, None]
-    g = (tint @ LUMINANCE) * (1.0 - params.shadow * (1.0 - h))
+    g = (tint @ LUMINANCE) * _mean_atten(params, h)
     shown = float(w @ np.maximum(g, 0.0) ** (1.0 / DISPLAY_GAMMA))
     if not shown > 1e-6:
         return 1.0

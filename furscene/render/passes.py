@@ -204,22 +204,27 @@ class _Pass:
     MEMO_SIZE = 4096
     """Objects whose programs a pass remembers (then it forgets them all: a long run of short-lived objects)."""
 
+    vertex_light = False
+    """Whether this pass's shells may light the strands at their vertices (FUR_LIGHT_VERTEX) in a frame
+    without spot lights: the shells' pass (its fragments shade their own layer's height)."""
+
     def _program(self, vertex, fragment, frame: FrameState, node, skin=False, fin=False, extra=None):
         """The object's program for this pass: its defines assembled once per (object, parameters, mesh,
         pose switches), remembered while the cache still holds it (not evicted, not cleared)."""
         switches = pose_switches(frame.poses.get(node))
         rigged = getattr(node, "rig", None) is not None
+        vertex_light = self.vertex_light and not fin and not has_spot_lights(frame.lights)
 
         def build():
             defines = shader_defines(node.params, node.fur_space, skin=skin, n_lights=frame.lights.count,
-                                     fin=fin, mesh=node.mesh_data)
+                                     fin=fin, mesh=node.mesh_data, vertex_light=vertex_light)
             defines = posed_look(defines, switches, rigged)
             if extra:
                 defines.update(extra)
             return self.program_cache.get_fur_program(vertex, fragment, defines)
 
         key = (OpenGL.contextdata.getContext(), vertex, fragment, id(node), skin, fin, frame.lights.count,
-               tuple(sorted(extra.items())) if extra else (), tuple(sorted(switches.items())), rigged)
+               tuple(sorted(extra.items())) if extra else (), tuple(sorted(switches.items())), rigged, vertex_light)
         anchors = (node, node.params, node.mesh_data)
         hit = self._memo.get(key)
         if hit is not None and all(a is b for a, b in zip(hit[0], anchors)) and self.program_cache.touch(hit[1]):
@@ -260,6 +265,12 @@ def layer_batches(first: int, count: int, n_triangles: int, limit=None):
     return [(a, min(step, first + count - a)) for a in range(first, first + count, step)]
 
 
+def has_spot_lights(lights) -> bool:
+    """Whether a spot light is among the frame's lights: its cone can be narrower than a triangle, so the
+    strands are then lit per fragment, not at the vertices (FUR_LIGHT_VERTEX)."""
+    return bool(np.any(np.asarray(lights.spot)[:lights.count, 3] != 0.0))
+
+
 def _software_gl() -> bool:
     name = GL.glGetString(GL.GL_RENDERER) or b""
     return b"llvmpipe" in name or b"softpipe" in name
@@ -287,6 +298,7 @@ class ShellPass(_Pass):
 
     _software = None
     proxy = True
+    vertex_light = True
 
     def shell_indices(self, frame: FrameState, node, obj: ObjectState, gm, n_layers: int):
         """(index buffer, index count) the shells of ``node`` are drawn from this frame: a proxy level's,

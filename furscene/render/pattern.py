@@ -11,6 +11,7 @@ import math
 
 import numpy as np
 
+from ..fur.depth import depth_profile, uses_depth
 from ..fur.schema import SCHEMA
 from ..fur.strands import hash32, strand_cells_uv
 
@@ -56,3 +57,6 @@ def set_pattern_uniforms(program, params) -> None:
             under = params.strand_density * params.undercoat_density
             set_("u_under_cells", strand_cells_uv(under))
             set_("u_under_scale", math.sqrt(under))
+    if uses_depth(params):
+        for i, share in enumerate(depth_profile(params)):
+            set_(f"u_depth[{i}]", float(share))

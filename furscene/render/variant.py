@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from typing import Dict
 
-from ..fur.constants import SHADER_CONSTANTS
+from ..fur.constants import LIGHT_VERTEX_MAX_LIGHTS, SHADER_CONSTANTS
 from ..fur.lights import MAX_LIGHTS  # most scene lights the fur shades with (the first by name)
 from ..fur.hairscale import spacing_follows_scale, uses_hair_scale
 from ..fur.params import FurParams
@@ -69,6 +69,7 @@ def pattern_switches(params: FurParams) -> Dict[str, object]:
             defines["FUR_UNDERCOAT"] = 1
         if params.jitter_layers:
             defines["FUR_JITTER"] = 1
+        defines["FUR_DEPTH"] = 1          # the coat's opacity-weighted self-shadowing (furscene.fur.depth)
     else:
         if params.noise:
             defines["FUR_NOISE"] = 1
@@ -145,7 +146,7 @@ def posed_look(defines: Dict[str, object], pose: Dict[str, object], rigged: bool
 
 
 def shader_defines(params: FurParams, fur_space: str, skin: bool, n_lights: int = 1,
-                   fin: bool = False, mesh=None) -> Dict[str, object]:
+                   fin: bool = False, mesh=None, vertex_light: bool = False) -> Dict[str, object]:
     """Defines for one furry object's skin (``skin=True``) or shells.
 
     Parameters
@@ -161,6 +162,11 @@ def shader_defines(params: FurParams, fur_space: str, skin: bool, n_lights: int 
         The fins' fragments (height varies along the fin; faded by the edge's facing).
     mesh : MeshData, optional
         The object's mesh, for its own look (:func:`asset_switches`).
+    vertex_light : bool
+        Whether the shells may light the strands at their vertices (FUR_LIGHT_VERTEX: Kajiya-Kay, at most
+        LIGHT_VERTEX_MAX_LIGHTS lights, not the fins). The shell pass asks for it where the frame has no spot
+        light (a cone can be narrower than a triangle); the march shades its composite's mean height, which
+        no vertex knows, and the fins light per fragment.
     """
     if fur_space not in ("uv", "solid"):
         raise ValueError(f"fur_space must be 'uv' or 'solid', got {fur_space!r}")
@@ -177,6 +183,11 @@ def shader_defines(params: FurParams, fur_space: str, skin: bool, n_lights: int 
         defines["FUR_SKIN"] = 1
     if fin:
         defines["FUR_FIN"] = 1
+    elif (vertex_light and "FUR_STRANDS" in defines and "FUR_KAJIYA_KAY" in defines
+          and defines["FUR_N_LIGHTS"] <= LIGHT_VERTEX_MAX_LIGHTS):
+        # the shells light the strands at their vertices where the light varies, the rounded normal's wrap
+        # per fragment
+        defines["FUR_LIGHT_VERTEX"] = 1
     defines.update(asset_switches(params, mesh))
     if uses_hair_scale(params, mesh):
         defines["FUR_LENGTH_MAP"] = 1     # the asset's local hair scale rides on the length attribute
