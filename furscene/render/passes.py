@@ -208,9 +208,10 @@ class _Pass:
     """Whether this pass's shells may light the strands at their vertices (FUR_LIGHT_VERTEX) in a frame
     without spot lights: the shells' pass (its fragments shade their own layer's height)."""
 
-    def _program(self, vertex, fragment, frame: FrameState, node, skin=False, fin=False, extra=None):
+    def _program(self, vertex, fragment, frame: FrameState, node, skin=False, fin=False, extra=None, drop=()):
         """The object's program for this pass: its defines assembled once per (object, parameters, mesh,
-        pose switches), remembered while the cache still holds it (not evicted, not cleared)."""
+        pose switches), remembered while the cache still holds it (not evicted, not cleared); ``drop``:
+        defines left out (code a range of layers does not reach)."""
         switches = pose_switches(frame.poses.get(node))
         rigged = getattr(node, "rig", None) is not None
         vertex_light = self.vertex_light and not fin and not has_spot_lights(frame.lights)
@@ -221,10 +222,12 @@ class _Pass:
             defines = posed_look(defines, switches, rigged)
             if extra:
                 defines.update(extra)
+            for name in drop:
+                defines.pop(name, None)
             return self.program_cache.get_fur_program(vertex, fragment, defines)
 
         key = (OpenGL.contextdata.getContext(), vertex, fragment, id(node), skin, fin, frame.lights.count,
-               tuple(sorted(extra.items())) if extra else (), tuple(sorted(switches.items())), rigged, vertex_light)
+               tuple(sorted(extra.items())) if extra else (), tuple(sorted(switches.items())), rigged, vertex_light, tuple(drop))
         anchors = (node, node.params, node.mesh_data)
         hit = self._memo.get(key)
         if hit is not None and all(a is b for a, b in zip(hit[0], anchors)) and self.program_cache.touch(hit[1]):
@@ -235,11 +238,12 @@ class _Pass:
         self._memo[key] = (anchors, program)
         return program
 
-    def _begin(self, fragment, frame: FrameState, scene, node, n_layers: int, skin: bool = False, extra=None):
-        """Bind the shell vertex stage with ``fragment`` (and the ``extra`` defines), the object's
-        uniforms and mesh; fill, cull. Returns the program, the GPU mesh and the object's state."""
+    def _begin(self, fragment, frame: FrameState, scene, node, n_layers: int, skin: bool = False, extra=None,
+               drop=()):
+        """Bind the shell vertex stage with ``fragment`` (and the ``extra`` defines, without ``drop``), the
+        object's uniforms and mesh; fill, cull. Returns the program, the GPU mesh and the object's state."""
         gm = self.resources.mesh(node.mesh_data, params=node.params, rig=skin_rig(frame, node))
-        program = self._program(VERTEX_SHADER, fragment, frame, node, skin=skin, extra=extra)
+        program = self._program(VERTEX_SHADER, fragment, frame, node, skin=skin, extra=extra, drop=drop)
         program.bind()
         obj = frame.object(scene, node)
         set_fur_uniforms(program, frame, scene, node, obj, n_layers, self.resources)
@@ -263,6 +267,25 @@ def layer_batches(first: int, count: int, n_triangles: int, limit=None):
     limit = MAX_BATCH_TRIANGLES if limit is None else limit
     step = max(1, int(limit) // max(int(n_triangles), 1))
     return [(a, min(step, first + count - a)) for a in range(first, first + count, step)]
+
+
+UNDERCOAT_SPLIT_MIN_LAYERS = 8
+"""The shells above the undercoat's reach draw with a program without it where at least this many layers
+lie above it (fewer: the extra program's switch and uniforms are not worth it)."""
+
+
+def undercoat_layers(params, n_layers: int) -> int:
+    """The first layer the strands' undercoat cannot reach (``n_layers``: it reaches them all, or there is none
+    worth splitting off). A shell fragment of layer k samples the pattern at least at height (k - 1) / N (its
+    jittered height; k / N without jitter), and the undercoat stands below u_under_length there
+    (fur_strands_pars.glsl): from layer floor(L N) + 2 on, a program without FUR_UNDERCOAT draws the same image.
+    The asset's hair scale (a fraction in (0, 1]) only raises the pattern's height h / l; a user's length map
+    is not split (its values are not bounded by 1)."""
+    n = int(n_layers)
+    if params.pattern != "strands" or params.undercoat_density <= 0.0 or params.length_map is not None:
+        return n
+    k = int(math.floor(params.undercoat_length * n)) + 2
+    return k if n - k >= UNDERCOAT_SPLIT_MIN_LAYERS else n
 
 
 def has_spot_lights(lights) -> bool:
@@ -323,8 +346,17 @@ class ShellPass(_Pass):
         return (program.key, node.mesh_data.fingerprint())
 
     def draw(self, frame: FrameState, scene, node, n_layers: int, first: int, count: int, opaque: bool) -> None:
+        top = count if opaque or node.params.draw == "layers" else undercoat_layers(node.params, n_layers) - first
+        if 0 < top < count:   # the layers above the undercoat's reach: a program without it, the same image
+            self._draw(frame, scene, node, n_layers, first, top, opaque)
+            self._draw(frame, scene, node, n_layers, first + top, count - top, opaque, drop=("FUR_UNDERCOAT",))
+        else:
+            self._draw(frame, scene, node, n_layers, first, count, opaque, drop=("FUR_UNDERCOAT",) if top <= 0 else ())
+
+    def _draw(self, frame: FrameState, scene, node, n_layers: int, first: int, count: int, opaque: bool,
+              drop=()) -> None:
         params = node.params
-        program, gm, obj = self._begin(FRAGMENT_SHADER, frame, scene, node, n_layers, skin=opaque)
+        program, gm, obj = self._begin(FRAGMENT_SHADER, frame, scene, node, n_layers, skin=opaque, drop=drop)
         if opaque:
             self.gl.opaque()
         else:
