@@ -157,11 +157,6 @@ void main()
     alpha *= v_fade * smoothstep(0.3, 0.8, v_h);
 #endif
 
-#ifndef FUR_SKIN
-    // a fragment that covers nothing leaves the framebuffer as it is under "over" (src * 0 + dst * 1):
-    // not shading it is the same image (llvmpipe skips the rest for a block where none is left)
-    if (alpha <= 0.0) discard;
-#endif
     vec3 c = fur_shade_sample(fur_shading(n, s.lean, flt.aa), n, v_bend, v_world_pos, v_h, s.under);
     frag_color = clamp(vec4(c, alpha), 0.0, 1.0);
 }
