@@ -200,6 +200,7 @@ void main()
         }
         float lateral = march_lateral(curved, R1, t, tan_len, c_true);
         fur_spacing_dither(gl_FragCoord.xy, h);
+        fur_pole_dither(gl_FragCoord.xy, h);
         float f_s;                              // the local frequency
 #ifdef FUR_SOLID
         vec3 q = q0 + dq * lateral;

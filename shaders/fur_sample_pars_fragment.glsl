@@ -29,6 +29,11 @@
 #if !defined(FUR_HAIR_SPACING) || !defined(FUR_STRANDS)
 #define fur_spacing_dither(frag, h)
 #endif
+#if defined(FUR_UV_POLES) && defined(FUR_STRANDS) && !defined(FUR_SOLID)
+#include "fur_poles_pars_fragment.glsl"
+#else
+#define fur_pole_dither(frag, h)
+#endif
 
 uniform mat3 u_normal_matrix;  // inverse transpose of the model's 3x3
 uniform mat4 u_model;          // object to world (solid fur's directions)
@@ -115,6 +120,8 @@ FurSample fur_sample_uv(vec2 st, float f, float h, float footprint, vec3 T, vec3
 {
 #ifdef FUR_HAIR_SPACING
     FurStrand fs = fur_strand_uv_spaced(st, h, footprint);   // the spacing follows the local hair scale
+#elif defined(FUR_UV_POLES)
+    FurStrand fs = fur_strand_poles(fur_pole_lattice(st, footprint), h);   // a lat-long layout's poles
 #else
     FurStrand fs = fur_strand_uv(st, h, footprint);
 #endif
@@ -161,6 +168,9 @@ FurSample fur_sample_solid(vec3 q, vec3 n_lat, float f, float h, float footprint
 // screen derivatives of uv (ux = dFdx, uy = dFdy) or of q (bounding radii).
 float fur_footprint_uv(vec2 ux, vec2 uy)
 {
+#if defined(FUR_UV_POLES) && defined(FUR_STRANDS)
+    g_fur_duv = vec4(ux, uy);      // the pole's cap takes its own footprint
+#endif
 #ifdef FUR_STRANDS
     return max(length(ux * u_strand_cells), length(uy * u_strand_cells));
 #else

@@ -91,6 +91,7 @@ void main()
 #endif
 
     fur_spacing_dither(gl_FragCoord.xy, v_h);   // which of two octaves the local spacing samples
+    fur_pole_dither(gl_FragCoord.xy, v_h);      // which lattice a lat-long layout's pole samples
     float f_s;   // the local frequency (the noise varies it)
 #ifdef FUR_SOLID
     vec3 q = (v_obj_pos - u_obj_center) / max(u_obj_radius, 1e-30);

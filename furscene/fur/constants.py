@@ -15,9 +15,9 @@ __all__ = ["PI", "THETA_MAX", "THETA_SERIES", "WIND_MIN_TANGENTIAL", "SMOOTHSTEP
            "NORMALIZE_MIN_LEN2", "VOLUME_MIN_COS", "REPORT_LAYERS", "DISPLAY_GAMMA", "STRAND_JITTER", "STRAND_CLUMP_CELLS", "HAIR_HORIZON", "LEAN_POLE_FADE", "UNDERCOAT_WAVE", "UNDERCOAT_TURNS", "UNDERCOAT_THICKNESS", "JITTER_MIN_COS",
            "POSE_MIN_DET",
            "AA_FILTER_SIGMA", "AA_PHASE_DAMPING", "LEAN_VAR_UV", "LEAN_VAR_SOLID", "MARCH_MIN_TRANSMITTANCE",
-           "SPACING_MAX_OCTAVES", "Uint32", "HASH_MUL_A", "HASH_MUL_B", "CELL_KEYS", "HASH_PHASE_MUL",
-           "STRAND_SALT", "UNDER_SALT", "DEPTH_SAMPLES", "DEPTH_OPTICAL", "DEPTH_MIN_COS", "SIN_TURNS_REFINE",
-           "LIGHT_VERTEX_MAX_LIGHTS", "SHADER_CONSTANTS"]
+           "SPACING_MAX_OCTAVES", "POLE_CAP_IN", "POLE_CAP_OUT", "Uint32", "HASH_MUL_A", "HASH_MUL_B", "CELL_KEYS",
+           "HASH_PHASE_MUL", "STRAND_SALT", "UNDER_SALT", "DEPTH_SAMPLES", "DEPTH_OPTICAL", "DEPTH_MIN_COS",
+           "SIN_TURNS_REFINE", "LIGHT_VERTEX_MAX_LIGHTS", "SHADER_CONSTANTS"]
 
 PI = math.pi
 """pi (GLSL has no built-in)."""
@@ -95,6 +95,11 @@ LEAN_VAR_SOLID = 1.0 / 6.0
 MARCH_MIN_TRANSMITTANCE = 1.0 / 512.0
 """The march stops walking a ray once less than this shows through (under half an 8-bit step of what lies below)."""
 SPACING_MAX_OCTAVES = 4
+POLE_CAP_IN = math.radians(40.0)
+POLE_CAP_OUT = math.radians(58.0)
+"""A lat-long UV layout's pole cap (strands): within POLE_CAP_IN of a pole (the polar angle from it) the cap's
+lattice, from POLE_CAP_OUT on the uv lattice, dithered between: where the uv lattice's columns are sin(theta)
+narrow and the cap's azimuthal cells theta / sin(theta) wide, both about 1.2 x off at 55 degrees."""
 """The hair spacing follows the local hair scale down to 2^-4 of the body's (16 x finer, strands only):
 finer hairs than that are far below a pixel wherever the body's are resolved."""
 
@@ -171,6 +176,8 @@ SHADER_CONSTANTS: Dict[str, Union[int, float]] = {
     "FUR_LEAN_VAR_SOLID": LEAN_VAR_SOLID,
     "FUR_MARCH_MIN_TRANSMITTANCE": MARCH_MIN_TRANSMITTANCE,
     "FUR_SPACING_MAX_OCTAVES": SPACING_MAX_OCTAVES,
+    "FUR_POLE_CAP_IN": POLE_CAP_IN,
+    "FUR_POLE_CAP_OUT": POLE_CAP_OUT,
     "FUR_HASH_MUL_A": HASH_MUL_A,
     "FUR_HASH_MUL_B": HASH_MUL_B,
     "FUR_CELL_KEY_X": CELL_KEYS[0],

@@ -129,6 +129,13 @@ class MeshData:
         return out
 
     @cached_property
+    def latlong_uvs(self) -> bool:
+        """bool : :attr:`fur_uvs` are a lat-long layout (:func:`furscene.geometry.uvpoles.latlong_uvs`):
+        the strands get a cap lattice at its poles."""
+        from .uvpoles import latlong_uvs
+        return self.uv_source == "mesh" and latlong_uvs(self.positions, self.fur_uvs)
+
+    @cached_property
     def sphere_like(self) -> bool:
         """bool : Round and convex (:func:`furscene.geometry.shape.sphere_like`): the report's
         silhouette polygon fits its outline."""

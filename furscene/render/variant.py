@@ -193,4 +193,7 @@ def shader_defines(params: FurParams, fur_space: str, skin: bool, n_lights: int 
         defines["FUR_LENGTH_MAP"] = 1     # the asset's local hair scale rides on the length attribute
         if spacing_follows_scale(params, mesh):
             defines["FUR_HAIR_SPACING"] = 1   # and sets the strands' spacing (a third component)
+    if fur_space == "uv" and params.pattern == "strands" and "FUR_HAIR_SPACING" not in defines and \
+            mesh is not None and mesh.latlong_uvs:
+        defines["FUR_UV_POLES"] = 1   # a lat-long layout's poles: a cap lattice each
     return defines
