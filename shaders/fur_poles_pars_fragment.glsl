@@ -39,8 +39,7 @@ FurPoleLattice fur_pole_lattice(vec2 st, float footprint)
     float tp = min(st.y, 1.0 - st.y);
     float w = smoothstep(FUR_POLE_CAP_IN, FUR_POLE_CAP_OUT, FUR_PI * tp);
     bool cap = g_fur_pole_pick >= w;
-    float phi = 2.0 * FUR_PI * st.x;
-    vec2 er = vec2(cos(phi), sin(phi));
+    vec2 er = vec2(fur_sin_turns(st.x + 0.25), fur_sin_turns(st.x));   // (cos, sin)(2 pi s): llvmpipe's trig is dear
     float north = st.y > 0.5 ? 1.0 : 0.0;
     vec2 c = tp * er + vec2(4.0 * north, 0.0);       // the north cap's lattice apart from the south's
     float sc = 2.0 * FUR_PI * tp;
