@@ -1,36 +1,38 @@
-"""The window's clear under the frame's copy, A/B in one window: main's blit (clear, then copy) against
+"""The window's clear under the frame's copy, A/B in one window: the viewer's blit (clear, then copy) against
 the copy alone, 15 moving frames each, interleaved 6 times (the cheapest rung, 640x480, frame + swap).
 
     PYTHONPATH=. xvfb-run -a python3 docs/measure_drag_clear.py sphere
 """
-import statistics, sys, time, importlib.util
+import statistics, sys, time
 from furscene.app.adaptive import LADDER
 from furscene.app.viewer import Viewer
 from furscene.fur.params import FurParams
 v = Viewer(sys.argv[1], FurParams(), 640, 480)
-from OpenGL import GL
 from pyglet.window import mouse
 import furscene.app.window as W
-new_blit = W.blit
-def old_blit(GL, src, window_size, image_size, shown_size=None):
+with_clear = W.blit   # the viewer's blit: clear, then copy
+
+
+def copy_only(GL, src, window_size, image_size, shown_size=None):
+    """The copy alone, without the window's clear (the variant tried and reverted)."""
     (w, h), (rw, rh) = window_size, image_size
     sw, sh = image_size if shown_size is None else shown_size
     GL.glBindFramebuffer(GL.GL_DRAW_FRAMEBUFFER, 0)
     GL.glViewport(0, 0, w, h)
-    GL.glClearColor(0.0, 0.0, 0.0, 1.0)
-    GL.glClear(GL.GL_COLOR_BUFFER_BIT | GL.GL_DEPTH_BUFFER_BIT)
     W.copy(GL, src, 0, (rw, rh), (sw, sh))
     GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, 0)
+
+
 v.draw_frame(full=True)
 now = [0.0]; v.adaptive.clock = lambda: now[0]
 def frame():
     v.controls.on_mouse_drag(300, 240, 4, 0, mouse.LEFT, 0)
     v.adaptive.controller.level = len(LADDER) - 1
     v.draw_frame(); v.window.flip(); v.window.dispatch_events()
-res = {"old": [], "new": []}
+res = {"clear": [], "copy_only": []}
 for _ in range(5): frame()
 for rnd in range(6):
-    for name, b in (("old", old_blit), ("new", new_blit)):
+    for name, b in (("clear", with_clear), ("copy_only", copy_only)):
         W.blit = b
         for _ in range(3): frame()
         for _ in range(15):
