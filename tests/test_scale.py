@@ -38,9 +38,16 @@ def test_python_calls_per_frame_do_not_grow_with_layers(gl):
 
     gl.resize(16, 12)
     mesh = uv_sphere(1.0, 8, 4)
-    counts = {n: _calls_per_frame(gl, multi_object_scene(mesh, FurParams(layers=n), 3, 16, 12)[0])
-              for n in (4, 32)}
-    assert counts[4] == counts[32], counts
+    # pairs on the same side of the undercoat split (render/passes.py undercoat_layers): from
+    # UNDERCOAT_SPLIT_MIN_LAYERS layers above the undercoat's reach its shells draw with a second program,
+    # one draw more per object whatever the layer count -- a constant, not Python work per layer
+    from furscene.render.passes import undercoat_layers
+    pairs = ((4, 6), (32, 128))
+    for pair in pairs:
+        assert len({undercoat_layers(FurParams(layers=n), n) < n for n in pair}) == 1, pair
+        counts = {n: _calls_per_frame(gl, multi_object_scene(mesh, FurParams(layers=n), 3, 16, 12)[0])
+                  for n in pair}
+        assert counts[pair[0]] == counts[pair[1]], counts
 
 
 def test_multi_object_scene_covers_about_the_same_pixels(gl):

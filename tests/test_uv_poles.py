@@ -26,6 +26,15 @@ def test_a_latlong_layout_is_recognised_and_nothing_else():
     assert "FUR_UV_POLES" not in variant.shader_defines(FurParams(), "uv", skin=False, mesh=teapot)
 
 
+def test_uvs_moved_far_by_whole_numbers_keep_the_caps():
+    """The shells get far UVs shifted back by a whole number (float32 would round them): the caps' test
+    sees the same UVs, so a sphere whose UVs were moved by 1e6 still gets its caps and the same image."""
+    m = load_mesh("sphere")
+    p, uv = m.positions, m.fur_uvs
+    assert latlong_uvs(p, uv + 1e6) and latlong_uvs(p, uv - 3e4)
+    assert not latlong_uvs(p, uv + 1.0)        # a near offset is uploaded as it is: no layout there
+
+
 def _frequency(a):
     """Mean spatial frequency of an image's power spectrum (cycles a pixel): the hair pattern's fineness."""
     power = np.abs(np.fft.fft2(a - a.mean())) ** 2

@@ -6,17 +6,28 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["latlong_uvs"]
+__all__ = ["latlong_uvs", "shift_far_uvs"]
 
 #: The largest gap, radians, between a vertex's polar angle and pi t (and between its longitude's
 #: offset from 2 pi s and their mean) for the layout to count as lat-long.
 LATLONG_TOLERANCE = 0.02
 
 
+def shift_far_uvs(uvs) -> np.ndarray:
+    """``uvs`` shifted by a whole number per axis where |uv| > 1e3, as the shells' UVs are uploaded
+    (float32 would lose sin(f s)'s phase there). The noise tiles per unit and the phase moves by 2 f k,
+    which the fur function absorbs only for whole periods: so it shifts only where it matters."""
+    uvs = np.asarray(uvs)
+    shift = np.floor(np.nanmin(uvs, axis=0))
+    shift = np.where(np.abs(shift) > 1e3, shift, 0.0)
+    return uvs - shift
+
+
 def latlong_uvs(positions, uvs) -> bool:
-    """True when ``uvs`` (n, 2) is a lat-long layout of ``positions`` (n, 3) about their centre."""
+    """True when ``uvs`` (n, 2), as the shells get them (:func:`shift_far_uvs`), is a lat-long layout of
+    ``positions`` (n, 3) about their centre."""
     p = np.asarray(positions, np.float64)
-    uv = np.asarray(uvs, np.float64)
+    uv = np.asarray(shift_far_uvs(np.asarray(uvs, np.float64)), np.float64)
     south, north = uv[:, 1] <= 1e-6, uv[:, 1] >= 1.0 - 1e-6
     if not south.any() or not north.any() or uv[:, 0].min() < -1e-6 or uv[:, 0].max() > 1.0 + 1e-6:
         return False

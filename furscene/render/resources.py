@@ -24,6 +24,7 @@ from ..geometry.fins import fin_geometry
 from ..geometry.meshdata import MeshData
 from ..geometry.proxy import proxy_levels
 from ..geometry.tangents import vertex_curvature
+from ..geometry.uvpoles import shift_far_uvs
 from .asset import asset_columns, fin_vertex_ids, upload_color_texture
 from .posing import JointTexture, PoseBuffer, rig_columns
 
@@ -125,12 +126,9 @@ class GpuMesh:
 
     @staticmethod
     def shell_uvs(uvs: np.ndarray) -> np.ndarray:
-        """UVs shifted by a whole number where |uv| > 1e3 (float32 would lose sin(f s)'s phase)."""
-        # the noise tiles per unit and the phase moves by 2 f k, which the fur
-        # function absorbs only for whole periods: so shift only where it matters
-        shift = np.floor(np.nanmin(uvs, axis=0))
-        shift = np.where(np.abs(shift) > 1e3, shift, 0.0)
-        return uvs - shift
+        """UVs shifted by a whole number where |uv| > 1e3 (:func:`furscene.geometry.uvpoles.shift_far_uvs`:
+        the pole caps' test sees the same UVs)."""
+        return shift_far_uvs(uvs)
 
     @staticmethod
     def _with_maps(columns, locations, maps):
