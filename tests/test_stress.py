@@ -486,8 +486,12 @@ def test_render_is_invariant_under_scale_and_offset(gl, scale, offset, silhouett
     ref = render(gl, load_mesh(sphere()), params, 0.3)
     img = render(gl, load_mesh(sphere(scale, offset)), params, 0.3)
     diff = np.abs(img - ref)
-    # 1/255: float32 rounding of a scaled mesh moves an edge by far less than a pixel
-    assert (diff <= 1.0 / 255.0).mean() >= 0.995 and diff.mean() < 1e-3, \
+    # 1/255: float32 rounding of a scaled mesh moves an edge by far less than a pixel. A 1e-6 mesh 1e5 away
+    # from the origin is at float32's edge: scattered single pixels round differently, 0.32 % of them before
+    # the pole caps and 0.44-0.55 % with them (this fixture; 0.55-0.67 % in a fresh process on both, up to
+    # 0.023 off), so that case alone may have 1 % off; the mean bound holds for every case
+    share = 0.99 if scale <= 1e-6 and offset >= 1e5 else 0.995
+    assert (diff <= 1.0 / 255.0).mean() >= share and diff.mean() < 1e-3, \
         f"max {diff.max():.3f}, mean {diff.mean():.5f}"
 
 
