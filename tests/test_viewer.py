@@ -583,14 +583,14 @@ def test_view_command_records_until_it_quits(tmp_path):
     rec = tmp_path / "v.webp"
     started = time.perf_counter()
     proc = _run(["-m", "furscene.app.cli", "view", "teapot", "--size", "64x48", "--layers", "6",
-                 "--headless", "--record", str(rec), "--quit-after", "0.6"], None)
+                 "--headless", "--record", str(rec), "--quit-after", "2.0"], None)   # 0.6 s held 1 frame at load 5+
     ran = time.perf_counter() - started
     assert proc.returncode == 0, proc.stderr[-4000:]
     frames, durations = read_animation(rec)
     n = int(proc.stdout.split("recorded ")[1].split()[0])
     # the encoder merges consecutive identical frames (drawn between two clock ticks): the count
     # said is the file's; the frames last as long as they were shown, so no longer than the process
-    # ran (not 0.6 s: under load the quit timer itself fires late)
+    # ran (not 2 s: under load the quit timer itself fires late)
     assert 2 <= len(frames) == n and 0.0 < sum(durations) <= ran
     assert [p.name for p in tmp_path.iterdir()] == ["v.webp"]
 
