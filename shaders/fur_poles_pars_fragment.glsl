@@ -67,13 +67,13 @@ FurPoleLattice fur_pole_lattice(vec2 st, float footprint)
 FurStrand fur_strand_poles(FurPoleLattice L, float h)
 {
     FurPick g = fur_coat_uv(L.P, L.wrap, uint(u_strand_salt), h, fur_clump_weight(h),
-                            u_strand_thickness, vec2(u_strand_wave, u_strand_wave_turns));
+                            u_strand_thickness, vec2(u_strand_wave, u_strand_wave_turns), FUR_STRAND_JITTER);
     FurStrand s = fur_hair(g.r, g.off, L.footprint);
 #ifdef FUR_UNDERCOAT
     if (h < u_under_length) {
         FurPick u = fur_coat_uv(L.Pu, L.wrap_u, uint(u_strand_salt) ^ FUR_UNDER_SALT,
                                 h / u_under_length, 0.0, FUR_UNDERCOAT_THICKNESS,
-                                vec2(FUR_UNDERCOAT_WAVE, FUR_UNDERCOAT_TURNS));
+                                vec2(FUR_UNDERCOAT_WAVE, FUR_UNDERCOAT_TURNS), FUR_UNDERCOAT_JITTER);
         s = fur_coats(s, fur_hair(u.r, u.off, L.footprint * L.under));
     }
 #endif

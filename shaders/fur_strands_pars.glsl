@@ -179,8 +179,8 @@ vec3 fur_clump_solid(vec3 c)
 
 // one coat's search over lattice point P of `cells` cells per tile, salted
 // by salt, at the coat's height h, its clumps' pull w (0: none), its hairs'
-// root radius and wave (amplitude, turns)
-FurPick fur_coat_uv(vec2 P, vec2 cells, uint salt, float h, float w, float thick, vec2 wave)
+// root radius, wave (amplitude, turns) and root jitter (cells about the centre)
+FurPick fur_coat_uv(vec2 P, vec2 cells, uint salt, float h, float w, float thick, vec2 wave, float jitter)
 {
     vec2 Pm = P;                            // the point mapped back to the roots' plane
 #ifdef FUR_STRAND_CLUMP
@@ -192,7 +192,7 @@ FurPick fur_coat_uv(vec2 P, vec2 cells, uint salt, float h, float w, float thick
         vec2 c = base + vec2(float(k & 1), float(k >> 1));
         ivec2 ci = ivec2(mod(c, cells));
         uint hh = fur_hash((uint(ci.x) * FUR_CELL_KEY_X) ^ (uint(ci.y) * FUR_CELL_KEY_Y) ^ salt);
-        vec2 root = c + 0.5 + FUR_STRAND_JITTER * (2.0 * vec2(fur_byte(hh, 0), fur_byte(hh, 1)) - 1.0);
+        vec2 root = c + 0.5 + jitter * (2.0 * vec2(fur_byte(hh, 0), fur_byte(hh, 1)) - 1.0);
         vec2 axis = root + fur_hair_wave(hh, h, wave).xy;
 #ifdef FUR_STRAND_CLUMP
         axis += w * (fur_clump_uv(c) - root);
@@ -209,13 +209,13 @@ FurPick fur_coat_uv(vec2 P, vec2 cells, uint salt, float h, float w, float thick
 FurStrand fur_strand_uv(vec2 st, float h, float footprint)
 {
     FurPick g = fur_coat_uv(st * u_strand_cells, u_strand_cells, uint(u_strand_salt), h, fur_clump_weight(h),
-                            u_strand_thickness, vec2(u_strand_wave, u_strand_wave_turns));
+                            u_strand_thickness, vec2(u_strand_wave, u_strand_wave_turns), FUR_STRAND_JITTER);
     FurStrand s = fur_hair(g.r, g.off, footprint);
 #ifdef FUR_UNDERCOAT
     if (h < u_under_length) {
         FurPick u = fur_coat_uv(st * u_under_cells, u_under_cells, uint(u_strand_salt) ^ FUR_UNDER_SALT,
                                 h / u_under_length, 0.0, FUR_UNDERCOAT_THICKNESS,
-                                vec2(FUR_UNDERCOAT_WAVE, FUR_UNDERCOAT_TURNS));
+                                vec2(FUR_UNDERCOAT_WAVE, FUR_UNDERCOAT_TURNS), FUR_UNDERCOAT_JITTER);
         s = fur_coats(s, fur_hair(u.r, u.off, footprint * u_under_cells.x / u_strand_cells.x));
     }
 #endif
@@ -225,7 +225,7 @@ FurStrand fur_strand_uv(vec2 st, float h, float footprint)
 // one coat's search over lattice point P (cells) with unit normal n, salted
 // by salt, at the coat's height h, its clumps' pull w (0: none); a root
 // counts when it lies in the slab |n . (root - P)| < 1/2 cell (one hair per cell area)
-FurPick fur_coat_solid(vec3 P, vec3 n, uint salt, float h, float w, float thick, vec2 wave)
+FurPick fur_coat_solid(vec3 P, vec3 n, uint salt, float h, float w, float thick, vec2 wave, float jitter)
 {
     vec3 Pm = P;                            // the point mapped back to the roots' plane (sideways)
 #ifdef FUR_STRAND_CLUMP
@@ -240,7 +240,7 @@ FurPick fur_coat_solid(vec3 P, vec3 n, uint salt, float h, float w, float thick,
         uint hh = fur_hash((uint(ci.x) * FUR_CELL_KEY_X) ^ (uint(ci.y) * FUR_CELL_KEY_Y) ^ (uint(ci.z) * FUR_CELL_KEY_Z)
                            ^ salt);
         uint hz = hh * FUR_HASH_PHASE_MUL;                 // a fifth random byte: its top byte (fur_byte 3)
-        vec3 root = c + 0.5 + FUR_STRAND_JITTER * (2.0 * vec3(fur_byte(hh, 0), fur_byte(hh, 1), fur_byte(hz, 3)) - 1.0);
+        vec3 root = c + 0.5 + jitter * (2.0 * vec3(fur_byte(hh, 0), fur_byte(hh, 1), fur_byte(hz, 3)) - 1.0);
         vec3 off = P - root;
         float along = dot(off, n);                  // the root's slab: where the hair stands
         off -= fur_hair_wave(hh, h, wave);
@@ -260,12 +260,12 @@ FurPick fur_coat_solid(vec3 P, vec3 n, uint salt, float h, float w, float thick,
 FurStrand fur_strand_solid(vec3 q, vec3 n, float h, float footprint)
 {
     FurPick g = fur_coat_solid(q * u_strand_scale, n, uint(u_strand_salt), h, fur_clump_weight(h),
-                               u_strand_thickness, vec2(u_strand_wave, u_strand_wave_turns));
+                               u_strand_thickness, vec2(u_strand_wave, u_strand_wave_turns), FUR_STRAND_JITTER);
     FurStrand s = fur_hair(g.r, g.off, footprint);
 #ifdef FUR_UNDERCOAT
     if (h < u_under_length) {
         FurPick u = fur_coat_solid(q * u_under_scale, n, uint(u_strand_salt) ^ FUR_UNDER_SALT, h / u_under_length, 0.0,
-                                   FUR_UNDERCOAT_THICKNESS, vec2(FUR_UNDERCOAT_WAVE, FUR_UNDERCOAT_TURNS));
+                                   FUR_UNDERCOAT_THICKNESS, vec2(FUR_UNDERCOAT_WAVE, FUR_UNDERCOAT_TURNS), FUR_UNDERCOAT_JITTER);
         s = fur_coats(s, fur_hair(u.r, u.off, footprint * u_under_scale / u_strand_scale));
     }
 #endif

@@ -79,9 +79,20 @@ def test_the_old_look_s_lattice_shows_in_a_head_on_close_up(gl):
     assert p["peak"] > 7.0 and 10 <= p["radius"] <= 18, p
 
 
-@pytest.mark.xfail(strict=True, reason="the undercoat's jittered lattice (a 2 x 2 search, roots jittered "
-                   "0.35 cells) peaks on the axes at its pitch, about 3.5 px here: measured 43 times the "
-                   "radial average at r = 75 (docs/look.md)")
+def test_the_default_coats_leave_no_lattice_peak_in_a_head_on_close_up(gl):
+    """The default look without the flow (hairs standing, seen as round dots): the undercoat's roots fill
+    their whole cells, so its dense lattice leaves no axis peak at its pitch (measured 61 with
+    roots jittered 0.35 cells, 6.7 at r = 15 with the whole cell: the guard hairs' lattice, at random
+    placement's level)."""
+    from furscene import FurParams
+
+    p = axis_peak(_head_on_close_up(gl, FurParams(wind=False, lean=0.0)))
+    assert p["peak"] < 8.0, p      # random placement's 3.2 to 5.1 plus the guard coat's 0.35-cell jitter
+
+
+@pytest.mark.xfail(strict=True, reason="not a lattice: the flow's leaning hairs are streaks along the image's "
+                   "y, whose energy lies along the kx axis at every radius (qx's median 2.3 against ky's 0.3; "
+                   "measured 16.5 at r = 19, 6.7 without the lean); the measure cannot tell a ridge from a peak")
 def test_the_default_look_shows_no_lattice_peak_in_a_head_on_close_up(gl):
     from furscene import FurParams
 

@@ -12,7 +12,7 @@ from typing import Dict, Union
 from ..io.imageio import DEFAULT_GAMMA
 
 __all__ = ["PI", "THETA_MAX", "THETA_SERIES", "WIND_MIN_TANGENTIAL", "SMOOTHSTEP_HARD_EPS",
-           "NORMALIZE_MIN_LEN2", "VOLUME_MIN_COS", "REPORT_LAYERS", "DISPLAY_GAMMA", "STRAND_JITTER", "STRAND_CLUMP_CELLS", "HAIR_HORIZON", "LEAN_POLE_FADE", "UNDERCOAT_WAVE", "UNDERCOAT_TURNS", "UNDERCOAT_THICKNESS", "JITTER_MIN_COS",
+           "NORMALIZE_MIN_LEN2", "VOLUME_MIN_COS", "REPORT_LAYERS", "DISPLAY_GAMMA", "STRAND_JITTER", "STRAND_CLUMP_CELLS", "HAIR_HORIZON", "LEAN_POLE_FADE", "UNDERCOAT_WAVE", "UNDERCOAT_TURNS", "UNDERCOAT_THICKNESS", "UNDERCOAT_JITTER", "JITTER_MIN_COS",
            "POSE_MIN_DET",
            "AA_FILTER_SIGMA", "AA_PHASE_DAMPING", "LEAN_VAR_UV", "LEAN_VAR_SOLID", "MARCH_MIN_TRANSMITTANCE",
            "SPACING_MAX_OCTAVES", "POLE_CAP_IN", "POLE_CAP_OUT", "Uint32", "HASH_MUL_A", "HASH_MUL_B", "CELL_KEYS",
@@ -70,6 +70,12 @@ the lattice search holds beside a root radius of 0.4 (0.65 cells)."""
 
 UNDERCOAT_TURNS = 3.0
 """Waves along an undercoat hair (its crimp): it sweeps its cell, so the dense short coat hides the skin."""
+
+UNDERCOAT_JITTER = 0.5
+"""The undercoat's root jitter about its cell centre, in cells: the whole cell (a root uniform in its cell),
+so the dense coat's lattice leaves no peak in the image's spectrum (a jitter's Fourier transform, sinc(2 a f),
+vanishes at the lattice frequencies f only for a = 1/2; 0.35 kept 0.135 of each peak). Its hairs reach
+0.4 + 0.25 h cells, the 2x2 search 0.5 beyond the far cell edge: the crimp's widest swing is clipped a little."""
 
 JITTER_MIN_COS = 0.1
 """Jittered layer heights: the floor of |n.v| in a slab's ray drift (L/N) tan: grazing rays stay bounded."""
@@ -169,6 +175,7 @@ SHADER_CONSTANTS: Dict[str, Union[int, float]] = {
     "FUR_UNDERCOAT_WAVE": UNDERCOAT_WAVE,
     "FUR_UNDERCOAT_TURNS": UNDERCOAT_TURNS,
     "FUR_UNDERCOAT_THICKNESS": UNDERCOAT_THICKNESS,
+    "FUR_UNDERCOAT_JITTER": UNDERCOAT_JITTER,
     "FUR_JITTER_MIN_COS": JITTER_MIN_COS,
     "FUR_POSE_MIN_DET": POSE_MIN_DET,
     "FUR_AA_PHASE_DAMPING": AA_PHASE_DAMPING,

@@ -18,7 +18,8 @@ import math
 import numpy as np
 
 from .constants import CELL_KEYS, HASH_MUL_A, HASH_MUL_B, HASH_PHASE_MUL, STRAND_SALT, UNDER_SALT as _UNDER_SALT
-from .constants import PI, SIN_TURNS_REFINE, STRAND_CLUMP_CELLS, STRAND_JITTER as JITTER, UNDERCOAT_THICKNESS, UNDERCOAT_TURNS, UNDERCOAT_WAVE
+from .constants import PI, SIN_TURNS_REFINE, STRAND_CLUMP_CELLS, STRAND_JITTER as JITTER, UNDERCOAT_JITTER, UNDERCOAT_THICKNESS, UNDERCOAT_TURNS
+from .constants import UNDERCOAT_WAVE
 from .furmath import safe_smoothstep
 
 __all__ = ["JITTER", "MAX_THICKNESS", "hash32", "strand_cells_uv", "strand_args", "strand_uv", "strand_solid", "strand_normal"]
@@ -143,8 +144,8 @@ def _coats(guard, under):
     return alpha, side, au * (1.0 - ag) / np.maximum(alpha, 1e-6)
 
 
-UNDER_SHAPE = {"thickness": UNDERCOAT_THICKNESS, "wave": UNDERCOAT_WAVE, "turns": UNDERCOAT_TURNS}
-"""The undercoat's hairs: their root radius and crimp (GLSL: the FUR_UNDERCOAT_* constants)."""
+UNDER_SHAPE = {"thickness": UNDERCOAT_THICKNESS, "wave": UNDERCOAT_WAVE, "turns": UNDERCOAT_TURNS, "jitter": UNDERCOAT_JITTER}
+"""The undercoat's hairs: their root radius, crimp and root jitter (GLSL: the FUR_UNDERCOAT_* constants)."""
 
 
 def _below(h, length, hair):
@@ -164,7 +165,7 @@ def _pick(best, r_best, off_best, score, r, off):
             np.where(better[..., None], off, off_best))
 
 
-def _coat_uv(P, cells, salt, h, w, length_var, thickness, thickness_var, taper, wave, turns, clump_salt):
+def _coat_uv(P, cells, salt, h, w, length_var, thickness, thickness_var, taper, wave, turns, clump_salt, jitter=JITTER):
     """One coat's search at lattice points P (GLSL ``fur_coat_uv``): radius and offset of the best hair."""
     w = np.broadcast_to(w, P.shape[:-1])[..., None]
     # the search at the point mapped back to the roots' plane (see the GLSL's header)
@@ -176,7 +177,7 @@ def _coat_uv(P, cells, salt, h, w, length_var, thickness, thickness_var, taper, 
             c = base + np.array([ox, oy])
             ci = np.mod(c, cells).astype(np.int64)             # wrap: the pattern tiles the unit square
             hh = hash32(_cell_key(ci[..., 0], ci[..., 1]) ^ salt)
-            root = c + 0.5 + JITTER * (2.0 * np.stack([_byte(hh, 0), _byte(hh, 1)], -1) - 1.0)
+            root = c + 0.5 + jitter * (2.0 * np.stack([_byte(hh, 0), _byte(hh, 1)], -1) - 1.0)
             axis = root + _wave(hh, np.broadcast_to(h, P.shape[:-1]), wave, turns)[..., :2]
             off = P - (axis + w * (_clump_centre(c, cells, clump_salt) - root))
             r = _radius(hh, h, length_var, thickness, thickness_var, taper)
@@ -232,7 +233,7 @@ def strand_uv(s, t, h, *, density, seed, length_var, thickness, thickness_var, s
     return (*out, under) if coats else out
 
 
-def _coat_solid(P, n, salt, h, w, length_var, thickness, thickness_var, taper, wave, turns, clump_salt):
+def _coat_solid(P, n, salt, h, w, length_var, thickness, thickness_var, taper, wave, turns, clump_salt, jitter=JITTER):
     """One coat's search at lattice points P with unit normals n (GLSL ``fur_coat_solid``)."""
     w = np.broadcast_to(w, P.shape[:-1])[..., None]
     to_c = P - _clump_centre(np.floor(P), None, clump_salt)
@@ -247,7 +248,7 @@ def _coat_solid(P, n, salt, h, w, length_var, thickness, thickness_var, taper, w
                 ci = c.astype(np.int64)
                 hh = hash32(_cell_key(ci[..., 0], ci[..., 1], ci[..., 2]) ^ salt)
                 hz = (hh * np.uint64(HASH_PHASE_MUL)) & _M32          # a fifth random byte: its top byte
-                root = c + 0.5 + JITTER * (2.0 * np.stack([_byte(hh, 0), _byte(hh, 1), _byte(hz, 3)], -1) - 1.0)
+                root = c + 0.5 + jitter * (2.0 * np.stack([_byte(hh, 0), _byte(hh, 1), _byte(hz, 3)], -1) - 1.0)
                 off = P - root
                 along = np.einsum("...i,...i->...", off, n)       # the root's slab: where the hair stands
                 off = off - _wave(hh, np.broadcast_to(h, P.shape[:-1]), wave, turns)
