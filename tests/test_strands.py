@@ -312,7 +312,8 @@ def test_the_undercoat_hides_the_skin():
     with_coat = _skin_showing(p)
     guard_only = _skin_showing(p.replace(undercoat_density=0.0))
     # the default guard hairs alone (thin: 0.25 of their spacing at the root) leave the skin showing
-    # through half the pixels; the crimped undercoat closes it (measured 0.50 -> 0.038; 0.02 with its roots jittered 0.35 cells)
+    # through half the pixels; the crimped undercoat closes it (measured 0.50 -> 0.038; 0.02 with its
+    # roots jittered 0.35 cells: filling the whole cell lets roots crowd and leave gaps)
     assert guard_only > 0.3, guard_only
     assert with_coat < 0.05, (with_coat, guard_only)
 
