@@ -144,7 +144,8 @@ def _coats(guard, under):
     return alpha, side, au * (1.0 - ag) / np.maximum(alpha, 1e-6)
 
 
-UNDER_SHAPE = {"thickness": UNDERCOAT_THICKNESS, "wave": UNDERCOAT_WAVE, "turns": UNDERCOAT_TURNS, "jitter": UNDERCOAT_JITTER}
+UNDER_SHAPE = {"thickness": UNDERCOAT_THICKNESS, "wave": UNDERCOAT_WAVE, "turns": UNDERCOAT_TURNS,
+               "jitter": UNDERCOAT_JITTER}
 """The undercoat's hairs: their root radius, crimp and root jitter (GLSL: the FUR_UNDERCOAT_* constants)."""
 
 
