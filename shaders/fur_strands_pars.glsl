@@ -31,6 +31,7 @@
 // (1 - (1 - a_guard)(1 - a_under)), the normal of the one that covers more,
 // its hairs FUR_UNDERCOAT_THICKNESS thick and crimped (FUR_UNDERCOAT_WAVE,
 // FUR_UNDERCOAT_TURNS: each sweeps its cell, so the coat hides the skin),
+// its roots jittered over their whole cell (FUR_UNDERCOAT_JITTER: no lattice peak),
 // and FurStrand.under: the undercoat's share of the coverage (its colour
 // factor is applied by the caller).
 

@@ -66,7 +66,8 @@ UNDERCOAT_THICKNESS = 0.4
 
 UNDERCOAT_WAVE = 0.25
 """The undercoat's hairs are crimped: their axes wave this far (in their own spacings) at their tips, the most
-the lattice search holds beside a root radius of 0.4 (0.65 cells)."""
+the lattice search held beside a root radius of 0.4 (0.65 cells) with the guard coat's jitter; with
+UNDERCOAT_JITTER's whole cell the search holds 0.5, so the widest swings are clipped a little."""
 
 UNDERCOAT_TURNS = 3.0
 """Waves along an undercoat hair (its crimp): it sweeps its cell, so the dense short coat hides the skin."""
