@@ -76,7 +76,8 @@ UNDERCOAT_JITTER = 0.5
 """The undercoat's root jitter about its cell centre, in cells: the whole cell (a root uniform in its cell),
 so the dense coat's lattice leaves no peak in the image's spectrum (a jitter's Fourier transform, sinc(2 a f),
 vanishes at the lattice frequencies f only for a = 1/2; 0.35 kept 0.135 of each peak). Its hairs reach
-0.4 + 0.25 h cells, the 2x2 search 0.5 beyond the far cell edge: the crimp's widest swing is clipped a little."""
+0.4 + 0.25 h cells from their roots, the 2x2 search (the cells around the nearest corner) every root within
+0.5 cells of the point along each axis: the crimp's widest swing is clipped a little."""
 
 JITTER_MIN_COS = 0.1
 """Jittered layer heights: the floor of |n.v| in a slab's ray drift (L/N) tan: grazing rays stay bounded."""
