@@ -92,6 +92,21 @@ uniform float u_highlight_shift;   // primary shift, along the normal
 uniform float u_highlight2_shift;  // secondary shift
 uniform float u_specular2;         // secondary factor
 uniform float u_shininess2;        // secondary exponent, >= 1
+uniform float u_rim;               // soft rim: share of the diffuse scattered forward, [0, 1]
+
+// The soft rim's weight at height h seen at cos_v to the skin's normal: the
+// fringe that light from behind crosses, thin towards the tips (the light's
+// transmittance along the normal from the tips down to h, exp(-k tau(h)))
+// and seen at grazing angles (1 - cos_v), times u_rim
+float fur_rim_weight(float h, float cos_v)
+{
+#ifdef FUR_DEPTH
+    float tau = fur_depth_share(h);
+#else
+    float tau = 1.0 - clamp(h, 0.0, 1.0);
+#endif
+    return u_rim * (1.0 - abs(cos_v)) * exp(-FUR_DEPTH_OPTICAL * tau);
+}
 
 // sin(t, hv)^s, faded out where hv points back along the strand
 float fur_strand_spec(vec3 t, vec3 hv, float s)
@@ -106,8 +121,11 @@ float fur_strand_spec(vec3 t, vec3 hv, float s)
 // direction t at pos and height h seen along unit v, its highlight shifted
 // along ns: the radiance reaching the hair (cone, horizon, the depth's
 // shadow), the light's direction l, and its two highlight lobes (primary,
-// secondary: spec).
-void fur_hair_light(int i, vec3 t, vec3 ns, vec3 pos, float h, vec3 v, out vec3 rad, out vec3 l, out vec2 spec)
+// secondary: spec.xy), and the soft rim: the share of the diffuse moved into
+// the forward lobe (spec.z, fur_rim_weight) and the lobe's value times it
+// (spec.w; the lobe (p + 1) / 3 ((1 + dot(-l, v)) / 2)^p has the wrapped
+// diffuse's mean over all directions, 1/3, so the rim only moves energy).
+void fur_hair_light(int i, vec3 t, vec3 ns, vec3 pos, float h, vec3 v, out vec3 rad, out vec3 l, out vec4 spec)
 {
     rad = fur_light(i, pos, ns, l);
   #ifdef FUR_DEPTH
@@ -117,17 +135,21 @@ void fur_hair_light(int i, vec3 t, vec3 ns, vec3 pos, float h, vec3 v, out vec3 
     vec3 t1 = safe_normalize(t - u_highlight_shift * ns, t);
     vec3 t2 = safe_normalize(t - u_highlight2_shift * ns, t);
     vec3 hv = safe_normalize(l + v, ns);
-    spec = vec2(fur_strand_spec(t1, hv, u_shininess), fur_strand_spec(t2, hv, u_shininess2));
+    float rim = fur_rim_weight(h, dot(ns, v));
+    float fwd = pow(clamp(0.5 - 0.5 * dot(l, v), 0.0, 1.0), FUR_RIM_EXPONENT) * ((FUR_RIM_EXPONENT + 1.0) / 3.0);
+    spec = vec4(fur_strand_spec(t1, hv, u_shininess), fur_strand_spec(t2, hv, u_shininess2), rim, rim * fwd);
 }
 #endif
 
 // The hair's colour from light i's smooth part (fur_hair_light) and its
 // rounded normal n: Scheuermann's wrapped diffuse over the cylinder, which
-// also scales the two highlights.
-vec3 fur_hair_combine(vec3 rad, vec3 l, vec2 spec, vec3 n, vec3 albedo)
+// also scales the two highlights; the soft rim moves the share spec.z of the
+// diffuse wrap into the forward lobe (spec.w, fur_hair_light): nothing at u_rim 0.
+vec3 fur_hair_combine(vec3 rad, vec3 l, vec4 spec, vec3 n, vec3 albedo)
 {
     float wrap = clamp(0.75 * dot(n, l) + 0.25, 0.0, 1.0);
-    return (rad * wrap) * (albedo * (u_diffuse / FUR_PI + u_specular2 * spec.y) + u_specular * spec.x);
+    return (rad * wrap) * (albedo * (u_diffuse / FUR_PI + u_specular2 * spec.y) + u_specular * spec.x)
+         + rad * (albedo * (u_diffuse / FUR_PI)) * (spec.w - spec.z * wrap);
 }
 #endif
 

@@ -70,7 +70,7 @@ vec3 fur_shade_hair(vec3 n, vec3 t, vec3 pos, float h)
 #if FUR_N_LIGHTS > 0
     for (int i = 0; i < FUR_N_LIGHTS; ++i) {
         vec3 rad, l;
-        vec2 spec;
+        vec4 spec;
         fur_hair_light(i, t, ns, pos, h, v, rad, l, spec);
   #ifndef FUR_DEPTH
         rad *= fur_atten(h, 1.0);
@@ -88,7 +88,7 @@ in vec3 v_light_ambient;                 // (u_ambient + u_ambient_light) times 
 #if FUR_N_LIGHTS > 0
 in vec3 v_light_rad[FUR_N_LIGHTS];
 in vec3 v_light_dir[FUR_N_LIGHTS];
-in vec2 v_light_spec[FUR_N_LIGHTS];
+in vec4 v_light_spec[FUR_N_LIGHTS];
 #endif
 
 vec3 fur_shade_hair_lit(vec3 n, float h)

@@ -14,7 +14,7 @@ out vec3 v_light_ambient;
 #if FUR_N_LIGHTS > 0
 out vec3 v_light_rad[FUR_N_LIGHTS];
 out vec3 v_light_dir[FUR_N_LIGHTS];
-out vec2 v_light_spec[FUR_N_LIGHTS];
+out vec4 v_light_spec[FUR_N_LIGHTS];
 #endif
 #endif
 

@@ -110,3 +110,41 @@ def test_a_small_parts_chart_shows_no_specks_of_its_atlas_neighbours(gl, tmp_pat
     # the maroon cap's fur is maroon: measured up to 1.6e-3 of its pixels yellow before its mip level followed the
     # footprint's minor axis (edge-on shells read the atlas where the cap had blended with the label), 3e-4 after
     assert max(share) < 5e-4, share
+
+
+def _lit_sphere(gl, params, light_from, size=160):
+    """Displayed RGBA of the furry built-in sphere seen from +z, lit by one directional light from light_from."""
+    import pyrender
+
+    from furscene.render.scene import add_fur, look_at
+    scene = pyrender.Scene(bg_color=(0.0, 0.0, 0.0, 0.0), ambient_light=(0.0, 0.0, 0.0))
+    add_fur(scene, load_mesh("sphere"), params)
+    eye = np.array([0.0, 0.0, 6.0])
+    scene.add(pyrender.PerspectiveCamera(yfov=np.radians(30.0), aspectRatio=1.0), pose=look_at(eye, np.zeros(3)))
+    scene.add(pyrender.DirectionalLight(color=np.ones(3), intensity=3.0),
+              pose=look_at(np.asarray(light_from, float), np.zeros(3)))
+    gl.resize(size, size)
+    return gl.render_rgba(scene)
+
+
+def _rim_band(img, px=4):
+    """The object's pixels within px pixels of its silhouette (alpha over one half)."""
+    from scipy.ndimage import binary_erosion
+    inside = img[..., 3] > 0.5
+    return inside & ~binary_erosion(inside, iterations=px)
+
+
+def test_soft_rim_brightens_a_back_lit_rim_and_keeps_the_front_lit_mean(gl):
+    on, off = FurParams(wind=False), FurParams(wind=False, rim=0.0)
+    assert on.rim > 0.0   # the default has the rim
+    # a light behind the sphere and above it: the fringe along the top of the silhouette is lit through
+    back = {p.rim: _lit_sphere(gl, p, (0.0, 2.0, -2.5)) for p in (on, off)}
+    band = _rim_band(back[0.0]) & _rim_band(back[on.rim])
+    band[band.shape[0] // 2:] = False       # the upper half of the silhouette, the side the light comes over
+    rim_on, rim_off = (_luminance(back[k][band, :3].mean(axis=0)) for k in (on.rim, 0.0))
+    # measured (docs/look.md "Soft rim"): the band's displayed luminance rises by about 10 %
+    assert rim_on > 1.05 * rim_off, (rim_on, rim_off)
+    # under a front light the rim only moves energy: the whole object's mean stays (the gain is the same)
+    front = {p.rim: _lit_sphere(gl, p, (1.0, 1.5, 3.2)) for p in (on, off)}
+    mean_on, mean_off = (_luminance(_mean_rgb(front[k])) for k in (on.rim, 0.0))
+    assert 0.95 <= mean_on / mean_off <= 1.0 + 1e-3, (mean_on, mean_off)

@@ -136,7 +136,7 @@ def test_strand_lighting_glsl_matches_numpy(gl, tmp_path, shading, shift, deep):
         defines["FUR_DEPTH"] = 1
     program = probe_program(tmp_path, "fur_probe_shade_hair.vert", defines, ["v_out"])
     set_lighting(program, lights, material, ambient, cam)
-    for name in ("highlight_shift", "highlight2_shift", "specular2", "shininess2"):
+    for name in ("highlight_shift", "highlight2_shift", "specular2", "shininess2", "rim"):
         program.set_uniform(f"u_{name}", getattr(material, name))
     for i, share in enumerate(depth if deep else ()):
         program.set_uniform(f"u_depth[{i}]", float(share))

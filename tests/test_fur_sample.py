@@ -207,6 +207,7 @@ _CASES = {
     "strands uv, clumps, undercoat, maps": (dict(clumping=0.6, undercoat_density=2.0, strand_wave=0.2), "uv", True),
     "strands solid, clumps, undercoat": (dict(clumping=0.6, undercoat_density=2.0), "solid", False),
     "strands uv, Blinn-Phong": (dict(shading="blinn-phong"), "uv", False),
+    "strands uv, full soft rim": (dict(rim=1.0), "uv", False),
 }
 
 
@@ -262,6 +263,10 @@ def test_fur_sample_glsl_matches_numpy(gl, tmp_path, case):
         aa = want["o_filter"][:, 1]
         assert (aa < 0.05).mean() > 0.1 and (aa > 0.9).mean() > 0.1, case
     assert np.ptp(want["o_color"]) > 0.3, case
+    if kw.get("rim"):
+        # the soft rim shows in the colour the two sides agree on: without it numpy's differs
+        flat = _want(params.replace(rim=0.0), space, x, maps, {**lighting, "material": params.replace(rim=0.0)})
+        assert (np.abs(flat["o_color"] - want["o_color"]) > 2e-2).any(1).mean() > 0.05, case
 
 
 # (all, 99.9 % of the samples) within these absolute errors, for values of order 1: float32's rounding

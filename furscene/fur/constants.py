@@ -17,7 +17,7 @@ __all__ = ["PI", "THETA_MAX", "THETA_SERIES", "WIND_MIN_TANGENTIAL", "SMOOTHSTEP
            "AA_FILTER_SIGMA", "AA_PHASE_DAMPING", "LEAN_VAR_UV", "LEAN_VAR_SOLID", "MARCH_MIN_TRANSMITTANCE",
            "SPACING_MAX_OCTAVES", "POLE_CAP_IN", "POLE_CAP_OUT", "Uint32", "HASH_MUL_A", "HASH_MUL_B", "CELL_KEYS",
            "HASH_PHASE_MUL", "STRAND_SALT", "UNDER_SALT", "DEPTH_SAMPLES", "DEPTH_OPTICAL", "DEPTH_MIN_COS",
-           "SIN_TURNS_REFINE", "LIGHT_VERTEX_MAX_LIGHTS", "SHADER_CONSTANTS"]
+           "RIM_EXPONENT", "SIN_TURNS_REFINE", "LIGHT_VERTEX_MAX_LIGHTS", "SHADER_CONSTANTS"]
 
 PI = math.pi
 """pi (GLSL has no built-in)."""
@@ -152,6 +152,11 @@ DEPTH_MIN_COS = 0.2
 """Floor of the light's cos to the skin's normal in the self-shadow's path tau / cos: grazing light stays bounded
 (the light fades below the skin's horizon anyway, ``HAIR_HORIZON``)."""
 
+RIM_EXPONENT = 4.0
+"""The soft rim's forward lobe ``(p + 1) / 3 ((1 + dot(-l, v)) / 2)^p`` (GLSL ``fur_hair_light``): its exponent p.
+Scaled so its mean over all directions, 1/3, is the wrapped diffuse's, so moving a share of the diffuse into it
+keeps the scattered energy."""
+
 SIN_TURNS_REFINE = 0.225
 """The strands' wave phase: sin(2 pi u) as a parabola p refined once, p + 0.225 p (|p| - 1) (max error 0.0011 of
 the amplitude; GLSL ``fur_sin_turns``, numpy ``strands.sin_turns``)."""
@@ -198,6 +203,7 @@ SHADER_CONSTANTS: Dict[str, Union[int, float]] = {
     "FUR_DEPTH_SAMPLES": DEPTH_SAMPLES,
     "FUR_DEPTH_OPTICAL": DEPTH_OPTICAL,
     "FUR_DEPTH_MIN_COS": DEPTH_MIN_COS,
+    "FUR_RIM_EXPONENT": RIM_EXPONENT,
     "FUR_SIN_TURNS_REFINE": SIN_TURNS_REFINE,
 }
 """GLSL name -> value of every constant the shaders take from here."""

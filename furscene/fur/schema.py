@@ -296,6 +296,9 @@ SCHEMA: Tuple[Param, ...] = (
           high=100.0, uniform="u_specular2", **_KK),
     Param("shininess2", "float", 8.0, "secondary highlight's exponent", _L, low=1.0, high=1e4,
           uniform="u_shininess2", **_KK),
+    Param("rim", "float", 0.5, "soft rim: the share, in [0, 1], of the hairs' diffuse scattered forward instead "
+          "(light through the fringe: at the thin tips, seen at grazing angles, from a light behind); it only "
+          "moves energy (0: off)", _L, low=0.0, high=1.0, uniform="u_rim", **_KK),
     Param("length_map", help=f"fraction of --length per point, [0, 1]: {_IMAGE}", **_MAP),
     Param("density_map", help=f"coverage of the hairs per point, [0, 1] (0: bald): {_IMAGE}", **_MAP),
     Param("comb_map", help="direction the strands lean towards: an image sampled at the mesh's UVs as a flow "

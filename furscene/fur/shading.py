@@ -9,11 +9,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from .constants import HAIR_HORIZON, NORMALIZE_MIN_LEN2, PI
+from .constants import DEPTH_OPTICAL, HAIR_HORIZON, NORMALIZE_MIN_LEN2, PI, RIM_EXPONENT
 from .depth import depth_atten
 from .lights import SceneLights, cone_factor
 
-__all__ = ["safe_normalize", "fur_shade", "fur_shade_hair", "strand_spec"]
+__all__ = ["safe_normalize", "fur_shade", "fur_shade_hair", "strand_spec", "rim_weight"]
 
 
 def safe_normalize(v, fallback):
@@ -34,6 +34,21 @@ def _atten(h, cos_l, shadow, depth):
     if depth is None:
         return 1.0 - shadow * (1.0 - h)
     return depth_atten(h, cos_l, shadow, depth)
+
+
+def rim_weight(h, cos_v, rim: float, depth=None):
+    """GLSL ``fur_rim_weight``: the share of the diffuse the soft rim moves into its forward lobe at heights h seen
+    at cos_v to the skin's normal: ``rim (1 - |cos_v|) exp(-k tau(h))``, the fringe's transmittance from the tips
+    down to h (the deep shadow's profile ``depth``, else linear) at grazing views."""
+    h = np.clip(np.asarray(h, float), 0.0, 1.0)
+    if depth is None:
+        tau = 1.0 - h
+    else:
+        prof = np.asarray(depth, float)
+        x = h * (len(prof) - 1)
+        i = np.minimum(x.astype(int), len(prof) - 2)
+        tau = prof[i] + (prof[i + 1] - prof[i]) * (x - i)
+    return rim * (1.0 - np.abs(np.asarray(cos_v, float))) * np.exp(-DEPTH_OPTICAL * tau)
 
 
 def fur_shade(n, pos, h, lean_var, *, material, lights: SceneLights, ambient_light, cam_pos,
@@ -139,6 +154,8 @@ def fur_shade_hair(n, t, pos, h, *, material, lights: SceneLights, ambient_light
     t1 = safe_normalize(t - m.highlight_shift * ns, t)
     t2 = safe_normalize(t - m.highlight2_shift * ns, t)
     c = albedo * (m.ambient + np.asarray(ambient_light, float)[:3]) * _atten(h, 1.0, m.shadow, depth)
+    rim = float(getattr(m, "rim", 0.0))
+    rim_share = rim_weight(h, _dot(ns, v)[:, None], rim, depth) if rim > 0.0 else None
     for vec, rad, spot, offset in zip(lights.vec, lights.radiance, lights.spot, lights.offset):
         # GLSL fur_hair_light (the smooth part) and fur_hair_combine (the wrap over n)
         radiance, l = _light(vec, rad, spot, offset, pos, ns, skin)
@@ -148,4 +165,8 @@ def fur_shade_hair(n, t, pos, h, *, material, lights: SceneLights, ambient_light
         s2 = strand_spec(t2, hv, m.shininess2)[:, None]
         wrap = np.clip(0.75 * _dot(n, l) + 0.25, 0.0, 1.0)[:, None]
         c = c + (radiance * wrap) * (albedo * (m.diffuse / PI + m.specular2 * s2) + m.specular * s1)
+        if rim_share is not None:
+            # the soft rim (GLSL fur_hair_light's spec.zw): a share of the wrap moves into the forward lobe
+            fwd = (np.clip(0.5 - 0.5 * _dot(l, v), 0.0, 1.0) ** RIM_EXPONENT * ((RIM_EXPONENT + 1.0) / 3.0))[:, None]
+            c = c + radiance * (albedo * (m.diffuse / PI)) * (rim_share * fwd - rim_share * wrap)
     return c
