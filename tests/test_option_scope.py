@@ -42,6 +42,7 @@ CASES = {
     "highlight2_shift": (-0.6, {"shading": "kajiya-kay"}, {"shading": "blinn-phong"}),
     "specular2": (3.0, {"shading": "kajiya-kay"}, {"shading": "blinn-phong"}),
     "shininess2": (60.0, {"shading": "kajiya-kay"}, {"shading": "blinn-phong"}),
+    "rim": (1.0, {"shading": "kajiya-kay"}, {"shading": "blinn-phong"}),
     "wind_strength": (0.1, {"wind": True}, {"wind": False}),
     "wind_speed": (2.0, {"wind": True}, {"wind": False}),
     "wind_wavenumber": (9.0, {"wind": True}, {"wind": False}),
