@@ -33,6 +33,7 @@ CASES = {
     "undercoat_color": (0.2, {"pattern": "strands"}, {"pattern": "report"}),
     "lean": (0.0, {"pattern": "strands"}, {"pattern": "report"}),
     "lean_direction": ((1.0, 0.0, 0.0), {"pattern": "strands"}, {"pattern": "report"}),
+    "lean_body": (0.0, {"pattern": "strands"}, {"pattern": "report"}),
     "jitter_layers": (False, {"pattern": "strands"}, {"pattern": "report"}),
     "march_slabs": (5, {"draw": "march"}, {"draw": "instanced"}),
     # on a curved surface the march follows the sphere; the incidence floor shows in its volume opacity
@@ -58,15 +59,31 @@ def test_every_scoped_field_has_a_case():
 
 _MESH = {}
 
+# fields that act only on some meshes, and the mesh they are checked on (the rest: the sphere)
+CASE_MESH = {"lean_body": "raised box"}     # a long body with a higher end (a round mesh has no body axis)
 
-def _image(gl, **kw) -> np.ndarray:
-    from furscene.geometry.loading import load_mesh
+
+def _mesh(name):
+    if name not in _MESH:
+        from furscene.geometry.loading import from_trimesh, load_mesh
+
+        if name == "raised box":
+            import trimesh
+
+            box = trimesh.creation.box(extents=(2.4, 0.8, 0.8)).subdivide().subdivide()
+            v = box.vertices.copy()
+            v[(v[:, 1] > 0.0) & (v[:, 0] > 0.5), 1] += 0.5
+            _MESH[name] = from_trimesh(trimesh.Trimesh(v, box.faces, process=False))
+        else:
+            _MESH[name] = load_mesh(name)
+    return _MESH[name]
+
+
+def _image(gl, mesh="sphere", **kw) -> np.ndarray:
     from furscene.render.scene import default_scene
 
-    if "sphere" not in _MESH:
-        _MESH["sphere"] = load_mesh("sphere")
     params = FurParams(layers=16, length=0.25, lod_error=0.0, **kw)
-    scene, fur = default_scene(_MESH["sphere"], params, W, H)
+    scene, fur = default_scene(_mesh(mesh), params, W, H)
     gl.resize(W, H)
     gl.motion.reset()
     # the object turns over three frames, so the springs (stiffness, damping) have motion to follow
@@ -81,9 +98,10 @@ def _image(gl, **kw) -> np.ndarray:
 def test_a_field_acts_exactly_where_the_table_says(gl, field):
     value, acts, idle = CASES[field]
     assert not inert(FurParams(**acts), [field]) and inert(FurParams(**idle), [field])
-    changed = np.abs(_image(gl, **acts) - _image(gl, **acts, **{field: value})).max()
+    mesh = CASE_MESH.get(field, "sphere")
+    changed = np.abs(_image(gl, mesh, **acts) - _image(gl, mesh, **acts, **{field: value})).max()
     assert changed > 1e-3, f"{field} changed nothing where the table says it acts ({acts})"
-    same = np.abs(_image(gl, **idle) - _image(gl, **idle, **{field: value})).max()
+    same = np.abs(_image(gl, mesh, **idle) - _image(gl, mesh, **idle, **{field: value})).max()
     assert same == 0.0, f"{field} changed the image where the table says it cannot ({idle})"
 
 

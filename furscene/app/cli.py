@@ -215,7 +215,7 @@ def _render(args) -> int:
     animated, animation = load_posable(args.mesh, args.animation)
     mesh = animated.mesh
     from .info import warn_dropped
-    warn_dropped(args.mesh, mesh, params)
+    warn_dropped(args.mesh, mesh, params, given=getattr(args, "given", {}))
 
     from ..eval.renderers import make_renderer
     from ..render.animate import render_animation

@@ -98,9 +98,32 @@ def info_lines(source, mesh, params) -> List[str]:
         short = float((scale < 1.0).mean())
         lines.append(f"hair scale: {scale.min():.3g} .. {scale.max():.3g} of the fur length (local thickness; "
                      f"{100 * short:.0f} % of the vertices shortened)")
+    lines.append(f"flow: {_flow(mesh, params)}")
     lines.append(f"silhouette: {FurNode(mesh, params).silhouette} (asked: {params.silhouette}; "
                  f"sphere-like: {'yes' if mesh.sphere_like else 'no'})")
     return lines
+
+
+def _flow(mesh, params) -> str:
+    """The default flow's direction in the mesh's axes, and where it comes from."""
+    from ..fur.strand import rest_flow_direction
+    if params.pattern != "strands" or params.lean <= 0.0:
+        return "none (the hairs stand on the skin)"
+    d = ", ".join(f"{v:.3g}" for v in rest_flow_direction(params, mesh))
+    axis = mesh.body_axis(params.lean_direction)
+    if params.lean_body > 0.0 and axis.any():
+        return (f"({d}): --lean-direction plus {params.lean_body:g} x the body's long axis "
+                f"({', '.join(f'{v:.3g}' for v in axis)}), from its higher end to its lower")
+    return f"({d}): --lean-direction" + ("" if params.lean_body <= 0.0 else " (no long body axis: round or level)")
+
+
+def mesh_inert_notes(mesh, params, given) -> List[str]:
+    """One line per option given that the mesh leaves without effect (empty: none)."""
+    out = []
+    if "lean_body" in given and params.lean_body > 0.0 and not mesh.body_axis(params.lean_direction).any():
+        out.append(f"{given['lean_body']} does nothing on {mesh.name}: it has no long body axis (it is round, "
+                   "or its two ends stand level)")
+    return out
 
 
 def dropped_warnings(source, mesh, params) -> List[str]:
@@ -130,10 +153,13 @@ def dropped_warnings(source, mesh, params) -> List[str]:
     return out
 
 
-def warn_dropped(source, mesh, params, stream=None) -> None:
-    """Print :func:`dropped_warnings` on stderr, each as ``furscene: warning: ...``."""
+def warn_dropped(source, mesh, params, stream=None, given=None) -> None:
+    """Print :func:`dropped_warnings` on stderr, each as ``furscene: warning: ...``, and the
+    :func:`mesh_inert_notes` of the options ``given``, each as ``furscene: note: ...``."""
     for line in dropped_warnings(source, mesh, params):
         print(f"furscene: warning: {line}", file=stream or sys.stderr)
+    for line in mesh_inert_notes(mesh, params, given or {}):
+        print(f"furscene: note: {line}", file=stream or sys.stderr)
 
 
 def run_info(args) -> int:

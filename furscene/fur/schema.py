@@ -264,6 +264,10 @@ SCHEMA: Tuple[Param, ...] = (
     Param("lean_direction", "vector", (0.0, -1.0, 0.0), "the flow's direction in the object's own axes (turns "
           "with the object); the lean fades out within 30 degrees of it and of its opposite", _L,
           metavar="X,Y,Z", nonzero=True, **_STRAND_ONLY),
+    Param("lean_body", "float", 0.6, "the flow also runs along an elongated body's long axis, from its higher "
+          "end to its lower (an animal's head to its tail: no ridge of standing hairs along a back), by this "
+          "share of --lean-direction; a round or level mesh has no such axis", _L, unit="times --lean-direction",
+          low=0.0, high=4.0, metavar="SHARE", **_STRAND_ONLY),
     Param("color_from", "choice", "mesh", "fur colour from the mesh's own material where it has one, tinted "
           "root to tip by --base-color/--tip-color (mesh), or from those two alone (params)", _L,
           choices=("mesh", "params")),

@@ -22,7 +22,7 @@ import math
 from .constants import LEAN_POLE_FADE, THETA_MAX, THETA_SERIES, WIND_MIN_TANGENTIAL
 
 __all__ = ["bend_offsets", "wind_vector", "strand_bend", "strand_offset", "gravity_vector", "GRAVITY_DOWN",
-           "lean_strength", "lean_vector"]
+           "lean_strength", "lean_vector", "rest_flow_direction"]
 
 GRAVITY_DOWN = np.array([0.0, -1.0, 0.0])
 """World down (pyrender's world is y-up)."""
@@ -75,6 +75,16 @@ def lean_strength(degrees: float) -> float:
     """The bend vector's length whose saturated tip angle, ``THETA_MAX tanh(m / THETA_MAX)``, is ``degrees``."""
     theta = math.radians(float(degrees))
     return THETA_MAX * math.atanh(min(theta / THETA_MAX, 1.0 - 1e-9))
+
+
+def rest_flow_direction(params, mesh) -> np.ndarray:
+    """The default flow's direction (3,) in the object's own axes, unit: ``params.lean_direction``, plus
+    ``params.lean_body`` times its length along the mesh's body axis (:meth:`MeshData.body_axis`: an
+    elongated body's coat runs from its higher end to its lower, so its back has a direction too)."""
+    d = np.asarray(params.lean_direction, float)
+    if params.lean_body > 0.0 and mesh is not None:
+        d = d + (params.lean_body * float(np.linalg.norm(d))) * mesh.body_axis(d)
+    return d / max(float(np.linalg.norm(d)), 1e-300)
 
 
 def lean_vector(n, strength, direction):

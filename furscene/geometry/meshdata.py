@@ -135,6 +135,23 @@ class MeshData:
         from .uvpoles import latlong_uvs
         return self.uv_source == "mesh" and latlong_uvs(self.positions, self.fur_uvs)
 
+    def body_axis(self, down) -> np.ndarray:
+        """(3,) ndarray : The long axis of an elongated mesh, from its higher end to its lower, with ``down``
+        its vertical (:func:`furscene.geometry.bodyaxis.body_axis`; zeros for a round or level mesh);
+        worked out once per direction."""
+        from .bodyaxis import body_axis
+        key = tuple(float(v) for v in down)
+        got = self._body_axes.get(key)
+        if got is None:
+            got = body_axis(self.positions, self.faces, key)
+            got.setflags(write=False)
+            self._body_axes[key] = got
+        return got
+
+    @cached_property
+    def _body_axes(self) -> dict:
+        return {}
+
     @cached_property
     def sphere_like(self) -> bool:
         """bool : Round and convex (:func:`furscene.geometry.shape.sphere_like`): the report's

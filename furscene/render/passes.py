@@ -17,7 +17,7 @@ import OpenGL.contextdata
 
 from ..fur import furmath
 from ..fur.hairscale import hair_scale
-from ..fur.strand import GRAVITY_DOWN, lean_strength
+from ..fur.strand import GRAVITY_DOWN, lean_strength, rest_flow_direction
 from ..geometry.proxy import choose_level
 from .frame import FrameState, ObjectState, bounding_sphere, object_state, translation
 from .variant import (FIN_VERTEX_SHADER, posed_look, FRAGMENT_SHADER, MARCH_FRAGMENT_SHADER, POLYGON_FRAGMENT_SHADER,
@@ -89,7 +89,7 @@ def set_bend_uniforms(program, frame: FrameState, node, obj: ObjectState) -> Non
         set_("u_gravity", GRAVITY_DOWN)     # its strength is the parameter's own uniform
     if params.pattern == "strands" and params.lean > 0.0:
         def lean():
-            d = obj.model[:3, :3] @ np.asarray(params.lean_direction, float)
+            d = obj.model[:3, :3] @ rest_flow_direction(params, node.mesh_data)
             return d / max(float(np.linalg.norm(d)), 1e-30), lean_strength(params.lean)
 
         direction, strength = frame.shared("lean", node, lean)      # once a frame for all its passes
