@@ -129,8 +129,9 @@ def main(argv=None):
         rows.append(row)
         print(json.dumps(row), flush=True)
 
-    params = furscene.FurParams(wind=False) if args.layers is None else furscene.FurParams(wind=False,
-                                                                                         layers=args.layers)
+    # --layers N: N layers at any view (no grazing boost), as the command line's --layers
+    params = furscene.FurParams(wind=False) if args.layers is None else furscene.FurParams(
+        wind=False, layers=args.layers, grazing_boost=1.0)
     if "band" in views:
         w, h = 320, 240
         for name in ("sphere", "bunny"):

@@ -60,6 +60,7 @@ class Quality:
         changes = {}
         if self.max_layers is not None and user.layers > self.max_layers:
             changes["layers"] = self.max_layers
+            changes["grazing_boost"] = 1.0      # the rung's layers are what its measured times priced
         if self.march and user.draw != "march":
             changes["draw"] = "march"
         if self.march and user.march_slabs != 1:

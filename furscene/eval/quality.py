@@ -394,8 +394,9 @@ def candidates(params: FurParams, mesh: MeshData, width: int, height: int, curve
             ms, time_note = (None, None) if time_model is None else price_ms(
                 time_model, method, mesh, width, height, n, k["aa"], k["silhouette"], blur, covered_px=px,
                 pattern=params.pattern, opacity=params.opacity_mode, slabs=k["slabs"], spacing=spacing)
+            # the layers priced are the layers drawn: no grazing boost on top of them
             chosen = params.replace(draw=method.split("-", 1)[1], layers=n, aa=k["aa"],
-                                    silhouette=k["silhouette"])
+                                    silhouette=k["silhouette"], grazing_boost=1.0)
             out.append(Choice(chosen, blur, ms, err, c["key"], looks[method][1], time_note))
     return out
 

@@ -19,12 +19,14 @@ REFERENCE_SUPERSAMPLE = 4
 
 
 def reference_params(params: FurParams, layers: int = REFERENCE_LAYERS) -> FurParams:
-    """``params`` as the reference draws them: many instanced shells, no silhouette fix, no LOD, aa on.
+    """``params`` as the reference draws them: many instanced shells (that many at any view: no grazing
+    boost), no silhouette fix, no LOD, aa on.
 
     Anti-aliasing on: it filters the hairs the 4 x 4 samples would still alias, so the
     reference sits nearer the pixel-averaged limit (and the shipped calibration used it).
     """
-    return params.replace(layers=layers, draw="instanced", silhouette="none", aa=True, lod_error=0.0)
+    return params.replace(layers=layers, draw="instanced", silhouette="none", aa=True, lod_error=0.0,
+                          grazing_boost=1.0)
 
 
 def converged_reference(renderer, scene, time: float = 0.0, layers: int = REFERENCE_LAYERS,

@@ -341,6 +341,10 @@ SCHEMA: Tuple[Param, ...] = (
     Param("lod_error", "float", 0.0, "level of detail: draw the fewest layers whose predicted mean FLIP (the "
           "benchmark's curves, the object's size on screen) stays under this; 0 draws all", _Q, low=0.0,
           high=1.0, metavar="E"),
+    Param("grazing_boost", "float", 2.0, "more layers for an object whose visible surface is seen at a grazing "
+          "angle: --layers times 0.5 over the mean |n.v| of its pixels where that is under 0.5, at most this "
+          "factor (with volume opacity, instanced or march; 1: --layers always, which an explicit --layers "
+          "implies unless this is given too)", _Q, unit="x --layers", low=1.0, high=8.0, metavar="X"),
     # -- motion -------------------------------------------------------------------------------
     Param("wind", "bool", True, "animate the strands with wind (compiled out when off)", _M, hud="wind {}",
           keys=(Key("W", "W", "wind on/off", "toggle"),)),

@@ -193,6 +193,13 @@ class MeshData:
         return b
 
     @cached_property
+    def view_samples(self):
+        """Points spread over the surface with their normals, for how squarely a camera sees it
+        (:func:`furscene.geometry.viewcos.view_samples`; made once, on first use)."""
+        from .viewcos import view_samples
+        return view_samples(self.positions, self.faces)
+
+    @cached_property
     def center(self) -> np.ndarray:
         """(3,) ndarray of float64 : Centre of the bounding box (read-only)."""
         c = self.bounds.mean(axis=0)

@@ -8,8 +8,9 @@ from typing import List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from ..fur import furmath
+from ..fur import furmath, grazing
 from ..fur.dynamics import MotionState, joint_lags, lag_matrix
+from ..geometry.viewcos import visible_mean_cos
 from . import _pyrender
 from .frame import FrameState, pixel_radius
 from .resources import LruCache
@@ -137,18 +138,44 @@ def visible_objects(frame: FrameState, scene, nodes: Sequence) -> List[Tuple[obj
 
 
 class LodLayers:
-    """Layers to draw for an object: all, or what the LOD policy gives an object this small on screen.
+    """Layers to draw for an object: all, or what the LOD policy gives an object this small on screen,
+    and more where its visible surface is seen at a grazing angle (:mod:`furscene.fur.grazing`).
 
     The object's pixel radius is quantised to 2^(1/8) steps and the policy's
-    answer cached, so there are no policy lookups per frame.
+    answer cached, so there are no policy lookups per frame. The view's mean |n . v| is kept per
+    object while neither it nor the camera moves.
     """
+
+    VIEWS = 1024
+    """Objects whose last view's mean |n . v| is kept (then all are forgotten)."""
 
     def __init__(self, policy=None, size: int = 256):
         self.policy = policy
         self._cache: LruCache[tuple, int] = LruCache(size, lambda n: None)
+        self._views: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()   # node -> (key, mean cos)
 
     def layers(self, frame: FrameState, scene, node, n_layers: int, radius_px: Optional[float] = None) -> int:
         """``radius_px``: the object's pixel radius where known (:func:`visible_objects`)."""
+        n = self._lod(frame, scene, node, n_layers, radius_px)
+        params = node.params
+        if n < 2 or not grazing.acts(params):
+            return n
+        return grazing.view_layers(n, self.view_cos(frame, scene, node), params.grazing_boost)
+
+    def view_cos(self, frame: FrameState, scene, node) -> Optional[float]:
+        """The mean |n . v| over the pixels of ``node`` this frame (None: none of its samples seen)."""
+        pose = frame.pose(scene, node)
+        mesh, key = node.mesh_data, (pose.tobytes(), frame.V.tobytes(), frame.P.tobytes())
+        kept = self._views.get(node)
+        if kept is not None and kept[0] is mesh and kept[1] == key:
+            return kept[2]
+        cos = visible_mean_cos(mesh.view_samples, pose, frame.V, frame.planes)
+        if len(self._views) >= self.VIEWS:
+            self._views.clear()
+        self._views[node] = (mesh, key, cos)
+        return cos
+
+    def _lod(self, frame: FrameState, scene, node, n_layers: int, radius_px: Optional[float]) -> int:
         params = node.params
         if self.policy is None or params.lod_error <= 0.0 or n_layers <= 2:
             return n_layers

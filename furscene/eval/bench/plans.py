@@ -174,6 +174,8 @@ def _fp(**kw) -> FurParams:
     # and on the report's function (FurParams' default is the strand pattern):
     # the strand pattern has rows of its own, _strand_rows
     kw.setdefault("pattern", "report")
+    # and each row's layers are the layers drawn (the curves and times are per layer count)
+    kw.setdefault("grazing_boost", 1.0)
     return FurParams(**kw)
 
 
