@@ -31,6 +31,8 @@ W, H = 64, 48
 _NOTES = {
     "layers": "The draw cost grows linearly with it; it bounds the only input-dependent loop of a "
               "render (one instance per layer).",
+    "grazing_boost": "An object seen at a grazing angle draws up to this many times `layers`, never more "
+                     "than `layers` may ask for.",
     "frequency": "See \"Hair frequency\" below.",
     "length": "In bounding radii. At 0 only the skin is drawn.",
     "march_slabs": "'march' only; more than the layers above the skin draws one slab per layer (the instanced "

@@ -142,6 +142,19 @@ def _bool_flags(param):
     return on, "--no-" + on[2:]
 
 
+EXPLICIT = "fur_explicit"
+"""The namespace attribute listing the fur options given on the command line (sorted destinations),
+whatever their value: a given ``--layers 30`` is the user's choice even where 30 is the default."""
+
+
+class _StoreGiven(argparse.Action):
+    """argparse's store, also noting the destination in :data:`EXPLICIT`."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        setattr(namespace, self.dest, values)
+        setattr(namespace, EXPLICIT, tuple(sorted({*getattr(namespace, EXPLICIT, ()), self.dest})))
+
+
 def add_fur_options(p: argparse.ArgumentParser, schema=SCHEMA) -> None:
     """One argument group per schema group, one option per entry of ``schema`` that has a flag
     (:data:`furscene.fur.schema.SCHEMA`); every option's destination is its FurParams field."""
@@ -159,10 +172,10 @@ def add_fur_options(p: argparse.ArgumentParser, schema=SCHEMA) -> None:
                            default=param.default, help=option_help(param))
         elif param.kind == "choice":
             g.add_argument(param.option, dest=param.name, choices=param.choices, default=param.default,
-                           help=option_help(param))
+                           action=_StoreGiven, help=option_help(param))
         else:
             g.add_argument(param.option, dest=param.name, type=_TYPES[param.kind], default=param.default,
-                           metavar=param.metavar, help=option_help(param))
+                           metavar=param.metavar, action=_StoreGiven, help=option_help(param))
     g = groups["draw"]
     g.add_argument("--blur", choices=("none", "full", "edges"), default="none",
                    help="final blur pass: the whole image (the report's), only the fur fringe at the "
@@ -204,6 +217,12 @@ def warn_inert_options(params: FurParams, given: dict, stream=None) -> list:
 
 def params_from_args(args, params_class=FurParams) -> FurParams:
     """The :class:`FurParams` the fur options describe (validated there): one field per schema
-    entry with a flag; ``args`` may lack options a caller's parser has not (their defaults hold)."""
-    return params_class(**{p.name: getattr(args, p.name) for p in params_class.SCHEMA
-                           if p.option is not None and hasattr(args, p.name)})
+    entry with a flag; ``args`` may lack options a caller's parser has not (their defaults hold).
+    A ``--layers`` given (any value) without ``--grazing-boost`` draws exactly that many layers at
+    every view (``grazing_boost`` 1)."""
+    values = {p.name: getattr(args, p.name) for p in params_class.SCHEMA
+              if p.option is not None and hasattr(args, p.name)}
+    explicit = getattr(args, EXPLICIT, ())
+    if "layers" in explicit and "grazing_boost" not in explicit and "grazing_boost" in values:
+        values["grazing_boost"] = 1.0
+    return params_class(**values)

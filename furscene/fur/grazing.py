@@ -18,10 +18,14 @@ from __future__ import annotations
 
 from typing import Optional
 
-__all__ = ["GRAZING_COS", "acts", "view_layers"]
+from .schema import SCHEMA
+
+__all__ = ["GRAZING_COS", "MAX_LAYERS", "acts", "view_layers"]
 
 GRAZING_COS = 0.5
 """The mean |n . v| below which an object gets more layers (a plane seen 30 degrees above it)."""
+MAX_LAYERS = next(p.high for p in SCHEMA if p.name == "layers")
+"""No view draws more layers than ``--layers`` may ask for (its bound on the instances of a draw)."""
 
 
 def acts(params) -> bool:
@@ -33,9 +37,10 @@ def acts(params) -> bool:
 
 def view_layers(n_layers: int, mean_cos: Optional[float], boost: float) -> int:
     """The layers an object drawn with ``n_layers`` head-on gets at a visible mean |n . v| of
-    ``mean_cos`` (None: not known, ``n_layers``), at most ``boost`` times as many."""
+    ``mean_cos`` (None: not known, ``n_layers``), at most ``boost`` times as many and
+    :data:`MAX_LAYERS`."""
     n = int(n_layers)
     if mean_cos is None or not mean_cos < GRAZING_COS or boost <= 1.0 or n < 2:
         return n
     factor = min(float(boost), GRAZING_COS / max(float(mean_cos), 1e-6))
-    return max(n, int(round(n * factor)))
+    return max(n, min(int(MAX_LAYERS), int(round(n * factor))))
