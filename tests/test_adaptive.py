@@ -137,7 +137,8 @@ def test_rungs_change_only_what_they_say():
     q = Quality(0.5, 12, True, False)
     p = q.params(user)
     assert (p.layers, p.draw) == (12, "march")
-    assert p.replace(layers=30, draw="instanced") == user        # nothing else changed
+    # nothing else changed, but for the grazing boost: a rung's layers are what its times priced
+    assert p.grazing_boost == 1.0 and p.replace(layers=30, draw="instanced", grazing_boost=user.grazing_boost) == user
     assert q.size(640, 480) == (320, 240) and Quality(0.25).size(3, 3) == (1, 1)
     assert q.label(user) == "1/2 res, 12 layers, march, no blur"
     assert Quality(1 / 3, 8, True, False).label(user).startswith("1/3 res, 8 layers")
