@@ -111,6 +111,25 @@ def test_the_default_sphere_keeps_its_layer_count(gl):
     assert _drawn_layers(gl, scene) == params.layers
 
 
+def test_a_view_sweeping_towards_grazing_changes_the_count_one_way_in_steps(gl):
+    from furscene.geometry.loading import load_mesh  # noqa: F401  (the box loads through it)
+
+    gl.resize(64, 48)
+    params = FurParams(wind=False)
+    scene = _grazing_scene(params, 64, 48, 40.0)
+    top = np.array([0.0, 0.3, 0.0])
+    counts = []
+    for degrees in np.arange(40.0, 11.0, -1.0):
+        a = math.radians(degrees)
+        eye = top + 0.9 * np.array([0.0, math.sin(a), math.cos(a)])
+        scene.set_pose(scene.main_camera_node, look_at(eye, top + np.array([0.0, 0.0, -0.4])))
+        counts.append(_drawn_layers(gl, scene))
+    steps = [b - a for a, b in zip(counts, counts[1:]) if b != a]
+    assert counts[0] == params.layers and counts[-1] > 1.4 * params.layers, counts
+    assert all(s > 0 for s in steps), counts                  # never back
+    assert len(steps) <= len(counts) // 2, counts             # held between steps, not every frame
+
+
 def test_a_grazed_object_drawn_without_the_boost_keeps_its_given_layers(gl):
     gl.resize(64, 48)
     assert _drawn_layers(gl, _grazing_scene(FurParams(wind=False, layers=12, grazing_boost=1.0), 64, 48, 15.0)) == 12

@@ -11,8 +11,9 @@ face seen 15 degrees above it about 0.26 to 0.31 from close) and draws
 with ``boost`` :attr:`FurParams.grazing_boost`. Objects seen at least as squarely as a surface 30
 degrees above the view keep N (a sphere, the teapot, the bunny from their default cameras: 0.67 to
 0.70), so the default frames cost nothing more. The count is a continuous function of the view
-(it moves one layer at a time, no threshold to flicker about), and the volume opacity keeps the
-fur's look the same at any layer count, so a turntable shows no pop where it changes.
+(no threshold to flicker about); the renderer holds an object's last count until the view asks for
+6 % more or fewer (:attr:`furscene.render.objects.LodLayers.HOLD`), and the volume opacity keeps
+the fur's look the same at any layer count, so a moving view changes it seldom and without a pop.
 """
 from __future__ import annotations
 

@@ -10,8 +10,8 @@ covers a share 2c dc of its disc), a face seen at 15 degrees above it sin 15 = 0
 face's normal), so a big face seen from close counts where it is, not at its centroid;
 :func:`visible_mean_cos` weighs each sample seen (facing the eye, inside the view frustum) by the
 solid angle its area covers, ``cos / d^2``, which is its share of the pixels. Occlusion is not
-tested (a concave mesh's hidden front faces count). Pure numpy; a few hundred samples: some tens of
-microseconds an object.
+tested (a concave mesh's hidden front faces count). Pure numpy, :data:`SAMPLES` samples: a few tenths
+of a millisecond an object on a software GL's CPU, spent only when it or the camera moved.
 """
 from __future__ import annotations
 
@@ -21,8 +21,11 @@ import numpy as np
 
 __all__ = ["SAMPLES", "ViewSamples", "surface_samples", "view_samples", "visible_mean_cos"]
 
-SAMPLES = 512
-"""Area samples a mesh gets (deterministic: the same mesh gives the same samples)."""
+SAMPLES = 1024
+"""Area samples a mesh gets (deterministic: the same mesh gives the same samples). A close-up sees a
+share of them; with 512 the count of a view sweeping steadily towards grazing went back and forth by
+a layer or two as samples entered and left the frustum, with 1024 (and the renderer's hysteresis,
+:attr:`furscene.render.objects.LodLayers.HOLD`) it moves one way."""
 
 
 def surface_samples(positions: np.ndarray, faces: np.ndarray, count: int = SAMPLES,

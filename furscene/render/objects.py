@@ -148,11 +148,16 @@ class LodLayers:
 
     VIEWS = 1024
     """Objects whose last view's mean |n . v| is kept (then all are forgotten)."""
+    HOLD = 0.06
+    """Hysteresis of the view's count: an object keeps the count it drew last until the view asks
+    for more than this share of its layers more or fewer (at least one layer): the mean |n . v| of
+    a moving view jitters by a layer or two as samples enter and leave the frustum."""
 
     def __init__(self, policy=None, size: int = 256):
         self.policy = policy
         self._cache: LruCache[tuple, int] = LruCache(size, lambda n: None)
-        self._views: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()   # node -> (key, mean cos)
+        self._views: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()   # node -> (mesh, key, mean cos)
+        self._held: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()    # node -> (n, boost, drawn)
 
     def layers(self, frame: FrameState, scene, node, n_layers: int, radius_px: Optional[float] = None) -> int:
         """``radius_px``: the object's pixel radius where known (:func:`visible_objects`)."""
@@ -160,7 +165,15 @@ class LodLayers:
         params = node.params
         if n < 2 or not grazing.acts(params):
             return n
-        return grazing.view_layers(n, self.view_cos(frame, scene, node), params.grazing_boost)
+        want = grazing.view_layers(n, self.view_cos(frame, scene, node), params.grazing_boost)
+        held = self._held.get(node)
+        if held is not None and held[:2] == (n, params.grazing_boost) and \
+                abs(want - held[2]) <= max(1, round(self.HOLD * n)):
+            return held[2]
+        if len(self._held) >= self.VIEWS:
+            self._held.clear()
+        self._held[node] = (n, params.grazing_boost, want)
+        return want
 
     def view_cos(self, frame: FrameState, scene, node) -> Optional[float]:
         """The mean |n . v| over the pixels of ``node`` this frame (None: none of its samples seen)."""
