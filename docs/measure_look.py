@@ -104,7 +104,8 @@ def main(argv=None):
     ap.add_argument("--save", default=None, metavar="DIR",
                     help="also write each view's frame and reference as VIEW_MESH_{img,ref}.npy there")
     ap.add_argument("--layers", type=int, default=None,
-                    help="the frames' layer count (default: the default's); the references do not depend on it")
+                    help="the frames' layer count, at every view (default: the default's, with its grazing boost); "
+                         "the references do not depend on it")
     ap.add_argument("--from", dest="source", default=None, metavar="DIR",
                     help="measure the frames --save wrote there instead of rendering (e.g. a new measure "
                          "on an old checkout's frames)")
