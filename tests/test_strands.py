@@ -360,8 +360,10 @@ def _grazing_layer_peak(gl, jitter, elevation=10.0, N=8, size=256):
     vertical spectrum at the layers' on-screen spacing over the median of the spectrum around it."""
     import math
 
+    # exactly N layers: at 10 degrees the view's grazing boost would draw twice as many, and this measures
+    # what the jitter does to N slices at their own spacing
     p = FurParams(layers=N, wind=False, lean=0.0, length=0.2, strand_density=100.0, undercoat_density=0.0,
-                  jitter_layers=jitter)
+                  jitter_layers=jitter, grazing_boost=1.0)
     scene = pyrender.Scene(bg_color=(0.0, 0.0, 0.0, 0.0))
     from test_render import plane_mesh
 
