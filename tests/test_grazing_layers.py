@@ -50,6 +50,20 @@ def test_a_face_seen_from_afar_at_fifteen_degrees_has_the_sine_as_its_mean_cosin
     assert m == pytest.approx(math.sin(a), abs=0.01)
 
 
+def test_an_orthographic_view_of_a_face_at_fifteen_degrees_has_the_sine_as_its_mean_cosine_from_close():
+    box = _box()
+    samples = view_samples(box.positions, box.faces, 4096)
+    a = math.radians(15.0)
+    eye = np.array([0.0, 0.3, 0.0]) + 0.5 * np.array([0.0, math.sin(a), math.cos(a)])   # close: a
+    # perspective eye this near would see the face's near part far more squarely
+    ortho = np.diag([1 / 0.3, 1 / 0.3, -2 / 9.99, 1.0])
+    ortho[2, 3] = -10.01 / 9.99
+    m = visible_mean_cos(samples, np.eye(4), _view(eye, (0, 0.3, 0)), frustum_planes(ortho), orthographic=True)
+    assert m == pytest.approx(math.sin(a), abs=0.01)
+    persp = visible_mean_cos(samples, np.eye(4), _view(eye, (0, 0.3, 0)), frustum_planes(_projection()))
+    assert persp > math.sin(a) + 0.05
+
+
 def test_the_mean_cosine_turns_with_the_object_and_ignores_a_uniform_scale():
     box = _box()
     samples = view_samples(box.positions, box.faces)

@@ -67,11 +67,13 @@ def view_samples(positions: np.ndarray, faces: np.ndarray, count: int = SAMPLES)
 
 
 def visible_mean_cos(samples: "ViewSamples", pose: np.ndarray, view: np.ndarray,
-                     planes: Optional[np.ndarray] = None) -> Optional[float]:
+                     planes: Optional[np.ndarray] = None, orthographic: bool = False) -> Optional[float]:
     """The mean |n . v| over the pixels ``samples`` (:func:`view_samples`, object space) cover, seen
     through ``view`` (world to camera, 4 x 4) with the object at ``pose`` (object to world): each
     sample that faces the eye and lies inside ``planes`` (the frustum's (6, 4) camera-space planes,
-    :func:`furscene.render.frame.frustum_planes`; None: no frustum test) weighs by ``cos / d^2``.
+    :func:`furscene.render.frame.frustum_planes`; None: no frustum test) weighs by ``cos / d^2``;
+    ``orthographic``: the view rays are all the camera's -z, and a sample weighs by ``cos`` (its
+    projected area).
 
     Worked out in object space (the eye and the planes brought there: one small matrix product for
     all samples); cosines and distances are those of a rigid or uniformly scaled pose (a non-uniform
@@ -81,15 +83,28 @@ def visible_mean_cos(samples: "ViewSamples", pose: np.ndarray, view: np.ndarray,
         return None
     M = np.asarray(view, dtype=np.float64) @ np.asarray(pose, dtype=np.float64)   # object -> camera
     try:
-        eye = np.linalg.solve(M, _ORIGIN)[:3]                    # the eye in object space
+        # the eye in object space (orthographic: the direction towards the camera, a vector)
+        eye = np.linalg.solve(M, _BACK if orthographic else _ORIGIN)[:3]
     except np.linalg.LinAlgError:
         return None
+    if orthographic:
+        eye /= max(float(np.linalg.norm(eye)), 1e-300)
     if planes is None:
         cols = eye[:, None]
     else:
         obj_planes = np.asarray(planes, dtype=np.float64) @ M     # (6, 4) planes in object space
         cols = np.hstack([eye[:, None], obj_planes[:, :3].T])
     q = samples.points @ cols                                     # (n, 1 or 7): p . eye, plane dots
+    if orthographic:
+        c = samples.normals @ eye                                 # n . v, v the same for all
+        seen = c > 0.0
+        if planes is not None:
+            seen &= np.all(q[:, 1:] >= -obj_planes[:, 3], axis=1)
+        if not seen.any():
+            return None
+        c = c[seen]
+        m = float(np.dot(c, c) / np.sum(c))                       # weight cos: sum(cos^2) / sum(cos)
+        return m if np.isfinite(m) else None
     c = samples.normals @ eye - samples.n_dot_p                   # n . (eye - p)
     d2 = float(eye @ eye) - 2.0 * q[:, 0] + samples.p_dot_p      # |eye - p|^2
     seen = (c > 0.0) & (d2 > 0.0)
@@ -104,3 +119,4 @@ def visible_mean_cos(samples: "ViewSamples", pose: np.ndarray, view: np.ndarray,
 
 
 _ORIGIN = np.array([0.0, 0.0, 0.0, 1.0])
+_BACK = np.array([0.0, 0.0, 1.0, 0.0])

@@ -182,7 +182,8 @@ class LodLayers:
         kept = self._views.get(node)
         if kept is not None and kept[0] is mesh and kept[1] == key:
             return kept[2]
-        cos = visible_mean_cos(mesh.view_samples, pose, frame.V, frame.planes)
+        ortho = frame.P[3, 3] == 1.0 and frame.P[3, 2] == 0.0     # an orthographic projection
+        cos = visible_mean_cos(mesh.view_samples, pose, frame.V, frame.planes, orthographic=bool(ortho))
         if len(self._views) >= self.VIEWS:
             self._views.clear()
         self._views[node] = (mesh, key, cos)
