@@ -9,6 +9,18 @@
 #error "fur constants missing: build the defines with furscene.render.variant"
 #endif
 
+// What follows an object's placement (its model and normal matrices, the view-projection and camera
+// relative to it, its fur length and radius in world units) is a uniform; with FUR_BATCH (objects of
+// one mesh and parameters in one instanced call, furscene.render.batch) the vertex stage reads each
+// instance's from u_batch and hands the fragments the very same values, flat.
+#ifndef FUR_BATCH
+#define FUR_PLACED uniform
+#elif defined(FUR_STAGE_VERTEX)
+#define FUR_PLACED flat out
+#else
+#define FUR_PLACED flat in
+#endif
+
 // normalize() of a zero vector is NaN on llvmpipe: fall back instead.
 vec3 safe_normalize(vec3 v, vec3 fallback)
 {

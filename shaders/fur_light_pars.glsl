@@ -22,7 +22,7 @@ uniform vec4 u_light_spot[FUR_N_LIGHTS];
 uniform float u_light_spot_offset[FUR_N_LIGHTS];
 #endif
 uniform vec3 u_ambient_light;                  // the scene's ambient light
-uniform vec3 u_cam_pos;
+FUR_PLACED vec3 u_cam_pos;
 
 uniform float u_ambient;       // ambient factor
 uniform float u_diffuse;       // diffuse factor

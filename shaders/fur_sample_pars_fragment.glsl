@@ -35,15 +35,15 @@
 #define fur_pole_dither(frag, h)
 #endif
 
-uniform mat3 u_normal_matrix;  // inverse transpose of the model's 3x3
-uniform mat4 u_model;          // object to world (solid fur's directions)
+FUR_PLACED mat3 u_normal_matrix;  // inverse transpose of the model's 3x3
+FUR_PLACED mat4 u_model;          // object to world (solid fur's directions)
 uniform mat4 u_model_inv;      // world to object
 uniform float u_tilt;          // how far the normal leans along the hair gradient
 uniform vec3 u_obj_center;     // object-space centre (solid fur)
 uniform float u_obj_radius;    // object-space bounding radius (solid fur)
 uniform int u_layers;
-uniform float u_length;        // fur length, world
-uniform float u_radius_world;  // bounding radius, world
+FUR_PLACED float u_length;        // fur length, world
+FUR_PLACED float u_radius_world;  // bounding radius, world
 #include "fur_pose_pars_fragment.glsl"
 
 struct FurSample {

@@ -2,8 +2,10 @@
 // fur_shell.vert: one shell of the fur (or every shell, instanced).
 // Layer k of N (k = 0 is the skin) sits at normalised height h = k / N on
 // its strand; the strand starts at the base mesh vertex. Instance i draws
-// layer u_layer_first + i * u_layer_stride.
+// layer u_layer_first + i * u_layer_stride. With FUR_BATCH, FUR_BATCH objects of one mesh and
+// parameters in one call: instance i draws the shells of object i / u_batch_layers.
 
+#define FUR_STAGE_VERTEX
 #include "fur_common.glsl"
 #include "fur_pose_pars_vertex.glsl"
 #include "fur_wind_pars_vertex.glsl"
@@ -37,9 +39,20 @@ layout(location = 10) in vec2 a_color_uv;  // where the asset's texture is sampl
 out vec2 v_color_uv;
 #endif
 
-uniform mat4 u_model;
-uniform mat3 u_normal_matrix;   // inverse transpose of u_model's 3x3
-uniform mat4 u_view_proj;
+FUR_PLACED mat4 u_model;
+FUR_PLACED mat3 u_normal_matrix;   // inverse transpose of u_model's 3x3
+FUR_PLACED mat4 u_view_proj;
+#ifdef FUR_BATCH
+// each object's placement, FUR_BATCH_TEXELS vec4 (furscene.render.batch.placements): u_model's columns,
+// u_normal_matrix's, u_view_proj's, (u_cam_pos, u_length), (u_radius_world, u_radius, 0, 0), (u_center, 0),
+// (u_lean_dir, 0) (the wind's and the lean's where on)
+uniform vec4 u_batch[FUR_BATCH * FUR_BATCH_TEXELS];
+uniform int u_batch_layers;     // instances per object
+flat out float u_radius_world;  // (the fragments' only)
+  #if !defined(FUR_LIGHT_VERTEX) && !(defined(FUR_STRANDS) && (defined(FUR_VOLUME) || defined(FUR_JITTER)))
+flat out vec3 u_cam_pos;        // (the fragments' only)
+  #endif
+#endif
 uniform int u_layers;           // N
 uniform int u_layer_first;      // layer of instance 0
 uniform int u_layer_stride;     // layers between instances: 1 (shells), the slab for the sliced march
@@ -64,7 +77,7 @@ out vec4 v_bend;              // the strand's tangential wind direction and tip 
 #if defined(FUR_STRANDS) && (defined(FUR_VOLUME) || defined(FUR_JITTER))
 out float v_view_cos;         // |n.v|: the view's path through a layer (volume opacity, jittered heights)
   #ifndef FUR_LIGHT_VERTEX
-uniform vec3 u_cam_pos;
+FUR_PLACED vec3 u_cam_pos;
   #endif
 #endif
 #if defined(FUR_STRANDS) && defined(FUR_JITTER)
@@ -73,7 +86,26 @@ out vec3 v_jitter;            // jittered heights: the root's shift per unit of 
 
 void main()
 {
+#ifdef FUR_BATCH
+    int object = gl_InstanceID / max(u_batch_layers, 1);
+    int layer = u_layer_first + (gl_InstanceID - object * max(u_batch_layers, 1)) * max(u_layer_stride, 1);
+    int b = object * FUR_BATCH_TEXELS;
+    u_model = mat4(u_batch[b], u_batch[b + 1], u_batch[b + 2], u_batch[b + 3]);
+    u_normal_matrix = mat3(u_batch[b + 4].xyz, u_batch[b + 5].xyz, u_batch[b + 6].xyz);
+    u_view_proj = mat4(u_batch[b + 7], u_batch[b + 8], u_batch[b + 9], u_batch[b + 10]);
+    u_cam_pos = u_batch[b + 11].xyz;
+    u_length = u_batch[b + 11].w;
+    u_radius_world = u_batch[b + 12].x;
+  #ifdef FUR_WIND
+    u_radius = u_batch[b + 12].y;
+    u_center = u_batch[b + 13].xyz;
+  #endif
+  #ifdef FUR_LEAN
+    u_lean_dir = u_batch[b + 14].xyz;
+  #endif
+#else
     int layer = u_layer_first + gl_InstanceID * max(u_layer_stride, 1);
+#endif
     float h = float(layer) / float(max(u_layers, 1));
 
 #ifdef FUR_POSED

@@ -11,21 +11,21 @@
 
 #include "fur_strand_pars.glsl"
 
-uniform float u_length;          // fur length L, world units
+FUR_PLACED float u_length;       // fur length L, world units
 #ifdef FUR_WIND
 uniform vec3 u_wind_dir;         // world direction, unit length
 uniform float u_wind_strength;   // tip bend (radians) at full gust, before saturation
 uniform float u_wind_phase;      // 2 pi speed t, reduced mod 2 pi on the CPU (float64)
 uniform float u_wind_wavenumber; // gust waves per bounding radius along the wind
-uniform vec3 u_center;           // object centre, world
-uniform float u_radius;          // bounding radius, world
+FUR_PLACED vec3 u_center;        // object centre, world
+FUR_PLACED float u_radius;       // bounding radius, world
 #endif
 #ifdef FUR_GRAVITY
 uniform vec3 u_gravity;          // world down (unit)
 uniform float u_gravity_strength; // G: tip angle of a strand pointing straight up, before saturation
 #endif
 #ifdef FUR_LEAN
-uniform vec3 u_lean_dir;         // the flow's direction, world (the object's rest frame turned by its pose), unit
+FUR_PLACED vec3 u_lean_dir;      // the flow's direction, world (the object's rest frame turned by its pose), unit
 uniform float u_lean_strength;   // its bend vector's length: the tip angle, before saturation
 #ifdef FUR_SKINNED
 vec3 fur_lean_dir = vec3(0.0, -1.0, 0.0);   // this vertex's flow direction, world (fur_lean_pose)

@@ -99,7 +99,8 @@ def test_an_object_off_screen_costs_no_lod_question_no_uniform_and_no_draw(gl, s
         # the same objects on screen are drawn and asked about
         scene_on, _ = grid_scene(2, 6, params)
         gl.render_rgba(scene_on)
-        assert gl.stats.last_frame_draw_calls == 4 and len(lod.calls) >= 1 and set_uniform_calls
+        # the two skins in one instanced call, the two objects' shells in another (furscene.render.batch)
+        assert gl.stats.last_frame_draw_calls == 2 and len(lod.calls) >= 1 and set_uniform_calls
     finally:
         gl._lod.policy = previous
 

@@ -257,6 +257,11 @@ class FurProgram(ShaderProgram):
     def has_uniform(self, name: str) -> bool:
         return name in self._uniforms
 
+    def uniform_location(self, name: str) -> Optional[int]:
+        """The location of an active uniform (an array's first element: ``'u_x[0]'``), None if unused."""
+        entry = self._uniforms.get(name)
+        return None if entry is None else entry[0]
+
     def set_uniform(self, name, value, unsigned=False):
         """Set an active uniform; a no-op for one the program does not use, or for the value it
         already holds (every object and pass of a frame sets the frame's uniforms again; the GL

@@ -28,6 +28,7 @@ from .drawstate import DrawState
 from .posing import bind_pose, pose_switches
 from .pattern import set_param_uniforms, set_pattern_uniforms, uses_coverage, uses_noise
 from .uniforms import entry as uniform_entry
+from . import batch
 
 __all__ = ["ShellPass", "MarchPass", "FinPass", "PolygonPass", "set_fur_uniforms", "set_model",
            "set_lighting", "polygon_phase"]
@@ -387,6 +388,58 @@ class ShellPass(_Pass):
             GL.glDrawElementsInstanced(GL.GL_TRIANGLES, gm.count, GL.GL_UNSIGNED_INT, None, 1)
             self.stats.draw_calls += 1
             self.stats.triangles += gm.count // 3
+
+    def run_drop(self, frame: FrameState, node, n_layers: int, first: int, count: int, opaque: bool):
+        """The defines left out of the object's shells (or skin) drawn in one program, or None where
+        they need two (the layers above the undercoat's reach) or layer nodes: not one call for a run."""
+        params = node.params
+        if opaque:
+            return ()
+        if params.draw != "instanced":
+            return None
+        top = undercoat_layers(params, n_layers) - first
+        if 0 < top < count:
+            return None
+        mesh = node.mesh_data
+        if mesh.n_faces >= 2 and self.proxy and self.resources.shell_proxies(mesh).levels:
+            return None            # its proxy level is chosen by its size on screen
+        return ("FUR_UNDERCOAT",) if top <= 0 else ()
+
+    def draw_run(self, frame: FrameState, scene, nodes, n_layers: int, first: int, count: int, opaque: bool,
+                 drop, size: int) -> None:
+        """The skins (``opaque``) or shells of ``nodes`` (one mesh and parameters, in this order), ``size``
+        objects a call (:mod:`furscene.render.batch`), as :meth:`draw` draws each of them."""
+        node = nodes[0]
+        extra = {"FUR_BATCH": size, "FUR_BATCH_TEXELS": batch.BATCH_TEXELS}
+        program, gm, _ = self._begin(FRAGMENT_SHADER, frame, scene, node, n_layers, skin=opaque, extra=extra,
+                                     drop=drop)
+        if opaque:
+            self.gl.opaque()
+        else:
+            self.gl.over()
+        if self._software is None:
+            self._software = _software_gl()
+        triangles = gm.count // 3
+        per_call = size
+        if self._software:
+            per_call = max(1, min(size, MAX_BATCH_TRIANGLES // max(count * triangles, 1)))
+        program.set_uniform("u_layer_first", first)
+        program.set_uniform("u_batch_layers", count)
+        location = program.uniform_location("u_batch[0]")
+
+        def block_of(n, obj):
+            return placement_block(frame, scene, n, obj)
+
+        for k in range(0, len(nodes), per_call):
+            part = nodes[k:k + per_call]
+            if k and self._software:
+                GL.glFinish()  # the previous call rasterised: its binned triangles freed
+            data = batch.placements(frame, scene, part, block_of)
+            batch.upload_vec4(location, data)
+            GL.glDrawElementsInstanced(GL.GL_TRIANGLES, gm.count, GL.GL_UNSIGNED_INT, None, len(part) * count)
+            self.stats.draw_calls += 1
+            self.stats.triangles += len(part) * count * triangles
+
 
 def march_slabs(n_layers: int, slabs: int):
     """(first top layer, stride, slab shells, layers per slab) of a march over layers 1 .. N-1 in

@@ -37,7 +37,8 @@ from ..fur.sizes import MAX_PIXELS, MAX_SIDE, check_size  # noqa: F401  (MAX_SID
 from .frame import FrameState, bounding_sphere
 from .drawstate import DrawState
 from .glstate import saved_state
-from .passes import FinPass, MarchPass, PolygonPass, ShellPass, polygon_phase
+from . import batch
+from .passes import FinPass, MarchPass, PolygonPass, ShellPass, has_spot_lights, polygon_phase
 from .post import PostPass, check_blur_mode, check_blur_radius, default_radius
 from .objects import Culler, LodLayers, Roster, advance_springs, drawn_objects, frame_poses
 from .ownership import claim_gl
@@ -78,6 +79,13 @@ def check_msaa(msaa, max_samples: Optional[int] = None) -> int:
         # GL takes any count and rounds it up where it likes: 3 is surely a mistake
         raise ParameterError(f"msaa must be 0 or 1 (off), 2, 4, 8 or 16, got {msaa}")
     return msaa
+
+
+def _set_batch_objects(renderer, on: bool) -> None:
+    """Draw a run of objects of one mesh and parameters (drawn one after another, placed anyhow) in one
+    instanced call for their skins and one for their shells (:mod:`furscene.render.batch`; the same
+    image). Default True where the GL's vertex uniforms hold at least 2 objects; False: a call each."""
+    renderer._batch_on = bool(on)
 
 
 def _set_shell_proxy(renderer, on: bool) -> None:
@@ -149,6 +157,7 @@ class FurRenderer:
         self._fins = FinPass(cache, self.resources, self.stats, self._gl)
         self._polygon = PolygonPass(cache, self.resources, self.stats, self._gl)
         self._post = PostPass(cache, color_format)
+        self._batch_size, self._batch_on = batch.batch_size(), True    # objects per instanced call
         self.blur = blur
         self.blur_radius = blur_radius
         self.motion = MotionState()
@@ -163,6 +172,8 @@ class FurRenderer:
 
     # -- public ---------------------------------------------------------
     shell_proxy = property(lambda self: self._shells.proxy, _set_shell_proxy, doc=_set_shell_proxy.__doc__)
+    batch_objects = property(lambda self: self._batch_on and self._batch_size >= 2, _set_batch_objects,
+                             doc=_set_batch_objects.__doc__)
 
     @property
     def pass_timing(self) -> Optional[str]:
@@ -268,14 +279,23 @@ class FurRenderer:
             GL.glDisable(GL.GL_MULTISAMPLE)
         calls_before = self.stats.draw_calls
 
+        runs = batch.Runs(lambda node, opaque: self._draw_object(frame, scene, node, opaque),
+                          lambda nodes, opaque, key: self._draw_run(frame, scene, nodes, opaque, key))
+        batched = self.batch_objects and self._only_layer is None
+
         def draw_fur(scene_, node, V, P, opaque):
-            self._draw_object(frame, scene_, node, opaque)
+            runs.add(node, opaque, self._run_key(frame, node, opaque) if batched else None)
+
+        def before_plain():
+            runs.flush()               # pyrender's transparent mesh draws after the objects before it
+            self._depth_writes()
 
         drawn, self._layers = drawn_objects(self._culler, self._lod, self._shells.state_key, frame, scene, fur_roots,
                                             self._roster.top)
         self._gl.forget()              # set above, and by pyrender's own draws (forward forgets after each)
-        self._renderer.forward(scene, fur_roots, draw_fur, drawn=drawn, before_plain=self._depth_writes,
+        self._renderer.forward(scene, fur_roots, draw_fur, drawn=drawn, before_plain=before_plain,
                                after_plain=self._gl.forget)
+        runs.flush()
         self._depth_writes()
         fb.resolve()
         if self._blur_mode != "none":
@@ -350,6 +370,40 @@ class FurRenderer:
         if self._fb is None:
             self._fb = Framebuffer(self.width, self.height, self.msaa if self.msaa > 1 else 0, self.color_format)
         return self._fb
+
+    def _run_key(self, frame: FrameState, node: FurNode, opaque: bool):
+        """What objects drawn in one call share besides equal parameters (:class:`furscene.render.batch.Runs`),
+        or None: the object is drawn alone (its uniforms follow more of its placement than ``u_batch``
+        carries, or its pass is not the shells' one program)."""
+        params = node.params
+        n_layers = self._layers[node]
+        if opaque:
+            first, count = 0, min(1, n_layers)
+        else:
+            first, count = 1, (n_layers - 1 if node.length_object > 0.0 else 0)
+            if node.silhouette != "none":
+                return None
+        if (count <= 0 or params.comb_map is not None or frame.lags.get(node) is not None
+                or frame.poses.get(node) is not None or getattr(node, "rig", None) is not None):
+            return None
+        lights = frame.lights
+        if frame.shared("placed lights", None, lambda: bool(np.any(lights.vec[:lights.count, 3] > 0.5))
+                        or has_spot_lights(lights)):
+            return None                # point and spot lights are set relative to each object
+        drop = self._shells.run_drop(frame, node, n_layers, first, count, opaque)
+        if drop is None:
+            return None
+        return (id(node.mesh_data), node.fur_space, n_layers, first, count, drop)
+
+    def _draw_run(self, frame: FrameState, scene, nodes, opaque: bool, key: tuple) -> None:
+        """The skins or shells of a run of objects (:meth:`_run_key`'s ``key``) in one call per batch."""
+        _, _, n_layers, first, count, drop = key
+        self.stats.last_frame_layers = n_layers
+        self._timing.section("skin" if opaque else "fur")
+        try:
+            self._shells.draw_run(frame, scene, nodes, n_layers, first, count, opaque, drop, self._batch_size)
+        finally:
+            GL.glBindVertexArray(0)
 
     def _draw_object(self, frame: FrameState, scene, node: FurNode, opaque: bool) -> None:
         """One furry object's skin (``opaque``) or its fur: shells or march, then fins or polygon."""
