@@ -138,6 +138,19 @@ def repeated_draws(copies: int, mode: dict):
         passes.GL.glDrawElementsInstanced = real
 
 
+def per_object(renderer):
+    """A context: the renderer draws each object with its own calls (``batch_objects`` off: no instanced
+    call for a run of objects of one mesh and parameters)."""
+    @contextlib.contextmanager
+    def context():
+        renderer.batch_objects = False
+        try:
+            yield
+        finally:
+            renderer.batch_objects = True
+    return context
+
+
 def frame_ms(renderer, scene, cpu=None) -> float:
     """Wall ms of one frame (draw and read back: the read waits for the GL); with a list ``cpu``, the
     process's CPU ms (all its threads: Python and llvmpipe's) appended to it."""
@@ -238,6 +251,9 @@ def main(argv=None) -> int:
         if want("nodes"):
             report("1 -> 50 furry nodes on screen, 160x120, no-geometry", "(Python)",
                    pair(r, single_scene(params, W, H), grid_scene(50, params, True, W, H), args.repeats, no_geometry))
+            report("1 -> 50 on screen, LOD, a call each (batch_objects off)", "<= 10",
+                   pair(r, single_scene(params, W, H), grid_scene(50, params, True, W, H), args.repeats,
+                        per_object(r)))
         if want("drawcost"):
             # one object's skin and shells drawn 50 times over at one place: 50 calls each, or one call
             # of 50 times the instances. The difference is what a call costs beyond its triangles and

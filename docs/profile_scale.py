@@ -1,10 +1,11 @@
 """Profile (cProfile) the many-objects frames of docs/measure_scale.py: where a frame's time goes.
 
-    python3 docs/profile_scale.py [lod|all|off|one|empty] [--frames N] [--no-geometry] [--top K]
+    python3 docs/profile_scale.py [lod|all|off|one|empty] [--frames N] [--no-geometry] [--per-object] [--top K]
 
 ``lod``: the 50 furry icospheres on screen with ``opacity='volume', lod_error=0.02``; ``all``: the
 same with every layer; ``off``: 50 behind the camera; ``one``: one of them alone; ``empty``: no object.
-``--no-geometry`` replaces the fur's draw calls by no-ops (the renderer's own work). Prints the frame's
+``--no-geometry`` replaces the fur's draw calls by no-ops (the renderer's own work); ``--per-object`` draws
+each object with its own calls (``batch_objects`` off). Prints the frame's
 ms, the load average, and the functions by cumulative and by own time.
 """
 from __future__ import annotations
@@ -30,11 +31,13 @@ def main(argv=None) -> int:
     ap.add_argument("scene", choices=("lod", "all", "off", "one", "empty"), default="lod", nargs="?")
     ap.add_argument("--frames", type=int, default=10)
     ap.add_argument("--no-geometry", action="store_true")
+    ap.add_argument("--per-object", action="store_true", help="a draw each object (batch_objects off)")
     ap.add_argument("--top", type=int, default=30)
     args = ap.parse_args(argv)
     W, H = 160, 120
     lod = FurParams(opacity="volume", lod_error=0.02)
     with OffscreenRenderer(W, H) as r:
+        r.batch_objects = not args.per_object
         scene = {"lod": lambda: ms.grid_scene(50, lod, True, W, H),
                  "all": lambda: ms.grid_scene(50, FurParams(), True, W, H),
                  "off": lambda: ms.grid_scene(50, FurParams(), False, W, H),
@@ -50,7 +53,7 @@ def main(argv=None) -> int:
                 r.render_rgba(scene)
             profile.disable()
             ms_frame = (time.perf_counter() - t0) * 1e3 / args.frames
-    print(f"{args.scene}{' no-geometry' if args.no_geometry else ''}: {ms_frame:.1f} ms a frame under the "
+    print(f"{args.scene}{' no-geometry' if args.no_geometry else ''}{' per-object' if args.per_object else ''}: {ms_frame:.1f} ms a frame under the "
           f"profiler, {ms.load()}")
     stats = pstats.Stats(profile)
     stats.sort_stats("cumulative").print_stats(args.top)

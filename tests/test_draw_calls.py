@@ -15,7 +15,7 @@ from furscene.render import _pyrender, objects, uniforms
 from furscene.render.drawstate import DrawState
 from furscene.render.scene import FurNode, add_fur
 
-from test_frame_cost import grid_scene
+from test_frame_cost import grid_scene, per_object  # noqa: F401  (a fixture)
 
 
 @pytest.fixture
@@ -51,15 +51,15 @@ def _frame(gl, scene, calls):
     return len(calls)
 
 
-def test_gl_calls_an_object_adds_are_its_vao_and_its_draw(gl, gl_calls):
+def test_gl_calls_an_object_adds_are_its_vao_and_its_draw(gl, per_object, gl_calls):
     """Objects with equal parameters set no cull, fill, blend, depth-write or pose-attribute state of
     their own: per object and pass, its VAO bound and unbound and its draw (31 calls an object when
     every pass set its state again)."""
     gl.resize(96, 24)
     params = FurParams(layers=6, wind=False)
     counts = {n: _frame(gl, grid_scene(n, 0, params)[0], gl_calls) for n in (2, 8)}
-    per_object = (counts[8] - counts[2]) / 6
-    assert per_object <= 6, counts
+    each = (counts[8] - counts[2]) / 6
+    assert each <= 6, counts
     scene, _ = grid_scene(8, 0, params)
     _frame(gl, scene, gl_calls)
     # depth writes: the frame's set-up, skins on, shells off, back on, the caller's restored: not per object
@@ -130,7 +130,7 @@ def test_a_still_scene_tests_its_objects_against_the_view_once(gl, monkeypatch):
     assert len(calls) == 4
 
 
-def test_objects_are_found_again_when_the_scene_graph_changes(gl):
+def test_objects_are_found_again_when_the_scene_graph_changes(gl, per_object):
     gl.resize(64, 48)
     params = FurParams(layers=4, wind=False)
     scene, nodes = grid_scene(2, 0, params)

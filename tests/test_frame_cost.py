@@ -83,7 +83,7 @@ def test_fifty_furry_objects_add_fifty_nodes_to_the_scene_graph():
 
 
 # ------------------------------------------------------------------ culling
-def test_an_object_off_screen_costs_no_lod_question_no_uniform_and_no_draw(gl, set_uniform_calls):
+def test_an_object_off_screen_costs_no_lod_question_no_uniform_and_no_draw(gl, per_object, set_uniform_calls):
     gl.resize(64, 48)
     lod = CountingLod()
     previous, gl._lod.policy = gl._lod.policy, lod
@@ -99,8 +99,7 @@ def test_an_object_off_screen_costs_no_lod_question_no_uniform_and_no_draw(gl, s
         # the same objects on screen are drawn and asked about
         scene_on, _ = grid_scene(2, 6, params)
         gl.render_rgba(scene_on)
-        # the two skins in one instanced call, the two objects' shells in another (furscene.render.batch)
-        assert gl.stats.last_frame_draw_calls == 2 and len(lod.calls) >= 1 and set_uniform_calls
+        assert gl.stats.last_frame_draw_calls == 4 and len(lod.calls) >= 1 and set_uniform_calls
     finally:
         gl._lod.policy = previous
 
@@ -123,8 +122,17 @@ def test_culling_keeps_exactly_the_objects_whose_fur_reaches_into_the_view(gl):
         assert (nodes[0] in seen) == in_view(scene, nodes[0], frame), x
 
 
+@pytest.fixture
+def per_object(gl):
+    """The per-object path (a draw each object and pass; furscene.render.batch's one call for a run of
+    equal objects off): what it costs an object is what these tests count."""
+    gl.batch_objects = False
+    yield gl
+    gl.batch_objects = True
+
+
 # ------------------------------------------------------------------ uniforms
-def test_objects_with_equal_parameters_set_the_material_uniforms_once(gl, set_uniform_calls):
+def test_objects_with_equal_parameters_set_the_material_uniforms_once(gl, per_object, set_uniform_calls):
     gl.resize(64, 48)
     scene, nodes = grid_scene(4, 0, FurParams(layers=6, wind=False))   # one FurParams each, all equal
     for node in nodes:
@@ -215,7 +223,7 @@ def test_a_point_light_is_set_for_every_object_relative_to_its_centre(gl, set_un
     assert len(light_vecs) == 2 * 3 * 2 and np.isfinite(img).all()   # 2 lights, 3 objects, 2 passes
 
 
-def test_a_remembered_program_the_cache_evicted_is_built_again_not_used(gl):
+def test_a_remembered_program_the_cache_evicted_is_built_again_not_used(gl, per_object):
     gl.resize(32, 24)
     scene, nodes = grid_scene(2, 0, FurParams(layers=4, wind=False))   # a skin and a shell program
     cache = gl.program_cache

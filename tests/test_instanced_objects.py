@@ -16,6 +16,8 @@ from furscene.geometry.primitives import uv_sphere
 from furscene.render.scene import add_fur, default_light_pose, frame_camera
 
 from rig_builders import bending_cylinder
+from test_draw_calls import _frame, gl_calls  # noqa: F401  (a fixture)
+from test_frame_cost import grid_scene
 
 
 def _rotation(axis, angle):
@@ -174,3 +176,13 @@ def test_a_point_light_draws_each_object_alone(gl):
     (on,), (off,) = _both_ways(gl, scene)
     assert on[1] == off[1] == 6
     assert np.array_equal(on[0], off[0])
+
+
+def test_an_equal_object_adds_no_gl_call_to_a_frame(gl, gl_calls):
+    """Eight objects of one mesh and parameters cost the GL calls of two (one call a pass for all; a
+    call each, its VAO bound and unbound and its draw, were 4 to 6 an object and pass)."""
+    gl.resize(96, 24)
+    params = FurParams(layers=6, wind=False)
+    counts = {n: _frame(gl, grid_scene(n, 0, params)[0], gl_calls) for n in (2, 8)}
+    assert counts[8] == counts[2], counts
+    assert gl_calls.count("glDrawElementsInstanced") == 2

@@ -15,6 +15,7 @@ reach): their draw order among other objects is kept.
 """
 from __future__ import annotations
 
+import ctypes
 from typing import Callable, List, Optional
 
 import numpy as np
@@ -22,6 +23,7 @@ import numpy as np
 from . import _gl_platform  # noqa: F401  (chooses EGL before OpenGL loads)
 from OpenGL import GL
 
+from . import uniforms
 from .frame import FrameState
 
 __all__ = ["BATCH_TEXELS", "MAX_BATCH_OBJECTS", "batch_size", "placement", "placements", "upload_vec4", "Runs"]
@@ -90,10 +92,16 @@ def placements(frame: FrameState, scene, nodes, block_of: Callable) -> np.ndarra
 
 
 def upload_vec4(location: int, data: np.ndarray) -> None:
-    """``data`` ((n, 4) float32) into the bound program's vec4 array at ``location``."""
+    """``data`` ((n, 4) float32) into the bound program's vec4 array at ``location`` (the driver's entry
+    point called straight, as :mod:`furscene.render.uniforms` calls it)."""
     if location is None or location < 0:
         raise RuntimeError("the batched shell program has no u_batch array")
-    GL.glUniform4fv(location, len(data), np.ascontiguousarray(data, np.float32))
+    data = np.ascontiguousarray(data, np.float32)
+    fn = uniforms.direct("glUniform4fv", ctypes.c_int, ctypes.c_int, ctypes.c_void_p)
+    if fn is None:
+        GL.glUniform4fv(location, len(data), data)
+    else:
+        fn(location, len(data), data.ctypes.data)
 
 
 class Runs:
