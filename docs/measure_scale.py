@@ -180,6 +180,34 @@ def pair(renderer, a, b, repeats: int, context=contextlib.nullcontext, seconds: 
             "cpu_a_ms": round(cpu_a, 3), "cpu_b_ms": round(cpu_b, 3), "cpu_ratio": round(cpu_b / cpu_a, 3)}
 
 
+def batch_pairs(renderer, one, many, repeats: int, seconds: float = 3.0):
+    """``pair``'s figures for one -> many with ``batch_objects`` on and off, the three frames interleaved
+    (one, many batched, many a call each) so both ratios see the same load."""
+    ms = {"one": [], "on": [], "off": []}
+    cpu = {k: [] for k in ms}
+
+    def frame(which, scene):
+        renderer.batch_objects = which != "off"
+        ms[which].append(frame_ms(renderer, scene, cpu[which]))
+
+    try:
+        for which, scene in (("one", one), ("on", many), ("off", many)):
+            renderer.batch_objects = which != "off"
+            frame_ms(renderer, scene)                      # warm-up
+        t0 = time.perf_counter()
+        while len(ms["one"]) < repeats or (time.perf_counter() - t0 < seconds and len(ms["one"]) < 300):
+            frame("one", one), frame("on", many), frame("off", many)
+    finally:
+        renderer.batch_objects = True
+    a, ca = statistics.median(ms["one"]), statistics.mean(cpu["one"])
+    out = []
+    for which in ("on", "off"):
+        b, cb = statistics.median(ms[which]), statistics.mean(cpu[which])
+        out.append({"a_ms": round(a, 2), "b_ms": round(b, 2), "ratio": round(b / a, 3), "pairs": len(ms["one"]),
+                    "cpu_a_ms": round(ca, 3), "cpu_b_ms": round(cb, 3), "cpu_ratio": round(cb / ca, 3)})
+    return out
+
+
 def load() -> str:
     return "load average %.2f %.2f %.2f" % os.getloadavg()
 
@@ -251,9 +279,9 @@ def main(argv=None) -> int:
         if want("nodes"):
             report("1 -> 50 furry nodes on screen, 160x120, no-geometry", "(Python)",
                    pair(r, single_scene(params, W, H), grid_scene(50, params, True, W, H), args.repeats, no_geometry))
-            report("1 -> 50 on screen, LOD, a call each (batch_objects off)", "<= 10",
-                   pair(r, single_scene(params, W, H), grid_scene(50, params, True, W, H), args.repeats,
-                        per_object(r)))
+            batched, each = batch_pairs(r, single_scene(params, W, H), grid_scene(50, params, True, W, H), args.repeats)
+            report("1 -> 50 on screen, LOD, interleaved: one call a run", "<= 10", batched)
+            report("1 -> 50 on screen, LOD, interleaved: a call each", "<= 10", each)
         if want("drawcost"):
             # one object's skin and shells drawn 50 times over at one place: 50 calls each, or one call
             # of 50 times the instances. The difference is what a call costs beyond its triangles and

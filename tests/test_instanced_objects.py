@@ -186,3 +186,27 @@ def test_an_equal_object_adds_no_gl_call_to_a_frame(gl, gl_calls):
     counts = {n: _frame(gl, grid_scene(n, 0, params)[0], gl_calls) for n in (2, 8)}
     assert counts[8] == counts[2], counts
     assert gl_calls.count("glDrawElementsInstanced") == 2
+
+
+def test_a_batched_program_the_gl_cannot_build_falls_back_to_a_call_each_said_once(gl):
+    """More objects a call than the GL's vertex uniforms hold: the program does not link, the run is
+    drawn object by object (the same image), one warning, and no batching after it."""
+    mesh = uv_sphere(segments=12, rings=6)
+    params = FurParams(layers=4, length=0.3)
+    scene = _scene()
+    for i in range(3):
+        add_fur(scene, mesh, params, pose=_placed(i, 3), name=f"ball{i}")
+    gl.resize(96, 72)
+    size = gl._batch_size
+    try:
+        gl.batch_objects = False
+        expected = gl.render_rgba(scene)
+        gl.batch_objects = True
+        gl._batch_size = 2000                    # a u_batch array of 30,000 vectors
+        with pytest.warns(RuntimeWarning, match="one call each"):
+            got = gl.render_rgba(scene)
+        assert gl.stats.last_frame_draw_calls == 6 and not gl.batch_objects
+        assert np.array_equal(got, expected)
+    finally:
+        gl._batch_size = size
+        gl.batch_objects = True

@@ -10,7 +10,9 @@ one frustum test (all objects' at once: an object off screen costs nothing
 more), one program bind, the uniforms that follow its placement (those that
 follow its parameters only when the program last drew another's), one draw
 call for the skin and one instanced call for all shells (or one per layer
-node with ``draw='layers'``, kept to measure the difference). Geometry is
+node with ``draw='layers'``, kept to measure the difference); objects of one
+mesh and parameters drawn one after another share those calls, one for all
+their skins and one for all their shells (:mod:`furscene.render.batch`). Geometry is
 uploaded once per mesh, never per frame. The passes live in
 :mod:`furscene.render.passes`, the GPU resources in
 :mod:`furscene.render.resources`, the per-frame state they are given in
@@ -402,6 +404,14 @@ class FurRenderer:
         self._timing.section("skin" if opaque else "fur")
         try:
             self._shells.draw_run(frame, scene, nodes, n_layers, first, count, opaque, drop, self._batch_size)
+        except _pyrender.ShaderCompileError as error:
+            # a GL whose limits the batched program exceeds (it is built before anything of the run is
+            # drawn): one call an object from now on, said once
+            self._batch_size = 0
+            warnings.warn(f"objects are drawn one call each: the batched fur program does not build here "
+                          f"({str(error).splitlines()[0]})", RuntimeWarning, stacklevel=2)
+            for node in nodes:
+                self._draw_object(frame, scene, node, opaque)
         finally:
             GL.glBindVertexArray(0)
 
