@@ -45,8 +45,7 @@ from . import uniforms as _upload
 __all__ = [
     "PYRENDER_VERSION", "PRIVATE_ATTRIBUTES", "PRIVATE_INSTANCE_ATTRIBUTES", "ShaderCompileError", "FurProgram", "FurProgramCache",
     "SceneRenderer", "install_numpy2_fixes", "mesh_bounds", "egl_context", "egl_release", "release_offscreen", "set_points",
-    "world_poses", "graph_stamp", "root_nodes",
-]
+    "world_poses", "graph_stamp", "root_nodes"]
 
 PYRENDER_VERSION = "0.1.45"
 
@@ -157,11 +156,10 @@ class ShaderCompileError(RuntimeError):
 class FurProgram(ShaderProgram):
     """A fur shader program from assembled sources.
 
-    Unlike pyrender's programs, errors are never swallowed: a compile or
-    link failure raises :class:`ShaderCompileError`, and setting a uniform
-    with a value of the wrong size raises. Setting a uniform the program
-    does not use (compiled out by a define, or optimised away) is a no-op
-    (:meth:`has_uniform` tells which it uses).
+    Unlike pyrender's programs, errors are never swallowed: a compile or link failure raises
+    :class:`ShaderCompileError`, and setting a uniform with a value of the wrong size raises. Setting
+    a uniform the program does not use (compiled out by a define, or optimised away) is a no-op
+    (:meth:`has_uniform` tells which it uses; :meth:`uniform_location` where).
     """
 
     def __init__(self, vertex: ShaderSource, fragment: ShaderSource, defines: Dict[str, object]):
@@ -258,9 +256,7 @@ class FurProgram(ShaderProgram):
         return name in self._uniforms
 
     def uniform_location(self, name: str) -> Optional[int]:
-        """The location of an active uniform (an array's first element: ``'u_x[0]'``), None if unused."""
-        entry = self._uniforms.get(name)
-        return None if entry is None else entry[0]
+        return self._uniforms.get(name, (None,))[0]        # an array's at its first element, 'u_x[0]'
 
     def set_uniform(self, name, value, unsigned=False):
         """Set an active uniform; a no-op for one the program does not use, or for the value it
@@ -376,8 +372,7 @@ class FurProgramCache(ShaderProgramCache):
 # for the first EGL device; its delete() (also run by __del__) calls
 # eglTerminate on that display, which ends every context on it. furscene's
 # contexts live on a display of their own (Mesa's surfaceless platform: a
-# distinct EGLDisplay on the same driver), which only furscene terminates,
-# when its last context is gone.
+# distinct EGLDisplay on the same driver), which only furscene terminates, when its last context is gone.
 _EGL_PLATFORM_SURFACELESS_MESA = 0x31DD
 _own_display = None
 _own_contexts = 0

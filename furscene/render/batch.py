@@ -26,7 +26,7 @@ from OpenGL import GL
 from . import uniforms
 from .frame import FrameState
 
-__all__ = ["BATCH_TEXELS", "MAX_BATCH_OBJECTS", "batch_size", "placement", "placements", "upload_vec4", "Runs"]
+__all__ = ["BATCH_TEXELS", "MAX_BATCH_OBJECTS", "batch_size", "placement", "placements", "run_key", "upload_vec4", "Runs"]
 
 BATCH_TEXELS = 15
 """vec4 of ``u_batch`` per object: u_model's 4 columns, u_normal_matrix's 3, u_view_proj's 4,
@@ -89,6 +89,26 @@ def placements(frame: FrameState, scene, nodes, block_of: Callable) -> np.ndarra
         obj = frame.object(scene, node)
         out[i] = placement(block_of(node, obj), frame.cam_pos - obj.origin)
     return out.reshape(-1, 4)
+
+
+def run_key(frame: FrameState, node, opaque: bool, n_layers: int, shells) -> Optional[tuple]:
+    """What objects drawn in one call share besides equal parameters (:class:`Runs`), or None: the object
+    is drawn alone (its uniforms follow more of its placement than ``u_batch`` carries, or its pass is not
+    the shells' one program: ``shells.run_drop``, :class:`furscene.render.passes.ShellPass`)."""
+    params = node.params
+    if opaque:
+        first, count = 0, min(1, n_layers)
+    else:
+        first, count = 1, (n_layers - 1 if node.length_object > 0.0 else 0)
+        if node.silhouette != "none":
+            return None
+    if (count <= 0 or params.comb_map is not None or frame.lags.get(node) is not None
+            or frame.poses.get(node) is not None or getattr(node, "rig", None) is not None):
+        return None
+    drop = shells.run_drop(frame, node, n_layers, first, count, opaque)
+    if drop is None:
+        return None
+    return (id(node.mesh_data), node.fur_space, n_layers, first, count, drop)
 
 
 def upload_vec4(location: int, data: np.ndarray) -> None:

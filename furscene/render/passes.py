@@ -391,8 +391,12 @@ class ShellPass(_Pass):
 
     def run_drop(self, frame: FrameState, node, n_layers: int, first: int, count: int, opaque: bool):
         """The defines left out of the object's shells (or skin) drawn in one program, or None where
-        they need two (the layers above the undercoat's reach) or layer nodes: not one call for a run."""
-        params = node.params
+        they need two (the layers above the undercoat's reach) or layer nodes, or the frame has lights set
+        relative to each object (point, spot): not one call for a run (:mod:`furscene.render.batch`)."""
+        params, lights = node.params, frame.lights
+        if frame.shared("placed lights", None, lambda: bool(np.any(lights.vec[:lights.count, 3] > 0.5))
+                        or has_spot_lights(lights)):
+            return None
         if opaque:
             return ()
         if params.draw != "instanced":

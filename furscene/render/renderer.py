@@ -40,7 +40,7 @@ from .frame import FrameState, bounding_sphere
 from .drawstate import DrawState
 from .glstate import saved_state
 from . import batch
-from .passes import FinPass, MarchPass, PolygonPass, ShellPass, has_spot_lights, polygon_phase
+from .passes import FinPass, MarchPass, PolygonPass, ShellPass, polygon_phase
 from .post import PostPass, check_blur_mode, check_blur_radius, default_radius
 from .objects import Culler, LodLayers, Roster, advance_springs, drawn_objects, frame_poses
 from .ownership import claim_gl
@@ -282,11 +282,12 @@ class FurRenderer:
         calls_before = self.stats.draw_calls
 
         runs = batch.Runs(lambda node, opaque: self._draw_object(frame, scene, node, opaque),
-                          lambda nodes, opaque, key: self._draw_run(frame, scene, nodes, opaque, key))
+                          lambda nodes, opaque, key: _draw_run(self, frame, scene, nodes, opaque, key))
         batched = self.batch_objects and self._only_layer is None
 
         def draw_fur(scene_, node, V, P, opaque):
-            runs.add(node, opaque, self._run_key(frame, node, opaque) if batched else None)
+            key = batch.run_key(frame, node, opaque, self._layers[node], self._shells) if batched else None
+            runs.add(node, opaque, key)
 
         def before_plain():
             runs.flush()               # pyrender's transparent mesh draws after the objects before it
@@ -373,48 +374,6 @@ class FurRenderer:
             self._fb = Framebuffer(self.width, self.height, self.msaa if self.msaa > 1 else 0, self.color_format)
         return self._fb
 
-    def _run_key(self, frame: FrameState, node: FurNode, opaque: bool):
-        """What objects drawn in one call share besides equal parameters (:class:`furscene.render.batch.Runs`),
-        or None: the object is drawn alone (its uniforms follow more of its placement than ``u_batch``
-        carries, or its pass is not the shells' one program)."""
-        params = node.params
-        n_layers = self._layers[node]
-        if opaque:
-            first, count = 0, min(1, n_layers)
-        else:
-            first, count = 1, (n_layers - 1 if node.length_object > 0.0 else 0)
-            if node.silhouette != "none":
-                return None
-        if (count <= 0 or params.comb_map is not None or frame.lags.get(node) is not None
-                or frame.poses.get(node) is not None or getattr(node, "rig", None) is not None):
-            return None
-        lights = frame.lights
-        if frame.shared("placed lights", None, lambda: bool(np.any(lights.vec[:lights.count, 3] > 0.5))
-                        or has_spot_lights(lights)):
-            return None                # point and spot lights are set relative to each object
-        drop = self._shells.run_drop(frame, node, n_layers, first, count, opaque)
-        if drop is None:
-            return None
-        return (id(node.mesh_data), node.fur_space, n_layers, first, count, drop)
-
-    def _draw_run(self, frame: FrameState, scene, nodes, opaque: bool, key: tuple) -> None:
-        """The skins or shells of a run of objects (:meth:`_run_key`'s ``key``) in one call per batch."""
-        _, _, n_layers, first, count, drop = key
-        self.stats.last_frame_layers = n_layers
-        self._timing.section("skin" if opaque else "fur")
-        try:
-            self._shells.draw_run(frame, scene, nodes, n_layers, first, count, opaque, drop, self._batch_size)
-        except _pyrender.ShaderCompileError as error:
-            # a GL whose limits the batched program exceeds (it is built before anything of the run is
-            # drawn): one call an object from now on, said once
-            self._batch_size = 0
-            warnings.warn(f"objects are drawn one call each: the batched fur program does not build here "
-                          f"({str(error).splitlines()[0]})", RuntimeWarning, stacklevel=2)
-            for node in nodes:
-                self._draw_object(frame, scene, node, opaque)
-        finally:
-            GL.glBindVertexArray(0)
-
     def _draw_object(self, frame: FrameState, scene, node: FurNode, opaque: bool) -> None:
         """One furry object's skin (``opaque``) or its fur: shells or march, then fins or polygon."""
         params = node.params
@@ -445,3 +404,23 @@ class FurRenderer:
                 self._fins.draw(frame, scene, node, n_layers)
         finally:
             GL.glBindVertexArray(0)
+
+
+def _draw_run(renderer: FurRenderer, frame: FrameState, scene, nodes, opaque: bool, key: tuple) -> None:
+    """The skins or shells of a run of objects (:func:`furscene.render.batch.run_key`'s ``key``) in one call
+    per batch."""
+    _, _, n_layers, first, count, drop = key
+    renderer.stats.last_frame_layers = n_layers
+    renderer._timing.section("skin" if opaque else "fur")
+    try:
+        renderer._shells.draw_run(frame, scene, nodes, n_layers, first, count, opaque, drop, renderer._batch_size)
+    except _pyrender.ShaderCompileError as error:
+        # a GL whose limits the batched program exceeds (it is built before anything of the run is
+        # drawn): one call an object from now on, said once
+        renderer._batch_size = 0
+        warnings.warn(f"objects are drawn one call each: the batched fur program does not build here "
+                      f"({str(error).splitlines()[0]})", RuntimeWarning, stacklevel=2)
+        for node in nodes:
+            renderer._draw_object(frame, scene, node, opaque)
+    finally:
+        GL.glBindVertexArray(0)
