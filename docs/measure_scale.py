@@ -138,19 +138,6 @@ def repeated_draws(copies: int, mode: dict):
         passes.GL.glDrawElementsInstanced = real
 
 
-def per_object(renderer):
-    """A context: the renderer draws each object with its own calls (``batch_objects`` off: no instanced
-    call for a run of objects of one mesh and parameters)."""
-    @contextlib.contextmanager
-    def context():
-        renderer.batch_objects = False
-        try:
-            yield
-        finally:
-            renderer.batch_objects = True
-    return context
-
-
 def frame_ms(renderer, scene, cpu=None) -> float:
     """Wall ms of one frame (draw and read back: the read waits for the GL); with a list ``cpu``, the
     process's CPU ms (all its threads: Python and llvmpipe's) appended to it."""
