@@ -168,8 +168,9 @@ def pair(renderer, a, b, repeats: int, context=contextlib.nullcontext, seconds: 
 
 
 def batch_pairs(renderer, one, many, repeats: int, seconds: float = 3.0):
-    """``pair``'s figures for one -> many with ``batch_objects`` on and off, the three frames interleaved
-    (one, many batched, many a call each) so both ratios see the same load."""
+    """``pair``'s figures for one -> many with ``batch_objects`` on and off, interleaved as one, many
+    batched, one, many a call each (each frame of one after a frame of many, as in ``pair``) so both
+    ratios see the same load."""
     ms = {"one": [], "on": [], "off": []}
     cpu = {k: [] for k in ms}
 
@@ -182,15 +183,15 @@ def batch_pairs(renderer, one, many, repeats: int, seconds: float = 3.0):
             renderer.batch_objects = which != "off"
             frame_ms(renderer, scene)                      # warm-up
         t0 = time.perf_counter()
-        while len(ms["one"]) < repeats or (time.perf_counter() - t0 < seconds and len(ms["one"]) < 300):
-            frame("one", one), frame("on", many), frame("off", many)
+        while len(ms["on"]) < repeats or (time.perf_counter() - t0 < seconds and len(ms["on"]) < 300):
+            frame("one", one), frame("on", many), frame("one", one), frame("off", many)
     finally:
         renderer.batch_objects = True
     a, ca = statistics.median(ms["one"]), statistics.mean(cpu["one"])
     out = []
     for which in ("on", "off"):
         b, cb = statistics.median(ms[which]), statistics.mean(cpu[which])
-        out.append({"a_ms": round(a, 2), "b_ms": round(b, 2), "ratio": round(b / a, 3), "pairs": len(ms["one"]),
+        out.append({"a_ms": round(a, 2), "b_ms": round(b, 2), "ratio": round(b / a, 3), "pairs": len(ms[which]),
                     "cpu_a_ms": round(ca, 3), "cpu_b_ms": round(cb, 3), "cpu_ratio": round(cb / ca, 3)})
     return out
 
