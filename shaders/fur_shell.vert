@@ -122,8 +122,11 @@ void main()
     vec3 n = safe_normalize(u_normal_matrix * a_normal, vec3(0.0, 0.0, 1.0));
     vec3 t = mat3(u_model) * a_tangent.xyz;
 #endif
-    t = safe_normalize(t - n * dot(n, t), abs(n.x) < 0.9 ? safe_normalize(cross(n, vec3(1.0, 0.0, 0.0)), vec3(0.0, 1.0, 0.0))
-                                                          : safe_normalize(cross(n, vec3(0.0, 1.0, 0.0)), vec3(0.0, 0.0, 1.0)));
+    // (a tangent along n: one made from n and the axis it is least along; a vertex computes both sides
+    // of a choice, so the choice picks the axis, not one of two normalised crosses)
+    bool off_x = abs(n.x) < 0.9;
+    t = safe_normalize(t - n * dot(n, t), safe_normalize(cross(n, off_x ? vec3(1.0, 0.0, 0.0) : vec3(0.0, 1.0, 0.0)),
+                                                         off_x ? vec3(0.0, 1.0, 0.0) : vec3(0.0, 0.0, 1.0)));
     float w = a_tangent.w < 0.0 ? -1.0 : 1.0;
 
     vec3 extra = strand_extra(a_position, n);
@@ -161,23 +164,34 @@ void main()
     vec3 view = safe_normalize(u_cam_pos - p, n);
     v_view_cos = abs(dot(view, n));
 #endif
+#if defined(FUR_STRANDS) && (defined(FUR_JITTER) || defined(FUR_LIGHT_VERTEX))
+    // the strand's angle at this height, theta h: its sine and cosine from the two sines bend_offsets
+    // took (strand_offset: sin(theta h), and the half angle's, cos = 1 - 2 sin^2(theta h / 2)), no more
+    // sines and cosines (llvmpipe evaluates each by a polynomial)
+    float s_half = sin(0.5 * bend.w * h);
+    vec2 cs_h = vec2(1.0 - 2.0 * s_half * s_half, sin(bend.w * h));
+#endif
 #if defined(FUR_STRANDS) && defined(FUR_JITTER)
     {
         // A fragment of this layer samples the strands dz below it along the view ray (fur_shell.frag): the
         // point's root lies back by the ray's lateral drift and the strand's own bend between the heights,
         // b(h) - b(h - dz) of the bend's offsets (bend_offsets), to first order dz b'(h_mid) with
         // b' = (cos, sin)(theta h), at the mean drop's midpoint h_mid (second order in dz: a slab is 1/N).
-        float th = bend.w * max(h - 0.25 / float(max(u_layers, 1)), 0.0);
+        // (cos, sin) of theta h_mid: theta h's turned back by the small angle d = theta (h - h_mid), at most
+        // theta / (4 N), by its series to d^5 (within 3e-6 at N = 1, 1e-14 at 30)
+        float d = bend.w * (h - max(h - 0.25 / float(max(u_layers, 1)), 0.0));
+        float d2 = d * d;
+        float cos_d = 1.0 - d2 * (0.5 - d2 / 24.0), sin_d = d * (1.0 - d2 * (1.0 / 6.0 - d2 / 120.0));
+        vec2 cs = vec2(cs_h.x * cos_d + cs_h.y * sin_d, cs_h.y * cos_d - cs_h.x * sin_d);
         float cv = max(v_view_cos, FUR_JITTER_MIN_COS);
-        v_jitter = -(view - n * dot(view, n)) * (u_length * cos(th) / cv) + (u_length * sin(th)) * bend.xyz;
+        v_jitter = -(view - n * dot(view, n)) * (u_length * cs.x / cv) + (u_length * cs.y) * bend.xyz;
     }
 #endif
 #ifdef FUR_LIGHT_VERTEX
     {
         // the smooth part of fur_shade_hair: the strand's direction at this height, the view, each light
         fur_skin_normal = n;
-        float th = bend.w * h;
-        vec3 t_hair = safe_normalize(cos(th) * n + sin(th) * bend.xyz, n);
+        vec3 t_hair = safe_normalize(cs_h.x * n + cs_h.y * bend.xyz, n);
         vec3 v = safe_normalize(u_cam_pos - p, n);
         v_light_ambient = fur_ambient_atten(h);
   #if FUR_N_LIGHTS > 0
