@@ -76,3 +76,16 @@ def test_the_vertex_lit_shells_pass_each_lights_colour_as_one_share(gl):
         # (an array is one resource, named by its first element, of all its elements' components)
         assert lights == {"v_light_ambient": 1, "v_light_share[0]": n_lights, "v_light_dir[0]": 3 * n_lights,
                           "v_light_spec[0]": 4 * n_lights}
+
+
+def test_the_shell_vertices_take_no_sine_or_cosine_beyond_the_bends_two():
+    # llvmpipe evaluates each sine and cosine by a polynomial, on the thread that submits the draws: the
+    # strand's direction (the vertex lighting) and the jittered heights' half-slab angle take theirs from
+    # the two sines bend_offsets takes (theta h and its half angle), so the stage itself calls only those two
+    import re
+
+    from furscene.render.glsl import shader_dir
+    source = (shader_dir() / "fur_shell.vert").read_text()
+    code = "\n".join(line.split("//", 1)[0] for line in source.splitlines())
+    calls = re.findall(r"\b(sin|cos|tan|asin|acos|atan)\s*\(([^()]*)\)", code)
+    assert sorted(arg.replace(" ", "") for _, arg in calls) == ["0.5*bend.w*h", "bend.w*h"], calls
