@@ -89,3 +89,60 @@ def test_the_shell_vertices_take_no_sine_or_cosine_beyond_the_bends_two():
     code = "\n".join(line.split("//", 1)[0] for line in source.splitlines())
     calls = re.findall(r"\b(sin|cos|tan|asin|acos|atan)\s*\(([^()]*)\)", code)
     assert sorted(arg.replace(" ", "") for _, arg in calls) == ["0.5*bend.w*h", "bend.w*h"], calls
+
+
+def _vertex_invocations(gl, scene) -> int:
+    """The vertex stage's invocations of one frame of ``scene`` (GL_ARB_pipeline_statistics_query)."""
+    import ctypes
+
+    from OpenGL import GL
+    GL_VERTEX_SHADER_INVOCATIONS = 0x82F0
+    gl.render_rgba(scene)      # the programs built, the meshes uploaded
+    query = GL.glGenQueries(1)
+    query = int(query[0]) if hasattr(query, "__len__") else int(query)
+    try:
+        GL.glBeginQuery(GL_VERTEX_SHADER_INVOCATIONS, query)
+        gl.render_rgba(scene)
+        gl.activate()
+        GL.glEndQuery(GL_VERTEX_SHADER_INVOCATIONS)
+        out = GL.GLuint(0)
+        GL.glGetQueryObjectuiv(query, GL.GL_QUERY_RESULT, ctypes.byref(out))
+        return int(out.value)
+    finally:
+        GL.glDeleteQueries(1, [query])
+
+
+def test_the_shells_draw_their_triangles_in_compact_runs_so_each_vertex_is_shaded_about_once(gl, monkeypatch):
+    # llvmpipe shades a draw's vertices in short runs of triangles, each with an empty cache: the sphere in
+    # its own ring-by-ring order shaded 2.3x its vertices a frame, in the Morton order of the triangles'
+    # centroids 1.3x (measured 146,070 -> 85,530 at 30 layers); the image is the same on a convex mesh
+    from furscene.geometry import faceorder
+    from furscene.render import resources
+    p = FurParams(wind=False)
+    gl.resize(160, 160)
+    scene, fur = _sphere_scene(p)
+    shaded = _vertex_invocations(gl, scene)
+    image = gl.render_rgba(scene)
+    per_layer = shaded / (fur.n_layers * fur.mesh_data.n_vertices)
+    monkeypatch.setattr(resources, "locality_order", lambda positions, faces: np.arange(len(faces)))
+    gl.activate()
+    gl.resources.meshes.clear()          # uploaded again, in the mesh's own order
+    own = _vertex_invocations(gl, scene)
+    assert per_layer < 1.5 and shaded < 0.7 * own, (shaded, own)
+    np.testing.assert_array_equal(image, gl.render_rgba(scene))
+    gl.activate()
+    gl.resources.meshes.clear()          # the next test's uploads in the renderer's order again
+
+
+def test_the_locality_order_is_a_stable_permutation_of_the_faces():
+    from furscene import load_mesh
+    from furscene.geometry.faceorder import locality_order
+    mesh = load_mesh("sphere")
+    order = locality_order(mesh.positions, mesh.faces)
+    assert sorted(order.tolist()) == list(range(len(mesh.faces)))
+    np.testing.assert_array_equal(order, locality_order(mesh.positions, mesh.faces))
+    assert locality_order(mesh.positions, mesh.faces[:0]).size == 0
+    # a flat mesh (one axis without extent) and a single triangle are ordered too
+    flat = mesh.positions * np.array([1.0, 1.0, 0.0])
+    assert sorted(locality_order(flat, mesh.faces).tolist()) == list(range(len(mesh.faces)))
+    assert locality_order(mesh.positions, mesh.faces[:1]).tolist() == [0]

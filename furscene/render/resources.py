@@ -21,6 +21,7 @@ from ..fur.maps import map_columns, maps_key
 from ..fur.noise import noise_layout, noise_texture
 from ..fur.params import ParameterError
 from ..geometry.fins import fin_geometry
+from ..geometry.faceorder import locality_order
 from ..geometry.meshdata import MeshData
 from ..geometry.proxy import proxy_levels
 from ..geometry.tangents import vertex_curvature
@@ -147,7 +148,10 @@ class GpuMesh:
         extra += rig_columns(rig)     # a skinned mesh's palette entries and weights
         cols, locs = cls._with_maps(columns + [c for _, c in extra],
                                     list(range(len(columns))) + [loc for loc, _ in extra], maps or {})
-        return cls(cols, mesh.faces, mesh.n_vertices, locs)
+        # the triangles in spatially compact runs: llvmpipe shades a vertex shared by two runs twice
+        # (furscene.geometry.faceorder); every layer is drawn in this one order
+        faces = mesh.faces[locality_order(mesh.positions, mesh.faces)]
+        return cls(cols, faces, mesh.n_vertices, locs)
 
     @classmethod
     def for_fins(cls, mesh: MeshData, maps=None, rig=None, chart_scale: bool = True) -> "GpuMesh":
