@@ -38,41 +38,20 @@ vec3 fur_skin_normal = vec3(0.0, 0.0, 1.0);
 #endif
 
 #if FUR_N_LIGHTS > 0
-// light i seen from pos: the unit direction l to it, its cone's factor (cone2) and the divisor of
-// its radiance (a point light's d^2: they fall off with 1/d^2, as pyrender's do; others 1)
-float fur_light_geometry(int i, vec3 pos, vec3 n, out vec3 l, out float cone2)
+// light i at pos: its radiance there and the unit direction l to it
+vec3 fur_light(int i, vec3 pos, vec3 n, out vec3 l)
 {
     l = u_light_vec[i].w > 0.5 ? u_light_vec[i].xyz - pos : u_light_vec[i].xyz;
     float d2 = max(dot(l, l), 1e-30);
     l = safe_normalize(l, n);
+    // point lights fall off with 1/d^2, as pyrender's do
+    vec3 radiance = u_light_radiance[i] / (u_light_vec[i].w > 0.5 ? d2 : 1.0);
     float cone = clamp(clamp(dot(u_light_spot[i].xyz, -l), 0.0, 1.0) * u_light_spot[i].w
                        + u_light_spot_offset[i], 0.0, 1.0);
-    cone2 = cone * cone;
-    return u_light_vec[i].w > 0.5 ? d2 : 1.0;
-}
-
-// light i at pos: its radiance there and the unit direction l to it
-vec3 fur_light(int i, vec3 pos, vec3 n, out vec3 l)
-{
-    float cone2;
-    vec3 radiance = u_light_radiance[i] / fur_light_geometry(i, pos, n, l, cone2);
 #ifdef FUR_STRANDS
     radiance *= smoothstep(0.0, FUR_HAIR_HORIZON, dot(fur_skin_normal, l));
 #endif
-    return radiance * cone2;
-}
-
-// The same as a share of the light's own radiance (fur_light is u_light_radiance[i] times it): one
-// number, so the shell vertices pass one float a light, not a colour (fur_hair_light)
-float fur_light_share(int i, vec3 pos, vec3 n, out vec3 l)
-{
-    float cone2;
-    float falloff = fur_light_geometry(i, pos, n, l, cone2);
-    float share = cone2 / falloff;
-#ifdef FUR_STRANDS
-    share *= smoothstep(0.0, FUR_HAIR_HORIZON, dot(fur_skin_normal, l));
-#endif
-    return share;
+    return radiance * (cone * cone);
 }
 #endif
 
@@ -140,18 +119,17 @@ float fur_strand_spec(vec3 t, vec3 hv, float s)
 #if FUR_N_LIGHTS > 0
 // What of light i varies smoothly over the surface, for a strand of unit
 // direction t at pos and height h seen along unit v, its highlight shifted
-// along ns: the share of the light's radiance reaching the hair (cone,
-// horizon, the depth's shadow: fur_light_share), the light's direction l,
-// and its two highlight lobes (primary, secondary: spec.xy), and the soft
-// rim: the share of the diffuse moved into the forward lobe (spec.z,
-// fur_rim_weight) and the lobe's value times it (spec.w; the lobe
-// (p + 1) / 3 ((1 + dot(-l, v)) / 2)^p has the wrapped diffuse's mean over
-// all directions, 1/3, so the rim only moves energy).
-void fur_hair_light(int i, vec3 t, vec3 ns, vec3 pos, float h, vec3 v, out float share, out vec3 l, out vec4 spec)
+// along ns: the radiance reaching the hair (cone, horizon, the depth's
+// shadow), the light's direction l, and its two highlight lobes (primary,
+// secondary: spec.xy), and the soft rim: the share of the diffuse moved into
+// the forward lobe (spec.z, fur_rim_weight) and the lobe's value times it
+// (spec.w; the lobe (p + 1) / 3 ((1 + dot(-l, v)) / 2)^p has the wrapped
+// diffuse's mean over all directions, 1/3, so the rim only moves energy).
+void fur_hair_light(int i, vec3 t, vec3 ns, vec3 pos, float h, vec3 v, out vec3 rad, out vec3 l, out vec4 spec)
 {
-    share = fur_light_share(i, pos, ns, l);
+    rad = fur_light(i, pos, ns, l);
   #ifdef FUR_DEPTH
-    share *= fur_atten(h, dot(ns, l));
+    rad *= fur_atten(h, dot(ns, l));
   #endif
     // a shift along ns moves the highlight: dot(t1, hv) = 0 where dot(t, hv) = shift * dot(ns, hv)
     vec3 t1 = safe_normalize(t - u_highlight_shift * ns, t);

@@ -69,11 +69,9 @@ vec3 fur_shade_hair(vec3 n, vec3 t, vec3 pos, float h)
     vec3 c = albedo * (u_ambient + u_ambient_light) * fur_ambient_atten(h);
 #if FUR_N_LIGHTS > 0
     for (int i = 0; i < FUR_N_LIGHTS; ++i) {
-        float share;
-        vec3 l;
+        vec3 rad, l;
         vec4 spec;
-        fur_hair_light(i, t, ns, pos, h, v, share, l, spec);
-        vec3 rad = u_light_radiance[i] * share;
+        fur_hair_light(i, t, ns, pos, h, v, rad, l, spec);
   #ifndef FUR_DEPTH
         rad *= fur_atten(h, 1.0);
   #endif
@@ -85,11 +83,10 @@ vec3 fur_shade_hair(vec3 n, vec3 t, vec3 pos, float h)
 
 #ifdef FUR_LIGHT_VERTEX
 // The same from the vertices' smooth part (fur_shell.vert): only the wrap
-// over the rounded normal n per fragment. The lights' colours and the
-// ambient are uniforms: the vertices pass the shares of them that vary.
-flat in float v_light_ambient;           // the ambient's share (its shadow: the layer's height only)
+// over the rounded normal n per fragment.
+in vec3 v_light_ambient;                 // (u_ambient + u_ambient_light) times its shadow
 #if FUR_N_LIGHTS > 0
-in float v_light_share[FUR_N_LIGHTS];    // each light's share of its radiance (fur_light_share, its shadow)
+in vec3 v_light_rad[FUR_N_LIGHTS];
 in vec3 v_light_dir[FUR_N_LIGHTS];
 in vec4 v_light_spec[FUR_N_LIGHTS];
 #endif
@@ -97,10 +94,10 @@ in vec4 v_light_spec[FUR_N_LIGHTS];
 vec3 fur_shade_hair_lit(vec3 n, float h)
 {
     vec3 albedo = fur_albedo(h);
-    vec3 c = albedo * (u_ambient + u_ambient_light) * v_light_ambient;
+    vec3 c = albedo * v_light_ambient;
 #if FUR_N_LIGHTS > 0
     for (int i = 0; i < FUR_N_LIGHTS; ++i) {
-        c += fur_hair_combine(u_light_radiance[i] * v_light_share[i], v_light_dir[i], v_light_spec[i], n, albedo);
+        c += fur_hair_combine(v_light_rad[i], v_light_dir[i], v_light_spec[i], n, albedo);
     }
 #endif
     return c;

@@ -12,9 +12,9 @@
 #ifdef FUR_LIGHT_VERTEX
 // the strands' lighting where it varies: at the vertices (fur_light_pars.glsl)
 #include "fur_light_pars.glsl"
-flat out float v_light_ambient;         // the ambient's share (uniform colours times it: the fragments)
+out vec3 v_light_ambient;
 #if FUR_N_LIGHTS > 0
-out float v_light_share[FUR_N_LIGHTS];  // each light's share of its radiance
+out vec3 v_light_rad[FUR_N_LIGHTS];
 out vec3 v_light_dir[FUR_N_LIGHTS];
 out vec4 v_light_spec[FUR_N_LIGHTS];
 #endif
@@ -193,12 +193,12 @@ void main()
         fur_skin_normal = n;
         vec3 t_hair = safe_normalize(cs_h.x * n + cs_h.y * bend.xyz, n);
         vec3 v = safe_normalize(u_cam_pos - p, n);
-        v_light_ambient = fur_ambient_atten(h);
+        v_light_ambient = (u_ambient + u_ambient_light) * fur_ambient_atten(h);
   #if FUR_N_LIGHTS > 0
         for (int i = 0; i < FUR_N_LIGHTS; ++i) {
-            fur_hair_light(i, t_hair, n, p, h, v, v_light_share[i], v_light_dir[i], v_light_spec[i]);
+            fur_hair_light(i, t_hair, n, p, h, v, v_light_rad[i], v_light_dir[i], v_light_spec[i]);
     #ifndef FUR_DEPTH
-            v_light_share[i] *= fur_atten(h, 1.0);
+            v_light_rad[i] *= fur_atten(h, 1.0);
     #endif
         }
   #endif

@@ -28,56 +28,6 @@ def test_the_layers_above_the_undercoat_draw_without_it_and_the_same_image(gl, m
     np.testing.assert_array_equal(split, whole)
 
 
-def _fragment_inputs(source: str) -> dict:
-    """The inputs a fragment stage reads and their float components, from GL's program interface (a
-    separable program of the stage alone)."""
-    import ctypes
-
-    from OpenGL import GL
-    sizes = {GL.GL_FLOAT: 1, GL.GL_FLOAT_VEC2: 2, GL.GL_FLOAT_VEC3: 3, GL.GL_FLOAT_VEC4: 4}
-    shader = GL.glCreateShader(GL.GL_FRAGMENT_SHADER)
-    program = GL.glCreateProgram()
-    try:
-        GL.glShaderSource(shader, source)
-        GL.glCompileShader(shader)
-        assert GL.glGetShaderiv(shader, GL.GL_COMPILE_STATUS), GL.glGetShaderInfoLog(shader)
-        GL.glProgramParameteri(program, GL.GL_PROGRAM_SEPARABLE, GL.GL_TRUE)
-        GL.glAttachShader(program, shader)
-        GL.glLinkProgram(program)
-        assert GL.glGetProgramiv(program, GL.GL_LINK_STATUS), GL.glGetProgramInfoLog(program)
-        count, length = (GL.GLint * 1)(), (GL.GLint * 1)()
-        GL.glGetProgramInterfaceiv(program, GL.GL_PROGRAM_INPUT, GL.GL_ACTIVE_RESOURCES, count)
-        inputs = {}
-        for i in range(count[0]):
-            props, values = (GL.GLenum * 2)(GL.GL_TYPE, GL.GL_ARRAY_SIZE), (GL.GLint * 2)()
-            GL.glGetProgramResourceiv(program, GL.GL_PROGRAM_INPUT, i, 2, props, 2, length, values)
-            name = (ctypes.c_char * 64)()
-            GL.glGetProgramResourceName(program, GL.GL_PROGRAM_INPUT, i, 64, length, name)
-            inputs[name.value.decode()] = sizes[values[0]] * values[1]
-        return inputs
-    finally:
-        GL.glDeleteProgram(program)
-        GL.glDeleteShader(shader)
-
-
-def test_the_vertex_lit_shells_pass_each_lights_colour_as_one_share(gl):
-    # the lights' colours and the ambient are uniforms: the vertices pass the share of each that varies
-    # (a float a light, and the ambient's shadow, flat: it follows the layer's height), not a colour, so
-    # every shell triangle sets up and every fragment interpolates 4 components fewer a light
-    from furscene import load_mesh
-    from furscene.render.glsl import assemble
-    from furscene.render.variant import FRAGMENT_SHADER, shader_defines
-    for n_lights in (1, 2):
-        defines = shader_defines(FurParams(), "uv", skin=False, n_lights=n_lights, mesh=load_mesh("sphere"),
-                                 vertex_light=True)
-        assert "FUR_LIGHT_VERTEX" in defines
-        inputs = _fragment_inputs(assemble(FRAGMENT_SHADER, defines).text)
-        lights = {name: size for name, size in inputs.items() if name.startswith("v_light_")}
-        # (an array is one resource, named by its first element, of all its elements' components)
-        assert lights == {"v_light_ambient": 1, "v_light_share[0]": n_lights, "v_light_dir[0]": 3 * n_lights,
-                          "v_light_spec[0]": 4 * n_lights}
-
-
 def test_the_shell_vertices_take_no_sine_or_cosine_beyond_the_bends_two():
     # llvmpipe evaluates each sine and cosine by a polynomial, on the thread that submits the draws: the
     # strand's direction (the vertex lighting) and the jittered heights' half-slab angle take theirs from
