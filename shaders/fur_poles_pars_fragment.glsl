@@ -67,7 +67,7 @@ FurPoleLattice fur_pole_lattice(vec2 st, float footprint)
 FurStrand fur_strand_poles(FurPoleLattice L, float h)
 {
     FurPick g = fur_coat_uv(L.P, L.wrap, uint(u_strand_salt), h, fur_clump_weight(h),
-                            u_strand_thickness, vec2(u_strand_wave, u_strand_wave_turns), FUR_STRAND_JITTER);
+                            u_strand_thickness, vec2(u_strand_wave, u_strand_wave_turns), u_strand_jitter);
     FurStrand s = fur_hair(g.r, g.off, L.footprint);
 #ifdef FUR_UNDERCOAT
     if (h < u_under_length) {

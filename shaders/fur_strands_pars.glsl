@@ -47,6 +47,9 @@ uniform float u_strand_clumping;    // [0, 1]: how far the tips gather towards t
 uniform float u_strand_taper;       // (0, 1]: share of a hair's length its tip taper takes (1: a cone)
 uniform float u_strand_wave;        // sideways wave of the axis at the tip, in cells
 uniform float u_strand_wave_turns;  // waves along a strand
+uniform float u_strand_jitter;      // the guard hairs' root jitter on the UV lattice, in cells: as much as the
+                                    // 2x2 search holds (furscene.fur.strands.uv_jitter: 0.5, a root uniform
+                                    // in its cell, where the hairs reach at most 0.5 cells sideways)
 #ifdef FUR_UNDERCOAT
 uniform vec2 u_under_cells;         // the undercoat's lattice cells per unit of (s, t)
 uniform float u_under_scale;        // its cells per bounding radius (solid)
@@ -210,7 +213,7 @@ FurPick fur_coat_uv(vec2 P, vec2 cells, uint salt, float h, float w, float thick
 FurStrand fur_strand_uv(vec2 st, float h, float footprint)
 {
     FurPick g = fur_coat_uv(st * u_strand_cells, u_strand_cells, uint(u_strand_salt), h, fur_clump_weight(h),
-                            u_strand_thickness, vec2(u_strand_wave, u_strand_wave_turns), FUR_STRAND_JITTER);
+                            u_strand_thickness, vec2(u_strand_wave, u_strand_wave_turns), u_strand_jitter);
     FurStrand s = fur_hair(g.r, g.off, footprint);
 #ifdef FUR_UNDERCOAT
     if (h < u_under_length) {

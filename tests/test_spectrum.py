@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from furscene.eval.spectrum import axis_peak, axis_profile
+from furscene.eval.spectrum import axis_peak, axis_profile, lattice_peak
 
 
 def _discs(centres, size=256, radius=3.0):
@@ -51,6 +51,39 @@ def test_axis_peak_refuses_a_tiny_image():
         axis_peak(np.zeros((16, 16, 3)))
 
 
+def _streaks(size=256, n=300, seed=0):
+    """Hairs that all lie down the image: n vertical streaks 3 px wide, 10 to 30 px long, placed at random."""
+    rng = np.random.default_rng(seed)
+    y, x = np.mgrid[0:size, 0:size] + 0.5
+    img = np.zeros((size, size))
+    for _ in range(n):
+        cx, cy = rng.random(2) * size
+        img = np.maximum(img, np.clip(2.0 - np.abs(x - cx), 0.0, 1.0) * ((y > cy) & (y < cy + 10 + 20 * rng.random())))
+    return np.repeat(img[..., None], 3, axis=2)
+
+
+SEEDS = 8
+NO_LATTICE = 3.0
+"""lattice_peak over 8 seeds: hairs at random, streaks at random and roots over their whole cell give 1.9 to
+2.2 (the largest of ~250 ratios of 8-image means); a lattice jittered 0.35 cells 16.9."""
+
+
+def test_lattice_peak_finds_a_jittered_lattice_over_seeds():
+    p = lattice_peak([_discs(_jittered_lattice(12.8, 0.35, seed=s)) for s in range(SEEDS)])
+    assert p["radius"] == 20 and p["peak"] > 8.0, p
+
+
+def test_lattice_peak_finds_none_in_random_hairs_streaks_or_roots_over_their_whole_cell():
+    rng = np.random.default_rng(5)
+    random = lattice_peak([_discs(rng.random((400, 2)) * 256) for _ in range(SEEDS)])
+    streaks = [_streaks(seed=s) for s in range(SEEDS)]
+    whole_cell = lattice_peak([_discs(_jittered_lattice(12.8, 0.5, seed=s)) for s in range(SEEDS)])
+    assert random["peak"] < NO_LATTICE and whole_cell["peak"] < NO_LATTICE, (random, whole_cell)
+    ridge = lattice_peak(streaks)
+    assert ridge["peak"] < NO_LATTICE, ridge
+    assert axis_peak(streaks)["peak"] > 10.0      # the ring ratio alone takes the ridge for a peak
+
+
 def _head_on_close_up(gl, params, size=320):
     """The sphere seen head-on from 1.6 radii (its equator's UV cells line up with the image), the
     centre 256 x 256 of a size x size frame."""
@@ -68,33 +101,36 @@ def _head_on_close_up(gl, params, size=320):
     return img[h - 128:h + 128, h - 128:h + 128]
 
 
-def test_the_old_look_s_lattice_shows_in_a_head_on_close_up(gl):
-    """The look before the flow and the two coats (cones standing on the normal, one coat, the report's
-    alpha): the guard hairs' lattice shows as an axis-aligned peak at its pitch (measured 11.2 at r = 14)."""
+def _close_ups(gl, **kw):
     from furscene import FurParams
 
-    old = FurParams(wind=False, lean=0.0, jitter_layers=False, undercoat_density=0.0, strand_thickness=0.4,
-                    strand_taper=1.0, strand_wave=0.0, strand_density=1500.0, opacity="report")
-    p = axis_peak(_head_on_close_up(gl, old))
-    assert p["peak"] > 7.0 and 10 <= p["radius"] <= 18, p
+    return [_head_on_close_up(gl, FurParams(seed=s + 1, **kw)) for s in range(SEEDS)]
+
+
+# the look before the flow and the two coats: cones standing on the normal, one coat, the report's alpha
+OLD = dict(wind=False, lean=0.0, jitter_layers=False, undercoat_density=0.0, strand_thickness=0.4, strand_taper=1.0,
+           strand_density=1500.0, opacity="report")
+
+
+def test_a_guard_lattice_jittered_by_a_third_of_its_cell_shows_in_a_head_on_close_up(gl):
+    """The old look's cones, wavy enough (0.4 + 0.25 cells of reach) that the 2x2 search holds roots only
+    0.35 cells about their centres, as every look's were: the guard lattice shows at its pitch."""
+    from furscene.fur.strands import uv_jitter
+
+    assert uv_jitter(0.4, 0.25) == pytest.approx(0.35)
+    p = lattice_peak(_close_ups(gl, **OLD, strand_wave=0.25))
+    assert p["peak"] > 2.0 * NO_LATTICE and 10 <= p["radius"] <= 18, p
+
+
+def test_the_default_look_shows_no_lattice_peak_in_a_head_on_close_up(gl):
+    """The default look (the flow, two coats, jittered heights): its guard roots are uniform in their cells
+    (the 2x2 search holds the default's 0.25 + 0.2 cells of reach with 0.5 of jitter), so the lattice leaves
+    no peak (measured 4.3 at r = 14 with 0.35 cells, the guard lattice's pitch)."""
+    p = lattice_peak(_close_ups(gl, wind=False))
+    assert p["peak"] < NO_LATTICE, p
 
 
 def test_the_default_coats_leave_no_lattice_peak_in_a_head_on_close_up(gl):
-    """The default look without the flow (hairs standing, seen as round dots): the undercoat's roots fill
-    their whole cells, so its dense lattice leaves no axis peak at its pitch (measured 61 with
-    roots jittered 0.35 cells, 6.7 at r = 15 with the whole cell: the guard hairs' lattice, at random
-    placement's level)."""
-    from furscene import FurParams
-
-    p = axis_peak(_head_on_close_up(gl, FurParams(wind=False, lean=0.0)))
-    assert p["peak"] < 8.0, p      # random placement's 3.2 to 5.1 plus the guard coat's 0.35-cell jitter
-
-
-@pytest.mark.xfail(strict=True, reason="not a lattice: the flow's leaning hairs are streaks along the image's "
-                   "y, whose energy lies along the kx axis at every radius (qx's median 2.3 against ky's 0.3; "
-                   "measured 16.5 at r = 19, 6.7 without the lean); the measure cannot tell a ridge from a peak")
-def test_the_default_look_shows_no_lattice_peak_in_a_head_on_close_up(gl):
-    from furscene import FurParams
-
-    p = axis_peak(_head_on_close_up(gl, FurParams(wind=False)))
-    assert p["peak"] < 6.0, p      # random placement's bound (test_axis_peak_finds_no_peak_...)
+    """The default look without the flow (hairs standing, seen as round dots): neither coat's lattice shows."""
+    p = lattice_peak(_close_ups(gl, wind=False, lean=0.0))
+    assert p["peak"] < NO_LATTICE, p

@@ -157,9 +157,10 @@ def test_clumping_off_is_the_unclumped_pattern_bit_for_bit():
     assert np.array_equal(a0, b0) and not np.allclose(a0, a1)
 
 
-def _highlight_x(gl, shading, wind_dir):
+def _highlight_x(gl, shading, wind_dir, seed=0):
     """x of the centroid of the sphere's brightest pixels, with the strands bent along wind_dir."""
     p = FurParams(shading=shading, wind_direction=wind_dir, wind_strength=3.0, wind_speed=0.0, wind_wavenumber=0.0,
+                  seed=seed,
                   specular=1.0, shininess=40.0, base_color=(0.2, 0.2, 0.2), tip_color=(0.2, 0.2, 0.2),
                   strand_density=400.0, length=0.15,
                   # the configuration the thresholds were measured with: the shells' own alpha at their own
@@ -177,9 +178,17 @@ def _highlight_x(gl, shading, wind_dir):
     return xs.mean()
 
 
+def _highlight_shift(gl, shading):
+    """How far the highlight moves between the strands bent to +x and to -x, averaged over four seeds (the
+    brightest 2 % of the pixels are a few hairs, so where the lattice puts them moves the centroid too:
+    Blinn-Phong's 8.9 to 12.3 px over seeds 0-3 with the guard roots over their whole cell, 7.6 to 9.9
+    with 0.35 cells; Kajiya-Kay's 34.8 to 36.1 and 33.6 to 36.9)."""
+    return float(np.mean([_highlight_x(gl, shading, (1.0, 0.0, 0.0), seed) - _highlight_x(gl, shading, (-1.0, 0.0, 0.0), seed)
+                          for seed in range(4)]))
+
+
 def test_kajiya_kay_highlight_follows_the_strand_direction(gl):
-    kk = _highlight_x(gl, "kajiya-kay", (1.0, 0.0, 0.0)) - _highlight_x(gl, "kajiya-kay", (-1.0, 0.0, 0.0))
-    bp = _highlight_x(gl, "blinn-phong", (1.0, 0.0, 0.0)) - _highlight_x(gl, "blinn-phong", (-1.0, 0.0, 0.0))
+    kk, bp = _highlight_shift(gl, "kajiya-kay"), _highlight_shift(gl, "blinn-phong")
     # strands bent to +x or -x: the strand highlight moves across the sphere; Blinn-Phong's stays
     # where the sphere's normal halves light and view (only the hairs' shift moves it a little)
     assert abs(kk) > 8.0 and abs(kk) > 3.0 * abs(bp), (kk, bp)

@@ -22,7 +22,7 @@ from .constants import PI, SIN_TURNS_REFINE, STRAND_CLUMP_CELLS, STRAND_JITTER a
 from .constants import UNDERCOAT_WAVE
 from .furmath import safe_smoothstep
 
-__all__ = ["JITTER", "MAX_THICKNESS", "hash32", "strand_cells_uv", "strand_args", "strand_uv", "strand_solid", "strand_normal"]
+__all__ = ["JITTER", "UV_JITTER_MAX", "uv_jitter", "MAX_THICKNESS", "hash32", "strand_cells_uv", "strand_args", "strand_uv", "strand_solid", "strand_normal"]
 
 MAX_THICKNESS = 0.4
 """Largest root radius in cells: the solid lattice's slab (|normal offset| < 1/2) plus this radius stays
@@ -187,6 +187,21 @@ def _coat_uv(P, cells, salt, h, w, length_var, thickness, thickness_var, taper, 
     return r_best, off_best
 
 
+UV_JITTER_MAX = 0.5
+"""The UV lattice's guard roots jitter by up to this (cells): a root uniform in its cell, whose jitter's
+transform, sinc(2 a f), vanishes at the lattice's own frequencies, so the lattice leaves no peak in the
+spectrum (at the solid lattice's JITTER, 0.35, 13.5 % of each peak's energy is left)."""
+
+
+def uv_jitter(thickness: float, wave: float) -> float:
+    """The guard hairs' root jitter on the UV lattice (GLSL ``u_strand_jitter``): the most the 2x2 search
+    holds, up to :data:`UV_JITTER_MAX`. A root jittered by a about its cell centre lies at least 1 - a cells
+    (along an axis) from any point whose search leaves its cell out, and a hair reaches at most its root
+    radius plus its wave sideways from its root, so none is cut while thickness + wave <= 1 - a: 0.5 for
+    the default's 0.25 + 0.2, the solid lattice's 0.35 at the schema's widest 0.4 + 0.25."""
+    return float(min(UV_JITTER_MAX, max(JITTER, 1.0 - float(thickness) - float(wave))))
+
+
 def strand_args(params) -> dict:
     """The keywords of :func:`strand_uv` and :func:`strand_solid` that ``params`` (FurParams) give:
     the one place the numpy twin reads the strand fields (beside ``softness`` and ``footprint``)."""
@@ -221,7 +236,7 @@ def strand_uv(s, t, h, *, density, seed, length_var, thickness, thickness_var, s
     shape = dict(length_var=length_var, thickness=thickness, thickness_var=thickness_var, taper=taper,
                  wave=wave, turns=wave_turns, clump_salt=salt)
     P = np.stack([S * cells[0], T * cells[1]], -1)
-    r, off = _coat_uv(P, cells, salt, h, _clump_weight(h, clumping), **shape)
+    r, off = _coat_uv(P, cells, salt, h, _clump_weight(h, clumping), **shape, jitter=uv_jitter(thickness, wave))
     out = _hair(r, off, softness, footprint)
     under = np.zeros(out[0].shape)
     if under_density > 0.0 and np.any(np.asarray(h) < under_length):

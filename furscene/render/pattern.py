@@ -13,7 +13,7 @@ import numpy as np
 
 from ..fur.depth import depth_profile, uses_depth
 from ..fur.schema import SCHEMA
-from ..fur.strands import hash32, strand_cells_uv
+from ..fur.strands import hash32, strand_cells_uv, uv_jitter
 
 __all__ = ["set_param_uniforms", "set_pattern_uniforms", "uses_noise", "uses_coverage", "param_uniforms"]
 
@@ -51,6 +51,7 @@ def set_pattern_uniforms(program, params) -> None:
     if params.pattern == "strands":
         set_("u_strand_cells", strand_cells_uv(params.strand_density))
         set_("u_strand_scale", math.sqrt(params.strand_density))
+        set_("u_strand_jitter", uv_jitter(params.strand_thickness, params.strand_wave))
         salt = int(hash32(np.uint64(params.seed)))
         set_("u_strand_salt", salt - (1 << 32) if salt >= (1 << 31) else salt)   # its bits, as a GL int
         if params.undercoat_density > 0.0:
