@@ -421,8 +421,21 @@ class AnimationWriter:
         h, w = self._spool.shape[:2]
         step = max(1, int(math.sqrt(h * w * len(picks) / 1_000_000)))  # at most ~1 Mpixel sampled
         sample = np.concatenate([self._spool[k][::step, ::step] for k in picks], axis=0)
-        return Image.fromarray(sample).quantize(colors=256, method=Image.Quantize.MEDIANCUT,
-                                                dither=Image.Dither.NONE)
+        palette = Image.fromarray(sample).quantize(colors=256, method=Image.Quantize.MEDIANCUT,
+                                                   dither=Image.Dither.NONE)
+        # the sample's most frequent colour (a render's background) exactly: median cut gives each box its
+        # mean, so a flat background shared a box with the fur's dark edges came out 10 levels off
+        key = sample.reshape(-1, 3).astype(np.int32) @ np.array([65536, 256, 1], np.int32)
+        unique, counts = np.unique(key, return_counts=True)
+        top = int(unique[np.argmax(counts)])
+        rgb = np.array([top >> 16, (top >> 8) & 255, top & 255])
+        table = palette.getpalette()
+        used = len(palette.getcolors())
+        colours = np.asarray(table[:3 * used], np.int64).reshape(-1, 3)
+        nearest = int(np.argmin(((colours - rgb) ** 2).sum(axis=1)))
+        table[3 * nearest:3 * nearest + 3] = rgb.tolist()
+        palette.putpalette(table)
+        return palette
 
     def _write_gif(self) -> int:
         """Stream the GIF to the temporary file, one frame in memory at a time; returns the frames written."""
