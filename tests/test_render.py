@@ -350,7 +350,10 @@ def test_spot_light_cone_is_pyrender_s(gl, draw):
     outer cone not at all (the fur's own ambient term remains)."""
     w, h = 96, 72
     gl.resize(w, h)
-    scene, fur = default_scene(uv_sphere(), FurParams(layers=8, draw=draw), w, h)
+    # Blinn-Phong: with Kajiya-Kay the shells light a point light at their vertices and a spot per fragment
+    # (a cone can be narrower than a triangle), which differ by the vertices' interpolation (up to 1.4e-3,
+    # and 2.4e-3 once the guard roots jitter over their whole cell)
+    scene, fur = default_scene(uv_sphere(), FurParams(layers=8, draw=draw, shading="blinn-phong"), w, h)
     scene.remove_node(next(iter(scene.light_nodes)))
     cam_pose = scene.get_pose(scene.main_camera_node)
 
@@ -373,7 +376,7 @@ def test_spot_light_cone_is_pyrender_s(gl, draw):
     centre = (slice(cy - 3, cy + 3), slice(cx - 3, cx + 3))
     rim = (slice(cy - 3, cy + 3), slice(cx - 24, cx - 16))
     assert point[centre].mean() > unlit[centre].mean() + 0.1
-    np.testing.assert_allclose(spot[centre], point[centre], atol=2e-3)
+    np.testing.assert_allclose(spot[centre], point[centre], atol=1e-6)     # the same per-fragment sums: 0 measured
     assert point[rim].mean() > unlit[rim].mean() + 0.05
     np.testing.assert_allclose(spot[rim], unlit[rim], atol=2e-3)
 
