@@ -54,7 +54,8 @@ def test_fin_geometry_is_finite_and_stands_on_the_edges():
 # ------------------------------------------------------------ switches cost nothing when off
 def test_switched_off_features_build_and_run_nothing(gl):
     gl.resize(64, 48)
-    scene, fur = default_scene(uv_sphere(segments=16, rings=8), FurParams(layers=6, silhouette="none"), 64, 48)
+    # a mesh of this test's own: the session renderer's cache keeps other tests' fins of their meshes
+    scene, fur = default_scene(uv_sphere(segments=17, rings=7), FurParams(layers=6, silhouette="none"), 64, 48)
     gl.render_rgba(scene)
     fp = fur.mesh_data.fingerprint()
 
