@@ -181,7 +181,7 @@ void main()
         // theta / (4 N), by its series to d^5 (within 3e-6 at N = 1, 1e-14 at 30)
         float d = bend.w * (h - max(h - 0.25 / float(max(u_layers, 1)), 0.0));
         float d2 = d * d;
-        float cos_d = 1.0 - d2 * (0.5 - d2 / 24.0), sin_d = d * (1.0 - d2 * (1.0 / 6.0 - d2 / 120.0));
+        float cos_d = 1.0 - d2 * (0.5 - d2 / 24.0), sin_d = d * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0));
         vec2 cs = vec2(cs_h.x * cos_d + cs_h.y * sin_d, cs_h.y * cos_d - cs_h.x * sin_d);
         float cv = max(v_view_cos, FUR_JITTER_MIN_COS);
         v_jitter = -(view - n * dot(view, n)) * (u_length * cs.x / cv) + (u_length * cs.y) * bend.xyz;
