@@ -1,4 +1,4 @@
-"""Dense meshes' shells drawn from a coarser index buffer over their own vertices (the skin whole):
+"""Dense meshes' skin and shells drawn from a coarser index buffer over their own vertices:
 closed on hard-edged and multi-part meshes, thin parts kept apart, chosen by the screen size."""
 from __future__ import annotations
 
@@ -104,7 +104,7 @@ def _frame(gl, scene, use_proxy: bool):
         gl.shell_proxy = True
 
 
-def test_a_dense_mesh_draws_its_shells_from_a_proxy_and_its_skin_whole(gl):
+def test_a_dense_mesh_draws_its_skin_and_shells_from_a_proxy(gl):
     from furscene.eval.metrics import flip_error
 
     mesh = load_mesh(trimesh.creation.icosphere(subdivisions=6))     # 81,920 faces, ~1 px at 160x120
@@ -113,8 +113,9 @@ def test_a_dense_mesh_draws_its_shells_from_a_proxy_and_its_skin_whole(gl):
     img, t_proxy = _frame(gl, scene, True)
     assert t_full == 12 * mesh.n_faces
     levels = gl.resources.shell_proxies(mesh).levels
-    shells = t_proxy - mesh.n_faces                                    # the skin: every face
-    assert shells % 11 == 0 and shells // 11 in [len(v.faces) for v in levels]
+    # the skin and the 11 shells from one level (the skin whole, as before, was 5.6x the 5,120-face
+    # sphere's skin at the same coverage: docs/scale.md)
+    assert t_proxy % 12 == 0 and t_proxy // 12 in [len(v.faces) for v in levels]
     assert t_proxy < t_full / 4
     assert np.isfinite(img).all()
     # the same fur: FLIP under the default fur's own 30-against-256-layer error (0.040, docs/scale.md)

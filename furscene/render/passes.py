@@ -316,17 +316,17 @@ def pixels_per_unit(frame: FrameState, node, obj: ObjectState) -> float:
 class ShellPass(_Pass):
     """The opaque skin (layer 0) and the blended shells, instanced or one call per layer node.
 
-    A dense mesh's shells are drawn from a coarser index buffer over its own vertices where its
-    triangles are small on screen (:mod:`furscene.geometry.proxy`); the skin always from the full
-    mesh. :attr:`proxy` False draws every shell from the full mesh."""
+    A dense mesh's skin and shells are drawn from a coarser index buffer over its own vertices where its
+    triangles are small on screen (:mod:`furscene.geometry.proxy`: its outline and depth within a quarter
+    pixel); :attr:`proxy` False draws them from the full mesh."""
 
     _software = None
     proxy = True
     vertex_light = True
 
     def shell_indices(self, frame: FrameState, node, obj: ObjectState, gm, n_layers: int):
-        """(index buffer, index count) the shells of ``node`` are drawn from this frame: a proxy level's,
-        or None and the mesh's own count. Posed objects (skinned, deformed) keep the full mesh."""
+        """(index buffer, index count) the skin and shells of ``node`` are drawn from this frame: a proxy
+        level's, or None and the mesh's own count. Posed objects (skinned, deformed) keep the full mesh."""
         if not self.proxy or node.params.draw == "layers" or frame.poses.get(node) is not None:
             return None, gm.count
         mesh = node.mesh_data
@@ -365,7 +365,7 @@ class ShellPass(_Pass):
         if opaque or params.draw != "layers":
             if self._software is None:
                 self._software = _software_gl()
-            ibo, indices = (None, gm.count) if opaque else self.shell_indices(frame, node, obj, gm, n_layers)
+            ibo, indices = self.shell_indices(frame, node, obj, gm, n_layers)
             if ibo is not None:
                 GL.glBindBuffer(GL.GL_ELEMENT_ARRAY_BUFFER, ibo)   # into the mesh's VAO, restored below
             try:
