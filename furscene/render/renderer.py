@@ -91,9 +91,9 @@ def _set_batch_objects(renderer, on: bool) -> None:
 
 
 def _set_shell_proxy(renderer, on: bool) -> None:
-    """Draw a dense mesh's shells from a coarser index buffer where its triangles are small on screen
-    (:mod:`furscene.geometry.proxy`; the skin always whole). Default True; False: every shell from
-    the full mesh."""
+    """Draw a dense mesh's skin and shells from a coarser index buffer where its triangles are small on
+    screen (:mod:`furscene.geometry.proxy`). Default True; False: the skin and every shell from the full
+    mesh."""
     renderer._shells.proxy = bool(on)
 
 
