@@ -107,7 +107,7 @@ def lattice_peak(imgs) -> Dict[str, object]:
     'over_ring', 'over_neighbours'}``.
     """
     _check_size(imgs, "lattice_peak")
-    radii, qx, qy = axis_profile(list(imgs) if isinstance(imgs, (list, tuple)) else imgs)
+    radii, qx, qy = axis_profile(imgs)
     best = None
     for name, q in (("kx", qx), ("ky", qy)):
         local = _over_own_neighbours(q)

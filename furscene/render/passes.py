@@ -329,6 +329,11 @@ class ShellPass(_Pass):
         level's, or None and the mesh's own count. Posed objects (skinned, deformed) keep the full mesh."""
         if not self.proxy or node.params.draw == "layers" or frame.poses.get(node) is not None:
             return None, gm.count
+        # once a frame for the object's skin and shells (the undercoat's split draws the shells in two parts)
+        return frame.shared(("shell indices", n_layers), node,
+                            lambda: self._proxy_indices(frame, node, obj, gm, n_layers))
+
+    def _proxy_indices(self, frame: FrameState, node, obj: ObjectState, gm, n_layers: int):
         mesh = node.mesh_data
         if mesh.n_faces < 2:
             return None, gm.count
